@@ -1,0 +1,50 @@
+"""Command-line entry point: parse, call the library, turn errors into exit 2.
+
+Each sub-command lives in its own module of this package and exposes
+``register(subparsers)``, which adds its parser and sets ``func`` to a handler
+taking the parsed namespace and returning an exit code.
+"""
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from dofscout.errors import DofscoutError
+
+__all__ = ["main"]
+
+# One module per command group; handlers import heavy libraries lazily so
+# that `dofscout --help` stays fast.
+_COMMAND_MODULES: tuple[str, ...] = ()
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The full argument parser with every sub-command registered."""
+    parser = argparse.ArgumentParser(
+        prog="dofscout",
+        description="Entropy-based exploration of the degrees of freedom of a scene.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name in _COMMAND_MODULES:
+        importlib.import_module(f"dofscout.cli.{name}").register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the CLI; returns the process exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        code: int = args.func(args)
+    except DofscoutError as exc:
+        print(f"dofscout: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("dofscout: interrupted", file=sys.stderr)
+        return 130
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,85 @@
+"""The few value types shared across layers.
+
+An :class:`Interaction` is what a push in the physical world returns (raw,
+noisy poses); an :class:`Observation` is the one thing the belief consumes,
+whether it came from the toy world or from the whole physical pipeline.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["JOINT_TYPES", "OBJECT_TYPES", "THETA_NAMES", "Interaction", "Observation"]
+
+#: Object types, in the order used by every array in the belief.
+OBJECT_TYPES: tuple[str, str] = ("static", "movable")
+#: Joint types given "movable", in the order used by every array in the belief.
+JOINT_TYPES: tuple[str, str] = ("revolute", "prismatic")
+#: Joint parameters of each joint type: lower limit, upper limit [rad or m],
+#: friction (deceleration per unit speed, see ``dofscout.dynamics``).
+THETA_NAMES: tuple[str, str, str] = ("lower", "upper", "friction")
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Observation:
+    """The outcome of one interaction with one object, as the belief reads it.
+
+    Attributes:
+        object: index of the object in the scene belief.
+        moved: whether the object was seen to move.
+        joint_evidence: shape (2,), non-negative weights over
+            :data:`JOINT_TYPES` added to the joint-type pseudo-counts; a
+            one-hot vector counts one observation of that type. Ignored when
+            ``moved`` is false.
+        theta_joint: index into :data:`JOINT_TYPES` of the joint whose
+            parameters were measured, or ``None`` when nothing was measured.
+        theta_mean: shape (3,), the measurement (or posterior mean) of
+            (lower, upper, friction).
+        theta_cov: shape (3, 3), its covariance.
+        theta_is_posterior: if true, ``theta_mean``/``theta_cov`` are a full
+            posterior computed with the belief's current θ as prior and replace
+            it; otherwise they are a measurement fused by a conjugate update.
+    """
+
+    object: int
+    moved: bool
+    joint_evidence: FloatArray = field(default_factory=lambda: np.zeros(2))
+    theta_joint: int | None = None
+    theta_mean: FloatArray | None = None
+    theta_cov: FloatArray | None = None
+    theta_is_posterior: bool = False
+
+
+@dataclass(frozen=True)
+class Interaction:
+    """What the agent observed of one push on one object.
+
+    Attributes:
+        object: the pushed object's name.
+        t: shape (n,), sample times [s] from first contact.
+        p_world: shape (n, 3), observed (noisy) positions of the object's
+            body frame in the world [m].
+        quat_world: shape (n, 4), observed orientations, scalar last
+            (x, y, z, w).
+        moved: whether the observed trajectory shows motion beyond noise.
+        contact_world: shape (3,), the contact point [m].
+        force_world: shape (3,), the applied force [N].
+        push_duration: how long the force was applied [s].
+        sim_seconds: simulated time of the whole action (travel and push) [s].
+        q_true: shape (n,), the true joint coordinate at the sample times, for
+            evaluation only; ``None`` for a static or compound object.
+    """
+
+    object: str
+    t: FloatArray
+    p_world: FloatArray
+    quat_world: FloatArray
+    moved: bool
+    contact_world: FloatArray
+    force_world: FloatArray
+    push_duration: float
+    sim_seconds: float
+    q_true: FloatArray | None = None
