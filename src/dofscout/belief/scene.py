@@ -1,0 +1,220 @@
+"""The belief over every object of a scene, stored as arrays (struct of arrays).
+
+Per object i: O ∈ {static, movable} and J ∈ {revolute, prismatic} given
+movable, each a categorical with pseudo-counts; θ_revolute and θ_prismatic,
+each a Gaussian over (lower, upper, friction). J's nil value is implied:
+P(J = nil) = P(O = static), P(J = k) = P(movable)·P(k | movable). This is the
+one mutable object of the core; :meth:`SceneBelief.update` is its only
+mutation, and :meth:`SceneBelief.copy` gives an independent belief.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dofscout.belief.entropy import ENTROPY_MEASURES, EntropyMeasure, entropy_terms
+from dofscout.belief.gaussian import conjugate_update
+from dofscout.errors import ConfigError
+from dofscout.observation import JOINT_TYPES, Observation
+
+__all__ = ["BeliefConfig", "SceneBelief"]
+
+FloatArray = NDArray[np.float64]
+
+
+def _default_theta_mean() -> tuple[float, float, float]:
+    return (-1.0, 2.0, 0.0)
+
+
+def _default_theta_sd() -> tuple[float, float, float]:
+    return (1.09, 1.09, 1.09)
+
+
+@dataclass(frozen=True)
+class BeliefConfig:
+    """Priors and entropy settings (defaults: the original code's values).
+
+    Attributes:
+        object_counts: prior pseudo-counts of (static, movable).
+        joint_counts: prior pseudo-counts of (revolute, prismatic).
+        theta_mean: prior mean of (lower, upper, friction), both joint types.
+        theta_sd: prior sd of (lower, upper, friction), both joint types.
+        sigma_nil: sd of the narrow Gaussian that stands in for nil (paper Ĥ).
+        delta: quantization resolution of (lower, upper, friction) (chain H).
+        measure: the entropy measure, ``"paper"`` or ``"chain"``.
+    """
+
+    object_counts: tuple[float, float] = (1.0, 1.0)
+    joint_counts: tuple[float, float] = (1.0, 1.0)
+    theta_mean: tuple[float, float, float] = field(default_factory=_default_theta_mean)
+    theta_sd: tuple[float, float, float] = field(default_factory=_default_theta_sd)
+    sigma_nil: float = 0.05
+    delta: tuple[float, float, float] = (0.01, 0.01, 0.01)
+    measure: EntropyMeasure = "paper"
+
+    def __post_init__(self) -> None:
+        if self.measure not in ENTROPY_MEASURES:
+            raise ConfigError(
+                f"unknown entropy measure {self.measure!r}; allowed: {', '.join(ENTROPY_MEASURES)}"
+            )
+        if min(self.object_counts) <= 0 or min(self.joint_counts) <= 0:
+            raise ConfigError("prior pseudo-counts must be > 0")
+        if min(self.theta_sd) <= 0 or self.sigma_nil <= 0 or min(self.delta) <= 0:
+            raise ConfigError("theta_sd, sigma_nil and delta must be > 0")
+
+
+class SceneBelief:
+    """Belief over n objects; arrays indexed by object.
+
+    Attributes:
+        names: the objects' names, in index order.
+        config: the priors and entropy settings.
+        object_counts: shape (n, 2), pseudo-counts of (static, movable).
+        joint_counts: shape (n, 2), pseudo-counts of (revolute, prismatic).
+        theta_mean: shape (n, 2, 3), mean of (lower, upper, friction) per joint.
+        theta_cov: shape (n, 2, 3, 3), its covariance.
+    """
+
+    def __init__(self, names: list[str] | tuple[str, ...], config: BeliefConfig | None = None):
+        if len(names) == 0:
+            raise ConfigError("a scene belief needs at least one object")
+        self.names: tuple[str, ...] = tuple(names)
+        self.config = config if config is not None else BeliefConfig()
+        n, c = len(self.names), self.config
+        self.object_counts: FloatArray = np.tile(np.asarray(c.object_counts, float), (n, 1))
+        self.joint_counts: FloatArray = np.tile(np.asarray(c.joint_counts, float), (n, 1))
+        self.theta_mean: FloatArray = np.tile(np.asarray(c.theta_mean, float), (n, 2, 1))
+        self.theta_cov: FloatArray = np.tile(
+            np.diag(np.asarray(c.theta_sd, float) ** 2), (n, 2, 1, 1)
+        )
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+    def copy(self) -> SceneBelief:
+        """An independent copy (arrays copied)."""
+        other = SceneBelief.__new__(SceneBelief)
+        other.names, other.config = self.names, self.config
+        other.object_counts = self.object_counts.copy()
+        other.joint_counts = self.joint_counts.copy()
+        other.theta_mean = self.theta_mean.copy()
+        other.theta_cov = self.theta_cov.copy()
+        return other
+
+    # -- marginals ---------------------------------------------------------
+    def p_static(self) -> FloatArray:
+        """Shape (n,), P(O = static)."""
+        p: FloatArray = self.object_counts[:, 0] / self.object_counts.sum(axis=1)
+        return p
+
+    def p_joint_given_movable(self) -> FloatArray:
+        """Shape (n, 2), P(J = k | movable) over (revolute, prismatic)."""
+        p: FloatArray = self.joint_counts / self.joint_counts.sum(axis=1, keepdims=True)
+        return p
+
+    def p_joint(self) -> FloatArray:
+        """Shape (n, 3), the marginal of J over (nil, revolute, prismatic); rows sum to 1."""
+        ps = self.p_static()
+        return np.concatenate([ps[:, None], (1.0 - ps)[:, None] * self.p_joint_given_movable()], 1)
+
+    def theta_sd(self) -> FloatArray:
+        """Shape (n, 2, 3), marginal sds of (lower, upper, friction) per joint."""
+        sd: FloatArray = np.sqrt(np.diagonal(self.theta_cov, axis1=-2, axis2=-1))
+        return sd
+
+    # -- entropy -----------------------------------------------------------
+    def entropy_terms(self, measure: EntropyMeasure | None = None) -> dict[str, FloatArray]:
+        """The terms of each object's entropy (see :func:`dofscout.belief.entropy_terms`)."""
+        c = self.config
+        return entropy_terms(
+            self.p_static(),
+            self.p_joint_given_movable(),
+            self.theta_sd(),
+            measure=measure or c.measure,
+            sigma_nil=c.sigma_nil,
+            delta=np.asarray(c.delta),
+        )
+
+    def entropies(self, measure: EntropyMeasure | None = None) -> FloatArray:
+        """Shape (n,), each object's entropy [nats] under ``measure`` (default: config's)."""
+        return self.entropy_terms(measure)["total"]
+
+    def total_entropy(self, measure: EntropyMeasure | None = None) -> float:
+        """Σ_i H(object i) [nats], the quantity the exploration minimises (Eq. 1)."""
+        return float(self.entropies(measure).sum())
+
+    # -- update ------------------------------------------------------------
+    def update(self, obs: Observation) -> None:
+        """Fuse one observation of one object (the only mutation of the belief).
+
+        Not moved adds one static count. Moved adds one movable count, adds
+        ``joint_evidence`` to the joint-type counts and, when parameters were
+        measured, fuses them into θ of that joint: by a conjugate update with
+        the measurement covariance, or by replacing θ with a posterior that
+        was computed with the current θ as its prior.
+        """
+        i = obs.object
+        if not 0 <= i < len(self.names):
+            raise ConfigError(
+                f"observation of object {i}; the belief has objects 0..{len(self) - 1}"
+            )
+        if not obs.moved:
+            self.object_counts[i, 0] += 1.0
+            return
+        self.object_counts[i, 1] += 1.0
+        evidence = np.asarray(obs.joint_evidence, float)
+        if evidence.shape != (2,) or np.any(~np.isfinite(evidence)) or np.any(evidence < 0):
+            raise ConfigError(
+                f"joint_evidence must be 2 finite non-negative weights over {JOINT_TYPES}"
+            )
+        self.joint_counts[i] += evidence
+        k = obs.theta_joint
+        if k is None:
+            return
+        if obs.theta_mean is None or obs.theta_cov is None:
+            raise ConfigError("theta_joint is set but theta_mean or theta_cov is missing")
+        mean = np.asarray(obs.theta_mean, float)
+        cov = np.asarray(obs.theta_cov, float)
+        if (
+            mean.shape != (3,)
+            or cov.shape != (3, 3)
+            or not (np.all(np.isfinite(mean)) and np.all(np.isfinite(cov)))
+        ):
+            raise ConfigError("theta_mean must be shape (3,) and theta_cov (3, 3), finite")
+        if obs.theta_is_posterior:
+            self.theta_mean[i, k], self.theta_cov[i, k] = mean, 0.5 * (cov + cov.T)
+        else:
+            self.theta_mean[i, k], self.theta_cov[i, k] = conjugate_update(
+                self.theta_mean[i, k], self.theta_cov[i, k], mean, cov
+            )
+
+    def to_dict(self) -> dict[str, object]:
+        """The belief in the render's JSON schema (see ``dofscout.viz``)."""
+        pj = self.p_joint()
+        h = self.entropies()
+        k_best = np.argmax(pj[:, 1:], axis=1)
+        objects = []
+        for i, name in enumerate(self.names):
+            k = int(k_best[i])
+            m, sd = self.theta_mean[i, k], self.theta_sd()[i, k]
+            objects.append(
+                {
+                    "name": name,
+                    "p_static": float(pj[i, 0]),
+                    "p_revolute": float(pj[i, 1]),
+                    "p_prismatic": float(pj[i, 2]),
+                    "entropy": float(h[i]),
+                    "joint": JOINT_TYPES[k],
+                    "lower": float(m[0]),
+                    "upper": float(m[1]),
+                    "friction": float(m[2]),
+                    "lower_sd": float(sd[0]),
+                    "upper_sd": float(sd[1]),
+                    "friction_sd": float(sd[2]),
+                }
+            )
+        prior = SceneBelief(self.names[:1], self.config).total_entropy()
+        return {"measure": self.config.measure, "entropy_scale": prior, "objects": objects}

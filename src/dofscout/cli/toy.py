@@ -1,0 +1,63 @@
+"""``dofscout toy``: the paper's toy-world experiment (Figs. 6–7)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+__all__ = ["register"]
+
+
+def _csv(text: str) -> tuple[str, ...]:
+    return tuple(s.strip() for s in text.split(",") if s.strip())
+
+
+def register(sub: Any) -> None:
+    """Add the ``toy`` sub-command."""
+    p = sub.add_parser("toy", help="run the toy-world experiment (paper Figs. 6-7)")
+    p.add_argument("--world", default="wall-and-door", help="wall-and-door, five or random:N")
+    p.add_argument("--noise", type=float, default=0.0, help="observation noise in [0, 1]")
+    p.add_argument("--runs", type=int, default=20)
+    p.add_argument("--steps", type=int, default=30)
+    p.add_argument(
+        "--strategies", type=_csv, default=("random", "round-robin", "max-entropy", "eig", "oracle")
+    )
+    p.add_argument("--entropy", default="paper", help="paper or chain")
+    p.add_argument("--theta-sd", type=float, default=1.0, help="parameter measurement noise sd")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", type=Path, required=True)
+    p.add_argument("--quiet", action="store_true", help="no progress bar, no table")
+    p.set_defaults(func=_run)
+
+
+def _run(args: argparse.Namespace) -> int:
+    from dofscout.experiments.toy import ToyExperimentConfig  # noqa: PLC0415
+    from dofscout.experiments.toy_job import run_toy_job  # noqa: PLC0415
+
+    config = ToyExperimentConfig(
+        world=args.world,
+        noise=args.noise,
+        runs=args.runs,
+        steps=args.steps,
+        strategies=args.strategies,
+        entropy=args.entropy,
+        seed=args.seed,
+        theta_sd=args.theta_sd,
+    )
+    summary = run_toy_job(config, args.out, quiet=args.quiet)
+    if not args.quiet:
+        print(format_table(summary))
+    return 0
+
+
+def format_table(summary: dict[str, Any]) -> str:
+    """A short per-strategy table of a summary."""
+    lines = [f"{'strategy':<13} {'auc':>10} {'final H':>9} {'type acc':>9}  most explored"]
+    for name, s in summary["strategies"].items():
+        top = max(s["object_share"].items(), key=lambda kv: kv[1]) if s["object_share"] else ("", 0)
+        lines.append(
+            f"{name:<13} {s['auc']:>10.3f} {s['final_entropy']:>9.3f} "
+            f"{s['final_type_accuracy']:>9.2f}  {top[0]} ({top[1]:.0%})"
+        )
+    return "\n".join(lines)

@@ -1,0 +1,1 @@
+"""Experiments: the only layer that wires worlds, agents, perception and belief."""
