@@ -28,7 +28,7 @@
     H_Δ is the Shannon entropy of the Gaussian discretized into bins of width
     Δ centred on its mean (per parameter, summed): it is ≥ 0, tends to 0 as
     σ/Δ → 0, and equals ½·log(2πe σ²/Δ²) + 1/(24 σ²/Δ²) to within 1e-6 for
-    σ ≥ 5Δ. A variable that does not exist (J = nil) contributes exactly 0.
+    σ ≥ 8Δ (computed by the direct sum below that). A variable that does not exist (J = nil) contributes exactly 0.
     Every term is a Shannon entropy of a discrete variable, so the terms are
     commensurable — our answer to the paper's closing remark that discrete and
     differential entropies are hard to compare.
@@ -62,7 +62,7 @@ _HALF_LOG_2PI_E = 0.5 * float(np.log(2.0 * np.pi * np.e))
 # near 0 and 1, where g has infinite slope), ρ = log(σ/σ_nil) uniform.
 _N_W = 129
 _RHO_MIN, _RHO_MAX, _N_RHO = -10.0, 10.0, 201
-_N_T = 400
+_N_T = 160
 
 
 @cache
@@ -141,12 +141,12 @@ def quantized_gaussian_entropy(sigma: FloatArray, delta: FloatArray | float) -> 
         shape (...), ≥ 0; 0 for σ = 0.
     """
     r = np.asarray(sigma, dtype=float) / np.asarray(delta, dtype=float)
-    r_safe = np.maximum(r, 5.0)
+    r_safe = np.maximum(r, 8.0)
     out = _HALF_LOG_2PI_E + np.log(r_safe) + 1.0 / (24.0 * r_safe**2)
-    small = r < 5.0
+    small = r < 8.0
     if np.any(small):
         rs = np.maximum(r[small], 1e-12)[..., None]
-        k = np.arange(-42, 43, dtype=float)  # ±42 bins cover ±8σ at σ = 5Δ
+        k = np.arange(-70, 71, dtype=float)  # ±70 bins cover ±8.7σ at σ = 8Δ
         p = ndtr((k + 0.5) / rs) - ndtr((k - 0.5) / rs)
         out = np.array(out, dtype=float, copy=True)
         out[small] = categorical_entropy(np.clip(p, 0.0, 1.0))

@@ -1,0 +1,114 @@
+import numpy as np
+import pytest
+
+from dofscout.belief import BeliefConfig, SceneBelief
+from dofscout.errors import ConfigError
+from dofscout.observation import Observation
+from dofscout.strategies import (
+    STRATEGIES,
+    MeasurementModel,
+    SelectionContext,
+    argmax_random_ties,
+    expected_change_of_entropy,
+    make_strategy,
+)
+from dofscout.worlds.toy import make_toy_world
+
+
+def _explored_belief(measure: str) -> SceneBelief:
+    world = make_toy_world("five", noise=0.1, seed=3)
+    b = SceneBelief(world.names, BeliefConfig(measure=measure))
+    rng = np.random.default_rng(0)
+    for _ in range(12):
+        b.update(world.observe(int(rng.integers(len(world.names)))))
+    return b
+
+
+@pytest.mark.parametrize("measure", ["paper", "chain"])
+def test_eig_equals_brute_force_monte_carlo(measure):
+    """Sample observations, update the belief for real, average the entropies.
+
+    Outcomes are sampled stratified (a fixed share per outcome, proportional
+    to its predictive probability computed here by hand from the counts and
+    the noise model); measured values are random. Under the chain measure an
+    outcome moves the entropy by ~18 nats, so plain sampling would need
+    millions of draws to resolve 1 %; stratification removes that variance
+    without biasing the estimate.
+    """
+    noise, sd = 0.1, 0.7
+    model = MeasurementModel(noise=noise, theta_cov=np.tile(sd**2 * np.eye(3), (2, 1, 1)))
+    b = _explored_belief(measure)
+    eig = expected_change_of_entropy(b, model)
+    rng = np.random.default_rng(1)
+    n = 3000
+    for i in np.argsort(-np.abs(eig))[:3]:
+        ps = b.object_counts[i, 0] / b.object_counts[i].sum()
+        pr = b.joint_counts[i, 0] / b.joint_counts[i].sum()
+        p = (1 - noise) * np.array([ps, (1 - ps) * pr, (1 - ps) * (1 - pr)]) + noise / 3
+        estimate = 0.0
+        for o in range(3):
+            copies = SceneBelief([f"c{j}" for j in range(n)], b.config)
+            copies.object_counts[:] = b.object_counts[i]
+            copies.joint_counts[:] = b.joint_counts[i]
+            copies.theta_mean[:] = b.theta_mean[i]
+            copies.theta_cov[:] = b.theta_cov[i]
+            for j in range(n):
+                if o == 0:
+                    obs = Observation(object=j, moved=False)
+                else:
+                    obs = Observation(
+                        object=j,
+                        moved=True,
+                        joint_evidence=np.eye(2)[o - 1],
+                        theta_joint=o - 1,
+                        theta_mean=rng.normal(0, 2, 3),
+                        theta_cov=sd**2 * np.eye(3),
+                    )
+                copies.update(obs)
+            estimate += p[o] * copies.entropies().mean()
+        mc = b.entropies()[i] - estimate
+        assert mc == pytest.approx(eig[i], rel=0.01)
+
+
+def test_eig_of_a_known_object_is_small_and_of_a_new_one_large():
+    # Under the chain measure; under the paper's Ĥ a fresh object's expected
+    # change is slightly negative (discovering that θ exists raises its
+    # differential entropy above the narrow nil Gaussian's), see the notes.
+    b = SceneBelief(["known", "new"], BeliefConfig(measure="chain"))
+    for _ in range(30):
+        b.update(Observation(object=0, moved=False))
+    eig = expected_change_of_entropy(b, MeasurementModel())
+    assert eig[1] > 10 * abs(eig[0])
+
+
+@pytest.mark.parametrize("name", sorted(STRATEGIES))
+def test_every_registered_strategy_selects_a_valid_object(name):
+    world = make_toy_world("five", noise=0.05, seed=0)
+    b = SceneBelief(world.names)
+    strategy = make_strategy(name)
+    rng = np.random.default_rng(0)
+    for step in range(12):
+        i = strategy.select(b, rng, SelectionContext(step=step, peek=world.peek))
+        assert 0 <= i < len(world.names)
+        b.update(world.observe(i))
+
+
+def test_round_robin_cycles_and_ties_are_random():
+    b = SceneBelief(["a", "b", "c"])
+    rr = make_strategy("round-robin")
+    rng = np.random.default_rng(0)
+    assert [rr.select(b, rng, SelectionContext(step=s)) for s in range(6)] == [0, 1, 2, 0, 1, 2]
+    picks = {argmax_random_ties(np.zeros(3), rng) for _ in range(50)}
+    assert picks == {0, 1, 2}  # not always the first object (a fault of the original)
+
+
+def test_unknown_strategy_lists_allowed():
+    with pytest.raises(ConfigError, match="allowed: eig, max-entropy, oracle"):
+        make_strategy("greedy")
+
+
+def test_oracle_needs_peek():
+    with pytest.raises(ConfigError, match="peek"):
+        make_strategy("oracle").select(
+            SceneBelief(["a"]), np.random.default_rng(0), SelectionContext()
+        )
