@@ -1,0 +1,164 @@
+"""Turn a validated :class:`SceneSpec` into a ``mujoco.MjSpec``, and add the effector.
+
+Collision groups in built scenes: static parts (and the floor) use bit 1,
+jointed parts bit 2, free parts both. Jointed parts therefore never touch the
+static parts they are mounted in (a drawer inside its cabinet, a door in its
+frame): their stops are the joint limits, and their dissipation is exactly the
+joint's damping and friction loss — what the point-mass model assumes.
+
+Joint limits bounce: every joint limit of a built scene uses
+:data:`LIMIT_SOLREF` / :data:`LIMIT_SOLIMP`, a stiff, undamped soft
+constraint (see the module constants for the measured restitution).
+"""
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from dofscout.worlds._mj import mujoco
+from dofscout.worlds.spec import ObjectSpec, SceneSpec
+
+__all__ = [
+    "EFFECTOR_BODY",
+    "EFFECTOR_PREFIX",
+    "LIMIT_SOLIMP",
+    "LIMIT_SOLREF",
+    "add_effector",
+    "mjspec_from_scene",
+]
+
+#: Name prefix reserved for what dofscout adds to a scene; never an object.
+EFFECTOR_PREFIX = "dofscout_"
+#: The flying ball's mocap body.
+EFFECTOR_BODY = "dofscout_ball"
+#: Limit constraint reference in MuJoCo's direct form (-stiffness, -damping),
+#: an acceleration law independent of the joint's inertia: a stiff spring
+#: (natural frequency 100 rad/s, so 10 mrad or 10 mm of overshoot at 1 unit/s)
+#: with damping ratio 0.01, giving a coefficient of restitution of
+#: exp(-0.01 pi) ~ 0.97 at any speed. Without damping, semi-implicit Euler makes
+#: the bounce gain energy (restitution 1.002 at 600 Hz, 1.10 at 1e5 stiffness).
+LIMIT_SOLREF: tuple[float, float] = (-1.0e4, -2.0)
+#: Limit impedance: a narrow width so that the limit is stiff from first contact.
+LIMIT_SOLIMP: tuple[float, float, float, float, float] = (0.95, 0.99, 0.001, 0.5, 2.0)
+
+_GEOM_TYPES = {
+    "box": mujoco.mjtGeom.mjGEOM_BOX,
+    "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER,
+    "capsule": mujoco.mjtGeom.mjGEOM_CAPSULE,
+    "sphere": mujoco.mjtGeom.mjGEOM_SPHERE,
+}
+_COLLISION_BITS = {"static": 1, "revolute": 2, "prismatic": 2, "free": 3}
+
+
+def _quat_wxyz(euler: tuple[float, float, float]) -> np.ndarray:
+    xyzw = Rotation.from_euler("xyz", euler).as_quat()
+    return np.roll(xyzw, 1)
+
+
+def _add_object(spec: "mujoco.MjSpec", obj: ObjectSpec) -> None:
+    rot = Rotation.from_euler("xyz", obj.euler)
+    pos = np.asarray(obj.pos, dtype=float)
+    body = spec.worldbody.add_body(name=obj.name, pos=pos, quat=_quat_wxyz(obj.euler))
+    bits = _COLLISION_BITS[obj.kind]
+    size = np.zeros(3)
+    size[: len(obj.size)] = obj.size
+    geom = body.add_geom(
+        name=obj.name,
+        type=_GEOM_TYPES[obj.shape],
+        size=size,
+        rgba=np.asarray(obj.rgba),
+        contype=bits,
+        conaffinity=bits,
+    )
+    if obj.mass is not None and obj.kind != "static":
+        geom.mass = obj.mass
+    if obj.kind == "free":
+        body.add_freejoint(name=obj.name)
+    elif obj.kind in ("revolute", "prismatic"):
+        assert obj.axis is not None and obj.lower is not None and obj.upper is not None
+        axis_world = np.asarray(obj.axis, dtype=float)
+        axis_world /= np.linalg.norm(axis_world)
+        anchor_world = np.asarray(obj.anchor if obj.anchor is not None else obj.pos, dtype=float)
+        body.add_joint(
+            name=obj.name,
+            type=mujoco.mjtJoint.mjJNT_HINGE
+            if obj.kind == "revolute"
+            else mujoco.mjtJoint.mjJNT_SLIDE,
+            axis=rot.inv().apply(axis_world),
+            pos=rot.inv().apply(anchor_world - pos),
+            range=np.array([obj.lower, obj.upper]),
+            limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+            damping=obj.damping,
+            frictionloss=obj.frictionloss,
+            solref_limit=np.array(LIMIT_SOLREF),
+            solimp_limit=np.array(LIMIT_SOLIMP),
+        )
+
+
+def _add_stage(spec: "mujoco.MjSpec", scene: SceneSpec) -> None:
+    """Floor, lights and a checker texture: what every built scene looks like."""
+    spec.add_texture(
+        name="dofscout_grid",
+        type=mujoco.mjtTexture.mjTEXTURE_2D,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
+        rgb1=np.array([0.82, 0.80, 0.76]),
+        rgb2=np.array([0.72, 0.70, 0.66]),
+        width=256,
+        height=256,
+    )
+    mat = spec.add_material(name="dofscout_floor")
+    mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "dofscout_grid"
+    mat.texrepeat = np.array([8.0, 8.0])
+    mat.texuniform = True
+    if scene.scene.floor:
+        spec.worldbody.add_geom(
+            name="floor",
+            type=mujoco.mjtGeom.mjGEOM_PLANE,
+            size=np.array([0.0, 0.0, 0.05]),
+            material="dofscout_floor",
+            contype=1,
+            conaffinity=1,
+        )
+    spec.worldbody.add_light(
+        name="dofscout_sun", pos=np.array([1.0, -1.0, 6.0]), dir=np.array([-0.15, 0.15, -1.0]),
+        type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, castshadow=True,
+        diffuse=np.array([0.7, 0.7, 0.7]),
+    )  # fmt: skip
+
+
+def add_effector(spec: "mujoco.MjSpec", radius: float = 0.04) -> None:
+    """Add the flying ball: a mocap body with a sphere that collides with nothing.
+
+    The ball is a visible, kinematic marker; the push itself is applied as an
+    external force on the object at the contact point, so the ball never
+    exerts a contact force of its own (and cannot linger on the object).
+
+    Args:
+        spec: the model being built, modified in place.
+        radius: ball radius [m].
+    """
+    body = spec.worldbody.add_body(name=EFFECTOR_BODY, mocap=True, pos=np.array([0.0, 0.0, 3.0]))
+    body.add_geom(
+        name=EFFECTOR_BODY,
+        type=mujoco.mjtGeom.mjGEOM_SPHERE,
+        size=np.array([radius, 0.0, 0.0]),
+        rgba=np.array([0.1, 0.8, 0.2, 1.0]),
+        contype=0,
+        conaffinity=0,
+    )
+
+
+def mjspec_from_scene(scene: SceneSpec) -> "mujoco.MjSpec":
+    """Build the MuJoCo model specification of a scene (without the effector).
+
+    Angles are radians throughout (``compiler.degree = False``).
+    """
+    spec = mujoco.MjSpec()
+    spec.modelname = scene.scene.name
+    spec.compiler.degree = False
+    spec.option.timestep = scene.scene.timestep
+    # Shadows need a map large enough for a room.
+    spec.visual.quality.shadowsize = 4096
+    _add_stage(spec, scene)
+    for obj in scene.objects:
+        _add_object(spec, obj)
+    return spec

@@ -1,0 +1,228 @@
+"""The TOML scene format: objects with shape, pose, colour and joint, validated on load.
+
+A scene file has an optional ``[scene]`` table and one ``[[objects]]`` table per
+object. Poses and joint geometry are in the world frame at joint coordinate
+``q = 0``; angles are radians, lengths metres, masses kilograms::
+
+    [scene]
+    name = "wall-and-door"
+
+    [[objects]]
+    name = "door"
+    shape = "box"
+    size = [0.45, 0.03, 1.0]        # half-extents for a box [m]
+    pos = [0.0, 0.0, 1.0]
+    kind = "prismatic"
+    axis = [1.0, 0.0, 0.0]
+    lower = -0.3
+    upper = 0.6
+    frictionloss = 4.0              # [N] (prismatic) or [N m] (revolute)
+    mass = 20.0
+"""
+
+import math
+import tomllib
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from dofscout.errors import SceneError
+
+__all__ = [
+    "KINDS",
+    "SHAPES",
+    "ObjectSpec",
+    "SceneOptions",
+    "SceneSpec",
+    "load_scene_spec",
+    "parse_scene_spec",
+]
+
+#: Object kinds a scene file may declare.
+KINDS: tuple[str, ...] = ("static", "revolute", "prismatic", "free")
+#: Geometric primitives a scene file may use, with the number of size values each takes.
+SHAPES: dict[str, int] = {"box": 3, "cylinder": 2, "capsule": 2, "sphere": 1}
+
+Vec3 = tuple[float, float, float]
+
+
+class ObjectSpec(BaseModel):
+    """One object of a scene: a rigid primitive, optionally on one joint.
+
+    Attributes:
+        name: unique object name.
+        shape: one of :data:`SHAPES`.
+        size: MuJoCo primitive size: box half-extents (3), cylinder or capsule
+            (radius, half-length), sphere (radius) [m].
+        pos: shape (3,), centre of the primitive in the world at q = 0 [m].
+        euler: shape (3,), orientation as extrinsic x-y-z Euler angles [rad].
+        rgba: colour, each channel in [0, 1].
+        kind: one of :data:`KINDS`.
+        axis: shape (3,), joint axis in the world (revolute, prismatic).
+        anchor: shape (3,), a point on the hinge line in the world [m]
+            (revolute; ignored otherwise).
+        lower: lower joint limit [rad or m].
+        upper: upper joint limit [rad or m].
+        damping: viscous joint damping [N s/m or N m s/rad].
+        frictionloss: dry joint friction [N or N m].
+        mass: mass of a moving object [kg].
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    name: str = Field(min_length=1)
+    shape: Literal["box", "cylinder", "capsule", "sphere"]
+    size: tuple[float, ...]
+    pos: Vec3
+    euler: Vec3 = (0.0, 0.0, 0.0)
+    rgba: tuple[float, float, float, float] = (0.7, 0.7, 0.7, 1.0)
+    kind: Literal["static", "revolute", "prismatic", "free"]
+    axis: Vec3 | None = None
+    anchor: Vec3 | None = None
+    lower: float | None = None
+    upper: float | None = None
+    damping: float = Field(default=0.0, ge=0.0)
+    frictionloss: float = Field(default=0.0, ge=0.0)
+    mass: float | None = Field(default=None, gt=0.0)
+
+    @model_validator(mode="after")
+    def _check(self) -> "ObjectSpec":
+        n = SHAPES[self.shape]
+        if len(self.size) != n:
+            raise ValueError(f"field 'size': a {self.shape} takes {n} values, got {len(self.size)}")
+        if any(not (s > 0.0 and math.isfinite(s)) for s in self.size):
+            raise ValueError("field 'size': every value must be positive and finite")
+        if any(not 0.0 <= c <= 1.0 for c in self.rgba):
+            raise ValueError("field 'rgba': every channel must lie in [0, 1]")
+        if self.kind != "static" and self.mass is None:
+            raise ValueError(f"field 'mass': required for a {self.kind} object (a mass > 0 [kg])")
+        if self.kind in ("revolute", "prismatic"):
+            self._check_joint()
+        return self
+
+    def _check_joint(self) -> None:
+        for name in ("axis", "lower", "upper"):
+            if getattr(self, name) is None:
+                raise ValueError(f"field '{name}': required for a {self.kind} object")
+        if self.kind == "revolute" and self.anchor is None:
+            raise ValueError("field 'anchor': required for a revolute object (a hinge point [m])")
+        assert self.axis is not None and self.lower is not None and self.upper is not None
+        if math.hypot(*self.axis) < 1e-9:
+            raise ValueError("field 'axis': must be a non-zero vector")
+        if not self.lower < self.upper:
+            raise ValueError(
+                f"fields 'lower', 'upper': need lower < upper, got {self.lower} >= {self.upper}"
+            )
+        if not self.lower <= 0.0 <= self.upper:
+            raise ValueError(
+                "fields 'lower', 'upper': the pose is given at q = 0, "
+                "which must lie in [lower, upper]"
+            )
+
+
+class SceneOptions(BaseModel):
+    """Scene-wide settings.
+
+    Attributes:
+        name: the scene's name.
+        timestep: physics step [s]; 1/300 s makes the 30 Hz sensor period 10 steps.
+        floor: whether to add a ground plane at z = 0.
+        ball_start: shape (3,), where the flying ball waits [m]; ``None`` puts it
+            above the scene's centre.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    name: str = "scene"
+    timestep: float = Field(default=1.0 / 300.0, gt=0.0, le=0.01)
+    floor: bool = True
+    ball_start: Vec3 | None = None
+
+
+class SceneSpec(BaseModel):
+    """A whole scene file.
+
+    Attributes:
+        scene: scene-wide settings.
+        objects: the objects, at least one, with unique names.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    scene: SceneOptions = SceneOptions()
+    objects: tuple[ObjectSpec, ...] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _unique(self) -> "SceneSpec":
+        seen: set[str] = set()
+        for obj in self.objects:
+            if obj.name in seen:
+                raise ValueError(f"object '{obj.name}': field 'name': names must be unique")
+            if obj.name.startswith("dofscout_"):
+                raise ValueError(
+                    f"object '{obj.name}': field 'name': the prefix 'dofscout_' is reserved"
+                )
+            seen.add(obj.name)
+        return self
+
+
+def _describe(error: Any, raw: dict[str, Any]) -> str:
+    """One line naming the object and field of a pydantic error."""
+    loc = list(error.get("loc", ()))
+    msg = str(error.get("msg", "invalid")).removeprefix("Value error, ")
+    where = ""
+    if len(loc) >= 2 and loc[0] == "objects" and isinstance(loc[1], int):
+        objs = raw.get("objects")
+        name = None
+        if isinstance(objs, list) and loc[1] < len(objs) and isinstance(objs[loc[1]], dict):
+            name = objs[loc[1]].get("name")
+        where = f"object '{name}'" if name else f"object #{loc[1] + 1}"
+        loc = loc[2:]
+    elif loc:
+        where = f"table '{loc[0]}'"
+        loc = loc[1:]
+    field = [str(p) for p in loc if not isinstance(p, int)]
+    if error.get("type") == "missing" and field:
+        msg = "missing required field"
+    parts = [p for p in (where, f"field '{field[0]}'" if field else "") if p]
+    if error.get("type") == "literal_error" and field and field[0] == "kind":
+        msg = f"unknown kind; allowed: {', '.join(KINDS)}"
+    if error.get("type") == "literal_error" and field and field[0] == "shape":
+        msg = f"unknown shape; allowed: {', '.join(SHAPES)}"
+    return ": ".join([*parts, msg])
+
+
+def parse_scene_spec(raw: dict[str, Any], source: str = "<scene>") -> SceneSpec:
+    """Validate a parsed TOML document as a scene.
+
+    Args:
+        raw: the TOML document as a dict.
+        source: the file name used in error messages.
+
+    Returns:
+        The validated scene.
+
+    Raises:
+        SceneError: one line naming the file, object, field and what is allowed.
+    """
+    try:
+        return SceneSpec.model_validate(raw)
+    except ValidationError as exc:
+        raise SceneError(f"{source}: {_describe(exc.errors()[0], raw)}") from None
+
+
+def load_scene_spec(path: str | Path) -> SceneSpec:
+    """Read and validate a TOML scene file.
+
+    Raises:
+        SceneError: the file is missing, not TOML, or not a valid scene.
+    """
+    path = Path(path)
+    try:
+        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise SceneError(f"{path}: cannot read scene file ({exc.strerror})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise SceneError(f"{path}: not valid TOML ({exc})") from None
+    return parse_scene_spec(raw, str(path))

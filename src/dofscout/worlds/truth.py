@@ -1,0 +1,139 @@
+"""Ground truth of a compiled model: what joins each object to the world.
+
+Kept apart from what the agent perceives (:mod:`dofscout.worlds.objects`):
+only evaluation code and ``dofscout scene check`` read it.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dofscout.worlds._mj import mujoco
+
+__all__ = ["GROUND_TRUTH_KINDS", "GroundTruth", "ground_truth"]
+
+#: Every kind :func:`ground_truth` reports.
+GROUND_TRUTH_KINDS: tuple[str, ...] = ("static", "revolute", "prismatic", "free", "compound")
+
+_KIND_OF_JOINT = {
+    int(mujoco.mjtJoint.mjJNT_HINGE): "revolute",
+    int(mujoco.mjtJoint.mjJNT_SLIDE): "prismatic",
+    int(mujoco.mjtJoint.mjJNT_FREE): "free",
+}
+
+
+@dataclass(frozen=True)
+class GroundTruth:
+    """How one object is joined to the world, at the model's initial state.
+
+    Attributes:
+        name: the object's name.
+        body: MuJoCo body id.
+        kind: one of :data:`GROUND_TRUTH_KINDS`: ``static`` (no joint between
+            the body and the world), ``revolute`` (one hinge), ``prismatic``
+            (one slide), ``free`` (one free joint), ``compound`` (anything else).
+        joints: ids of every joint between the body and the world.
+        joint: the single joint's id (revolute, prismatic, free), else ``None``.
+        joint_name: its name, or ``""``.
+        axis_world: shape (3,), unit joint axis in the world (revolute,
+            prismatic), else ``None``.
+        anchor_world: shape (3,), a point on the joint axis in the world [m]
+            (revolute, prismatic), else ``None``.
+        lower: lower limit [rad or m]; ``-inf`` when unlimited, ``nan`` when
+            there is no 1-DOF joint.
+        upper: upper limit [rad or m], likewise.
+        damping: viscous damping [N s/m or N m s/rad], ``nan`` without a 1-DOF joint.
+        frictionloss: dry friction [N or N m], ``nan`` without a 1-DOF joint.
+        inertia: effective inertia of the joint coordinate at the initial
+            state, armature included [kg or kg m^2], ``nan`` without a 1-DOF joint.
+    """
+
+    name: str
+    body: int
+    kind: str
+    joints: tuple[int, ...]
+    joint: int | None
+    joint_name: str
+    axis_world: NDArray[np.float64] | None
+    anchor_world: NDArray[np.float64] | None
+    lower: float
+    upper: float
+    damping: float
+    frictionloss: float
+    inertia: float
+
+    @property
+    def friction_decel(self) -> float:
+        """Friction as the point-mass model's Coulomb deceleration, frictionloss / inertia.
+
+        Returns:
+            Deceleration [rad/s^2 or m/s^2]; ``nan`` without a 1-DOF joint.
+        """
+        return self.frictionloss / self.inertia if self.inertia > 0 else math.nan
+
+
+def _chain_joints(model: "mujoco.MjModel", body: int) -> tuple[int, ...]:
+    joints: list[int] = []
+    b = body
+    while b > 0:
+        start, n = int(model.body_jntadr[b]), int(model.body_jntnum[b])
+        joints.extend(range(start, start + n))
+        b = int(model.body_parentid[b])
+    return tuple(joints)
+
+
+def ground_truth(
+    model: "mujoco.MjModel", data: "mujoco.MjData", body: int, name: str
+) -> GroundTruth:
+    """Extract the ground truth of one body.
+
+    Args:
+        model: compiled model.
+        data: data after ``mj_forward`` at the initial state.
+        body: body id.
+        name: object name to record.
+
+    Returns:
+        The body's ground truth; limits are in radians (MuJoCo converts an
+        MJCF's degrees when compiling).
+    """
+    joints = _chain_joints(model, body)
+    kind = "static"
+    if len(joints) == 1:
+        kind = _KIND_OF_JOINT.get(int(model.jnt_type[joints[0]]), "compound")
+    elif joints:
+        kind = "compound"
+    nan = math.nan
+    if kind not in ("revolute", "prismatic"):
+        joint = joints[0] if kind == "free" else None
+        jname = (
+            mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, joint) if joint is not None else ""
+        )
+        return GroundTruth(
+            name, body, kind, joints, joint, jname or "", None, None, nan, nan, nan, nan, nan
+        )
+    j = joints[0]
+    dof = int(model.jnt_dofadr[j])
+    full = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, full)
+    if model.jnt_limited[j]:
+        lower, upper = (float(v) for v in model.jnt_range[j])
+    else:
+        lower, upper = -math.inf, math.inf
+    return GroundTruth(
+        name=name,
+        body=body,
+        kind=kind,
+        joints=joints,
+        joint=j,
+        joint_name=mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) or "",
+        axis_world=np.array(data.xaxis[j], dtype=float),
+        anchor_world=np.array(data.xanchor[j], dtype=float),
+        lower=lower,
+        upper=upper,
+        damping=float(model.dof_damping[dof]),
+        frictionloss=float(model.dof_frictionloss[dof]),
+        inertia=float(full[dof, dof]),
+    )
