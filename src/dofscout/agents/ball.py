@@ -45,7 +45,8 @@ class FlyingBall(Agent):
         """Current ball centre, shape (3,) [m]."""
         return np.array(self.world.data.mocap_pos[self.world.effector_mocap], dtype=float)
 
-    def _place(self, position: FloatArray) -> None:
+    def place(self, position: FloatArray) -> None:
+        """Put the ball at ``position``, shape (3,) [m], at once."""
         w = self.world
         w.data.mocap_pos[w.effector_mocap] = position
         mujoco.mj_kinematics(w.model, w.data)

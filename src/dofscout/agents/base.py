@@ -35,8 +35,8 @@ class Agent(ABC):
         """Current effector position, shape (3,) [m]."""
 
     @abstractmethod
-    def _place(self, position: FloatArray) -> None:
-        """Put the effector at ``position`` (no physics is stepped)."""
+    def place(self, position: FloatArray) -> None:
+        """Put the effector at ``position`` at once: no planning, no physics stepped."""
 
     def plan(self, target: Sequence[float] | FloatArray, start: FloatArray | None = None) -> Path:
         """The path the mover would take to ``target`` from ``start`` (default: here)."""
@@ -57,7 +57,7 @@ class Agent(ABC):
             target when the path is blocked (compare :attr:`position`).
         """
         path = self.plan(target)
-        self._place(path.waypoints[-1])
+        self.place(path.waypoints[-1])
         return path.length / self.speed
 
     def follow(self, waypoints: FloatArray) -> float:

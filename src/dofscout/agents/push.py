@@ -275,6 +275,28 @@ def _simulate(
     )
 
 
+def _show_travel(
+    world: World,
+    ball: FlyingBall,
+    route: FloatArray,
+    rate: float,
+    on_sample: Callable[[World, float], None],
+) -> None:
+    """Call ``on_sample`` along the route at ``rate``, with times before contact (< 0)."""
+    legs = np.diff(route, axis=0)
+    lengths = np.linalg.norm(legs, axis=1)
+    total = float(lengths.sum())
+    n = int(total / ball.speed * rate)
+    ends = np.concatenate([[0.0], np.cumsum(lengths)])
+    for i in range(n):
+        s = i * ball.speed / rate
+        j = min(int(np.searchsorted(ends, s, side="right")) - 1, len(legs) - 1)
+        frac = (s - ends[j]) / max(float(lengths[j]), 1e-12)
+        ball.place(route[j] + frac * legs[j])
+        on_sample(world, s / ball.speed - total / ball.speed)
+    ball.place(route[0])
+
+
 def push(
     world: World,
     object_name: str,
@@ -307,6 +329,8 @@ def push(
     m, d = world.model, world.data
     obj = world.object(object_name)
     contact = sample_contact(world, obj.name, rng, ball, config)
+    if on_sample is not None:
+        _show_travel(world, ball, contact.route, config.sensor_rate, on_sample)
     travel = ball.follow(contact.route[1:])
     mujoco.mj_forward(m, d)
     gt = world.truth[obj.name]

@@ -16,7 +16,7 @@ __all__ = ["main"]
 
 # One module per command group; handlers import heavy libraries lazily so
 # that `dofscout --help` stays fast.
-_COMMAND_MODULES: tuple[str, ...] = ("toy",)
+_COMMAND_MODULES: tuple[str, ...] = ("toy", "scene", "push", "render")
 
 
 def build_parser() -> argparse.ArgumentParser:

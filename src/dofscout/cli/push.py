@@ -1,0 +1,59 @@
+"""``dofscout push SCENE OBJECT``: push one object once and write its observed trajectory."""
+
+import argparse
+import sys
+from pathlib import Path
+
+__all__ = ["register"]
+
+
+def register(subparsers: "argparse._SubParsersAction[argparse.ArgumentParser]") -> None:
+    """Add ``push``."""
+    p = subparsers.add_parser(
+        "push",
+        help="push one object with the flying ball and write the observed trajectory",
+        description="Push OBJECT of SCENE once (fixed force towards its centre of mass at a "
+        "random surface point) and write the noisy pose trajectory as text: "
+        "'t x y z qx qy qz qw' per line after '#' header lines.",
+    )
+    p.add_argument("scene", metavar="SCENE", help="shipped scene name, .toml or .xml file")
+    p.add_argument("object", metavar="OBJECT", help="object name (see `dofscout scene check`)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--force", type=float, default=None, help="push force [N] (default 150)")
+    p.add_argument("--duration", type=float, default=None, help="push duration [s] (default 0.1)")
+    p.add_argument("--out", type=Path, default=None, help="output file (default: stdout)")
+    p.add_argument("--exclude", action="append", default=[], metavar="PREFIX",
+                   help="drop bodies by name prefix (repeatable)")  # fmt: skip
+    p.set_defaults(func=_push)
+
+
+def _push(args: argparse.Namespace) -> int:
+    # Heavy imports only when the command runs.
+    import dataclasses  # noqa: PLC0415
+
+    import numpy as np  # noqa: PLC0415
+
+    from dofscout.agents import PushConfig, push  # noqa: PLC0415
+    from dofscout.agents.trajectory_text import interaction_to_text  # noqa: PLC0415
+    from dofscout.errors import ConfigError  # noqa: PLC0415
+    from dofscout.worlds import load_world  # noqa: PLC0415
+
+    config = PushConfig()
+    changes = {
+        k: v for k, v in (("force", args.force), ("duration", args.duration)) if v is not None
+    }
+    config = dataclasses.replace(config, **changes)
+    world = load_world(args.scene, exclude=args.exclude)
+    world.object(args.object)  # an unknown name fails before anything runs
+    interaction = push(world, args.object, np.random.default_rng(args.seed), config)
+    text = interaction_to_text(interaction, {"scene": world.name, "seed": args.seed})
+    if args.out is None:
+        sys.stdout.write(text)
+    else:
+        try:
+            args.out.write_text(text, encoding="utf-8")
+        except OSError as exc:
+            raise ConfigError(f"{args.out}: cannot write ({exc.strerror})") from None
+        print(f"{args.out}: {len(interaction.t)} poses, moved={str(interaction.moved).lower()}",
+              file=sys.stderr)  # fmt: skip
+    return 0

@@ -1,0 +1,92 @@
+"""``dofscout scene check PATH``: list a scene's explorable objects and their ground truth."""
+
+import argparse
+import json
+import math
+from typing import Any
+
+__all__ = ["register"]
+
+
+def register(subparsers: "argparse._SubParsersAction[argparse.ArgumentParser]") -> None:
+    """Add ``scene check``."""
+    scene = subparsers.add_parser("scene", help="inspect scenes")
+    sub = scene.add_subparsers(dest="scene_command", required=True, metavar="SUBCOMMAND")
+    check = sub.add_parser(
+        "check",
+        help="list every explorable object with its ground-truth joint",
+        description="Read a TOML scene, a shipped scene name, or any MJCF file and list every "
+        "object with its ground truth (limits in radians or metres, axes in the world frame).",
+    )
+    check.add_argument("path", metavar="PATH", help="shipped scene name, .toml or .xml file")
+    check.add_argument(
+        "--exclude", action="append", default=[], metavar="PREFIX",
+        help="drop bodies whose name starts with PREFIX, with their subtrees (repeatable)",
+    )  # fmt: skip
+    check.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    check.set_defaults(func=_check)
+
+
+def _num(v: float) -> float | None:
+    return None if math.isnan(v) else v
+
+
+def _vec(a: Any) -> list[float] | None:
+    return None if a is None else [round(float(x), 6) for x in a]
+
+
+def _show_vec(a: list[float] | None) -> str:
+    return "-" if a is None else " ".join(f"{x:6.3f}" for x in a)
+
+
+def _show_num(v: float | None) -> str:
+    return "-" if v is None else f"{v:8.4g}"
+
+
+def _row(gt: Any) -> dict[str, Any]:
+    vec = _vec
+    return {
+        "name": gt.name,
+        "body": gt.body,
+        "kind": gt.kind,
+        "joint": gt.joint_name or None,
+        "axis_world": vec(gt.axis_world),
+        "anchor_world": vec(gt.anchor_world),
+        # JSON has no infinity: an unlimited joint reports null.
+        "lower": None if math.isinf(gt.lower) else _num(gt.lower),
+        "upper": None if math.isinf(gt.upper) else _num(gt.upper),
+        "damping": _num(gt.damping),
+        "frictionloss": _num(gt.frictionloss),
+        "inertia": _num(gt.inertia),
+        "friction_decel": _num(gt.friction_decel),
+    }
+
+
+def _check(args: argparse.Namespace) -> int:
+    from dofscout.worlds import load_world  # noqa: PLC0415  (MuJoCo loads only when used)
+
+    world = load_world(args.path, exclude=args.exclude)
+    rows = [_row(world.truth[o.name]) for o in world.objects]
+    if args.json:
+        print(
+            json.dumps(
+                {"scene": world.name, "source": str(world.source), "objects": rows}, indent=2
+            )
+        )
+        return 0
+    joints = sum(r["kind"] in ("revolute", "prismatic") for r in rows)
+    print(f"scene {world.name}: {len(rows)} objects, {joints} one-DOF joints")
+    head = f"{'name':20s} {'body':>4s} {'kind':9s} {'axis_world':>20s} {'anchor_world':>22s} "
+    print(head + f"{'lower':>8s} {'upper':>8s} {'damping':>8s} {'friction':>8s} {'decel':>7s}")
+    for r in rows:
+        cells = [
+            f"{r['name'][:20]:20s}",
+            f"{r['body']:4d}",
+            f"{r['kind']:9s}",
+            f"{_show_vec(r['axis_world']):>20s}",
+            f"{_show_vec(r['anchor_world']):>22s}",
+            *(f"{_show_num(r[k]):>8s}" for k in ("lower", "upper", "damping", "frictionloss")),
+            f"{_show_num(r['friction_decel']):>7s}",
+        ]
+        print(" ".join(cells))
+    return 0
