@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 
 from dofscout.belief import BeliefConfig, SceneBelief
+from dofscout.belief.entropy import hybrid_entropy
 from dofscout.errors import ConfigError
 from dofscout.observation import Observation
 from dofscout.strategies import (
@@ -12,6 +13,7 @@ from dofscout.strategies import (
     expected_change_of_entropy,
     make_strategy,
 )
+from dofscout.strategies.information import eig_reference
 from dofscout.worlds.toy import make_toy_world
 
 
@@ -112,3 +114,20 @@ def test_oracle_needs_peek():
         make_strategy("oracle").select(
             SceneBelief(["a"]), np.random.default_rng(0), SelectionContext()
         )
+
+
+@pytest.mark.parametrize("measure", ["paper", "chain"])
+def test_compiled_kernels_match_numpy_reference(measure):
+    world = make_toy_world("random:300", noise=0.2, seed=5)
+    b = SceneBelief(world.names, BeliefConfig(measure=measure))
+    rng = np.random.default_rng(2)
+    for i in rng.integers(300, size=900):
+        b.update(world.observe(int(i)))
+    ref = hybrid_entropy(
+        b.p_static(), b.p_joint_given_movable(), b.theta_sd(), measure=measure, delta=0.01
+    )
+    np.testing.assert_allclose(b.entropies(), ref, atol=1e-10)
+    model = MeasurementModel(noise=0.2, theta_cov=np.tile(0.3 * np.eye(3), (2, 1, 1)))
+    np.testing.assert_allclose(
+        expected_change_of_entropy(b, model), eig_reference(b, model), atol=1e-10
+    )

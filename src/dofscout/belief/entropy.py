@@ -28,7 +28,8 @@
     H_Δ is the Shannon entropy of the Gaussian discretized into bins of width
     Δ centred on its mean (per parameter, summed): it is ≥ 0, tends to 0 as
     σ/Δ → 0, and equals ½·log(2πe σ²/Δ²) + 1/(24 σ²/Δ²) to within 1e-6 for
-    σ ≥ 8Δ (computed by the direct sum below that). A variable that does not exist (J = nil) contributes exactly 0.
+    σ ≥ 8Δ (computed by the direct sum below that). A variable that does not
+    exist (J = nil) contributes exactly 0.
     Every term is a Shannon entropy of a discrete variable, so the terms are
     commensurable — our answer to the paper's closing remark that discrete and
     differential entropies are hard to compare.

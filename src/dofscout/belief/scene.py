@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 
 from dofscout.belief.entropy import ENTROPY_MEASURES, EntropyMeasure, entropy_terms
 from dofscout.belief.gaussian import conjugate_update
+from dofscout.belief.kernels import entropy_kernel
 from dofscout.errors import ConfigError
 from dofscout.observation import JOINT_TYPES, Observation
 
@@ -139,8 +140,20 @@ class SceneBelief:
         )
 
     def entropies(self, measure: EntropyMeasure | None = None) -> FloatArray:
-        """Shape (n,), each object's entropy [nats] under ``measure`` (default: config's)."""
-        return self.entropy_terms(measure)["total"]
+        """Shape (n,), each object's entropy [nats] under ``measure`` (default: config's).
+
+        Computed by the compiled kernel; :meth:`entropy_terms` is the NumPy
+        reference with every term.
+        """
+        c = self.config
+        return entropy_kernel(
+            self.object_counts,
+            self.joint_counts,
+            self.theta_sd(),
+            measure=measure or c.measure,
+            sigma_nil=c.sigma_nil,
+            delta=np.asarray(c.delta, dtype=float),
+        )
 
     def total_entropy(self, measure: EntropyMeasure | None = None) -> float:
         """Σ_i H(object i) [nats], the quantity the exploration minimises (Eq. 1)."""

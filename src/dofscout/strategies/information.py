@@ -5,6 +5,7 @@ from numpy.typing import NDArray
 
 from dofscout.belief.entropy import hybrid_entropy
 from dofscout.belief.gaussian import posterior_covariance
+from dofscout.belief.kernels import eig_kernel
 from dofscout.belief.scene import SceneBelief
 from dofscout.strategies.base import (
     MeasurementModel,
@@ -17,6 +18,7 @@ from dofscout.strategies.base import (
 __all__ = [
     "ExpectedChangeStrategy",
     "MaxEntropyStrategy",
+    "eig_reference",
     "expected_change_of_entropy",
     "outcome_probabilities",
 ]
@@ -38,7 +40,26 @@ def outcome_probabilities(belief: SceneBelief, noise: float) -> FloatArray:
 
 
 def expected_change_of_entropy(belief: SceneBelief, model: MeasurementModel) -> FloatArray:
-    """Eq. 8 for every object: H(b_i) − E_o[H(b_i | o)], computed exactly.
+    """Eq. 8 for every object, by the compiled kernel (see :func:`eig_reference`).
+
+    Returns:
+        shape (n,), the expected decrease of each object's entropy [nats].
+    """
+    c = belief.config
+    return eig_kernel(
+        belief.object_counts,
+        belief.joint_counts,
+        belief.theta_cov,
+        np.ascontiguousarray(model.theta_cov, dtype=float),
+        float(model.noise),
+        measure=c.measure,
+        sigma_nil=c.sigma_nil,
+        delta=np.asarray(c.delta, dtype=float),
+    )
+
+
+def eig_reference(belief: SceneBelief, model: MeasurementModel) -> FloatArray:
+    """Eq. 8 for every object: H(b_i) − E_o[H(b_i | o)], computed exactly in NumPy.
 
     The three outcomes are enumerated with their predictive probabilities
     under the belief and the noise model, and each hypothetical belief is the

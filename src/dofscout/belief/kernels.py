@@ -1,0 +1,204 @@
+"""Compiled kernels for the hot paths: every object's entropy, and Eq. 8.
+
+The NumPy functions in :mod:`dofscout.belief.entropy` are the reference (and
+return each term); these numba kernels compute the same totals in one pass
+over the objects without temporaries, which is what a strategy scoring
+10,000 objects per decision needs. Tests check both agree.
+"""
+
+import math
+from typing import Any
+
+import numba
+import numpy as np
+from numpy.typing import NDArray
+
+from dofscout.belief.entropy import _N_RHO, _N_W, _RHO_MAX, _RHO_MIN, _mixture_table
+
+__all__ = ["MEASURE_CODES", "eig_kernel", "entropy_kernel"]
+
+FloatArray = NDArray[np.float64]
+MEASURE_CODES = {"paper": 0, "chain": 1}
+_HALF_LOG_2PI_E = 0.5 * np.log(2.0 * np.pi * np.e)
+_DRHO = (_RHO_MAX - _RHO_MIN) / (_N_RHO - 1)
+
+_jit: Any = numba.njit(cache=True, fastmath=False, nogil=True)
+
+
+@_jit
+def _xlogx(p: float) -> float:
+    return p * np.log(p) if p > 0.0 else 0.0
+
+
+@_jit
+def _nil_mix(w: float, sigma: float, sigma_nil: float, table: FloatArray) -> float:
+    rho = np.log(sigma / sigma_nil)
+    rho_c = min(max(rho, _RHO_MIN), _RHO_MAX)
+    u = np.arccos(min(max(1.0 - 2.0 * w, -1.0), 1.0)) / np.pi * (_N_W - 1)
+    i = min(max(int(np.floor(u)), 0), _N_W - 2)
+    fu = u - i
+    r = (rho_c - _RHO_MIN) / _DRHO
+    j = min(max(int(np.floor(r)), 0), _N_RHO - 2)
+    fr = r - j
+    g = (
+        (1 - fu) * (1 - fr) * table[i, j]
+        + fu * (1 - fr) * table[i + 1, j]
+        + (1 - fu) * fr * table[i, j + 1]
+        + fu * fr * table[i + 1, j + 1]
+    )
+    return np.log(sigma_nil) + g + w * (rho - rho_c)
+
+
+@_jit
+def _ndtr(x: float) -> float:
+    return 0.5 * (1.0 + math.erf(x / np.sqrt(2.0)))
+
+
+@_jit
+def _quantized(sigma: float, delta: float) -> float:
+    r = sigma / delta
+    if r >= 8.0:
+        return _HALF_LOG_2PI_E + np.log(r) + 1.0 / (24.0 * r * r)
+    r = max(r, 1e-12)
+    h = 0.0
+    for k in range(-70, 71):
+        p = _ndtr((k + 0.5) / r) - _ndtr((k - 0.5) / r)
+        h -= _xlogx(min(max(p, 0.0), 1.0))
+    return max(h, 0.0)
+
+
+@_jit
+def _entropy(
+    ps: float,
+    pr: float,
+    sd: FloatArray,
+    measure: int,
+    sigma_nil: float,
+    delta: FloatArray,
+    table: FloatArray,
+) -> float:
+    """One object's entropy; sd has shape (2, 3)."""
+    pm = 1.0 - ps
+    h = -_xlogx(ps) - _xlogx(pm)
+    w = (pm * pr, pm * (1.0 - pr))
+    if measure == 0:
+        h += pm * (-_xlogx(ps) - _xlogx(w[0]) - _xlogx(w[1]))
+        for k in range(2):
+            for d in range(3):
+                h += w[k] * _nil_mix(w[k], sd[k, d], sigma_nil, table)
+    else:
+        h += pm * (-_xlogx(pr) - _xlogx(1.0 - pr))
+        for k in range(2):
+            for d in range(3):
+                h += w[k] * _quantized(sd[k, d], delta[d])
+    return h
+
+
+@_jit
+def _entropies(oc, jc, sd, measure, sigma_nil, delta, table):
+    n = oc.shape[0]
+    out = np.empty(n)
+    for i in range(n):
+        ps = oc[i, 0] / (oc[i, 0] + oc[i, 1])
+        pr = jc[i, 0] / (jc[i, 0] + jc[i, 1])
+        out[i] = _entropy(ps, pr, sd[i], measure, sigma_nil, delta, table)
+    return out
+
+
+@_jit
+def _posterior_diag(cov, meas):
+    """diag(Σ − Σ(Σ + R)⁻¹Σ) for 3×3 matrices, by an explicit inverse."""
+    s = cov + meas
+    a, b, c = s[0, 0], s[0, 1], s[0, 2]
+    d, e, f = s[1, 0], s[1, 1], s[1, 2]
+    g, h, k = s[2, 0], s[2, 1], s[2, 2]
+    det = a * (e * k - f * h) - b * (d * k - f * g) + c * (d * h - e * g)
+    inv = np.empty((3, 3))
+    inv[0, 0], inv[0, 1], inv[0, 2] = e * k - f * h, c * h - b * k, b * f - c * e
+    inv[1, 0], inv[1, 1], inv[1, 2] = f * g - d * k, a * k - c * g, c * d - a * f
+    inv[2, 0], inv[2, 1], inv[2, 2] = d * h - e * g, b * g - a * h, a * e - b * d
+    out = np.empty(3)
+    for r in range(3):
+        acc = 0.0
+        for p in range(3):
+            for q in range(3):
+                acc += cov[r, p] * inv[p, q] * cov[q, r]
+        out[r] = max(cov[r, r] - acc / det, 1e-300)
+    return out
+
+
+@_jit
+def _eig(oc, jc, cov, meas, noise, measure, sigma_nil, delta, table):
+    n = oc.shape[0]
+    out = np.empty(n)
+    sd = np.empty((2, 3))
+    sd_k = np.empty((2, 3))
+    for i in range(n):
+        for k in range(2):
+            for d in range(3):
+                sd[k, d] = np.sqrt(cov[i, k, d, d])
+        tot_o = oc[i, 0] + oc[i, 1]
+        tot_j = jc[i, 0] + jc[i, 1]
+        ps = oc[i, 0] / tot_o
+        pr = jc[i, 0] / tot_j
+        h0 = _entropy(ps, pr, sd, measure, sigma_nil, delta, table)
+        p_s = (1.0 - noise) * ps + noise / 3.0
+        p_r = (1.0 - noise) * (1.0 - ps) * pr + noise / 3.0
+        p_p = (1.0 - noise) * (1.0 - ps) * (1.0 - pr) + noise / 3.0
+        h_s = _entropy((oc[i, 0] + 1.0) / (tot_o + 1.0), pr, sd, measure, sigma_nil, delta, table)
+        ps_m = oc[i, 0] / (tot_o + 1.0)
+        expected = p_s * h_s
+        for k in range(2):
+            sd_k[:, :] = sd
+            post = _posterior_diag(cov[i, k], meas[k])
+            for d in range(3):
+                sd_k[k, d] = np.sqrt(post[d])
+            pr_k = (jc[i, 0] + (1.0 if k == 0 else 0.0)) / (tot_j + 1.0)
+            h_k = _entropy(ps_m, pr_k, sd_k, measure, sigma_nil, delta, table)
+            expected += (p_r if k == 0 else p_p) * h_k
+        out[i] = h0 - expected
+    return out
+
+
+def entropy_kernel(
+    object_counts: FloatArray,
+    joint_counts: FloatArray,
+    theta_sd: FloatArray,
+    *,
+    measure: str,
+    sigma_nil: float,
+    delta: FloatArray,
+) -> FloatArray:
+    """Shape (n,), the totals of :func:`dofscout.belief.entropy.hybrid_entropy`."""
+    table, _ = _mixture_table()
+    result: FloatArray = _entropies(
+        object_counts, joint_counts, theta_sd, MEASURE_CODES[measure], sigma_nil, delta, table
+    )
+    return result
+
+
+def eig_kernel(
+    object_counts: FloatArray,
+    joint_counts: FloatArray,
+    theta_cov: FloatArray,
+    meas_cov: FloatArray,
+    noise: float,
+    *,
+    measure: str,
+    sigma_nil: float,
+    delta: FloatArray,
+) -> FloatArray:
+    """Shape (n,), Eq. 8 per object, as :func:`expected_change_of_entropy` defines it."""
+    table, _ = _mixture_table()
+    result: FloatArray = _eig(
+        object_counts,
+        joint_counts,
+        theta_cov,
+        meas_cov,
+        noise,
+        MEASURE_CODES[measure],
+        sigma_nil,
+        delta,
+        table,
+    )
+    return result
