@@ -1,0 +1,240 @@
+"""Joint-dynamics inference: dofscout (emcee, compiled model) against PyMC Metropolis.
+
+Twenty synthetic series (10 doors in rad, 10 drawers in m), bouncing off no
+limit, the upper, the lower or both, sampled at 30 Hz with 2 mm (or 2 mrad)
+noise; the truth is simulated with 10 substeps per sample. Every method sees
+the same data, the same model (``substeps`` model steps per sample) and the
+same priors (the default uniform ones on L, U, F; N(o_0, 0.32²) on p0;
+N(first difference / dt, ·) on v0; U(1e-4, 0.1) on σ).
+
+Where the data inform a parameter: a limit is informed when the true path
+reaches it (checked on the noise-free truth); friction is informed when the
+true speed drops by at least 10 % over the series (every series here). RMSE
+and coverage90 (share of informed parameters whose 5–95 % interval holds the
+truth) use informed parameters only; ``coverage90_all`` uses all three.
+
+PyMC runs as the paper did: Metropolis, 20,000 draws of which 5,000 are
+tuning/burn-in, thin 2, one chain, started at dofscout's MAP search (which its
+time includes). Its likelihood calls the same compiled simulator through a
+PyTensor Op, so the speedup measures the samplers, not Python against numba
+(the paper's original ran a Python loop per evaluation and was slower still).
+
+Usage: ``python benchmarks/bench_dynamics.py --json [--compare-pymc] [--series N]``.
+"""
+
+import argparse
+import json
+import logging
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from dofscout.dynamics import (
+    DEFAULT_UNIFORM_PRIOR,
+    InferenceConfig,
+    build_log_posterior,
+    find_map,
+    infer,
+    simulate,
+    synthetic_series,
+)
+from dofscout.dynamics.diagnostics import effective_sample_size
+from dofscout.dynamics.model import log_likelihood
+
+DT = 1.0 / 30.0
+NOISE = 0.002
+SCENARIOS = ("none", "upper", "lower", "both")
+
+
+@dataclass(frozen=True)
+class Case:
+    """One synthetic series and its truth."""
+
+    kind: str
+    scenario: str
+    theta: np.ndarray  # (lower, upper, friction)
+    p0: float
+    v0: float
+    obs: np.ndarray
+    truth: np.ndarray
+    informed: np.ndarray  # (3,) bool
+
+
+def _hits(row5: tuple[float, float, float, float, float], n: int) -> tuple[bool, bool]:
+    lower, upper = row5[0], row5[1]
+    row = np.array([row5])
+    free_up, free_lo = row.copy(), row.copy()
+    free_up[0, 1], free_lo[0, 0] = np.inf, -np.inf
+    hit_up = simulate(free_up, n, DT, substeps=10)[0].max() > upper
+    hit_lo = simulate(free_lo, n, DT, substeps=10)[0].min() < lower
+    return bool(hit_lo), bool(hit_up)
+
+
+def make_cases(rng: np.random.Generator, count: int = 20) -> list[Case]:
+    cases = []
+    for i in range(count):
+        kind = "door" if i % 2 == 0 else "drawer"
+        scenario = SCENARIOS[(i // 2) % 4]
+        want = (scenario in ("lower", "both"), scenario in ("upper", "both"))
+        while True:
+            if kind == "door":
+                lower, upper = rng.uniform(-1.2, -0.1), rng.uniform(0.3, 1.9)
+                friction, speed = rng.uniform(0.3, 4.0), rng.uniform(0.5, 2.0)
+            else:
+                lower, upper = rng.uniform(-0.6, -0.05), rng.uniform(0.1, 0.8)
+                friction, speed = rng.uniform(0.2, 3.0), rng.uniform(0.2, 1.0)
+            p0 = rng.uniform(lower + 0.02, upper - 0.02)
+            v0 = speed * rng.choice([-1.0, 1.0])
+            n = int(rng.integers(60, 201))
+            if _hits((lower, upper, friction, p0, v0), n) != want:
+                continue
+            obs, truth = synthetic_series(
+                lower, upper, friction, p0=p0, v0=v0, n=n, dt=DT, noise_sd=NOISE, rng=rng
+            )
+            speed_drop = (abs(v0) - abs(np.diff(truth[-2:])[0]) / DT) / abs(v0)
+            informed = np.array([want[0], want[1], speed_drop >= 0.1])
+            theta = np.array([lower, upper, friction])
+            cases.append(Case(kind, scenario, theta, p0, v0, obs, truth, informed))
+            break
+    return cases
+
+
+def score(method: str, results: list[dict], cases: list[Case]) -> dict:
+    err = {k: [] for k in "LUF"}
+    covered, covered_all = [], []
+    for res, case in zip(results, cases, strict=True):
+        inside = (res["q05"] <= case.theta) & (case.theta <= res["q95"])
+        covered_all.extend(inside.tolist())
+        for j, key in enumerate("LUF"):
+            if case.informed[j]:
+                err[key].append(res["mean"][j] - case.theta[j])
+                covered.append(bool(inside[j]))
+    return {
+        "method": method,
+        "seconds_per_series": float(np.median([r["seconds"] for r in results])),
+        "rmse": {k: float(np.sqrt(np.mean(np.square(v)))) if v else None for k, v in err.items()},
+        "coverage90": float(np.mean(covered)),
+        "coverage90_all": float(np.mean(covered_all)),
+        "ess_min": float(np.median([r["ess_min"] for r in results])),
+        "n_informed": {k: len(v) for k, v in err.items()},
+        "series": len(results),
+    }
+
+
+def run_dofscout(
+    cases: list[Case], rng: np.random.Generator, config: InferenceConfig
+) -> list[dict]:
+    infer(cases[0].obs, DT, rng=np.random.default_rng(0), config=config)  # compile / warm caches
+    out = []
+    for case in cases:
+        post = infer(case.obs, DT, rng=rng, config=config)
+        out.append(
+            {
+                "mean": post.mean,
+                "q05": post.quantiles[0],
+                "q95": post.quantiles[-1],
+                "seconds": post.seconds,
+                "ess_min": post.ess_min,
+                "r_hat": post.r_hat,
+            }
+        )
+    return out
+
+
+def run_pymc(cases: list[Case], rng: np.random.Generator, config: InferenceConfig) -> list[dict]:
+    # PyMC is the optional `bench` extra: imported only under --compare-pymc.
+    import pymc as pm  # noqa: PLC0415
+    import pytensor.tensor as pt  # noqa: PLC0415
+    from pytensor.graph.op import Op  # noqa: PLC0415
+
+    logging.getLogger("pymc").setLevel(logging.ERROR)
+
+    class LogLik(Op):
+        itypes = [pt.dvector]
+        otypes = [pt.dscalar]
+
+        def __init__(self, obs: np.ndarray, substeps: int) -> None:
+            self.obs = obs
+            self.substeps = substeps
+
+        def perform(self, node, inputs, outputs):  # noqa: ARG002
+            x = inputs[0]
+            lower, upper, _, p0, _, _ = x
+            ok = lower < upper and lower <= p0 <= upper
+            value = (
+                log_likelihood(x[None, :], self.obs, DT, substeps=self.substeps)[0]
+                if ok
+                else -np.inf
+            )
+            outputs[0][0] = np.asarray(value, dtype=np.float64)
+
+    out = []
+    for case in cases:
+        start = time.perf_counter()
+        post = build_log_posterior(case.obs, DT, config=config)
+        obs = post.obs
+        x_map = find_map(post, rng=rng, config=config)
+        prior = DEFAULT_UNIFORM_PRIOR
+        with pm.Model():
+            lower = pm.Uniform("L", prior.low[0], prior.high[0])
+            upper = pm.Uniform("U", prior.low[1], prior.high[1])
+            friction = pm.Uniform("F", prior.low[2], prior.high[2])
+            p0 = pm.Normal("p0", mu=post.p0_mean, sigma=post.p0_sd)
+            v0 = pm.Normal("v0", mu=post.v0_mean, sigma=post.v0_sd)
+            sigma = pm.Uniform("sigma", post.noise_lo, post.noise_hi)
+            params = pt.stack([lower, upper, friction, p0, v0, sigma])
+            pm.Potential("lik", LogLik(obs, config.substeps)(params))
+            init = dict(zip(("L", "U", "F", "p0", "v0", "sigma"), x_map.tolist(), strict=True))
+            trace = pm.sample(
+                draws=15000,
+                tune=5000,
+                step=pm.Metropolis(),
+                chains=1,
+                cores=1,
+                initvals=init,
+                progressbar=False,
+                compute_convergence_checks=False,
+                random_seed=int(rng.integers(2**31)),
+                return_inferencedata=False,
+            )
+        draws = np.column_stack([trace["L"], trace["U"], trace["F"]])[::2]
+        seconds = time.perf_counter() - start
+        ess = effective_sample_size(draws[:, None, :])
+        out.append(
+            {
+                "mean": draws.mean(axis=0),
+                "q05": np.quantile(draws, 0.05, axis=0),
+                "q95": np.quantile(draws, 0.95, axis=0),
+                "seconds": seconds,
+                "ess_min": float(ess.min()),
+            }
+        )
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--json", action="store_true", help="print JSON lines only")
+    parser.add_argument("--compare-pymc", action="store_true", help="also run PyMC Metropolis")
+    parser.add_argument("--series", type=int, default=20, help="number of synthetic series")
+    parser.add_argument("--seed", type=int, default=2014)
+    args = parser.parse_args()
+    cases = make_cases(np.random.default_rng(args.seed), args.series)
+    config = InferenceConfig()
+    lines = [
+        score("dofscout", run_dofscout(cases, np.random.default_rng(args.seed + 1), config), cases)
+    ]
+    if args.compare_pymc:
+        lines.append(
+            score("pymc", run_pymc(cases, np.random.default_rng(args.seed + 2), config), cases)
+        )
+        lines.append(
+            {"speedup_vs_pymc": lines[1]["seconds_per_series"] / lines[0]["seconds_per_series"]}
+        )
+    for line in lines:
+        print(json.dumps(line) if args.json else json.dumps(line, indent=2))
+
+
+if __name__ == "__main__":
+    main()

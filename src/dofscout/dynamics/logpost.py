@@ -1,0 +1,145 @@
+"""The compiled log posterior over (L, U, F, p0, v0, σ), vectorised over walkers.
+
+One numba call per ensemble step: the prior, the physical constraints and the
+likelihood of every walker (NumPy glue per call cost more than the simulation).
+See :mod:`dofscout.dynamics.inference` for the model and priors.
+"""
+
+from dataclasses import dataclass
+
+import numba as nb
+import numpy as np
+from numpy.typing import NDArray
+
+from dofscout.dynamics.model import _advance
+from dofscout.dynamics.priors import GaussianPrior, ThetaPrior
+
+__all__ = ["LogPosterior"]
+
+FloatArray = NDArray[np.float64]
+
+_UNIFORM = 0
+_GAUSSIAN = 1
+
+
+@nb.njit(cache=True)
+def _log_posterior(  # noqa: PLR0917  # a compiled kernel takes flat arguments
+    x: FloatArray,
+    obs: FloatArray,
+    dt: float,
+    substeps: int,
+    kind: int,
+    vec: FloatArray,
+    mat: FloatArray,
+    hyper: FloatArray,
+) -> FloatArray:
+    m = x.shape[0]
+    n = obs.shape[0]
+    tau = dt / substeps
+    p0_mean, p0_sd, v0_mean, v0_sd, noise_lo, noise_hi = (
+        hyper[0],
+        hyper[1],
+        hyper[2],
+        hyper[3],
+        hyper[4],
+        hyper[5],
+    )
+    half_log_2pi = 0.5 * np.log(2.0 * np.pi)
+    out = np.empty(m)
+    d = np.empty(3)
+    for i in range(m):
+        lo, hi, f, p, v, sigma = x[i, 0], x[i, 1], x[i, 2], x[i, 3], x[i, 4], x[i, 5]
+        if not (f >= 0.0 and lo < hi and lo <= p <= hi and noise_lo <= sigma <= noise_hi):
+            out[i] = -np.inf
+            continue
+        if kind == _UNIFORM:
+            inside = True
+            for j in range(3):
+                if not vec[j] <= x[i, j] <= mat[0, j]:
+                    inside = False
+            if not inside:
+                out[i] = -np.inf
+                continue
+            lp = 0.0
+        else:
+            for j in range(3):
+                d[j] = x[i, j] - vec[j]
+            quad = 0.0
+            for j in range(3):
+                for k in range(3):
+                    quad += d[j] * mat[j, k] * d[k]
+            lp = -0.5 * quad
+        lp -= 0.5 * ((p - p0_mean) / p0_sd) ** 2 + 0.5 * ((v - v0_mean) / v0_sd) ** 2
+        sse = 0.0
+        count = 0
+        for t in range(n):
+            o = obs[t]
+            if not np.isnan(o):
+                r = o - p
+                sse += r * r
+                count += 1
+            p, v = _advance(p, v, f, lo, hi, tau, substeps)
+        out[i] = lp - 0.5 * sse / (sigma * sigma) - count * (np.log(sigma) + half_log_2pi)
+    return out
+
+
+@dataclass(frozen=True)
+class LogPosterior:
+    """Log posterior density, up to a constant, of rows (L, U, F, p0, v0, σ).
+
+    Attributes:
+        obs: shape (n,), the series [rad or m]; NaN = missing.
+        dt: sample interval [s].
+        substeps: model steps per sample.
+        prior: prior over θ = (L, U, F).
+        p0_mean: centre of the p0 prior [rad or m].
+        p0_sd: its sd.
+        v0_mean: centre of the v0 prior [rad/s or m/s].
+        v0_sd: its sd.
+        noise_lo: lower end of the uniform noise-sd prior [rad or m].
+        noise_hi: upper end.
+        sigma_hat: robust estimate of the noise sd from the data [rad or m],
+            used only to scale the search and the initial walkers.
+    """
+
+    obs: FloatArray
+    dt: float
+    substeps: int
+    prior: ThetaPrior
+    p0_mean: float
+    p0_sd: float
+    v0_mean: float
+    v0_sd: float
+    noise_lo: float
+    noise_hi: float
+    sigma_hat: float
+
+    def __post_init__(self) -> None:
+        if isinstance(self.prior, GaussianPrior):
+            kind, vec = _GAUSSIAN, self.prior.mean
+            mat = np.linalg.inv(self.prior.cov)
+        else:
+            kind, vec = _UNIFORM, self.prior.low
+            mat = np.zeros((3, 3))
+            mat[0] = self.prior.high
+        hyper = np.array(
+            [self.p0_mean, self.p0_sd, self.v0_mean, self.v0_sd, self.noise_lo, self.noise_hi]
+        )
+        object.__setattr__(
+            self,
+            "_args",
+            (
+                np.ascontiguousarray(self.obs, dtype=np.float64),
+                float(self.dt),
+                int(self.substeps),
+                kind,
+                np.ascontiguousarray(vec, dtype=np.float64),
+                np.ascontiguousarray(mat, dtype=np.float64),
+                hyper,
+            ),
+        )
+
+    def __call__(self, x: FloatArray) -> FloatArray:
+        """Shape (W, 6) -> (W,) [nats]; −inf outside the support."""
+        args = getattr(self, "_args")  # noqa: B009  # set in __post_init__ of a frozen class
+        return np.asarray(_log_posterior(np.ascontiguousarray(x, dtype=np.float64), *args))

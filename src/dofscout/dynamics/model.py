@@ -1,0 +1,173 @@
+"""The 1-D point-mass model of a joint: Coulomb friction and elastic limits.
+
+Paper Eqs. 10–13, with the time step written out (the paper's Eq. 12 omits
+it). Units: the joint coordinate ``q`` (and ``p``, ``L``, ``U``) is in rad for
+a revolute joint and in m for a prismatic one; ``v`` in rad/s or m/s; ``dt``
+in s; the friction ``F`` is a Coulomb deceleration in rad/s² or m/s².
+
+One step from ``(p_t, v_t)``::
+
+    p_{t+1} = p_t + v_t·dt
+    v_{t+1} = d·sqrt(max(v_t² − 2·F·|v_t|·dt, 0))
+
+so the kinetic energy drops by ``F`` times the distance travelled (the
+original code's friction) and the joint stops after about ``|v0|/F`` seconds.
+``dt`` here is the model step ``τ``; the functions below take the sample
+interval and a number of ``substeps`` per sample (``τ = dt / substeps``):
+when the joint stops within a few samples, one Euler step per sample
+underestimates ``F`` by a factor of about ``1 − F·τ/|v0|``, and a few substeps
+remove most of that bias. The limits are perfectly elastic (Eq. 13, ``d = −1`` at
+a limit): a step that would carry ``p`` past ``U`` ends at ``2·U − p`` with the
+velocity pointing inwards (likewise at ``L``), so the path never leaves
+``[L, U]`` and the turning point is the limit itself rather than the limit
+plus an overshoot of up to ``|v|·dt`` (the original code let ``p`` run past
+the limit, which biases the limit estimate by centimetres at 30 Hz).
+
+Everything is compiled with numba and vectorised over parameter sets: a row
+of the parameter array is one hypothesis ``(L, U, F, p0, v0)``, the first three
+in the order of :data:`dofscout.observation.THETA_NAMES`.
+"""
+
+import numba as nb
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["log_likelihood", "simulate", "simulate_one"]
+
+FloatArray = NDArray[np.float64]
+
+
+@nb.njit(cache=True, inline="always")
+def _step(  # noqa: PLR0917  # a compiled kernel: scalars are cheaper than a packed tuple
+    p: float, v: float, f: float, lo: float, hi: float, dt: float
+) -> tuple[float, float]:
+    """One Euler step with Coulomb friction and elastic reflection at the limits."""
+    p_new = p + v * dt
+    speed2 = v * v - 2.0 * f * abs(v) * dt
+    speed = np.sqrt(speed2) if speed2 > 0.0 else 0.0
+    direction = 1.0 if v >= 0.0 else -1.0
+    # A path that leaves [lo, hi] is folded back in; the loop covers the rare
+    # step longer than the whole range (a huge velocity or a tiny range).
+    for _ in range(8):
+        if p_new > hi:
+            p_new = 2.0 * hi - p_new
+            direction = -1.0
+        elif p_new < lo:
+            p_new = 2.0 * lo - p_new
+            direction = 1.0
+        else:
+            break
+    p_new = min(max(p_new, lo), hi)
+    return p_new, direction * speed
+
+
+@nb.njit(cache=True, inline="always")
+def _advance(  # noqa: PLR0917  # see _step
+    p: float, v: float, f: float, lo: float, hi: float, tau: float, substeps: int
+) -> tuple[float, float]:
+    """``substeps`` steps of length ``tau``: from one sample to the next."""
+    for _ in range(substeps):
+        p, v = _step(p, v, f, lo, hi, tau)
+    return p, v
+
+
+@nb.njit(cache=True)
+def _simulate(params: FloatArray, n: int, dt: float, substeps: int) -> FloatArray:
+    m = params.shape[0]
+    tau = dt / substeps
+    out = np.empty((m, n))
+    for i in range(m):
+        lo = params[i, 0]
+        hi = params[i, 1]
+        f = params[i, 2]
+        p = params[i, 3]
+        v = params[i, 4]
+        for t in range(n):
+            out[i, t] = p
+            p, v = _advance(p, v, f, lo, hi, tau, substeps)
+    return out
+
+
+@nb.njit(cache=True)
+def _log_likelihood(params: FloatArray, obs: FloatArray, dt: float, substeps: int) -> FloatArray:
+    m = params.shape[0]
+    n = obs.shape[0]
+    tau = dt / substeps
+    out = np.empty(m)
+    half_log_2pi = 0.5 * np.log(2.0 * np.pi)
+    for i in range(m):
+        lo = params[i, 0]
+        hi = params[i, 1]
+        f = params[i, 2]
+        p = params[i, 3]
+        v = params[i, 4]
+        sigma = params[i, 5]
+        sse = 0.0
+        count = 0
+        for t in range(n):
+            o = obs[t]
+            # NaN marks a missing sample; the path is still simulated through it.
+            if not np.isnan(o):
+                r = o - p
+                sse += r * r
+                count += 1
+            p, v = _advance(p, v, f, lo, hi, tau, substeps)
+        out[i] = -0.5 * sse / (sigma * sigma) - count * (np.log(sigma) + half_log_2pi)
+    return out
+
+
+def simulate(params: FloatArray, n: int, dt: float, *, substeps: int = 1) -> FloatArray:
+    """Simulate many parameter sets at once.
+
+    Args:
+        params: shape (m, 5) or more columns, rows ``(L, U, F, p0, v0, ...)``:
+            limits ``L <= p0 <= U`` [rad or m], Coulomb deceleration
+            ``F >= 0`` [rad/s² or m/s²], initial position [rad or m], initial
+            velocity [rad/s or m/s]; extra columns are ignored.
+        n: number of samples, the first being ``p0``.
+        dt: sample interval [s].
+        substeps: model steps per sample; the step is ``τ = dt / substeps``.
+
+    Returns:
+        shape (m, n), positions at ``t = 0, dt, …, (n−1)·dt`` [rad or m].
+    """
+    arr = np.ascontiguousarray(params, dtype=np.float64)
+    return np.asarray(_simulate(arr, int(n), float(dt), max(int(substeps), 1)))
+
+
+def simulate_one(
+    lower: float,
+    upper: float,
+    friction: float,
+    *,
+    p0: float,
+    v0: float,
+    n: int,
+    dt: float,
+    substeps: int = 1,
+) -> FloatArray:
+    """Simulate one parameter set; shape (n,) [rad or m]. See :func:`simulate`."""
+    row = np.array([[lower, upper, friction, p0, v0]], dtype=np.float64)
+    return np.asarray(simulate(row, n, dt, substeps=substeps)[0])
+
+
+def log_likelihood(
+    params: FloatArray, obs: FloatArray, dt: float, *, substeps: int = 1
+) -> FloatArray:
+    """Gaussian log-likelihood of a series under many parameter sets (Eq. 10).
+
+    Args:
+        params: shape (m, 6), rows ``(L, U, F, p0, v0, sigma)`` as in
+            :func:`simulate` plus the observation noise sd ``sigma > 0``
+            [rad or m].
+        obs: shape (n,), observed positions [rad or m]; NaN entries are
+            missing samples and add nothing.
+        dt: sample interval [s].
+        substeps: model steps per sample, as in :func:`simulate`.
+
+    Returns:
+        shape (m,), ``log p(obs | params)`` [nats].
+    """
+    arr = np.ascontiguousarray(params, dtype=np.float64)
+    o = np.ascontiguousarray(obs, dtype=np.float64)
+    return np.asarray(_log_likelihood(arr, o, float(dt), max(int(substeps), 1)))
