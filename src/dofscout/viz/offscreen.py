@@ -74,7 +74,7 @@ def default_camera(world: World) -> "mujoco.MjvCamera":
         cam.lookat[:] = 0.5 * (lo + hi)
         radius = 0.5 * float(np.linalg.norm(hi - lo))
         fovy = np.deg2rad(float(world.model.vis.global_.fovy))
-        cam.distance = 1.05 * radius / np.sin(0.5 * fovy)
+        cam.distance = 0.85 * radius / np.sin(0.5 * fovy)
     cam.azimuth = 90.0
     cam.elevation = -38.0
     return cam

@@ -156,8 +156,13 @@ def mjspec_from_scene(scene: SceneSpec) -> "mujoco.MjSpec":
     spec.modelname = scene.scene.name
     spec.compiler.degree = False
     spec.option.timestep = scene.scene.timestep
-    # Shadows need a map large enough for a room.
-    spec.visual.quality.shadowsize = 4096
+    # Software GL (EGL on llvmpipe) pays per sample: no multisampling halves a
+    # frame; a 2048 shadow map is sharp enough for a room and cheaper than 4096.
+    spec.visual.quality.shadowsize = 2048
+    spec.visual.quality.offsamples = 0
+    # Walls facing the camera sideways would be black under the sun alone.
+    spec.visual.headlight.ambient = np.array([0.35, 0.35, 0.35])
+    spec.visual.headlight.diffuse = np.array([0.35, 0.35, 0.35])
     _add_stage(spec, scene)
     for obj in scene.objects:
         _add_object(spec, obj)

@@ -1,0 +1,5 @@
+"""Rendering tests run headless: EGL unless the environment says otherwise."""
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")

@@ -1,0 +1,159 @@
+"""Loading shipped and TOML scenes: physics sanity, ground truth, state, bouncing limits."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from dofscout.cli import main
+from dofscout.errors import SceneError
+from dofscout.worlds import load_world
+from dofscout.worlds._mj import mujoco
+from dofscout.worlds.spec import load_scene_spec
+from dofscout.worlds.world import SHIPPED_SCENES, scene_path
+
+
+@pytest.fixture(scope="module")
+def apartment():
+    return load_world("apartment")
+
+
+@pytest.mark.parametrize("name", SHIPPED_SCENES)
+def test_shipped_scenes_compile_and_step_without_nans(name):
+    world = load_world(name)
+    m, d = world.model, world.data
+    rng = np.random.default_rng(0)
+    d.qvel[:] = rng.normal(scale=2.0, size=m.nv)
+    mujoco.mj_step(m, d, 1500)  # 5 s, with limit hits at 2 rad/s or m/s
+    assert np.all(np.isfinite(d.qpos))
+    assert np.all(np.isfinite(d.qvel))
+    for name_, gt in world.truth.items():
+        if gt.kind in ("revolute", "prismatic"):
+            q = world.joint_q(name_)
+            # Soft limits overshoot a little, never far.
+            assert gt.lower - 0.05 <= q <= gt.upper + 0.05
+
+
+def test_truth_reproduces_the_toml_spec(apartment):
+    spec = load_scene_spec(scene_path("apartment"))
+    assert apartment.names == tuple(o.name for o in spec.objects)
+    for obj in spec.objects:
+        gt = apartment.truth[obj.name]
+        assert gt.kind == obj.kind
+        if obj.kind == "static":
+            assert gt.joint is None
+            assert gt.axis_world is None
+            continue
+        axis = np.asarray(obj.axis) / np.linalg.norm(obj.axis)
+        np.testing.assert_allclose(gt.axis_world, axis, atol=1e-9)
+        assert (gt.lower, gt.upper) == pytest.approx((obj.lower, obj.upper), abs=1e-12)
+        assert gt.damping == pytest.approx(obj.damping)
+        assert gt.frictionloss == pytest.approx(obj.frictionloss)
+        a, b, _ = obj.size
+        if obj.kind == "revolute":
+            np.testing.assert_allclose(gt.anchor_world, obj.anchor, atol=1e-9)
+            # A slab about a vertical edge hinge: m (a^2 + b^2) / 3 + m d^2, d the hinge offset.
+            offset = np.asarray(obj.pos[:2]) - np.asarray(obj.anchor[:2])
+            inertia = obj.mass * (a**2 + b**2) / 3 + obj.mass * float(offset @ offset)
+            assert gt.inertia == pytest.approx(inertia, rel=1e-6)
+        else:
+            assert gt.inertia == pytest.approx(obj.mass, rel=1e-9)
+        assert gt.friction_decel == pytest.approx(obj.frictionloss / gt.inertia)
+
+
+def test_perceived_table_has_no_joint_information(apartment):
+    door = apartment.object("door_left")
+    fields = set(type(door).__dataclass_fields__)
+    assert not fields & {"kind", "joint", "axis_world", "lower", "upper", "frictionloss"}
+    assert door.shape == "box"
+    np.testing.assert_allclose(door.size, [0.43, 0.02, 1.0])
+    np.testing.assert_allclose(door.p_world, [-1.55, 2.5, 1.01])
+    np.testing.assert_allclose(
+        door.aabb_world, [[-1.98, 2.48, 0.01], [-1.12, 2.52, 2.01]], atol=1e-9
+    )
+
+
+def test_state_persists_until_reset(apartment):
+    apartment.reset()
+    gt = apartment.truth["door_left"]
+    dof = apartment.model.jnt_dofadr[gt.joint]
+    apartment.data.qvel[dof] = 1.0
+    mujoco.mj_step(apartment.model, apartment.data, 600)
+    q = apartment.joint_q("door_left")
+    assert q is not None and abs(q) > 0.1
+    p, quat = apartment.pose("door_left")
+    assert apartment.joint_q("door_left") == q  # reading does not move it
+    apartment.reset()
+    assert apartment.joint_q("door_left") == 0.0
+    p0, quat0 = apartment.pose("door_left")
+    np.testing.assert_allclose(p0, [-1.55, 2.5, 1.01], atol=1e-12)
+    np.testing.assert_allclose(quat0, [0, 0, 0, 1], atol=1e-12)
+    assert not np.allclose(p, p0)
+    assert apartment.joint_q("table") is None
+
+
+def _restitution(world, name, speed):
+    """Speed after one limit bounce over speed before it, friction switched off."""
+    world.reset()
+    m, d = world.model, world.data
+    gt = world.truth[name]
+    dof = int(m.jnt_dofadr[gt.joint])
+    saved = float(m.dof_frictionloss[dof]), float(m.dof_damping[dof])
+    m.dof_frictionloss[dof] = 0.0
+    m.dof_damping[dof] = 0.0
+    try:
+        d.qvel[dof] = speed
+        before = None
+        for _ in range(9000):
+            v = float(d.qvel[dof])
+            mujoco.mj_step(m, d)
+            if before is None and np.sign(d.qvel[dof]) != np.sign(speed):
+                before = abs(v)
+            if (
+                before is not None
+                and abs(world.joint_q(name) - np.clip(world.joint_q(name), gt.lower, gt.upper)) == 0
+            ):
+                return abs(float(d.qvel[dof])) / speed
+        raise AssertionError("no bounce")
+    finally:
+        m.dof_frictionloss[dof], m.dof_damping[dof] = saved
+        world.reset()
+
+
+@pytest.mark.parametrize("name", ["door_left", "drawer_low", "sliding_door"])
+@pytest.mark.parametrize("speed", [0.3, 1.0, 3.0])
+def test_limits_bounce_nearly_elastically(apartment, name, speed):
+    e = _restitution(apartment, name, speed)
+    # Damping ratio 0.01 of the limit spring: exp(-0.01 pi) ~ 0.97.
+    assert 0.93 <= e <= 1.0
+
+
+def test_worlds_package_imports_without_mujoco():
+    code = "import sys, dofscout.worlds; assert 'mujoco' not in sys.modules, 'mujoco imported'"
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_unknown_scene_and_format(tmp_path):
+    with pytest.raises(SceneError, match="shipped scene: apartment, wall-and-door"):
+        load_world("kitchen")
+    bad = tmp_path / "scene.obj"
+    bad.write_text("x")
+    with pytest.raises(SceneError, match="unknown scene format"):
+        load_world(bad)
+
+
+def test_scene_check_json_matches_truth(capsys, apartment):
+    assert main(["scene", "check", "apartment", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    rows = {r["name"]: r for r in doc["objects"]}
+    assert set(rows) == set(apartment.names)
+    assert rows["door_right"]["kind"] == "revolute"
+    assert rows["door_right"]["lower"] == pytest.approx(-1.3)
+    assert rows["drawer_low"]["axis_world"] == [0.0, -1.0, 0.0]
+    assert rows["table"]["lower"] is None
+    assert main(["scene", "check", "apartment", "--exclude", "wall"]) == 0
+    out = capsys.readouterr().out
+    assert "wall_back_left" not in out
+    assert "door_left" in out
