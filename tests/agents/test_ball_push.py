@@ -196,3 +196,9 @@ def test_the_mover_is_replaceable(world):
     push(world, "box", np.random.default_rng(0), ball=ball)
     assert mover.calls >= 4  # lift, over, down, in
     assert isinstance(FlyingBall(world).mover, StraightMover)
+
+
+def test_wall_and_door():
+    small = load_world("wall-and-door")
+    assert sum(it.moved for it in _pushes(small, "door")) >= 19
+    assert sum(it.moved for it in _pushes(small, "wall")) <= 1

@@ -157,3 +157,49 @@ def test_scene_check_json_matches_truth(capsys, apartment):
     out = capsys.readouterr().out
     assert "wall_back_left" not in out
     assert "door_left" in out
+
+
+def test_toml_shapes_and_a_free_object(tmp_path):
+    path = tmp_path / "shapes.toml"
+    path.write_text(
+        """
+[scene]
+name = "shapes"
+[[objects]]
+name = "post"
+shape = "cylinder"
+size = [0.1, 0.5]
+pos = [0.0, 0.0, 0.5]
+kind = "static"
+[[objects]]
+name = "bar"
+shape = "capsule"
+size = [0.05, 0.3]
+pos = [1.0, 0.0, 0.5]
+euler = [0.0, 1.5707963, 0.0]
+kind = "prismatic"
+axis = [1.0, 0.0, 0.0]
+lower = -0.2
+upper = 0.2
+mass = 1.0
+[[objects]]
+name = "ball"
+shape = "sphere"
+size = [0.1]
+pos = [-1.0, 0.0, 0.1]
+kind = "free"
+mass = 0.5
+"""
+    )
+    world = load_world(path)
+    assert {n: gt.kind for n, gt in world.truth.items()} == {
+        "post": "static",
+        "bar": "prismatic",
+        "ball": "free",
+    }
+    assert world.object("post").shape == "cylinder"
+    # The capsule lies along x after the Euler turn: its box reaches 0.35 m either side.
+    np.testing.assert_allclose(world.object("bar").aabb_world[:, 0], [0.65, 1.35], atol=1e-6)
+    np.testing.assert_allclose(world.truth["bar"].axis_world, [1, 0, 0], atol=1e-12)
+    mujoco.mj_step(world.model, world.data, 300)
+    assert world.pose("ball")[0][2] == pytest.approx(0.1, abs=0.01)  # rests on the floor
