@@ -203,3 +203,21 @@ mass = 0.5
     np.testing.assert_allclose(world.truth["bar"].axis_world, [1, 0, 0], atol=1e-12)
     mujoco.mj_step(world.model, world.data, 300)
     assert world.pose("ball")[0][2] == pytest.approx(0.1, abs=0.01)  # rests on the floor
+
+
+@pytest.mark.parametrize("name", ["door_left", "door_right", "sliding_door", "drawer_low"])
+def test_friction_is_the_coulomb_deceleration_of_the_truth(apartment, name):
+    """A free slide stops after v^2 / (2 F), F = frictionloss / inertia (the point-mass model)."""
+    apartment.reset()
+    m, d = apartment.model, apartment.data
+    gt = apartment.truth[name]
+    adr, dof = m.jnt_qposadr[gt.joint], m.jnt_dofadr[gt.joint]
+    d.qpos[adr] = gt.lower + 0.1 * (gt.upper - gt.lower)  # clear of both limits
+    q0, v0 = float(d.qpos[adr]), 0.2
+    d.qvel[dof] = v0
+    for _ in range(3000):
+        mujoco.mj_step(m, d)
+        if d.qvel[dof] < 1e-4:
+            break
+    assert float(d.qpos[adr]) - q0 == pytest.approx(v0**2 / (2 * gt.friction_decel), rel=0.03)
+    apartment.reset()

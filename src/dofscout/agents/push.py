@@ -36,10 +36,12 @@ _ONE_DOF = ("revolute", "prismatic")
 class PushConfig:
     """Settings of one push and of the pose sensor.
 
-    The default force and duration (60 N for 0.25 s, 15 N s) move every door
-    and drawer of the shipped scenes visibly from almost every contact point,
-    including near-grazing ones where only a few percent of the force turns
-    the door; see the tests ``test_push_moves_every_joint``.
+    The default force and duration (150 N for 0.1 s, an impulse of 15 N s)
+    move every door and drawer of the shipped scenes visibly from almost every
+    contact point, including near-grazing ones where a tenth of the force
+    turns a door (tests: ``test_every_door_and_drawer_moves``, 20 of 20 seeds
+    each), and beat static friction from most: the force towards the centre
+    of mass has only its normal component to turn a door.
 
     Attributes:
         force: magnitude of the applied force [N].
