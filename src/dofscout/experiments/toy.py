@@ -70,6 +70,25 @@ class ToyExperimentConfig:
         BeliefConfig(measure=self.entropy)  # validates the measure's name
         make_toy_world(self.world, noise=self.noise, seed=0)  # validates the world name
 
+    def belief_config(self) -> BeliefConfig:
+        """The belief's configuration, with this experiment's entropy measure."""
+        return BeliefConfig(**{**asdict(self.belief), "measure": self.entropy})
+
+    def sweep_config(self) -> Any:
+        """The same experiment as a sweep (one code path for both)."""
+        from dofscout.experiments.sweep import SweepConfig  # noqa: PLC0415
+
+        return SweepConfig(
+            target=f"toy:{self.world}",
+            strategies=self.strategies,
+            runs=self.runs,
+            steps=self.steps,
+            entropy=self.entropy,
+            seed=self.seed,
+            noise=self.noise,
+            theta_sd=self.theta_sd,
+        )
+
     def make_world(self, run: int) -> ToyWorld:
         """The world of one run (shared by every strategy of that run)."""
         return make_toy_world(
@@ -149,25 +168,14 @@ def run_toy_episode(
 
 
 def run_toy_experiment(config: ToyExperimentConfig, *, quiet: bool = False) -> list[dict[str, Any]]:
-    """All runs × strategies; rows of :func:`run_toy_episode` with run and strategy."""
-    belief_config = BeliefConfig(**{**asdict(config.belief), "measure": config.entropy})
-    tasks = [(r, s) for r in range(config.runs) for s in config.strategies]
+    """All runs × strategies in memory: the sweep's tasks, without files."""
+    from dofscout.experiments.sweep import all_tasks, run_task  # noqa: PLC0415
+
+    sweep = config.sweep_config()
+    tasks = all_tasks(sweep)
     rows: list[dict[str, Any]] = []
-    for run, name in progress(tasks, total=len(tasks), desc="toy", quiet=quiet):
-        world = make_toy_world(
-            config.world,
-            noise=config.noise,
-            theta_sd=config.theta_sd,
-            seed=world_seed(config.seed, run),
-        )
-        episode = run_toy_episode(
-            world,
-            name,
-            steps=config.steps,
-            belief_config=belief_config,
-            rng=strategy_rng(config.seed, run, name),
-        )
-        rows.extend({"run": run, "strategy": name, **r} for r in episode)
+    for task in progress(tasks, total=len(tasks), desc="toy", quiet=quiet):
+        rows.extend(run_task(sweep, task))
     return rows
 
 
@@ -181,7 +189,7 @@ def belief_after_each_explored(config: ToyExperimentConfig, times: int = 5) -> d
     """
     from dofscout.strategies import expected_change_of_entropy  # noqa: PLC0415 — keeps imports light
 
-    belief_config = BeliefConfig(**{**asdict(config.belief), "measure": config.entropy})
+    belief_config = config.belief_config()
     acc: dict[str, list[np.ndarray]] = {}
     names: tuple[str, ...] = ()
     for run in range(config.runs):

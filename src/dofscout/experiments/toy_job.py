@@ -1,42 +1,33 @@
-"""The toy experiment as a job: run it and write records, summary and figures."""
+"""The toy experiment as a job: the toy sweep plus the paper's Figs. 6 and 7."""
 
 from __future__ import annotations
 
 from pathlib import Path
 from typing import Any
 
-from dofscout.experiments.records import write_json_atomic, write_parquet_atomic
-from dofscout.experiments.summary import summarize_strategies
-from dofscout.experiments.toy import (
-    ToyExperimentConfig,
-    belief_after_each_explored,
-    run_toy_experiment,
-)
+from dofscout.experiments.sweep import SweepConfig, run_sweep
+from dofscout.experiments.sweep_report import write_sweep_outputs
+from dofscout.experiments.toy import ToyExperimentConfig, belief_after_each_explored
 from dofscout.experiments.toy_figures import plot_belief_fig6, plot_entropy_curves
 
 __all__ = ["run_toy_job"]
 
 
-def run_toy_job(config: ToyExperimentConfig, out: Path, *, quiet: bool = False) -> dict[str, Any]:
-    """Run the experiment and write steps.parquet, summary.json and Figs. 6–7 into ``out``.
+def run_toy_job(
+    config: ToyExperimentConfig, out: Path, *, quiet: bool = False, workers: int = 1
+) -> dict[str, Any]:
+    """Run the toy sweep into ``out``; also write Fig. 6 (data in the summary) and Fig. 7.
 
     Returns:
         The summary written to ``summary.json``.
     """
-    rows = run_toy_experiment(config, quiet=quiet)
-    names = sorted({r["object"] for r in rows if r["object"] is not None})
-    fig6 = belief_after_each_explored(config)
-    summary = {
-        "config": config.to_dict(),
-        "seed": config.seed,
-        "objects": fig6["objects"] or names,
-        "strategies": summarize_strategies(rows, fig6["objects"], config.strategies),
-        "fig6": fig6,
-    }
-    out.mkdir(parents=True, exist_ok=True)
-    write_parquet_atomic(rows, out / "steps.parquet")
-    write_json_atomic(summary, out / "summary.json")
-    title = f"toy world {config.world}, noise {config.noise:g}, {config.runs} runs"
-    plot_entropy_curves(summary, out / "fig7_entropy.png", title=title)
-    plot_belief_fig6(fig6, out / "fig6_belief.png")
-    return summary
+
+    def finalize(sweep: SweepConfig, target: Path, rows: list[dict[str, Any]]) -> dict[str, Any]:
+        fig6 = belief_after_each_explored(config)
+        summary = write_sweep_outputs(sweep, target, rows, extra={"fig6": fig6})
+        title = f"toy world {config.world}, noise {config.noise:g}, {config.runs} runs"
+        plot_entropy_curves(summary, target / "fig7_entropy.png", title=title)
+        plot_belief_fig6(fig6, target / "fig6_belief.png")
+        return summary
+
+    return run_sweep(config.sweep_config(), out, workers=workers, quiet=quiet, finalize=finalize)

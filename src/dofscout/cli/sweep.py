@@ -1,0 +1,61 @@
+"""``dofscout sweep``: strategies × runs on a toy world or a scene, resumable."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from dofscout.cli.toy import _csv
+
+__all__ = ["register"]
+
+
+def register(sub: Any) -> None:
+    """Add the ``sweep`` sub-command."""
+    p = sub.add_parser("sweep", help="paired sweep over strategies x runs (paper Fig. 8)")
+    p.add_argument("target", help="toy:WORLD, a shipped scene name, a TOML scene or an MJCF file")
+    p.add_argument(
+        "--strategies", type=_csv, default=("random", "round-robin", "max-entropy", "eig")
+    )
+    p.add_argument("--runs", type=int, default=19)
+    p.add_argument("--steps", type=int, default=30)
+    p.add_argument("--agent", default="ball", help="ball or robot (scenes only)")
+    p.add_argument("--exclude", action="append", default=[], metavar="PREFIX")
+    p.add_argument("--entropy", default="paper", help="paper or chain")
+    p.add_argument("--noise", type=float, default=0.0, help="toy only: observation noise")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", type=Path, required=True)
+    p.add_argument("--workers", type=int, default=None, help="default: number of cores")
+    p.add_argument("--backend", default="local", help="local or ray")
+    p.add_argument("--ray-address", default=None)
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=_run)
+
+
+def _run(args: argparse.Namespace) -> int:
+    from dofscout.experiments.sweep import SweepConfig, run_sweep  # noqa: PLC0415
+    from dofscout.experiments.sweep_report import format_table  # noqa: PLC0415
+
+    config = SweepConfig(
+        target=args.target,
+        strategies=args.strategies,
+        runs=args.runs,
+        steps=args.steps,
+        entropy=args.entropy,
+        seed=args.seed,
+        noise=args.noise,
+        agent=args.agent,
+        exclude=tuple(args.exclude),
+    )
+    summary = run_sweep(
+        config,
+        args.out,
+        workers=args.workers,
+        backend=args.backend,
+        ray_address=args.ray_address,
+        quiet=args.quiet,
+    )
+    if not args.quiet:
+        print(format_table(summary))
+    return 0
