@@ -16,7 +16,14 @@ __all__ = ["main"]
 
 # One module per command group; handlers import heavy libraries lazily so
 # that `dofscout --help` stays fast.
-_COMMAND_MODULES: tuple[str, ...] = ("toy", "scene", "push", "render")
+_COMMAND_MODULES: tuple[str, ...] = (
+    "toy",
+    "sweep",
+    "scene",
+    "push",
+    "render",
+    "fit_joint",
+)
 
 
 def build_parser() -> argparse.ArgumentParser:

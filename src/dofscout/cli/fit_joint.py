@@ -1,0 +1,103 @@
+"""``dofscout fit-joint FILE``: joint type, axis and range of a pose trajectory."""
+
+import argparse
+import json
+import math
+from typing import Any
+
+__all__ = ["register"]
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``fit-joint`` command to the CLI's sub-parsers."""
+    p = subparsers.add_parser(
+        "fit-joint",
+        help="fit rigid / prismatic / revolute models to a pose trajectory file",
+        description=(
+            "Read one pose a line (3: x y z, 4: t x y z, 7: x y z qx qy qz qw, "
+            "8: t x y z qx qy qz qw; '#' lines are comments) and report the joint "
+            "type chosen by BIC, its axis and the observed range."
+        ),
+    )
+    p.add_argument("file", metavar="FILE", help="trajectory file, e.g. written by `dofscout push`")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument(
+        "--sigma-pos", type=float, default=0.005, help="position noise per axis [m] (0.005)"
+    )
+    p.add_argument(
+        "--sigma-ori", type=float, default=0.05, help="orientation noise per axis [rad] (0.05)"
+    )
+    p.add_argument(
+        "--ignore-orientation", action="store_true", help="fit positions only, even if present"
+    )
+    p.add_argument("--seed", type=int, default=0, help="seed of the sample consensus (0)")
+    p.set_defaults(func=handler)
+
+
+def handler(args: argparse.Namespace) -> int:
+    """Run the command; returns the exit code."""
+    import numpy as np  # noqa: PLC0415 - heavy imports stay out of `dofscout --help`
+
+    from dofscout.perception import (  # noqa: PLC0415 - lazy, as above
+        PrismaticModel,
+        RevoluteModel,
+        fit,
+        load_trajectory,
+    )
+
+    traj = load_trajectory(args.file)
+    quat = None if args.ignore_orientation else traj.quat_world
+    result = fit(
+        traj.p_world,
+        quat,
+        sigma_pos=args.sigma_pos,
+        sigma_ori=args.sigma_ori,
+        rng=np.random.default_rng(args.seed),
+    )
+    out: dict[str, Any] = {
+        "type": result.joint_type,
+        "probabilities": result.probabilities,
+        "bic": result.bic,
+        "axis": None,
+        "limits": list(result.q_range),
+        "rms": result.residual_rms,
+        "outlier_ratio": result.outlier_ratio,
+        "n": result.n,
+    }
+    model = result.model
+    if isinstance(model, PrismaticModel):
+        out["axis"] = model.direction.tolist()
+        out["origin"] = model.origin.tolist()
+    elif isinstance(model, RevoluteModel):
+        out["axis"] = model.axis.tolist()
+        out["center"] = model.center.tolist()
+        out["radius"] = model.radius
+    else:
+        out["limits"] = [0.0, 0.0]
+    if args.json:
+        print(json.dumps(_finite(out)))
+        return 0
+    unit = "rad" if result.joint_type == "revolute" else "m"
+    print(f"type: {out['type']}  (n = {out['n']})")
+    print("probabilities: " + "  ".join(f"{k} {v:.3f}" for k, v in result.probabilities.items()))
+    print("bic: " + "  ".join(f"{k} {v:.1f}" for k, v in result.bic.items()))
+    if out["axis"] is not None:
+        print("axis: " + " ".join(f"{x:+.4f}" for x in out["axis"]))
+        key = "center" if "center" in out else "origin"
+        print(f"{key}: " + " ".join(f"{x:+.4f}" for x in out[key]) + " m")
+        if "radius" in out:
+            print(f"radius: {out['radius']:.4f} m")
+        print(f"limits: {out['limits'][0]:+.4f} .. {out['limits'][1]:+.4f} {unit}")
+    print(f"rms: {out['rms'] * 1e3:.2f} mm  outlier ratio: {out['outlier_ratio']:.3f}")
+    return 0
+
+
+def _finite(value: Any) -> Any:
+    """JSON has no inf/NaN: write them as null."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_finite(v) for v in value]
+    return value

@@ -1,0 +1,332 @@
+"""Minimal-set hypotheses and weighted refits for each articulation model.
+
+The sample consensus draws minimal sets (one pose for rigid, two for
+prismatic, three positions or two orientations for revolute) and builds all
+hypotheses of a model at once as arrays; the refits are the M-step of the
+inlier/outlier EM: weighted by each pose's inlier probability, in closed form
+for rigid and prismatic (weighted mean, weighted principal axis) and by
+nonlinear least squares for revolute (geometric circle residuals plus the
+part of the orientation change that is not about the axis).
+"""
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dofscout.perception.models import PrismaticModel, RevoluteModel, RigidModel, wrap_angle
+from dofscout.perception.rotations import (
+    cross,
+    quat_axis_angle,
+    quat_conjugate,
+    quat_from_axis_angle,
+    quat_mean,
+    quat_multiply,
+    quat_normalize,
+    quat_twist_angle,
+)
+
+__all__ = [
+    "perpendicular",
+    "prismatic_hypotheses",
+    "refit_prismatic",
+    "refit_revolute",
+    "refit_rigid",
+    "revolute_hypotheses",
+    "rigid_hypotheses",
+]
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+BoolArray = NDArray[np.bool_]
+
+
+def perpendicular(axis: FloatArray) -> FloatArray:
+    """A unit vector ⊥ each unit ``axis``, shape (..., 3)."""
+    helper = np.where(
+        np.abs(axis[..., :1]) < 0.9, np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
+    )
+    v = cross(axis, helper)
+    out: FloatArray = v / np.linalg.norm(v, axis=-1, keepdims=True)
+    return out
+
+
+def _distinct(rng: np.random.Generator, n: int, h: int, k: int) -> IntArray:
+    """``h`` draws of ``k`` distinct indices below ``n`` (k ≤ n), shape (h, k)."""
+    idx: IntArray = np.argpartition(rng.random((h, n)), k - 1, axis=1)[:, :k].astype(np.int64)
+    return idx
+
+
+def rigid_hypotheses(
+    p: FloatArray, quat: FloatArray | None, rng: np.random.Generator, h: int
+) -> tuple[FloatArray, FloatArray | None]:
+    """Rigid poses at ``h`` drawn observations: position (h, 3), orientation (h, 4)."""
+    i = rng.integers(0, p.shape[0], size=h)
+    return p[i], None if quat is None else quat[i]
+
+
+def prismatic_hypotheses(
+    p: FloatArray, quat: FloatArray | None, rng: np.random.Generator, h: int
+) -> tuple[FloatArray, FloatArray, FloatArray | None, BoolArray]:
+    """Lines through ``h`` drawn pairs of positions.
+
+    Returns:
+        ``(origin (h, 3), direction (h, 3), orientation (h, 4) or None,
+        valid (h,))``; a pair of coincident positions is not valid.
+    """
+    ij = _distinct(rng, p.shape[0], h, 2)
+    d = p[ij[:, 1]] - p[ij[:, 0]]
+    norm = np.linalg.norm(d, axis=1)
+    valid: BoolArray = norm > 1e-12
+    direction = np.where(valid[:, None], d / np.maximum(norm, 1e-300)[:, None], [1.0, 0.0, 0.0])
+    r0 = None if quat is None else quat[ij[:, 0]]
+    return p[ij[:, 0]], direction, r0, valid
+
+
+def revolute_hypotheses(
+    p: FloatArray, quat: FloatArray | None, rng: np.random.Generator, h: int
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray | None, BoolArray]:
+    """Revolute hypotheses from drawn minimal sets.
+
+    Circles through triples of positions and, with orientations, axes of
+    relative rotations between pairs (half of the draws each).
+
+    Returns:
+        ``(center (h, 3), axis (h, 3), u0 (h, 3), radius (h,), orientation
+        (h, 4) or None, valid (h,))``; q = 0 at the first pose of each set.
+    """
+    n = p.shape[0]
+    centers, axes, firsts, valids = [], [], [], []
+    h_pairs = h // 2 if quat is not None and n >= 2 else 0
+    if n >= 3 and h - h_pairs > 0:
+        ijk = _distinct(rng, n, h - h_pairs, 3)
+        a = p[ijk[:, 0]] - p[ijk[:, 2]]
+        b = p[ijk[:, 1]] - p[ijk[:, 2]]
+        axb = cross(a, b)
+        s2 = np.sum(axb**2, axis=1)
+        ok = s2 > 1e-12 * np.sum(a**2, axis=1) * np.sum(b**2, axis=1) + 1e-300
+        num = cross(np.sum(a**2, axis=1)[:, None] * b - np.sum(b**2, axis=1)[:, None] * a, axb)
+        centers.append(p[ijk[:, 2]] + num / (2.0 * np.maximum(s2, 1e-300))[:, None])
+        axes.append(np.where(ok[:, None], axb / np.sqrt(np.maximum(s2, 1e-300))[:, None], 0.0))
+        firsts.append(ijk[:, 0])
+        valids.append(ok)
+    if h_pairs > 0 and quat is not None:
+        ij = _distinct(rng, n, h_pairs, 2)
+        axis, angle = quat_axis_angle(quat_multiply(quat[ij[:, 1]], quat_conjugate(quat[ij[:, 0]])))
+        ok = angle > 1e-6
+        d = p[ij[:, 1]] - p[ij[:, 0]]
+        d_perp = d - np.sum(d * axis, axis=1, keepdims=True) * axis
+        cot_half = 1.0 / np.tan(0.5 * np.maximum(angle, 1e-6))
+        mid = 0.5 * (p[ij[:, 0]] + p[ij[:, 1]])
+        centers.append(mid + 0.5 * cot_half[:, None] * cross(axis, d_perp))
+        axes.append(axis)
+        firsts.append(ij[:, 0])
+        valids.append(ok)
+    if not centers:
+        z = np.zeros((0, 3))
+        return z, z, z, np.zeros(0), None if quat is None else np.zeros((0, 4)), np.zeros(0, bool)
+    center = np.concatenate(centers)
+    first = np.concatenate(firsts)
+    valid: BoolArray = np.concatenate(valids)
+    axis = np.concatenate(axes)
+    axis = np.where(valid[:, None], axis, [0.0, 0.0, 1.0])
+    rel = p[first] - center
+    radial = rel - np.sum(rel * axis, axis=1, keepdims=True) * axis
+    radius = np.linalg.norm(radial, axis=1)
+    u0 = np.where(
+        (radius > 1e-12)[:, None], radial / np.maximum(radius, 1e-300)[:, None], perpendicular(axis)
+    )
+    valid &= np.all(np.isfinite(center), axis=1) & np.isfinite(radius)
+    center = np.where(valid[:, None], center, p[first])
+    return center, axis, u0, radius, None if quat is None else quat[first], valid
+
+
+def refit_rigid(p: FloatArray, quat: FloatArray | None, w: FloatArray) -> RigidModel:
+    """Weighted mean pose; ``w`` shape (n,), inlier weights."""
+    position: FloatArray = (w @ p) / w.sum()
+    return RigidModel(position, None if quat is None else quat_mean(quat, w))
+
+
+def refit_prismatic(
+    p: FloatArray, quat: FloatArray | None, w: FloatArray, previous: PrismaticModel
+) -> PrismaticModel:
+    """Weighted principal axis of the positions.
+
+    It minimises the weighted squared distances to the line exactly; the
+    direction keeps the sign of ``previous``.
+    """
+    mean = (w @ p) / w.sum()
+    rel = p - mean
+    cov = (rel * w[:, None]).T @ rel
+    vals, vecs = np.linalg.eigh(cov)
+    direction: FloatArray = vecs[:, -1] if vals[-1] > 1e-20 else previous.direction
+    if direction @ previous.direction < 0.0:
+        direction = -direction
+    orientation = None if quat is None else quat_mean(quat, w)
+    return PrismaticModel(mean, direction, orientation)
+
+
+def _revolute_system(
+    p: FloatArray,
+    quat: FloatArray | None,
+    sw: FloatArray,
+    *,
+    center: FloatArray,
+    axis: FloatArray,
+    radius: float,
+    r0: FloatArray | None,
+    sp: float,
+    so: float,
+    with_jac: bool = True,
+) -> tuple[FloatArray, FloatArray | None]:
+    """Weighted residuals, shape (m,), and their Jacobian, shape (m, 9).
+
+    Parameters, in order: centre shift (3), axis tilt along the tangent basis
+    of :func:`perpendicular` (2), radius (1), reference-orientation rotation
+    vector (3, zero columns without orientations).
+    """
+    n = p.shape[0]
+    e1 = perpendicular(axis)
+    e2 = cross(axis, e1)
+    v = p - center
+    h = v @ axis
+    vp = v - h[:, None] * axis
+    rho = np.sqrt(np.sum(vp**2, axis=1))
+    if not with_jac:
+        res_only = [h / sp * sw, (rho - radius) / sp * sw]
+        if quat is not None and r0 is not None:
+            vq = quat_multiply(quat, quat_conjugate(r0))[:, :3]
+            vpq = vq - (vq @ axis)[:, None] * axis
+            res_only.append((2.0 * vpq / so * sw[:, None]).reshape(-1))
+        return np.concatenate(res_only), None
+    u = np.where((rho > 1e-12)[:, None], vp / np.maximum(rho, 1e-300)[:, None], e1)
+    jh = np.zeros((n, 9))
+    jh[:, :3] = -axis
+    jh[:, 3] = v @ e1
+    jh[:, 4] = v @ e2
+    jd = np.zeros((n, 9))
+    jd[:, :3] = -u
+    jd[:, 3] = -h * (u @ e1)
+    jd[:, 4] = -h * (u @ e2)
+    jd[:, 5] = -1.0
+    res = [h / sp * sw, (rho - radius) / sp * sw]
+    jac = [jh / sp * sw[:, None], jd / sp * sw[:, None]]
+    if quat is not None and r0 is not None:
+        rel = quat_multiply(quat, quat_conjugate(r0))
+        vq, wq = rel[:, :3], rel[:, 3]
+        along = vq @ axis
+        vpq = vq - along[:, None] * axis
+        jo = np.zeros((n, 3, 9))
+        jo[:, :, 3] = -((vq @ e1)[:, None] * axis + along[:, None] * e1)
+        jo[:, :, 4] = -((vq @ e2)[:, None] * axis + along[:, None] * e2)
+        # d(vq)/dδ = -(wq I + [vq]x) / 2, then the part ⊥ axis
+        skew = np.zeros((n, 3, 3))
+        skew[:, 0, 1], skew[:, 0, 2] = -vq[:, 2], vq[:, 1]
+        skew[:, 1, 0], skew[:, 1, 2] = vq[:, 2], -vq[:, 0]
+        skew[:, 2, 0], skew[:, 2, 1] = -vq[:, 1], vq[:, 0]
+        dv = -0.5 * (wq[:, None, None] * np.eye(3) + skew)
+        jo[:, :, 6:] = dv - axis[None, :, None] * np.einsum("k,nkj->nj", axis, dv)[:, None, :]
+        # 2·v⊥ ≈ the swing rotation vector [rad]
+        res.append((2.0 * vpq / so * sw[:, None]).reshape(-1))
+        jac.append((2.0 * jo / so * sw[:, None, None]).reshape(-1, 9))
+    out_r: FloatArray = np.concatenate(res)
+    out_j: FloatArray = np.concatenate(jac)
+    return out_r, out_j
+
+
+def refit_revolute(  # noqa: PLR0915 - one Levenberg–Marquardt loop reads best in one piece
+    p: FloatArray,
+    quat: FloatArray | None,
+    w: FloatArray,
+    previous: RevoluteModel,
+    *,
+    max_steps: int = 3,
+) -> RevoluteModel:
+    """Weighted least-squares refit of a revolute model (Levenberg–Marquardt).
+
+    Residuals per pose (each times √w): the height above the circle's plane
+    and the radial distance from the circle, over σp, and — with
+    orientations — the part of the orientation change not about the axis
+    (its swing rotation vector), over σo. Parameters: centre (3), axis (2),
+    radius (1) and, with orientations, the reference orientation (3): the
+    reference notes' nine. Analytic Jacobian; a few steps per EM round
+    suffice because each round only has to improve the fit.
+    """
+    sp, so = previous.sigma_pos, previous.sigma_ori
+    sw = np.sqrt(w)
+    with_ori = quat is not None and previous.orientation is not None
+    r0 = previous.orientation if with_ori else None
+    center, axis, radius = previous.center, previous.axis, previous.radius
+    res, jac_first = _revolute_system(
+        p, quat, sw, center=center, axis=axis, radius=radius, r0=r0, sp=sp, so=so
+    )
+    assert jac_first is not None
+    jac: FloatArray = jac_first
+    cost = float(res @ res)
+    damping = 1e-3
+    active = np.arange(9) if with_ori else np.arange(6)
+    for _ in range(max_steps):
+        ja = jac[:, active]
+        jtj = ja.T @ ja
+        g = ja.T @ res
+        improved = False
+        for _ in range(6):
+            a_mat = jtj + damping * np.diag(np.diag(jtj) + 1e-12)
+            try:
+                step = -np.linalg.solve(a_mat, g)
+            except np.linalg.LinAlgError:
+                damping *= 10.0
+                continue
+            full = np.zeros(9)
+            full[active] = step
+            c_new = center + full[:3]
+            e1 = perpendicular(axis)
+            a_new = axis + full[3] * e1 + full[4] * cross(axis, e1)
+            a_new = a_new / np.linalg.norm(a_new)
+            r_new = radius + float(full[5])
+            r0_new = r0
+            if r0 is not None:
+                angle = float(np.linalg.norm(full[6:]))
+                if angle > 0.0:
+                    turn = quat_from_axis_angle(full[6:] / angle, np.asarray(angle))
+                    r0_new = quat_normalize(quat_multiply(turn, r0))
+            res_new, _ = _revolute_system(
+                p,
+                quat,
+                sw,
+                center=c_new,
+                axis=a_new,
+                radius=r_new,
+                r0=r0_new,
+                sp=sp,
+                so=so,
+                with_jac=False,
+            )
+            cost_new = float(res_new @ res_new)
+            if np.isfinite(cost_new) and cost_new < cost:
+                center, axis, radius, r0 = c_new, a_new, r_new, r0_new
+                res, jac_new = _revolute_system(
+                    p, quat, sw, center=center, axis=axis, radius=radius, r0=r0, sp=sp, so=so
+                )
+                assert jac_new is not None
+                jac, cost = jac_new, cost_new
+                damping = max(damping / 10.0, 1e-9)
+                improved = True
+                break
+            damping *= 10.0
+        if not improved or not np.all(np.isfinite(center)):
+            break
+    radius = abs(radius)
+    # Reference radial direction: keep the previous one (projected), then turn
+    # the reference orientation so that position and orientation agree on q.
+    u = previous.reference - (previous.reference @ axis) * axis
+    nu = np.linalg.norm(u)
+    u0 = u / nu if nu > 1e-9 else perpendicular(axis)
+    if r0 is not None and quat is not None:
+        v0 = cross(axis, u0)
+        rel = p - center
+        phi = np.arctan2(rel @ v0, rel @ u0)
+        psi = quat_twist_angle(quat_multiply(quat, quat_conjugate(r0)), axis)
+        d = wrap_angle(psi - phi)
+        wd = w * (radius / sp) ** 2
+        offset = float(np.arctan2(wd @ np.sin(d), wd @ np.cos(d)))
+        r0 = quat_normalize(quat_multiply(quat_from_axis_angle(axis, np.asarray(offset)), r0))
+    return RevoluteModel(center, axis, radius, u0, r0, sp, so)

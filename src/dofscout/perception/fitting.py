@@ -1,0 +1,306 @@
+"""Fitting one articulation model: sample consensus, EM refinement, evaluation.
+
+Used by :func:`dofscout.perception.articulation.fit` for each model type; the
+q conventions (reference pose, sign) are described there.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dofscout.errors import TrajectoryError
+from dofscout.perception.estimators import (
+    prismatic_hypotheses,
+    refit_prismatic,
+    refit_revolute,
+    refit_rigid,
+    revolute_hypotheses,
+    rigid_hypotheses,
+)
+from dofscout.perception.likelihood import (
+    CHI2_95,
+    MODEL_COMPLEXITY,
+    MODEL_DOF,
+    bic,
+    density_ratio,
+    mahalanobis2,
+    mixture_loglik,
+    outlier_ratio_em,
+    responsibilities,
+)
+from dofscout.perception.models import (
+    PrismaticModel,
+    RevoluteModel,
+    RigidModel,
+    prismatic_errors,
+    revolute_errors,
+    rigid_errors,
+)
+from dofscout.perception.rotations import cross, quat_from_axis_angle, quat_multiply, quat_normalize
+
+__all__ = ["ModelFit", "fit_model"]
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+Model = RigidModel | PrismaticModel | RevoluteModel
+
+
+@dataclass(frozen=True)
+class ModelFit:
+    """One model fitted to the usable poses.
+
+    Attributes:
+        joint_type: "rigid", "prismatic" or "revolute".
+        model: the parameters, or ``None`` when too few or degenerate poses
+            left nothing to fit (then ``bic`` is ``inf``).
+        log_likelihood: penalised mixture log-likelihood.
+        bic: BIC, lower is better.
+        outlier_ratio: EM outlier ratio γ.
+        q: shape (m,), joint coordinate of the usable poses [m or rad].
+        q_range: (lowest, highest) q over the inlier poses.
+        residual_rms: inlier-weighted RMS position error [m].
+        inlier: shape (m,), poses more likely inliers than outliers.
+    """
+
+    joint_type: str
+    model: Model | None
+    log_likelihood: float
+    bic: float
+    outlier_ratio: float
+    q: FloatArray
+    q_range: tuple[float, float]
+    residual_rms: float
+    inlier: BoolArray
+
+    def project(self, p_world: object, quat_world: object | None = None) -> FloatArray:
+        """Joint coordinate of poses p shape (m, 3), quat shape (m, 4) or ``None``.
+
+        Returns:
+            shape (m,); NaN for non-finite rows.
+
+        Raises:
+            TrajectoryError: bad shapes or no fitted model.
+        """
+        if self.model is None:
+            raise TrajectoryError(f"no {self.joint_type} model could be fitted")
+        try:
+            p = np.array(p_world, dtype=np.float64)
+            quat = None if quat_world is None else np.array(quat_world, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise TrajectoryError(f"poses to project are not numeric ({exc})") from exc
+        if p.ndim != 2 or p.shape[1] != 3:
+            raise TrajectoryError(f"p_world: must have shape (m, 3), got {p.shape}")
+        if quat is not None and quat.shape != (p.shape[0], 4):
+            raise TrajectoryError(
+                f"quat_world: must have shape ({p.shape[0]}, 4), got {quat.shape}"
+            )
+        ok = np.all(np.isfinite(p), axis=1)
+        if quat is not None:
+            with np.errstate(all="ignore"):
+                ok &= np.all(np.isfinite(quat), axis=1) & (np.linalg.norm(quat, axis=1) > 1e-9)
+        out: FloatArray = np.full(p.shape[0], np.nan)
+        if np.any(ok):
+            qq = None if quat is None else quat_normalize(quat[ok])
+            with np.errstate(all="ignore"):
+                out[ok] = self.model.errors(p[ok], qq)[2]
+        return out
+
+
+def _unfitted(kind: str, n: int) -> ModelFit:
+    return ModelFit(
+        kind, None, -np.inf, np.inf, 1.0, np.full(n, np.nan), (np.nan, np.nan), np.nan,
+        np.zeros(n, dtype=bool),
+    )  # fmt: skip
+
+
+def _best_hypothesis(
+    kind: str,
+    p: FloatArray,
+    quat: FloatArray | None,
+    *,
+    rng: np.random.Generator,
+    h: int,
+    score: "_Scorer",
+    sigma_pos: float,
+    sigma_ori: float,
+) -> Model | None:
+    n = p.shape[0]
+    if kind == "rigid":
+        pos, r0 = rigid_hypotheses(p, quat, rng, h)
+        e_p, e_o, _ = rigid_errors(pos, r0, p, quat)
+        i = int(np.argmax(score(e_p, e_o)))
+        return RigidModel(pos[i], None if r0 is None else r0[i])
+    if kind == "prismatic":
+        if n < 2:
+            return None
+        origin, direction, r0, valid = prismatic_hypotheses(p, quat, rng, h)
+        e_p, e_o, _ = prismatic_errors(origin, direction, r0, p, quat)
+        ll = np.where(valid, score(e_p, e_o), -np.inf)
+        i = int(np.argmax(ll))
+        return PrismaticModel(origin[i], direction[i], None if r0 is None else r0[i])
+    center, axis, u0, radius, r0, valid = revolute_hypotheses(p, quat, rng, h)
+    if not np.any(valid):
+        return None
+    e_p, e_o, _ = revolute_errors(
+        center, axis, u0, radius, r0, p, quat, sigma_pos=sigma_pos, sigma_ori=sigma_ori
+    )
+    ll = np.where(valid, score(e_p, e_o), -np.inf)
+    i = int(np.argmax(ll))
+    return RevoluteModel(
+        center[i], axis[i], float(radius[i]), u0[i], None if r0 is None else r0[i],
+        sigma_pos, sigma_ori,
+    )  # fmt: skip
+
+
+class _Scorer:
+    """Penalised log-likelihood of error arrays, with EM for γ."""
+
+    def __init__(
+        self, sigma_pos: float, sigma_ori: float, *, with_ori: bool, penalty: float,
+        em_iter: int, em_tol: float,
+    ) -> None:  # fmt: skip
+        self.sigma_pos, self.sigma_ori, self.with_ori = sigma_pos, sigma_ori, with_ori
+        self.penalty, self.em_iter, self.em_tol = penalty, em_iter, em_tol
+        self.threshold = CHI2_95[6 if with_ori else 3]
+
+    def ratio(self, e_p: FloatArray, e_o: FloatArray | None) -> FloatArray:
+        m2 = mahalanobis2(e_p, e_o, self.sigma_pos, self.sigma_ori)
+        return density_ratio(m2, self.threshold, self.penalty)
+
+    def evaluate(self, ratio: FloatArray) -> tuple[FloatArray, FloatArray]:
+        gamma = outlier_ratio_em(ratio, max_iter=self.em_iter, tol=self.em_tol)
+        ll = mixture_loglik(
+            ratio, gamma, threshold=self.threshold, sigma_pos=self.sigma_pos,
+            sigma_ori=self.sigma_ori, with_orientation=self.with_ori,
+            outlier_penalty=self.penalty,
+        )  # fmt: skip
+        ll = np.where(np.isfinite(ll), ll, -np.inf)
+        return ll, gamma
+
+    def __call__(self, e_p: FloatArray, e_o: FloatArray | None) -> FloatArray:
+        return self.evaluate(self.ratio(e_p, e_o))[0]
+
+
+def _refit(
+    model: Model, p: FloatArray, quat: FloatArray | None, w: FloatArray, max_nfev: int
+) -> Model:
+    if isinstance(model, RigidModel):
+        return refit_rigid(p, quat, w)
+    if isinstance(model, PrismaticModel):
+        return refit_prismatic(p, quat, w, model)
+    return refit_revolute(p, quat, w, model, max_steps=max_nfev)
+
+
+def _canonical(
+    model: Model,
+    p: FloatArray,
+    quat: FloatArray | None,
+    *,
+    weights: FloatArray,
+    reference: int,
+    hint: FloatArray | None,
+) -> Model:
+    """Shift q to zero at the reference pose and fix the sign convention."""
+    if isinstance(model, RigidModel):
+        return model
+    q = model.errors(p, quat)[2]
+    q_ref = float(q[reference])
+    if isinstance(model, PrismaticModel):
+        origin = model.origin + q_ref * model.direction
+        q = q - q_ref
+        flip = (hint @ model.direction < 0.0) if hint is not None else (weights @ q < 0.0)
+        d = -model.direction if flip else model.direction
+        return PrismaticModel(origin, d, model.orientation)
+    a = model.axis
+    u0 = np.cos(q_ref) * model.reference + np.sin(q_ref) * cross(a, model.reference)
+    r0 = model.orientation
+    if r0 is not None:
+        r0 = quat_normalize(quat_multiply(quat_from_axis_angle(a, np.asarray(q_ref)), r0))
+    shifted = RevoluteModel(model.center, a, model.radius, u0, r0, model.sigma_pos, model.sigma_ori)
+    q = shifted.errors(p, quat)[2]
+    flip = (hint @ a < 0.0) if hint is not None else (weights @ q < 0.0)
+    if not flip:
+        return shifted
+    return RevoluteModel(model.center, -a, model.radius, u0, r0, model.sigma_pos, model.sigma_ori)
+
+
+def fit_model(
+    kind: str,
+    p: FloatArray,
+    quat: FloatArray | None,
+    *,
+    rng: np.random.Generator,
+    sigma_pos: float,
+    sigma_ori: float,
+    reference: int,
+    axis_hint: FloatArray | None,
+    sac_iterations: int,
+    sac_em_iterations: int,
+    refine_iterations: int,
+    em_max_iterations: int,
+    em_tol: float,
+    outlier_penalty: float,
+    lsq_max_nfev: int,
+) -> ModelFit:
+    """Fit one model to usable poses p shape (m, 3), quat shape (m, 4) or ``None``."""
+    n = p.shape[0]
+    with_ori = quat is not None
+    sac = _Scorer(
+        sigma_pos, sigma_ori, with_ori=with_ori, penalty=outlier_penalty,
+        em_iter=sac_em_iterations, em_tol=0.01,
+    )  # fmt: skip
+    final = _Scorer(
+        sigma_pos, sigma_ori, with_ori=with_ori, penalty=outlier_penalty,
+        em_iter=em_max_iterations, em_tol=em_tol,
+    )  # fmt: skip
+    model = _best_hypothesis(
+        kind,
+        p,
+        quat,
+        rng=rng,
+        h=sac_iterations,
+        score=sac,
+        sigma_pos=sigma_pos,
+        sigma_ori=sigma_ori,
+    )
+    if model is None:
+        return _unfitted(kind, n)
+
+    def evaluate(m: Model) -> tuple[float, float, FloatArray]:
+        e_p, e_o, _ = m.errors(p, quat)
+        ratio = final.ratio(e_p, e_o)
+        ll, gamma = final.evaluate(ratio[None])
+        return float(ll[0]), float(gamma[0]), ratio
+
+    ll, gamma, ratio = evaluate(model)
+    for _ in range(refine_iterations):
+        w = 1.0 - responsibilities(ratio, np.asarray(gamma))
+        if not w.sum() > 1e-12:
+            break
+        candidate = _refit(model, p, quat, w, lsq_max_nfev)
+        ll_new, gamma_new, ratio_new = evaluate(candidate)
+        if not ll_new > ll:
+            break
+        gain = ll_new - ll
+        model, ll, gamma, ratio = candidate, ll_new, gamma_new, ratio_new
+        if gain < 1e-2:  # nats: far below any BIC difference that matters
+            break
+    r = responsibilities(ratio, np.asarray(gamma))
+    inlier: BoolArray = r < 0.5
+    w = 1.0 - r
+    model = _canonical(model, p, quat, weights=w * inlier, reference=reference, hint=axis_hint)
+    e_p, _, q = model.errors(p, quat)
+    sel = q[inlier] if np.any(inlier) else q
+    rms = float(np.sqrt((w @ e_p**2) / w.sum())) if w.sum() > 0 else float(np.sqrt(np.mean(e_p**2)))
+    return ModelFit(
+        joint_type=kind,
+        model=model,
+        log_likelihood=ll,
+        bic=bic(ll, n, MODEL_DOF[kind], MODEL_COMPLEXITY[kind]),
+        outlier_ratio=gamma,
+        q=q,
+        q_range=(float(np.min(sel)), float(np.max(sel))),
+        residual_rms=rms,
+        inlier=inlier,
+    )

@@ -1,0 +1,235 @@
+"""Rigid, prismatic and revolute articulation models: projection and errors.
+
+Each model maps a pose to its joint coordinate q and back. The batched
+functions take H hypotheses at once (leading dimension H) against n poses and
+return (H, n) arrays; the model classes wrap one hypothesis.
+
+Joint coordinates are signed: a distance along the unit ``direction`` for a
+prismatic joint [m], an angle about the unit ``axis`` by the right-hand rule
+for a revolute one [rad], wrapped to (−π, π], zero at the model's reference
+pose.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dofscout.perception.rotations import (
+    cross,
+    quat_angle,
+    quat_conjugate,
+    quat_from_axis_angle,
+    quat_multiply,
+    quat_twist_angle,
+)
+
+__all__ = [
+    "PrismaticModel",
+    "RevoluteModel",
+    "RigidModel",
+    "prismatic_errors",
+    "revolute_errors",
+    "rigid_errors",
+    "wrap_angle",
+]
+
+FloatArray = NDArray[np.float64]
+Errors = tuple[FloatArray, FloatArray | None, FloatArray]
+
+
+def wrap_angle(x: FloatArray) -> FloatArray:
+    """Angles wrapped to (−π, π] [rad], same shape."""
+    out: FloatArray = np.pi - np.mod(np.pi - x, 2.0 * np.pi)
+    return out
+
+
+def _orientation_error(r0: FloatArray | None, quat: FloatArray | None) -> FloatArray | None:
+    if r0 is None or quat is None:
+        return None
+    return quat_angle(quat_multiply(quat_conjugate(r0[:, None, :]), quat[None, :, :]))
+
+
+def rigid_errors(
+    position: FloatArray, r0: FloatArray | None, p: FloatArray, quat: FloatArray | None
+) -> Errors:
+    """Errors of rigid hypotheses.
+
+    Args:
+        position: shape (H, 3), [m].
+        r0: shape (H, 4), the fixed orientation, or ``None``.
+        p: shape (n, 3), observed positions [m].
+        quat: shape (n, 4), observed orientations, or ``None``.
+
+    Returns:
+        ``(e_p, e_o, q)``: shape (H, n) each; ``e_o`` is ``None`` without
+        orientations; q is all zeros.
+    """
+    e_p: FloatArray = np.linalg.norm(p[None] - position[:, None], axis=-1)
+    return e_p, _orientation_error(r0, quat), np.zeros_like(e_p)
+
+
+def prismatic_errors(
+    origin: FloatArray,
+    direction: FloatArray,
+    r0: FloatArray | None,
+    p: FloatArray,
+    quat: FloatArray | None,
+) -> Errors:
+    """Errors of prismatic hypotheses; q = (p − origin)·direction.
+
+    Args:
+        origin: shape (H, 3), the pose at q = 0 [m].
+        direction: shape (H, 3), unit.
+        r0: shape (H, 4), the fixed orientation, or ``None``.
+        p: shape (n, 3), [m].
+        quat: shape (n, 4), or ``None``.
+
+    Returns:
+        ``(e_p, e_o, q)``, shape (H, n) each.
+    """
+    rel = p[None] - origin[:, None]
+    q: FloatArray = np.einsum("hnk,hk->hn", rel, direction)
+    perp = rel - q[..., None] * direction[:, None]
+    e_p: FloatArray = np.linalg.norm(perp, axis=-1)
+    return e_p, _orientation_error(r0, quat), q
+
+
+def revolute_errors(  # noqa: PLR0917 - mirrors the model's fields, in order
+    center: FloatArray,
+    axis: FloatArray,
+    u0: FloatArray,
+    radius: FloatArray,
+    r0: FloatArray | None,
+    p: FloatArray,
+    quat: FloatArray | None,
+    *,
+    sigma_pos: float,
+    sigma_ori: float,
+) -> Errors:
+    """Errors of revolute hypotheses at the most likely angle of each pose.
+
+    The model pose at angle q is position c + radius·(cos q·u0 + sin q·v0),
+    v0 = axis × u0, and orientation Rot(axis, q)·r0. The angle of a pose
+    combines the angle of its position about the axis and the twist of its
+    orientation about it, weighted by their information (radius²/σp² and
+    1/σo²): the linearised maximum-likelihood angle, so a part spinning about
+    its own centre (radius 0) is still measured by its orientation.
+
+    Args:
+        center: shape (H, 3), circle centre [m].
+        axis: shape (H, 3), unit rotation axis.
+        u0: shape (H, 3), unit radial direction at q = 0, ⊥ axis.
+        radius: shape (H,), [m].
+        r0: shape (H, 4), orientation at q = 0, or ``None``.
+        p: shape (n, 3), [m].
+        quat: shape (n, 4), or ``None``.
+        sigma_pos: position noise [m].
+        sigma_ori: orientation noise [rad].
+
+    Returns:
+        ``(e_p, e_o, q)``, shape (H, n) each; q in (−π, π].
+    """
+    v0 = cross(axis, u0)
+    rel = p[None] - center[:, None]
+    phi = np.arctan2(
+        np.einsum("hnk,hk->hn", rel, v0), np.einsum("hnk,hk->hn", rel, u0)
+    )  # position angle
+    q: FloatArray = phi
+    rot_rel = None
+    if r0 is not None and quat is not None:
+        rot_rel = quat_multiply(quat[None, :, :], quat_conjugate(r0[:, None, :]))
+        psi = quat_twist_angle(rot_rel, axis[:, None, :])
+        w_p = (radius / sigma_pos) ** 2
+        w_o = 1.0 / sigma_ori**2
+        frac = (w_o / (w_p + w_o))[:, None]
+        q = wrap_angle(phi + frac * wrap_angle(psi - phi))
+    cq, sq = np.cos(q)[..., None], np.sin(q)[..., None]
+    p_hat = center[:, None] + radius[:, None, None] * (cq * u0[:, None] + sq * v0[:, None])
+    e_p: FloatArray = np.linalg.norm(p[None] - p_hat, axis=-1)
+    e_o: FloatArray | None = None
+    if rot_rel is not None:
+        twist = quat_from_axis_angle(np.broadcast_to(axis[:, None, :], q.shape + (3,)), q)
+        # error of Rot(axis, q)·r0 against the observation = angle of rel·twist⁻¹
+        e_o = quat_angle(quat_multiply(rot_rel, quat_conjugate(twist)))
+    return e_p, e_o, q
+
+
+@dataclass(frozen=True)
+class RigidModel:
+    """A fixed pose.
+
+    Attributes:
+        position: shape (3,), [m].
+        orientation: shape (4,), scalar last, or ``None`` when fitted without.
+    """
+
+    position: FloatArray
+    orientation: FloatArray | None = None
+
+    def errors(self, p: FloatArray, quat: FloatArray | None = None) -> Errors:
+        """``(e_p, e_o, q)`` of poses p shape (n, 3), quat shape (n, 4); each (n,)."""
+        r0 = None if self.orientation is None else self.orientation[None]
+        e_p, e_o, q = rigid_errors(self.position[None], r0, p, quat)
+        return e_p[0], None if e_o is None else e_o[0], q[0]
+
+
+@dataclass(frozen=True)
+class PrismaticModel:
+    """A translation along a line.
+
+    Attributes:
+        origin: shape (3,), the position at q = 0 [m].
+        direction: shape (3,), unit; q grows along it [m].
+        orientation: shape (4,), the fixed orientation, or ``None``.
+    """
+
+    origin: FloatArray
+    direction: FloatArray
+    orientation: FloatArray | None = None
+
+    def errors(self, p: FloatArray, quat: FloatArray | None = None) -> Errors:
+        """``(e_p, e_o, q)`` of poses p shape (n, 3), quat shape (n, 4); each (n,)."""
+        r0 = None if self.orientation is None else self.orientation[None]
+        e_p, e_o, q = prismatic_errors(self.origin[None], self.direction[None], r0, p, quat)
+        return e_p[0], None if e_o is None else e_o[0], q[0]
+
+
+@dataclass(frozen=True)
+class RevoluteModel:
+    """A rotation about a fixed axis.
+
+    Attributes:
+        center: shape (3,), centre of the circle the body origin moves on [m].
+        axis: shape (3,), unit; q grows by the right-hand rule about it.
+        radius: distance of the body origin from the axis [m].
+        reference: shape (3,), unit radial direction of the body at q = 0.
+        orientation: shape (4,), orientation at q = 0, or ``None``.
+        sigma_pos: position noise used to weigh position against
+            orientation when projecting [m].
+        sigma_ori: orientation noise, ditto [rad].
+    """
+
+    center: FloatArray
+    axis: FloatArray
+    radius: float
+    reference: FloatArray
+    orientation: FloatArray | None = None
+    sigma_pos: float = 0.005
+    sigma_ori: float = 0.05
+
+    def errors(self, p: FloatArray, quat: FloatArray | None = None) -> Errors:
+        """``(e_p, e_o, q)`` of poses p shape (n, 3), quat shape (n, 4); each (n,)."""
+        r0 = None if self.orientation is None else self.orientation[None]
+        e_p, e_o, q = revolute_errors(
+            self.center[None],
+            self.axis[None],
+            self.reference[None],
+            np.array([self.radius]),
+            r0,
+            p,
+            quat,
+            sigma_pos=self.sigma_pos,
+            sigma_ori=self.sigma_ori,
+        )
+        return e_p[0], None if e_o is None else e_o[0], q[0]

@@ -1,0 +1,173 @@
+"""Pose trajectories: reading text files and validating arrays.
+
+A trajectory file holds one pose a line, whitespace- or comma-separated, in
+one of four layouts (``#`` lines are comments, blank lines are skipped):
+
+=======  ===========================
+columns  meaning
+=======  ===========================
+3        x y z
+4        t x y z
+7        x y z qx qy qz qw
+8        t x y z qx qy qz qw
+=======  ===========================
+
+Positions in metres, times in seconds, quaternions scalar last — what
+``dofscout push`` writes.
+"""
+
+import re
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dofscout.errors import TrajectoryError
+
+__all__ = ["Trajectory", "TrajectoryWarning", "clean_poses", "load_trajectory"]
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+_LAYOUTS: dict[int, tuple[bool, bool]] = {3: (False, False), 4: (True, False), 7: (False, True)}
+_LAYOUTS[8] = (True, True)
+_SPLIT = re.compile(r"[,\s]+")
+
+
+class TrajectoryWarning(UserWarning):
+    """Poses that were dropped or repaired on the way in (NaN rows, for example)."""
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Poses read from a file.
+
+    Attributes:
+        t: shape (n,), sample times [s], or ``None`` when the file has none.
+        p_world: shape (n, 3), positions [m]; rows may hold NaN.
+        quat_world: shape (n, 4), orientations scalar last, or ``None``.
+        source: where the poses came from (a path, for messages).
+    """
+
+    t: FloatArray | None
+    p_world: FloatArray
+    quat_world: FloatArray | None
+    source: str = "<array>"
+
+
+def load_trajectory(path: str | Path) -> Trajectory:
+    """Read a trajectory file (layouts in the module docstring).
+
+    Args:
+        path: the file.
+
+    Returns:
+        The poses as read; NaN entries are kept (``fit`` drops those rows).
+
+    Raises:
+        TrajectoryError: the file is missing, unreadable, empty, has a
+            non-numeric field or rows of different or unsupported widths.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise TrajectoryError(f"{path}: cannot read trajectory file ({exc})") from exc
+    rows: list[list[float]] = []
+    width = 0
+    for lineno, raw in enumerate(text.splitlines(), start=1):
+        line = raw.strip()
+        if not line or line.startswith("#"):
+            continue
+        fields = [f for f in _SPLIT.split(line) if f]
+        if width == 0:
+            width = len(fields)
+            if width not in _LAYOUTS:
+                raise TrajectoryError(
+                    f"{path}:{lineno}: {width} columns; allowed are 3 (x y z), 4 (t x y z), "
+                    "7 (x y z qx qy qz qw) or 8 (t x y z qx qy qz qw)"
+                )
+        elif len(fields) != width:
+            raise TrajectoryError(
+                f"{path}:{lineno}: {len(fields)} columns where earlier rows have {width}"
+            )
+        try:
+            rows.append([float(f) for f in fields])
+        except ValueError as exc:
+            raise TrajectoryError(f"{path}:{lineno}: non-numeric field ({exc})") from exc
+    if not rows:
+        raise TrajectoryError(f"{path}: no poses (only comments or blank lines)")
+    data = np.asarray(rows, dtype=np.float64)
+    has_t, has_quat = _LAYOUTS[width]
+    col = 1 if has_t else 0
+    t = data[:, 0].copy() if has_t else None
+    p_world = data[:, col : col + 3].copy()
+    quat_world = data[:, col + 3 : col + 7].copy() if has_quat else None
+    return Trajectory(t=t, p_world=p_world, quat_world=quat_world, source=str(path))
+
+
+def clean_poses(
+    p_world: object, quat_world: object | None = None, *, source: str = "p_world"
+) -> tuple[FloatArray, FloatArray | None, BoolArray]:
+    """Check shapes and drop unusable rows.
+
+    A row is dropped, with one :class:`TrajectoryWarning` for all of them,
+    when a position is not finite, or a quaternion is not finite or has a
+    norm below 1e-9; quaternions are normalised.
+
+    Args:
+        p_world: array-like, shape (n, 3), [m].
+        quat_world: array-like, shape (n, 4), scalar last, or ``None``.
+        source: named in messages.
+
+    Returns:
+        ``(p, quat, valid)``: the kept positions shape (m, 3), the kept unit
+        quaternions shape (m, 4) or ``None``, and the mask shape (n,) of kept
+        rows in the input.
+
+    Raises:
+        TrajectoryError: a non-numeric array, a wrong shape, or no usable row.
+    """
+    p = _as_float(p_world, f"{source}: positions")
+    if p.ndim != 2 or p.shape[1] != 3:
+        raise TrajectoryError(f"{source}: positions must have shape (n, 3), got {p.shape}")
+    if p.shape[0] == 0:
+        raise TrajectoryError(f"{source}: no poses")
+    valid: BoolArray = np.all(np.isfinite(p), axis=1)
+    quat: FloatArray | None = None
+    if quat_world is not None:
+        quat = _as_float(quat_world, f"{source}: quaternions")
+        if quat.shape != (p.shape[0], 4):
+            raise TrajectoryError(
+                f"{source}: quaternions must have shape ({p.shape[0]}, 4) to match the "
+                f"positions, got {quat.shape}"
+            )
+        with np.errstate(all="ignore"):
+            norm = np.linalg.norm(quat, axis=1)
+        valid &= np.all(np.isfinite(quat), axis=1) & np.isfinite(norm) & (norm > 1e-9)
+    dropped = int(np.count_nonzero(~valid))
+    if dropped == p.shape[0]:
+        raise TrajectoryError(f"{source}: none of the {dropped} poses is finite")
+    if dropped:
+        warnings.warn(
+            f"{source}: dropped {dropped} of {p.shape[0]} poses with NaN, infinite or "
+            "zero-norm entries",
+            TrajectoryWarning,
+            stacklevel=3,
+        )
+    p = p[valid]
+    if quat is not None:
+        q = quat[valid]
+        q = q / np.linalg.norm(q, axis=1, keepdims=True)
+        quat = np.where(q[:, 3:4] < 0.0, -q, q)
+    return p, quat, valid
+
+
+def _as_float(value: object, what: str) -> FloatArray:
+    try:
+        arr: FloatArray = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise TrajectoryError(f"{what} are not numeric ({exc})") from exc
+    return arr
