@@ -3,6 +3,7 @@
 import json
 
 import imageio.v3 as iio
+import imageio_ffmpeg
 import numpy as np
 import pytest
 
@@ -91,10 +92,11 @@ def test_render_cli_writes_image_and_video(tmp_path, capsys):
             "--height", "120", "--video", str(video), "--object", "drawer_high"]  # fmt: skip
     assert main(argv) == 0
     assert iio.imread(out).shape == (120, 160, 3)
-    frames = iio.imread(video, index=None)
-    assert frames.shape[1:] == (120, 160, 3)
-    assert len(frames) > 30  # the approach and the push, at 30 frames per second
-    assert np.any(frames[0] != frames[-1])
+    # Counted by ffmpeg itself: imageio's frame reader leaves its pipes to the
+    # garbage collector, which pytest reports as unclosed files.
+    frames, seconds = imageio_ffmpeg.count_frames_and_secs(str(video))
+    assert frames > 30  # the approach and the push, at 30 frames per second
+    assert seconds == pytest.approx(frames / 30, abs=0.1)
     assert main(["render", "apartment", "--out", str(out), "--video", str(video)]) == 2
     assert "--video and --object" in capsys.readouterr().err
 
@@ -103,6 +105,8 @@ def test_push_video_returns_the_interaction(world, tmp_path):
     world.reset()
     it = render_push_video(world, "door_side", np.random.default_rng(0), tmp_path / "p.gif", **SIZE)
     assert it.moved
-    assert (tmp_path / "p.gif").stat().st_size > 1000
+    frames = iio.imread(tmp_path / "p.gif", index=None)
+    assert frames.shape[1:3] == (120, 160) and len(frames) > 30
+    assert np.any(frames[0] != frames[-1])  # the ball flew in, the door swung
     with pytest.raises(ConfigError, match="mp4 or .gif"):
         render_push_video(world, "door_side", np.random.default_rng(0), tmp_path / "p.avi", **SIZE)
