@@ -64,15 +64,34 @@ class SelectionContext:
         model: the measurement model (used by expected-change strategies).
         peek: for the clairvoyant oracle only: the observation that
             interacting with object i would actually produce next.
+        available: shape (n,), which objects may be chosen (e.g. not the
+            ones the agent found unreachable); ``None`` means all.
     """
 
     step: int = 0
     model: MeasurementModel = field(default_factory=MeasurementModel)
     peek: Callable[[int], Observation] | None = None
+    available: NDArray[np.bool_] | None = None
+
+    def candidates(self, n: int) -> NDArray[np.intp]:
+        """Indices of the objects that may be chosen."""
+        if self.available is None:
+            return np.arange(n)
+        idx = np.flatnonzero(self.available)
+        if idx.size == 0:
+            raise ConfigError("no object is available to explore")
+        return idx
 
 
-def argmax_random_ties(scores: FloatArray, rng: np.random.Generator) -> int:
-    """Index of the maximum; ties (within 1e-9 relative) broken uniformly at random."""
+def argmax_random_ties(
+    scores: FloatArray, rng: np.random.Generator, available: NDArray[np.bool_] | None = None
+) -> int:
+    """Index of the maximum over the available objects; ties broken uniformly at random.
+
+    Scores within 1e-9 (relative) of the maximum count as tied.
+    """
+    if available is not None:
+        scores = np.where(available, scores, -np.inf)
     best = float(np.max(scores))
     tol = 1e-9 * max(1.0, abs(best))
     candidates = np.flatnonzero(scores >= best - tol)

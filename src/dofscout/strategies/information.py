@@ -111,7 +111,7 @@ class MaxEntropyStrategy(Strategy):
 
     def select(self, belief: SceneBelief, rng: np.random.Generator, ctx: SelectionContext) -> int:
         """argmax_i H(b_i), ties at random."""
-        return argmax_random_ties(belief.entropies(), rng)
+        return argmax_random_ties(belief.entropies(), rng, ctx.available)
 
 
 @register
@@ -122,4 +122,4 @@ class ExpectedChangeStrategy(Strategy):
 
     def select(self, belief: SceneBelief, rng: np.random.Generator, ctx: SelectionContext) -> int:
         """argmax_i of :func:`expected_change_of_entropy`, ties at random."""
-        return argmax_random_ties(expected_change_of_entropy(belief, ctx.model), rng)
+        return argmax_random_ties(expected_change_of_entropy(belief, ctx.model), rng, ctx.available)

@@ -32,4 +32,4 @@ class OracleStrategy(Strategy):
             trial = belief.copy()
             trial.update(ctx.peek(i))
             gain[i] = before[i] - trial.entropies()[i]
-        return argmax_random_ties(gain, rng)
+        return argmax_random_ties(gain, rng, ctx.available)

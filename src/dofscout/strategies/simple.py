@@ -15,8 +15,9 @@ class RandomStrategy(Strategy):
     name = "random"
 
     def select(self, belief: SceneBelief, rng: np.random.Generator, ctx: SelectionContext) -> int:
-        """A uniform draw over objects."""
-        return int(rng.integers(len(belief)))
+        """A uniform draw over the available objects."""
+        idx = ctx.candidates(len(belief))
+        return int(idx[rng.integers(idx.size)])
 
 
 @register
@@ -26,5 +27,8 @@ class RoundRobinStrategy(Strategy):
     name = "round-robin"
 
     def select(self, belief: SceneBelief, rng: np.random.Generator, ctx: SelectionContext) -> int:
-        """Object ``step mod n``."""
-        return ctx.step % len(belief)
+        """Object ``step mod n``, or the next available one after it."""
+        n = len(belief)
+        idx = ctx.candidates(n)
+        after = idx[idx >= ctx.step % n]
+        return int(after[0] if after.size else idx[0])

@@ -1,0 +1,102 @@
+"""Accuracy of a belief against the scene's ground truth (evaluation only, never fed back).
+
+Limits are compared in the loop's shared joint coordinate: q_shared =
+s·(q_true − q_ref), with q_ref the true coordinate at the object's first
+observed pose and s = ±1 the sign of the fitted axis against the true one.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from dofscout.belief import SceneBelief
+from dofscout.experiments.interpret import ObjectTrack
+from dofscout.observation import JOINT_TYPES
+from dofscout.worlds.truth import GroundTruth
+
+__all__ = ["evaluate"]
+
+TYPE_NAMES = ("static", *JOINT_TYPES)
+#: A limit counts as reached when the true path came this close (fraction of range).
+REACHED_FRACTION = 0.03
+
+
+def _angle_between_lines(a: np.ndarray, b: np.ndarray) -> float:
+    c = abs(float(np.dot(a, b)) / (np.linalg.norm(a) * np.linalg.norm(b)))
+    return float(np.degrees(np.arccos(np.clip(c, 0.0, 1.0))))
+
+
+def _object_accuracy(
+    i: int, belief: SceneBelief, gt: GroundTruth, track: ObjectTrack
+) -> dict[str, Any]:
+    best = TYPE_NAMES[int(np.argmax(belief.p_joint()[i]))]
+    out: dict[str, Any] = {"name": gt.name, "truth": gt.kind, "believed": best}
+    out["type_right"] = best == gt.kind
+    if gt.kind not in JOINT_TYPES or not out["type_right"] or track.last_fit is None:
+        return out
+    axis = track.last_fit.models[gt.kind].model
+    axis_fit = getattr(axis, "axis", getattr(axis, "direction", None))
+    if axis_fit is None or gt.axis_world is None or track.q_true_ref is None:
+        return out
+    out["axis_error_deg"] = _angle_between_lines(np.asarray(axis_fit), gt.axis_world)
+    s = 1.0 if float(np.dot(axis_fit, gt.axis_world)) >= 0 else -1.0
+    lo, hi = sorted((s * (gt.lower - track.q_true_ref), s * (gt.upper - track.q_true_ref)))
+    k = JOINT_TYPES.index(gt.kind)
+    learned = belief.theta_mean[i, k, :2]
+    rng = gt.upper - gt.lower
+    q_all = np.concatenate([t.q_true for t in track.moving if t.q_true is not None])
+    reached_true = (
+        q_all.min() <= gt.lower + REACHED_FRACTION * rng,
+        q_all.max() >= gt.upper - REACHED_FRACTION * rng,
+    )
+    reached = reached_true if s > 0 else reached_true[::-1]
+    errors = np.abs(learned - np.array([lo, hi])) / rng
+    out.update(
+        lower_truth=lo,
+        upper_truth=hi,
+        lower_learned=float(learned[0]),
+        upper_learned=float(learned[1]),
+        lower_error=float(errors[0]),
+        upper_error=float(errors[1]),
+        lower_reached=bool(reached[0]),
+        upper_reached=bool(reached[1]),
+        friction_truth=gt.friction_decel,
+        friction_learned=float(belief.theta_mean[i, k, 2]),
+    )
+    return out
+
+
+def evaluate(
+    belief: SceneBelief, truth: Mapping[str, GroundTruth], tracks: list[ObjectTrack]
+) -> dict[str, Any]:
+    """Per-object accuracy and the step's aggregate figures.
+
+    Returns:
+        ``type_accuracy`` (objects whose most probable type is right, over
+        static / revolute / prismatic objects), ``limit_error`` (mean error,
+        as a fraction of the range, of the limits the object was pushed into,
+        over movable objects of the right type; None if none), ``axis_error_deg``
+        (mean over those objects; None if none) and ``objects`` (the details).
+    """
+    rows = [
+        _object_accuracy(i, belief, truth[name], tracks[i])
+        for i, name in enumerate(belief.names)
+        if truth[name].kind in TYPE_NAMES
+    ]
+    reached_errors = [
+        r[f"{side}_error"]
+        for r in rows
+        if "lower_error" in r
+        for side in ("lower", "upper")
+        if r[f"{side}_reached"]
+    ]
+    axis = [r["axis_error_deg"] for r in rows if "axis_error_deg" in r]
+    return {
+        "type_accuracy": float(np.mean([r["type_right"] for r in rows])) if rows else 0.0,
+        "limit_error": float(np.mean(reached_errors)) if reached_errors else None,
+        "axis_error_deg": float(np.mean(axis)) if axis else None,
+        "objects": rows,
+    }

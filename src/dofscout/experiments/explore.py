@@ -1,0 +1,298 @@
+"""The integrated physical exploration loop (paper Sec. VI–VII-B).
+
+strategy → agent → push → articulation fit → dynamics MCMC → belief, step
+after step. The belief is built from what the agent perceives (the object
+table's names), never from the ground truth; the ground truth is read only
+by :mod:`dofscout.experiments.accuracy` to score each step.
+
+Randomness: the k-th push of object i in run r draws its contact point,
+sensor noise, fit and sampler streams from ``SeedSequence(seed, (r, i, k))``,
+so every strategy of a run meets the same world randomness.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from dofscout.belief import BeliefConfig, SceneBelief
+from dofscout.dynamics import InferenceConfig
+from dofscout.errors import ConfigError, DofscoutError
+from dofscout.experiments.accuracy import evaluate
+from dofscout.experiments.interpret import ObjectTrack, interpret
+from dofscout.experiments.measurement import ContractionModel
+from dofscout.observation import JOINT_TYPES
+from dofscout.progress import progress
+from dofscout.strategies import SelectionContext, make_strategy
+
+__all__ = [
+    "AGENTS",
+    "Episode",
+    "ExploreConfig",
+    "run_episode",
+    "run_sweep_episode",
+    "scene_object_names",
+    "validate_explore",
+]
+
+AGENTS = ("ball", "robot")
+
+
+@dataclass(frozen=True)
+class ExploreConfig:
+    """One exploration episode.
+
+    Attributes:
+        scene: shipped scene name, TOML scene or MJCF path.
+        exclude: body-name prefixes left out of the object table.
+        agent: ``ball`` or ``robot``.
+        strategy: registry name.
+        steps: interactions, ≥ 1.
+        entropy: ``paper`` or ``chain``.
+        seed: the episode's seed.
+        run: the run index within a sweep (keys the world randomness).
+        belief: priors of the belief.
+        inference: dynamics sampler settings.
+    """
+
+    scene: str = "apartment"
+    exclude: tuple[str, ...] = ()
+    agent: str = "ball"
+    strategy: str = "eig"
+    steps: int = 30
+    entropy: str = "chain"
+    seed: int = 0
+    run: int = 0
+    belief: BeliefConfig = field(default_factory=BeliefConfig)
+    inference: InferenceConfig = field(default_factory=InferenceConfig)
+
+    def __post_init__(self) -> None:
+        if self.agent not in AGENTS:
+            raise ConfigError(f"unknown agent {self.agent!r}; allowed: {', '.join(AGENTS)}")
+        if self.steps < 1:
+            raise ConfigError(f"--steps must be ≥ 1, got {self.steps}")
+        make_strategy(self.strategy)
+        BeliefConfig(measure=self.entropy)  # type: ignore[arg-type]
+
+    def belief_config(self) -> BeliefConfig:
+        """The belief's configuration with this episode's entropy measure."""
+        from dataclasses import replace  # noqa: PLC0415
+
+        return replace(self.belief, measure=self.entropy)  # type: ignore[arg-type]
+
+
+class _TimedMover:
+    """Wraps a mover to add up the wall time spent planning."""
+
+    def __init__(self, inner: Any) -> None:
+        self.inner = inner
+        self.seconds = 0.0
+
+    def plan(self, world: Any, start: Any, goal: Any) -> Any:
+        t0 = time.perf_counter()
+        try:
+            return self.inner.plan(world, start, goal)
+        finally:
+            self.seconds += time.perf_counter() - t0
+
+
+def _make_pusher(world: Any, agent: str, rng: np.random.Generator) -> tuple[Any, _TimedMover]:
+    """A callable (name, rng) → Interaction for the agent, and its planning timer."""
+    from dofscout.agents import FlyingBall, PushConfig, StraightMover, push  # noqa: PLC0415
+
+    if agent == "robot":
+        try:
+            from dofscout.agents.robot import make_robot_pusher  # noqa: PLC0415
+        except ImportError:
+            raise ConfigError("--agent robot is not available in this build") from None
+        pusher: tuple[Any, _TimedMover] = make_robot_pusher(world, rng=rng)
+        return pusher
+    try:
+        from dofscout.motion import OmplMover  # noqa: PLC0415
+
+        inner: Any = OmplMover(rng=rng)
+    except ImportError:
+        inner = StraightMover()
+    timer = _TimedMover(inner)
+    ball = FlyingBall(world, mover=timer)  # type: ignore[arg-type]
+    config = PushConfig()
+
+    def do_push(name: str, rng: np.random.Generator) -> Any:
+        return push(world, name, rng, config, ball=ball)
+
+    do_push.config = config  # type: ignore[attr-defined]
+    return do_push, timer
+
+
+@dataclass
+class Episode:
+    """The records of one episode."""
+
+    rows: list[dict[str, Any]]
+    belief: SceneBelief
+    final_accuracy: dict[str, Any]
+    world: Any
+
+
+def _stream(seed: int, run: int, i: int, k: int) -> np.random.Generator:
+    return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(run, i, k)))
+
+
+def run_episode(config: ExploreConfig, *, quiet: bool = True, world: Any = None) -> Episode:
+    """Explore ``config.steps`` times; one row per step (step 0 is the prior)."""
+    from dofscout.worlds import load_world  # noqa: PLC0415
+
+    world = world if world is not None else load_world(config.scene, exclude=config.exclude)
+    names = world.names
+    if not names:
+        raise ConfigError(f"scene {config.scene!r}: no objects to explore")
+    pusher, timer = _make_pusher(world, config.agent, _stream(config.seed, config.run, 2**21, 0))
+    push_cfg = pusher.config
+    dt = 1.0 / push_cfg.sensor_rate
+    belief = SceneBelief(names, config.belief_config())
+    prior_cov = np.diag(np.asarray(belief.config.theta_sd) ** 2)
+    contraction = ContractionModel(prior_cov)
+    strategy = make_strategy(config.strategy)
+    strat_rng = _stream(config.seed, config.run, 2**20, 0)
+    tracks = [ObjectTrack() for _ in names]
+    unreachable = np.zeros(len(names), dtype=bool)
+    rows = [_row(0, name=None, belief=belief, world=world, tracks=tracks, extra={})]
+    for step in progress(range(config.steps), total=config.steps, desc="explore", quiet=quiet):
+        if unreachable.all():
+            break
+        ctx = SelectionContext(step=step, model=contraction.model(), available=~unreachable)
+        i = strategy.select(belief, strat_rng, ctx)
+        name = names[i]
+        rng = _stream(config.seed, config.run, i, tracks[i].pushes)
+        timer.seconds = 0.0
+        t0 = time.perf_counter()
+        try:
+            interaction = pusher(name, rng)
+        except DofscoutError as exc:
+            unreachable[i] = True
+            rows.append(
+                _row(
+                    step + 1,
+                    name=name,
+                    belief=belief,
+                    world=world,
+                    tracks=tracks,
+                    extra={"error": str(exc)},
+                )
+            )
+            continue
+        push_wall = time.perf_counter() - t0
+        prior = (belief.theta_mean[i].copy(), belief.theta_cov[i].copy())
+        result = interpret(
+            i, interaction, tracks[i], theta_prior=prior, dt=dt,
+            sigma_pos=max(push_cfg.position_noise, 1e-4),
+            sigma_ori=max(push_cfg.orientation_noise, 1e-3),
+            rng=rng, inference_config=config.inference,
+        )  # fmt: skip
+        t1 = time.perf_counter()
+        belief.update(result.observation)
+        obs = result.observation
+        if obs.theta_joint is not None and obs.theta_cov is not None:
+            contraction.observe(obs.theta_joint, prior[1][obs.theta_joint], obs.theta_cov)
+        update_wall = time.perf_counter() - t1
+        extra = {
+            "moved": bool(interaction.moved),
+            "sim_seconds": float(interaction.sim_seconds),
+            "wall_plan": timer.seconds,
+            "wall_push": push_wall - timer.seconds,
+            "wall_fit": result.fit_seconds,
+            "wall_infer": result.infer_seconds,
+            "wall_update": update_wall,
+            "note": result.note,
+        }
+        if result.fit is not None:
+            f = result.fit
+            extra.update(
+                fit_type=f.joint_type,
+                p_rigid=f.probabilities["rigid"],
+                p_prismatic=f.probabilities["prismatic"],
+                p_revolute=f.probabilities["revolute"],
+                fit_axis=None if f.axis is None else [float(x) for x in f.axis],
+            )
+        if result.posterior is not None and obs.theta_joint is not None:
+            post = result.posterior
+            extra.update(
+                inferred_joint=JOINT_TYPES[obs.theta_joint],
+                lower=float(post.mean[0]), lower_sd=float(post.sd[0]),
+                upper=float(post.mean[1]), upper_sd=float(post.sd[1]),
+                friction=float(post.mean[2]), friction_sd=float(post.sd[2]),
+                mcmc_acceptance=float(post.acceptance), mcmc_ess_min=float(post.ess_min),
+            )  # fmt: skip
+        rows.append(
+            _row(step + 1, name=name, belief=belief, world=world, tracks=tracks, extra=extra)
+        )
+    final = evaluate(belief, world.truth, tracks)
+    return Episode(rows=rows, belief=belief, final_accuracy=final, world=world)
+
+
+_ROW_KEYS = (
+    "moved", "sim_seconds", "wall_plan", "wall_push", "wall_fit", "wall_infer", "wall_update",
+    "note", "error", "fit_type", "p_rigid", "p_prismatic", "p_revolute", "fit_axis",
+    "inferred_joint", "lower", "lower_sd", "upper", "upper_sd", "friction", "friction_sd",
+    "mcmc_acceptance", "mcmc_ess_min",
+)  # fmt: skip
+
+
+def _row(
+    step: int,
+    *,
+    name: str | None,
+    belief: SceneBelief,
+    world: Any,
+    tracks: list[ObjectTrack],
+    extra: dict[str, Any],
+) -> dict[str, Any]:
+    h = belief.entropies()
+    acc = evaluate(belief, world.truth, tracks)
+    row: dict[str, Any] = {
+        "step": step,
+        "object": name,
+        "total_entropy": float(h.sum()),
+        "object_entropy": h.tolist(),
+        "type_accuracy": acc["type_accuracy"],
+        "limit_error": acc["limit_error"],
+        "axis_error_deg": acc["axis_error_deg"],
+    }
+    for key in _ROW_KEYS:  # every row has every column, for Parquet
+        row[key] = extra.get(key)
+    return row
+
+
+def validate_explore(sweep: Any) -> None:
+    """Check a physical sweep's configuration (names, agent, scene) before anything runs."""
+    from dofscout.worlds import load_world  # noqa: PLC0415
+
+    for name in sweep.strategies:
+        ExploreConfig(scene=sweep.target, agent=sweep.agent, strategy=name, entropy=sweep.entropy)
+    if sweep.runs < 1:
+        raise ConfigError(f"--runs must be ≥ 1, got {sweep.runs}")
+    if sweep.steps < 1:
+        raise ConfigError(f"--steps must be ≥ 1, got {sweep.steps}")
+    world = load_world(sweep.target, exclude=sweep.exclude)
+    if not world.names:
+        raise ConfigError(f"scene {sweep.target!r}: no objects to explore")
+
+
+def scene_object_names(sweep: Any) -> tuple[str, ...]:
+    """The perceived objects of a sweep's scene."""
+    from dofscout.worlds import load_world  # noqa: PLC0415
+
+    names: tuple[str, ...] = load_world(sweep.target, exclude=sweep.exclude).names
+    return names
+
+
+def run_sweep_episode(sweep: Any, strategy: str, run: int) -> list[dict[str, Any]]:
+    """The rows of one (strategy, run) task of a physical sweep."""
+    config = ExploreConfig(
+        scene=sweep.target, exclude=tuple(sweep.exclude), agent=sweep.agent, strategy=strategy,
+        steps=sweep.steps, entropy=sweep.entropy, seed=sweep.seed, run=run,
+    )  # fmt: skip
+    return run_episode(config).rows

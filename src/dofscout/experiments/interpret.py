@@ -1,0 +1,152 @@
+"""From what a push showed to what the belief reads: articulation fit, then dynamics.
+
+Every push of one object is interpreted in one shared joint coordinate: the
+articulation model is fitted to all of the object's moving trajectories seen
+so far (the first pose of the first one is q = 0), and the direction of the
+axis is held to the first fit's (``axis_hint``), so that the limits learned
+from one push are comparable with the next. The joint-type evidence added to
+the belief is the fit's BIC probabilities of revolute and prismatic,
+renormalised over the two: soft counts, so that an ambiguous fit (a door
+pushed by a few degrees looks almost like a line) does not count as a
+certain observation; for a clear fit they are one-hot in effect.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dofscout.dynamics import DynamicsPosterior, GaussianPrior, InferenceConfig, infer
+from dofscout.errors import DofscoutError
+from dofscout.observation import JOINT_TYPES, Interaction, Observation
+from dofscout.perception import ArticulationFit, FitConfig, fit
+
+__all__ = ["Interpretation", "ObjectTrack", "interpret"]
+
+FloatArray = NDArray[np.float64]
+#: Fewest free-motion samples worth a dynamics inference.
+MIN_FREE_SAMPLES = 5
+
+
+@dataclass
+class ObjectTrack:
+    """Everything observed of one object so far (mutable, owned by the loop)."""
+
+    moving: list[Interaction] = field(default_factory=list)
+    pushes: int = 0
+    axis_hint: FloatArray | None = None
+    q_true_ref: float | None = None
+    last_fit: ArticulationFit | None = None
+
+
+@dataclass(frozen=True)
+class Interpretation:
+    """One push, interpreted.
+
+    Attributes:
+        observation: what the belief reads.
+        fit: the articulation fit over all moving trajectories, or ``None``.
+        posterior: the dynamics posterior, or ``None``.
+        fit_seconds: wall time of the articulation fit [s].
+        infer_seconds: wall time of the dynamics inference [s].
+        note: why parameters were not measured, if they were not.
+    """
+
+    observation: Observation
+    fit: ArticulationFit | None = None
+    posterior: DynamicsPosterior | None = None
+    fit_seconds: float = 0.0
+    infer_seconds: float = 0.0
+    note: str = ""
+
+
+def interpret(
+    index: int,
+    interaction: Interaction,
+    track: ObjectTrack,
+    *,
+    theta_prior: tuple[FloatArray, FloatArray],
+    dt: float,
+    sigma_pos: float,
+    sigma_ori: float,
+    rng: np.random.Generator,
+    fit_config: FitConfig | None = None,
+    inference_config: InferenceConfig | None = None,
+) -> Interpretation:
+    """Interpret one push of object ``index``; updates ``track``.
+
+    Args:
+        index: the object's index in the belief.
+        interaction: the push's observed trajectory.
+        track: the object's history (appended to).
+        theta_prior: the belief's (mean (2, 3), cov (2, 3, 3)) of θ per joint
+            type: the prior of the dynamics inference.
+        dt: the sensor period [s].
+        sigma_pos: position noise of the sensor [m].
+        sigma_ori: orientation noise of the sensor [rad].
+        rng: randomness of the fit and of the sampler.
+        fit_config: articulation estimator settings.
+        inference_config: sampler settings.
+    """
+    import time  # noqa: PLC0415
+
+    track.pushes += 1
+    if not interaction.moved:
+        return Interpretation(Observation(object=index, moved=False))
+    if track.q_true_ref is None and interaction.q_true is not None and interaction.q_true.size:
+        track.q_true_ref = float(interaction.q_true[0])
+    track.moving.append(interaction)
+    p = np.concatenate([i.p_world for i in track.moving])
+    quat = np.concatenate([i.quat_world for i in track.moving])
+    start = time.perf_counter()
+    art = fit(
+        p, quat, sigma_pos=sigma_pos, sigma_ori=sigma_ori, rng=rng, config=fit_config,
+        reference=0, axis_hint=track.axis_hint,
+    )  # fmt: skip
+    fit_seconds = time.perf_counter() - start
+    track.last_fit = art
+    if track.axis_hint is None and art.axis is not None:
+        track.axis_hint = np.array(art.axis)
+    evidence = art.joint_evidence()
+    k = int(np.argmax(evidence))
+    free = interaction.t >= interaction.push_duration - 1e-9
+    try:
+        q = art.project(
+            interaction.p_world[free], interaction.quat_world[free], joint_type=JOINT_TYPES[k]
+        )
+    except DofscoutError as exc:
+        return Interpretation(
+            Observation(object=index, moved=True, joint_evidence=evidence),
+            fit=art, fit_seconds=fit_seconds, note=f"no projection: {exc}",
+        )  # fmt: skip
+    if np.count_nonzero(np.isfinite(q)) < MIN_FREE_SAMPLES:
+        return Interpretation(
+            Observation(object=index, moved=True, joint_evidence=evidence),
+            fit=art, fit_seconds=fit_seconds, note="too few free-motion samples",
+        )  # fmt: skip
+    mean, cov = theta_prior
+    start = time.perf_counter()
+    try:
+        post = infer(
+            q, dt, prior=GaussianPrior(mean=mean[k].copy(), cov=cov[k].copy()), rng=rng,
+            config=inference_config,
+        )  # fmt: skip
+    except DofscoutError as exc:
+        return Interpretation(
+            Observation(object=index, moved=True, joint_evidence=evidence),
+            fit=art, fit_seconds=fit_seconds, note=f"no inference: {exc}",
+            infer_seconds=time.perf_counter() - start,
+        )  # fmt: skip
+    infer_seconds = time.perf_counter() - start
+    obs = Observation(
+        object=index,
+        moved=True,
+        joint_evidence=evidence,
+        theta_joint=k,
+        theta_mean=post.mean,
+        theta_cov=post.as_prior().cov,
+        theta_is_posterior=True,
+    )
+    return Interpretation(obs, art, post, fit_seconds, infer_seconds)
