@@ -1,0 +1,49 @@
+import json
+
+import numpy as np
+import pytest
+
+from dofscout.cli import main
+from dofscout.perception.synthetic import synthetic_trajectory
+
+
+def _write(path, data, sep=" "):
+    path.write_text("# header\n" + "\n".join(sep.join(f"{v:.7f}" for v in r) for r in data) + "\n")
+
+
+@pytest.mark.parametrize("cols", [3, 4, 7, 8])
+def test_fit_joint_json_on_each_layout(tmp_path, capsys, cols):
+    tr = synthetic_trajectory("revolute", rng=np.random.default_rng(cols), n=60, noise_pos=0.003)
+    t = np.arange(60) / 30.0
+    data = {3: tr.p_world, 4: np.c_[t, tr.p_world], 7: np.c_[tr.p_world, tr.quat_world],
+            8: np.c_[t, tr.p_world, tr.quat_world]}[cols]  # fmt: skip
+    f = tmp_path / "traj.csv"
+    _write(f, data, sep="," if cols % 2 else " ")
+    assert main(["fit-joint", str(f), "--json", "--sigma-pos", "0.003"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["type"] == "revolute" and out["n"] == 60
+    assert set(out["probabilities"]) == {"rigid", "prismatic", "revolute"}
+    assert abs(np.dot(out["axis"], tr.axis)) > np.cos(np.radians(5.0))
+    assert out["radius"] == pytest.approx(tr.radius, abs=0.03)
+    assert len(out["center"]) == 3 and len(out["limits"]) == 2
+    assert {"bic", "rms", "outlier_ratio"} <= set(out)
+
+
+def test_fit_joint_text_output(tmp_path, capsys):
+    tr = synthetic_trajectory("prismatic", rng=np.random.default_rng(1), n=40, noise_pos=0.002)
+    f = tmp_path / "traj.txt"
+    _write(f, tr.p_world)
+    assert main(["fit-joint", str(f), "--sigma-pos", "0.002"]) == 0
+    text = capsys.readouterr().out
+    assert "type: prismatic" in text and "origin:" in text
+
+
+@pytest.mark.parametrize(
+    ("content", "match"), [("1 2\n", "columns; allowed are"), ("1 2 zz\n", "non-numeric")]
+)
+def test_fit_joint_bad_file_exits_2(tmp_path, capsys, content, match):
+    f = tmp_path / "bad.txt"
+    f.write_text(content)
+    assert main(["fit-joint", str(f)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("dofscout: error: ") and match in err and err.count("\n") == 1

@@ -1,0 +1,68 @@
+import numpy as np
+import pytest
+
+from dofscout.errors import TrajectoryError
+from dofscout.perception import TrajectoryWarning, clean_poses, load_trajectory
+
+P = np.array([[0.0, 0.1, 0.2], [0.01, 0.1, 0.2], [0.02, 0.1, 0.2]])
+Q = np.array([[0.0, 0.0, 0.0, 1.0]] * 3)
+
+
+@pytest.mark.parametrize("cols", [3, 4, 7, 8])
+@pytest.mark.parametrize("sep", [" ", ",", "\t", ", "])
+def test_layouts(tmp_path, cols, sep):
+    t = np.arange(3) * 0.1
+    data = {3: P, 4: np.c_[t, P], 7: np.c_[P, Q], 8: np.c_[t, P, Q]}[cols]
+    lines = ["# a comment", ""] + [sep.join(f"{v:.6f}" for v in row) for row in data]
+    f = tmp_path / "traj.txt"
+    f.write_text("\n".join(lines) + "\n")
+    traj = load_trajectory(f)
+    assert np.allclose(traj.p_world, P)
+    assert (traj.t is not None) == (cols in (4, 8))
+    assert (traj.quat_world is not None) == (cols in (7, 8))
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        ("1 2\n", "2 columns; allowed are 3"),
+        ("1 2 3\n1 2 3 4\n", "4 columns where earlier rows have 3"),
+        ("1 2 x\n", "non-numeric"),
+        ("# only\n\n", "no poses"),
+    ],
+)
+def test_bad_files(tmp_path, text, match):
+    f = tmp_path / "bad.txt"
+    f.write_text(text)
+    with pytest.raises(TrajectoryError, match=match):
+        load_trajectory(f)
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(TrajectoryError, match="cannot read"):
+        load_trajectory(tmp_path / "nope.txt")
+
+
+def test_clean_poses_drops_nan_rows_with_a_warning():
+    p = P.copy()
+    p[1, 0] = np.nan
+    q = Q.copy()
+    q[2] = 0.0  # zero norm
+    with pytest.warns(TrajectoryWarning, match="dropped 2 of 3"):
+        kept, kq, valid = clean_poses(p, q)
+    assert valid.tolist() == [True, False, False] and kept.shape == (1, 3) and kq.shape == (1, 4)
+
+
+@pytest.mark.parametrize(
+    ("p", "q", "match"),
+    [
+        (np.zeros((3, 2)), None, "shape \\(n, 3\\)"),
+        (np.zeros((0, 3)), None, "no poses"),
+        (np.zeros((3, 3)), np.zeros((2, 4)), "must have shape \\(3, 4\\)"),
+        ([["a", "b", "c"]], None, "not numeric"),
+        (np.full((2, 3), np.nan), None, "none of the 2 poses"),
+    ],
+)
+def test_clean_poses_rejects(p, q, match):
+    with pytest.raises(TrajectoryError, match=match):
+        clean_poses(p, q)
