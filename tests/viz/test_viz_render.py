@@ -1,6 +1,9 @@
 """Belief files, transparency, offscreen pictures and push videos."""
 
 import json
+import os
+import subprocess
+import sys
 
 import imageio.v3 as iio
 import imageio_ffmpeg
@@ -110,3 +113,28 @@ def test_push_video_returns_the_interaction(world, tmp_path):
     assert np.any(frames[0] != frames[-1])  # the ball flew in, the door swung
     with pytest.raises(ConfigError, match="mp4 or .gif"):
         render_push_video(world, "door_side", np.random.default_rng(0), tmp_path / "p.avi", **SIZE)
+
+
+def test_a_broken_gl_backend_fails_rendering_only(tmp_path):
+    env = {**os.environ, "MUJOCO_GL": "no-such-backend"}
+    cli = [sys.executable, "-m", "dofscout"]
+    check = subprocess.run(
+        [*cli, "scene", "check", "wall-and-door"],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert check.returncode == 0, check.stderr
+    out = str(tmp_path / "x.png")
+    render = subprocess.run(
+        [*cli, "render", "wall-and-door", "--out", out],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert render.returncode == 2
+    assert render.stderr.startswith("dofscout: error: offscreen rendering unavailable")
+    assert "MUJOCO_GL=no-such-backend" in render.stderr and "libosmesa6" in render.stderr
+    assert len(render.stderr.strip().splitlines()) == 1

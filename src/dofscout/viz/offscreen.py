@@ -5,12 +5,14 @@
 neither works the error says what to install.
 """
 
+import os
 from collections.abc import Mapping
 
 import numpy as np
 from numpy.typing import NDArray
 
 from dofscout.errors import ConfigError, DofscoutError
+from dofscout.worlds import _mj
 from dofscout.worlds._mj import mujoco
 from dofscout.worlds.world import World
 
@@ -38,6 +40,12 @@ def make_renderer(world: World, width: int = 640, height: int = 480) -> "mujoco.
     """
     if width < 16 or height < 16:
         raise ConfigError(f"render size: width and height must be >= 16, got {width}x{height}")
+    hint = (
+        "use MUJOCO_GL=egl (needs libEGL: apt-get install libegl1) "
+        "or MUJOCO_GL=osmesa (apt-get install libosmesa6)"
+    )
+    if _mj.GL_ERROR is not None:
+        raise RenderError(f"offscreen rendering unavailable ({_mj.GL_ERROR}); {hint}")
     m = world.model
     # The offscreen buffer bounds the image size; grow it before the first context.
     m.vis.global_.offwidth = max(int(m.vis.global_.offwidth), width)
@@ -45,19 +53,20 @@ def make_renderer(world: World, width: int = 640, height: int = 480) -> "mujoco.
     try:
         return mujoco.Renderer(m, height, width)
     except Exception as first:  # noqa: BLE001  (GL start-up raises many kinds; all mean "no GL")
-        context = _osmesa_context()
+        backend = os.environ.get("MUJOCO_GL", "")
+        context = _osmesa_context() if backend == "egl" else None
         if context is not None:
             from mujoco.rendering.classic import gl_context  # noqa: PLC0415
 
             gl_context.GLContext = context
             try:
                 return mujoco.Renderer(m, height, width)
-            except Exception:  # noqa: BLE001, S110
+            except Exception:  # noqa: BLE001, S110  (reported below with the first error)
                 pass
+        tried = "egl, then osmesa" if backend == "egl" else backend
+        reason = str(first).splitlines()[0] if str(first) else type(first).__name__
         raise RenderError(
-            f"offscreen rendering failed with MUJOCO_GL=egl ({str(first).splitlines()[0]}) "
-            "and with osmesa; install EGL (apt-get install libegl1) or OSMesa "
-            "(apt-get install libosmesa6) and set MUJOCO_GL accordingly"
+            f"offscreen rendering failed (MUJOCO_GL tried: {tried}; {reason}); {hint}"
         ) from None
 
 
