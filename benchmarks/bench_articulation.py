@@ -1,0 +1,81 @@
+"""Articulation estimator accuracy and speed on synthetic doors and drawers.
+
+One JSON line per condition (kind × noise × outliers × orientation) with
+``--json``; ms_per_fit is normalised to 100 poses (CPU time, one thread).
+"""
+
+import argparse
+import json
+import os
+import time
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # tiny matrices: threads only cost
+
+import numpy as np  # noqa: E402 - after the thread setting
+
+from dofscout.perception import fit  # noqa: E402
+from dofscout.perception.synthetic import synthetic_trajectory  # noqa: E402
+
+
+def run_condition(kind, noise, outliers, orientation, *, trials, rng):
+    hits, axis_err, line_err, range_err, cpu, poses = 0, [], [], [], 0.0, 0
+    for _ in range(trials):
+        n = int(rng.integers(30, 301))
+        tr = synthetic_trajectory(kind, rng=rng, n=n, noise_pos=noise, noise_ori=0.02,
+                                  outlier_ratio=outliers)  # fmt: skip
+        t0 = time.process_time()
+        f = fit(tr.p_world, tr.quat_world if orientation else None, sigma_pos=noise,
+                sigma_ori=0.02, rng=rng)  # fmt: skip
+        cpu += time.process_time() - t0
+        poses += n
+        hits += f.joint_type == kind
+        if f.joint_type != kind or f.axis is None:
+            continue
+        axis_err.append(np.degrees(np.arccos(min(1.0, abs(float(f.axis @ tr.axis))))))
+        m = f.model
+        point = m.center if kind == "revolute" else m.origin
+        d = point - tr.point  # distance between the fitted and true axis lines
+        line_err.append(float(np.linalg.norm(d - (d @ tr.axis) * tr.axis)))
+        range_err.append(abs((f.q_range[1] - f.q_range[0]) - np.ptp(tr.q_true)))
+    med = lambda x: float(np.median(x)) if x else None  # noqa: E731
+    return {
+        "kind": kind,
+        "noise_mm": noise * 1e3,
+        "outliers": outliers,
+        "orientation": orientation,
+        "trials": trials,
+        "type_accuracy": hits / trials,
+        "axis_err_deg_median": med(axis_err),
+        "line_err_m_median": med(line_err),
+        "range_err_median": med(range_err),
+        "ms_per_fit": 1e3 * cpu / poses * 100,
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--json", action="store_true", help="print JSON lines")
+    ap.add_argument("--trials", type=int, default=50, help="trajectories per condition (50)")
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args()
+    rng = np.random.default_rng(args.seed)
+    for kind in ("revolute", "prismatic", "rigid"):
+        for noise in (0.001, 0.005, 0.01):
+            for outliers in (0.0, 0.1):
+                for orientation in (False, True):
+                    row = run_condition(
+                        kind, noise, outliers, orientation, trials=args.trials, rng=rng
+                    )
+                    if args.json:
+                        print(json.dumps(row), flush=True)
+                    else:
+                        print(
+                            f"{kind:9s} {row['noise_mm']:4.1f} mm out {outliers:.1f} "
+                            f"ori {orientation!s:5s} acc {row['type_accuracy']:.3f} "
+                            f"axis {row['axis_err_deg_median']} ms {row['ms_per_fit']:.1f}",
+                            flush=True,
+                        )
+
+
+if __name__ == "__main__":
+    main()
