@@ -5,17 +5,13 @@ rad (revolute) or m (prismatic), ``dt`` in s, friction a Coulomb deceleration
 in rad/s² or m/s² (see :mod:`dofscout.dynamics.model`).
 """
 
-from dofscout.dynamics.inference import (
-    PAPER_LIKE_CONFIG,
-    InferenceConfig,
-    build_log_posterior,
-    find_map,
-    infer,
-)
+from dofscout.dynamics.config import PAPER_LIKE_CONFIG, InferenceConfig
+from dofscout.dynamics.inference import build_log_posterior, infer
 from dofscout.dynamics.logpost import LogPosterior
 from dofscout.dynamics.model import log_likelihood, simulate, simulate_one
 from dofscout.dynamics.posterior import QUANTILE_LEVELS, DynamicsPosterior
 from dofscout.dynamics.priors import DEFAULT_UNIFORM_PRIOR, GaussianPrior, ThetaPrior, UniformPrior
+from dofscout.dynamics.search import find_map, find_modes
 from dofscout.dynamics.synthetic import synthetic_series
 
 __all__ = [
@@ -30,6 +26,7 @@ __all__ = [
     "UniformPrior",
     "build_log_posterior",
     "find_map",
+    "find_modes",
     "infer",
     "log_likelihood",
     "simulate",

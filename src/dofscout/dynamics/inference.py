@@ -30,105 +30,25 @@ truncated side, which errs towards too wide, never too narrow.
 """
 
 import time
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import emcee
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import minimize
 
+from dofscout.dynamics.config import InferenceConfig
 from dofscout.dynamics.logpost import LogPosterior
-from dofscout.dynamics.model import log_likelihood, simulate
+from dofscout.dynamics.model import simulate
 from dofscout.dynamics.moves import independence_move, limit_move
 from dofscout.dynamics.posterior import DynamicsPosterior, summarize
-from dofscout.dynamics.priors import DEFAULT_UNIFORM_PRIOR, ThetaPrior
-from dofscout.errors import ConfigError, InferenceError
+from dofscout.dynamics.priors import DEFAULT_UNIFORM_PRIOR, ThetaPrior, UniformPrior
+from dofscout.dynamics.search import find_modes, limit_hits
+from dofscout.errors import InferenceError
 
-__all__ = ["PAPER_LIKE_CONFIG", "InferenceConfig", "build_log_posterior", "find_map", "infer"]
+__all__ = ["build_log_posterior", "infer"]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
-
-
-@dataclass(frozen=True)
-class InferenceConfig:
-    """Settings of :func:`infer`; the defaults take about 0.2–0.4 s per series.
-
-    Attributes:
-        n_walkers: ensemble size (even, >= 12).
-        n_burn: ensemble steps discarded as burn-in.
-        n_steps: ensemble steps kept (before thinning).
-        thin: keep every ``thin``-th step.
-        p0_sd: sd of the initial-position prior around the first sample [rad or m].
-        v0_sd: sd of the initial-velocity prior around the first difference
-            [rad/s or m/s].
-        noise_sd_range: (low, high) of the uniform prior on the noise sd
-            [rad or m]; low > 0 keeps σ → 0 out of reach for tiny series.
-        substeps: model steps per sample (``τ = dt / substeps``); 1 is the
-            paper's model, more removes the Euler bias of ``F`` for a joint
-            that stops within a few samples.
-        n_candidates: population of the vectorised MAP search.
-        n_rounds: generations of that search.
-        n_polish: evaluations of the final Nelder–Mead polish.
-        limit_move_weight: share of the steps, for each limit, that redraw it
-            from its prior (see :mod:`dofscout.dynamics.moves`); the rest are
-            stretch moves.
-        independence_weight: share of the steps proposing every parameter
-            from a Student-t fitted to the ensemble after burn-in.
-    """
-
-    n_walkers: int = 48
-    n_burn: int = 100
-    n_steps: int = 150
-    thin: int = 1
-    p0_sd: float = 0.32
-    v0_sd: float = 0.32
-    noise_sd_range: tuple[float, float] = (1e-4, 0.1)
-    substeps: int = 8
-    n_candidates: int = 1000
-    n_rounds: int = 4
-    n_polish: int = 400
-    limit_move_weight: float = 0.1
-    independence_weight: float = 0.6
-
-    def __post_init__(self) -> None:
-        if self.n_walkers < 12 or self.n_walkers % 2:
-            raise ConfigError(
-                f"InferenceConfig.n_walkers: need an even number >= 12, got {self.n_walkers}"
-            )
-        for name in ("thin", "substeps", "n_polish"):
-            if getattr(self, name) < 1:
-                raise ConfigError(f"InferenceConfig.{name}: must be >= 1")
-        for name in ("n_burn", "n_rounds"):
-            if getattr(self, name) < 0:
-                raise ConfigError(f"InferenceConfig.{name}: must be >= 0")
-        if self.n_steps < 2 * self.thin:
-            raise ConfigError(
-                f"InferenceConfig.n_steps: need >= 2·thin = {2 * self.thin}, got {self.n_steps}"
-            )
-        if not (self.p0_sd > 0 and self.v0_sd > 0):
-            raise ConfigError("InferenceConfig.p0_sd, v0_sd: must be > 0")
-        lo, hi = self.noise_sd_range
-        if not 0 < lo < hi:
-            raise ConfigError(
-                f"InferenceConfig.noise_sd_range: need 0 < low < high, got {self.noise_sd_range}"
-            )
-        if not (
-            self.limit_move_weight >= 0
-            and self.independence_weight >= 0
-            and 2 * self.limit_move_weight + self.independence_weight < 1
-        ):
-            raise ConfigError(
-                "InferenceConfig.limit_move_weight, independence_weight: need non-negative "
-                "weights with 2·limit_move_weight + independence_weight < 1"
-            )
-        if self.n_candidates < 16:
-            raise ConfigError("InferenceConfig.n_candidates: must be >= 16")
-
-
-#: Heavier settings in the spirit of the paper's 20,000 draws (5,000 burn-in,
-#: thin 2): about 20× the default's work, a few seconds per series.
-PAPER_LIKE_CONFIG = InferenceConfig(n_walkers=48, n_burn=2500, n_steps=10000, thin=2)
 
 
 def _prepare(q: FloatArray, dt: float) -> FloatArray:
@@ -199,129 +119,6 @@ def build_log_posterior(
     )
 
 
-def _candidates(
-    post: LogPosterior, sigma_hat: float, rng: np.random.Generator, n: int
-) -> FloatArray:
-    """Starting points covering each limit both reached and not reached.
-
-    A reached limit lies just beyond the observed extreme (up to one sample's
-    travel, since the turning point falls between samples); an unreached one
-    anywhere in its prior beyond the data. Friction spans decades whatever the
-    prior says, so that a confident but wrong prior cannot hide the data's mode.
-    """
-    obs = post.obs
-    finite = obs[np.isfinite(obs)]
-    lo_obs, hi_obs = float(finite.min()), float(finite.max())
-    s = sigma_hat
-    step = float(np.nanmax(np.abs(np.diff(obs)))) if obs.size > 1 else s
-    prior = post.prior
-    lower = prior.marginal_sample(rng, 0, n, below=lo_obs)
-    upper = prior.marginal_sample(rng, 1, n, above=hi_obs)
-    friction = prior.marginal_sample(rng, 2, n, above=0.0)
-    for name, arr in (("lower", lower), ("upper", upper), ("friction", friction)):
-        if np.all(np.isnan(arr)):
-            raise InferenceError(
-                f"prior: the {name} prior has no mass compatible with the series "
-                f"(observed range [{lo_obs:.4g}, {hi_obs:.4g}]); widen the prior"
-            )
-    hit_lo = rng.random(n) < 0.5
-    hit_hi = rng.random(n) < 0.5
-    lower = np.where(hit_lo, lo_obs - rng.uniform(-2 * s, step + 2 * s, n), lower)
-    upper = np.where(hit_hi, hi_obs + rng.uniform(-2 * s, step + 2 * s, n), upper)
-    wide = rng.random(n) < 0.5
-    friction = np.where(wide, np.exp(rng.uniform(np.log(1e-3), np.log(30.0), n)), friction)
-    p0 = post.p0_mean + s * rng.standard_normal(n)
-    v0 = post.v0_mean + np.sqrt(2.0) * s / post.dt * rng.standard_normal(n)
-    cands = np.column_stack([lower, upper, friction, p0, v0, np.full(n, s)])
-    return np.asarray(np.where(np.isnan(cands), np.nanmedian(cands, axis=0), cands))
-
-
-def _profiled(post: LogPosterior, x: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Set each row's σ to its best value for the row's path; returns (x, log posterior).
-
-    With σ profiled out a poor path is not rescued by a large noise, which
-    makes the MAP search far less prone to settling on a wrong bounce.
-    """
-    unit = x.copy()
-    unit[:, 5] = 1.0
-    count = float(np.isfinite(post.obs).sum())
-    sse = -2.0 * (log_likelihood(unit, post.obs, post.dt, substeps=post.substeps)) - count * (
-        np.log(2.0 * np.pi)
-    )
-    out = x.copy()
-    out[:, 5] = np.clip(np.sqrt(np.maximum(sse, 0.0) / count), post.noise_lo, post.noise_hi)
-    return out, post(out)
-
-
-def find_map(
-    post: LogPosterior, *, rng: np.random.Generator, config: InferenceConfig | None = None
-) -> FloatArray:
-    """A rough MAP: an evolution of structured candidates, then Nelder–Mead.
-
-    Args:
-        post: the log posterior (:func:`build_log_posterior`).
-        rng: random generator.
-        config: search sizes; ``None`` for the defaults.
-
-    Returns:
-        shape (6,), (L, U, F, p0, v0, σ).
-
-    Raises:
-        InferenceError: no candidate inside the prior's support.
-    """
-    config = InferenceConfig() if config is None else config
-    n = config.n_candidates
-    pop, lp = _profiled(post, _candidates(post, post.sigma_hat, rng, n))
-    if not np.any(np.isfinite(lp)):
-        raise InferenceError(
-            "prior: no candidate has a finite posterior; the series lies outside the "
-            "prior's support (check the limits' prior against the observed range)"
-        )
-    n_elite = max(n // 50, 8)
-    for _ in range(config.n_rounds):
-        # Children of the elite with a spread shrinking to the elite's own: a
-        # vectorised stand-in for many local searches.
-        elite = pop[np.argsort(-lp)[:n_elite]]
-        spread = elite.std(axis=0) + 1e-9
-        parents = elite[rng.integers(n_elite, size=n)]
-        children = parents + spread * rng.standard_normal((n, 6)) * rng.uniform(0.1, 1.0, (n, 1))
-        children[:, 2] = np.abs(children[:, 2])
-        pop, lp = _profiled(post, np.vstack([elite, children]))
-    order = np.argsort(-lp)
-    best = pop[order[0]]
-    best_lp = float(lp[order[0]])
-
-    def neg(x: FloatArray) -> float:
-        value = float(post(x[None, :])[0])
-        return -value if np.isfinite(value) else 1e300
-
-    spread = np.maximum(pop[order[:n_elite]].std(axis=0), 1e-6)
-    simplex = np.vstack([best, best + np.diag(spread)])
-    res = minimize(
-        neg,
-        best,
-        method="Nelder-Mead",
-        options={"initial_simplex": simplex, "maxfev": config.n_polish, "xatol": 1e-8},
-    )
-    if -res.fun > best_lp:
-        best = np.asarray(res.x)
-    return np.asarray(best)
-
-
-def _limit_hits(
-    params: FloatArray, n: int, dt: float, substeps: int
-) -> tuple[BoolArray, BoolArray]:
-    """Whether each parameter row's path reaches its lower and its upper limit."""
-    free_up = params[:, :5].copy()
-    free_up[:, 1] = np.inf
-    free_lo = params[:, :5].copy()
-    free_lo[:, 0] = -np.inf
-    # With one limit removed the path is unchanged until it first crosses it.
-    hit_upper = simulate(free_up, n, dt, substeps=substeps).max(axis=1) > params[:, 1]
-    hit_lower = simulate(free_lo, n, dt, substeps=substeps).min(axis=1) < params[:, 0]
-    return hit_lower, hit_upper
-
-
 def _laplace_cov(
     post: LogPosterior, x_map: FloatArray, scale: FloatArray, curved: BoolArray
 ) -> FloatArray:
@@ -363,31 +160,95 @@ def _laplace_cov(
     return np.asarray(cov_unit * np.outer(h, h))
 
 
+def _log_free_volume(
+    prior: ThetaPrior, theta: FloatArray, index: int, bound: float, *, above: bool
+) -> float:
+    """The prior volume an unreached limit spans beyond ``bound``, in log.
+
+    That is log ∫ exp(log prior(θ with θ[index] = u) − log prior(θ)) du, the
+    volume relative to the density at the mode.
+    """
+    sd = float(prior.sd[index])
+    centre = float(theta[index])
+    if above:
+        top = (
+            float(prior.high[index])
+            if isinstance(prior, UniformPrior)
+            else max(bound, centre) + 8 * sd
+        )
+        grid = np.linspace(bound, top, 257)
+    else:
+        bottom = (
+            float(prior.low[index])
+            if isinstance(prior, UniformPrior)
+            else min(bound, centre) - 8 * sd
+        )
+        grid = np.linspace(bottom, bound, 257)
+    if grid[-1] <= grid[0]:
+        return -np.inf
+    rows = np.tile(theta, (grid.size, 1))
+    rows[:, index] = grid
+    rel = prior.logpdf(rows) - prior.logpdf(theta[None, :])[0]
+    peak = float(np.max(rel))
+    if not np.isfinite(peak):
+        return -np.inf
+    return peak + float(np.log(np.trapezoid(np.exp(rel - peak), grid)))
+
+
+def _laplace(post: LogPosterior, x_mode: FloatArray) -> tuple[float, FloatArray, BoolArray]:
+    """Laplace evidence of a mode, its covariance and which coordinates it covers.
+
+    Returns:
+        ``(log_z, cov, curved)``: log evidence up to the constant shared by all
+        modes; covariance of the curved coordinates; shape (6,) mask of those
+        (an unreached limit is flat and counted by its prior volume instead).
+    """
+    n = post.obs.shape[0]
+    s = post.sigma_hat
+    scale = np.array([s, s, 0.01 * max(x_mode[2], 0.01), 0.3 * s, 0.3 * s / post.dt, 0.05 * s])
+    hit_lower, hit_upper = limit_hits(x_mode[None, :], n, post.dt, post.substeps)
+    curved = np.array([hit_lower[0], hit_upper[0], True, True, True, True])
+    cov = _laplace_cov(post, x_mode, scale, curved)
+    log_z = float(post(x_mode[None, :])[0])
+    log_z += 0.5 * float(np.linalg.slogdet(2 * np.pi * cov)[1])
+    path = simulate(x_mode[None, :], n, post.dt, substeps=post.substeps)[0]
+    theta = x_mode[:3]
+    if not hit_lower[0]:
+        log_z += _log_free_volume(post.prior, theta, 0, float(path.min()), above=False)
+    if not hit_upper[0]:
+        log_z += _log_free_volume(post.prior, theta, 1, float(path.max()), above=True)
+    return log_z, cov, curved
+
+
 def _initial_walkers(
     post: LogPosterior,
-    sigma_hat: float,
-    x_map: FloatArray,
+    modes: FloatArray,
     rng: np.random.Generator,
     n_walkers: int,
-) -> FloatArray:
-    """Walkers from the Laplace approximation; unreached limits from their truncated prior."""
+) -> tuple[FloatArray, FloatArray]:
+    """Walkers around the mode of largest Laplace evidence.
+
+    Unreached limits are drawn from their truncated prior. Returns
+    ``(walkers, the chosen mode)``.
+    """
+    laplace = [_laplace(post, m) for m in modes]
+    best = int(np.argmax([lz for lz, _, _ in laplace]))
+    x_mode = modes[best]
+    _, cov, curved = laplace[best]
     n = post.obs.shape[0]
-    s = sigma_hat
-    scale = np.array([s, s, 0.01 * max(x_map[2], 0.01), 0.3 * s, 0.3 * s / post.dt, 0.05 * s])
-    hit_lower, hit_upper = _limit_hits(x_map[None, :], n, post.dt, post.substeps)
-    curved = np.array([hit_lower[0], hit_upper[0], True, True, True, True])
-    cov = _laplace_cov(post, x_map, scale, curved)
-    walkers = np.tile(x_map, (n_walkers, 1))
-    walkers[:, curved] = rng.multivariate_normal(x_map[curved], cov, size=n_walkers)
-    path = simulate(x_map[None, :], n, post.dt, substeps=post.substeps)[0]
-    if not hit_lower[0]:
+    walkers = np.tile(x_mode, (n_walkers, 1))
+    walkers[:, curved] = rng.multivariate_normal(x_mode[curved], cov, size=n_walkers)
+    path = simulate(x_mode[None, :], n, post.dt, substeps=post.substeps)[0]
+    s = post.sigma_hat
+    if not curved[0]:
         draws = post.prior.marginal_sample(rng, 0, n_walkers, below=float(path.min()))
-        walkers[:, 0] = np.where(np.isnan(draws), x_map[0] - scale[0], draws)
-    if not hit_upper[0]:
+        walkers[:, 0] = np.where(np.isnan(draws), x_mode[0] - s, draws)
+    if not curved[1]:
         draws = post.prior.marginal_sample(rng, 1, n_walkers, above=float(path.max()))
-        walkers[:, 1] = np.where(np.isnan(draws), x_map[1] + scale[1], draws)
+        walkers[:, 1] = np.where(np.isnan(draws), x_mode[1] + s, draws)
     walkers[:, 2] = np.abs(walkers[:, 2])
-    return _repair(post, walkers, x_map, np.sqrt(np.diag(np.cov(walkers, rowvar=False))), rng)
+    spread = np.sqrt(np.diag(np.cov(walkers, rowvar=False)))
+    return _repair(post, walkers, x_mode, spread, rng), x_mode
 
 
 def _repair(
@@ -501,8 +362,8 @@ def infer(
     theta_prior: ThetaPrior = DEFAULT_UNIFORM_PRIOR if prior is None else prior
     post = build_log_posterior(q, dt, prior=theta_prior, config=cfg)
     obs = post.obs
-    x_map = find_map(post, rng=rng, config=cfg)
-    walkers = _initial_walkers(post, post.sigma_hat, x_map, rng, cfg.n_walkers)
+    modes = find_modes(post, rng=rng, config=cfg)
+    walkers, x_map = _initial_walkers(post, modes, rng, cfg.n_walkers)
     limit_moves = [
         (limit_move(theta_prior, 0), cfg.limit_move_weight),
         (limit_move(theta_prior, 1), cfg.limit_move_weight),
@@ -535,7 +396,7 @@ def infer(
     map_lp = float(post(x_map[None, :])[0])
     best = x_map if map_lp >= log_prob.max() else flat[int(np.argmax(log_prob))]
     probe = flat[rng.choice(flat.shape[0], size=min(256, flat.shape[0]), replace=False)]
-    hit_lower, hit_upper = _limit_hits(probe, obs.shape[0], float(dt), cfg.substeps)
+    hit_lower, hit_upper = limit_hits(probe, obs.shape[0], float(dt), cfg.substeps)
     result = summarize(
         chain=chain,
         map_params=np.asarray(best, dtype=np.float64),
