@@ -39,6 +39,7 @@ __all__ = [
 ]
 
 AGENTS = ("ball", "robot")
+PLANNERS = ("ompl", "straight")
 
 
 @dataclass(frozen=True)
@@ -49,6 +50,8 @@ class ExploreConfig:
         scene: shipped scene name, TOML scene or MJCF path.
         exclude: body-name prefixes left out of the object table.
         agent: ``ball`` or ``robot``.
+        planner: the ball's motion: ``ompl`` (RRT-Connect, then optimised) or
+            ``straight`` (straight legs that stop before collisions).
         strategy: registry name.
         steps: interactions, ≥ 1.
         entropy: ``paper`` or ``chain``.
@@ -61,6 +64,7 @@ class ExploreConfig:
     scene: str = "apartment"
     exclude: tuple[str, ...] = ()
     agent: str = "ball"
+    planner: str = "ompl"
     strategy: str = "eig"
     steps: int = 30
     entropy: str = "chain"
@@ -72,6 +76,8 @@ class ExploreConfig:
     def __post_init__(self) -> None:
         if self.agent not in AGENTS:
             raise ConfigError(f"unknown agent {self.agent!r}; allowed: {', '.join(AGENTS)}")
+        if self.planner not in PLANNERS:
+            raise ConfigError(f"unknown planner {self.planner!r}; allowed: {', '.join(PLANNERS)}")
         if self.steps < 1:
             raise ConfigError(f"--steps must be ≥ 1, got {self.steps}")
         make_strategy(self.strategy)
@@ -99,31 +105,33 @@ class _TimedMover:
             self.seconds += time.perf_counter() - t0
 
 
-def _make_pusher(world: Any, agent: str, rng: np.random.Generator) -> tuple[Any, _TimedMover]:
+def _make_pusher(
+    world: Any, config: ExploreConfig, rng: np.random.Generator, on_sample: Any = None
+) -> tuple[Any, _TimedMover]:
     """A callable (name, rng) → Interaction for the agent, and its planning timer."""
     from dofscout.agents import FlyingBall, PushConfig, StraightMover, push  # noqa: PLC0415
 
-    if agent == "robot":
+    if config.agent == "robot":
         try:
             from dofscout.agents.robot import make_robot_pusher  # noqa: PLC0415
         except ImportError:
             raise ConfigError("--agent robot is not available in this build") from None
         pusher: tuple[Any, _TimedMover] = make_robot_pusher(world, rng=rng)
         return pusher
-    try:
+    if config.planner == "ompl":
         from dofscout.motion import OmplMover  # noqa: PLC0415
 
         inner: Any = OmplMover(rng=rng)
-    except ImportError:
+    else:
         inner = StraightMover()
     timer = _TimedMover(inner)
     ball = FlyingBall(world, mover=timer)  # type: ignore[arg-type]
-    config = PushConfig()
+    push_config = PushConfig()
 
     def do_push(name: str, rng: np.random.Generator) -> Any:
-        return push(world, name, rng, config, ball=ball)
+        return push(world, name, rng, push_config, ball=ball, on_sample=on_sample)
 
-    do_push.config = config  # type: ignore[attr-defined]
+    do_push.config = push_config  # type: ignore[attr-defined]
     return do_push, timer
 
 
@@ -135,21 +143,34 @@ class Episode:
     belief: SceneBelief
     final_accuracy: dict[str, Any]
     world: Any
+    tracks: list[ObjectTrack]
+    pusher: Any
 
 
 def _stream(seed: int, run: int, i: int, k: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(run, i, k)))
 
 
-def run_episode(config: ExploreConfig, *, quiet: bool = True, world: Any = None) -> Episode:
-    """Explore ``config.steps`` times; one row per step (step 0 is the prior)."""
+def run_episode(
+    config: ExploreConfig, *, quiet: bool = True, world: Any = None, on_sample: Any = None
+) -> Episode:
+    """Explore ``config.steps`` times; one row per step (step 0 is the prior).
+
+    Args:
+        config: the episode.
+        quiet: no progress bar.
+        world: a loaded world to explore (default: load ``config.scene``).
+        on_sample: called as ``on_sample(world, t)`` after every pose sample
+            of every push (e.g. to record a video).
+    """
     from dofscout.worlds import load_world  # noqa: PLC0415
 
     world = world if world is not None else load_world(config.scene, exclude=config.exclude)
     names = world.names
     if not names:
         raise ConfigError(f"scene {config.scene!r}: no objects to explore")
-    pusher, timer = _make_pusher(world, config.agent, _stream(config.seed, config.run, 2**21, 0))
+    plan_rng = _stream(config.seed, config.run, 2**21, 0)
+    pusher, timer = _make_pusher(world, config, plan_rng, on_sample)
     push_cfg = pusher.config
     dt = 1.0 / push_cfg.sensor_rate
     belief = SceneBelief(names, config.belief_config())
@@ -230,7 +251,10 @@ def run_episode(config: ExploreConfig, *, quiet: bool = True, world: Any = None)
             _row(step + 1, name=name, belief=belief, world=world, tracks=tracks, extra=extra)
         )
     final = evaluate(belief, world.truth, tracks)
-    return Episode(rows=rows, belief=belief, final_accuracy=final, world=world)
+    return Episode(
+        rows=rows, belief=belief, final_accuracy=final, world=world, tracks=tracks,
+        pusher=pusher,
+    )  # fmt: skip
 
 
 _ROW_KEYS = (

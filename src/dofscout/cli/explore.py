@@ -1,0 +1,53 @@
+"""``dofscout explore``: the integrated physical exploration loop on one scene."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+__all__ = ["register"]
+
+
+def register(sub: Any) -> None:
+    """Add the ``explore`` sub-command."""
+    p = sub.add_parser("explore", help="explore a scene: strategy, push, fit, infer, update")
+    p.add_argument("scene", help="a shipped scene name, a TOML scene or an MJCF file")
+    p.add_argument("--exclude", action="append", default=[], metavar="PREFIX")
+    p.add_argument("--agent", default="ball", help="ball or robot")
+    p.add_argument("--planner", default="ompl", help="ompl or straight (ball only)")
+    p.add_argument("--strategy", default="eig")
+    p.add_argument("--steps", type=int, default=30)
+    p.add_argument("--entropy", default="chain", help="chain or paper")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", type=Path, required=True)
+    p.add_argument("--video", type=Path, default=None, help="a video of every push (.mp4)")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=_run)
+
+
+def _run(args: argparse.Namespace) -> int:
+    from dofscout.experiments.explore import ExploreConfig  # noqa: PLC0415
+    from dofscout.experiments.explore_job import run_explore_job  # noqa: PLC0415
+    from dofscout.worlds import load_world  # noqa: PLC0415
+
+    config = ExploreConfig(
+        scene=args.scene,
+        exclude=tuple(args.exclude),
+        agent=args.agent,
+        planner=args.planner,
+        strategy=args.strategy,
+        steps=args.steps,
+        entropy=args.entropy,
+        seed=args.seed,
+    )
+    load_world(config.scene, exclude=config.exclude)  # a bad scene fails before anything is written
+    s = run_explore_job(config, args.out, quiet=args.quiet, video=args.video)
+    if not args.quiet:
+        speed = s["speed"]
+        print(
+            f"{args.scene}: {args.steps} steps of {args.strategy}: final entropy "
+            f"{s['final_entropy']:.2f}, type accuracy {s['final_type_accuracy']:.2f}, "
+            f"median step {speed['seconds_per_step_median']:.2f} s -> {args.out}/"
+        )
+    return 0
