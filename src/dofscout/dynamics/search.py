@@ -347,11 +347,11 @@ def find_modes(
         for k in range(5)
         if np.any((kind == k) & np.isfinite(lp))
     ]
-    # Polish the two best kinds only: a third is rarely within reach of the best.
-    starts = sorted(starts, key=lambda i: -lp[i])[:2]
     rows = np.asarray([_polish_class(post, pop, i, cfg.n_polish) for i in starts])
     lp_rows = _profiled(full, rows)
-    keep_rows = np.flatnonzero(lp_rows >= lp_rows.max() - 50.0)
+    # The full-model polish (slower) only for the two best kinds.
+    keep_rows = np.argsort(-lp_rows)[:2]
+    keep_rows = keep_rows[lp_rows[keep_rows] >= lp_rows.max() - 50.0]
     polished = [_polish(full, rows[i], cfg.n_polish) for i in keep_rows]
     out = np.asarray(polished)
     return np.asarray(out[np.argsort(-full(out))])
