@@ -12,8 +12,12 @@ Schema (JSON)::
     }
 
 Only ``name`` and ``entropy`` are required per object; the probabilities
-(each in [0, 1]) and the parameter means (any number) are optional and shown
-nowhere yet. ``entropy_scale`` is optional and defaults to the largest entropy
+(each in [0, 1]), the most probable ``joint`` (``revolute`` or
+``prismatic``) and the parameter means and sds of that joint (``lower``,
+``upper``, ``friction``, ``lower_sd``, ``upper_sd``, ``friction_sd``: any
+numbers) are optional and shown nowhere yet; any other field is an error
+(it is most likely a typo). A top-level ``measure`` names the entropy
+measure. ``entropy_scale`` is optional and defaults to the largest entropy
 among the objects. An object's opacity is
 ``clip(1 - entropy / entropy_scale, min_alpha, 1)``: solid is known,
 transparent unknown. Objects missing from the file render solid.
@@ -31,7 +35,8 @@ from dofscout.errors import ConfigError
 __all__ = ["BeliefView", "belief_alphas", "load_belief", "parse_belief"]
 
 _OPTIONAL_PROBS = ("p_static", "p_revolute", "p_prismatic")
-_OPTIONAL_NUMBERS = ("lower", "upper", "friction")
+_OPTIONAL_NUMBERS = ("lower", "upper", "friction", "lower_sd", "upper_sd", "friction_sd")
+_JOINTS = ("revolute", "prismatic")
 
 
 @dataclass(frozen=True)
@@ -78,7 +83,9 @@ def parse_belief(doc: Mapping[str, Any], source: str = "<belief>") -> BeliefView
         for key in _OPTIONAL_NUMBERS:
             if key in obj and obj[key] is not None:
                 _number(obj[key], f"{where}: field '{key}'")
-        unknown = set(obj) - {"name", "entropy", *_OPTIONAL_PROBS, *_OPTIONAL_NUMBERS}
+        if "joint" in obj and obj["joint"] not in _JOINTS:
+            raise ConfigError(f"{where}: field 'joint': one of {_JOINTS}, got {obj['joint']!r}")
+        unknown = set(obj) - {"name", "entropy", "joint", *_OPTIONAL_PROBS, *_OPTIONAL_NUMBERS}
         if unknown:
             raise ConfigError(f"{where}: unknown field {sorted(unknown)[0]!r}")
     scale = doc.get("entropy_scale")
