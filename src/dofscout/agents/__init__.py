@@ -8,6 +8,7 @@ from dofscout.agents.ball import FlyingBall
 from dofscout.agents.base import Agent
 from dofscout.agents.motion import Mover, Path, StraightMover, sphere_clearance
 from dofscout.agents.push import Contact, PushConfig, push, sample_contact
+from dofscout.agents.sensor import moved_beyond_noise, observe_poses
 
 __all__ = [
     "Agent",
@@ -17,6 +18,8 @@ __all__ = [
     "Path",
     "PushConfig",
     "StraightMover",
+    "moved_beyond_noise",
+    "observe_poses",
     "push",
     "sample_contact",
     "sphere_clearance",

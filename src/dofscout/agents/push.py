@@ -17,10 +17,9 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial.transform import Rotation
-from scipy.stats import chi
 
 from dofscout.agents.ball import FlyingBall
+from dofscout.agents.sensor import moved_beyond_noise, observe_poses
 from dofscout.errors import ConfigError, SceneError
 from dofscout.observation import Interaction
 from dofscout.worlds._mj import mujoco
@@ -139,39 +138,6 @@ def sample_contact(
         if route is not None:
             return Contact(point, n, -u, route)
     raise SceneError(f"object {name!r}: no reachable surface point in {config.max_tries} tries")
-
-
-def _moved(p: FloatArray, q: FloatArray, rest_n: int, config: PushConfig) -> bool:
-    """Whether the observed poses moved beyond noise, at false-alarm rate ``moved_alpha``.
-
-    Three tests share ``moved_alpha`` (Bonferroni): the largest position and
-    orientation displacement from the first sample, and the displacement of the
-    mean of the last ``rest_n`` samples (the resting pose, less noisy). Under
-    no motion each displacement is a 3-D Gaussian with known variance per
-    axis (rotation vectors alike), so its norm over its scale is chi(3).
-    """
-    n = len(p) - 1
-    if n < 1:
-        return False
-    sp, so = max(config.position_noise, 1e-6), max(config.orientation_noise, 1e-6)
-    c_max = float(chi.ppf(1.0 - config.moved_alpha / (3 * n), 3)) * np.sqrt(2.0)
-    dp = np.linalg.norm(p[1:] - p[0], axis=1)
-    rot = Rotation.from_quat(q)
-    da = (rot[1:] * rot[0].inv()).magnitude()
-    r = min(rest_n, n)
-    c_end = float(chi.ppf(1.0 - config.moved_alpha / 3, 3)) * np.sqrt(1.0 + 1.0 / r)
-    d_end = float(np.linalg.norm(p[-r:].mean(axis=0) - p[0]))
-    return bool(np.any(dp > c_max * sp) or np.any(da > c_max * so) or d_end > c_end * sp)
-
-
-def _observe(
-    p_true: FloatArray, q_true: FloatArray, rng: np.random.Generator, config: PushConfig
-) -> tuple[FloatArray, FloatArray]:
-    p = p_true + rng.normal(scale=config.position_noise, size=p_true.shape)
-    noise = Rotation.from_rotvec(rng.normal(scale=config.orientation_noise, size=p_true.shape))
-    quat = (noise * Rotation.from_quat(q_true)).as_quat()
-    quat *= np.where(quat[:, 3:4] < 0, -1.0, 1.0)  # one hemisphere: w >= 0
-    return p, quat
 
 
 def _q(d: "mujoco.MjData", qadr: int) -> float:
@@ -340,14 +306,23 @@ def push(
     track = _simulate(
         world, body=obj.body, contact=contact, qadr=qadr, config=config, on_sample=on_sample
     )
-    p_obs, quat_obs = _observe(track.p_world, track.quat_xyzw, rng, config)
+    p_obs, quat_obs = observe_poses(
+        track.p_world, track.quat_xyzw, rng, config.position_noise, config.orientation_noise
+    )
     dt = float(m.opt.timestep)
     return Interaction(
         object=obj.name,
         t=track.t,
         p_world=p_obs,
         quat_world=quat_obs,
-        moved=_moved(p_obs, quat_obs, track.rest_n, config),
+        moved=moved_beyond_noise(
+            p_obs,
+            quat_obs,
+            rest_n=track.rest_n,
+            position_noise=config.position_noise,
+            orientation_noise=config.orientation_noise,
+            alpha=config.moved_alpha,
+        ),
         contact_world=contact.point_world,
         force_world=config.force * contact.direction_world,
         push_duration=track.push_steps * dt,

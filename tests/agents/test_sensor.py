@@ -1,0 +1,45 @@
+"""The pose sensor's noise and its moved test."""
+
+import numpy as np
+import pytest
+
+from dofscout.agents import moved_beyond_noise, observe_poses
+
+SIGMA_P, SIGMA_O, ALPHA = 0.002, 0.01, 0.01
+
+
+def _track(n, shift):
+    p = np.zeros((n, 3))
+    p[n // 2 :, 0] = shift
+    q = np.tile([0.0, 0.0, 0.0, 1.0], (n, 1))
+    return p, q
+
+
+def _moved(p, q, rng):
+    po, qo = observe_poses(p, q, rng, SIGMA_P, SIGMA_O)
+    return moved_beyond_noise(
+        po, qo, rest_n=5, position_noise=SIGMA_P, orientation_noise=SIGMA_O, alpha=ALPHA
+    )
+
+
+def test_noise_has_the_stated_spread():
+    rng = np.random.default_rng(0)
+    p, q = _track(20000, 0.0)
+    po, qo = observe_poses(p, q, rng, SIGMA_P, SIGMA_O)
+    assert np.std(po, axis=0) == pytest.approx([SIGMA_P] * 3, rel=0.03)
+    # Small rotations: the quaternion's vector part is half the rotation vector.
+    assert np.std(2 * qo[:, :3], axis=0) == pytest.approx([SIGMA_O] * 3, rel=0.03)
+    assert np.all(qo[:, 3] >= 0)
+
+
+def test_false_alarm_rate_is_at_most_alpha():
+    rng = np.random.default_rng(1)
+    p, q = _track(20, 0.0)
+    alarms = sum(_moved(p, q, rng) for _ in range(2000))
+    assert alarms / 2000 <= ALPHA + 3 * np.sqrt(ALPHA / 2000)  # Bonferroni is conservative
+
+
+def test_a_move_of_15_mm_is_seen():
+    rng = np.random.default_rng(2)
+    p, q = _track(20, 0.015)  # the resting-pose threshold is ~8.5 mm at these settings
+    assert all(_moved(p, q, rng) for _ in range(200))
