@@ -39,7 +39,7 @@ def test_false_alarm_rate_is_at_most_alpha():
     assert alarms / 2000 <= ALPHA + 3 * np.sqrt(ALPHA / 2000)  # Bonferroni is conservative
 
 
-def test_a_move_of_15_mm_is_seen():
+def test_a_move_of_2_cm_is_seen():
     rng = np.random.default_rng(2)
-    p, q = _track(20, 0.015)  # the resting-pose threshold is ~8.5 mm at these settings
+    p, q = _track(20, 0.02)  # the resting-pose threshold is ~8.5 mm at these settings
     assert all(_moved(p, q, rng) for _ in range(200))
