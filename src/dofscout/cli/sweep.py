@@ -21,8 +21,11 @@ def register(sub: Any) -> None:
     p.add_argument("--runs", type=int, default=19)
     p.add_argument("--steps", type=int, default=30)
     p.add_argument("--agent", default="ball", help="ball or robot (scenes only)")
+    p.add_argument("--planner", default="ompl", help="ompl or straight (scenes, ball only)")
     p.add_argument("--exclude", action="append", default=[], metavar="PREFIX")
-    p.add_argument("--entropy", default="paper", help="paper or chain")
+    p.add_argument(
+        "--entropy", default=None, help="paper or chain (default: paper for toy:, chain for scenes)"
+    )
     p.add_argument("--noise", type=float, default=0.0, help="toy only: observation noise")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", type=Path, required=True)
@@ -42,10 +45,11 @@ def _run(args: argparse.Namespace) -> int:
         strategies=args.strategies,
         runs=args.runs,
         steps=args.steps,
-        entropy=args.entropy,
+        entropy=args.entropy or ("paper" if args.target.startswith("toy:") else "chain"),
         seed=args.seed,
         noise=args.noise,
         agent=args.agent,
+        planner=args.planner,
         exclude=tuple(args.exclude),
     )
     summary = run_sweep(

@@ -295,7 +295,10 @@ def validate_explore(sweep: Any) -> None:
     from dofscout.worlds import load_world  # noqa: PLC0415
 
     for name in sweep.strategies:
-        ExploreConfig(scene=sweep.target, agent=sweep.agent, strategy=name, entropy=sweep.entropy)
+        ExploreConfig(
+            scene=sweep.target, agent=sweep.agent, planner=sweep.planner, strategy=name,
+            entropy=sweep.entropy,
+        )  # fmt: skip
     if sweep.runs < 1:
         raise ConfigError(f"--runs must be ≥ 1, got {sweep.runs}")
     if sweep.steps < 1:
@@ -316,7 +319,8 @@ def scene_object_names(sweep: Any) -> tuple[str, ...]:
 def run_sweep_episode(sweep: Any, strategy: str, run: int) -> list[dict[str, Any]]:
     """The rows of one (strategy, run) task of a physical sweep."""
     config = ExploreConfig(
-        scene=sweep.target, exclude=tuple(sweep.exclude), agent=sweep.agent, strategy=strategy,
+        scene=sweep.target, exclude=tuple(sweep.exclude), agent=sweep.agent,
+        planner=sweep.planner, strategy=strategy,
         steps=sweep.steps, entropy=sweep.entropy, seed=sweep.seed, run=run,
     )  # fmt: skip
     return run_episode(config).rows

@@ -55,6 +55,7 @@ class SweepConfig:
         noise: toy only: observation-noise probability.
         theta_sd: toy only: parameter measurement noise sd.
         agent: physical only: ``ball`` or ``robot``.
+        planner: physical only: the ball's planner, ``ompl`` or ``straight``.
         exclude: physical only: body-name prefixes to leave out.
     """
 
@@ -67,6 +68,7 @@ class SweepConfig:
     noise: float = 0.0
     theta_sd: float = 1.0
     agent: str = "ball"
+    planner: str = "ompl"
     exclude: tuple[str, ...] = field(default_factory=tuple)
 
     @property

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -78,8 +79,9 @@ def _accuracy_curves(rows: list[dict[str, Any]], strategies: tuple[str, ...]) ->
                 continue
             vals = np.array([np.nan if r[col] is None else r[col] for r in mine], dtype=float)
             vals = vals.reshape(-1, len(steps))
-            with np.errstate(all="ignore"):
-                mean = np.nanmean(vals, axis=0) if np.isfinite(vals).any() else vals[0]
+            with warnings.catch_warnings():  # all-NaN steps (nothing to score yet) stay NaN
+                warnings.simplefilter("ignore", RuntimeWarning)
+                mean = np.nanmean(vals, axis=0)
                 sd = np.nanstd(vals, axis=0)
             entry[col] = {
                 "mean": [None if not np.isfinite(v) else float(v) for v in mean],
