@@ -27,9 +27,9 @@ class InferenceConfig:
         n_candidates: population of the vectorised MAP search.
         n_rounds: generations of that search.
         n_polish: evaluations of the final Nelder–Mead polish.
-        limit_move_weight: share of the steps, for each limit, that redraw it
+        limit_move_weight: share of the steps, for each of L, U and F, that redraw it
             from its prior (see :mod:`dofscout.dynamics.moves`); the rest are
-            stretch moves.
+            differential-evolution moves.
         independence_weight: share of the steps proposing every parameter
             from a Student-t fitted to the ensemble after burn-in.
     """
@@ -46,7 +46,7 @@ class InferenceConfig:
     n_rounds: int = 4
     n_polish: int = 300
     limit_move_weight: float = 0.1
-    independence_weight: float = 0.6
+    independence_weight: float = 0.5
 
     def __post_init__(self) -> None:
         if self.n_walkers < 12 or self.n_walkers % 2:
@@ -73,11 +73,11 @@ class InferenceConfig:
         if not (
             self.limit_move_weight >= 0
             and self.independence_weight >= 0
-            and 2 * self.limit_move_weight + self.independence_weight < 1
+            and 3 * self.limit_move_weight + self.independence_weight < 1
         ):
             raise ConfigError(
                 "InferenceConfig.limit_move_weight, independence_weight: need non-negative "
-                "weights with 2·limit_move_weight + independence_weight < 1"
+                "weights with 3·limit_move_weight + independence_weight < 1"
             )
         if self.n_candidates < 16:
             raise ConfigError("InferenceConfig.n_candidates: must be >= 16")

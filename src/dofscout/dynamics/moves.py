@@ -29,11 +29,14 @@ FloatArray = NDArray[np.float64]
 
 
 def limit_move(prior: ThetaPrior, index: int) -> emcee.moves.MHMove:
-    """An independence move on coordinate ``index`` (0 lower, 1 upper) of θ.
+    """An independence move on coordinate ``index`` of θ, from its prior marginal.
+
+    Meant for the limits (0 lower, 1 upper); on friction (2) it serves a joint
+    that did not move, where the data say nothing about F.
 
     Args:
         prior: the prior over θ; its marginal for ``index`` is the proposal.
-        index: 0 for the lower limit, 1 for the upper limit.
+        index: 0 lower limit, 1 upper limit, 2 friction.
 
     Returns:
         A move for :class:`emcee.EnsembleSampler` on rows (L, U, F, p0, v0, σ).

@@ -247,7 +247,9 @@ def _initial(post: LogPosterior, rng: np.random.Generator, n: int) -> _Populatio
     v0 = post.v0_mean + np.sqrt(2.0) * s / post.dt * rng.standard_normal(n)
     x = np.column_stack([lower, upper, friction, p0, v0, np.full(n, s)])
     x = np.where(np.isnan(x), np.nanmedian(x, axis=0), x)
-    step = float(np.nanmax(np.abs(np.diff(obs)))) + s
+    diffs = np.abs(np.diff(obs))
+    diffs = diffs[np.isfinite(diffs)]
+    step = (float(diffs.max()) if diffs.size else 0.0) + s
     gaps = np.exp(rng.uniform(np.log(0.1 * s), np.log(2 * step), (2, n)))
     # A fifth of the candidates put both limits by value just beyond the data:
     # a path with several bounces is easier to find that way.

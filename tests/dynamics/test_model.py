@@ -1,0 +1,92 @@
+"""The point-mass model: free motion, Coulomb stopping, elastic limits, likelihood."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from dofscout.dynamics import log_likelihood, simulate, simulate_one, synthetic_series
+from dofscout.errors import ConfigError
+
+DT = 1.0 / 30.0
+
+
+def test_frictionless_free_motion_is_linear():
+    path = simulate_one(-5.0, 5.0, 0.0, p0=0.1, v0=0.7, n=50, dt=DT)
+    t = np.arange(50) * DT
+    np.testing.assert_allclose(path, 0.1 + 0.7 * t, atol=1e-12)
+
+
+def test_coulomb_stopping_distance_and_time():
+    # Kinetic energy drops by F times the distance: the joint stops after
+    # v0²/(2F); with fine steps the Euler error is below 0.5 %.
+    v0, friction = 1.2, 2.0
+    path = simulate_one(-5.0, 5.0, friction, p0=0.0, v0=v0, n=60, dt=DT, substeps=200)
+    assert path[-1] == pytest.approx(v0**2 / (2 * friction), rel=5e-3)
+    stopped = np.flatnonzero(np.abs(np.diff(path)) < 1e-12)[0] * DT
+    assert stopped == pytest.approx(v0 / friction, abs=DT)
+
+
+def test_elastic_limits_reflect_and_keep_speed():
+    lower, upper = -0.2, 0.3
+    path = simulate_one(lower, upper, 0.0, p0=0.0, v0=1.0, n=300, dt=DT, substeps=10)
+    assert path.min() >= lower - 1e-12 and path.max() <= upper + 1e-12
+    # Frictionless: the speed stays 1 between bounces, and both limits are met.
+    speeds = np.abs(np.diff(path)) / DT
+    assert np.median(speeds) == pytest.approx(1.0, rel=1e-6)
+    assert path.max() > upper - 1.0 * DT and path.min() < lower + 1.0 * DT
+
+
+def test_rows_are_independent_and_match_simulate_one():
+    rng = np.random.default_rng(3)
+    rows = np.column_stack(
+        [
+            rng.uniform(-1.0, -0.5, 20),
+            rng.uniform(0.5, 1.0, 20),
+            rng.uniform(0.0, 3.0, 20),
+            rng.uniform(-0.4, 0.4, 20),
+            rng.uniform(-2.0, 2.0, 20),
+        ]
+    )
+    paths = simulate(rows, 40, DT, substeps=3)
+    for row, path in zip(rows, paths, strict=True):
+        one = simulate_one(*row[:3], p0=row[3], v0=row[4], n=40, dt=DT, substeps=3)
+        np.testing.assert_array_equal(path, one)
+
+
+def test_log_likelihood_matches_gaussian_and_skips_nan():
+    rng = np.random.default_rng(4)
+    row = np.array([[-0.5, 0.6, 1.0, 0.0, 1.5, 0.003]])
+    path = simulate(row, 80, DT, substeps=4)[0]
+    obs = path + 0.003 * rng.standard_normal(80)
+    obs[[10, 11, 50]] = np.nan
+    ok = np.isfinite(obs)
+    r = obs[ok] - path[ok]
+    expected = np.sum(-0.5 * (r / 0.003) ** 2 - np.log(0.003) - 0.5 * np.log(2 * np.pi))
+    got = log_likelihood(row, obs, DT, substeps=4)[0]
+    assert got == pytest.approx(expected, rel=1e-10)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    lower=st.floats(-2.0, -0.01),
+    width=st.floats(0.02, 3.0),
+    frac=st.floats(0.0, 1.0),
+    v0=st.floats(-20.0, 20.0),
+    friction=st.floats(0.0, 10.0),
+)
+def test_path_never_leaves_the_limits(lower, width, frac, v0, friction):
+    upper = lower + width
+    p0 = lower + frac * width
+    path = simulate_one(lower, upper, friction, p0=p0, v0=v0, n=100, dt=DT)
+    assert np.all(path >= lower - 1e-9) and np.all(path <= upper + 1e-9)
+
+
+def test_synthetic_series_validates_and_adds_noise():
+    rng = np.random.default_rng(5)
+    obs, truth = synthetic_series(
+        -0.3, 0.4, 1.0, p0=0.0, v0=1.0, n=200, dt=DT, noise_sd=0.002, rng=rng
+    )
+    assert np.std(obs - truth) == pytest.approx(0.002, rel=0.15)
+    with pytest.raises(ConfigError):
+        synthetic_series(0.3, 0.1, 1.0, p0=0.2, v0=1.0, n=10, dt=DT, noise_sd=0.0, rng=rng)
