@@ -22,6 +22,7 @@ _COMMAND_MODULES: tuple[str, ...] = (
     "scene",
     "push",
     "render",
+    "plan",
     "infer_dynamics",
     "fit_joint",
 )

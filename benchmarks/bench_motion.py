@@ -1,0 +1,69 @@
+"""Motion-planning benchmark: random reachable pre-contact queries in `apartment`.
+
+Prints one JSON line per agent with ``--json``: success rate, planning and
+optimisation times (median, p95) and the optimised-over-raw path length ratio.
+"""
+
+import argparse
+import json
+import time
+
+import numpy as np
+
+from dofscout.agents import FlyingBall, PushConfig, sample_contact
+from dofscout.errors import PlanningError
+from dofscout.motion import OmplMover
+from dofscout.worlds import load_world
+
+
+def bench_ball(queries: int, seed: int) -> dict[str, object]:
+    world = load_world("apartment")
+    rng = np.random.default_rng(seed)
+    ball, config = FlyingBall(world), PushConfig()
+    goals = [
+        sample_contact(
+            world, world.names[int(rng.integers(len(world.names)))], rng, ball, config
+        ).route[-1]
+        for _ in range(queries)
+    ]
+    mover = OmplMover(np.random.default_rng(seed + 1))
+    # Warm-up: compiled kernels and lazy imports load on the first plan.
+    mover.plan_motion(world, world.ball_home, goals[0])
+    start = world.ball_home.copy()
+    plan_ms, opt_ms, ratios, ok = [], [], [], 0
+    for goal in goals:
+        t0 = time.perf_counter()
+        try:
+            plan = mover.plan_motion(world, start, goal)
+        except PlanningError:
+            plan_ms.append(1e3 * (time.perf_counter() - t0))
+            continue
+        ok += 1
+        plan_ms.append(1e3 * plan.plan_seconds)
+        opt_ms.append(1e3 * plan.optimise_seconds)
+        ratios.append(plan.optimised_length / max(plan.raw_length, 1e-12))
+        start = goal
+    return {
+        "agent": "ball",
+        "queries": queries,
+        "success_rate": ok / queries,
+        "plan_ms_median": float(np.median(plan_ms)),
+        "plan_ms_p95": float(np.percentile(plan_ms, 95)),
+        "optimise_ms_median": float(np.median(opt_ms)) if opt_ms else None,
+        "path_length_ratio": float(np.mean(ratios)) if ratios else None,
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--json", action="store_true", help="print JSON lines")
+    parser.add_argument("--queries", type=int, default=100, help="queries per agent")
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args()
+    rows = [bench_ball(args.queries, args.seed)]
+    for row in rows:
+        print(json.dumps(row) if args.json else row)
+
+
+if __name__ == "__main__":
+    main()
