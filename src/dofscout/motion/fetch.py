@@ -46,8 +46,10 @@ CONFIG_JOINTS: tuple[str, ...] = (
     "robot0:wrist_flex_joint",
     "robot0:wrist_roll_joint",
 )
-#: Fetch's usual tucked arm (shoulder pan ... wrist roll) [rad].
-ARM_TUCK: tuple[float, ...] = (1.32, 1.40, -0.2, 1.72, 0.0, 1.66, 0.0)
+#: A stowed arm (shoulder pan ... wrist roll) [rad]: Fetch's usual tuck with the
+#: shoulder and wrist opened a little, because MuJoCo collides meshes by their
+#: convex hulls and the torso's hull touches the gripper in the exact tuck.
+ARM_TUCK: tuple[float, ...] = (1.32, 1.20, -0.2, 1.72, 0.0, 0.80, 0.0)
 #: A site between the finger tips: the point that touches [gripper frame, m].
 TIP_SITE = "robot0:dofscout_tip"
 _TIP_OFFSET = (0.045, 0.0, 0.0)
