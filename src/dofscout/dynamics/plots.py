@@ -45,12 +45,14 @@ def fit_figure(
     fig = Figure(figsize=(6.4, 3.6), layout="constrained")
     ax = fig.add_subplot()
     ax.plot(t, obs, ".", color="tab:blue", markersize=3, label="observed")
-    ax.plot(
-        t, posterior.predict(obs.shape[0], use=use), "-", color="tab:red", label=f"model ({use})"
-    )
     if truth is not None:
+        # Wide and underneath, so that the model's curve stays visible on top.
         t_truth = np.arange(truth.shape[0]) * (dt if truth_dt is None else truth_dt)
-        ax.plot(t_truth, truth, "-", color="tab:green", linewidth=1.0, label="ground truth")
+        ax.plot(
+            t_truth, truth, "-", color="tab:green", linewidth=3.0, alpha=0.5, label="ground truth"
+        )
+    prediction = posterior.predict(obs.shape[0], use=use)
+    ax.plot(t, prediction, "-", color="tab:red", linewidth=1.2, label=f"model ({use})", zorder=3)
     lower, upper, friction = posterior.mean
     ax.set_title(
         f"L = {lower:.3f}, U = {upper:.3f}, F = {friction:.3f} (posterior means)", fontsize=9
