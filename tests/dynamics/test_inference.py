@@ -68,6 +68,16 @@ def test_recovers_limits_and_friction(both_limits, prior):
     np.testing.assert_array_equal(post.limit_hit_prob > 0.95, [True, True])
 
 
+def test_grazing_bounce_is_found():
+    # The door just reaches U = 1.1 at low speed and comes back ~1 cm: a thin
+    # ridge in (F, v0, U) that a plain random search misses.
+    obs, _ = series(-0.4, 1.1, 1.2, p0=0.05, v0=1.6, n=150, seed=5)
+    post = infer(obs, DT, rng=np.random.default_rng(0))
+    assert post.limit_hit_prob[1] > 0.9
+    assert post.mean[1] == pytest.approx(1.1, abs=4e-3)
+    assert post.mean[2] == pytest.approx(1.2, rel=0.02)
+
+
 def test_unreached_limit_stays_wide(upper_only):
     obs, truth_path, truth = upper_only
     post = infer(obs, DT, rng=np.random.default_rng(2))

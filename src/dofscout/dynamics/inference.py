@@ -44,6 +44,7 @@ from dataclasses import replace
 import emcee
 import numpy as np
 from numpy.typing import NDArray
+from scipy.integrate import trapezoid
 
 from dofscout.dynamics.config import InferenceConfig
 from dofscout.dynamics.logpost import LogPosterior
@@ -205,7 +206,7 @@ def _log_free_volume(
     peak = float(np.max(rel))
     if not np.isfinite(peak):
         return -np.inf
-    return peak + float(np.log(np.trapezoid(np.exp(rel - peak), grid)))
+    return peak + float(np.log(trapezoid(np.exp(rel - peak), grid)))
 
 
 def _laplace(post: LogPosterior, x_mode: FloatArray) -> tuple[float, FloatArray, BoolArray]:
