@@ -47,7 +47,8 @@ class Agent(ABC):
         """Move towards ``target`` along the mover's path.
 
         The rest of the world is at rest while the effector travels, so no
-        physics is stepped; the travel time is the path length over the speed.
+        physics is stepped; the travel time is the timed trajectory's duration
+        when the mover times its paths, else the path length over the speed.
 
         Args:
             target: shape (3,), goal [m].
@@ -58,7 +59,10 @@ class Agent(ABC):
         """
         path = self.plan(target)
         self.place(path.waypoints[-1])
-        return path.length / self.speed
+        # A planner's time parametrisation (velocity and acceleration
+        # limits) gives the travel time; a bare path travels at ``speed``.
+        duration = getattr(path, "duration", None)
+        return float(duration) if duration else path.length / self.speed
 
     def follow(self, waypoints: FloatArray) -> float:
         """Move through ``waypoints``, shape (k, 3) [m]; returns simulated seconds [s]."""

@@ -281,7 +281,8 @@ def push(
         object_name: the object to push.
         rng: randomness of the contact point and the sensor noise.
         config: push and sensor settings; :class:`PushConfig` defaults if ``None``.
-        ball: the flying ball to use; a new one on ``world`` if ``None``.
+        ball: the flying ball to use; if ``None``, a new one on ``world`` whose
+            every move is planned (RRT-Connect, optimisation, timing).
         on_sample: called after every pose sample with the world and the time
             since first contact [s] (e.g. to render a video frame).
 
@@ -293,7 +294,10 @@ def push(
         SceneError: unknown object, or no reachable surface point.
     """
     config = config if config is not None else PushConfig()
-    ball = ball if ball is not None else FlyingBall(world)
+    if ball is None:
+        from dofscout.motion import OmplMover  # noqa: PLC0415 — motion builds on agents
+
+        ball = FlyingBall(world, mover=OmplMover(rng))
     m, d = world.model, world.data
     obj = world.object(object_name)
     contact = sample_contact(world, obj.name, rng, ball, config)

@@ -34,6 +34,11 @@ class PlannerConfig:
         optimiser: its settings.
         escape: how far a start in collision may be backed out of it along
             the clearance gradient [config units] before planning.
+        direct_first: try the straight segment to the goal first; when it is
+            collision-free at the resolution it is the plan (the shortest
+            path; RRT-Connect would find it in one extension, and neither
+            shortcutting nor the optimisation could shorten it), and only the
+            timing remains. Most of the flying ball's legs are such.
     """
 
     timeout: float = 2.0
@@ -42,6 +47,7 @@ class PlannerConfig:
     optimise: bool = True
     optimiser: OptimiseConfig = field(default_factory=OptimiseConfig)
     escape: float = 0.1
+    direct_first: bool = True
 
     def __post_init__(self) -> None:
         if not self.timeout > 0:
@@ -184,14 +190,21 @@ def plan_motion(
                 "and no straight way out",
             )
         prefix = np.stack([start, out])
-    raw = rrt_connect(checker, prefix[-1], goal, rng, timeout=config.timeout, step=config.step)
-    short = shortcut(checker, raw, rng, tries=config.shortcut_tries)
-    t1 = time.perf_counter()
-    smooth = optimise_path(checker, short, config.optimiser) if config.optimise else short
-    t2 = time.perf_counter()
-    traj = time_spline(smooth, checker.space, vmax, amax)
-    if traj is None or not all(checker.valid(q) for q in traj.q[1:]):
+    if config.direct_first and checker.segment_valid(prefix[-1], goal):
+        raw = short = smooth = np.stack([prefix[-1], goal])
+        t1 = t2 = time.perf_counter()
         traj = time_polyline(smooth, checker.space, vmax, amax)
+    else:
+        raw = rrt_connect(checker, prefix[-1], goal, rng, timeout=config.timeout, step=config.step)
+        short = shortcut(checker, raw, rng, tries=config.shortcut_tries)
+        t1 = time.perf_counter()
+        smooth = optimise_path(checker, short, config.optimiser) if config.optimise else short
+        t2 = time.perf_counter()
+        spline = time_spline(smooth, checker.space, vmax, amax)
+        if spline is None or not all(checker.valid(q) for q in spline.q[1:]):
+            traj = time_polyline(smooth, checker.space, vmax, amax)
+        else:
+            traj = spline
     if len(prefix) > 1:
         lead = time_polyline(prefix, checker.space, vmax, amax)
         traj = Trajectory(
