@@ -1,27 +1,36 @@
-"""``make demo``: the paper's toy-world experiment at both noise levels.
+"""``make demo``: the paper's physical experiment in small (Fig. 8).
 
-Writes ``runs/demo/noise-0/`` and ``runs/demo/noise-0.05/`` (records, summary,
-Figs. 6–7) and prints a table per strategy.
+A sweep on the shipped ``apartment`` with the flying ball: the four paper
+strategies, 3 runs of 15 steps each, on a local process pool. Writes
+``runs/demo/`` (records, summary, Fig. 8, report) and prints the report's table.
 """
 
 import sys
 from pathlib import Path
 
-from dofscout.cli.toy import format_table
-from dofscout.experiments.toy import ToyExperimentConfig
-from dofscout.experiments.toy_job import run_toy_job
+from dofscout.experiments.sweep import SweepConfig, run_sweep
+from dofscout.experiments.sweep_report import format_table
 
-__all__ = ["main"]
+__all__ = ["DEMO", "main"]
+
+DEMO = SweepConfig(
+    target="apartment",
+    strategies=("random", "round-robin", "max-entropy", "eig"),
+    runs=3,
+    steps=15,
+    entropy="chain",
+    seed=0,
+    agent="ball",
+)
 
 
 def main(out: Path = Path("runs/demo")) -> int:
-    """Run the demo; returns an exit code."""
-    for noise in (0.0, 0.05):
-        config = ToyExperimentConfig(world="wall-and-door", noise=noise, runs=20, steps=30)
-        target = out / f"noise-{noise:g}"
-        summary = run_toy_job(config, target)
-        print(f"\nwall-and-door, noise {noise:g}, 20 runs × 30 steps -> {target}/")
-        print(format_table(summary))
+    """Run the demo sweep (resumes if ``out`` holds a finished or partial one)."""
+    summary = run_sweep(DEMO, out)
+    print(f"\napartment, flying ball, 3 runs × 15 steps per strategy -> {out}/")
+    print(format_table(summary))
+    print(f"\nreport: {out / 'report.md'}; figures: {out / 'fig8_entropy.png'}, "
+          f"{out / 'fig8_accuracy.png'}")  # fmt: skip
     return 0
 
 
