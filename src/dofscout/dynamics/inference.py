@@ -67,7 +67,11 @@ _T_DF = 30.0
 
 def _prepare(q: FloatArray, dt: float) -> FloatArray:
     """Validate the series; trim leading and trailing NaNs (interior NaN = missing)."""
-    if not (isinstance(dt, int | float) and np.isfinite(dt) and dt > 0):
+    try:
+        dt_value = float(dt)
+    except (TypeError, ValueError):
+        dt_value = float("nan")
+    if not (np.isfinite(dt_value) and dt_value > 0):
         raise InferenceError(f"dt: must be a finite number > 0 [s], got {dt!r}")
     try:
         arr = np.asarray(q, dtype=np.float64)
