@@ -39,9 +39,7 @@ def _plan(args: argparse.Namespace) -> int:
     if args.agent == "ball":
         stats, frames_of = _plan_ball(args, rng)
     else:
-        # The Fetch model and its collision checker exist (dofscout.motion.fetch,
-        # dofscout.motion.robot_checker); IK and the robot agent do not yet.
-        raise ConfigError("plan: --agent robot is not available yet; use --agent ball")
+        stats, frames_of = _plan_robot(args, rng)
     if args.video is not None:
         frames_of(args.video)
         stats["video"] = str(args.video)
@@ -74,6 +72,38 @@ def _plan_ball(args: argparse.Namespace, rng: Any) -> tuple[dict[str, Any], Any]
 
         ball = FlyingBall(world)
         write_motion_video(world, plan.trajectory, ball.place, path)
+        print(f"{path}: {plan.trajectory.duration:.2f} s of motion", file=sys.stderr)
+
+    return stats, write_video
+
+
+def _plan_robot(args: argparse.Namespace, rng: Any) -> tuple[dict[str, Any], Any]:
+    import time  # noqa: PLC0415
+
+    import numpy as np  # noqa: PLC0415
+
+    from dofscout.agents.robot import RobotPusherAgent  # noqa: PLC0415
+    from dofscout.motion.fetch_robot import load_fetch_world  # noqa: PLC0415
+
+    world = load_fetch_world(args.scene)
+    obj = world.object(args.to)
+    agent = RobotPusherAgent(world, np.random.default_rng([args.seed, 1]))
+    start = agent.robot.q
+    t0 = time.perf_counter()
+    contact = agent.sample_contact(obj.name, rng)
+    ik_seconds = time.perf_counter() - t0
+    plan = agent.plan_to(contact.q_pre)
+    stats: dict[str, Any] = {"scene": world.name, "agent": "robot", "object": obj.name}
+    stats.update(plan.stats())
+    stats["ik_ms"] = 1e3 * ik_seconds
+    stats["contact"] = [round(float(x), 4) for x in contact.point_world]
+    stats["goal"] = [round(float(x), 4) for x in contact.q_pre]
+
+    def write_video(path: Path) -> None:
+        from dofscout.motion.video import write_motion_video  # noqa: PLC0415
+
+        agent.robot.place(start)
+        write_motion_video(world, plan.trajectory, agent.robot.place, path)
         print(f"{path}: {plan.trajectory.duration:.2f} s of motion", file=sys.stderr)
 
     return stats, write_video

@@ -11,13 +11,15 @@ def register(subparsers: "argparse._SubParsersAction[argparse.ArgumentParser]") 
     """Add ``push``."""
     p = subparsers.add_parser(
         "push",
-        help="push one object with the flying ball and write the observed trajectory",
+        help="push one object (flying ball or robot) and write the observed trajectory",
         description="Push OBJECT of SCENE once (fixed force towards its centre of mass at a "
         "random surface point) and write the noisy pose trajectory as text: "
         "'t x y z qx qy qz qw' per line after '#' header lines.",
     )
     p.add_argument("scene", metavar="SCENE", help="shipped scene name, .toml or .xml file")
     p.add_argument("object", metavar="OBJECT", help="object name (see `dofscout scene check`)")
+    p.add_argument("--agent", choices=("ball", "robot"), default="ball",
+                   help="who pushes: the flying ball or the Fetch robot")  # fmt: skip
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--force", type=float, default=None, help="push force [N] (default 150)")
     p.add_argument("--duration", type=float, default=None, help="push duration [s] (default 0.1)")
@@ -43,9 +45,20 @@ def _push(args: argparse.Namespace) -> int:
         k: v for k, v in (("force", args.force), ("duration", args.duration)) if v is not None
     }
     config = dataclasses.replace(config, **changes)
-    world = load_world(args.scene, exclude=args.exclude)
-    world.object(args.object)  # an unknown name fails before anything runs
-    interaction = push(world, args.object, np.random.default_rng(args.seed), config)
+    if args.agent == "robot":
+        from dofscout.agents.robot import make_robot_pusher  # noqa: PLC0415
+        from dofscout.motion.fetch_robot import load_fetch_world  # noqa: PLC0415
+
+        world = load_fetch_world(args.scene, exclude=tuple(args.exclude))
+        world.object(args.object)
+        pusher, _ = make_robot_pusher(
+            world, rng=np.random.default_rng([args.seed, 1]), push_config=config
+        )
+        interaction = pusher(args.object, np.random.default_rng(args.seed))
+    else:
+        world = load_world(args.scene, exclude=args.exclude)
+        world.object(args.object)  # an unknown name fails before anything runs
+        interaction = push(world, args.object, np.random.default_rng(args.seed), config)
     text = interaction_to_text(interaction, {"scene": world.name, "seed": args.seed})
     if args.out is None:
         sys.stdout.write(text)

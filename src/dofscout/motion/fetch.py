@@ -20,10 +20,14 @@ from dofscout.errors import ConfigError
 from dofscout.worlds._mj import mujoco
 
 __all__ = [
+    "ACCELERATION_LIMITS",
     "ARM_TUCK",
     "CONFIG_JOINTS",
     "FETCH_PREFIX",
+    "ROBOT_GROUP",
+    "STOW_TORSO",
     "TIP_SITE",
+    "VELOCITY_LIMITS",
     "attach_fetch",
     "fetch_assets",
     "fetch_spec",
@@ -48,8 +52,23 @@ CONFIG_JOINTS: tuple[str, ...] = (
 )
 #: A stowed arm (shoulder pan ... wrist roll) [rad]: Fetch's usual tuck with the
 #: shoulder and wrist opened a little, because MuJoCo collides meshes by their
-#: convex hulls and the torso's hull touches the gripper in the exact tuck.
-ARM_TUCK: tuple[float, ...] = (1.32, 1.20, -0.2, 1.72, 0.0, 0.80, 0.0)
+#: convex hulls (and the planner by enclosing capsules and boxes, see
+#: :mod:`dofscout.motion.proxies`) and those touch the gripper in the exact tuck.
+ARM_TUCK: tuple[float, ...] = (1.32, 1.20, -0.2, 1.72, 0.0, 0.60, 0.0)
+#: Torso lift of the stowed robot [m]: high enough that the tucked wrist clears
+#: the base's proxy box by more than the planner's margin.
+STOW_TORSO = 0.15
+#: Velocity limits of the planned coordinates [m/s, rad/s]: the base's and
+#: Fetch's published joint limits (torso 0.1 m/s, arm 1.26 to 2.27 rad/s).
+VELOCITY_LIMITS: tuple[float, ...] = (
+    0.6, 0.6, 1.0, 0.1, 1.256, 1.454, 1.571, 1.521, 1.571, 2.268, 2.268,
+)  # fmt: skip
+#: Acceleration limits of the planned coordinates [m/s^2, rad/s^2].
+ACCELERATION_LIMITS: tuple[float, ...] = (
+    1.0, 1.0, 1.5, 0.5, 3.0, 3.0, 3.0, 3.0, 3.0, 3.0, 3.0,
+)  # fmt: skip
+#: Geom group of the robot's geoms in a world (rendered by default, unlike groups 3 to 5).
+ROBOT_GROUP = 2
 #: A site between the finger tips: the point that touches [gripper frame, m].
 TIP_SITE = "robot0:dofscout_tip"
 _TIP_OFFSET = (0.045, 0.0, 0.0)
@@ -129,12 +148,15 @@ def fetch_spec(timestep: float | None = None) -> "mujoco.MjSpec":
 def attach_fetch(scene: "mujoco.MjSpec") -> None:
     """Attach the robot to ``scene`` (at the origin; its base joints place it).
 
-    Its geoms are made non-colliding in the simulation; the motion planner's
-    checker gives them collision bits of its own.
+    Its geoms are made non-colliding in the simulation (the motion planner's
+    checker gives them collision bits of its own) and put in geom group
+    :data:`ROBOT_GROUP`, so that rays cast to find contact points can leave
+    the robot out.
     """
     robot = fetch_spec(float(scene.option.timestep))
     for geom in robot.geoms:
         geom.contype = 0
         geom.conaffinity = 0
+        geom.group = ROBOT_GROUP
     frame = scene.worldbody.add_frame(pos=np.zeros(3))
     frame.attach_body(robot.body("robot0:base_link"), FETCH_PREFIX, "")

@@ -5,7 +5,7 @@ state and the state persists (a door stays where it was pushed) until
 :meth:`World.reset`.
 """
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -211,6 +211,7 @@ def load_world(
     *,
     exclude: Sequence[str] = (),
     ball_radius: float = 0.04,
+    attach: Callable[["mujoco.MjSpec"], None] | None = None,
 ) -> World:
     """Load a shipped scene by name, a TOML scene file, or any MJCF file.
 
@@ -221,6 +222,9 @@ def load_world(
         exclude: body-name prefixes to drop from the object table, with their
             subtrees (e.g. a robot standing in the scene).
         ball_radius: radius of the flying ball added to the scene [m].
+        attach: called with the scene's ``MjSpec`` before it is compiled, to
+            add something to it (e.g. a robot, whose names should start with
+            ``dofscout_`` so that the object table leaves it out).
 
     Returns:
         The world at its initial state.
@@ -242,8 +246,11 @@ def load_world(
     if suffix == ".toml":
         scene = load_scene_spec(path)
         home = scene.scene.ball_start
+        built = mjspec_from_scene(scene)
+        if attach is not None:
+            attach(built)
         return World(
-            mjspec_from_scene(scene), name=scene.scene.name, source=path, exclude=exclude,
+            built, name=scene.scene.name, source=path, exclude=exclude,
             ball_radius=ball_radius, ball_home=home,
         )  # fmt: skip
     if suffix in (".xml", ".mjcf"):
@@ -251,5 +258,7 @@ def load_world(
             spec = mujoco.MjSpec.from_file(str(path))
         except ValueError as exc:
             raise SceneError(f"{path}: not a valid MJCF file: {str(exc).splitlines()[0]}") from None
+        if attach is not None:
+            attach(spec)
         return World(spec, name=path.stem, source=path, exclude=exclude, ball_radius=ball_radius)
     raise SceneError(f"{path}: unknown scene format {suffix!r}; allowed: .toml, .xml, .mjcf")

@@ -1,0 +1,496 @@
+"""The mobile manipulator: Fetch reaches a pre-contact pose, pushes, withdraws.
+
+A push with the robot: a surface point of the object is drawn (a ray from a
+uniformly random direction towards the centre of mass, as for the ball) and
+kept when mink's IK finds a collision-free pre-contact configuration with the
+finger tip :attr:`RobotConfig.offset` out along the surface normal; the
+robot plans there (:func:`~dofscout.motion.plan_motion`: RRT-Connect,
+shortcutting, optimisation, TOPP-RA timing) from where it stands, moves
+straight in to the contact, and the push is the paper's: a fixed force
+towards the centre of mass at the contact for the configured duration
+(``xfrc_applied``, exactly the configured force, as the ball's push). The
+robot's geoms do not collide in the simulation, so the object then slides
+free; the robot withdraws to the pre-contact pose while it is observed.
+
+The robot is kinematic: its joints are set along the timed trajectories.
+When the world to push in has no robot (it was loaded without
+:func:`~dofscout.motion.load_fetch_world`), the robot lives in a companion
+world of the same scene whose object joints are copied from the pushed world
+before every plan: physics and observation are those of the given world.
+"""
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dofscout.agents.push import Contact, PushConfig, _simulate
+from dofscout.agents.sensor import moved_beyond_noise, observe_poses
+from dofscout.errors import ConfigError, DofscoutError, PlanningError, SceneError
+from dofscout.motion.fetch import ROBOT_GROUP
+from dofscout.motion.fetch_ik import FetchIK, IKConfig, precontact_configuration
+from dofscout.motion.fetch_robot import FetchRobot, has_fetch, load_fetch_world
+from dofscout.motion.planner import MotionPlan, PlannerConfig, plan_motion
+from dofscout.motion.space import StateChecker
+from dofscout.motion.timing import Trajectory, time_polyline
+from dofscout.observation import Interaction
+from dofscout.worlds._mj import mujoco
+from dofscout.worlds.world import World
+
+__all__ = [
+    "PlanTimer",
+    "RobotConfig",
+    "RobotContact",
+    "RobotPusher",
+    "RobotPusherAgent",
+    "make_robot_pusher",
+    "push_with_robot",
+]
+
+FloatArray = NDArray[np.float64]
+_ONE_DOF = ("revolute", "prismatic")
+
+
+@dataclass(frozen=True)
+class RobotConfig:
+    """Settings of the robot agent.
+
+    Attributes:
+        margin: clearance the planned motions keep from everything [m].
+        offset: distance of the pre-contact tip point from the surface [m].
+        touch: distance of the tip from the surface while pushing [m].
+        heights: lowest and highest contact point considered [m].
+        max_tries: surface points drawn per push before giving up.
+        attempts: pushes of one object planned before a planning failure is raised.
+        planner: motion planner settings.
+        ik: inverse kinematics settings.
+    """
+
+    margin: float = 0.01
+    offset: float = 0.08
+    touch: float = 0.002
+    heights: tuple[float, float] = (0.05, 1.6)
+    max_tries: int = 60
+    attempts: int = 3
+    planner: PlannerConfig = field(default_factory=lambda: PlannerConfig(timeout=3.0))
+    ik: IKConfig = field(default_factory=IKConfig)
+
+    def __post_init__(self) -> None:
+        if not (self.margin >= 0 and self.offset > self.margin and self.touch >= 0):
+            raise ConfigError("RobotConfig: need margin >= 0, offset > margin, touch >= 0")
+        if not self.heights[0] < self.heights[1]:
+            raise ConfigError(f"RobotConfig.heights: need low < high, got {self.heights}")
+        if self.max_tries < 1 or self.attempts < 1:
+            raise ConfigError("RobotConfig: max_tries and attempts must be >= 1")
+
+
+@dataclass(frozen=True)
+class RobotContact:
+    """A surface point the robot can push, with its pre-contact and contact configurations.
+
+    Attributes:
+        point_world: shape (3,), the contact point [m].
+        normal_world: shape (3,), unit outward surface normal.
+        direction_world: shape (3,), unit force direction, towards the centre of mass.
+        q_pre: shape (11,), collision-free configuration, tip ``offset`` out along the normal.
+        q_contact: shape (11,), the tip at the contact (``touch`` out).
+    """
+
+    point_world: FloatArray
+    normal_world: FloatArray
+    direction_world: FloatArray
+    q_pre: FloatArray
+    q_contact: FloatArray
+
+
+@dataclass
+class PlanTimer:
+    """Wall seconds spent planning (IK, collision checks, motion planning); the caller resets it."""
+
+    seconds: float = 0.0
+
+
+class RobotPusherAgent:
+    """Fetch as the exploring agent: reach, push, withdraw, each timed in simulated seconds.
+
+    Args:
+        world: the world pushes happen in.
+        rng: randomness of the motion planner.
+        config: robot settings.
+        timer: accumulates planning wall time; a new one if ``None``.
+
+    Attributes:
+        robot: the Fetch robot (in ``world``, or in a companion world of the same scene).
+        last_plan: the last travel's motion plan.
+        last_steps: simulated seconds of the last push's steps: ``reach``, ``approach``,
+            ``push`` (force and observation), ``withdraw``.
+    """
+
+    def __init__(
+        self,
+        world: World,
+        rng: np.random.Generator,
+        config: RobotConfig | None = None,
+        *,
+        timer: PlanTimer | None = None,
+    ) -> None:
+        self.world = world
+        self.rng = rng
+        self.config = config if config is not None else RobotConfig()
+        self.timer = timer if timer is not None else PlanTimer()
+        t0 = time.perf_counter()
+        plan_world = world if has_fetch(world) else load_fetch_world(str(world.source))
+        self.robot = FetchRobot(plan_world)
+        self._sync = _joint_map(world, plan_world) if plan_world is not world else None
+        self.ik = FetchIK(self.config.ik)
+        self.last_plan: MotionPlan | None = None
+        self._lead_in: Trajectory | None = None
+        self.last_steps: dict[str, float] = {}
+        self.robot.place(self.robot.stow())
+        self.timer.seconds += time.perf_counter() - t0
+
+    def _synced(self) -> None:
+        """Copy the pushed world's object joints into the robot's world."""
+        if self._sync is not None:
+            src, dst = self._sync
+            rw = self.robot.world
+            rw.data.qpos[dst] = self.world.data.qpos[src]
+            mujoco.mj_kinematics(rw.model, rw.data)
+
+    def sample_contact(self, name: str, rng: np.random.Generator) -> RobotContact:
+        """Draw a surface point of ``name`` the robot can reach without collision.
+
+        Raises:
+            SceneError: unknown object, or no reachable point in ``max_tries`` draws.
+        """
+        t0 = time.perf_counter()
+        try:
+            return self._sample_contact(name, rng)
+        finally:
+            self.timer.seconds += time.perf_counter() - t0
+
+    def _sample_contact(self, name: str, rng: np.random.Generator) -> RobotContact:
+        self._synced()
+        w = self.robot.world
+        m, d = w.model, w.data
+        obj = w.object(name)
+        com = np.array(d.xipos[obj.body])
+        reach = float(np.max(m.geom_rbound[list(obj.geoms)])) * 2.0 + 0.5
+        groups = np.ones(6, dtype=np.uint8)
+        groups[ROBOT_GROUP] = 0
+        geomid = np.zeros(1, dtype=np.int32)
+        normal = np.zeros(3)
+        checker = self.robot.checker(margin=self.config.margin)
+        low, high = self.config.heights
+        for _ in range(self.config.max_tries):
+            u = rng.normal(size=3)
+            u /= np.linalg.norm(u)
+            origin = com + reach * u
+            dist = mujoco.mj_ray(m, d, origin, -u, groups, 1, w.effector_body, geomid, normal)
+            if dist < 0 or int(m.geom_bodyid[geomid[0]]) != obj.body:
+                continue
+            point = origin - dist * u
+            if not low <= point[2] <= high:
+                continue
+            n = normal / max(float(np.linalg.norm(normal)), 1e-12)
+            q_pre = precontact_configuration(
+                self.ik, checker, point + self.config.offset * n, n, rng
+            )
+            if q_pre is None:
+                continue
+            _, axis = self.ik.tip_frame(q_pre)
+            q_contact, pos_err, ang_err = self.ik.solve(point + self.config.touch * n, axis, q_pre)
+            if not self.ik.ok(pos_err, ang_err) or not self.robot.space.contains(q_contact):
+                continue
+            # The straight approach must not swing the arm round: a short joint move.
+            if float(np.max(np.abs(q_contact - q_pre))) > 0.5:
+                continue
+            return RobotContact(point, n, -u, q_pre, q_contact)
+        raise SceneError(
+            f"object {name!r}: no surface point the robot can reach "
+            f"in {self.config.max_tries} tries"
+        )
+
+    def plan_to(self, goal: FloatArray) -> MotionPlan:
+        """Plan a collision-free motion from where the robot stands to ``goal``, shape (11,).
+
+        Raises:
+            PlanningError: see :func:`~dofscout.motion.plan_motion`.
+        """
+        t0 = time.perf_counter()
+        try:
+            self._synced()
+            checker = self.robot.checker(margin=self.config.margin)
+            start = self.robot.q
+            if not checker.valid(start):
+                start = self._way_out(checker, start)
+            plan = plan_motion(
+                checker,
+                start,
+                goal,
+                self.rng,
+                vmax=self.robot.vmax,
+                amax=self.robot.amax,
+                config=self.config.planner,
+            )
+        finally:
+            self.timer.seconds += time.perf_counter() - t0
+        self.last_plan = plan
+        return plan
+
+    def _way_out(self, checker: StateChecker, start: FloatArray) -> FloatArray:
+        """A valid configuration near an invalid start, reached by a straight move first.
+
+        The robot does not collide in the simulation, so an object can come to
+        rest against it (a door swinging back from its limit): this move
+        leaves it, unchecked, before the planned (checked) motion.
+
+        Raises:
+            PlanningError: ``start_in_collision`` when nothing valid is near.
+        """
+        space = self.robot.space
+        candidates = [self.robot.stow(start[:3])]
+        for radius in (0.1, 0.2, 0.3, 0.5):
+            for _ in range(10):
+                q = start + self.rng.uniform(-radius, radius, size=space.dim)
+                candidates.append(np.clip(q, space.lower, space.upper))
+                candidates.append(self.robot.stow(np.clip(q, space.lower, space.upper)[:3]))
+        for q in candidates:
+            if checker.valid(q):
+                lead = self._straight(start, q)
+                self.robot.place(q)
+                self._lead_in = lead
+                return q
+        c = checker.clearance(start, 1.0)
+        raise PlanningError(
+            "start_in_collision",
+            f"robot start in collision: clearance {c:.4f} m < margin {checker.margin} m, "
+            "and no valid configuration near it",
+        )
+
+    def _straight(self, a: FloatArray, b: FloatArray) -> Trajectory:
+        return time_polyline(np.stack([a, b]), self.robot.space, self.robot.vmax, self.robot.amax)
+
+    def reach(
+        self, contact: RobotContact, on_sample: Callable[[World, float], None] | None = None
+    ) -> float:
+        """Travel to the pre-contact pose, then straight in to the contact.
+
+        Args:
+            contact: where to go.
+            on_sample: called along the motion at 30 Hz with times before contact (< 0).
+
+        Returns:
+            Simulated seconds of travel [s].
+
+        Raises:
+            PlanningError: no collision-free motion to the pre-contact pose.
+        """
+        self._lead_in = None
+        plan = self.plan_to(contact.q_pre)
+        approach = self._straight(contact.q_pre, contact.q_contact)
+        legs = [plan.trajectory, approach]
+        if self._lead_in is not None:
+            legs.insert(0, self._lead_in)
+        self.last_steps = {
+            "escape": self._lead_in.duration if self._lead_in is not None else 0.0,
+            "reach": plan.trajectory.duration,
+            "approach": approach.duration,
+        }
+        total = float(sum(leg.duration for leg in legs))
+        if on_sample is not None:
+            self._play(legs, -total, on_sample)
+        self.robot.place(contact.q_contact)
+        return total
+
+    def _play(
+        self,
+        trajectories: list[Trajectory],
+        t_start: float,
+        on_sample: Callable[[World, float], None],
+        rate: float = 30.0,
+    ) -> None:
+        t = t_start
+        for traj in trajectories:
+            for s in np.arange(0.0, traj.duration, 1.0 / rate):
+                k = min(int(np.searchsorted(traj.t, s)), len(traj.t) - 1)
+                self.robot.place(traj.q[k])
+                on_sample(self.world, t + s)
+            t += traj.duration
+
+    def withdraw_trajectory(self, contact: RobotContact) -> Trajectory:
+        """The straight move from the contact back to the pre-contact pose."""
+        return self._straight(contact.q_contact, contact.q_pre)
+
+
+def _joint_map(world: World, other: World) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """``qpos`` addresses of ``world``'s joints and of the same-named joints in ``other``."""
+    src: list[int] = []
+    dst: list[int] = []
+    m, o = world.model, other.model
+    for j in range(m.njnt):
+        name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j)
+        k = mujoco.mj_name2id(o, mujoco.mjtObj.mjOBJ_JOINT, name) if name else -1
+        if k < 0:
+            continue
+        width = {0: 7, 1: 4}.get(int(m.jnt_type[j]), 1)
+        a, b = int(m.jnt_qposadr[j]), int(o.jnt_qposadr[k])
+        src.extend(range(a, a + width))
+        dst.extend(range(b, b + width))
+    return np.array(src, dtype=np.int64), np.array(dst, dtype=np.int64)
+
+
+def push_with_robot(
+    world: World,
+    robot: RobotPusherAgent,
+    object_name: str,
+    rng: np.random.Generator,
+    config: PushConfig | None = None,
+    *,
+    on_sample: Callable[[World, float], None] | None = None,
+) -> Interaction:
+    """Push one object once with the robot and observe it; the world keeps its end state.
+
+    Args:
+        world: the world, modified in place (the robot's ``world``).
+        robot: the robot agent.
+        object_name: the object to push.
+        rng: randomness of the contact point and the sensor noise.
+        config: push and sensor settings (force, duration, sensor); defaults if ``None``.
+        on_sample: called with the world and the time since first contact [s]
+            along the travel (negative times) and after every pose sample.
+
+    Returns:
+        The interaction; ``sim_seconds`` covers travel, approach, push and
+        observation, and whatever of the withdrawal outlasts the observation.
+
+    Raises:
+        SceneError: unknown object, or no reachable surface point.
+        PlanningError: no collision-free motion in ``robot.config.attempts`` contacts.
+    """
+    config = config if config is not None else PushConfig()
+    if world is not robot.world:
+        raise SceneError("push_with_robot: the robot agent belongs to another world")
+    obj = world.object(object_name)
+    error: DofscoutError | None = None
+    for _ in range(robot.config.attempts):
+        contact = robot.sample_contact(obj.name, rng)
+        try:
+            travel = robot.reach(contact, on_sample)
+            break
+        except PlanningError as exc:
+            error = exc
+    else:
+        assert error is not None
+        raise error
+    m, d = world.model, world.data
+    mujoco.mj_forward(m, d)
+    gt = world.truth[obj.name]
+    qadr = int(m.jnt_qposadr[gt.joint]) if gt.joint is not None and gt.kind in _ONE_DOF else -1
+    withdraw = robot.withdraw_trajectory(contact)
+    push_end = max(1, round(config.duration / float(m.opt.timestep))) * float(m.opt.timestep)
+
+    def follow(w: World, t: float) -> None:
+        # The robot withdraws once the force stops, while the object is observed.
+        s = t - push_end
+        if s >= 0:
+            k = min(int(np.searchsorted(withdraw.t, s)), len(withdraw.t) - 1)
+            robot.robot.place(withdraw.q[k])
+        if on_sample is not None:
+            on_sample(w, t)
+
+    track = _simulate(
+        world,
+        body=obj.body,
+        contact=Contact(
+            contact.point_world, contact.normal_world, contact.direction_world,
+            contact.point_world[None],
+        ),
+        qadr=qadr,
+        config=config,
+        on_sample=follow,
+    )  # fmt: skip
+    robot.robot.place(contact.q_pre)
+    d.mocap_pos[world.effector_mocap] = world.ball_home
+    mujoco.mj_kinematics(m, d)
+    p_obs, quat_obs = observe_poses(
+        track.p_world, track.quat_xyzw, rng, config.position_noise, config.orientation_noise
+    )
+    dt = float(m.opt.timestep)
+    observed = track.steps * dt
+    robot.last_steps.update(push=observed, withdraw=withdraw.duration)
+    return Interaction(
+        object=obj.name,
+        t=track.t,
+        p_world=p_obs,
+        quat_world=quat_obs,
+        moved=moved_beyond_noise(
+            p_obs,
+            quat_obs,
+            rest_n=track.rest_n,
+            position_noise=config.position_noise,
+            orientation_noise=config.orientation_noise,
+            alpha=config.moved_alpha,
+        ),
+        contact_world=contact.point_world,
+        force_world=config.force * contact.direction_world,
+        push_duration=track.push_steps * dt,
+        sim_seconds=travel + observed + max(withdraw.duration - (observed - push_end), 0.0),
+        q_true=track.q if qadr >= 0 else None,
+    )
+
+
+class RobotPusher:
+    """``pusher(name, rng) -> Interaction`` with the robot, as the exploration loop calls it.
+
+    Attributes:
+        config: the push and sensor settings.
+        agent: the robot agent.
+    """
+
+    def __init__(
+        self,
+        agent: RobotPusherAgent,
+        config: PushConfig,
+        on_sample: Callable[[World, float], None] | None = None,
+    ) -> None:
+        self.agent = agent
+        self.config = config
+        self.on_sample = on_sample
+
+    def __call__(self, name: str, rng: np.random.Generator) -> Interaction:
+        """Push ``name`` once; see :func:`push_with_robot`."""
+        return push_with_robot(
+            self.agent.world, self.agent, name, rng, self.config, on_sample=self.on_sample
+        )
+
+
+def make_robot_pusher(
+    world: World,
+    *,
+    rng: np.random.Generator,
+    config: RobotConfig | None = None,
+    push_config: PushConfig | None = None,
+    on_sample: Callable[[World, float], None] | None = None,
+) -> tuple[RobotPusher, PlanTimer]:
+    """The robot's pusher for the exploration loop, and its planning timer.
+
+    Args:
+        world: the world to explore (with the robot in it, or a companion
+            world of the same scene is loaded for it).
+        rng: randomness of the motion planner.
+        config: robot settings.
+        push_config: push and sensor settings (:class:`PushConfig` defaults).
+        on_sample: passed to every push (e.g. video frames).
+
+    Returns:
+        ``(pusher, timer)``: ``pusher(name, rng)`` pushes once; ``timer.seconds``
+        accumulates planning wall time (the caller resets it).
+    """
+    timer = PlanTimer()
+    agent = RobotPusherAgent(world, rng, config, timer=timer)
+    return RobotPusher(
+        agent, push_config if push_config is not None else PushConfig(), on_sample
+    ), timer
