@@ -25,6 +25,7 @@ from numpy.typing import NDArray
 
 from dofscout.errors import ConfigError, TrajectoryError
 from dofscout.observation import JOINT_TYPES
+from dofscout.perception.config import FitConfig, default_config
 from dofscout.perception.fitting import ModelFit, fit_model
 from dofscout.perception.likelihood import bic_probabilities
 from dofscout.perception.models import PrismaticModel, RevoluteModel, RigidModel
@@ -37,50 +38,6 @@ Model = RigidModel | PrismaticModel | RevoluteModel
 
 #: The models compared, in the order of ties (simplest first).
 MODEL_TYPES: tuple[str, str, str] = ("rigid", "prismatic", "revolute")
-
-
-@dataclass(frozen=True)
-class FitConfig:
-    """Settings of the estimator.
-
-    Attributes:
-        sac_iterations: minimal-set hypotheses drawn per model.
-        sac_em_iterations: EM iterations when scoring hypotheses.
-        refine_iterations: most EM rounds of refitting the best hypothesis.
-        em_max_iterations: most EM iterations for the final outlier ratio.
-        em_tol: the final EM stops when γ moves less than this.
-        outlier_penalty: λ, nats charged per expected outlier.
-        lsq_max_nfev: Levenberg–Marquardt steps per revolute refit (per EM round).
-    """
-
-    sac_iterations: int = 100
-    sac_em_iterations: int = 10
-    refine_iterations: int = 10
-    em_max_iterations: int = 200
-    em_tol: float = 1e-6
-    outlier_penalty: float = 10.0
-    lsq_max_nfev: int = 3
-
-    def __post_init__(self) -> None:
-        for name in ("sac_iterations", "sac_em_iterations", "em_max_iterations", "lsq_max_nfev"):
-            value = getattr(self, name)
-            if not isinstance(value, int) or value < 1:
-                raise ConfigError(f"FitConfig.{name}: {value!r}; must be an integer ≥ 1")
-        if not isinstance(self.refine_iterations, int) or self.refine_iterations < 0:
-            raise ConfigError(
-                f"FitConfig.refine_iterations: {self.refine_iterations!r}; must be an integer ≥ 0"
-            )
-        if not (0.0 < self.em_tol < 1.0):
-            raise ConfigError(f"FitConfig.em_tol: {self.em_tol!r}; must be in (0, 1)")
-        if not (np.isfinite(self.outlier_penalty) and self.outlier_penalty >= 0.0):
-            raise ConfigError(
-                f"FitConfig.outlier_penalty: {self.outlier_penalty!r}; must be finite and ≥ 0"
-            )
-
-
-def default_config() -> FitConfig:
-    """The estimator's default settings."""
-    return FitConfig()
 
 
 @dataclass(frozen=True)
@@ -227,13 +184,7 @@ def fit(
                 sigma_ori=float(sigma_ori),
                 reference=ref,
                 axis_hint=hint,
-                sac_iterations=cfg.sac_iterations,
-                sac_em_iterations=cfg.sac_em_iterations,
-                refine_iterations=cfg.refine_iterations,
-                em_max_iterations=cfg.em_max_iterations,
-                em_tol=cfg.em_tol,
-                outlier_penalty=cfg.outlier_penalty,
-                lsq_max_nfev=cfg.lsq_max_nfev,
+                config=cfg,
             )
     bics = np.array([fits[k].bic for k in MODEL_TYPES])
     probs = bic_probabilities(bics)

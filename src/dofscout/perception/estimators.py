@@ -12,6 +12,7 @@ part of the orientation change that is not about the axis).
 import numpy as np
 from numpy.typing import NDArray
 
+from dofscout.perception.kernels import revolute_lm
 from dofscout.perception.models import PrismaticModel, RevoluteModel, RigidModel, wrap_angle
 from dofscout.perception.rotations import (
     cross,
@@ -232,7 +233,7 @@ def _revolute_system(
     return out_r, out_j
 
 
-def refit_revolute(  # noqa: PLR0915 - one Levenberg–Marquardt loop reads best in one piece
+def refit_revolute(
     p: FloatArray,
     quat: FloatArray | None,
     w: FloatArray,
@@ -246,74 +247,27 @@ def refit_revolute(  # noqa: PLR0915 - one Levenberg–Marquardt loop reads best
     and the radial distance from the circle, over σp, and — with
     orientations — the part of the orientation change not about the axis
     (its swing rotation vector), over σo. Parameters: centre (3), axis (2),
-    radius (1) and, with orientations, the reference orientation (3): the
-    reference notes' nine. Analytic Jacobian; a few steps per EM round
-    suffice because each round only has to improve the fit.
+    radius (1) and, with orientations, the reference orientation (3).
+    Analytic Jacobian, compiled (:func:`~dofscout.perception.kernels.revolute_lm`;
+    :func:`_revolute_system` is its NumPy reference); at most ``max_steps``
+    accepted steps, fewer once a step gains less than 1e-9 of the cost.
     """
     sp, so = previous.sigma_pos, previous.sigma_ori
-    sw = np.sqrt(w)
     with_ori = quat is not None and previous.orientation is not None
-    r0 = previous.orientation if with_ori else None
-    center, axis, radius = previous.center, previous.axis, previous.radius
-    res, jac_first = _revolute_system(
-        p, quat, sw, center=center, axis=axis, radius=radius, r0=r0, sp=sp, so=so
+    center, axis, radius, r0, _ = revolute_lm(
+        p,
+        quat if with_ori else None,
+        w,
+        center=previous.center,
+        axis=previous.axis,
+        radius=previous.radius,
+        r0=previous.orientation if with_ori else None,
+        sigma_pos=sp,
+        sigma_ori=so,
+        max_steps=max_steps,
     )
-    assert jac_first is not None
-    jac: FloatArray = jac_first
-    cost = float(res @ res)
-    damping = 1e-3
-    active = np.arange(9) if with_ori else np.arange(6)
-    for _ in range(max_steps):
-        ja = jac[:, active]
-        jtj = ja.T @ ja
-        g = ja.T @ res
-        improved = False
-        for _ in range(6):
-            a_mat = jtj + damping * np.diag(np.diag(jtj) + 1e-12)
-            try:
-                step = -np.linalg.solve(a_mat, g)
-            except np.linalg.LinAlgError:
-                damping *= 10.0
-                continue
-            full = np.zeros(9)
-            full[active] = step
-            c_new = center + full[:3]
-            e1 = perpendicular(axis)
-            a_new = axis + full[3] * e1 + full[4] * cross(axis, e1)
-            a_new = a_new / np.linalg.norm(a_new)
-            r_new = radius + float(full[5])
-            r0_new = r0
-            if r0 is not None:
-                angle = float(np.linalg.norm(full[6:]))
-                if angle > 0.0:
-                    turn = quat_from_axis_angle(full[6:] / angle, np.asarray(angle))
-                    r0_new = quat_normalize(quat_multiply(turn, r0))
-            res_new, _ = _revolute_system(
-                p,
-                quat,
-                sw,
-                center=c_new,
-                axis=a_new,
-                radius=r_new,
-                r0=r0_new,
-                sp=sp,
-                so=so,
-                with_jac=False,
-            )
-            cost_new = float(res_new @ res_new)
-            if np.isfinite(cost_new) and cost_new < cost:
-                center, axis, radius, r0 = c_new, a_new, r_new, r0_new
-                res, jac_new = _revolute_system(
-                    p, quat, sw, center=center, axis=axis, radius=radius, r0=r0, sp=sp, so=so
-                )
-                assert jac_new is not None
-                jac, cost = jac_new, cost_new
-                damping = max(damping / 10.0, 1e-9)
-                improved = True
-                break
-            damping *= 10.0
-        if not improved or not np.all(np.isfinite(center)):
-            break
+    if not (np.all(np.isfinite(center)) and np.all(np.isfinite(axis)) and np.isfinite(radius)):
+        return previous
     radius = abs(radius)
     # Reference radial direction: keep the previous one (projected), then turn
     # the reference orientation so that position and orientation agree on q.

@@ -10,6 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dofscout.errors import TrajectoryError
+from dofscout.perception.config import FitConfig
 from dofscout.perception.estimators import (
     prismatic_hypotheses,
     refit_prismatic,
@@ -18,15 +19,16 @@ from dofscout.perception.estimators import (
     revolute_hypotheses,
     rigid_hypotheses,
 )
+from dofscout.perception.kernels import em_outlier_ratio
 from dofscout.perception.likelihood import (
     CHI2_95,
-    MODEL_COMPLEXITY,
     MODEL_DOF,
     bic,
     density_ratio,
+    latent_weight,
+    log_outlier_density,
     mahalanobis2,
-    mixture_loglik,
-    outlier_ratio_em,
+    model_complexity,
     responsibilities,
 )
 from dofscout.perception.models import (
@@ -38,6 +40,7 @@ from dofscout.perception.models import (
     rigid_errors,
 )
 from dofscout.perception.rotations import cross, quat_from_axis_angle, quat_multiply, quat_normalize
+from dofscout.perception.support import clamped_errors, q_noise, traversed_support
 
 __all__ = ["ModelFit", "fit_model"]
 
@@ -163,20 +166,22 @@ class _Scorer:
         self.sigma_pos, self.sigma_ori, self.with_ori = sigma_pos, sigma_ori, with_ori
         self.penalty, self.em_iter, self.em_tol = penalty, em_iter, em_tol
         self.threshold = CHI2_95[6 if with_ori else 3]
+        self.log_out = log_outlier_density(
+            threshold=self.threshold, sigma_pos=sigma_pos, sigma_ori=sigma_ori,
+            with_orientation=with_ori, outlier_penalty=penalty,
+        )  # fmt: skip
 
     def ratio(self, e_p: FloatArray, e_o: FloatArray | None) -> FloatArray:
         m2 = mahalanobis2(e_p, e_o, self.sigma_pos, self.sigma_ori)
         return density_ratio(m2, self.threshold, self.penalty)
 
     def evaluate(self, ratio: FloatArray) -> tuple[FloatArray, FloatArray]:
-        gamma = outlier_ratio_em(ratio, max_iter=self.em_iter, tol=self.em_tol)
-        ll = mixture_loglik(
-            ratio, gamma, threshold=self.threshold, sigma_pos=self.sigma_pos,
-            sigma_ori=self.sigma_ori, with_orientation=self.with_ori,
-            outlier_penalty=self.penalty,
-        )  # fmt: skip
+        gamma, sumlog = em_outlier_ratio(
+            ratio.reshape(-1, ratio.shape[-1]), max_iter=self.em_iter, tol=self.em_tol
+        )
+        ll = (ratio.shape[-1] * self.log_out + sumlog).reshape(ratio.shape[:-1])
         ll = np.where(np.isfinite(ll), ll, -np.inf)
-        return ll, gamma
+        return ll, gamma.reshape(ratio.shape[:-1])
 
     def __call__(self, e_p: FloatArray, e_o: FloatArray | None) -> FloatArray:
         return self.evaluate(self.ratio(e_p, e_o))[0]
@@ -235,72 +240,90 @@ def fit_model(
     sigma_ori: float,
     reference: int,
     axis_hint: FloatArray | None,
-    sac_iterations: int,
-    sac_em_iterations: int,
-    refine_iterations: int,
-    em_max_iterations: int,
-    em_tol: float,
-    outlier_penalty: float,
-    lsq_max_nfev: int,
+    config: FitConfig,
 ) -> ModelFit:
     """Fit one model to usable poses p shape (m, 3), quat shape (m, 4) or ``None``."""
     n = p.shape[0]
     with_ori = quat is not None
+    cfg = config
     sac = _Scorer(
-        sigma_pos, sigma_ori, with_ori=with_ori, penalty=outlier_penalty,
-        em_iter=sac_em_iterations, em_tol=0.01,
+        sigma_pos, sigma_ori, with_ori=with_ori, penalty=cfg.outlier_penalty,
+        em_iter=cfg.sac_em_iterations, em_tol=0.01,
     )  # fmt: skip
     final = _Scorer(
-        sigma_pos, sigma_ori, with_ori=with_ori, penalty=outlier_penalty,
-        em_iter=em_max_iterations, em_tol=em_tol,
+        sigma_pos, sigma_ori, with_ori=with_ori, penalty=cfg.outlier_penalty,
+        em_iter=cfg.em_max_iterations, em_tol=cfg.em_tol,
     )  # fmt: skip
     model = _best_hypothesis(
-        kind,
-        p,
-        quat,
-        rng=rng,
-        h=sac_iterations,
-        score=sac,
-        sigma_pos=sigma_pos,
+        kind, p, quat, rng=rng, h=cfg.sac_iterations, score=sac, sigma_pos=sigma_pos,
         sigma_ori=sigma_ori,
-    )
+    )  # fmt: skip
     if model is None:
         return _unfitted(kind, n)
 
-    def evaluate(m: Model) -> tuple[float, float, FloatArray]:
-        e_p, e_o, _ = m.errors(p, quat)
+    def evaluate(m: Model, inlier: BoolArray | None) -> _Evaluation:
+        e_p, e_o, q = m.errors(p, quat)
+        support = None
+        if inlier is not None and not isinstance(m, RigidModel):
+            sq = q_noise(m, sigma_pos=sigma_pos, sigma_ori=sigma_ori, with_ori=with_ori)
+            support = traversed_support(q, inlier, sq, periodic=isinstance(m, RevoluteModel))
+            if support is not None:
+                e_p, e_o = clamped_errors(m, p, quat, q, support)
         ratio = final.ratio(e_p, e_o)
         ll, gamma = final.evaluate(ratio[None])
-        return float(ll[0]), float(gamma[0]), ratio
+        return _Evaluation(m, float(ll[0]), float(gamma[0]), ratio)
 
-    ll, gamma, ratio = evaluate(model)
-    for _ in range(refine_iterations):
-        w = 1.0 - responsibilities(ratio, np.asarray(gamma))
+    clamp = cfg.clamp_to_support
+    cur = evaluate(model, None)
+    if clamp:  # the first inlier set comes from the unclamped fit
+        cur = evaluate(model, cur.inlier())
+    for _ in range(cfg.refine_iterations):
+        w = cur.weights()
         if not w.sum() > 1e-12:
             break
-        candidate = _refit(model, p, quat, w, lsq_max_nfev)
-        ll_new, gamma_new, ratio_new = evaluate(candidate)
-        if not ll_new > ll:
+        candidate = _refit(cur.model, p, quat, w, cfg.lsq_max_nfev)
+        new = evaluate(candidate, cur.inlier() if clamp else None)
+        if not new.ll > cur.ll:
             break
-        gain = ll_new - ll
-        model, ll, gamma, ratio = candidate, ll_new, gamma_new, ratio_new
+        gain = new.ll - cur.ll
+        cur = new
         if gain < 1e-2:  # nats: far below any BIC difference that matters
             break
-    r = responsibilities(ratio, np.asarray(gamma))
+    model, ll, gamma = cur.model, cur.ll, cur.gamma
+    r = responsibilities(cur.ratio, np.asarray(gamma))
     inlier: BoolArray = r < 0.5
     w = 1.0 - r
     model = _canonical(model, p, quat, weights=w * inlier, reference=reference, hint=axis_hint)
     e_p, _, q = model.errors(p, quat)
     sel = q[inlier] if np.any(inlier) else q
     rms = float(np.sqrt((w @ e_p**2) / w.sum())) if w.sum() > 0 else float(np.sqrt(np.mean(e_p**2)))
+    k = model_complexity(kind, cfg.complexity, with_orientation=with_ori)
     return ModelFit(
         joint_type=kind,
         model=model,
         log_likelihood=ll,
-        bic=bic(ll, n, MODEL_DOF[kind], MODEL_COMPLEXITY[kind]),
+        bic=bic(ll, n, MODEL_DOF[kind], k, latent_weight=latent_weight(cfg.complexity)),
         outlier_ratio=gamma,
         q=q,
         q_range=(float(np.min(sel)), float(np.max(sel))),
         residual_rms=rms,
         inlier=inlier,
     )
+
+
+@dataclass(frozen=True)
+class _Evaluation:
+    """A model with its mixture log-likelihood, γ and per-pose density ratios."""
+
+    model: Model
+    ll: float
+    gamma: float
+    ratio: FloatArray
+
+    def weights(self) -> FloatArray:
+        w: FloatArray = 1.0 - responsibilities(self.ratio, np.asarray(self.gamma))
+        return w
+
+    def inlier(self) -> BoolArray:
+        out: BoolArray = self.weights() > 0.5
+        return out

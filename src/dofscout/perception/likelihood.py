@@ -28,13 +28,18 @@ from numpy.typing import NDArray
 
 __all__ = [
     "CHI2_95",
+    "COMPLEXITY_SCHEMES",
+    "FREE_COMPLEXITY",
     "MODEL_COMPLEXITY",
     "MODEL_DOF",
     "bic",
     "bic_probabilities",
     "density_ratio",
+    "log_outlier_density",
     "mahalanobis2",
+    "latent_weight",
     "mixture_loglik",
+    "model_complexity",
     "outlier_ratio_em",
     "responsibilities",
 ]
@@ -46,6 +51,25 @@ FloatArray = NDArray[np.float64]
 CHI2_95: dict[int, float] = {3: 7.814727903251178, 6: 12.591587243743977}
 #: Parameter count k of each model, as in Sturm et al. (reference notes §2).
 MODEL_COMPLEXITY: dict[str, int] = {"rigid": 6, "prismatic": 8, "revolute": 9}
+#: Free parameters of each model, without and with orientations. A rigid
+#: model is a position (3) and an orientation (3). A prismatic model is a line
+#: — a unit direction (2) and the line's offset across it (2) — and a fixed
+#: orientation (3); the origin along the line is not fitted: it only sets
+#: where q = 0, which the reference pose fixes. A revolute model is its axis
+#: line (4), the circle's height along it (1) and radius (1), and the part's
+#: orientation at q = 0 (3); the radial direction at q = 0 again only sets
+#: where q = 0. Sturm et al.'s 6 / 8 / 9 count the gauge and, without
+#: orientations, the unobserved orientation: a circle there costs only one
+#: parameter more than a line although it has two more to bend with.
+FREE_COMPLEXITY: dict[bool, dict[str, int]] = {
+    False: {"rigid": 3, "prismatic": 4, "revolute": 6},
+    True: {"rigid": 6, "prismatic": 7, "revolute": 9},
+}
+#: Parameter-count schemes of :func:`model_complexity` and :func:`latent_weight`:
+#: "sturm" (the reference notes), "free" (:data:`FREE_COMPLEXITY`, latent q
+#: as in the notes) and "bic" (:data:`FREE_COMPLEXITY` and each latent q
+#: counted once, like any other parameter: the textbook BIC).
+COMPLEXITY_SCHEMES: tuple[str, ...] = ("sturm", "free", "bic")
 #: Latent degrees of freedom of each model.
 MODEL_DOF: dict[str, int] = {"rigid": 0, "prismatic": 1, "revolute": 1}
 
@@ -67,6 +91,19 @@ def _log_norm(sigma_pos: float, sigma_ori: float, with_orientation: bool) -> flo
     if with_orientation:
         c -= 1.5 * np.log(2.0 * np.pi * sigma_ori**2)
     return float(c)
+
+
+def log_outlier_density(
+    *,
+    threshold: float,
+    sigma_pos: float,
+    sigma_ori: float,
+    with_orientation: bool,
+    outlier_penalty: float,
+) -> float:
+    """The constant outlier log-density of one pose, log p_out = c − χ²/2 − λ."""
+    c = _log_norm(sigma_pos, sigma_ori, with_orientation)
+    return c - 0.5 * threshold - outlier_penalty
 
 
 def density_ratio(m2: FloatArray, threshold: float, outlier_penalty: float) -> FloatArray:
@@ -136,19 +173,41 @@ def mixture_loglik(
         outlier_penalty: λ, how far the outlier density is lowered [nats].
     """
     g = np.clip(gamma, _GAMMA_MIN, 1.0 - _GAMMA_MIN)
-    log_out = _log_norm(sigma_pos, sigma_ori, with_orientation) - 0.5 * threshold
-    log_out -= outlier_penalty
+    log_out = log_outlier_density(
+        threshold=threshold, sigma_pos=sigma_pos, sigma_ori=sigma_ori,
+        with_orientation=with_orientation, outlier_penalty=outlier_penalty,
+    )  # fmt: skip
     n = ratio.shape[-1]
     ll: FloatArray = n * log_out + np.log(g[..., None] + (1.0 - g[..., None]) * ratio).sum(-1)
     return ll
 
 
-def bic(loglik: float, n: int, dof: int, complexity: int) -> float:
-    """BIC = −2·(LL − n·DOF·log n) + k·log n, lowest wins (reference notes §2)."""
+def model_complexity(kind: str, scheme: str, *, with_orientation: bool) -> int:
+    """Parameter count k of a model: "sturm" (the reference notes) or "free"."""
+    if scheme == "sturm":
+        return MODEL_COMPLEXITY[kind]
+    return FREE_COMPLEXITY[with_orientation][kind]
+
+
+def latent_weight(scheme: str) -> float:
+    """Weight w of the latent term n·DOF·log n in :func:`bic` under a scheme.
+
+    The notes' BIC charges each pose's latent q 2·log n, twice what BIC
+    charges a parameter; "bic" charges it log n (w = ½). The charge matters
+    between rigid and moving models: a moving model pays it on every pose, so
+    with w = 1 a short drawer seen with 10 mm noise is cheaper as a rigid
+    body whose poses scatter (it costs ~(spread/σ)²/2 nats a pose) than as a
+    drawer (log n ≈ 5 nats a pose).
+    """
+    return 0.5 if scheme == "bic" else 1.0
+
+
+def bic(loglik: float, n: int, dof: int, complexity: int, *, latent_weight: float = 1.0) -> float:
+    """BIC = −2·(LL − w·n·DOF·log n) + k·log n, lowest wins (reference notes §2: w = 1)."""
     if not np.isfinite(loglik):
         return float("inf")
     log_n = float(np.log(n))
-    return -2.0 * (loglik - n * dof * log_n) + complexity * log_n
+    return -2.0 * (loglik - latent_weight * n * dof * log_n) + complexity * log_n
 
 
 def bic_probabilities(bics: FloatArray) -> FloatArray:

@@ -1,0 +1,80 @@
+"""Settings of the articulation estimator."""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from dofscout.errors import ConfigError
+from dofscout.perception.likelihood import COMPLEXITY_SCHEMES
+
+__all__ = ["FitConfig", "default_config"]
+
+
+@dataclass(frozen=True)
+class FitConfig:
+    """Settings of the estimator.
+
+    Attributes:
+        sac_iterations: minimal-set hypotheses drawn per model.
+        sac_em_iterations: EM iterations when scoring hypotheses.
+        refine_iterations: most EM rounds of refitting the best hypothesis;
+            they stop early once a round gains less than 0.01 nats.
+        em_max_iterations: most EM iterations for the final outlier ratio.
+        em_tol: the final EM stops when γ moves less than this.
+        outlier_penalty: λ, nats charged per expected outlier.
+        lsq_max_nfev: most Levenberg–Marquardt steps per revolute refit (per
+            EM round); fewer once a step gains less than 1e-9 of the cost.
+            More is not better with orientations: the least-squares residual
+            leaves out the twist about the axis, which the likelihood scores,
+            so converging it fully can lower the likelihood.
+        complexity: parameter counts in the BIC: "sturm", the reference
+            notes' k = rigid 6 / prismatic 8 / revolute 9; "free", the models'
+            free parameters — 3 / 4 / 6 from positions, 6 / 7 / 9 with
+            orientations (derived in
+            :data:`~dofscout.perception.likelihood.FREE_COMPLEXITY`); "bic",
+            those and each pose's latent q counted once rather than twice
+            (:func:`~dofscout.perception.likelihood.latent_weight`).
+        clamp_to_support: score each pose against the stretch of the line or
+            circle the track traversed, not the whole of it (see
+            :mod:`dofscout.perception.support`).
+    """
+
+    sac_iterations: int = 100
+    sac_em_iterations: int = 10
+    refine_iterations: int = 10
+    em_max_iterations: int = 200
+    em_tol: float = 1e-6
+    outlier_penalty: float = 10.0
+    lsq_max_nfev: int = 3
+    complexity: str = "sturm"
+    clamp_to_support: bool = True
+
+    def __post_init__(self) -> None:
+        for name in ("sac_iterations", "sac_em_iterations", "em_max_iterations", "lsq_max_nfev"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or value < 1:
+                raise ConfigError(f"FitConfig.{name}: {value!r}; must be an integer ≥ 1")
+        if not isinstance(self.refine_iterations, int) or self.refine_iterations < 0:
+            raise ConfigError(
+                f"FitConfig.refine_iterations: {self.refine_iterations!r}; must be an integer ≥ 0"
+            )
+        if not (0.0 < self.em_tol < 1.0):
+            raise ConfigError(f"FitConfig.em_tol: {self.em_tol!r}; must be in (0, 1)")
+        if not (np.isfinite(self.outlier_penalty) and self.outlier_penalty >= 0.0):
+            raise ConfigError(
+                f"FitConfig.outlier_penalty: {self.outlier_penalty!r}; must be finite and ≥ 0"
+            )
+        if self.complexity not in COMPLEXITY_SCHEMES:
+            raise ConfigError(
+                f"FitConfig.complexity: {self.complexity!r}; allowed are "
+                + ", ".join(COMPLEXITY_SCHEMES)
+            )
+        if not isinstance(self.clamp_to_support, bool):
+            raise ConfigError(
+                f"FitConfig.clamp_to_support: {self.clamp_to_support!r}; must be true or false"
+            )
+
+
+def default_config() -> FitConfig:
+    """The estimator's default settings."""
+    return FitConfig()
