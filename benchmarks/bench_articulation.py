@@ -1,7 +1,9 @@
 """Articulation estimator accuracy and speed on synthetic doors and drawers.
 
-One JSON line per condition (kind × noise × outliers × orientation) with
-``--json``; ms_per_fit is normalised to 100 poses (CPU time, one thread).
+One JSON line per condition (kind × noise × outliers × orientation) and
+parameter-count scheme (``--complexity``, repeatable; "complexity" in each
+line) with ``--json``; ms_per_fit is normalised to 100 poses (CPU time, one
+thread). Every scheme sees the same trajectories (same seed).
 """
 
 import argparse
@@ -13,11 +15,12 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # tiny matrices: threads onl
 
 import numpy as np  # noqa: E402 - after the thread setting
 
-from dofscout.perception import fit  # noqa: E402
+from dofscout.perception import FitConfig, fit  # noqa: E402
+from dofscout.perception.likelihood import COMPLEXITY_SCHEMES  # noqa: E402
 from dofscout.perception.synthetic import synthetic_trajectory  # noqa: E402
 
 
-def run_condition(kind, noise, outliers, orientation, *, trials, rng):
+def run_condition(kind, noise, outliers, orientation, *, trials, rng, config):
     hits, axis_err, line_err, range_err, cpu, poses = 0, [], [], [], 0.0, 0
     for _ in range(trials):
         n = int(rng.integers(30, 301))
@@ -25,7 +28,7 @@ def run_condition(kind, noise, outliers, orientation, *, trials, rng):
                                   outlier_ratio=outliers)  # fmt: skip
         t0 = time.process_time()
         f = fit(tr.p_world, tr.quat_world if orientation else None, sigma_pos=noise,
-                sigma_ori=0.02, rng=rng)  # fmt: skip
+                sigma_ori=0.02, rng=rng, config=config)  # fmt: skip
         cpu += time.process_time() - t0
         poses += n
         hits += f.joint_type == kind
@@ -39,6 +42,7 @@ def run_condition(kind, noise, outliers, orientation, *, trials, rng):
         range_err.append(abs((f.q_range[1] - f.q_range[0]) - np.ptp(tr.q_true)))
     med = lambda x: float(np.median(x)) if x else None  # noqa: E731
     return {
+        "complexity": config.complexity,
         "kind": kind,
         "noise_mm": noise * 1e3,
         "outliers": outliers,
@@ -57,20 +61,34 @@ def main() -> None:
     ap.add_argument("--json", action="store_true", help="print JSON lines")
     ap.add_argument("--trials", type=int, default=50, help="trajectories per condition (50)")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument(
+        "--complexity", action="append", choices=COMPLEXITY_SCHEMES,
+        help="BIC parameter counts (repeat to compare; default sturm)",
+    )  # fmt: skip
     args = ap.parse_args()
+    warm = synthetic_trajectory("revolute", rng=np.random.default_rng(0), n=50)
+    for quat in (None, warm.quat_world):  # compile (or load) the numba kernels untimed
+        fit(warm.p_world, quat, rng=np.random.default_rng(0))
+    for scheme in args.complexity or ["sturm"]:
+        run_scheme(args, FitConfig(complexity=scheme))
+
+
+def run_scheme(args, config):
     rng = np.random.default_rng(args.seed)
     for kind in ("revolute", "prismatic", "rigid"):
         for noise in (0.001, 0.005, 0.01):
             for outliers in (0.0, 0.1):
                 for orientation in (False, True):
                     row = run_condition(
-                        kind, noise, outliers, orientation, trials=args.trials, rng=rng
-                    )
+                        kind, noise, outliers, orientation, trials=args.trials, rng=rng,
+                        config=config,
+                    )  # fmt: skip
                     if args.json:
                         print(json.dumps(row), flush=True)
                     else:
                         print(
-                            f"{kind:9s} {row['noise_mm']:4.1f} mm out {outliers:.1f} "
+                            f"{config.complexity:5s} {kind:9s} {row['noise_mm']:4.1f} mm "
+                            f"out {outliers:.1f} "
                             f"ori {orientation!s:5s} acc {row['type_accuracy']:.3f} "
                             f"axis {row['axis_err_deg_median']} ms {row['ms_per_fit']:.1f}",
                             flush=True,

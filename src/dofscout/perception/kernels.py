@@ -16,7 +16,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["em_outlier_ratio", "revolute_lm"]
+__all__ = ["em_outlier_ratio", "revolute_errors_batch", "revolute_lm"]
 
 FloatArray = NDArray[np.float64]
 
@@ -372,3 +372,98 @@ def revolute_lm(  # noqa: PLR0913 - the model's fields, the data and two setting
     out_r0 = np.asarray(q0, dtype=np.float64) if with_ori else None
     center_out = np.asarray(c, dtype=np.float64)
     return center_out, np.asarray(a, dtype=np.float64), float(r), out_r0, float(cost)
+
+
+def _wrap(x: float) -> float:
+    return math.pi - ((math.pi - x) % (2.0 * math.pi))
+
+
+_wrap_jit = _jit(_wrap)
+
+
+def _rev_errors(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes plain positional arguments
+    center: FloatArray,
+    axis: FloatArray,
+    u0: FloatArray,
+    radius: FloatArray,
+    r0: FloatArray,
+    p: FloatArray,
+    quat: FloatArray,
+    with_ori: bool,
+    sp: float,
+    so: float,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    h_count, n = center.shape[0], p.shape[0]
+    e_p = np.empty((h_count, n))
+    e_o = np.zeros((h_count, n))
+    q_out = np.empty((h_count, n))
+    for k in range(h_count):
+        a, u, c, rad = axis[k], u0[k], center[k], radius[k]
+        v = _cross3_jit(a, u)
+        frac = 0.0
+        r0c = np.zeros(4)
+        if with_ori:
+            w_p = (rad / sp) ** 2
+            w_o = 1.0 / so**2
+            frac = w_o / (w_p + w_o)
+            r0c[0], r0c[1], r0c[2], r0c[3] = -r0[k, 0], -r0[k, 1], -r0[k, 2], r0[k, 3]
+        for i in range(n):
+            rel = p[i] - c
+            q = math.atan2(_dot3_jit(rel, v), _dot3_jit(rel, u))
+            rr = np.zeros(4)
+            if with_ori:
+                rr = _qmul_jit(quat[i], r0c)
+                psi = 2.0 * math.atan2(rr[0] * a[0] + rr[1] * a[1] + rr[2] * a[2], rr[3])
+                if psi > math.pi:
+                    psi -= 2.0 * math.pi
+                elif psi <= -math.pi:
+                    psi += 2.0 * math.pi
+                q = _wrap_jit(q + frac * _wrap_jit(psi - q))
+            cq, sq = math.cos(q), math.sin(q)
+            dx = rel[0] - rad * (cq * u[0] + sq * v[0])
+            dy = rel[1] - rad * (cq * u[1] + sq * v[1])
+            dz = rel[2] - rad * (cq * u[2] + sq * v[2])
+            e_p[k, i] = math.sqrt(dx * dx + dy * dy + dz * dz)
+            q_out[k, i] = q
+            if with_ori:
+                sh, ch = math.sin(0.5 * q), math.cos(0.5 * q)
+                tc = np.array([-a[0] * sh, -a[1] * sh, -a[2] * sh, ch])
+                x = _qmul_jit(rr, tc)
+                e_o[k, i] = 2.0 * math.atan2(
+                    math.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]), abs(x[3])
+                )
+    return e_p, e_o, q_out
+
+
+_rev_errors_jit = _jit(_rev_errors)
+
+
+def revolute_errors_batch(  # noqa: PLR0913, PLR0917 - the batched model fields and the data
+    center: FloatArray,
+    axis: FloatArray,
+    u0: FloatArray,
+    radius: FloatArray,
+    r0: FloatArray | None,
+    p: FloatArray,
+    quat: FloatArray | None,
+    *,
+    sigma_pos: float,
+    sigma_ori: float,
+) -> tuple[FloatArray, FloatArray | None, FloatArray]:
+    """Compiled :func:`~dofscout.perception.models.revolute_errors`, same arguments and results."""
+    with_ori = r0 is not None and quat is not None
+    n = p.shape[0]
+    e_p, e_o, q = _rev_errors_jit(
+        np.ascontiguousarray(center, dtype=np.float64),
+        np.ascontiguousarray(axis, dtype=np.float64),
+        np.ascontiguousarray(u0, dtype=np.float64),
+        np.ascontiguousarray(radius, dtype=np.float64),
+        np.ascontiguousarray(r0 if with_ori else np.zeros((center.shape[0], 4)), dtype=np.float64),
+        np.ascontiguousarray(p, dtype=np.float64),
+        np.ascontiguousarray(quat if with_ori else np.zeros((n, 4)), dtype=np.float64),
+        with_ori,
+        float(sigma_pos),
+        float(sigma_ori),
+    )
+    e_o_out = np.asarray(e_o, dtype=np.float64) if with_ori else None
+    return np.asarray(e_p, dtype=np.float64), e_o_out, np.asarray(q, dtype=np.float64)

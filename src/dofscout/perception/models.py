@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from dofscout.perception.kernels import revolute_errors_batch
 from dofscout.perception.rotations import (
     cross,
     quat_angle,
@@ -30,6 +31,7 @@ __all__ = [
     "RigidModel",
     "prismatic_errors",
     "revolute_errors",
+    "revolute_errors_numpy",
     "rigid_errors",
     "wrap_angle",
 ]
@@ -47,7 +49,11 @@ def wrap_angle(x: FloatArray) -> FloatArray:
 def _orientation_error(r0: FloatArray | None, quat: FloatArray | None) -> FloatArray | None:
     if r0 is None or quat is None:
         return None
-    return quat_angle(quat_multiply(quat_conjugate(r0[:, None, :]), quat[None, :, :]))
+    # |w| of conj(r0)·q is the quaternions' dot product: one matrix product for
+    # all (hypothesis, pose) pairs; the vector part's norm is √(1 − w²)
+    d = np.minimum(np.abs(r0 @ quat.T), 1.0)
+    out: FloatArray = 2.0 * np.arctan2(np.sqrt((1.0 - d) * (1.0 + d)), d)
+    return out
 
 
 def rigid_errors(
@@ -96,6 +102,27 @@ def prismatic_errors(
 
 
 def revolute_errors(  # noqa: PLR0917 - mirrors the model's fields, in order
+    center: FloatArray,
+    axis: FloatArray,
+    u0: FloatArray,
+    radius: FloatArray,
+    r0: FloatArray | None,
+    p: FloatArray,
+    quat: FloatArray | None,
+    *,
+    sigma_pos: float,
+    sigma_ori: float,
+) -> Errors:
+    """Errors of revolute hypotheses; compiled, see :func:`revolute_errors_numpy`.
+
+    Args and returns as :func:`revolute_errors_numpy`, its NumPy reference.
+    """
+    return revolute_errors_batch(
+        center, axis, u0, radius, r0, p, quat, sigma_pos=sigma_pos, sigma_ori=sigma_ori
+    )
+
+
+def revolute_errors_numpy(  # noqa: PLR0917 - mirrors the model's fields, in order
     center: FloatArray,
     axis: FloatArray,
     u0: FloatArray,

@@ -1,0 +1,83 @@
+import numpy as np
+import pytest
+
+from dofscout.perception.estimators import _revolute_system, refit_revolute
+from dofscout.perception.kernels import _system_jit, em_outlier_ratio, revolute_lm
+from dofscout.perception.likelihood import (
+    CHI2_95,
+    density_ratio,
+    log_outlier_density,
+    mixture_loglik,
+    outlier_ratio_em,
+)
+from dofscout.perception.models import RevoluteModel, revolute_errors, revolute_errors_numpy
+from dofscout.perception.rotations import quat_normalize
+from dofscout.perception.synthetic import synthetic_trajectory
+
+
+def test_em_kernel_matches_the_numpy_reference():
+    rng = np.random.default_rng(0)
+    m2 = rng.chisquare(3, size=(1, 400))
+    m2[0, rng.random(400) < 0.2] += 300.0
+    ratio = density_ratio(m2, CHI2_95[3], 10.0)
+    gamma, s = em_outlier_ratio(ratio, max_iter=500, tol=1e-10)
+    ref = outlier_ratio_em(ratio, max_iter=500, tol=1e-10)
+    assert gamma[0] == pytest.approx(ref[0], abs=1e-8)
+    kw = dict(threshold=CHI2_95[3], sigma_pos=0.005, sigma_ori=0.05, with_orientation=False,
+              outlier_penalty=10.0)  # fmt: skip
+    ll = 400 * log_outlier_density(**kw) + s[0]
+    assert ll == pytest.approx(mixture_loglik(ratio, gamma, **kw)[0], rel=1e-12)
+
+
+@pytest.mark.parametrize("with_ori", [False, True])
+def test_compiled_normal_equations_match_the_numpy_jacobian(with_ori):
+    rng = np.random.default_rng(1)
+    tr = synthetic_trajectory("revolute", rng=rng, n=40, noise_pos=0.005, noise_ori=0.02)
+    quat = tr.quat_world if with_ori else None
+    w = rng.uniform(0.2, 1.0, 40)
+    c, a, r = tr.point + 0.01, tr.axis, tr.radius * 1.05
+    r0 = quat_normalize(tr.quat_world[3] + 0.01)
+    res, jac = _revolute_system(p := tr.p_world, quat, np.sqrt(w), center=c, axis=a, radius=r,
+                                r0=r0 if with_ori else None, sp=0.005, so=0.02)  # fmt: skip
+    jtj, jtr = np.zeros((9, 9)), np.zeros(9)
+    q_arr = tr.quat_world if with_ori else np.zeros((40, 4))
+    cost = _system_jit(p, q_arr, np.sqrt(w), c, a, r, r0, with_ori, 0.005, 0.02, jtj, jtr, True)
+    m = 9 if with_ori else 6
+    assert cost == pytest.approx(res @ res, rel=1e-12)
+    assert np.allclose(jtj[:m, :m], (jac.T @ jac)[:m, :m], rtol=1e-10, atol=1e-8)
+    assert np.allclose(jtr[:m], (jac.T @ res)[:m], rtol=1e-10, atol=1e-8)
+
+
+def test_compiled_lm_lowers_the_cost_and_recovers_the_circle():
+    rng = np.random.default_rng(2)
+    tr = synthetic_trajectory("revolute", rng=rng, n=100, noise_pos=0.002)
+    w = np.ones(100)
+    c, a, r, _, cost = revolute_lm(tr.p_world, None, w, center=tr.point + 0.03,
+                                   axis=tr.axis, radius=tr.radius + 0.05, r0=None,
+                                   sigma_pos=0.002, sigma_ori=0.02, max_steps=50)  # fmt: skip
+    assert cost < 2.0 * 2 * 100  # two residuals a pose, each ~N(0, 1) at the optimum
+    assert abs(r) == pytest.approx(tr.radius, abs=0.01)
+    assert np.linalg.norm(c - tr.point) < 0.01
+    prev = RevoluteModel(tr.point + 0.03, tr.axis, tr.radius + 0.05, np.array([1.0, 0, 0]))
+    assert isinstance(refit_revolute(tr.p_world, None, w, prev), RevoluteModel)
+
+
+@pytest.mark.parametrize("with_ori", [False, True])
+def test_compiled_revolute_errors_match_numpy(with_ori):
+    rng = np.random.default_rng(3)
+    h, n = 20, 30
+    c, a = rng.normal(size=(h, 3)), rng.normal(size=(h, 3))
+    a /= np.linalg.norm(a, axis=1, keepdims=True)
+    u = np.cross(a, rng.normal(size=(h, 3)))
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    radius = rng.uniform(0.0, 1.0, h)
+    r0 = quat_normalize(rng.normal(size=(h, 4))) if with_ori else None
+    p = rng.normal(size=(n, 3))
+    quat = quat_normalize(rng.normal(size=(n, 4))) if with_ori else None
+    kw = dict(sigma_pos=0.005, sigma_ori=0.02)
+    got = revolute_errors(c, a, u, radius, r0, p, quat, **kw)
+    ref = revolute_errors_numpy(c, a, u, radius, r0, p, quat, **kw)
+    for x, y in zip(got, ref, strict=True):
+        assert (x is None) == (y is None)
+        if x is not None:
+            assert np.allclose(x, y, atol=1e-12)
