@@ -22,3 +22,14 @@ def test_plan_errors_exit_2_with_one_line(capsys):
     assert len(err) == 1 and err[0].startswith("dofscout: error:") and "no_such_object" in err[0]
     assert main(["plan", "apartment", "--to", "table", "--video", "x.avi"]) == 2
     assert "video format" in capsys.readouterr().err
+
+
+def test_plan_with_the_robot_prints_statistics(capsys):
+    assert main(["plan", "apartment", "--agent", "robot", "--to", "drawer_high", "--seed", "2",
+                 "--json"]) == 0  # fmt: skip
+    stats = json.loads(capsys.readouterr().out)
+    assert stats["agent"] == "robot" and stats["success"] is True
+    assert len(stats["goal"]) == 11 and len(stats["contact"]) == 3
+    assert stats["length_optimised"] <= stats["length_raw"] + 1e-9
+    assert stats["min_clearance"] > 0.0
+    assert stats["ik_ms"] > 0 and stats["plan_ms"] > 0

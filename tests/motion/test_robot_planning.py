@@ -1,0 +1,90 @@
+"""Fetch: mink IK for pre-contact poses and joint-space planning in `apartment`."""
+
+import numpy as np
+import pytest
+
+from dofscout.agents.robot import RobotPusherAgent
+from dofscout.errors import PlanningError, SceneError
+from dofscout.motion.fetch_ik import FetchIK
+from dofscout.motion.fetch_robot import load_fetch_world
+from dofscout.motion.robot_checker import RobotChecker
+from dofscout.motion.space import path_length
+
+
+@pytest.fixture(scope="module")
+def agent():
+    return RobotPusherAgent(load_fetch_world("apartment"), np.random.default_rng(7))
+
+
+def test_ik_matches_the_world_model_and_reaches_the_target(agent):
+    ik, robot = agent.ik, agent.robot
+    target = np.array([0.6, -1.0, 0.9])
+    axis = np.array([1.0, 0.0, 0.0])
+    q, pos_err, ang_err = ik.solve(target, axis, robot.stow(np.array([0.0, -1.0, 0.0])))
+    assert pos_err < 1e-3 and ang_err < 0.05
+    robot.place(q)
+    # The IK's own robot model and the robot in the world agree on the tip.
+    np.testing.assert_allclose(robot.tip(), target, atol=1e-3)
+    point, approach = ik.tip_frame(q)
+    np.testing.assert_allclose(point, robot.tip(), atol=1e-9)
+    assert approach @ axis > np.cos(0.05)
+    robot.place(robot.stow(np.zeros(3)))
+
+
+def test_fifty_random_precontact_queries(agent):
+    """>= 90 % planned; every path clear of the meshes at 1 cm / 0.01 rad, never lengthened."""
+    world, robot = agent.world, agent.robot
+    robot.place(robot.stow(np.zeros(3)))
+    rng = np.random.default_rng(11)
+    hull = RobotChecker(
+        world, robot.space, robot.qpos_adr.tolist(), robot.geoms, robot.base_geoms,
+        proxies=False, margin=agent.config.margin,
+    )  # fmt: skip
+    queries, ok = 0, 0
+    while queries < 50:
+        name = world.names[int(rng.integers(len(world.names)))]
+        try:
+            contact = agent.sample_contact(name, rng)
+        except SceneError:
+            continue  # nothing of this object is reachable from inside the room
+        queries += 1
+        try:
+            plan = agent.plan_to(contact.q_pre)
+        except PlanningError:
+            continue
+        ok += 1
+        q = plan.trajectory.q
+        np.testing.assert_allclose(q[-1], contact.q_pre)
+        assert np.all(np.abs(np.diff(q, axis=0)) <= robot.space.resolution + 1e-9)
+        # Re-checked with the true mesh hulls, not the planner's proxies: free.
+        # Samples between the planner's checks may dip a little into the
+        # margin (measured: 0.5 mm at most), never to contact.
+        hull.refresh(world)
+        clear = hull.path_clearance(q, cap=0.015)
+        assert clear > 0.0
+        assert clear >= agent.config.margin - 0.002
+        assert plan.min_clearance >= agent.config.margin - 0.002
+        assert plan.optimised_length <= path_length(plan.shortened) + 1e-9
+        robot.place(q[-1])
+    print(f"robot pre-contact queries: {ok}/{queries} planned")
+    assert ok / queries >= 0.9
+
+
+def test_unreachable_goals_raise_planning_error_with_reason(agent):
+    robot = agent.robot
+    robot.place(robot.stow(np.zeros(3)))
+    in_table = robot.stow(np.array([-1.2, -0.6, 0.0]))
+    with pytest.raises(PlanningError) as exc:
+        agent.plan_to(in_table)
+    assert exc.value.reason == "goal_in_collision"
+    outside = robot.stow(np.array([9.0, 0.0, 0.0]))
+    with pytest.raises(PlanningError) as exc:
+        agent.plan_to(outside)
+    assert exc.value.reason == "out_of_bounds"
+
+
+def test_ik_fails_honestly_on_an_unreachable_target(agent):
+    ik = FetchIK(agent.config.ik)
+    _, pos_err, _ = ik.solve(np.array([0.0, 0.0, 2.5]), np.array([1.0, 0.0, 0.0]), agent.robot.q)
+    assert pos_err > ik.config.tolerance  # 2.5 m up is out of Fetch's reach
+    assert not ik.ok(pos_err, 0.0)
