@@ -32,11 +32,18 @@ EFFECTOR_PREFIX = "dofscout_"
 EFFECTOR_BODY = "dofscout_ball"
 #: Limit constraint reference in MuJoCo's direct form (-stiffness, -damping),
 #: an acceleration law independent of the joint's inertia: a stiff spring
-#: (natural frequency 100 rad/s, so 10 mrad or 10 mm of overshoot at 1 unit/s)
-#: with damping ratio 0.01, giving a coefficient of restitution of
-#: exp(-0.01 pi) ~ 0.97 at any speed. Without damping, semi-implicit Euler makes
-#: the bounce gain energy (restitution 1.002 at 600 Hz, 1.10 at 1e5 stiffness).
-LIMIT_SOLREF: tuple[float, float] = (-1.0e4, -2.0)
+#: (natural frequency 300 rad/s, so ~3 mrad or 3 mm of overshoot at 1 unit/s,
+#: and a bounce that lasts ~10 ms, a third of a 30 Hz sensor period) with
+#: damping ratio 0.01, giving a coefficient of restitution of about
+#: exp(-0.01 pi) ~ 0.97 at any speed. The bounce must be short against the
+#: sensor period: the point-mass model reflects instantly, and with the softer
+#: 100 rad/s spring each ~30 ms bounce shifted the phase of a bouncing drawer
+#: so much that the model's best fit at the true parameters missed the
+#: observed series by 1.7 cm RMS (0.45 cm with this spring; measured over
+#: pushes of both drawers, a door and the sliding door). Without damping,
+#: semi-implicit Euler makes the bounce gain energy; ω·timestep = 1 at the
+#: default 300 Hz keeps the integration stable.
+LIMIT_SOLREF: tuple[float, float] = (-9.0e4, -6.0)
 #: Limit impedance: a narrow width so that the limit is stiff from first contact.
 LIMIT_SOLIMP: tuple[float, float, float, float, float] = (0.95, 0.99, 0.001, 0.5, 2.0)
 
