@@ -69,7 +69,7 @@ def main() -> None:
     warm = synthetic_trajectory("revolute", rng=np.random.default_rng(0), n=50)
     for quat in (None, warm.quat_world):  # compile (or load) the numba kernels untimed
         fit(warm.p_world, quat, rng=np.random.default_rng(0))
-    for scheme in args.complexity or ["sturm"]:
+    for scheme in args.complexity or ["bic"]:
         run_scheme(args, FitConfig(complexity=scheme))
 
 

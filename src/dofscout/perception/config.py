@@ -33,7 +33,12 @@ class FitConfig:
             orientations (derived in
             :data:`~dofscout.perception.likelihood.FREE_COMPLEXITY`); "bic",
             those and each pose's latent q counted once rather than twice
-            (:func:`~dofscout.perception.likelihood.latent_weight`).
+            (:func:`~dofscout.perception.likelihood.latent_weight`). The
+            default is "bic": on the articulation benchmark it is the only
+            scheme that keeps prismatic ≥ 96.7 % in every condition and every
+            orientation condition ≤ 5 mm at 100 %; with the notes' "sturm"
+            counts a drawer reads as a door about n^-½ of the time (2ΔLL of
+            circle against line is ~χ²₂ but the counts charge one log n).
         clamp_to_support: score each pose against the stretch of the line or
             circle the track traversed, not the whole of it (see
             :mod:`dofscout.perception.support`).
@@ -46,7 +51,7 @@ class FitConfig:
     em_tol: float = 1e-6
     outlier_penalty: float = 10.0
     lsq_max_nfev: int = 3
-    complexity: str = "sturm"
+    complexity: str = "bic"
     clamp_to_support: bool = True
 
     def __post_init__(self) -> None:
