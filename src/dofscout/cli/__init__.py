@@ -19,6 +19,7 @@ __all__ = ["main"]
 _COMMAND_MODULES: tuple[str, ...] = (
     "toy",
     "sweep",
+    "explore",
     "scene",
     "push",
     "render",
