@@ -87,7 +87,8 @@ class FetchRobot:
         if not has_fetch(world):
             raise ConfigError(
                 f"scene {world.name!r}: no Fetch robot in the world; load it with "
-                "dofscout.motion.fetch_robot.load_fetch_world (load_world(..., attach=attach_fetch))"
+                "dofscout.motion.fetch_robot.load_fetch_world "
+                "(or load_world(..., attach=attach_fetch))"
             )
         self.world = world
         m = world.model
