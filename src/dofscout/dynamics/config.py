@@ -35,8 +35,8 @@ class InferenceConfig:
     """
 
     n_walkers: int = 48
-    n_burn: int = 100
-    n_steps: int = 150
+    n_burn: int = 150
+    n_steps: int = 200
     thin: int = 1
     p0_sd: float = 0.32
     v0_sd: float = 0.32
@@ -84,7 +84,8 @@ class InferenceConfig:
 
 
 #: Heavier settings in the spirit of the paper's 20,000 draws (5,000 burn-in,
-#: thin 2): 25× the default's sampling work and a 4× larger MAP search.
+#: thin 2): ~14× the default's sampling work and a larger MAP search, about
+#: 4 s per series of 100–200 samples on the 2-core development machine.
 PAPER_LIKE_CONFIG = InferenceConfig(
     n_walkers=48, n_burn=1000, n_steps=4000, thin=2, n_candidates=2000, n_rounds=8
 )
