@@ -19,6 +19,10 @@ time includes). Its likelihood calls the same compiled simulator through a
 PyTensor Op, so the speedup measures the samplers, not Python against numba
 (the paper's original ran a Python loop per evaluation and was slower still).
 
+Output, one JSON line each: the simulator's speed (10,000 parameter sets ×
+200 steps, target ≤ 20 ms); per method ``seconds_per_series`` (median),
+``rmse``, ``coverage90``, ``ess_min`` (median); and ``speedup_vs_pymc``.
+
 Usage: ``python benchmarks/bench_dynamics.py --json [--compare-pymc] [--series N]``.
 """
 
@@ -213,6 +217,26 @@ def run_pymc(cases: list[Case], rng: np.random.Generator, config: InferenceConfi
     return out
 
 
+def time_simulator(rng: np.random.Generator, sets: int = 10_000, steps: int = 200) -> dict:
+    """Median wall time of one call simulating ``sets`` parameter sets (one model step a sample)."""
+    rows = np.column_stack(
+        [
+            np.full(sets, -1.0),
+            np.full(sets, 1.5),
+            rng.uniform(0.0, 5.0, sets),
+            rng.uniform(-0.5, 0.5, sets),
+            rng.uniform(-2.0, 2.0, sets),
+        ]
+    )
+    simulate(rows[:2], steps, DT)  # compile / load the cache
+    times = []
+    for _ in range(7):
+        start = time.perf_counter()
+        simulate(rows, steps, DT)
+        times.append(time.perf_counter() - start)
+    return {"kernel": "simulate", "sets": sets, "steps": steps, "ms": 1e3 * float(np.median(times))}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="print JSON lines only")
@@ -222,16 +246,14 @@ def main() -> None:
     args = parser.parse_args()
     cases = make_cases(np.random.default_rng(args.seed), args.series)
     config = InferenceConfig()
-    lines = [
-        score("dofscout", run_dofscout(cases, np.random.default_rng(args.seed + 1), config), cases)
-    ]
+    ours = score(
+        "dofscout", run_dofscout(cases, np.random.default_rng(args.seed + 1), config), cases
+    )
+    lines = [time_simulator(np.random.default_rng(args.seed)), ours]
     if args.compare_pymc:
-        lines.append(
-            score("pymc", run_pymc(cases, np.random.default_rng(args.seed + 2), config), cases)
-        )
-        lines.append(
-            {"speedup_vs_pymc": lines[1]["seconds_per_series"] / lines[0]["seconds_per_series"]}
-        )
+        theirs = score("pymc", run_pymc(cases, np.random.default_rng(args.seed + 2), config), cases)
+        speedup = theirs["seconds_per_series"] / ours["seconds_per_series"]
+        lines += [theirs, {"speedup_vs_pymc": speedup}]
     for line in lines:
         print(json.dumps(line) if args.json else json.dumps(line, indent=2))
 
