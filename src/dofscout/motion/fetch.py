@@ -8,7 +8,10 @@ head, the lift of the base and the fingers are fixed. In a world the robot is
 kinematic, like the flying ball: its joints are set along planned
 trajectories, gravity is compensated and its geoms do not collide in the
 simulation (the push force is applied at the contact while the gripper
-touches the object); collisions are checked in the planner's copy of the model.
+touches the object); collisions are checked in the planner's copy of the model
+(:class:`~dofscout.motion.robot_checker.RobotChecker`), where the mesh links
+become enclosing capsules and boxes. :mod:`dofscout.motion.fetch_robot` binds
+the robot to a world, :mod:`dofscout.motion.fetch_ik` solves its IK (mink).
 """
 
 import importlib.util
