@@ -116,7 +116,7 @@ def _make_pusher(
             from dofscout.agents.robot import make_robot_pusher  # noqa: PLC0415
         except ImportError:
             raise ConfigError("--agent robot is not available in this build") from None
-        pusher: tuple[Any, _TimedMover] = make_robot_pusher(world, rng=rng)
+        pusher: tuple[Any, Any] = make_robot_pusher(world, rng=rng, on_sample=on_sample)
         return pusher
     if config.planner == "ompl":
         from dofscout.motion import OmplMover  # noqa: PLC0415
