@@ -12,6 +12,7 @@ so every strategy of a run meets the same world randomness.
 
 from __future__ import annotations
 
+import copy
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -24,9 +25,10 @@ from dofscout.errors import ConfigError, DofscoutError
 from dofscout.experiments.accuracy import evaluate
 from dofscout.experiments.interpret import ObjectTrack, interpret
 from dofscout.experiments.measurement import ContractionModel
-from dofscout.observation import JOINT_TYPES
+from dofscout.observation import JOINT_TYPES, Observation
 from dofscout.progress import progress
 from dofscout.strategies import SelectionContext, make_strategy
+from dofscout.worlds._mj import mujoco
 
 __all__ = [
     "AGENTS",
@@ -151,82 +153,84 @@ def _stream(seed: int, run: int, i: int, k: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(run, i, k)))
 
 
-def run_episode(
-    config: ExploreConfig, *, quiet: bool = True, world: Any = None, on_sample: Any = None
-) -> Episode:
-    """Explore ``config.steps`` times; one row per step (step 0 is the prior).
+class _Explorer:
+    """The mutable state of one episode and its one push-and-learn step."""
 
-    Args:
-        config: the episode.
-        quiet: no progress bar.
-        world: a loaded world to explore (default: load ``config.scene``).
-        on_sample: called as ``on_sample(world, t)`` after every pose sample
-            of every push (e.g. to record a video).
-    """
-    from dofscout.worlds import load_world  # noqa: PLC0415
+    def __init__(self, config: ExploreConfig, world: Any, on_sample: Any) -> None:
+        self.config, self.world = config, world
+        if not world.names:
+            raise ConfigError(f"scene {config.scene!r}: no objects to explore")
+        plan_rng = _stream(config.seed, config.run, 2**21, 0)
+        self.pusher, self.timer = _make_pusher(world, config, plan_rng, on_sample)
+        push_cfg = self.pusher.config
+        self.dt = 1.0 / push_cfg.sensor_rate
+        self.sigma_pos = max(push_cfg.position_noise, 1e-4)
+        self.sigma_ori = max(push_cfg.orientation_noise, 1e-3)
+        self.belief = SceneBelief(world.names, config.belief_config())
+        self.contraction = ContractionModel(np.diag(np.asarray(self.belief.config.theta_sd) ** 2))
+        self.tracks = [ObjectTrack() for _ in world.names]
+        self.unreachable = np.zeros(len(world.names), dtype=bool)
 
-    world = world if world is not None else load_world(config.scene, exclude=config.exclude)
-    names = world.names
-    if not names:
-        raise ConfigError(f"scene {config.scene!r}: no objects to explore")
-    plan_rng = _stream(config.seed, config.run, 2**21, 0)
-    pusher, timer = _make_pusher(world, config, plan_rng, on_sample)
-    push_cfg = pusher.config
-    dt = 1.0 / push_cfg.sensor_rate
-    belief = SceneBelief(names, config.belief_config())
-    prior_cov = np.diag(np.asarray(belief.config.theta_sd) ** 2)
-    contraction = ContractionModel(prior_cov)
-    strategy = make_strategy(config.strategy)
-    strat_rng = _stream(config.seed, config.run, 2**20, 0)
-    tracks = [ObjectTrack() for _ in names]
-    unreachable = np.zeros(len(names), dtype=bool)
-    rows = [_row(0, name=None, belief=belief, world=world, tracks=tracks, extra={})]
-    for step in progress(range(config.steps), total=config.steps, desc="explore", quiet=quiet):
-        if unreachable.all():
-            break
-        ctx = SelectionContext(step=step, model=contraction.model(), available=~unreachable)
-        i = strategy.select(belief, strat_rng, ctx)
-        name = names[i]
-        rng = _stream(config.seed, config.run, i, tracks[i].pushes)
-        timer.seconds = 0.0
+    def stream(self, i: int) -> np.random.Generator:
+        """The randomness of object i's next push (contact, noise, fit, sampler)."""
+        return _stream(self.config.seed, self.config.run, i, self.tracks[i].pushes)
+
+    def _interpret(self, i: int, interaction: Any, track: ObjectTrack, rng: Any) -> Any:
+        prior = (self.belief.theta_mean[i].copy(), self.belief.theta_cov[i].copy())
+        return interpret(
+            i, interaction, track, theta_prior=prior, dt=self.dt, sigma_pos=self.sigma_pos,
+            sigma_ori=self.sigma_ori, rng=rng, inference_config=self.config.inference,
+        )  # fmt: skip
+
+    def peek(self, i: int) -> Observation:
+        """The oracle's view: the observation the next push of object i would give.
+
+        The push is simulated from a saved state, which is then restored; it
+        draws from the very stream the real push of object i would, so the
+        peeked observation is the actual one. Costly (a push and an inference
+        per object per step): a reference, not a strategy a robot could run.
+        """
+        d = self.world.data
+        saved = (d.qpos.copy(), d.qvel.copy(), d.mocap_pos.copy(), d.time)
+        rng = self.stream(i)
+        try:
+            interaction = self.pusher(self.belief.names[i], rng)
+            track = copy.deepcopy(self.tracks[i])
+            observation: Observation = self._interpret(i, interaction, track, rng).observation
+            return observation
+        except DofscoutError:
+            return Observation(object=i, moved=False)
+        finally:
+            d.qpos[:], d.qvel[:], d.mocap_pos[:] = saved[0], saved[1], saved[2]
+            d.time = saved[3]
+            mujoco.mj_forward(self.world.model, d)
+
+    def step(self, i: int) -> dict[str, Any]:
+        """Push object i, interpret, update the belief; the row's extra columns."""
+        rng = self.stream(i)
+        self.timer.seconds = 0.0
         t0 = time.perf_counter()
         try:
-            interaction = pusher(name, rng)
+            interaction = self.pusher(self.belief.names[i], rng)
         except DofscoutError as exc:
-            unreachable[i] = True
-            rows.append(
-                _row(
-                    step + 1,
-                    name=name,
-                    belief=belief,
-                    world=world,
-                    tracks=tracks,
-                    extra={"error": str(exc)},
-                )
-            )
-            continue
+            self.unreachable[i] = True
+            return {"error": str(exc)}
         push_wall = time.perf_counter() - t0
-        prior = (belief.theta_mean[i].copy(), belief.theta_cov[i].copy())
-        result = interpret(
-            i, interaction, tracks[i], theta_prior=prior, dt=dt,
-            sigma_pos=max(push_cfg.position_noise, 1e-4),
-            sigma_ori=max(push_cfg.orientation_noise, 1e-3),
-            rng=rng, inference_config=config.inference,
-        )  # fmt: skip
+        prior_cov = self.belief.theta_cov[i].copy()
+        result = self._interpret(i, interaction, self.tracks[i], rng)
         t1 = time.perf_counter()
-        belief.update(result.observation)
         obs = result.observation
+        self.belief.update(obs)
         if obs.theta_joint is not None and obs.theta_cov is not None:
-            contraction.observe(obs.theta_joint, prior[1][obs.theta_joint], obs.theta_cov)
-        update_wall = time.perf_counter() - t1
-        extra = {
+            self.contraction.observe(obs.theta_joint, prior_cov[obs.theta_joint], obs.theta_cov)
+        extra: dict[str, Any] = {
             "moved": bool(interaction.moved),
             "sim_seconds": float(interaction.sim_seconds),
-            "wall_plan": timer.seconds,
-            "wall_push": push_wall - timer.seconds,
+            "wall_plan": self.timer.seconds,
+            "wall_push": push_wall - self.timer.seconds,
             "wall_fit": result.fit_seconds,
             "wall_infer": result.infer_seconds,
-            "wall_update": update_wall,
+            "wall_update": time.perf_counter() - t1,
             "note": result.note,
         }
         if result.fit is not None:
@@ -247,13 +251,60 @@ def run_episode(
                 friction=float(post.mean[2]), friction_sd=float(post.sd[2]),
                 mcmc_acceptance=float(post.acceptance), mcmc_ess_min=float(post.ess_min),
             )  # fmt: skip
-        rows.append(
-            _row(step + 1, name=name, belief=belief, world=world, tracks=tracks, extra=extra)
+        return extra
+
+    def row(self, step: int, name: str | None, extra: dict[str, Any]) -> dict[str, Any]:
+        """One record: entropies and accuracy after the step, and its extra columns."""
+        h = self.belief.entropies()
+        acc = evaluate(self.belief, self.world.truth, self.tracks)
+        row: dict[str, Any] = {
+            "step": step,
+            "object": name,
+            "total_entropy": float(h.sum()),
+            "object_entropy": h.tolist(),
+            "type_accuracy": acc["type_accuracy"],
+            "limit_error": acc["limit_error"],
+            "axis_error_deg": acc["axis_error_deg"],
+        }
+        for key in _ROW_KEYS:  # every row has every column, for Parquet
+            row[key] = extra.get(key)
+        return row
+
+
+def run_episode(
+    config: ExploreConfig, *, quiet: bool = True, world: Any = None, on_sample: Any = None
+) -> Episode:
+    """Explore ``config.steps`` times; one row per step (step 0 is the prior).
+
+    Args:
+        config: the episode.
+        quiet: no progress bar.
+        world: a loaded world to explore (default: load ``config.scene``).
+        on_sample: called as ``on_sample(world, t)`` after every pose sample
+            of every push (e.g. to record a video).
+    """
+    from dofscout.worlds import load_world  # noqa: PLC0415
+
+    world = world if world is not None else load_world(config.scene, exclude=config.exclude)
+    ex = _Explorer(config, world, on_sample)
+    strategy = make_strategy(config.strategy)
+    strat_rng = _stream(config.seed, config.run, 2**20, 0)
+    rows = [ex.row(0, None, {})]
+    for step in progress(range(config.steps), total=config.steps, desc="explore", quiet=quiet):
+        if ex.unreachable.all():
+            break
+        ctx = SelectionContext(
+            step=step,
+            model=ex.contraction.model(),
+            available=~ex.unreachable,
+            peek=ex.peek if config.strategy == "oracle" else None,
         )
-    final = evaluate(belief, world.truth, tracks)
+        i = strategy.select(ex.belief, strat_rng, ctx)
+        rows.append(ex.row(step + 1, world.names[i], ex.step(i)))
+    final = evaluate(ex.belief, world.truth, ex.tracks)
     return Episode(
-        rows=rows, belief=belief, final_accuracy=final, world=world, tracks=tracks,
-        pusher=pusher,
+        rows=rows, belief=ex.belief, final_accuracy=final, world=world, tracks=ex.tracks,
+        pusher=ex.pusher,
     )  # fmt: skip
 
 
@@ -263,31 +314,6 @@ _ROW_KEYS = (
     "inferred_joint", "lower", "lower_sd", "upper", "upper_sd", "friction", "friction_sd",
     "mcmc_acceptance", "mcmc_ess_min",
 )  # fmt: skip
-
-
-def _row(
-    step: int,
-    *,
-    name: str | None,
-    belief: SceneBelief,
-    world: Any,
-    tracks: list[ObjectTrack],
-    extra: dict[str, Any],
-) -> dict[str, Any]:
-    h = belief.entropies()
-    acc = evaluate(belief, world.truth, tracks)
-    row: dict[str, Any] = {
-        "step": step,
-        "object": name,
-        "total_entropy": float(h.sum()),
-        "object_entropy": h.tolist(),
-        "type_accuracy": acc["type_accuracy"],
-        "limit_error": acc["limit_error"],
-        "axis_error_deg": acc["axis_error_deg"],
-    }
-    for key in _ROW_KEYS:  # every row has every column, for Parquet
-        row[key] = extra.get(key)
-    return row
 
 
 def validate_explore(sweep: Any) -> None:
