@@ -128,34 +128,116 @@ def _posterior_diag(cov, meas):
 
 
 @_jit
-def _eig(oc, jc, cov, meas, noise, measure, sigma_nil, delta, table):
+def _discrete(ps: float, pr: float, measure: int) -> tuple[float, float, float]:
+    """H(O) + P(movable)·H(J) and the weights P(J = revolute), P(J = prismatic)."""
+    pm = 1.0 - ps
+    w0, w1 = pm * pr, pm * (1.0 - pr)
+    h = -_xlogx(ps) - _xlogx(pm)
+    if measure == 0:
+        h += pm * (-_xlogx(ps) - _xlogx(w0) - _xlogx(w1))
+    else:
+        h += pm * (-_xlogx(pr) - _xlogx(1.0 - pr))
+    return h, w0, w1
+
+
+@_jit
+def _w_coord(w: float) -> tuple[int, float]:
+    u = np.arccos(min(max(1.0 - 2.0 * w, -1.0), 1.0)) / np.pi * (_N_W - 1)
+    i = min(max(int(np.floor(u)), 0), _N_W - 2)
+    return i, u - i
+
+
+@_jit
+def _rho_coord(sigma: float, sigma_nil: float) -> tuple[int, float, float]:
+    rho = np.log(sigma / sigma_nil)
+    rho_c = min(max(rho, _RHO_MIN), _RHO_MAX)
+    r = (rho_c - _RHO_MIN) / _DRHO
+    j = min(max(int(np.floor(r)), 0), _N_RHO - 2)
+    return j, r - j, rho - rho_c
+
+
+@_jit
+def _paper_theta(w, wi, wf, rj, rf, rx, log_nil, table):  # noqa: ANN001
+    """w·Σ_d entropy of the nil mixture, from precomputed grid coordinates."""
+    acc = 0.0
+    for d in range(3):
+        j, fr = rj[d], rf[d]
+        g = (
+            (1 - wf) * (1 - fr) * table[wi, j]
+            + wf * (1 - fr) * table[wi + 1, j]
+            + (1 - wf) * fr * table[wi, j + 1]
+            + wf * fr * table[wi + 1, j + 1]
+        )
+        acc += log_nil + g + w * rx[d]
+    return w * acc
+
+
+@_jit
+def _eig(oc, jc, cov, meas, noise, measure, sigma_nil, delta, table):  # noqa: PLR0912 — one pass, branches inline
+    """Eq. 8 per object; grid coordinates and quantized entropies computed once.
+
+    Per object the four beliefs (now, and after each outcome) share most of
+    their terms: θ_k's sds change only after a movable-k outcome, and the
+    nil-mixture weights only through the counts.
+    """
     n = oc.shape[0]
     out = np.empty(n)
-    sd = np.empty((2, 3))
-    sd_k = np.empty((2, 3))
+    log_nil = np.log(sigma_nil)
+    # [state, k, d]: state 0 = now, 1 = after a measurement of joint k.
+    rj = np.empty((2, 2, 3), dtype=np.int64)
+    rf = np.empty((2, 2, 3))
+    rx = np.empty((2, 2, 3))
+    q = np.empty((2, 2))
     for i in range(n):
         for k in range(2):
+            post = _posterior_diag(cov[i, k], meas[k])
+            q[0, k] = 0.0
+            q[1, k] = 0.0
             for d in range(3):
-                sd[k, d] = np.sqrt(cov[i, k, d, d])
+                sd_now = np.sqrt(cov[i, k, d, d])
+                sd_post = np.sqrt(post[d])
+                if measure == 0:
+                    rj[0, k, d], rf[0, k, d], rx[0, k, d] = _rho_coord(sd_now, sigma_nil)
+                    rj[1, k, d], rf[1, k, d], rx[1, k, d] = _rho_coord(sd_post, sigma_nil)
+                else:
+                    q[0, k] += _quantized(sd_now, delta[d])
+                    q[1, k] += _quantized(sd_post, delta[d])
         tot_o = oc[i, 0] + oc[i, 1]
         tot_j = jc[i, 0] + jc[i, 1]
         ps = oc[i, 0] / tot_o
         pr = jc[i, 0] / tot_j
-        h0 = _entropy(ps, pr, sd, measure, sigma_nil, delta, table)
-        p_s = (1.0 - noise) * ps + noise / 3.0
-        p_r = (1.0 - noise) * (1.0 - ps) * pr + noise / 3.0
-        p_p = (1.0 - noise) * (1.0 - ps) * (1.0 - pr) + noise / 3.0
-        h_s = _entropy((oc[i, 0] + 1.0) / (tot_o + 1.0), pr, sd, measure, sigma_nil, delta, table)
-        ps_m = oc[i, 0] / (tot_o + 1.0)
-        expected = p_s * h_s
-        for k in range(2):
-            sd_k[:, :] = sd
-            post = _posterior_diag(cov[i, k], meas[k])
-            for d in range(3):
-                sd_k[k, d] = np.sqrt(post[d])
-            pr_k = (jc[i, 0] + (1.0 if k == 0 else 0.0)) / (tot_j + 1.0)
-            h_k = _entropy(ps_m, pr_k, sd_k, measure, sigma_nil, delta, table)
-            expected += (p_r if k == 0 else p_p) * h_k
+        p_out = (
+            (1.0 - noise) * ps + noise / 3.0,
+            (1.0 - noise) * (1.0 - ps) * pr + noise / 3.0,
+            (1.0 - noise) * (1.0 - ps) * (1.0 - pr) + noise / 3.0,
+        )
+        h0 = 0.0
+        expected = 0.0
+        # belief 0: now; 1: after static; 2: after movable+revolute; 3: +prismatic
+        for b in range(4):
+            if b == 0:
+                ps_b, pr_b, measured = ps, pr, -1
+            elif b == 1:
+                ps_b, pr_b, measured = (oc[i, 0] + 1.0) / (tot_o + 1.0), pr, -1
+            else:
+                measured = b - 2
+                ps_b = oc[i, 0] / (tot_o + 1.0)
+                pr_b = (jc[i, 0] + (1.0 if measured == 0 else 0.0)) / (tot_j + 1.0)
+            h, w0, w1 = _discrete(ps_b, pr_b, measure)
+            for k in range(2):
+                w = w0 if k == 0 else w1
+                state = 1 if k == measured else 0
+                if measure == 0:
+                    wi, wf = _w_coord(w)
+                    h += _paper_theta(
+                        w, wi, wf, rj[state, k], rf[state, k], rx[state, k], log_nil, table
+                    )
+                else:
+                    h += w * q[state, k]
+            if b == 0:
+                h0 = h
+            else:
+                expected += p_out[b - 1] * h
         out[i] = h0 - expected
     return out
 
