@@ -111,3 +111,29 @@ def test_explore_cli_bad_input(tmp_path, args, message):
     assert proc.returncode == 2
     assert message in proc.stderr and "Traceback" not in proc.stderr
     assert not out.exists()
+
+
+def test_an_unreachable_object_is_recorded_not_a_crash(tmp_path):
+    # "hidden" sits inside "crate": no point of its surface can be touched.
+    scene = tmp_path / "hidden.xml"
+    scene.write_text(
+        textwrap.dedent(
+            """\
+            <mujoco>
+              <worldbody>
+                <geom name="floor" type="plane" size="3 3 0.1"/>
+                <body name="crate" pos="0 0 0.5"><geom type="box" size="0.5 0.5 0.5"/></body>
+                <body name="hidden" pos="0 0 0.5">
+                  <joint type="slide" axis="1 0 0" range="-0.1 0.1"/>
+                  <geom type="box" size="0.1 0.1 0.1" contype="0" conaffinity="0"/>
+                </body>
+              </worldbody>
+            </mujoco>
+            """
+        )
+    )
+    ep = run_episode(_config(scene=str(scene), strategy="round-robin", steps=4))
+    hidden = [r for r in ep.rows[1:] if r["object"] == "hidden"]
+    assert hidden and hidden[0]["error"]  # the reason is on record
+    assert len(hidden) == 1  # and the object is not chosen again
+    assert all(r["object"] == "crate" for r in ep.rows[1:] if r is not hidden[0])
