@@ -17,7 +17,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np  # noqa: E402
 
-from dofscout.agents import push  # noqa: E402
+from dofscout.agents import FlyingBall, StraightMover, push  # noqa: E402
 from dofscout.viz import make_renderer, render_frame  # noqa: E402
 from dofscout.worlds import load_world  # noqa: E402
 
@@ -31,15 +31,22 @@ def main() -> None:
 
     world = load_world("apartment")
     rng = np.random.default_rng(0)
-    push(world, world.names[0], rng)  # warm-up
-    sim, wall = 0.0, 0.0
-    for _ in range(args.rounds):
-        world.reset()
-        for name in world.names:
-            t0 = time.perf_counter()
-            it = push(world, name, rng)
-            wall += time.perf_counter() - t0
-            sim += it.sim_seconds
+    # The physics figure: a whole push (approach, force, free slide, sampling)
+    # with straight ball legs; the planned figure adds the OMPL planner's
+    # wall time for every move of the ball (the default of ``push``).
+    straight = FlyingBall(world, mover=StraightMover())
+    factors = {}
+    for label, ball in (("realtime_factor", straight), ("realtime_factor_planned", None)):
+        push(world, world.names[0], rng, ball=ball)  # warm-up
+        sim, wall = 0.0, 0.0
+        for _ in range(args.rounds):
+            world.reset()
+            for name in world.names:
+                t0 = time.perf_counter()
+                it = push(world, name, rng, ball=ball)
+                wall += time.perf_counter() - t0
+                sim += it.sim_seconds
+        factors[label] = round(sim / wall, 1)
     frame_ms = {}
     with make_renderer(world, 640, 480) as renderer:
         for shadows in (True, False):
@@ -50,7 +57,7 @@ def main() -> None:
             frame_ms[shadows] = 1000 * (time.perf_counter() - t0) / args.frames
     result = {
         "scene": "apartment",
-        "realtime_factor": round(sim / wall, 1),
+        **factors,
         "frame_ms_shadows": round(frame_ms[True], 1),
         "frame_ms_no_shadows": round(frame_ms[False], 1),
     }
