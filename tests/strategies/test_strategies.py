@@ -3,6 +3,7 @@ import pytest
 
 from dofscout.belief import BeliefConfig, SceneBelief
 from dofscout.belief.entropy import hybrid_entropy
+from dofscout.belief.kernels import PARALLEL_MIN_OBJECTS
 from dofscout.errors import ConfigError
 from dofscout.observation import Observation
 from dofscout.strategies import (
@@ -128,6 +129,19 @@ def test_compiled_kernels_match_numpy_reference(measure):
     )
     np.testing.assert_allclose(b.entropies(), ref, atol=1e-10)
     model = MeasurementModel(noise=0.2, theta_cov=np.tile(0.3 * np.eye(3), (2, 1, 1)))
+    np.testing.assert_allclose(
+        expected_change_of_entropy(b, model), eig_reference(b, model), atol=1e-10
+    )
+
+
+def test_parallel_eig_matches_serial_reference():
+    n = PARALLEL_MIN_OBJECTS + 123  # not a multiple of the chunk size
+    world = make_toy_world(f"random:{n}", noise=0.1, seed=9)
+    b = SceneBelief(world.names, BeliefConfig(measure="paper"))
+    rng = np.random.default_rng(4)
+    for i in rng.integers(n, size=2 * n):
+        b.update(world.observe(int(i)))
+    model = MeasurementModel(noise=0.1, theta_cov=np.tile(0.5 * np.eye(3), (2, 1, 1)))
     np.testing.assert_allclose(
         expected_change_of_entropy(b, model), eig_reference(b, model), atol=1e-10
     )

@@ -173,22 +173,20 @@ def _paper_theta(w, wi, wf, rj, rf, rx, log_nil, table):  # noqa: ANN001
 
 
 @_jit
-def _eig(oc, jc, cov, meas, noise, measure, sigma_nil, delta, table):  # noqa: PLR0912 — one pass, branches inline
-    """Eq. 8 per object; grid coordinates and quantized entropies computed once.
+def _eig_range(out, lo, hi, oc, jc, cov, meas, noise, measure, sigma_nil, delta, table):  # noqa: PLR0912 — one pass, branches inline
+    """Eq. 8 for objects lo..hi-1 into ``out``; terms computed once per object.
 
     Per object the four beliefs (now, and after each outcome) share most of
     their terms: θ_k's sds change only after a movable-k outcome, and the
     nil-mixture weights only through the counts.
     """
-    n = oc.shape[0]
-    out = np.empty(n)
     log_nil = np.log(sigma_nil)
     # [state, k, d]: state 0 = now, 1 = after a measurement of joint k.
     rj = np.empty((2, 2, 3), dtype=np.int64)
     rf = np.empty((2, 2, 3))
     rx = np.empty((2, 2, 3))
     q = np.empty((2, 2))
-    for i in range(n):
+    for i in range(lo, hi):
         for k in range(2):
             post = _posterior_diag(cov[i, k], meas[k])
             q[0, k] = 0.0
@@ -239,7 +237,30 @@ def _eig(oc, jc, cov, meas, noise, measure, sigma_nil, delta, table):  # noqa: P
             else:
                 expected += p_out[b - 1] * h
         out[i] = h0 - expected
+
+
+@_jit
+def _eig(oc, jc, cov, meas, noise, measure, sigma_nil, delta, table):
+    out = np.empty(oc.shape[0])
+    _eig_range(out, 0, oc.shape[0], oc, jc, cov, meas, noise, measure, sigma_nil, delta, table)
     return out
+
+
+@numba.njit(cache=True, nogil=True, parallel=True)
+def _eig_parallel(oc, jc, cov, meas, noise, measure, sigma_nil, delta, table, chunk):
+    n = oc.shape[0]
+    out = np.empty(n)
+    for c in numba.prange((n + chunk - 1) // chunk):
+        lo = c * chunk
+        hi = min(n, lo + chunk)
+        _eig_range(out, lo, hi, oc, jc, cov, meas, noise, measure, sigma_nil, delta, table)
+    return out
+
+
+#: From this many objects on, Eq. 8 is split over numba's threads in chunks
+#: (a sweep's process pool scores a few dozen objects and stays serial).
+PARALLEL_MIN_OBJECTS = 4096
+_CHUNK = 1024
 
 
 def entropy_kernel(
@@ -272,15 +293,12 @@ def eig_kernel(
 ) -> FloatArray:
     """Shape (n,), Eq. 8 per object, as :func:`expected_change_of_entropy` defines it."""
     table, _ = _mixture_table()
-    result: FloatArray = _eig(
-        object_counts,
-        joint_counts,
-        theta_cov,
-        meas_cov,
-        noise,
-        MEASURE_CODES[measure],
-        sigma_nil,
-        delta,
-        table,
-    )
+    args = (
+        object_counts, joint_counts, theta_cov, meas_cov, noise, MEASURE_CODES[measure],
+        sigma_nil, delta, table,
+    )  # fmt: skip
+    if object_counts.shape[0] >= PARALLEL_MIN_OBJECTS and numba.get_num_threads() > 1:
+        result: FloatArray = _eig_parallel(*args, _CHUNK)
+    else:
+        result = _eig(*args)
     return result
