@@ -1,6 +1,6 @@
 """Throughput of a physical sweep on each backend; one JSON line per backend.
 
-python benchmarks/bench_sweep.py --json [--tasks 8] [--steps 8]
+python benchmarks/bench_sweep.py --json [--tasks 16] [--steps 15]
 
 The same sweep (``apartment``, the flying ball, ``--tasks`` (strategy, run)
 tasks) runs in-process, on the process pool with 2 workers and on Ray with 2
@@ -22,8 +22,8 @@ STRATEGIES = ("random", "round-robin", "max-entropy", "eig")
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--tasks", type=int, default=8)
-    ap.add_argument("--steps", type=int, default=8)
+    ap.add_argument("--tasks", type=int, default=16)
+    ap.add_argument("--steps", type=int, default=15)
     ap.add_argument("--scene", default="apartment")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
