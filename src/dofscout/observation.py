@@ -42,6 +42,10 @@ class Observation:
         theta_is_posterior: if true, ``theta_mean``/``theta_cov`` are a full
             posterior computed with the belief's current θ as prior and replace
             it; otherwise they are a measurement fused by a conjugate update.
+        blocked: the object did not move although it was seen moving before:
+            in a rigid-body world whose properties do not change, that is a
+            joint held at its limit (or by friction), not evidence of a
+            static object, so the belief leaves every distribution as it is.
     """
 
     object: int
@@ -51,6 +55,7 @@ class Observation:
     theta_mean: FloatArray | None = None
     theta_cov: FloatArray | None = None
     theta_is_posterior: bool = False
+    blocked: bool = False
 
 
 @dataclass(frozen=True)

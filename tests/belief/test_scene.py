@@ -119,3 +119,13 @@ def test_bad_observation_is_refused():
         b.update(Observation(object=3, moved=False))
     with pytest.raises(ConfigError, match="joint_evidence"):
         b.update(Observation(object=0, moved=True, joint_evidence=np.array([np.nan, 1.0])))
+
+
+def test_a_blocked_push_changes_nothing():
+    b = SceneBelief(["door"])
+    b.update(_obs(0, True, 0, 0.5, 0.3))
+    before = (b.object_counts.copy(), b.joint_counts.copy(), b.theta_cov.copy())
+    b.update(Observation(object=0, moved=False, blocked=True))
+    np.testing.assert_array_equal(b.object_counts, before[0])
+    np.testing.assert_array_equal(b.joint_counts, before[1])
+    np.testing.assert_array_equal(b.theta_cov, before[2])

@@ -163,7 +163,8 @@ class SceneBelief:
     def update(self, obs: Observation) -> None:
         """Fuse one observation of one object (the only mutation of the belief).
 
-        Not moved adds one static count. Moved adds one movable count, adds
+        A blocked push (no motion of an object seen moving before) changes
+        nothing. Not moved adds one static count. Moved adds one movable count, adds
         ``joint_evidence`` to the joint-type counts and, when parameters were
         measured, fuses them into θ of that joint: by a conjugate update with
         the measurement covariance, or by replacing θ with a posterior that
@@ -174,6 +175,8 @@ class SceneBelief:
             raise ConfigError(
                 f"observation of object {i}; the belief has objects 0..{len(self) - 1}"
             )
+        if obs.blocked:
+            return
         if not obs.moved:
             self.object_counts[i, 0] += 1.0
             return

@@ -94,6 +94,11 @@ def interpret(
 
     track.pushes += 1
     if not interaction.moved:
+        if track.moving:  # it moved before: held at a limit, not static
+            return Interpretation(
+                Observation(object=index, moved=False, blocked=True),
+                note="blocked: no motion, but the object moved before",
+            )
         return Interpretation(Observation(object=index, moved=False))
     if track.q_true_ref is None and interaction.q_true is not None and interaction.q_true.size:
         track.q_true_ref = float(interaction.q_true[0])
