@@ -25,7 +25,7 @@ from dofscout.observation import Interaction
 from dofscout.worlds._mj import mujoco
 from dofscout.worlds.world import World
 
-__all__ = ["Contact", "PushConfig", "push", "sample_contact"]
+__all__ = ["Contact", "PushConfig", "observe_interaction", "push", "sample_contact"]
 
 FloatArray = NDArray[np.float64]
 _ONE_DOF = ("revolute", "prismatic")
@@ -265,6 +265,46 @@ def _show_travel(
     ball.place(route[0])
 
 
+def observe_interaction(
+    name: str,
+    track: "_Track",
+    contact: Contact,
+    rng: np.random.Generator,
+    config: PushConfig,
+    *,
+    qadr: int,
+    dt: float,
+    sim_seconds: float,
+) -> Interaction:
+    """What the sensor reports of a simulated push: noisy poses, ``moved``, timing.
+
+    Shared by every agent's push (the flying ball here, the robot in
+    :mod:`dofscout.agents.robot`), so that all of them observe alike.
+    """
+    p_obs, quat_obs = observe_poses(
+        track.p_world, track.quat_xyzw, rng, config.position_noise, config.orientation_noise
+    )
+    return Interaction(
+        object=name,
+        t=track.t,
+        p_world=p_obs,
+        quat_world=quat_obs,
+        moved=moved_beyond_noise(
+            p_obs,
+            quat_obs,
+            rest_n=track.rest_n,
+            position_noise=config.position_noise,
+            orientation_noise=config.orientation_noise,
+            alpha=config.moved_alpha,
+        ),
+        contact_world=contact.point_world,
+        force_world=config.force * contact.direction_world,
+        push_duration=track.push_steps * dt,
+        sim_seconds=sim_seconds,
+        q_true=track.q if qadr >= 0 else None,
+    )
+
+
 def push(
     world: World,
     object_name: str,
@@ -310,26 +350,8 @@ def push(
     track = _simulate(
         world, body=obj.body, contact=contact, qadr=qadr, config=config, on_sample=on_sample
     )
-    p_obs, quat_obs = observe_poses(
-        track.p_world, track.quat_xyzw, rng, config.position_noise, config.orientation_noise
-    )
     dt = float(m.opt.timestep)
-    return Interaction(
-        object=obj.name,
-        t=track.t,
-        p_world=p_obs,
-        quat_world=quat_obs,
-        moved=moved_beyond_noise(
-            p_obs,
-            quat_obs,
-            rest_n=track.rest_n,
-            position_noise=config.position_noise,
-            orientation_noise=config.orientation_noise,
-            alpha=config.moved_alpha,
-        ),
-        contact_world=contact.point_world,
-        force_world=config.force * contact.direction_world,
-        push_duration=track.push_steps * dt,
+    return observe_interaction(
+        obj.name, track, contact, rng, config, qadr=qadr, dt=dt,
         sim_seconds=travel + track.steps * dt,
-        q_true=track.q if qadr >= 0 else None,
-    )
+    )  # fmt: skip

@@ -26,8 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.agents.push import Contact, PushConfig, _simulate
-from dofscout.agents.sensor import moved_beyond_noise, observe_poses
+from dofscout.agents.push import Contact, PushConfig, _simulate, observe_interaction
 from dofscout.errors import ConfigError, DofscoutError, PlanningError, SceneError
 from dofscout.motion.fetch import ROBOT_GROUP
 from dofscout.motion.fetch_ik import FetchIK, IKConfig, precontact_configuration
@@ -401,13 +400,14 @@ def push_with_robot(
         if on_sample is not None:
             on_sample(w, t)
 
+    contact_pt = Contact(
+        contact.point_world, contact.normal_world, contact.direction_world,
+        contact.point_world[None],
+    )  # fmt: skip
     track = _simulate(
         world,
         body=obj.body,
-        contact=Contact(
-            contact.point_world, contact.normal_world, contact.direction_world,
-            contact.point_world[None],
-        ),
+        contact=contact_pt,
         qadr=qadr,
         config=config,
         on_sample=follow,
@@ -415,31 +415,13 @@ def push_with_robot(
     robot.robot.place(contact.q_pre)
     d.mocap_pos[world.effector_mocap] = world.ball_home
     mujoco.mj_kinematics(m, d)
-    p_obs, quat_obs = observe_poses(
-        track.p_world, track.quat_xyzw, rng, config.position_noise, config.orientation_noise
-    )
     dt = float(m.opt.timestep)
     observed = track.steps * dt
     robot.last_steps.update(push=observed, withdraw=withdraw.duration)
-    return Interaction(
-        object=obj.name,
-        t=track.t,
-        p_world=p_obs,
-        quat_world=quat_obs,
-        moved=moved_beyond_noise(
-            p_obs,
-            quat_obs,
-            rest_n=track.rest_n,
-            position_noise=config.position_noise,
-            orientation_noise=config.orientation_noise,
-            alpha=config.moved_alpha,
-        ),
-        contact_world=contact.point_world,
-        force_world=config.force * contact.direction_world,
-        push_duration=track.push_steps * dt,
+    return observe_interaction(
+        obj.name, track, contact_pt, rng, config, qadr=qadr, dt=dt,
         sim_seconds=travel + observed + max(withdraw.duration - (observed - push_end), 0.0),
-        q_true=track.q if qadr >= 0 else None,
-    )
+    )  # fmt: skip
 
 
 class RobotPusher:
