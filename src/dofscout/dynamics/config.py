@@ -32,6 +32,9 @@ class InferenceConfig:
             differential-evolution moves.
         independence_weight: share of the steps proposing every parameter
             from a Student-t fitted to the ensemble after burn-in.
+        r_hat_target: the kept run is extended by ``n_steps`` at a time while
+            the split R-hat of θ exceeds this (> 1; ``inf`` never extends) ...
+        max_seconds: ... and the whole inference stays within this wall time [s].
     """
 
     n_walkers: int = 48
@@ -47,6 +50,8 @@ class InferenceConfig:
     n_polish: int = 300
     limit_move_weight: float = 0.1
     independence_weight: float = 0.5
+    r_hat_target: float = 1.05
+    max_seconds: float = 2.0
 
     def __post_init__(self) -> None:
         if self.n_walkers < 12 or self.n_walkers % 2:
@@ -78,6 +83,11 @@ class InferenceConfig:
             raise ConfigError(
                 "InferenceConfig.limit_move_weight, independence_weight: need non-negative "
                 "weights with 3·limit_move_weight + independence_weight < 1"
+            )
+        if not (self.r_hat_target > 1 and self.max_seconds > 0):
+            raise ConfigError(
+                "InferenceConfig.r_hat_target, max_seconds: need r_hat_target > 1 and "
+                f"max_seconds > 0, got {self.r_hat_target} and {self.max_seconds}"
             )
         if self.n_candidates < 16:
             raise ConfigError("InferenceConfig.n_candidates: must be >= 16")

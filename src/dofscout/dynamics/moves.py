@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 
 from dofscout.dynamics.priors import GaussianPrior, ThetaPrior
 
-__all__ = ["independence_move", "limit_move"]
+__all__ = ["independence_move", "limit_move", "log_friction_move"]
 
 FloatArray = NDArray[np.float64]
 
@@ -62,6 +62,50 @@ def limit_move(prior: ThetaPrior, index: int) -> emcee.moves.MHMove:
             new = coords.copy()
             new[:, index] = lo + (hi - lo) * random.rand(coords.shape[0])
             return new, np.zeros(coords.shape[0])
+
+    return emcee.moves.MHMove(propose, ndim=6)
+
+
+def log_friction_move(prior: ThetaPrior) -> emcee.moves.MHMove:
+    """A redraw of the friction from its prior, for a sampler that works in ``log F``.
+
+    The sampler's third coordinate is ``u = log F``; the proposal draws
+    ``F'`` from the prior marginal and sets ``u' = log F'``, whose density in
+    ``u`` is ``q(u) = prior_F(e^u)·e^u``. A draw ``F' <= 0`` (a Gaussian prior's
+    tail; outside the support anyway) leaves the walker where it is, which is
+    a valid, rejected proposal.
+
+    Args:
+        prior: the prior over θ; its friction marginal is the proposal.
+
+    Returns:
+        A move for :class:`emcee.EnsembleSampler` on rows (L, U, log F, p0, v0, σ).
+    """
+    if isinstance(prior, GaussianPrior):
+        mu, sd = float(prior.mean[2]), float(prior.sd[2])
+
+        def log_q(u: FloatArray) -> FloatArray:
+            return np.asarray(u - 0.5 * ((np.exp(u) - mu) / sd) ** 2)
+
+        def draw(size: int, random: np.random.RandomState) -> FloatArray:
+            return np.asarray(mu + sd * random.randn(size))
+
+    else:
+        lo, hi = float(prior.low[2]), float(prior.high[2])
+
+        def log_q(u: FloatArray) -> FloatArray:
+            return u
+
+        def draw(size: int, random: np.random.RandomState) -> FloatArray:
+            return np.asarray(lo + (hi - lo) * random.rand(size))
+
+    def propose(coords: FloatArray, random: np.random.RandomState) -> tuple[FloatArray, FloatArray]:
+        new = coords.copy()
+        f_new = draw(coords.shape[0], random)
+        ok = f_new > 0
+        new[ok, 2] = np.log(f_new[ok])
+        factors = np.where(ok, log_q(coords[:, 2]) - log_q(new[:, 2]), 0.0)
+        return new, np.asarray(factors)
 
     return emcee.moves.MHMove(propose, ndim=6)
 
