@@ -107,6 +107,7 @@ def make_cases(rng: np.random.Generator, count: int = 20) -> list[Case]:
 def score(method: str, results: list[dict], cases: list[Case]) -> dict:
     err = {k: [] for k in "LUF"}
     covered, covered_all = [], []
+    by = {k: [] for k in "LUF"}
     for res, case in zip(results, cases, strict=True):
         inside = (res["q05"] <= case.theta) & (case.theta <= res["q95"])
         covered_all.extend(inside.tolist())
@@ -114,12 +115,17 @@ def score(method: str, results: list[dict], cases: list[Case]) -> dict:
             if case.informed[j]:
                 err[key].append(res["mean"][j] - case.theta[j])
                 covered.append(bool(inside[j]))
+                by[key].append(bool(inside[j]))
     return {
         "method": method,
         "seconds_per_series": float(np.median([r["seconds"] for r in results])),
         "rmse": {k: float(np.sqrt(np.mean(np.square(v)))) if v else None for k, v in err.items()},
         "coverage90": float(np.mean(covered)),
         "coverage90_all": float(np.mean(covered_all)),
+        # With 38 informed parameters a 90 % interval covers all of them 1.8 %
+        # of the time: use --series 100 or more to judge calibration.
+        "coverage90_by": {k: float(np.mean(v)) if v else None for k, v in by.items()},
+        "r_hat_over_1.1": int(sum(r.get("r_hat", 1.0) > 1.1 for r in results)),
         "ess_min": float(np.median([r["ess_min"] for r in results])),
         "n_informed": {k: len(v) for k, v in err.items()},
         "series": len(results),
