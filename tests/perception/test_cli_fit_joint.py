@@ -47,3 +47,20 @@ def test_fit_joint_bad_file_exits_2(tmp_path, capsys, content, match):
     assert main(["fit-joint", str(f)]) == 2
     err = capsys.readouterr().err
     assert err.startswith("dofscout: error: ") and match in err and err.count("\n") == 1
+
+
+def test_fit_joint_writes_the_joint_coordinate_for_infer_dynamics(tmp_path, capsys):
+    tr = synthetic_trajectory("prismatic", rng=np.random.default_rng(5), n=60, noise_pos=0.002)
+    t = np.arange(60) / 30.0
+    f = tmp_path / "traj.txt"
+    _write(f, np.c_[t, tr.p_world, tr.quat_world])
+    q_file = tmp_path / "q.txt"
+    args = ["fit-joint", str(f), "--sigma-pos", "0.002", "--q-out", str(q_file), "--q-from", "0.1"]
+    assert main(args) == 0
+    rows = np.loadtxt(q_file)
+    assert rows.shape == (57, 2)  # the samples at t >= 0.1 s (3 dropped)
+    np.testing.assert_allclose(rows[:, 0], t[3:] - 0.1, atol=1e-6)
+    assert np.ptp(rows[:, 1]) > 0.01  # the drawer moved along the fitted axis
+    capsys.readouterr()
+    assert main(["infer-dynamics", str(q_file), "--json"]) == 0
+    assert {"F", "L", "U"} <= set(json.loads(capsys.readouterr().out))

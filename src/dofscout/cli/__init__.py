@@ -53,6 +53,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("dofscout: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # e.g. `dofscout … | head`: the reader left, nothing to report
+        sys.stderr.close()
+        return 0
     return code
 
 

@@ -3,6 +3,7 @@
 import argparse
 import json
 import math
+from pathlib import Path
 from typing import Any
 
 __all__ = ["register"]
@@ -31,6 +32,20 @@ def register(subparsers: Any) -> None:
         "--ignore-orientation", action="store_true", help="fit positions only, even if present"
     )
     p.add_argument("--seed", type=int, default=0, help="seed of the sample consensus (0)")
+    p.add_argument(
+        "--q-out",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="write the chosen model's joint coordinate as 't q' lines (what infer-dynamics reads)",
+    )
+    p.add_argument(
+        "--q-from",
+        type=float,
+        default=0.0,
+        metavar="T",
+        help="with --q-out: only samples at t >= T, e.g. the push duration [s] (0)",
+    )
     p.set_defaults(func=handler)
 
 
@@ -64,6 +79,8 @@ def handler(args: argparse.Namespace) -> int:
         "outlier_ratio": result.outlier_ratio,
         "n": result.n,
     }
+    if args.q_out is not None:
+        _write_q(args.q_out, traj.t, result.q, args.q_from)
     model = result.model
     if isinstance(model, PrismaticModel):
         out["axis"] = model.direction.tolist()
@@ -90,6 +107,23 @@ def handler(args: argparse.Namespace) -> int:
         print(f"limits: {out['limits'][0]:+.4f} .. {out['limits'][1]:+.4f} {unit}")
     print(f"rms: {out['rms'] * 1e3:.2f} mm  outlier ratio: {out['outlier_ratio']:.3f}")
     return 0
+
+
+def _write_q(path: Path, t: Any, q: Any, t_from: float) -> None:
+    """Write 't q' lines (or 'q' lines without times) atomically."""
+    import numpy as np  # noqa: PLC0415
+
+    keep = np.isfinite(q)
+    if t is not None:
+        keep &= t >= t_from
+        rows = np.column_stack([t[keep] - t_from, q[keep]])
+        header = f"t q  (joint coordinate; t from {t_from:g} s of the input)"
+    else:
+        rows = q[keep][:, None]
+        header = "q  (joint coordinate, one sample a line)"
+    tmp = path.with_name(f".{path.name}.tmp")
+    np.savetxt(tmp, rows, fmt="%.7f", header=header)
+    tmp.replace(path)
 
 
 def _finite(value: Any) -> Any:
