@@ -51,7 +51,6 @@ def test_sigkill_then_rerun_gives_one_part_per_task_and_the_same_summary(tmp_pat
 
 
 def test_same_summary_in_process_pool_and_ray(tmp_path):
-    pytest.importorskip("ray")  # the [ray] extra; `make test` installs it
     os.environ["RAY_USAGE_STATS_ENABLED"] = "0"
     results = {}
     for name, kwargs in {

@@ -2,12 +2,7 @@
 
 import json
 
-import pytest
-
 from dofscout.cli import main
-
-pytest.importorskip("dofscout.agents", reason="dofscout.agents (the push command) not built yet")
-pytest.importorskip("mujoco", reason="mujoco is needed to push")
 
 
 def test_fit_joint_reads_a_push_of_the_prismatic_door(tmp_path, capsys):
