@@ -86,10 +86,21 @@ def test_drawer_that_stops_within_three_samples_converges():
     assert abs(post.mean[2] - reference.mean[2]) < 0.3 * sd
     assert abs(post.quantiles[-1, 2] - reference.quantiles[-1, 2]) < 0.5 * sd
     assert abs(post.sd[2] - sd) < 0.3 * sd
-    assert post.seconds < InferenceConfig().max_seconds + 1.0
 
 
-@pytest.mark.parametrize("kwargs", [{"r_hat_target": 1.0}, {"max_seconds": 0.0}])
+@pytest.mark.parametrize("kwargs", [{"r_hat_target": 1.0}, {"max_rounds": 0}])
 def test_bad_convergence_settings_raise(kwargs):
     with pytest.raises(ConfigError):
         InferenceConfig(**kwargs)
+
+
+def test_the_extended_run_is_reproducible():
+    # The extension is bounded by a count of rounds, not by wall time, so the
+    # same seed gives the same posterior however busy the machine is.
+    obs, _ = synthetic_series(
+        -0.08, 0.3, 2.98, p0=0.0, v0=-0.247, n=92, dt=DT, noise_sd=0.002,
+        rng=np.random.default_rng(5),
+    )  # fmt: skip
+    a = infer(obs, DT, rng=np.random.default_rng(3))
+    b = infer(obs, DT, rng=np.random.default_rng(3))
+    np.testing.assert_array_equal(a.samples, b.samples)

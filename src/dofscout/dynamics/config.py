@@ -34,7 +34,9 @@ class InferenceConfig:
             from a Student-t fitted to the ensemble after burn-in.
         r_hat_target: the kept run is extended by ``n_steps`` at a time while
             the split R-hat of θ exceeds this (> 1; ``inf`` never extends) ...
-        max_seconds: ... and the whole inference stays within this wall time [s].
+        max_rounds: ... and fewer than this many rounds of ``n_steps`` have run
+            (a count, not a time budget: the same seed gives the same numbers
+            on any machine; 10 rounds is ~2 s here).
     """
 
     n_walkers: int = 48
@@ -51,7 +53,7 @@ class InferenceConfig:
     limit_move_weight: float = 0.1
     independence_weight: float = 0.5
     r_hat_target: float = 1.05
-    max_seconds: float = 2.0
+    max_rounds: int = 10
 
     def __post_init__(self) -> None:
         if self.n_walkers < 12 or self.n_walkers % 2:
@@ -84,10 +86,10 @@ class InferenceConfig:
                 "InferenceConfig.limit_move_weight, independence_weight: need non-negative "
                 "weights with 3·limit_move_weight + independence_weight < 1"
             )
-        if not (self.r_hat_target > 1 and self.max_seconds > 0):
+        if not (self.r_hat_target > 1 and self.max_rounds >= 1):
             raise ConfigError(
-                "InferenceConfig.r_hat_target, max_seconds: need r_hat_target > 1 and "
-                f"max_seconds > 0, got {self.r_hat_target} and {self.max_seconds}"
+                "InferenceConfig.r_hat_target, max_rounds: need r_hat_target > 1 and "
+                f"max_rounds >= 1, got {self.r_hat_target} and {self.max_rounds}"
             )
         if self.n_candidates < 16:
             raise ConfigError("InferenceConfig.n_candidates: must be >= 16")

@@ -27,7 +27,7 @@ Sampling, with emcee (one compiled log-posterior call per ensemble step):
    Student-t independence move fitted to stage one; stuck walkers restarted;
 4. the kept run: the same moves, the t refitted to stage two and then fixed,
    so the chain is a proper Metropolis–Hastings chain; while R-hat exceeds
-   ``r_hat_target`` and ``max_seconds`` allows, it is extended in rounds with
+   ``r_hat_target`` and ``max_rounds`` allow, it is extended in rounds with
    the t refitted to the draws so far, keeping the second half.
 
 The walkers move in (L, U, log F, p0, v0, σ) with the Jacobian of log F, so
@@ -426,12 +426,12 @@ def _kept_run(
     walkers: FloatArray,
     fit: FloatArray | None,
     cfg: InferenceConfig,
-    start: float,
 ) -> tuple[FloatArray, FloatArray, float]:
-    """The kept run, extended while R-hat says it has not mixed and time allows.
+    """The kept run, extended while R-hat says it has not mixed.
 
     Runs ``n_steps``; while the split R-hat of θ exceeds ``cfg.r_hat_target``
-    and another round fits in ``cfg.max_seconds`` (counted from ``start``),
+    and fewer than ``cfg.max_rounds`` rounds have run (a count, not a time
+    budget, so that the same seed gives the same posterior on any machine),
     refits the t to the second half of the draws so far, runs ``n_steps``
     more and keeps the second half of everything (the first half serves as
     further burn-in), thinned evenly to one round's number of draws. Every
@@ -448,10 +448,8 @@ def _kept_run(
     chains: list[FloatArray] = []
     probs: list[FloatArray] = []
     while True:
-        round_start = time.perf_counter()
         sampler = make(fit)
         state = sampler.run_mcmc(walkers, cfg.n_steps, progress=False)
-        round_seconds = time.perf_counter() - round_start
         walkers = np.asarray(state.coords)
         acceptance = float(np.mean(sampler.acceptance_fraction))
         chains.append(np.asarray(sampler.get_chain(thin=cfg.thin)))
@@ -462,8 +460,7 @@ def _kept_run(
         chain[:, :, 2] = np.exp(chain[:, :, 2])
         r_hat = split_r_hat(chain[:, :, :3])
         worst = float(np.nanmax(r_hat)) if np.any(np.isfinite(r_hat)) else 1.0
-        elapsed = time.perf_counter() - start
-        if worst <= cfg.r_hat_target or elapsed + round_seconds > cfg.max_seconds:
+        if worst <= cfg.r_hat_target or len(chains) >= cfg.max_rounds:
             log_prob = np.concatenate(probs)[keep:]
             # Thin evenly to one round's length: the number of draws is the
             # caller's setting (n_walkers · n_steps / thin), extended or not.
@@ -520,7 +517,7 @@ def infer(
     limit_moves.append((log_friction_move(theta_prior), cfg.limit_move_weight))
     walkers, fit = _burn_in(zpost, walkers, x_map=z_map, cfg=cfg, prior_moves=limit_moves, rng=rng)
     chain, log_prob, acceptance = _kept_run(
-        lambda draws: _sampler(zpost, cfg, limit_moves, draws, rng), walkers, fit, cfg, start
+        lambda draws: _sampler(zpost, cfg, limit_moves, draws, rng), walkers, fit, cfg
     )
     flat = chain.reshape(-1, 6)
     # The chain's log densities carry the Jacobian of log F; the MAP is in F.

@@ -11,7 +11,7 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.dynamics.model import _advance
+from dofscout.dynamics.model import _sse
 from dofscout.dynamics.priors import GaussianPrior, ThetaPrior
 
 __all__ = ["LogPosterior"]
@@ -34,7 +34,6 @@ def _log_posterior(  # noqa: PLR0917  # a compiled kernel takes flat arguments
     hyper: FloatArray,
 ) -> FloatArray:
     m = x.shape[0]
-    n = obs.shape[0]
     tau = dt / substeps
     p0_mean, p0_sd, v0_mean, v0_sd, noise_lo, noise_hi = (
         hyper[0],
@@ -70,15 +69,7 @@ def _log_posterior(  # noqa: PLR0917  # a compiled kernel takes flat arguments
                     quad += d[j] * mat[j, k] * d[k]
             lp = -0.5 * quad
         lp -= 0.5 * ((p - p0_mean) / p0_sd) ** 2 + 0.5 * ((v - v0_mean) / v0_sd) ** 2
-        sse = 0.0
-        count = 0
-        for t in range(n):
-            o = obs[t]
-            if not np.isnan(o):
-                r = o - p
-                sse += r * r
-                count += 1
-            p, v = _advance(p, v, f, lo, hi, tau, substeps)
+        sse, count = _sse(obs, p, v, f, lo, hi, tau, substeps)
         out[i] = lp - 0.5 * sse / (sigma * sigma) - count * (np.log(sigma) + half_log_2pi)
     return out
 

@@ -71,6 +71,24 @@ def _advance(  # noqa: PLR0917  # see _step
     return p, v
 
 
+@nb.njit(cache=True, inline="always")
+def _sse(  # noqa: PLR0917  # see _step
+    obs: FloatArray, p: float, v: float, f: float, lo: float, hi: float, tau: float, substeps: int
+) -> tuple[float, int]:
+    """Squared residuals of the observed samples along one simulated path, and their count."""
+    sse = 0.0
+    count = 0
+    for t in range(obs.shape[0]):
+        o = obs[t]
+        # NaN marks a missing sample; the path is still simulated through it.
+        if not np.isnan(o):
+            r = o - p
+            sse += r * r
+            count += 1
+        p, v = _advance(p, v, f, lo, hi, tau, substeps)
+    return sse, count
+
+
 @nb.njit(cache=True)
 def _simulate(params: FloatArray, n: int, dt: float, substeps: int) -> FloatArray:
     m = params.shape[0]
@@ -91,7 +109,6 @@ def _simulate(params: FloatArray, n: int, dt: float, substeps: int) -> FloatArra
 @nb.njit(cache=True)
 def _log_likelihood(params: FloatArray, obs: FloatArray, dt: float, substeps: int) -> FloatArray:
     m = params.shape[0]
-    n = obs.shape[0]
     tau = dt / substeps
     out = np.empty(m)
     half_log_2pi = 0.5 * np.log(2.0 * np.pi)
@@ -102,16 +119,7 @@ def _log_likelihood(params: FloatArray, obs: FloatArray, dt: float, substeps: in
         p = params[i, 3]
         v = params[i, 4]
         sigma = params[i, 5]
-        sse = 0.0
-        count = 0
-        for t in range(n):
-            o = obs[t]
-            # NaN marks a missing sample; the path is still simulated through it.
-            if not np.isnan(o):
-                r = o - p
-                sse += r * r
-                count += 1
-            p, v = _advance(p, v, f, lo, hi, tau, substeps)
+        sse, count = _sse(obs, p, v, f, lo, hi, tau, substeps)
         out[i] = -0.5 * sse / (sigma * sigma) - count * (np.log(sigma) + half_log_2pi)
     return out
 
