@@ -19,6 +19,27 @@ from dofscout.motion import OmplMover
 from dofscout.worlds import load_world
 
 
+def _row(
+    agent: str,
+    *,
+    queries: int,
+    ok: int,
+    plan_ms: list[float],
+    opt_ms: list[float],
+    ratios: list[float],
+) -> dict[str, object]:
+    """The benchmark's JSON line for one agent."""
+    return {
+        "agent": agent,
+        "queries": queries,
+        "success_rate": ok / queries,
+        "plan_ms_median": float(np.median(plan_ms)),
+        "plan_ms_p95": float(np.percentile(plan_ms, 95)),
+        "optimise_ms_median": float(np.median(opt_ms)) if opt_ms else None,
+        "path_length_ratio": float(np.mean(ratios)) if ratios else None,
+    }  # fmt: skip
+
+
 def bench_ball(queries: int, seed: int) -> dict[str, object]:
     world = load_world("apartment")
     rng = np.random.default_rng(seed)
@@ -46,15 +67,7 @@ def bench_ball(queries: int, seed: int) -> dict[str, object]:
         opt_ms.append(1e3 * plan.optimise_seconds)
         ratios.append(plan.optimised_length / max(plan.raw_length, 1e-12))
         start = goal
-    return {
-        "agent": "ball",
-        "queries": queries,
-        "success_rate": ok / queries,
-        "plan_ms_median": float(np.median(plan_ms)),
-        "plan_ms_p95": float(np.percentile(plan_ms, 95)),
-        "optimise_ms_median": float(np.median(opt_ms)) if opt_ms else None,
-        "path_length_ratio": float(np.mean(ratios)) if ratios else None,
-    }
+    return _row("ball", queries=queries, ok=ok, plan_ms=plan_ms, opt_ms=opt_ms, ratios=ratios)
 
 
 def bench_robot(queries: int, seed: int) -> dict[str, object]:
@@ -93,13 +106,7 @@ def bench_robot(queries: int, seed: int) -> dict[str, object]:
         ratios.append(plan.optimised_length / max(plan.raw_length, 1e-12))
         robot.place(goal)
     return {
-        "agent": "robot",
-        "queries": queries,
-        "success_rate": ok / queries,
-        "plan_ms_median": float(np.median(plan_ms)),
-        "plan_ms_p95": float(np.percentile(plan_ms, 95)),
-        "optimise_ms_median": float(np.median(opt_ms)) if opt_ms else None,
-        "path_length_ratio": float(np.mean(ratios)) if ratios else None,
+        **_row("robot", queries=queries, ok=ok, plan_ms=plan_ms, opt_ms=opt_ms, ratios=ratios),
         "ik_ms_median": float(np.median(ik_ms)),
     }
 

@@ -12,7 +12,7 @@ nothing, so the rest of the trajectory is pure free sliding under joint
 friction, damping and limits.
 """
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,7 +25,14 @@ from dofscout.observation import Interaction
 from dofscout.worlds._mj import mujoco
 from dofscout.worlds.world import World
 
-__all__ = ["Contact", "PushConfig", "observe_interaction", "push", "sample_contact"]
+__all__ = [
+    "Contact",
+    "PushConfig",
+    "observe_interaction",
+    "push",
+    "sample_contact",
+    "surface_points",
+]
 
 FloatArray = NDArray[np.float64]
 _ONE_DOF = ("revolute", "prismatic")
@@ -106,6 +113,48 @@ class Contact:
     route: FloatArray
 
 
+def surface_points(
+    world: World,
+    name: str,
+    rng: np.random.Generator,
+    tries: int,
+    groups: NDArray[np.uint8] | None = None,
+) -> Iterator[tuple[FloatArray, FloatArray, FloatArray]]:
+    """Random visible surface points of an object, the paper's push points.
+
+    Each try draws a direction uniformly on the sphere and casts a ray from far
+    out along it towards the centre of mass; a hit on the object itself (not on
+    a body in front of it) yields the point. Agents filter the points further
+    (can the ball's route or the robot's arm reach it).
+
+    Args:
+        world: the world, at its current state.
+        name: the object.
+        rng: randomness of the directions.
+        tries: rays to cast.
+        groups: geom groups the ray sees (MuJoCo's ``geomgroup``); all if ``None``.
+
+    Yields:
+        ``(point_world, normal_world, direction_world)``: the hit [m], the unit
+        outward normal there, and the unit push direction (towards the COM).
+    """
+    m, d = world.model, world.data
+    obj = world.object(name)
+    com = np.array(d.xipos[obj.body])
+    reach = float(np.max(m.geom_rbound[list(obj.geoms)])) * 2.0 + 0.5
+    geomid = np.zeros(1, dtype=np.int32)
+    normal = np.zeros(3)
+    for _ in range(tries):
+        u = rng.normal(size=3)
+        u /= np.linalg.norm(u)
+        origin = com + reach * u
+        dist = mujoco.mj_ray(m, d, origin, -u, groups, 1, world.effector_body, geomid, normal)
+        if dist < 0 or int(m.geom_bodyid[geomid[0]]) != obj.body:
+            continue
+        n = normal / max(float(np.linalg.norm(normal)), 1e-12)
+        yield origin - dist * u, n, -u
+
+
 def sample_contact(
     world: World, name: str, rng: np.random.Generator, ball: FlyingBall, config: PushConfig
 ) -> Contact:
@@ -119,24 +168,10 @@ def sample_contact(
     Raises:
         SceneError: no reachable point in ``config.max_tries`` draws.
     """
-    m, d = world.model, world.data
-    obj = world.object(name)
-    com = np.array(d.xipos[obj.body])
-    reach = float(np.max(m.geom_rbound[list(obj.geoms)])) * 2.0 + 0.5
-    geomid = np.zeros(1, dtype=np.int32)
-    normal = np.zeros(3)
-    for _ in range(config.max_tries):
-        u = rng.normal(size=3)
-        u /= np.linalg.norm(u)
-        origin = com + reach * u
-        dist = mujoco.mj_ray(m, d, origin, -u, None, 1, world.effector_body, geomid, normal)
-        if dist < 0 or int(m.geom_bodyid[geomid[0]]) != obj.body:
-            continue
-        point = origin - dist * u
-        n = normal / max(float(np.linalg.norm(normal)), 1e-12)
+    for point, n, direction in surface_points(world, name, rng, config.max_tries):
         route = ball.route(point + (world.ball_radius + config.standoff) * n, n, config.approach)
         if route is not None:
-            return Contact(point, n, -u, route)
+            return Contact(point, n, direction, route)
     raise SceneError(f"object {name!r}: no reachable surface point in {config.max_tries} tries")
 
 

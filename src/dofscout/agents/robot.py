@@ -26,7 +26,13 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.agents.push import Contact, PushConfig, _simulate, observe_interaction
+from dofscout.agents.push import (
+    Contact,
+    PushConfig,
+    _simulate,
+    observe_interaction,
+    surface_points,
+)
 from dofscout.errors import ConfigError, DofscoutError, PlanningError, SceneError
 from dofscout.motion.fetch import ROBOT_GROUP
 from dofscout.motion.fetch_ik import FetchIK, IKConfig, precontact_configuration
@@ -172,28 +178,14 @@ class RobotPusherAgent:
 
     def _sample_contact(self, name: str, rng: np.random.Generator) -> RobotContact:
         self._synced()
-        w = self.robot.world
-        m, d = w.model, w.data
-        obj = w.object(name)
-        com = np.array(d.xipos[obj.body])
-        reach = float(np.max(m.geom_rbound[list(obj.geoms)])) * 2.0 + 0.5
         groups = np.ones(6, dtype=np.uint8)
-        groups[ROBOT_GROUP] = 0
-        geomid = np.zeros(1, dtype=np.int32)
-        normal = np.zeros(3)
+        groups[ROBOT_GROUP] = 0  # rays see the scene through the robot
         checker = self.robot.checker(margin=self.config.margin)
         low, high = self.config.heights
-        for _ in range(self.config.max_tries):
-            u = rng.normal(size=3)
-            u /= np.linalg.norm(u)
-            origin = com + reach * u
-            dist = mujoco.mj_ray(m, d, origin, -u, groups, 1, w.effector_body, geomid, normal)
-            if dist < 0 or int(m.geom_bodyid[geomid[0]]) != obj.body:
-                continue
-            point = origin - dist * u
+        hits = surface_points(self.robot.world, name, rng, self.config.max_tries, groups)
+        for point, n, direction in hits:
             if not low <= point[2] <= high:
                 continue
-            n = normal / max(float(np.linalg.norm(normal)), 1e-12)
             q_pre = precontact_configuration(
                 self.ik, checker, point + self.config.offset * n, n, rng
             )
@@ -206,7 +198,7 @@ class RobotPusherAgent:
             # The straight approach must not swing the arm round: a short joint move.
             if float(np.max(np.abs(q_contact - q_pre))) > 0.5:
                 continue
-            return RobotContact(point, n, -u, q_pre, q_contact)
+            return RobotContact(point, n, direction, q_pre, q_contact)
         raise SceneError(
             f"object {name!r}: no surface point the robot can reach "
             f"in {self.config.max_tries} tries"
