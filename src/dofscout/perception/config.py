@@ -23,22 +23,33 @@ class FitConfig:
         em_tol: the final EM stops when γ moves less than this.
         outlier_penalty: λ, nats charged per expected outlier.
         lsq_max_nfev: most Levenberg–Marquardt steps per revolute refit (per
-            EM round); fewer once a step gains less than 1e-9 of the cost.
-            More is not better with orientations: the least-squares residual
-            leaves out the twist about the axis, which the likelihood scores,
-            so converging it fully can lower the likelihood.
-        complexity: parameter counts in the BIC: "sturm", the reference
-            notes' k = rigid 6 / prismatic 8 / revolute 9; "free", the models'
-            free parameters — 3 / 4 / 6 from positions, 6 / 7 / 9 with
-            orientations (derived in
-            :data:`~dofscout.perception.likelihood.FREE_COMPLEXITY`); "bic",
-            those and each pose's latent q counted once rather than twice
-            (:func:`~dofscout.perception.likelihood.latent_weight`). The
-            default is "bic": on the articulation benchmark it is the only
-            scheme that keeps prismatic ≥ 96.7 % in every condition and every
-            orientation condition ≤ 5 mm at 100 %; with the notes' "sturm"
-            counts a drawer reads as a door about n^-½ of the time (2ΔLL of
-            circle against line is ~χ²₂ but the counts charge one log n).
+            EM round) when orientations are fitted; fewer once a step gains
+            less than 1e-9 of the cost. More is not better there: the
+            least-squares residual leaves out the twist about the axis, which
+            the likelihood scores, so converging it fully can lower the
+            likelihood.
+        lsq_max_nfev_positions: the same from positions only, where the
+            residual is the likelihood's and the refit may converge: with 3
+            steps a short, noisy door was left at a circle ~9 nats worse
+            than its optimum, below the straight line, and read as a drawer.
+        complexity: how the BIC charges a model: "sturm", the reference
+            notes' k = rigid 6 / prismatic 8 / revolute 9 and 2·log n for
+            each pose's latent q; "free", the models' free parameters — 3 / 4
+            / 6 from positions, 6 / 7 / 9 with orientations (derived in
+            :data:`~dofscout.perception.likelihood.FREE_COMPLEXITY`) — and the
+            same latent charge; "bic", those and each latent q charged once
+            (:func:`~dofscout.perception.likelihood.latent_weight`);
+            "laplace", the free parameters plus the two ends of the
+            traversed range, and each latent q integrated out of the
+            likelihood instead of charged
+            (:func:`~dofscout.perception.likelihood.latent_occam_factor`).
+            The default is "laplace": on the articulation benchmark (50
+            trials a condition) it is at least as accurate as "bic" in every
+            condition, and it alone keeps a 5 cm drawer seen with 10 mm noise
+            and orientations a drawer (the fixed log n a latent q costs under
+            "bic" made 4 % of them rigid); with the notes' "sturm" counts a
+            drawer reads as a door about n^-½ of the time (2ΔLL of circle
+            against line is ~χ²₂ but the counts charge one log n).
         clamp_to_support: score each pose against the stretch of the line or
             circle the track traversed, not the whole of it (see
             :mod:`dofscout.perception.support`).
@@ -51,11 +62,15 @@ class FitConfig:
     em_tol: float = 1e-6
     outlier_penalty: float = 10.0
     lsq_max_nfev: int = 3
-    complexity: str = "bic"
+    lsq_max_nfev_positions: int = 30
+    complexity: str = "laplace"
     clamp_to_support: bool = True
 
     def __post_init__(self) -> None:
-        for name in ("sac_iterations", "sac_em_iterations", "em_max_iterations", "lsq_max_nfev"):
+        for name in (
+            "sac_iterations", "sac_em_iterations", "em_max_iterations", "lsq_max_nfev",
+            "lsq_max_nfev_positions",
+        ):  # fmt: skip
             value = getattr(self, name)
             if not isinstance(value, int) or value < 1:
                 raise ConfigError(f"FitConfig.{name}: {value!r}; must be an integer ≥ 1")

@@ -26,6 +26,7 @@ from dofscout.perception.rotations import (
 )
 
 __all__ = [
+    "algebraic_circle",
     "perpendicular",
     "prismatic_hypotheses",
     "refit_prismatic",
@@ -233,6 +234,23 @@ def _revolute_system(
     return out_r, out_j
 
 
+_FLAT_SAGITTA = 0.01  # fraction of σp below which a circle's bend is not seen
+
+
+def _weighted_extent(p: FloatArray, w: FloatArray) -> float:
+    """Length of the inlier track along its principal direction [m].
+
+    √12 times the weighted standard deviation along it: the length of a
+    uniformly traversed stretch with the same spread.
+    """
+    total = float(w.sum())
+    if not total > 0.0:
+        return 0.0
+    rel = p - (w @ p) / total
+    top = float(np.linalg.eigvalsh((rel * w[:, None]).T @ rel / total)[-1])
+    return float(np.sqrt(12.0 * max(top, 0.0)))
+
+
 def refit_revolute(
     p: FloatArray,
     quat: FloatArray | None,
@@ -254,6 +272,10 @@ def refit_revolute(
     """
     sp, so = previous.sigma_pos, previous.sigma_ori
     with_ori = quat is not None and previous.orientation is not None
+    # A circle whose sagitta over the track, chord²/(8·r), is under 1 % of
+    # the noise is a line to the data: growing it further gains nothing.
+    chord = _weighted_extent(p, w)
+    max_radius = chord**2 / (8.0 * _FLAT_SAGITTA * sp) if chord > 0.0 else np.inf
     center, axis, radius, r0, _ = revolute_lm(
         p,
         quat if with_ori else None,
@@ -265,6 +287,7 @@ def refit_revolute(
         sigma_pos=sp,
         sigma_ori=so,
         max_steps=max_steps,
+        max_radius=max_radius,
     )
     if not (np.all(np.isfinite(center)) and np.all(np.isfinite(axis)) and np.isfinite(radius)):
         return previous
@@ -284,3 +307,80 @@ def refit_revolute(
         offset = float(np.arctan2(wd @ np.sin(d), wd @ np.cos(d)))
         r0 = quat_normalize(quat_multiply(quat_from_axis_angle(axis, np.asarray(offset)), r0))
     return RevoluteModel(center, axis, radius, u0, r0, sp, so)
+
+
+def algebraic_circle(p: FloatArray, w: FloatArray, previous: RevoluteModel) -> RevoluteModel | None:
+    """A weighted algebraic circle fit (Taubin's) in the track's best plane.
+
+    A start for the geometric refit that does not depend on the sample
+    consensus: the weighted principal plane of the positions, then Taubin's
+    fit of a circle in it (G. Taubin, IEEE PAMI 1991, in Chernov's Newton
+    form), which stays accurate for short arcs where three drawn poses give
+    wild circles. From a start far along the valley of near-flat circles the
+    geometric Levenberg–Marquardt steps crawl (centre and radius move
+    together), so a short, noisy door could be left at a circle worse than
+    the straight line. Positions only; orientation and sigmas are taken from
+    ``previous``.
+
+    Args:
+        p: shape (n, 3), positions [m].
+        w: shape (n,), inlier weights.
+        previous: the model the refit would otherwise start from.
+
+    Returns:
+        The circle, or ``None`` when the weights or the geometry leave none
+        (fewer than three weighted poses, collinear or coincident poses).
+    """
+    total = float(w.sum())
+    if not total > 0.0 or np.count_nonzero(w > 1e-9) < 3:
+        return None
+    mean = (w @ p) / total
+    rel = p - mean
+    vals, vecs = np.linalg.eigh((rel * w[:, None]).T @ rel / total)
+    if not vals[-1] > 0.0:
+        return None
+    e1, e2, normal = vecs[:, 2], vecs[:, 1], vecs[:, 0]
+    x, y = rel @ e1, rel @ e2
+    z = x * x + y * y
+    mxx, myy, mxy = (w @ (x * x)) / total, (w @ (y * y)) / total, (w @ (x * y)) / total
+    mxz, myz, mzz = (w @ (x * z)) / total, (w @ (y * z)) / total, (w @ (z * z)) / total
+    mz = mxx + myy
+    cov_xy = mxx * myy - mxy * mxy
+    a3 = 4.0 * mz
+    a2 = -3.0 * mz * mz - mzz
+    a1 = mzz * mz + 4.0 * cov_xy * mz - mxz * mxz - myz * myz - mz**3
+    a0 = mxz * mxz * myy + myz * myz * mxx - mzz * cov_xy - 2.0 * mxz * myz * mxy + mz * mz * cov_xy
+    root, value = 0.0, np.inf
+    for _ in range(50):  # Newton from 0 on the characteristic polynomial
+        old = value
+        value = a0 + root * (a1 + root * (a2 + root * a3))
+        if abs(value) > abs(old):
+            root = 0.0
+            break
+        slope = a1 + root * (2.0 * a2 + 3.0 * root * a3)
+        if slope == 0.0:
+            break
+        new = root - value / slope
+        if not np.isfinite(new) or new < 0.0:
+            root = 0.0
+            break
+        done = abs(new - root) <= 1e-12 * max(abs(new), 1e-300)
+        root = new
+        if done:
+            break
+    det = root * root - root * mz + cov_xy
+    if not (np.isfinite(det) and abs(det) > 1e-300):
+        return None
+    cx = (mxz * (myy - root) - myz * mxy) / (2.0 * det)
+    cy = (myz * (mxx - root) - mxz * mxy) / (2.0 * det)
+    radius = float(np.sqrt(cx * cx + cy * cy + mz))
+    center = mean + cx * e1 + cy * e2
+    if not (np.isfinite(radius) and np.all(np.isfinite(center))):
+        return None
+    axis = normal if normal @ previous.axis >= 0.0 else -normal
+    u = previous.reference - (previous.reference @ axis) * axis
+    nu = float(np.linalg.norm(u))
+    u0 = u / nu if nu > 1e-9 else perpendicular(axis)
+    return RevoluteModel(
+        center, axis, radius, u0, previous.orientation, previous.sigma_pos, previous.sigma_ori
+    )

@@ -4,6 +4,7 @@ Used by :func:`dofscout.perception.articulation.fit` for each model type; the
 q conventions (reference pose, sign) are described there.
 """
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -12,6 +13,7 @@ from numpy.typing import NDArray
 from dofscout.errors import TrajectoryError
 from dofscout.perception.config import FitConfig
 from dofscout.perception.estimators import (
+    algebraic_circle,
     prismatic_hypotheses,
     refit_prismatic,
     refit_revolute,
@@ -25,6 +27,7 @@ from dofscout.perception.likelihood import (
     MODEL_DOF,
     bic,
     density_ratio,
+    latent_occam_factor,
     latent_weight,
     log_outlier_density,
     mahalanobis2,
@@ -40,7 +43,7 @@ from dofscout.perception.models import (
     rigid_errors,
 )
 from dofscout.perception.rotations import cross, quat_from_axis_angle, quat_multiply, quat_normalize
-from dofscout.perception.support import clamped_errors, q_noise, traversed_support
+from dofscout.perception.support import Support, clamped_errors, q_noise, traversed_support
 
 __all__ = ["ModelFit", "fit_model"]
 
@@ -57,7 +60,8 @@ class ModelFit:
         joint_type: "rigid", "prismatic" or "revolute".
         model: the parameters, or ``None`` when too few or degenerate poses
             left nothing to fit (then ``bic`` is ``inf``).
-        log_likelihood: penalised mixture log-likelihood.
+        log_likelihood: penalised mixture log-likelihood (each latent q
+            integrated out under the "laplace" scheme).
         bic: BIC, lower is better.
         outlier_ratio: EM outlier ratio γ.
         q: shape (m,), joint coordinate of the usable poses [m or rad].
@@ -261,27 +265,36 @@ def fit_model(
     if model is None:
         return _unfitted(kind, n)
 
+    marginal = cfg.complexity == "laplace"
+    clamp = cfg.clamp_to_support
+
     def evaluate(m: Model, inlier: BoolArray | None) -> _Evaluation:
         e_p, e_o, q = m.errors(p, quat)
-        support = None
-        if inlier is not None and not isinstance(m, RigidModel):
+        occam = 1.0
+        if not isinstance(m, RigidModel) and (inlier is not None or marginal):
+            periodic = isinstance(m, RevoluteModel)
             sq = q_noise(m, sigma_pos=sigma_pos, sigma_ori=sigma_ori, with_ori=with_ori)
-            support = traversed_support(q, inlier, sq, periodic=isinstance(m, RevoluteModel))
-            if support is not None:
+            chosen = np.ones(n, dtype=bool) if inlier is None else inlier
+            support = traversed_support(q, chosen, sq, periodic=periodic)
+            if support is not None and inlier is not None and clamp:
                 e_p, e_o = clamped_errors(m, p, quat, q, support)
-        ratio = final.ratio(e_p, e_o)
+            if marginal:
+                occam = latent_occam_factor(_support_width(support, q, sq, periodic), sq)
+        ratio = final.ratio(e_p, e_o) * occam
         ll, gamma = final.evaluate(ratio[None])
         return _Evaluation(m, float(ll[0]), float(gamma[0]), ratio)
 
-    clamp = cfg.clamp_to_support
+    steps = cfg.lsq_max_nfev if with_ori else cfg.lsq_max_nfev_positions
     cur = evaluate(model, None)
     if clamp:  # the first inlier set comes from the unclamped fit
         cur = evaluate(model, cur.inlier())
+    if isinstance(model, RevoluteModel) and not with_ori:
+        cur = _better_start(cur, p, steps, lambda m: evaluate(m, cur.inlier() if clamp else None))
     for _ in range(cfg.refine_iterations):
         w = cur.weights()
         if not w.sum() > 1e-12:
             break
-        candidate = _refit(cur.model, p, quat, w, cfg.lsq_max_nfev)
+        candidate = _refit(cur.model, p, quat, w, steps)
         new = evaluate(candidate, cur.inlier() if clamp else None)
         if not new.ll > cur.ll:
             break
@@ -309,6 +322,32 @@ def fit_model(
         residual_rms=rms,
         inlier=inlier,
     )
+
+
+def _better_start(
+    cur: "_Evaluation", p: FloatArray, steps: int, evaluate: "Callable[[Model], _Evaluation]"
+) -> "_Evaluation":
+    """The consensus circle or the algebraic one, whichever refits to the higher likelihood."""
+    w = cur.weights()
+    alt = algebraic_circle(p, w, cur.model)  # type: ignore[arg-type]  # a revolute model
+    if alt is None:
+        return cur
+    best = cur
+    for start in (cur.model, alt):
+        new = evaluate(_refit(start, p, None, w, steps))
+        if new.ll > best.ll:
+            best = new
+    return best
+
+
+def _support_width(support: Support | None, q: FloatArray, sigma_q: float, periodic: bool) -> float:
+    """Width of the traversed range [m or rad]; the whole circle or the spread of q without one."""
+    if support is not None:
+        return 2.0 * support[1]
+    if periodic:
+        return 2.0 * np.pi
+    finite = q[np.isfinite(q)]
+    return float(np.ptp(finite)) + 6.0 * sigma_q if finite.size else 6.0 * sigma_q
 
 
 @dataclass(frozen=True)

@@ -258,6 +258,8 @@ def _lm(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes plain positio
     so: float,
     max_steps: int,
     rtol: float,
+    atol: float,
+    max_radius: float,
 ) -> tuple[FloatArray, FloatArray, float, FloatArray, float, int]:
     m = 9 if with_ori else 6
     jtj = np.zeros((9, 9))
@@ -310,8 +312,10 @@ def _lm(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes plain positio
                 steps += 1
                 break
             damping *= 10.0
-        if not improved or gain <= rtol * cost:
+        if not improved or gain <= max(rtol * cost, atol):
             break
+        if abs(radius) > max_radius and abs(radius) > abs(radius0):
+            break  # a growing circle already flatter than the noise: it is a line
     return center, axis, radius, r0, cost, steps
 
 
@@ -331,6 +335,8 @@ def revolute_lm(  # noqa: PLR0913 - the model's fields, the data and two setting
     sigma_ori: float,
     max_steps: int,
     rtol: float = 1e-9,
+    atol: float = 2e-3,
+    max_radius: float = math.inf,
 ) -> tuple[FloatArray, FloatArray, float, FloatArray | None, float]:
     """Weighted Levenberg–Marquardt refit of a circle (and reference orientation).
 
@@ -347,6 +353,13 @@ def revolute_lm(  # noqa: PLR0913 - the model's fields, the data and two setting
         sigma_ori: orientation noise [rad].
         max_steps: most accepted steps.
         rtol: stop once a step lowers the cost by less than this fraction.
+        atol: ... or by less than this; the cost is Σ w·r² with r in units of
+            the noise, so the default 2e-3 is 1e-3 nats of likelihood, far
+            below any difference a model comparison sees.
+        max_radius: stop once a step has grown the radius beyond this [m]:
+            along the valley of ever flatter circles through a straight
+            track the steps crawl, and beyond the radius at which the circle
+            departs from its chord by less than the noise nothing is gained.
 
     Returns:
         ``(center, axis, radius, r0, cost)``; ``radius`` may be negative
@@ -368,6 +381,8 @@ def revolute_lm(  # noqa: PLR0913 - the model's fields, the data and two setting
         float(sigma_ori),
         int(max_steps),
         float(rtol),
+        float(atol),
+        float(max_radius),
     )
     out_r0 = np.asarray(q0, dtype=np.float64) if with_ori else None
     center_out = np.asarray(c, dtype=np.float64)

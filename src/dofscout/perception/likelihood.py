@@ -37,6 +37,7 @@ __all__ = [
     "density_ratio",
     "log_outlier_density",
     "mahalanobis2",
+    "latent_occam_factor",
     "latent_weight",
     "mixture_loglik",
     "model_complexity",
@@ -67,9 +68,11 @@ FREE_COMPLEXITY: dict[bool, dict[str, int]] = {
 }
 #: Parameter-count schemes of :func:`model_complexity` and :func:`latent_weight`:
 #: "sturm" (the reference notes), "free" (:data:`FREE_COMPLEXITY`, latent q
-#: as in the notes) and "bic" (:data:`FREE_COMPLEXITY` and each latent q
-#: counted once, like any other parameter: the textbook BIC).
-COMPLEXITY_SCHEMES: tuple[str, ...] = ("sturm", "free", "bic")
+#: as in the notes), "bic" (:data:`FREE_COMPLEXITY` and each latent q
+#: counted once, like any other parameter: the textbook BIC) and "laplace"
+#: (each latent q integrated out, see :func:`latent_occam_factor`; the
+#: traversed range's two ends counted as parameters instead).
+COMPLEXITY_SCHEMES: tuple[str, ...] = ("sturm", "free", "bic", "laplace")
 #: Latent degrees of freedom of each model.
 MODEL_DOF: dict[str, int] = {"rigid": 0, "prismatic": 1, "revolute": 1}
 
@@ -183,10 +186,17 @@ def mixture_loglik(
 
 
 def model_complexity(kind: str, scheme: str, *, with_orientation: bool) -> int:
-    """Parameter count k of a model: "sturm" (the reference notes) or "free"."""
+    """Parameter count k of a model under a scheme of :data:`COMPLEXITY_SCHEMES`.
+
+    "sturm" is the reference notes' count; "free" and "bic" the free
+    parameters; "laplace" those and, for a moving model, the two ends of the
+    traversed range that the latent prior of :func:`latent_occam_factor`
+    is fitted to.
+    """
     if scheme == "sturm":
         return MODEL_COMPLEXITY[kind]
-    return FREE_COMPLEXITY[with_orientation][kind]
+    extra = 2 * MODEL_DOF[kind] if scheme == "laplace" else 0
+    return FREE_COMPLEXITY[with_orientation][kind] + extra
 
 
 def latent_weight(scheme: str) -> float:
@@ -197,9 +207,40 @@ def latent_weight(scheme: str) -> float:
     between rigid and moving models: a moving model pays it on every pose, so
     with w = 1 a short drawer seen with 10 mm noise is cheaper as a rigid
     body whose poses scatter (it costs ~(spread/σ)²/2 nats a pose) than as a
-    drawer (log n ≈ 5 nats a pose).
+    drawer (log n ≈ 5 nats a pose). "laplace" charges nothing here: its
+    latent q are integrated out in the likelihood (w = 0).
     """
+    if scheme == "laplace":
+        return 0.0
     return 0.5 if scheme == "bic" else 1.0
+
+
+def latent_occam_factor(width: float, sigma_q: float) -> float:
+    """The Laplace approximation of integrating one pose's latent q out.
+
+    A 1-DOF model explains a pose by its configuration q, which is not a
+    parameter of interest but a latent variable with a prior: uniform over
+    the traversed range, width W. Integrating it out of the inlier density,
+    ∫ p(pose | q) dq / W ≈ p(pose | q̂) · √(2π)·σ_q / W (Laplace, with σ_q
+    the noise of q from :func:`~dofscout.perception.support.q_noise`), so
+    each inlier pose pays log(W / (√(2π)·σ_q)) nats: the number of
+    distinguishable configurations it could have taken. That is what the
+    latent terms of "sturm" and "bic" stand in for with a fixed log n a pose,
+    which overcharges a short or noisy stroke: a 5 cm drawer seen with
+    10 mm noise in 150 poses pays ~1.5 nats a pose here against log n ≈ 5.
+    Rigid models have no latent q (factor 1).
+
+    Args:
+        width: W, the traversed range [m or rad], > 0.
+        sigma_q: noise of one pose's q [m or rad], > 0.
+
+    Returns:
+        The factor √(2π)·σ_q / W, at most 1 (a range narrower than the
+        noise leaves nothing to integrate over).
+    """
+    if not (width > 0.0 and sigma_q > 0.0 and np.isfinite(width) and np.isfinite(sigma_q)):
+        return 1.0
+    return float(min(1.0, np.sqrt(2.0 * np.pi) * sigma_q / width))
 
 
 def bic(loglik: float, n: int, dof: int, complexity: int, *, latent_weight: float = 1.0) -> float:

@@ -32,6 +32,8 @@ class SyntheticTrajectory:
         point: shape (3,), the revolute centre or the prismatic origin [m].
         radius: revolute radius [m] (0 otherwise).
         outlier: shape (n,), which poses were replaced by outliers.
+        p_true: shape (n, 3), noise-free positions [m].
+        quat_true: shape (n, 4), noise-free orientations, scalar last.
     """
 
     joint_type: str
@@ -42,6 +44,8 @@ class SyntheticTrajectory:
     point: FloatArray
     radius: float
     outlier: NDArray[np.bool_]
+    p_true: FloatArray
+    quat_true: FloatArray
 
 
 def random_unit(rng: np.random.Generator, size: int | None = None) -> FloatArray:
@@ -109,6 +113,7 @@ def synthetic_trajectory(
         axis = np.zeros(3)
         p = np.broadcast_to(point, (n, 3)).copy()
         quat = np.broadcast_to(base_q, (n, 4)).copy()
+    p_true, quat_true = p.copy(), quat.copy()
     p = p + rng.normal(scale=noise_pos, size=(n, 3))
     rotvec = rng.normal(scale=noise_ori, size=(n, 3))
     angle = np.linalg.norm(rotvec, axis=1)
@@ -120,4 +125,6 @@ def synthetic_trajectory(
         lo, hi = p.min(axis=0) - 0.3, p.max(axis=0) + 0.3
         p[outlier] = rng.uniform(lo, hi, size=(k, 3))
         quat[outlier] = quat_normalize(rng.normal(size=(k, 4)))
-    return SyntheticTrajectory(joint_type, p, quat, q_true, axis, point, r, outlier)
+    return SyntheticTrajectory(
+        joint_type, p, quat, q_true, axis, point, r, outlier, p_true, quat_true
+    )
