@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from dofscout.perception.estimators import _revolute_system, refit_revolute
-from dofscout.perception.kernels import _system_jit, em_outlier_ratio, revolute_lm
+from dofscout.perception.circle_lm import _system_jit, revolute_lm
+from dofscout.perception.kernels import em_outlier_ratio
 from dofscout.perception.likelihood import (
     CHI2_95,
     density_ratio,
@@ -11,6 +11,7 @@ from dofscout.perception.likelihood import (
     outlier_ratio_em,
 )
 from dofscout.perception.models import RevoluteModel, revolute_errors, revolute_errors_numpy
+from dofscout.perception.refits import _revolute_system, refit_revolute
 from dofscout.perception.rotations import quat_normalize
 from dofscout.perception.synthetic import synthetic_trajectory
 

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from dofscout.perception import FitConfig, RevoluteModel, fit
-from dofscout.perception.estimators import algebraic_circle
 from dofscout.perception.likelihood import FREE_COMPLEXITY, latent_occam_factor, model_complexity
+from dofscout.perception.refits import algebraic_circle
 from dofscout.perception.synthetic import synthetic_trajectory
 
 

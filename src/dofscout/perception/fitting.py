@@ -12,25 +12,16 @@ from numpy.typing import NDArray
 
 from dofscout.errors import TrajectoryError
 from dofscout.perception.config import FitConfig
-from dofscout.perception.estimators import (
-    algebraic_circle,
+from dofscout.perception.hypotheses import (
     prismatic_hypotheses,
-    refit_prismatic,
-    refit_revolute,
-    refit_rigid,
     revolute_hypotheses,
     rigid_hypotheses,
 )
-from dofscout.perception.kernels import em_outlier_ratio
 from dofscout.perception.likelihood import (
-    CHI2_95,
     MODEL_DOF,
     bic,
-    density_ratio,
     latent_occam_factor,
     latent_weight,
-    log_outlier_density,
-    mahalanobis2,
     model_complexity,
     responsibilities,
 )
@@ -42,7 +33,14 @@ from dofscout.perception.models import (
     revolute_errors,
     rigid_errors,
 )
+from dofscout.perception.refits import (
+    algebraic_circle,
+    refit_prismatic,
+    refit_revolute,
+    refit_rigid,
+)
 from dofscout.perception.rotations import cross, quat_from_axis_angle, quat_multiply, quat_normalize
+from dofscout.perception.scoring import Evaluation, Scorer
 from dofscout.perception.support import Support, clamped_errors, q_noise, traversed_support
 
 __all__ = ["ModelFit", "fit_model"]
@@ -128,7 +126,7 @@ def _best_hypothesis(
     *,
     rng: np.random.Generator,
     h: int,
-    score: "_Scorer",
+    score: "Scorer",
     sigma_pos: float,
     sigma_ori: float,
 ) -> Model | None:
@@ -158,37 +156,6 @@ def _best_hypothesis(
         center[i], axis[i], float(radius[i]), u0[i], None if r0 is None else r0[i],
         sigma_pos, sigma_ori,
     )  # fmt: skip
-
-
-class _Scorer:
-    """Penalised log-likelihood of error arrays, with EM for γ."""
-
-    def __init__(
-        self, sigma_pos: float, sigma_ori: float, *, with_ori: bool, penalty: float,
-        em_iter: int, em_tol: float,
-    ) -> None:  # fmt: skip
-        self.sigma_pos, self.sigma_ori, self.with_ori = sigma_pos, sigma_ori, with_ori
-        self.penalty, self.em_iter, self.em_tol = penalty, em_iter, em_tol
-        self.threshold = CHI2_95[6 if with_ori else 3]
-        self.log_out = log_outlier_density(
-            threshold=self.threshold, sigma_pos=sigma_pos, sigma_ori=sigma_ori,
-            with_orientation=with_ori, outlier_penalty=penalty,
-        )  # fmt: skip
-
-    def ratio(self, e_p: FloatArray, e_o: FloatArray | None) -> FloatArray:
-        m2 = mahalanobis2(e_p, e_o, self.sigma_pos, self.sigma_ori)
-        return density_ratio(m2, self.threshold, self.penalty)
-
-    def evaluate(self, ratio: FloatArray) -> tuple[FloatArray, FloatArray]:
-        gamma, sumlog = em_outlier_ratio(
-            ratio.reshape(-1, ratio.shape[-1]), max_iter=self.em_iter, tol=self.em_tol
-        )
-        ll = (ratio.shape[-1] * self.log_out + sumlog).reshape(ratio.shape[:-1])
-        ll = np.where(np.isfinite(ll), ll, -np.inf)
-        return ll, gamma.reshape(ratio.shape[:-1])
-
-    def __call__(self, e_p: FloatArray, e_o: FloatArray | None) -> FloatArray:
-        return self.evaluate(self.ratio(e_p, e_o))[0]
 
 
 def _refit(
@@ -250,11 +217,11 @@ def fit_model(
     n = p.shape[0]
     with_ori = quat is not None
     cfg = config
-    sac = _Scorer(
+    sac = Scorer(
         sigma_pos, sigma_ori, with_ori=with_ori, penalty=cfg.outlier_penalty,
         em_iter=cfg.sac_em_iterations, em_tol=0.01,
     )  # fmt: skip
-    final = _Scorer(
+    final = Scorer(
         sigma_pos, sigma_ori, with_ori=with_ori, penalty=cfg.outlier_penalty,
         em_iter=cfg.em_max_iterations, em_tol=cfg.em_tol,
     )  # fmt: skip
@@ -268,7 +235,7 @@ def fit_model(
     marginal = cfg.complexity == "laplace"
     clamp = cfg.clamp_to_support
 
-    def evaluate(m: Model, inlier: BoolArray | None) -> _Evaluation:
+    def evaluate(m: Model, inlier: BoolArray | None) -> Evaluation:
         e_p, e_o, q = m.errors(p, quat)
         occam = 1.0
         if not isinstance(m, RigidModel) and (inlier is not None or marginal):
@@ -282,7 +249,7 @@ def fit_model(
                 occam = latent_occam_factor(_support_width(support, q, sq, periodic), sq)
         ratio = final.ratio(e_p, e_o) * occam
         ll, gamma = final.evaluate(ratio[None])
-        return _Evaluation(m, float(ll[0]), float(gamma[0]), ratio)
+        return Evaluation(m, float(ll[0]), float(gamma[0]), ratio)
 
     steps = cfg.lsq_max_nfev if with_ori else cfg.lsq_max_nfev_positions
     cur = evaluate(model, None)
@@ -325,8 +292,8 @@ def fit_model(
 
 
 def _better_start(
-    cur: "_Evaluation", p: FloatArray, steps: int, evaluate: "Callable[[Model], _Evaluation]"
-) -> "_Evaluation":
+    cur: "Evaluation", p: FloatArray, steps: int, evaluate: "Callable[[Model], Evaluation]"
+) -> "Evaluation":
     """The consensus circle or the algebraic one, whichever refits to the higher likelihood."""
     w = cur.weights()
     alt = algebraic_circle(p, w, cur.model)  # type: ignore[arg-type]  # a revolute model
@@ -348,21 +315,3 @@ def _support_width(support: Support | None, q: FloatArray, sigma_q: float, perio
         return 2.0 * np.pi
     finite = q[np.isfinite(q)]
     return float(np.ptp(finite)) + 6.0 * sigma_q if finite.size else 6.0 * sigma_q
-
-
-@dataclass(frozen=True)
-class _Evaluation:
-    """A model with its mixture log-likelihood, γ and per-pose density ratios."""
-
-    model: Model
-    ll: float
-    gamma: float
-    ratio: FloatArray
-
-    def weights(self) -> FloatArray:
-        w: FloatArray = 1.0 - responsibilities(self.ratio, np.asarray(self.gamma))
-        return w
-
-    def inlier(self) -> BoolArray:
-        out: BoolArray = self.weights() > 0.5
-        return out

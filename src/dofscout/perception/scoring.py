@@ -1,0 +1,76 @@
+"""Scoring a model's pose errors: the penalised mixture log-likelihood, with EM for γ."""
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dofscout.perception.kernels import em_outlier_ratio
+from dofscout.perception.likelihood import (
+    CHI2_95,
+    density_ratio,
+    log_outlier_density,
+    mahalanobis2,
+    responsibilities,
+)
+from dofscout.perception.models import PrismaticModel, RevoluteModel, RigidModel
+
+__all__ = ["Evaluation", "Scorer"]
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+Model = RigidModel | PrismaticModel | RevoluteModel
+
+
+class Scorer:
+    """Penalised log-likelihood of error arrays, with EM for γ."""
+
+    def __init__(
+        self, sigma_pos: float, sigma_ori: float, *, with_ori: bool, penalty: float,
+        em_iter: int, em_tol: float,
+    ) -> None:  # fmt: skip
+        self.sigma_pos, self.sigma_ori, self.with_ori = sigma_pos, sigma_ori, with_ori
+        self.penalty, self.em_iter, self.em_tol = penalty, em_iter, em_tol
+        self.threshold = CHI2_95[6 if with_ori else 3]
+        self.log_out = log_outlier_density(
+            threshold=self.threshold, sigma_pos=sigma_pos, sigma_ori=sigma_ori,
+            with_orientation=with_ori, outlier_penalty=penalty,
+        )  # fmt: skip
+
+    def ratio(self, e_p: FloatArray, e_o: FloatArray | None) -> FloatArray:
+        """p_in / p_out of each pose's errors, shape of ``e_p``."""
+        m2 = mahalanobis2(e_p, e_o, self.sigma_pos, self.sigma_ori)
+        return density_ratio(m2, self.threshold, self.penalty)
+
+    def evaluate(self, ratio: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """``(LL, γ)`` of density ratios shape (..., n), each shape (...)."""
+        gamma, sumlog = em_outlier_ratio(
+            ratio.reshape(-1, ratio.shape[-1]), max_iter=self.em_iter, tol=self.em_tol
+        )
+        ll = (ratio.shape[-1] * self.log_out + sumlog).reshape(ratio.shape[:-1])
+        ll = np.where(np.isfinite(ll), ll, -np.inf)
+        return ll, gamma.reshape(ratio.shape[:-1])
+
+    def __call__(self, e_p: FloatArray, e_o: FloatArray | None) -> FloatArray:
+        """LL of error arrays shape (..., n), shape (...)."""
+        return self.evaluate(self.ratio(e_p, e_o))[0]
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """A model with its mixture log-likelihood, γ and per-pose density ratios."""
+
+    model: Model
+    ll: float
+    gamma: float
+    ratio: FloatArray
+
+    def weights(self) -> FloatArray:
+        """Each pose's inlier probability, shape (n,)."""
+        w: FloatArray = 1.0 - responsibilities(self.ratio, np.asarray(self.gamma))
+        return w
+
+    def inlier(self) -> BoolArray:
+        """Poses more likely inliers than outliers, shape (n,)."""
+        out: BoolArray = self.weights() > 0.5
+        return out
