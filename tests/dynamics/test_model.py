@@ -6,6 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from dofscout.dynamics import log_likelihood, simulate, simulate_one, synthetic_series
+from dofscout.dynamics.model import BOUNCE_KINDS, bounce_kinds
 from dofscout.errors import ConfigError
 
 DT = 1.0 / 30.0
@@ -90,3 +91,28 @@ def test_synthetic_series_validates_and_adds_noise():
     assert np.std(obs - truth) == pytest.approx(0.002, rel=0.15)
     with pytest.raises(ConfigError):
         synthetic_series(0.3, 0.1, 1.0, p0=0.2, v0=1.0, n=10, dt=DT, noise_sd=0.0, rng=rng)
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    lower=st.floats(-1.0, -0.01),
+    width=st.floats(0.02, 1.5),
+    frac=st.floats(0.0, 1.0),
+    v0=st.floats(-3.0, 3.0),
+    friction=st.floats(0.0, 5.0),
+    n=st.integers(2, 120),
+    substeps=st.integers(1, 8),
+)
+def test_bounce_kinds_are_the_limits_the_free_path_would_pass(  # noqa: PLR0917  # one argument per strategy
+    lower, width, frac, v0, friction, n, substeps
+):
+    # A path reflects off U exactly when the same path without U passes it.
+    upper = lower + width
+    row = np.array([[lower, upper, friction, lower + frac * width, v0]])
+    free_up, free_lo = row.copy(), row.copy()
+    free_up[0, 1], free_lo[0, 0] = np.inf, -np.inf
+    passes_up = simulate(free_up, n, DT, substeps=substeps).max() > upper
+    passes_lo = simulate(free_lo, n, DT, substeps=substeps).min() < lower
+    kind = bounce_kinds(row, n, DT, substeps=substeps)[0]
+    assert kind == int(passes_lo) + 2 * int(passes_up)
+    assert BOUNCE_KINDS[kind] in ("none", "lower", "upper", "both")

@@ -9,7 +9,7 @@ __all__ = ["PAPER_LIKE_CONFIG", "InferenceConfig"]
 
 @dataclass(frozen=True)
 class InferenceConfig:
-    """Settings of :func:`infer`; the defaults take about 0.2–0.4 s per series.
+    """Settings of :func:`infer`; the defaults take about 0.3–0.7 s per series.
 
     Attributes:
         n_walkers: ensemble size (even, >= 12).

@@ -11,8 +11,9 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.dynamics.model import _sse
+from dofscout.dynamics.model import _sse, _sse_kind
 from dofscout.dynamics.priors import GaussianPrior, ThetaPrior
+from dofscout.errors import ConfigError
 
 __all__ = ["LogPosterior"]
 
@@ -23,7 +24,7 @@ _GAUSSIAN = 1
 
 
 @nb.njit(cache=True)
-def _log_posterior(  # noqa: PLR0917  # a compiled kernel takes flat arguments
+def _log_posterior(  # noqa: PLR0912, PLR0917  # a compiled kernel: flat arguments, one loop
     x: FloatArray,
     obs: FloatArray,
     dt: float,
@@ -32,6 +33,7 @@ def _log_posterior(  # noqa: PLR0917  # a compiled kernel takes flat arguments
     vec: FloatArray,
     mat: FloatArray,
     hyper: FloatArray,
+    bounce_kind: int,
 ) -> FloatArray:
     m = x.shape[0]
     tau = dt / substeps
@@ -69,7 +71,13 @@ def _log_posterior(  # noqa: PLR0917  # a compiled kernel takes flat arguments
                     quad += d[j] * mat[j, k] * d[k]
             lp = -0.5 * quad
         lp -= 0.5 * ((p - p0_mean) / p0_sd) ** 2 + 0.5 * ((v - v0_mean) / v0_sd) ** 2
-        sse, count = _sse(obs, p, v, f, lo, hi, tau, substeps)
+        if bounce_kind < 0:
+            sse, count = _sse(obs, p, v, f, lo, hi, tau, substeps)
+        else:
+            sse, count, kind_i = _sse_kind(obs, p, v, f, lo, hi, tau, substeps)
+            if kind_i != bounce_kind:
+                out[i] = -np.inf
+                continue
         out[i] = lp - 0.5 * sse / (sigma * sigma) - count * (np.log(sigma) + half_log_2pi)
     return out
 
@@ -91,6 +99,10 @@ class LogPosterior:
         noise_hi: upper end.
         sigma_hat: robust estimate of the noise sd from the data [rad or m],
             used only to scale the search and the initial walkers.
+        bounce_kind: ``-1`` for the whole posterior, or a code of
+            :data:`~dofscout.dynamics.model.BOUNCE_KINDS` (0 none, 1 lower,
+            2 upper, 3 both) for the posterior times the indicator that the
+            path reflects off just those limits (−inf elsewhere).
     """
 
     obs: FloatArray
@@ -104,8 +116,13 @@ class LogPosterior:
     noise_lo: float
     noise_hi: float
     sigma_hat: float
+    bounce_kind: int = -1
 
     def __post_init__(self) -> None:
+        if self.bounce_kind not in (-1, 0, 1, 2, 3):
+            raise ConfigError(
+                f"LogPosterior.bounce_kind: {self.bounce_kind!r}; allowed -1 (any), 0, 1, 2, 3"
+            )
         if isinstance(self.prior, GaussianPrior):
             kind, vec = _GAUSSIAN, self.prior.mean
             mat = np.linalg.inv(self.prior.cov)
@@ -127,6 +144,7 @@ class LogPosterior:
                 np.ascontiguousarray(vec, dtype=np.float64),
                 np.ascontiguousarray(mat, dtype=np.float64),
                 hyper,
+                int(self.bounce_kind),
             ),
         )
 

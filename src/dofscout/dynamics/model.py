@@ -32,33 +32,52 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["log_likelihood", "simulate", "simulate_one"]
+__all__ = ["BOUNCE_KINDS", "bounce_kinds", "log_likelihood", "simulate", "simulate_one"]
+
+#: Names of the kinds of bounce, indexed by :func:`bounce_kinds`' code.
+BOUNCE_KINDS: tuple[str, ...] = ("none", "lower", "upper", "both")
 
 FloatArray = NDArray[np.float64]
 
 
 @nb.njit(cache=True, inline="always")
-def _step(  # noqa: PLR0917  # a compiled kernel: scalars are cheaper than a packed tuple
+def _step_flagged(  # noqa: PLR0917  # a compiled kernel: scalars are cheaper than a packed tuple
     p: float, v: float, f: float, lo: float, hi: float, dt: float
-) -> tuple[float, float]:
-    """One Euler step with Coulomb friction and elastic reflection at the limits."""
+) -> tuple[float, float, int]:
+    """One Euler step with Coulomb friction and elastic reflection at the limits.
+
+    Returns ``(p, v, bounced)``: ``bounced`` has bit 0 set if the step
+    reflected off the lower limit, bit 1 if off the upper one.
+    """
     p_new = p + v * dt
     speed2 = v * v - 2.0 * f * abs(v) * dt
     speed = np.sqrt(speed2) if speed2 > 0.0 else 0.0
     direction = 1.0 if v >= 0.0 else -1.0
+    bounced = 0
     # A path that leaves [lo, hi] is folded back in; the loop covers the rare
     # step longer than the whole range (a huge velocity or a tiny range).
     for _ in range(8):
         if p_new > hi:
             p_new = 2.0 * hi - p_new
             direction = -1.0
+            bounced |= 2
         elif p_new < lo:
             p_new = 2.0 * lo - p_new
             direction = 1.0
+            bounced |= 1
         else:
             break
     p_new = min(max(p_new, lo), hi)
-    return p_new, direction * speed
+    return p_new, direction * speed, bounced
+
+
+@nb.njit(cache=True, inline="always")
+def _step(  # noqa: PLR0917  # see _step_flagged
+    p: float, v: float, f: float, lo: float, hi: float, dt: float
+) -> tuple[float, float]:
+    """One Euler step with Coulomb friction and elastic reflection at the limits."""
+    p_new, v_new, _ = _step_flagged(p, v, f, lo, hi, dt)
+    return p_new, v_new
 
 
 @nb.njit(cache=True, inline="always")
@@ -87,6 +106,43 @@ def _sse(  # noqa: PLR0917  # see _step
             count += 1
         p, v = _advance(p, v, f, lo, hi, tau, substeps)
     return sse, count
+
+
+@nb.njit(cache=True, inline="always")
+def _sse_kind(  # noqa: PLR0917  # see _step
+    obs: FloatArray, p: float, v: float, f: float, lo: float, hi: float, tau: float, substeps: int
+) -> tuple[float, int, int]:
+    """As :func:`_sse`, plus the path's kind of bounce (see :func:`bounce_kinds`)."""
+    sse = 0.0
+    count = 0
+    kind = 0
+    n = obs.shape[0]
+    for t in range(n):
+        o = obs[t]
+        if not np.isnan(o):
+            r = o - p
+            sse += r * r
+            count += 1
+        if t < n - 1:
+            for _ in range(substeps):
+                p, v, bounced = _step_flagged(p, v, f, lo, hi, tau)
+                kind |= bounced
+    return sse, count, kind
+
+
+@nb.njit(cache=True)
+def _bounce_kinds(params: FloatArray, n: int, dt: float, substeps: int) -> NDArray[np.intp]:
+    m = params.shape[0]
+    tau = dt / substeps
+    out = np.zeros(m, dtype=np.intp)
+    for i in range(m):
+        p, v = params[i, 3], params[i, 4]
+        kind = 0
+        for _ in range((n - 1) * substeps):
+            p, v, bounced = _step_flagged(p, v, params[i, 2], params[i, 0], params[i, 1], tau)
+            kind |= bounced
+        out[i] = kind
+    return out
 
 
 @nb.njit(cache=True)
@@ -179,3 +235,22 @@ def log_likelihood(
     arr = np.ascontiguousarray(params, dtype=np.float64)
     o = np.ascontiguousarray(obs, dtype=np.float64)
     return np.asarray(_log_likelihood(arr, o, float(dt), max(int(substeps), 1)))
+
+
+def bounce_kinds(params: FloatArray, n: int, dt: float, *, substeps: int = 1) -> NDArray[np.intp]:
+    """Which limits each path reflects off over its ``n`` samples.
+
+    Args:
+        params: shape (m, 5) or more columns, rows ``(L, U, F, p0, v0, ...)``
+            as in :func:`simulate`.
+        n: number of samples; the steps after the last one do not count.
+        dt: sample interval [s].
+        substeps: model steps per sample.
+
+    Returns:
+        shape (m,), codes into :data:`BOUNCE_KINDS`: 0 none, 1 the lower limit
+        only, 2 the upper only, 3 both. A path reflects off ``U`` exactly when
+        the same path without ``U`` would pass it (the two agree until then).
+    """
+    arr = np.ascontiguousarray(params, dtype=np.float64)
+    return np.asarray(_bounce_kinds(arr, int(n), float(dt), max(int(substeps), 1)))

@@ -10,7 +10,7 @@ from dofscout.dynamics.model import simulate
 from dofscout.dynamics.priors import GaussianPrior
 from dofscout.errors import ConfigError
 
-__all__ = ["QUANTILE_LEVELS", "DynamicsPosterior", "summarize"]
+__all__ = ["QUANTILE_LEVELS", "DynamicsPosterior", "summarize", "summarize_mixture"]
 
 FloatArray = NDArray[np.float64]
 
@@ -137,6 +137,100 @@ def summarize(
         ess_min=float(ess.min()),
         r_hat=float(np.nanmax(r_hat)) if np.any(np.isfinite(r_hat)) else float("nan"),
         limit_hit_prob=limit_hit_prob,
+        n_obs=n_obs,
+        dt=dt,
+        substeps=substeps,
+        seconds=seconds,
+    )
+
+
+def _shares(weights: FloatArray, total: int) -> NDArray[np.intp]:
+    """Largest-remainder split of ``total`` draws by ``weights`` (which sum to 1)."""
+    raw = np.asarray(weights, dtype=np.float64) * total
+    counts = np.floor(raw).astype(np.intp)
+    order = np.argsort(-(raw - counts), kind="stable")
+    counts[order[: total - int(counts.sum())]] += 1
+    return counts
+
+
+def summarize_mixture(  # noqa: PLR0913  # the mixture's parts, all needed
+    *,
+    chains: list[FloatArray],
+    weights: FloatArray,
+    kinds: NDArray[np.intp],
+    acceptances: FloatArray,
+    ess: list[FloatArray] | None = None,
+    map_params: FloatArray,
+    n_obs: int,
+    dt: float,
+    substeps: int,
+    seconds: float,
+) -> DynamicsPosterior:
+    """Build a :class:`DynamicsPosterior` from the chains of several kinds of bounce.
+
+    Each chain samples the posterior restricted to one kind; the mixture
+    takes from chain ``k`` a share ``weights[k]`` of the draws (largest
+    remainder, spread evenly over the chain), which is the whole posterior
+    when the weights are the kinds' evidence shares. With one chain it is
+    :func:`summarize` of that chain.
+
+    Args:
+        chains: each shape (steps, walkers, 6), all the same shape.
+        weights: shape (k,), the kinds' posterior probabilities (sum 1).
+        kinds: shape (k,), their codes in
+            :data:`~dofscout.dynamics.model.BOUNCE_KINDS`.
+        acceptances: shape (k,), mean acceptance of each chain.
+        ess: each shape (3,), the chains' effective sample sizes of θ if
+            already computed; ``None`` computes them.
+        map_params: shape (6,).
+        n_obs: finite samples used.
+        dt: sample interval [s].
+        substeps: model steps per sample.
+        seconds: wall time so far [s].
+
+    Returns:
+        The posterior; ``ess`` is that of the mixture's mean, ``Σ w²·var/ess``
+        of the chains against the mixture's variance; ``r_hat`` the largest
+        over the chains that contribute draws; ``limit_hit_prob`` the shares
+        of the kinds that reach each limit.
+    """
+    total = chains[0].shape[0] * chains[0].shape[1]
+    counts = _shares(weights, total)
+    used = [k for k in range(len(chains)) if counts[k] > 0]
+    parts = []
+    for k in used:
+        flat = chains[k].reshape(total, -1)
+        parts.append(flat[np.linspace(0, total - 1, counts[k]).round().astype(np.intp)])
+    draws = np.vstack(parts)
+    theta = np.ascontiguousarray(draws[:, :3])
+    share = counts[used] / total
+    var_of_mean = np.zeros(3)
+    r_hats = []
+    for s, k in zip(share, used, strict=True):
+        chain = chains[k][:, :, :3]
+        ess_k = effective_sample_size(chain) if ess is None else ess[k]
+        var_of_mean += s**2 * chain.reshape(total, 3).var(axis=0) / ess_k
+        r_hats.append(split_r_hat(chain))
+    var_mix = theta.var(axis=0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ess_mix = np.where(var_of_mean > 0, var_mix / var_of_mean, float(total))
+    ess_mix = np.minimum(ess_mix, float(total))
+    r_hat = np.concatenate(r_hats)
+    code = np.asarray(kinds)[used]
+    return DynamicsPosterior(
+        samples=theta,
+        nuisance_samples=np.ascontiguousarray(draws[:, 3:6]),
+        mean=theta.mean(axis=0),
+        cov=np.atleast_2d(np.cov(theta, rowvar=False)),
+        quantiles=np.asarray(np.quantile(theta, QUANTILE_LEVELS, axis=0)),
+        map_params=map_params,
+        acceptance=float(np.sum(share * np.asarray(acceptances)[used])),
+        ess=ess_mix,
+        ess_min=float(ess_mix.min()),
+        r_hat=float(np.nanmax(r_hat)) if np.any(np.isfinite(r_hat)) else float("nan"),
+        limit_hit_prob=np.array(
+            [float(np.sum(share * (code & 1 > 0))), float(np.sum(share * (code & 2 > 0)))]
+        ),
         n_obs=n_obs,
         dt=dt,
         substeps=substeps,

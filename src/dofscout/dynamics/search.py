@@ -7,25 +7,43 @@ the path would reach without it (``M_up − U``, ``L − m_lo``), so a child tha
 changes F or v0 keeps its bounce, and an unreached limit by its value. A
 population of candidates covering both descriptions for each limit evolves
 for a few generations (the noise sd profiled out, so that a bad path is not
-rescued by a large σ), and Nelder–Mead polishes the best.
+rescued by a large σ), and Nelder–Mead (:mod:`~dofscout.dynamics.polish`)
+polishes the best of each group.
+
+Two things keep the right number of bounces in reach. A share of the
+candidates take F and |v0| from the series' speed profile
+(:mod:`~dofscout.dynamics.speed_profile`), which fixes the distance
+travelled; drawn at random, and v0 from the first difference, they missed
+the truth's mode by 190 nats on a drawer that bounced off U before its second
+sample. And candidates with both limits placed by value near the data breed
+apart by the limits they reach, so that a path reaching one limit does not
+crowd out, within a generation, a harder one reaching both.
 """
 
 from dataclasses import dataclass, replace
 
-import numba as nb
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import minimize
 
 from dofscout.dynamics.config import InferenceConfig
 from dofscout.dynamics.logpost import LogPosterior
-from dofscout.dynamics.model import _advance, log_likelihood, simulate
+from dofscout.dynamics.model import bounce_kinds, log_likelihood, simulate
+from dofscout.dynamics.polish import polish_in_class, polish_row
+from dofscout.dynamics.speed_profile import speed_line
 from dofscout.errors import InferenceError
 
 __all__ = ["find_map", "find_modes", "free_extremes", "limit_hits"]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
+
+# Share of the first candidates whose (F, v0) are seeded from the speed line.
+_SEEDED_SHARE = 0.3
+# Kinds of bounce returned: at most this many, none further below the best [nats].
+_MAX_MODES = 3
+_MODE_WINDOW = 50.0
+# Candidates of each breeding group that are polished.
+_STARTS_PER_GROUP = 3
 
 
 def free_extremes(
@@ -54,9 +72,13 @@ def free_extremes(
 
 
 def limit_hits(params: FloatArray, n: int, dt: float, substeps: int) -> tuple[BoolArray, BoolArray]:
-    """Whether each row's path reaches its lower and its upper limit; shapes (m,)."""
-    m_lo, m_up = free_extremes(params, n, dt, substeps)
-    return np.asarray(m_lo < params[:, 0]), np.asarray(m_up > params[:, 1])
+    """Whether each row's path reaches its lower and its upper limit; shapes (m,).
+
+    The path reaches ``U`` iff its free extreme passes it (see
+    :func:`free_extremes`), i.e. iff it reflects off ``U`` (:func:`bounce_kinds`).
+    """
+    kind = bounce_kinds(params, n, dt, substeps=substeps)
+    return np.asarray(kind & 1 > 0), np.asarray(kind & 2 > 0)
 
 
 @dataclass
@@ -128,60 +150,37 @@ def _place_limits(post: LogPosterior, pop: _Population) -> None:
     )
 
 
-@nb.njit(cache=True)
-def _free_extreme(  # noqa: PLR0917  # a compiled kernel takes flat arguments
-    lo: float, hi: float, f: float, p: float, v: float, n: int, tau: float, substeps: int
-) -> tuple[float, float]:
-    """(min, max) over the samples of one path."""
-    p_min, p_max = p, p
-    for _ in range(n - 1):
-        p, v = _advance(p, v, f, lo, hi, tau, substeps)
-        p_min = min(p_min, p)
-        p_max = max(p_max, p)
-    return p_min, p_max
+def _describe_by_gaps(post: LogPosterior, pop: _Population, idx: NDArray[np.intp]) -> None:
+    """Describe the limits a direct candidate reaches by their gaps (in place; see ``_place``).
 
-
-@nb.njit(cache=True)
-def _class_row(  # noqa: PLR0917  # a compiled kernel takes flat arguments
-    z: FloatArray,
-    hit_lo: bool,
-    hit_up: bool,
-    obs: FloatArray,
-    dt: float,
-    substeps: int,
-    noise_lo: float,
-    noise_hi: float,
-) -> FloatArray:
-    """The row (L, U, F, p0, v0, σ) of class coordinates ``z``, σ profiled; see ``_place``."""
-    n = obs.shape[0]
-    tau = dt / substeps
-    lo, hi, f, p0, v0 = z[0], z[1], abs(z[2]), z[3], z[4]
-    if hit_lo:
-        lo = -np.inf
-    if hit_up:
-        hi = np.inf
-    up_first = v0 >= 0
-    first_lo, first_hi = (-np.inf, np.inf)
-    if up_first and hit_up:
-        hi = _free_extreme(-np.inf, np.inf, f, p0, v0, n, tau, substeps)[1] - np.exp(z[1])
-        first_hi = hi
-    if not up_first and hit_lo:
-        lo = _free_extreme(-np.inf, np.inf, f, p0, v0, n, tau, substeps)[0] + np.exp(z[0])
-        first_lo = lo
-    if up_first and hit_lo:
-        lo = _free_extreme(-np.inf, first_hi, f, p0, v0, n, tau, substeps)[0] + np.exp(z[0])
-    if not up_first and hit_up:
-        hi = _free_extreme(first_lo, np.inf, f, p0, v0, n, tau, substeps)[1] - np.exp(z[1])
-    # Profile σ: its best value for this path.
-    p, v = p0, v0
-    sse, count = 0.0, 0
-    for t in range(n):
-        if not np.isnan(obs[t]):
-            sse += (obs[t] - p) ** 2
-            count += 1
-        p, v = _advance(p, v, f, lo, hi, tau, substeps)
-    sigma = min(max(np.sqrt(sse / max(count, 1)), noise_lo), noise_hi)
-    return np.array([lo, hi, f, p0, v0, sigma])
+    Polished by value, a candidate that just reaches a limit slides off it
+    (a drawer's last, small bounce off U was polished into a path that stops
+    short of U, 15 nats worse); by its gap the bounce stays.
+    """
+    idx = idx[pop.direct[idx]]
+    if idx.size == 0:
+        return
+    x = pop.x[idx]
+    n, dt, k = post.obs.shape[0], post.dt, post.substeps
+    kind = bounce_kinds(x, n, dt, substeps=k)
+    hit_lo, hit_up = kind & 1 > 0, kind & 2 > 0
+    up_first = x[:, 4] >= 0
+    free = np.array(x[:, :5])
+    free[:, 0], free[:, 1] = -np.inf, np.inf
+    path = simulate(free, n, dt, substeps=k)
+    gap_lo, gap_up = pop.gap_lo[idx].copy(), pop.gap_up[idx].copy()
+    first_up, first_lo = hit_up & up_first, hit_lo & ~up_first
+    gap_up[first_up] = path[first_up].max(axis=1) - x[first_up, 1]
+    gap_lo[first_lo] = x[first_lo, 0] - path[first_lo].min(axis=1)
+    bounced = free.copy()
+    bounced[first_up, 1] = x[first_up, 1]
+    bounced[first_lo, 0] = x[first_lo, 0]
+    path = simulate(bounced, n, dt, substeps=k)
+    second_lo, second_up = hit_lo & up_first, hit_up & ~up_first
+    gap_lo[second_lo] = x[second_lo, 0] - path[second_lo].min(axis=1)
+    gap_up[second_up] = path[second_up].max(axis=1) - x[second_up, 1]
+    pop.hit_lo[idx], pop.hit_up[idx] = hit_lo, hit_up
+    pop.gap_lo[idx], pop.gap_up[idx] = gap_lo, gap_up
 
 
 def _polish_class(post: LogPosterior, pop: _Population, i: int, maxfev: int) -> FloatArray:
@@ -196,13 +195,6 @@ def _polish_class(post: LogPosterior, pop: _Population, i: int, maxfev: int) -> 
         z0[0] = np.log(max(pop.gap_lo[i], 1e-9))
     if hit_up:
         z0[1] = np.log(max(pop.gap_up[i], 1e-9))
-    fixed = (post.obs, post.dt, post.substeps, post.noise_lo, post.noise_hi)
-
-    def neg(z: FloatArray) -> float:
-        row = _class_row(z, hit_lo, hit_up, *fixed)
-        value = float(post(row[None, :])[0])
-        return -value if np.isfinite(value) else 1e300
-
     s = post.sigma_hat
     steps = np.array(
         [
@@ -213,15 +205,7 @@ def _polish_class(post: LogPosterior, pop: _Population, i: int, maxfev: int) -> 
             2 * s / post.dt,
         ]
     )
-    simplex = np.vstack([z0, z0 + np.diag(steps)])
-    res = minimize(
-        neg,
-        z0,
-        method="Nelder-Mead",
-        options={"initial_simplex": simplex, "maxfev": maxfev, "xatol": 1e-9},
-    )
-    z = res.x if res.fun < neg(z0) else z0
-    return np.asarray(_class_row(np.asarray(z, dtype=np.float64), hit_lo, hit_up, *fixed))
+    return polish_in_class(post, z0, steps, hit_lo=hit_lo, hit_up=hit_up, maxfev=maxfev)
 
 
 def _initial(post: LogPosterior, rng: np.random.Generator, n: int) -> _Population:
@@ -247,6 +231,7 @@ def _initial(post: LogPosterior, rng: np.random.Generator, n: int) -> _Populatio
     v0 = post.v0_mean + np.sqrt(2.0) * s / post.dt * rng.standard_normal(n)
     x = np.column_stack([lower, upper, friction, p0, v0, np.full(n, s)])
     x = np.where(np.isnan(x), np.nanmedian(x, axis=0), x)
+    _seed_from_speed_line(post, x, rng)
     diffs = np.abs(np.diff(obs))
     diffs = diffs[np.isfinite(diffs)]
     step = (float(diffs.max()) if diffs.size else 0.0) + s
@@ -261,6 +246,30 @@ def _initial(post: LogPosterior, rng: np.random.Generator, n: int) -> _Populatio
     pop = _Population(x, hit_lo, hit_up, gaps[0], gaps[1], direct)
     _place_limits(post, pop)
     return pop
+
+
+def _seed_from_speed_line(post: LogPosterior, x: FloatArray, rng: np.random.Generator) -> None:
+    """Put a share of the candidates' (F, v0) near the data's speed line (in place).
+
+    The line (:func:`~dofscout.dynamics.speed_profile.speed_line`) fixes the
+    distance travelled, and so the number of bounces, where a random F and a
+    v0 near the first difference rarely do. A quarter of the seeded ones start
+    the other way: a joint that bounces before the second sample moves away
+    from the first difference's direction.
+    """
+    line = speed_line(post.obs, post.dt, post.sigma_hat)
+    if line is None or not line[0] > 0:
+        return
+    speed, friction = line
+    n = x.shape[0]
+    seeded = np.asarray(rng.random(n) < _SEEDED_SHARE)
+    k = int(seeded.sum())
+    heading = 1.0 if post.v0_mean >= 0 else -1.0
+    heading_k = np.where(rng.random(k) < 0.75, heading, -heading)
+    x[seeded, 4] = heading_k * speed * np.exp(0.05 * rng.standard_normal(k))
+    # A line that barely slopes says only that F is small next to |v0|/duration.
+    floor = 0.05 * speed / (post.obs.shape[0] * post.dt)
+    x[seeded, 2] = max(friction, floor) * np.exp(0.15 * rng.standard_normal(k))
 
 
 def _profiled(post: LogPosterior, x: FloatArray) -> FloatArray:
@@ -296,10 +305,17 @@ def _concat(*parts: _Population) -> _Population:
     )
 
 
-def _groups(pop: _Population) -> list[NDArray[np.intp]]:
-    """Indices of each non-empty bounce kind."""
+def _group_codes(post: LogPosterior, pop: _Population) -> NDArray[np.intp]:
+    """Breeding groups: 0–3 the kinds placed by gap, 4–7 direct ones by the limits they reach.
+
+    A direct candidate (both limits by value) may reach one limit or both;
+    grouped together, the kind that is easier to fit crowds out the other
+    within a generation (a drawer bouncing off both limits was found as one
+    bouncing off the lower only, 15 nats worse, in 4 searches of 10).
+    """
     kind = pop.kind
-    return [np.flatnonzero(kind == k) for k in range(5) if np.any(kind == k)]
+    reach = bounce_kinds(pop.x, post.obs.shape[0], post.dt, substeps=post.substeps)
+    return np.asarray(np.where(pop.direct, 4 + reach, kind))
 
 
 def find_modes(
@@ -313,8 +329,11 @@ def find_modes(
         config: search sizes; ``None`` for the defaults.
 
     Returns:
-        shape (k, 6), rows (L, U, F, p0, v0, σ), best first, ``k`` 1 or 2:
-        the two most probable kinds, less any more than 50 nats below the best.
+        shape (k, 6), rows (L, U, F, p0, v0, σ), best first, ``k`` 1 to 3:
+        the best point of each of the three most probable kinds of bounce
+        (each row reflects off other limits, see
+        :func:`~dofscout.dynamics.model.bounce_kinds`), less any more than 50
+        nats below the best.
 
     Raises:
         InferenceError: no candidate inside the prior's support.
@@ -332,52 +351,93 @@ def find_modes(
             "prior's support (check the limits' prior against the observed range)"
         )
     per_class = max(n // 100, 4)
+    group = _group_codes(post, pop)
     for _ in range(cfg.n_rounds):
         # The best of each kind of bounce survive and breed apart, so that a
         # kind whose ridge is hard to find is not lost to an easier, worse one
         # in the first generation.
-        kind = pop.kind
-        keep = [np.flatnonzero(kind == k)[np.argsort(-lp[kind == k])[:per_class]] for k in range(5)]
-        elite = pop.take(np.concatenate(keep))
-        kids = _concat(*(_children(elite.take(idx), rng, n // 5) for idx in _groups(elite)))
+        keep = np.concatenate(
+            [np.flatnonzero(group == g)[np.argsort(-lp[group == g])[:per_class]] for g in range(8)]
+        )
+        elite, elite_group = pop.take(keep), group[keep]
+        present = [g for g in range(8) if np.any(elite_group == g)]
+        # The direct candidates' share is split among the kinds they reach.
+        n_direct = max(sum(g >= 4 for g in present), 1)
+        kids = _concat(
+            *(
+                _children(
+                    elite.take(np.flatnonzero(elite_group == g)),
+                    rng,
+                    n // 5 if g < 4 else max(n // (5 * n_direct), per_class),
+                )
+                for g in present
+            )
+        )
         _place_limits(post, kids)
         pop = _concat(elite, kids)
         lp = _profiled(post, pop.x)
-    kind = pop.kind
+        group = _group_codes(post, pop)
+    # The best of each group, and the best few of the two leading groups: a
+    # group's best may sit one bounce off the right path.
+    present = [g for g in range(8) if np.any((group == g) & np.isfinite(lp))]
+    leading = sorted(present, key=lambda g: -np.max(lp[group == g]))[:2]
     starts = [
-        int(np.flatnonzero(kind == k)[np.argmax(lp[kind == k])])
-        for k in range(5)
-        if np.any((kind == k) & np.isfinite(lp))
+        int(i)
+        for g in present
+        for i in np.flatnonzero(group == g)[
+            np.argsort(-lp[group == g])[: _STARTS_PER_GROUP if g in leading else 1]
+        ]
+        if np.isfinite(lp[i])
     ]
-    rows = np.asarray([_polish_class(post, pop, i, cfg.n_polish) for i in starts])
+    # A direct candidate that reaches a limit is polished twice: by value (it
+    # may move to a better number of bounces) and by gap (it keeps its bounce).
+    by_value = [_polish_class(post, pop, i, cfg.n_polish) for i in starts]
+    reaching = [i for i in starts if pop.direct[i] and group[i] > 4]
+    _describe_by_gaps(post, pop, np.asarray(reaching, dtype=np.intp))
+    rows = np.asarray(by_value + [_polish_class(post, pop, i, cfg.n_polish) for i in reaching])
     lp_rows = _profiled(full, rows)
-    # The full-model polish (slower) only for the two best kinds.
-    keep_rows = np.argsort(-lp_rows)[:2]
-    keep_rows = keep_rows[lp_rows[keep_rows] >= lp_rows.max() - 50.0]
-    polished = [_polish(full, rows[i], cfg.n_polish) for i in keep_rows]
-    out = np.asarray(polished)
-    return np.asarray(out[np.argsort(-full(out))])
+    # Breeding groups are not kinds of bounce (a "direct" candidate may reach
+    # either limit): sort the polished rows by the limits they reflect off.
+    kinds = bounce_kinds(rows, full.obs.shape[0], full.dt, substeps=full.substeps)
+    order = np.argsort(-lp_rows)
+    order = order[
+        np.isfinite(lp_rows[order]) & (lp_rows[order] >= lp_rows[order[0]] - _MODE_WINDOW)
+    ]
+    # The best kind's runner-up too (another breeding group's take on it): the
+    # polish of a many-bounce path often stops short, and two starts help.
+    first = [int(i) for i in order[kinds[order] == kinds[order[0]]][:2]]
+    others = [int(order[kinds[order] == k][0]) for k in range(4) if np.any(kinds[order] == k)]
+    others = [i for i in others if kinds[i] != kinds[order[0]]][: _MAX_MODES - 1]
+    # The full-model polish (slower). It may carry a row into another kind
+    # (a stop just short of a limit becomes a graze): the unpolished row then
+    # still stands for its own kind.
+    picked = first + others
+    polished = np.asarray([_polish(full, rows[i], cfg.n_polish) for i in picked])
+    cand = np.vstack([polished, rows[picked]])
+    lp_cand = full(cand)
+    kinds_cand = bounce_kinds(cand, full.obs.shape[0], full.dt, substeps=full.substeps)
+    out = np.asarray(
+        [
+            cand[np.flatnonzero(kinds_cand == k)[np.argmax(lp_cand[kinds_cand == k])]]
+            for k in range(4)
+            if np.any((kinds_cand == k) & np.isfinite(lp_cand))
+        ]
+    )
+    lp_out = full(out)
+    order = np.argsort(-lp_out)[:_MAX_MODES]
+    return np.asarray(out[order[lp_out[order] >= lp_out[order[0]] - _MODE_WINDOW]])
 
 
 def _polish(post: LogPosterior, x0: FloatArray, maxfev: int) -> FloatArray:
     """Nelder–Mead on all six coordinates of the full model from ``x0``."""
-
-    def neg(x: FloatArray) -> float:
-        value = float(post(x[None, :])[0])
-        return -value if np.isfinite(value) else 1e300
-
     s = post.sigma_hat
     steps = np.array(
         [0.2 * s, 0.2 * s, 0.005 * max(abs(x0[2]), 0.01), 0.2 * s, 0.5 * s / post.dt, 0.05 * s]
     )
-    simplex = np.vstack([x0, x0 + np.diag(steps)])
-    res = minimize(
-        neg,
-        x0,
-        method="Nelder-Mead",
-        options={"initial_simplex": simplex, "maxfev": maxfev, "xatol": 1e-10},
-    )
-    return np.asarray(res.x) if res.fun < neg(x0) else np.asarray(x0)
+    # Nelder–Mead stalls on the thin ridge of a path with many bounces; a
+    # restart from where it stopped, with a fresh simplex, goes on.
+    x1 = polish_row(post, x0, steps, maxfev=maxfev)
+    return polish_row(post, x1, steps, maxfev=maxfev)
 
 
 def find_map(
