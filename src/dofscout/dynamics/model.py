@@ -91,34 +91,21 @@ def _advance(  # noqa: PLR0917  # see _step
 
 
 @nb.njit(cache=True, inline="always")
-def _sse(  # noqa: PLR0917  # see _step
-    obs: FloatArray, p: float, v: float, f: float, lo: float, hi: float, tau: float, substeps: int
-) -> tuple[float, int]:
-    """Squared residuals of the observed samples along one simulated path, and their count."""
-    sse = 0.0
-    count = 0
-    for t in range(obs.shape[0]):
-        o = obs[t]
-        # NaN marks a missing sample; the path is still simulated through it.
-        if not np.isnan(o):
-            r = o - p
-            sse += r * r
-            count += 1
-        p, v = _advance(p, v, f, lo, hi, tau, substeps)
-    return sse, count
-
-
-@nb.njit(cache=True, inline="always")
 def _sse_kind(  # noqa: PLR0917  # see _step
     obs: FloatArray, p: float, v: float, f: float, lo: float, hi: float, tau: float, substeps: int
 ) -> tuple[float, int, int]:
-    """As :func:`_sse`, plus the path's kind of bounce (see :func:`bounce_kinds`)."""
+    """Squared residuals of the observed samples along one path, their count, its kind of bounce.
+
+    The kind is that of :func:`bounce_kinds`: the limits reflected off before
+    the last sample.
+    """
     sse = 0.0
     count = 0
     kind = 0
     n = obs.shape[0]
     for t in range(n):
         o = obs[t]
+        # NaN marks a missing sample; the path is still simulated through it.
         if not np.isnan(o):
             r = o - p
             sse += r * r
@@ -128,6 +115,15 @@ def _sse_kind(  # noqa: PLR0917  # see _step
                 p, v, bounced = _step_flagged(p, v, f, lo, hi, tau)
                 kind |= bounced
     return sse, count, kind
+
+
+@nb.njit(cache=True, inline="always")
+def _sse(  # noqa: PLR0917  # see _step
+    obs: FloatArray, p: float, v: float, f: float, lo: float, hi: float, tau: float, substeps: int
+) -> tuple[float, int]:
+    """Squared residuals of the observed samples along one simulated path, and their count."""
+    sse, count, _ = _sse_kind(obs, p, v, f, lo, hi, tau, substeps)
+    return sse, count
 
 
 @nb.njit(cache=True)

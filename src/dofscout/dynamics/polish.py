@@ -18,8 +18,9 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
+from dofscout.dynamics.gaps import _reference_extremes
 from dofscout.dynamics.logpost import LogPosterior, _log_posterior
-from dofscout.dynamics.model import _advance
+from dofscout.dynamics.model import _sse
 
 __all__ = ["class_row", "polish_in_class", "polish_row"]
 
@@ -32,19 +33,6 @@ _XATOL_ROW = 1e-10
 _FATOL = 1e-4
 # The negative log posterior outside the support.
 _OUTSIDE = 1e300
-
-
-@nb.njit(cache=True)
-def _free_extreme(  # noqa: PLR0917  # a compiled kernel takes flat arguments
-    lo: float, hi: float, f: float, p: float, v: float, n: int, tau: float, substeps: int
-) -> tuple[float, float]:
-    """(min, max) over the samples of one path."""
-    p_min, p_max = p, p
-    for _ in range(n - 1):
-        p, v = _advance(p, v, f, lo, hi, tau, substeps)
-        p_min = min(p_min, p)
-        p_max = max(p_max, p)
-    return p_min, p_max
 
 
 @nb.njit(cache=True)
@@ -61,31 +49,12 @@ def _class_row(  # noqa: PLR0917  # a compiled kernel takes flat arguments
     """The row (L, U, F, p0, v0, σ) of class coordinates ``z``, σ profiled."""
     n = obs.shape[0]
     tau = dt / substeps
-    lo, hi, f, p0, v0 = z[0], z[1], abs(z[2]), z[3], z[4]
-    if hit_lo:
-        lo = -np.inf
-    if hit_up:
-        hi = np.inf
-    up_first = v0 >= 0
-    first_lo, first_hi = (-np.inf, np.inf)
-    if up_first and hit_up:
-        hi = _free_extreme(-np.inf, np.inf, f, p0, v0, n, tau, substeps)[1] - np.exp(z[1])
-        first_hi = hi
-    if not up_first and hit_lo:
-        lo = _free_extreme(-np.inf, np.inf, f, p0, v0, n, tau, substeps)[0] + np.exp(z[0])
-        first_lo = lo
-    if up_first and hit_lo:
-        lo = _free_extreme(-np.inf, first_hi, f, p0, v0, n, tau, substeps)[0] + np.exp(z[0])
-    if not up_first and hit_up:
-        hi = _free_extreme(first_lo, np.inf, f, p0, v0, n, tau, substeps)[1] - np.exp(z[1])
-    # Profile σ: its best value for this path.
-    p, v = p0, v0
-    sse, count = 0.0, 0
-    for t in range(n):
-        if not np.isnan(obs[t]):
-            sse += (obs[t] - p) ** 2
-            count += 1
-        p, v = _advance(p, v, f, lo, hi, tau, substeps)
+    f, p0, v0 = abs(z[2]), z[3], z[4]
+    lo, hi, _, _ = _reference_extremes(
+        -np.inf if hit_lo else z[0], np.inf if hit_up else z[1], f, p0, v0, hit_lo, hit_up,
+        np.exp(z[0]), np.exp(z[1]), n, tau, substeps, True,
+    )  # fmt: skip
+    sse, count = _sse(obs, p0, v0, f, lo, hi, tau, substeps)  # σ profiled: its best value
     sigma = min(max(np.sqrt(sse / max(count, 1)), noise_lo), noise_hi)
     return np.array([lo, hi, f, p0, v0, sigma])
 
@@ -220,6 +189,31 @@ def class_row(post: LogPosterior, z: FloatArray, *, hit_lo: bool, hit_up: bool) 
     )
 
 
+def _polish(  # noqa: PLR0913, PLR0917  # the compiled polish's inputs
+    post: LogPosterior,
+    z0: FloatArray,
+    steps: FloatArray,
+    maxfev: int,
+    xatol: float,
+    in_class: bool,
+    hit_lo: bool,
+    hit_up: bool,
+) -> FloatArray:
+    return np.asarray(
+        _nelder_mead(
+            np.ascontiguousarray(z0, dtype=np.float64),
+            np.ascontiguousarray(steps, dtype=np.float64),
+            int(maxfev),
+            xatol,
+            in_class,
+            hit_lo,
+            hit_up,
+            (float(post.noise_lo), float(post.noise_hi)),
+            _post_args(post),
+        )
+    )
+
+
 def polish_in_class(  # noqa: PLR0913  # the polish's inputs, all needed
     post: LogPosterior,
     z0: FloatArray,
@@ -235,33 +229,9 @@ def polish_in_class(  # noqa: PLR0913  # the polish's inputs, all needed
         shape (6,), the row (L, U, F, p0, v0, σ) of the best point found (or
         of ``z0`` if none is better).
     """
-    return np.asarray(
-        _nelder_mead(
-            np.ascontiguousarray(z0, dtype=np.float64),
-            np.ascontiguousarray(steps, dtype=np.float64),
-            int(maxfev),
-            _XATOL_CLASS,
-            True,
-            hit_lo,
-            hit_up,
-            (float(post.noise_lo), float(post.noise_hi)),
-            _post_args(post),
-        )
-    )
+    return _polish(post, z0, steps, maxfev, _XATOL_CLASS, True, hit_lo, hit_up)
 
 
 def polish_row(post: LogPosterior, x0: FloatArray, steps: FloatArray, *, maxfev: int) -> FloatArray:
     """Nelder–Mead on the six coordinates (L, U, F, p0, v0, σ) from ``x0``; shape (6,)."""
-    return np.asarray(
-        _nelder_mead(
-            np.ascontiguousarray(x0, dtype=np.float64),
-            np.ascontiguousarray(steps, dtype=np.float64),
-            int(maxfev),
-            _XATOL_ROW,
-            False,
-            False,
-            False,
-            (float(post.noise_lo), float(post.noise_hi)),
-            _post_args(post),
-        )
-    )
+    return _polish(post, x0, steps, maxfev, _XATOL_ROW, False, False, False)

@@ -13,8 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from dofscout.dynamics.gaps import gaps_from_limits, limits_from_gaps
 from dofscout.dynamics.logpost import LogPosterior
-from dofscout.dynamics.model import bounce_kinds, log_likelihood, simulate
+from dofscout.dynamics.model import bounce_kinds, log_likelihood
 from dofscout.dynamics.speed_profile import speed_line
 from dofscout.errors import InferenceError
 
@@ -23,11 +24,8 @@ __all__ = [
     "children",
     "concat",
     "describe_by_gaps",
-    "free_extremes",
     "group_codes",
     "initial_population",
-    "limit_hits",
-    "place",
     "place_limits",
     "profiled",
     "seed_from_speed_line",
@@ -38,41 +36,6 @@ BoolArray = NDArray[np.bool_]
 
 # Share of the first candidates whose (F, v0) are seeded from the speed line.
 _SEEDED_SHARE = 0.3
-
-
-def free_extremes(
-    params: FloatArray, n: int, dt: float, substeps: int
-) -> tuple[FloatArray, FloatArray]:
-    """Lowest point of each path without its lower limit, highest without its upper.
-
-    Args:
-        params: shape (m, >= 5), rows (L, U, F, p0, v0, ...).
-        n: number of samples.
-        dt: sample interval [s].
-        substeps: model steps per sample.
-
-    Returns:
-        ``(m_lo, M_up)``, each shape (m,) [rad or m]. The path is unchanged
-        until it first crosses the removed limit, so it reaches ``U`` iff
-        ``M_up > U`` (and ``L`` iff ``m_lo < L``).
-    """
-    free_up = np.array(params[:, :5], dtype=np.float64)
-    free_up[:, 1] = np.inf
-    free_lo = np.array(params[:, :5], dtype=np.float64)
-    free_lo[:, 0] = -np.inf
-    m_lo = simulate(free_lo, n, dt, substeps=substeps).min(axis=1)
-    m_up = simulate(free_up, n, dt, substeps=substeps).max(axis=1)
-    return np.asarray(m_lo), np.asarray(m_up)
-
-
-def limit_hits(params: FloatArray, n: int, dt: float, substeps: int) -> tuple[BoolArray, BoolArray]:
-    """Whether each row's path reaches its lower and its upper limit; shapes (m,).
-
-    The path reaches ``U`` iff its free extreme passes it (see
-    :func:`free_extremes`), i.e. iff it reflects off ``U`` (:func:`bounce_kinds`).
-    """
-    kind = bounce_kinds(params, n, dt, substeps=substeps)
-    return np.asarray(kind & 1 > 0), np.asarray(kind & 2 > 0)
 
 
 @dataclass
@@ -104,50 +67,16 @@ class Population:
         )
 
 
-def place(
-    x: FloatArray,
-    *,
-    hit_lo: BoolArray,
-    hit_up: BoolArray,
-    gap_lo: FloatArray,
-    gap_up: FloatArray,
-    post: LogPosterior,
-) -> None:
-    """Set each reached limit from its gap beyond the path's free extreme (in place).
-
-    Without limits the path is monotone in the direction of v0, so that side's
-    limit is met first: it is placed from the free path, the other one from the
-    path that bounces off the first.
-    """
-    n, dt, k = post.obs.shape[0], post.dt, post.substeps
-    up_first = x[:, 4] >= 0
-    free = np.array(x[:, :5])
-    free[:, 0], free[:, 1] = -np.inf, np.inf
-    path = simulate(free, n, dt, substeps=k)
-    first_up = hit_up & up_first
-    first_lo = hit_lo & ~up_first
-    x[first_up, 1] = path[first_up].max(axis=1) - gap_up[first_up]
-    x[first_lo, 0] = path[first_lo].min(axis=1) + gap_lo[first_lo]
-    second_lo = hit_lo & up_first
-    second_up = hit_up & ~up_first
-    if np.any(second_lo | second_up):
-        bounced = free.copy()
-        bounced[first_up, 1] = x[first_up, 1]
-        bounced[first_lo, 0] = x[first_lo, 0]
-        path = simulate(bounced, n, dt, substeps=k)
-        x[second_lo, 0] = path[second_lo].min(axis=1) + gap_lo[second_lo]
-        x[second_up, 1] = path[second_up].max(axis=1) - gap_up[second_up]
-
-
 def place_limits(post: LogPosterior, pop: Population) -> None:
-    """Set every candidate's limits from its description (in place; see :func:`place`)."""
-    place(
-        pop.x, hit_lo=pop.hit_lo, hit_up=pop.hit_up, gap_lo=pop.gap_lo, gap_up=pop.gap_up, post=post
-    )
+    """Set every candidate's reached limits from their gaps (in place; see :mod:`.gaps`)."""
+    limits_from_gaps(
+        pop.x, hit_lo=pop.hit_lo, hit_up=pop.hit_up, gap_lo=pop.gap_lo, gap_up=pop.gap_up,
+        n=post.obs.shape[0], dt=post.dt, substeps=post.substeps,
+    )  # fmt: skip
 
 
 def describe_by_gaps(post: LogPosterior, pop: Population, idx: NDArray[np.intp]) -> None:
-    """Describe the limits a direct candidate reaches by their gaps (in place; see ``place``).
+    """Describe the limits a direct candidate reaches by their gaps (in place).
 
     Polished by value, a candidate that just reaches a limit slides off it
     (a drawer's last, small bounce off U was polished into a path that stops
@@ -157,24 +86,14 @@ def describe_by_gaps(post: LogPosterior, pop: Population, idx: NDArray[np.intp])
     if idx.size == 0:
         return
     x = pop.x[idx]
-    n, dt, k = post.obs.shape[0], post.dt, post.substeps
-    kind = bounce_kinds(x, n, dt, substeps=k)
+    n = post.obs.shape[0]
+    kind = bounce_kinds(x, n, post.dt, substeps=post.substeps)
     hit_lo, hit_up = kind & 1 > 0, kind & 2 > 0
-    up_first = x[:, 4] >= 0
-    free = np.array(x[:, :5])
-    free[:, 0], free[:, 1] = -np.inf, np.inf
-    path = simulate(free, n, dt, substeps=k)
     gap_lo, gap_up = pop.gap_lo[idx].copy(), pop.gap_up[idx].copy()
-    first_up, first_lo = hit_up & up_first, hit_lo & ~up_first
-    gap_up[first_up] = path[first_up].max(axis=1) - x[first_up, 1]
-    gap_lo[first_lo] = x[first_lo, 0] - path[first_lo].min(axis=1)
-    bounced = free.copy()
-    bounced[first_up, 1] = x[first_up, 1]
-    bounced[first_lo, 0] = x[first_lo, 0]
-    path = simulate(bounced, n, dt, substeps=k)
-    second_lo, second_up = hit_lo & up_first, hit_up & ~up_first
-    gap_lo[second_lo] = x[second_lo, 0] - path[second_lo].min(axis=1)
-    gap_up[second_up] = path[second_up].max(axis=1) - x[second_up, 1]
+    gaps_from_limits(
+        x, hit_lo=hit_lo, hit_up=hit_up, gap_lo=gap_lo, gap_up=gap_up, n=n, dt=post.dt,
+        substeps=post.substeps,
+    )  # fmt: skip
     pop.hit_lo[idx], pop.hit_up[idx] = hit_lo, hit_up
     pop.gap_lo[idx], pop.gap_up[idx] = gap_lo, gap_up
 

@@ -121,13 +121,38 @@ def summarize(
         substeps: model steps per sample.
         seconds: wall time so far [s].
     """
-    flat = chain.reshape(-1, chain.shape[-1])
-    theta = np.ascontiguousarray(flat[:, :3])
-    ess = effective_sample_size(chain[:, :, :3])
-    r_hat = split_r_hat(chain[:, :, :3])
+    return _from_draws(
+        chain.reshape(-1, chain.shape[-1]),
+        ess=effective_sample_size(chain[:, :, :3]),
+        r_hat=split_r_hat(chain[:, :, :3]),
+        acceptance=acceptance,
+        limit_hit_prob=limit_hit_prob,
+        map_params=map_params,
+        n_obs=n_obs,
+        dt=dt,
+        substeps=substeps,
+        seconds=seconds,
+    )
+
+
+def _from_draws(  # noqa: PLR0913  # the posterior's fields that are not summaries of the draws
+    draws: FloatArray,
+    *,
+    ess: FloatArray,
+    r_hat: FloatArray,
+    acceptance: float,
+    limit_hit_prob: FloatArray,
+    map_params: FloatArray,
+    n_obs: int,
+    dt: float,
+    substeps: int,
+    seconds: float,
+) -> DynamicsPosterior:
+    """The posterior of draws shape (m, 6), summaries computed here, the rest as given."""
+    theta = np.ascontiguousarray(draws[:, :3])
     return DynamicsPosterior(
         samples=theta,
-        nuisance_samples=np.ascontiguousarray(flat[:, 3:6]),
+        nuisance_samples=np.ascontiguousarray(draws[:, 3:6]),
         mean=theta.mean(axis=0),
         cov=np.atleast_2d(np.cov(theta, rowvar=False)),
         quantiles=np.asarray(np.quantile(theta, QUANTILE_LEVELS, axis=0)),
@@ -202,7 +227,6 @@ def summarize_mixture(  # noqa: PLR0913  # the mixture's parts, all needed
         flat = chains[k].reshape(total, -1)
         parts.append(flat[np.linspace(0, total - 1, counts[k]).round().astype(np.intp)])
     draws = np.vstack(parts)
-    theta = np.ascontiguousarray(draws[:, :3])
     share = counts[used] / total
     var_of_mean = np.zeros(3)
     r_hats = []
@@ -211,26 +235,20 @@ def summarize_mixture(  # noqa: PLR0913  # the mixture's parts, all needed
         ess_k = effective_sample_size(chain) if ess is None else ess[k]
         var_of_mean += s**2 * chain.reshape(total, 3).var(axis=0) / ess_k
         r_hats.append(split_r_hat(chain))
-    var_mix = theta.var(axis=0)
+    var_mix = draws[:, :3].var(axis=0)
     with np.errstate(invalid="ignore", divide="ignore"):
         ess_mix = np.where(var_of_mean > 0, var_mix / var_of_mean, float(total))
     ess_mix = np.minimum(ess_mix, float(total))
-    r_hat = np.concatenate(r_hats)
     code = np.asarray(kinds)[used]
-    return DynamicsPosterior(
-        samples=theta,
-        nuisance_samples=np.ascontiguousarray(draws[:, 3:6]),
-        mean=theta.mean(axis=0),
-        cov=np.atleast_2d(np.cov(theta, rowvar=False)),
-        quantiles=np.asarray(np.quantile(theta, QUANTILE_LEVELS, axis=0)),
-        map_params=map_params,
-        acceptance=float(np.sum(share * np.asarray(acceptances)[used])),
+    return _from_draws(
+        draws,
         ess=ess_mix,
-        ess_min=float(ess_mix.min()),
-        r_hat=float(np.nanmax(r_hat)) if np.any(np.isfinite(r_hat)) else float("nan"),
+        r_hat=np.concatenate(r_hats),
+        acceptance=float(np.sum(share * np.asarray(acceptances)[used])),
         limit_hit_prob=np.array(
             [float(np.sum(share * (code & 1 > 0))), float(np.sum(share * (code & 2 > 0)))]
         ),
+        map_params=map_params,
         n_obs=n_obs,
         dt=dt,
         substeps=substeps,
