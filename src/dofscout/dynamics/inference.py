@@ -272,7 +272,8 @@ def infer(
     finite = [run.log_z for run in explored.values() if np.isfinite(run.log_z)]
     rough = max(finite, default=-np.inf)
     chains, log_z, kinds, acceptances, ess_by_chain = [], [], [], [], []
-    best_x, best_lp = modes[0], float(post(modes[:1])[0])
+    lp_modes = post(np.asarray(modes))
+    best_x, best_lp = modes[int(np.argmax(lp_modes))], float(np.max(lp_modes))
     for kind in sorted(explored, key=lambda k: -explored[k].best):
         if explored[kind].log_z < rough - SCREEN_NATS:
             continue
@@ -300,10 +301,6 @@ def infer(
         lp_x = log_prob - np.log(np.maximum(flat[:, 2], F_TINY))
         if lp_x.max() > best_lp:
             best_x, best_lp = flat[int(np.argmax(lp_x))], float(lp_x.max())
-    for m in modes:
-        lp_m = float(post(m[None, :])[0])
-        if lp_m > best_lp:
-            best_x, best_lp = m, lp_m
     log_z_arr = np.asarray(log_z)
     if not np.any(np.isfinite(log_z_arr)):
         # No proposal landed in any kind's region: no grounds to weigh them.
