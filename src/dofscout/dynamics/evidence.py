@@ -22,8 +22,7 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import trapezoid
-from scipy.special import logsumexp
-from scipy.stats import multivariate_t
+from scipy.special import gammaln, logsumexp
 
 from dofscout.dynamics.logpost import LogPosterior
 from dofscout.dynamics.model import bounce_kinds, simulate
@@ -143,6 +142,25 @@ def laplace_log_evidence(post: LogPosterior, x_mode: FloatArray) -> LaplaceMode:
     return log_z, cov, curved
 
 
+def _t_log_density(x: FloatArray, centre: FloatArray, chol: FloatArray, df: float) -> FloatArray:
+    """Normalised log density of a multivariate t (scale ``chol @ chol.T``); (m, d) -> (m,).
+
+    Not ``scipy.stats.multivariate_t``: its eigenvalue check rejects the
+    nearly singular scale of a series that hardly moves (a constant series),
+    which the Cholesky factor the proposal already uses handles.
+    """
+    d = centre.shape[0]
+    r = np.linalg.solve(chol, (x - centre).T)
+    quad = np.sum(r * r, axis=0)
+    log_norm = (
+        gammaln(0.5 * (df + d))
+        - gammaln(0.5 * df)
+        - 0.5 * d * np.log(df * np.pi)
+        - float(np.sum(np.log(np.diag(chol))))
+    )
+    return np.asarray(log_norm - 0.5 * (df + d) * np.log1p(quad / df))
+
+
 def bridge_log_evidence(  # noqa: PLR0913  # the estimator's inputs, all needed
     log_target: Callable[[FloatArray], FloatArray],
     draws: FloatArray,
@@ -185,9 +203,8 @@ def bridge_log_evidence(  # noqa: PLR0913  # the estimator's inputs, all needed
     with np.errstate(invalid="ignore"):
         lp_prop = np.asarray(log_target(prop))
     lp_prop = np.where(np.isnan(lp_prop), -np.inf, lp_prop)
-    t_dist = multivariate_t(loc=centre, shape=cov, df=df)
-    l1 = lp_use - t_dist.logpdf(use)
-    l2 = lp_prop - t_dist.logpdf(prop)
+    l1 = lp_use - _t_log_density(use, centre, chol, df)
+    l2 = lp_prop - _t_log_density(prop, centre, chol, df)
     if not np.any(np.isfinite(l2)):
         return float("-inf")
     shift = float(np.median(l1))
