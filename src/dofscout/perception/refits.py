@@ -124,6 +124,15 @@ def _revolute_system(
 _FLAT_SAGITTA = 0.01  # fraction of σp below which a circle's bend is not seen
 
 
+def _weighted_spread(
+    p: FloatArray, w: FloatArray, total: float
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Weighted mean (3,), positions relative to it (n, 3), weighted covariance (3, 3)."""
+    mean = (w @ p) / total
+    rel = p - mean
+    return mean, rel, (rel * w[:, None]).T @ rel / total
+
+
 def _weighted_extent(p: FloatArray, w: FloatArray) -> float:
     """Length of the inlier track along its principal direction [m].
 
@@ -133,8 +142,7 @@ def _weighted_extent(p: FloatArray, w: FloatArray) -> float:
     total = float(w.sum())
     if not total > 0.0:
         return 0.0
-    rel = p - (w @ p) / total
-    top = float(np.linalg.eigvalsh((rel * w[:, None]).T @ rel / total)[-1])
+    top = float(np.linalg.eigvalsh(_weighted_spread(p, w, total)[2])[-1])
     return float(np.sqrt(12.0 * max(top, 0.0)))
 
 
@@ -221,9 +229,8 @@ def algebraic_circle(p: FloatArray, w: FloatArray, previous: RevoluteModel) -> R
     total = float(w.sum())
     if not total > 0.0 or np.count_nonzero(w > 1e-9) < 3:
         return None
-    mean = (w @ p) / total
-    rel = p - mean
-    vals, vecs = np.linalg.eigh((rel * w[:, None]).T @ rel / total)
+    mean, rel, cov = _weighted_spread(p, w, total)
+    vals, vecs = np.linalg.eigh(cov)
     if not vals[-1] > 0.0:
         return None
     e1, e2, normal = vecs[:, 2], vecs[:, 1], vecs[:, 0]
