@@ -40,6 +40,23 @@ def _row(
     }  # fmt: skip
 
 
+def _timed_row(agent: str, goals: list, plan_to) -> dict[str, object]:
+    """Plan to each goal in turn (``plan_to`` moves on after a success) and time it."""
+    plan_ms, opt_ms, ratios, ok = [], [], [], 0
+    for goal in goals:
+        t0 = time.perf_counter()
+        try:
+            plan = plan_to(goal)
+        except PlanningError:
+            plan_ms.append(1e3 * (time.perf_counter() - t0))
+            continue
+        ok += 1
+        plan_ms.append(1e3 * plan.plan_seconds)
+        opt_ms.append(1e3 * plan.optimise_seconds)
+        ratios.append(plan.optimised_length / max(plan.raw_length, 1e-12))
+    return _row(agent, queries=len(goals), ok=ok, plan_ms=plan_ms, opt_ms=opt_ms, ratios=ratios)
+
+
 def bench_ball(queries: int, seed: int) -> dict[str, object]:
     world = load_world("apartment")
     rng = np.random.default_rng(seed)
@@ -53,21 +70,14 @@ def bench_ball(queries: int, seed: int) -> dict[str, object]:
     mover = OmplMover(np.random.default_rng(seed + 1))
     # Warm-up: compiled kernels and lazy imports load on the first plan.
     mover.plan_motion(world, world.ball_home, goals[0])
-    start = world.ball_home.copy()
-    plan_ms, opt_ms, ratios, ok = [], [], [], 0
-    for goal in goals:
-        t0 = time.perf_counter()
-        try:
-            plan = mover.plan_motion(world, start, goal)
-        except PlanningError:
-            plan_ms.append(1e3 * (time.perf_counter() - t0))
-            continue
-        ok += 1
-        plan_ms.append(1e3 * plan.plan_seconds)
-        opt_ms.append(1e3 * plan.optimise_seconds)
-        ratios.append(plan.optimised_length / max(plan.raw_length, 1e-12))
-        start = goal
-    return _row("ball", queries=queries, ok=ok, plan_ms=plan_ms, opt_ms=opt_ms, ratios=ratios)
+    start = [world.ball_home.copy()]
+
+    def plan_from_last(goal):
+        plan = mover.plan_motion(world, start[0], goal)
+        start[0] = goal
+        return plan
+
+    return _timed_row("ball", goals, plan_from_last)
 
 
 def bench_robot(queries: int, seed: int) -> dict[str, object]:
@@ -92,21 +102,14 @@ def bench_robot(queries: int, seed: int) -> dict[str, object]:
     robot.place(start)
     agent.plan_to(goals[0])  # warm-up: lazy imports
     robot.place(start)
-    plan_ms, opt_ms, ratios, ok = [], [], [], 0
-    for goal in goals:
-        t0 = time.perf_counter()
-        try:
-            plan = agent.plan_to(goal)
-        except PlanningError:
-            plan_ms.append(1e3 * (time.perf_counter() - t0))
-            continue
-        ok += 1
-        plan_ms.append(1e3 * plan.plan_seconds)
-        opt_ms.append(1e3 * plan.optimise_seconds)
-        ratios.append(plan.optimised_length / max(plan.raw_length, 1e-12))
+
+    def plan_and_move(goal):
+        plan = agent.plan_to(goal)
         robot.place(goal)
+        return plan
+
     return {
-        **_row("robot", queries=queries, ok=ok, plan_ms=plan_ms, opt_ms=opt_ms, ratios=ratios),
+        **_timed_row("robot", goals, plan_and_move),
         "ik_ms_median": float(np.median(ik_ms)),
     }
 
