@@ -1,12 +1,14 @@
-"""The library's exceptions: one base, one subclass per kind of bad input.
+"""The library's exceptions and warnings: one base each, one subclass per kind.
 
 Messages are one line and name what is wrong and what is allowed; the CLI
-prints them without a traceback and exits with code 2.
+prints an error without a traceback and exits with code 2, and a warning as
+one ``dofscout: warning: …`` line.
 """
 
 __all__ = [
     "ConfigError",
     "DofscoutError",
+    "DofscoutWarning",
     "InferenceError",
     "PlanningError",
     "SceneError",
@@ -16,6 +18,10 @@ __all__ = [
 
 class DofscoutError(Exception):
     """Base of every error dofscout raises on purpose."""
+
+
+class DofscoutWarning(UserWarning):
+    """Base of every warning dofscout issues (input repaired or dropped, for example)."""
 
 
 class ConfigError(DofscoutError, ValueError):

@@ -64,3 +64,16 @@ def test_fit_joint_writes_the_joint_coordinate_for_infer_dynamics(tmp_path, caps
     capsys.readouterr()
     assert main(["infer-dynamics", str(q_file), "--json"]) == 0
     assert {"F", "L", "U"} <= set(json.loads(capsys.readouterr().out))
+
+
+def test_fit_joint_warns_in_one_line_on_dropped_rows(tmp_path, capsys):
+    tr = synthetic_trajectory("prismatic", rng=np.random.default_rng(2), n=40, noise_pos=0.002)
+    data = tr.p_world.copy()
+    data[7] = np.nan
+    f = tmp_path / "traj.txt"
+    _write(f, data)
+    assert main(["fit-joint", str(f), "--json", "--sigma-pos", "0.002"]) == 0
+    captured = capsys.readouterr()
+    assert json.loads(captured.out)["n"] == 39
+    assert captured.err.startswith("dofscout: warning: p_world: dropped 1 of 40 poses")
+    assert captured.err.count("\n") == 1 and ".py" not in captured.err

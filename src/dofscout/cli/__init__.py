@@ -8,9 +8,10 @@ taking the parsed namespace and returning an exit code.
 import argparse
 import importlib
 import sys
+import warnings
 from collections.abc import Sequence
 
-from dofscout.errors import DofscoutError
+from dofscout.errors import DofscoutError, DofscoutWarning
 
 __all__ = ["main"]
 
@@ -41,12 +42,29 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _show_warning(  # noqa: PLR0913, PLR0917 - the signature of warnings.showwarning
+    message: Warning | str,
+    category: type[Warning],  # noqa: ARG001
+    filename: str,  # noqa: ARG001
+    lineno: int,  # noqa: ARG001
+    file: object = None,  # noqa: ARG001
+    line: str | None = None,  # noqa: ARG001
+) -> None:
+    """One line per warning for a terminal user, without the source line that raised it."""
+    print(f"dofscout: warning: {message}", file=sys.stderr)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; returns the process exit code."""
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        code: int = args.func(args)
+        with warnings.catch_warnings():
+            # Each of the library's warnings once, as one line, whatever
+            # the interpreter's filters say (-W error would make it a traceback).
+            warnings.simplefilter("default", DofscoutWarning)
+            warnings.showwarning = _show_warning
+            code: int = args.func(args)
     except DofscoutError as exc:
         print(f"dofscout: error: {exc}", file=sys.stderr)
         return 2

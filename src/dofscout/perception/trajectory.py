@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.errors import TrajectoryError
+from dofscout.errors import DofscoutWarning, TrajectoryError
 
 __all__ = ["Trajectory", "TrajectoryWarning", "clean_poses", "load_trajectory"]
 
@@ -36,7 +36,7 @@ _LAYOUTS[8] = (True, True)
 _SPLIT = re.compile(r"[,\s]+")
 
 
-class TrajectoryWarning(UserWarning):
+class TrajectoryWarning(DofscoutWarning):
     """Poses that were dropped or repaired on the way in (NaN rows, for example)."""
 
 
