@@ -60,13 +60,48 @@ def prismatic_hypotheses(
     return p[ij[:, 0]], direction, r0, valid
 
 
+# Radius of the flat circle over its chord: its sagitta is chord / 800, a line
+# to any data, and its angles stay far from round-off.
+_FLAT_RADIUS = 100.0
+
+
+def _flat_circle(p: FloatArray) -> tuple[FloatArray, FloatArray, IntArray, BoolArray]:
+    """One nearly straight circle through the track's two extreme positions.
+
+    The revolute family contains circles as flat as one likes, so its best fit
+    can never be worse than the straight line's; without this hypothesis two
+    positions (or exactly collinear ones) leave no circle at all, and BIC
+    would give a door probability 0 that the data cannot justify. Its
+    complexity charge still makes the line preferred when nothing bends.
+
+    Returns:
+        ``(center (1, 3), axis (1, 3), first (1,), valid (1,))``.
+    """
+    mean = p.mean(axis=0)
+    rel = p - mean
+    direction = np.linalg.eigh(rel.T @ rel)[1][:, -1]
+    along = rel @ direction
+    i, j = int(np.argmin(along)), int(np.argmax(along))
+    chord = p[j] - p[i]
+    length = float(np.linalg.norm(chord))
+    ok = length > 1e-9 * (1.0 + float(np.max(np.abs(p))))
+    u = chord / length if ok else np.array([1.0, 0.0, 0.0])
+    normal = perpendicular(u)
+    radius = _FLAT_RADIUS * length
+    offset = np.sqrt(max(radius**2 - 0.25 * length**2, 0.0))
+    center = 0.5 * (p[i] + p[j]) + offset * normal
+    return center[None], cross(u, normal)[None], np.array([i]), np.array([ok])
+
+
 def revolute_hypotheses(
     p: FloatArray, quat: FloatArray | None, rng: np.random.Generator, h: int
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray | None, BoolArray]:
     """Revolute hypotheses from drawn minimal sets.
 
     Circles through triples of positions and, with orientations, axes of
-    relative rotations between pairs (half of the draws each).
+    relative rotations between pairs (half of the draws each), plus one
+    nearly straight circle through the two extreme positions
+    (:func:`_flat_circle`).
 
     Returns:
         ``(center (h, 3), axis (h, 3), u0 (h, 3), radius (h,), orientation
@@ -99,6 +134,12 @@ def revolute_hypotheses(
         axes.append(axis)
         firsts.append(ij[:, 0])
         valids.append(ok)
+    if n >= 2:
+        flat_center, flat_axis, flat_first, flat_ok = _flat_circle(p)
+        centers.append(flat_center)
+        axes.append(flat_axis)
+        firsts.append(flat_first)
+        valids.append(flat_ok)
     if not centers:
         z = np.zeros((0, 3))
         return z, z, z, np.zeros(0), None if quat is None else np.zeros((0, 4)), np.zeros(0, bool)
