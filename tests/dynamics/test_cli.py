@@ -95,3 +95,17 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, content, args, messa
 def test_missing_file_exit_2(tmp_path, capsys):
     assert main(["infer-dynamics", str(tmp_path / "none.txt"), "--dt", "0.03"]) == 2
     assert "cannot read" in capsys.readouterr().err
+
+
+def test_noise_beyond_the_prior_warns_in_one_line_and_noise_max_widens_it(tmp_path, capsys):
+    rng = np.random.default_rng(3)
+    obs, _ = synthetic_series(-0.3, 0.4, 1.2, p0=0.0, v0=0.8, n=60, dt=DT, noise_sd=0.3, rng=rng)
+    path = tmp_path / "noisy.txt"
+    np.savetxt(path, obs)
+    assert main(["infer-dynamics", str(path), "--dt", str(DT), "--json"]) == 0
+    err = capsys.readouterr().err
+    assert err.startswith("dofscout: warning: q: the series' noise sd") and err.count("\n") == 1
+    assert main(["infer-dynamics", str(path), "--dt", str(DT), "--json", "--noise-max", "1"]) == 0
+    assert capsys.readouterr().err == ""
+    assert main(["infer-dynamics", str(path), "--dt", str(DT), "--noise-max", "0"]) == 2
+    assert "--noise-max" in capsys.readouterr().err

@@ -7,10 +7,11 @@ from dofscout.dynamics import (
     DEFAULT_UNIFORM_PRIOR,
     GaussianPrior,
     InferenceConfig,
+    build_log_posterior,
     infer,
     synthetic_series,
 )
-from dofscout.errors import ConfigError, InferenceError
+from dofscout.errors import ConfigError, DofscoutWarning, InferenceError
 from dofscout.observation import THETA_NAMES
 
 DT = 1.0 / 30.0
@@ -188,3 +189,15 @@ def test_default_prior_is_used_when_none(upper_only):
     obs = upper_only[0]
     post = infer(obs, DT, prior=DEFAULT_UNIFORM_PRIOR, rng=np.random.default_rng(9))
     assert post.samples[:, 2].min() >= 0.0 and post.samples[:, 0].min() >= -1.5
+
+
+def test_noise_beyond_the_noise_prior_warns_and_a_wider_prior_silences_it():
+    # 0.3 rad of noise under the default U(1e-4, 0.1) on σ: σ cannot reach the
+    # scatter, so the user is told what to widen.
+    rng = np.random.default_rng(3)
+    obs, _ = synthetic_series(-0.3, 0.4, 1.2, p0=0.0, v0=0.8, n=150, dt=DT, noise_sd=0.3, rng=rng)
+    with pytest.warns(DofscoutWarning, match=r"noise sd is about 0\.3.*noise_sd_range"):
+        build_log_posterior(obs, DT)
+    wide = InferenceConfig(noise_sd_range=(1e-4, 1.0))
+    post = build_log_posterior(obs, DT, config=wide)  # filterwarnings = error: none may escape
+    assert post.sigma_hat == pytest.approx(0.3, rel=0.2)

@@ -35,6 +35,10 @@ def register(sub: Any) -> None:
     p.add_argument("--truth", type=Path, default=None, help="noise-free series, same format")
     p.add_argument("--samples", type=int, default=None, help="posterior samples to keep")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--noise-max", type=float, default=None, metavar="SD",
+        help="upper bound of the uniform prior on the noise sd [rad or m] (default 0.1)",
+    )  # fmt: skip
     p.set_defaults(func=_run)
 
 
@@ -124,6 +128,13 @@ def _run(args: argparse.Namespace) -> int:
     q, dt = read_series(args.file, args.dt)
     truth = None if args.truth is None else read_series(args.truth, dt)[0]
     config = InferenceConfig()
+    if args.noise_max is not None:
+        low = config.noise_sd_range[0]
+        if not (math.isfinite(args.noise_max) and args.noise_max > low):
+            raise ConfigError(
+                f"--noise-max: must be a finite number > {low:g}, got {args.noise_max}"
+            )
+        config = replace(config, noise_sd_range=(low, float(args.noise_max)))
     if args.samples is not None:
         if args.samples < 2 * config.n_walkers:
             raise ConfigError(

@@ -70,6 +70,7 @@ truncated side, which errs towards too wide, never too narrow.
 """
 
 import time
+import warnings
 from dataclasses import replace
 from functools import partial
 
@@ -97,7 +98,7 @@ from dofscout.dynamics.moves import limit_move, log_friction_move
 from dofscout.dynamics.posterior import DynamicsPosterior, summarize_mixture
 from dofscout.dynamics.priors import DEFAULT_UNIFORM_PRIOR, ThetaPrior
 from dofscout.dynamics.search import find_modes
-from dofscout.errors import InferenceError
+from dofscout.errors import DofscoutWarning, InferenceError
 
 __all__ = ["SCREEN_NATS", "build_log_posterior", "infer"]
 
@@ -137,13 +138,28 @@ def _prepare(q: FloatArray, dt: float) -> FloatArray:
 
 
 def _noise_estimate(obs: FloatArray, low: float, high: float) -> float:
-    """Robust noise sd from second differences (var 6σ² for a smooth path)."""
+    """Robust noise sd from second differences (var 6σ² for a smooth path).
+
+    Warns when the estimate lies above the noise prior's upper bound: σ
+    cannot reach the data's scatter, so the path is bent to explain the
+    noise and the posterior is narrow and wrong (a door seen with 0.3 rad of
+    noise under the default U(1e-4, 0.1) read F as 9 ± 1 for a truth of 1.2).
+    """
     d2 = np.diff(obs, 2)
     d2 = d2[np.isfinite(d2)]
     if d2.size < 3:
         return float(np.clip(0.01, low, high))
-    mad = 1.4826 * np.median(np.abs(d2 - np.median(d2)))
-    return float(np.clip(mad / np.sqrt(6.0), 2 * low, 0.5 * high))
+    raw = 1.4826 * float(np.median(np.abs(d2 - np.median(d2)))) / np.sqrt(6.0)
+    if raw > high:
+        warnings.warn(
+            DofscoutWarning(
+                f"q: the series' noise sd is about {raw:.3g} (from its second differences), "
+                f"above the noise prior's upper bound {high:g}; the posterior will be too "
+                "narrow; widen InferenceConfig.noise_sd_range (CLI: --noise-max)"
+            ),
+            stacklevel=4,
+        )
+    return float(np.clip(raw, 2 * low, 0.5 * high))
 
 
 def build_log_posterior(
