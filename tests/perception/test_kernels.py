@@ -38,11 +38,15 @@ def test_compiled_normal_equations_match_the_numpy_jacobian(with_ori):
     w = rng.uniform(0.2, 1.0, 40)
     c, a, r = tr.point + 0.01, tr.axis, tr.radius * 1.05
     r0 = quat_normalize(tr.quat_world[3] + 0.01)
+    ref = np.array([0.3, 0.5, 0.2])  # not ⊥ axis: the twist rows project it
     res, jac = _revolute_system(p := tr.p_world, quat, np.sqrt(w), center=c, axis=a, radius=r,
-                                r0=r0 if with_ori else None, sp=0.005, so=0.02)  # fmt: skip
+                                r0=r0 if with_ori else None, reference=ref, sp=0.005,
+                                so=0.02)  # fmt: skip
+    assert res.shape == (40 * (6 if with_ori else 2),)  # h, d, 3 swing, twist rows
     jtj, jtr = np.zeros((9, 9)), np.zeros(9)
     q_arr = tr.quat_world if with_ori else np.zeros((40, 4))
-    cost = _system_jit(p, q_arr, np.sqrt(w), c, a, r, r0, with_ori, 0.005, 0.02, jtj, jtr, True)
+    cost = _system_jit(p, q_arr, np.sqrt(w), c, a, r, r0, ref, with_ori, 0.005, 0.02, jtj, jtr,
+                       True)  # fmt: skip
     m = 9 if with_ori else 6
     assert cost == pytest.approx(res @ res, rel=1e-12)
     assert np.allclose(jtj[:m, :m], (jac.T @ jac)[:m, :m], rtol=1e-10, atol=1e-8)
@@ -82,3 +86,20 @@ def test_compiled_revolute_errors_match_numpy(with_ori):
         assert (x is None) == (y is None)
         if x is not None:
             assert np.allclose(x, y, atol=1e-12)
+
+
+def test_compiled_lm_flattens_a_circle_through_a_straight_track():
+    # a drawer seen as a door: the circle must flatten, its centre run off far
+    # along the radial direction; a tilt about the far centre must not lift the
+    # track (the step's Δc·Δa), or each step is cut short and the refit crawls
+    rng = np.random.default_rng(4)
+    tr = synthetic_trajectory("prismatic", rng=rng, n=150, noise_pos=0.005, noise_ori=0.02)
+    normal = np.cross(tr.axis, [0.0, 0.0, 1.0])
+    normal /= np.linalg.norm(normal)
+    kw = dict(center=tr.p_world.mean(axis=0) - 3.5 * normal, axis=np.cross(normal, tr.axis),
+              radius=3.5, r0=tr.quat_world[0], reference=normal, sigma_pos=0.005,
+              sigma_ori=0.02)  # fmt: skip
+    *_, cost_long = revolute_lm(tr.p_world, tr.quat_world, np.ones(150), **kw, max_steps=100)
+    _, _, r, _, cost = revolute_lm(tr.p_world, tr.quat_world, np.ones(150), **kw, max_steps=10)
+    assert abs(r) > 10.0
+    assert cost < 1.01 * cost_long

@@ -24,10 +24,14 @@ class FitConfig:
         outlier_penalty: λ, nats charged per expected outlier.
         lsq_max_nfev: most Levenberg–Marquardt steps per revolute refit (per
             EM round) when orientations are fitted; fewer once a step gains
-            less than 1e-9 of the cost. More is not better there: the
-            least-squares residual leaves out the twist about the axis, which
-            the likelihood scores, so converging it fully can lower the
-            likelihood.
+            less than 1e-9 of the cost. The residual now includes the twist
+            about the axis, as the likelihood does, so steps no longer lower
+            the likelihood. On the articulation benchmark (50 trials a
+            condition) 5 steps fit doors as well as 3 (seeds 0 and 1) and as
+            7, 10 or 30 (seed 0), and fit drawers faster than 3 (fewer EM
+            rounds); from 7 steps on, the better-converged circle outscored
+            the line for one drawer in 50 in two conditions (seed 0), which
+            then read as a door.
         lsq_max_nfev_positions: the same from positions only, where the
             residual is the likelihood's and the refit may converge: with 3
             steps a short, noisy door was left at a circle ~9 nats worse
@@ -61,7 +65,7 @@ class FitConfig:
     em_max_iterations: int = 200
     em_tol: float = 1e-6
     outlier_penalty: float = 10.0
-    lsq_max_nfev: int = 3
+    lsq_max_nfev: int = 5
     lsq_max_nfev_positions: int = 30
     complexity: str = "laplace"
     clamp_to_support: bool = True

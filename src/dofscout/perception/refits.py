@@ -3,7 +3,8 @@
 Each refit is weighted by each pose's inlier probability: in closed form for
 rigid and prismatic (weighted mean, weighted principal axis) and by nonlinear
 least squares for revolute (geometric circle residuals plus the part of the
-orientation change that is not about the axis), which may also start from an
+orientation change that is not about the axis and the agreement of its twist
+about the axis with the position's angle), which may also start from an
 algebraic circle fit.
 """
 
@@ -62,6 +63,7 @@ def _revolute_system(
     axis: FloatArray,
     radius: float,
     r0: FloatArray | None,
+    reference: FloatArray | None = None,
     sp: float,
     so: float,
     with_jac: bool = True,
@@ -70,7 +72,9 @@ def _revolute_system(
 
     Parameters, in order: centre shift (3), axis tilt along the tangent basis
     of :func:`perpendicular` (2), radius (1), reference-orientation rotation
-    vector (3, zero columns without orientations).
+    vector (3, zero columns without orientations). Rows: n heights, n radial
+    distances and, with orientations, 3·n swing components (pose-major) and
+    n twist consistencies (:func:`_twist_rows`, against ``reference``).
     """
     n = p.shape[0]
     e1 = perpendicular(axis)
@@ -85,6 +89,9 @@ def _revolute_system(
             vq = quat_multiply(quat, quat_conjugate(r0))[:, :3]
             vpq = vq - (vq @ axis)[:, None] * axis
             res_only.append((2.0 * vpq / so * sw[:, None]).reshape(-1))
+            res_only.append(
+                _twist_rows(p, quat, sw, center, axis, radius, r0, reference, sp, so)[0]
+            )
         return np.concatenate(res_only), None
     u = np.where((rho > 1e-12)[:, None], vp / np.maximum(rho, 1e-300)[:, None], e1)
     jh = np.zeros((n, 9))
@@ -116,9 +123,69 @@ def _revolute_system(
         # 2·v⊥ ≈ the swing rotation vector [rad]
         res.append((2.0 * vpq / so * sw[:, None]).reshape(-1))
         jac.append((2.0 * jo / so * sw[:, None, None]).reshape(-1, 9))
+        r_t, j_t = _twist_rows(p, quat, sw, center, axis, radius, r0, reference, sp, so)
+        res.append(r_t)
+        jac.append(j_t)
     out_r: FloatArray = np.concatenate(res)
     out_j: FloatArray = np.concatenate(jac)
     return out_r, out_j
+
+
+def _twist_rows(  # noqa: PLR0913, PLR0917, PLR0914 - the system's arguments, passed on
+    p: FloatArray,
+    quat: FloatArray,
+    sw: FloatArray,
+    center: FloatArray,
+    axis: FloatArray,
+    radius: float,
+    r0: FloatArray,
+    reference: FloatArray | None,
+    sp: float,
+    so: float,
+) -> tuple[FloatArray, FloatArray]:
+    """Twist-consistency residuals √w·wrap(ψ − φ)/σt, shape (n,), and Jacobian (n, 9).
+
+    φ is the position's angle about the axis from the reference radial
+    direction u0 (``reference`` projected ⊥ axis), ψ the orientation's twist
+    about the axis from r0. The likelihood scores each pose at the fused
+    angle q = φ + f·(ψ − φ), f = σp²/(σp² + R²σo²), charging R²(φ − q)²/σp²
+    and (ψ − q)²/σo² on top of the height, radial and swing errors; profiled
+    over q these two are (ψ − φ)²/σt² with σt² = σo² + σp²/R² (to second
+    order in the errors). Without this row the twist of r0 about the axis is
+    not identified and the refit's objective is not the one it is scored on.
+    """
+    e1 = perpendicular(axis)
+    e2 = cross(axis, e1)
+    ref = e1 if reference is None else reference
+    w_ref = ref - (ref @ axis) * axis
+    norm = float(np.linalg.norm(w_ref))
+    u0, alpha = (w_ref / norm, float(ref @ axis) / norm) if norm > 1e-12 else (e1, 0.0)
+    v0 = cross(axis, u0)
+    v = p - center
+    h, x, y = v @ axis, v @ u0, v @ v0
+    rho2 = np.maximum(x * x + y * y, 1e-300)
+    rel = quat_multiply(quat, quat_conjugate(r0))
+    vq, wq = rel[:, :3], rel[:, 3]
+    along = vq @ axis
+    d = wrap_angle(2.0 * np.arctan2(along, wq) - np.arctan2(y, x))
+    s2 = so**2 * radius**2 + sp**2
+    g = abs(radius) / np.sqrt(s2)  # 1/σt, finite at R = 0 where φ means nothing
+    jac = np.zeros((p.shape[0], 9))
+    # dφ: a centre shift turns the position about the axis, a tilt turns u0 and v0
+    jac[:, :3] = (x[:, None] * v0 - y[:, None] * u0) / rho2[:, None]
+    for col, e in ((3, e1), (4, e2)):
+        ue = u0 @ e
+        dx = -ue * h - alpha * (v @ e - ue * x)
+        dy = v @ cross(e, u0) - alpha * (v @ cross(axis, e) - ue * y)
+        dpsi = 2.0 * wq * (vq @ e) / np.maximum(wq**2 + along**2, 1e-300)
+        jac[:, col] = dpsi - (x * dy - y * dx) / rho2
+    # dψ/dδ: turning r0 by δ turns rel by −δ (its twist by −δ·axis)
+    jac[:, 6:] = -(wq[:, None] * (wq[:, None] * axis + cross(axis, vq)) + along[:, None] * vq)
+    jac[:, 6:] /= np.maximum(wq**2 + along**2, 1e-300)[:, None]
+    jac *= (g * sw)[:, None]
+    jac[:, 5] = (1.0 if radius >= 0.0 else -1.0) * sp**2 / s2**1.5 * d * sw
+    out: FloatArray = g * d * sw
+    return out, jac
 
 
 _FLAT_SAGITTA = 0.01  # fraction of σp below which a circle's bend is not seen
@@ -159,9 +226,12 @@ def refit_revolute(
     Residuals per pose (each times √w): the height above the circle's plane
     and the radial distance from the circle, over σp, and — with
     orientations — the part of the orientation change not about the axis
-    (its swing rotation vector), over σo. Parameters: centre (3), axis (2),
-    radius (1) and, with orientations, the reference orientation (3).
-    Analytic Jacobian, compiled (:func:`~dofscout.perception.circle_lm.revolute_lm`;
+    (its swing rotation vector), over σo, and the disagreement of the twist
+    about the axis with the position's angle (:func:`_twist_rows`), so that
+    the sum is the scoring likelihood's Σ w·m to second order. Parameters:
+    centre (3), axis (2), radius (1) and, with orientations, the reference
+    orientation (3). Analytic Jacobian, compiled
+    (:func:`~dofscout.perception.circle_lm.revolute_lm`;
     :func:`_revolute_system` is its NumPy reference); at most ``max_steps``
     accepted steps, fewer once a step gains less than 1e-9 of the cost.
     """
@@ -179,6 +249,7 @@ def refit_revolute(
         axis=previous.axis,
         radius=previous.radius,
         r0=previous.orientation if with_ori else None,
+        reference=previous.reference,
         sigma_pos=sp,
         sigma_ori=so,
         max_steps=max_steps,
@@ -187,8 +258,10 @@ def refit_revolute(
     if not (np.all(np.isfinite(center)) and np.all(np.isfinite(axis)) and np.isfinite(radius)):
         return previous
     radius = abs(radius)
-    # Reference radial direction: keep the previous one (projected), then turn
-    # the reference orientation so that position and orientation agree on q.
+    # Reference radial direction: keep the previous one (projected, as the LM
+    # did), then turn the reference orientation so that position and
+    # orientation agree on q: the weighted circular mean of ψ − φ, in closed
+    # form, which the LM's twist row only approaches when it runs out of steps.
     u = previous.reference - (previous.reference @ axis) * axis
     nu = np.linalg.norm(u)
     u0 = u / nu if nu > 1e-9 else perpendicular(axis)
