@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from dofscout.perception.circle_lm import _system_jit, revolute_lm
+from dofscout.perception.circle_lm import revolute_lm
+from dofscout.perception.circle_system import _system_jit
 from dofscout.perception.kernels import em_outlier_ratio
 from dofscout.perception.likelihood import (
     CHI2_95,
@@ -10,8 +11,9 @@ from dofscout.perception.likelihood import (
     mixture_loglik,
     outlier_ratio_em,
 )
+from dofscout.perception.lm_reference import _revolute_system
 from dofscout.perception.models import RevoluteModel, revolute_errors, revolute_errors_numpy
-from dofscout.perception.refits import _revolute_system, refit_revolute
+from dofscout.perception.refits import refit_revolute
 from dofscout.perception.rotations import quat_normalize
 from dofscout.perception.synthetic import synthetic_trajectory
 

@@ -5,8 +5,8 @@ import pytest
 
 from dofscout.perception.circle_lm import revolute_lm
 from dofscout.perception.hypotheses import perpendicular
+from dofscout.perception.lm_reference import _revolute_system
 from dofscout.perception.models import RevoluteModel
-from dofscout.perception.refits import _revolute_system
 from dofscout.perception.rotations import (
     cross,
     quat_from_axis_angle,

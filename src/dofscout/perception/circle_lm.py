@@ -1,9 +1,10 @@
 """The compiled Levenberg–Marquardt refit of a revolute model.
 
-It accumulates JᵀJ (9 × 9) and Jᵀr pose by pose instead of building the
-Jacobian; ``dofscout.perception.refits._revolute_system`` is its NumPy
-reference (the tests check they agree), and its docstrings derive the
-residuals.
+Each step solves the damped normal equations from JᵀJ (9 × 9) and Jᵀr,
+accumulated pose by pose by :mod:`dofscout.perception.circle_system` instead
+of building the Jacobian; :mod:`dofscout.perception.lm_reference` is the
+NumPy reference of those rows (the tests check they agree) and its
+docstrings derive them.
 """
 
 import math
@@ -11,211 +12,12 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.perception.kernels import (
-    _cross3_jit,
-    _dot3_jit,
-    _jit,
-    _perp_jit,
-    _qmul_jit,
-    _wrap_jit,
-)
+from dofscout.perception.circle_system import _system_jit
+from dofscout.perception.kernels import _cross3_jit, _dot3_jit, _jit, _perp_jit, _qmul_jit
 
 __all__ = ["revolute_lm"]
 
 FloatArray = NDArray[np.float64]
-
-
-def _add_row(jtj: FloatArray, jtr: FloatArray, row: FloatArray, r: float, m: int) -> None:
-    # the upper triangle only: _system mirrors it once all rows are in
-    for a in range(m):
-        ra = row[a]
-        if ra != 0.0:
-            jtr[a] += ra * r
-            for b in range(a, m):
-                jtj[a, b] += ra * row[b]
-
-
-_add_row_jit = _jit(_add_row)
-
-
-def _twist_frame(axis: FloatArray, e1: FloatArray, reference: FloatArray) -> FloatArray:
-    """Rows axis, u0, v0, e1, e2, e1×u0, e2×u0, axis×e1, axis×e2, (α, u0·e1, u0·e2).
-
-    u0 is ``reference`` projected ⊥ axis, α = reference·axis / |projection|
-    (how much more u0 turns as the axis tilts); computed once per system, so
-    that a pose's row costs dot products only.
-    """
-    out = np.zeros((10, 3))
-    out[0] = axis
-    out[3] = e1
-    out[4] = _cross3_jit(axis, e1)
-    u0 = reference - _dot3_jit(reference, axis) * axis
-    norm = math.sqrt(_dot3_jit(u0, u0))
-    out[1] = u0 / norm if norm > 1e-12 else e1
-    out[2] = _cross3_jit(axis, out[1])
-    for j in range(2):
-        out[5 + j] = _cross3_jit(out[3 + j], out[1])
-        out[7 + j] = _cross3_jit(axis, out[3 + j])
-        out[9, 1 + j] = _dot3_jit(out[1], out[3 + j])
-    out[9, 0] = _dot3_jit(reference, axis) / norm if norm > 1e-12 else 0.0
-    return out
-
-
-_twist_frame_jit = _jit(_twist_frame)
-
-
-def _twist_row(
-    v: FloatArray, rel: FloatArray, f: FloatArray, row: FloatArray, with_jac: bool
-) -> float:
-    """wrap(ψ − φ) of one pose and, with ``with_jac``, its gradient (less the radius) into ``row``.
-
-    ``v`` is the position from the centre, ``rel`` the orientation change from
-    r0, ``f`` the :func:`_twist_frame`; the scale 1/σt is the caller's. As
-    ``refits._twist_rows``.
-    """
-    h, x, y = _dot3_jit(v, f[0]), _dot3_jit(v, f[1]), _dot3_jit(v, f[2])
-    wq = rel[3]
-    along = rel[0] * f[0, 0] + rel[1] * f[0, 1] + rel[2] * f[0, 2]
-    d = _wrap_jit(2.0 * math.atan2(along, wq) - math.atan2(y, x))
-    if not with_jac:
-        return float(d)
-    rho2 = max(x * x + y * y, 1e-300)
-    t2 = max(wq * wq + along * along, 1e-300)
-    alpha = f[9, 0]
-    for k in range(3):
-        row[k] = (x * f[2, k] - y * f[1, k]) / rho2
-    for j in range(2):
-        ue = f[9, 1 + j]
-        dx = -ue * h - alpha * (_dot3_jit(v, f[3 + j]) - ue * x)
-        dy = _dot3_jit(v, f[5 + j]) - alpha * (_dot3_jit(v, f[7 + j]) - ue * y)
-        dpsi = 2.0 * wq * (rel[0] * f[3 + j, 0] + rel[1] * f[3 + j, 1] + rel[2] * f[3 + j, 2])
-        row[3 + j] = dpsi / t2 - (x * dy - y * dx) / rho2
-    row[5] = 0.0
-    a = f[0]
-    avq = (
-        a[1] * rel[2] - a[2] * rel[1],
-        a[2] * rel[0] - a[0] * rel[2],
-        a[0] * rel[1] - a[1] * rel[0],
-    )
-    for k in range(3):
-        row[6 + k] = -(wq * (wq * a[k] + avq[k]) + along * rel[k]) / t2
-    return float(d)
-
-
-_twist_row_jit = _jit(_twist_row)
-
-
-def _system(  # noqa: PLR0912, PLR0913, PLR0914, PLR0915, PLR0917 - a numba kernel, one pass
-    p: FloatArray,
-    quat: FloatArray,
-    sw: FloatArray,
-    center: FloatArray,
-    axis: FloatArray,
-    radius: float,
-    r0: FloatArray,
-    reference: FloatArray,
-    with_ori: bool,
-    sp: float,
-    so: float,
-    jtj: FloatArray,
-    jtr: FloatArray,
-    with_jac: bool,
-) -> float:
-    """Cost Σ r² and, with ``with_jac``, JᵀJ and Jᵀr accumulated in place.
-
-    Parameters: centre shift (3), axis tilt (2), radius (1), reference
-    rotation vector (3); residuals as ``refits._revolute_system``, the twist
-    consistency against the radial direction ``reference`` ⊥ axis.
-    """
-    m = 9 if with_ori else 6
-    e1 = _perp_jit(axis)
-    frame = _twist_frame_jit(axis, e1, reference)
-    e2 = frame[4]
-    s2 = so * so * radius * radius + sp * sp
-    g = abs(radius) / math.sqrt(s2)  # 1/σt
-    dg = (1.0 if radius >= 0.0 else -1.0) * sp * sp / s2**1.5
-    cost = 0.0
-    if with_jac:
-        jtj[:, :] = 0.0
-        jtr[:] = 0.0
-    row = np.zeros(9)
-    dv = np.zeros((3, 3))
-    # per-pose vectors in scratch arrays: numba allocates every new small array
-    v, vp, u, vpq, rel = np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(4)
-    for i in range(p.shape[0]):
-        s = sw[i]
-        for k in range(3):
-            v[k] = p[i, k] - center[k]
-        h = _dot3_jit(v, axis)
-        for k in range(3):
-            vp[k] = v[k] - h * axis[k]
-        rho = math.sqrt(_dot3_jit(vp, vp))
-        r_h = h / sp * s
-        r_d = (rho - radius) / sp * s
-        cost += r_h * r_h + r_d * r_d
-        if with_jac:
-            for k in range(3):
-                u[k] = vp[k] / rho if rho > 1e-12 else e1[k]
-            c = s / sp
-            row[:] = 0.0
-            for k in range(3):
-                row[k] = -axis[k] * c
-            row[3] = _dot3_jit(v, e1) * c
-            row[4] = _dot3_jit(v, e2) * c
-            _add_row_jit(jtj, jtr, row, r_h, m)
-            row[:] = 0.0
-            for k in range(3):
-                row[k] = -u[k] * c
-            row[3] = -h * _dot3_jit(u, e1) * c
-            row[4] = -h * _dot3_jit(u, e2) * c
-            row[5] = -c
-            _add_row_jit(jtj, jtr, row, r_d, m)
-        if with_ori:
-            qx, qy, qz, qw = quat[i, 0], quat[i, 1], quat[i, 2], quat[i, 3]
-            bx, by, bz, bw = -r0[0], -r0[1], -r0[2], r0[3]  # conj(r0)
-            rel[0] = qw * bx + qx * bw + qy * bz - qz * by  # quat·conj(r0), as _qmul
-            rel[1] = qw * by - qx * bz + qy * bw + qz * bx
-            rel[2] = qw * bz + qx * by - qy * bx + qz * bw
-            rel[3] = qw * bw - qx * bx - qy * by - qz * bz
-            vq = rel[:3]
-            wq = rel[3]
-            along = _dot3_jit(vq, axis)
-            for k in range(3):
-                vpq[k] = vq[k] - along * axis[k]
-            c = 2.0 * s / so
-            for k in range(3):
-                cost += (vpq[k] * c) ** 2
-            if with_jac:
-                vqe1 = _dot3_jit(vq, e1)
-                vqe2 = _dot3_jit(vq, e2)
-                # d(vq)/dδ = -(wq I + [vq]x) / 2, then the part ⊥ axis
-                dv[0, 0], dv[0, 1], dv[0, 2] = -0.5 * wq, 0.5 * vq[2], -0.5 * vq[1]
-                dv[1, 0], dv[1, 1], dv[1, 2] = -0.5 * vq[2], -0.5 * wq, 0.5 * vq[0]
-                dv[2, 0], dv[2, 1], dv[2, 2] = 0.5 * vq[1], -0.5 * vq[0], -0.5 * wq
-                for k in range(3):
-                    row[:] = 0.0
-                    row[3] = -(vqe1 * axis[k] + along * e1[k]) * c
-                    row[4] = -(vqe2 * axis[k] + along * e2[k]) * c
-                    for j in range(3):
-                        adv = axis[0] * dv[0, j] + axis[1] * dv[1, j] + axis[2] * dv[2, j]
-                        row[6 + j] = (dv[k, j] - axis[k] * adv) * c
-                    _add_row_jit(jtj, jtr, row, vpq[k] * c, m)
-            d = _twist_row_jit(v, rel, frame, row, with_jac)
-            r_t = g * d * s
-            cost += r_t * r_t
-            if with_jac:
-                for k in range(9):
-                    row[k] *= g * s
-                row[5] = dg * d * s
-                _add_row_jit(jtj, jtr, row, r_t, m)
-    if with_jac:
-        for a in range(m):
-            for b in range(a):
-                jtj[a, b] = jtj[b, a]
-    return cost
-
-
-_system_jit = _jit(_system)
 
 
 def _solve_spd(a: FloatArray, b: FloatArray, m: int, out: FloatArray) -> bool:

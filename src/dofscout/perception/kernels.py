@@ -5,8 +5,9 @@ errors in :mod:`dofscout.perception.models` stay the reference; these numba
 kernels do the same sums pose by pose without (hypotheses × poses)
 temporaries: the EM over the outlier ratio of every sample-consensus
 hypothesis and the revolute errors of every hypothesis. The small vector
-helpers here are shared with :mod:`dofscout.perception.circle_lm`. Tests check
-both paths agree.
+helpers here are shared with the revolute refit
+(:mod:`dofscout.perception.circle_system`, :mod:`dofscout.perception.circle_lm`).
+Tests check both paths agree.
 """
 
 import math

@@ -54,140 +54,6 @@ def refit_prismatic(
     return PrismaticModel(mean, direction, orientation)
 
 
-def _revolute_system(
-    p: FloatArray,
-    quat: FloatArray | None,
-    sw: FloatArray,
-    *,
-    center: FloatArray,
-    axis: FloatArray,
-    radius: float,
-    r0: FloatArray | None,
-    reference: FloatArray | None = None,
-    sp: float,
-    so: float,
-    with_jac: bool = True,
-) -> tuple[FloatArray, FloatArray | None]:
-    """Weighted residuals, shape (m,), and their Jacobian, shape (m, 9).
-
-    Parameters, in order: centre shift (3), axis tilt along the tangent basis
-    of :func:`perpendicular` (2), radius (1), reference-orientation rotation
-    vector (3, zero columns without orientations). Rows: n heights, n radial
-    distances and, with orientations, 3·n swing components (pose-major) and
-    n twist consistencies (:func:`_twist_rows`, against ``reference``).
-    """
-    n = p.shape[0]
-    e1 = perpendicular(axis)
-    e2 = cross(axis, e1)
-    v = p - center
-    h = v @ axis
-    vp = v - h[:, None] * axis
-    rho = np.sqrt(np.sum(vp**2, axis=1))
-    if not with_jac:
-        res_only = [h / sp * sw, (rho - radius) / sp * sw]
-        if quat is not None and r0 is not None:
-            vq = quat_multiply(quat, quat_conjugate(r0))[:, :3]
-            vpq = vq - (vq @ axis)[:, None] * axis
-            res_only.append((2.0 * vpq / so * sw[:, None]).reshape(-1))
-            res_only.append(
-                _twist_rows(p, quat, sw, center, axis, radius, r0, reference, sp, so)[0]
-            )
-        return np.concatenate(res_only), None
-    u = np.where((rho > 1e-12)[:, None], vp / np.maximum(rho, 1e-300)[:, None], e1)
-    jh = np.zeros((n, 9))
-    jh[:, :3] = -axis
-    jh[:, 3] = v @ e1
-    jh[:, 4] = v @ e2
-    jd = np.zeros((n, 9))
-    jd[:, :3] = -u
-    jd[:, 3] = -h * (u @ e1)
-    jd[:, 4] = -h * (u @ e2)
-    jd[:, 5] = -1.0
-    res = [h / sp * sw, (rho - radius) / sp * sw]
-    jac = [jh / sp * sw[:, None], jd / sp * sw[:, None]]
-    if quat is not None and r0 is not None:
-        rel = quat_multiply(quat, quat_conjugate(r0))
-        vq, wq = rel[:, :3], rel[:, 3]
-        along = vq @ axis
-        vpq = vq - along[:, None] * axis
-        jo = np.zeros((n, 3, 9))
-        jo[:, :, 3] = -((vq @ e1)[:, None] * axis + along[:, None] * e1)
-        jo[:, :, 4] = -((vq @ e2)[:, None] * axis + along[:, None] * e2)
-        # d(vq)/dδ = -(wq I + [vq]x) / 2, then the part ⊥ axis
-        skew = np.zeros((n, 3, 3))
-        skew[:, 0, 1], skew[:, 0, 2] = -vq[:, 2], vq[:, 1]
-        skew[:, 1, 0], skew[:, 1, 2] = vq[:, 2], -vq[:, 0]
-        skew[:, 2, 0], skew[:, 2, 1] = -vq[:, 1], vq[:, 0]
-        dv = -0.5 * (wq[:, None, None] * np.eye(3) + skew)
-        jo[:, :, 6:] = dv - axis[None, :, None] * np.einsum("k,nkj->nj", axis, dv)[:, None, :]
-        # 2·v⊥ ≈ the swing rotation vector [rad]
-        res.append((2.0 * vpq / so * sw[:, None]).reshape(-1))
-        jac.append((2.0 * jo / so * sw[:, None, None]).reshape(-1, 9))
-        r_t, j_t = _twist_rows(p, quat, sw, center, axis, radius, r0, reference, sp, so)
-        res.append(r_t)
-        jac.append(j_t)
-    out_r: FloatArray = np.concatenate(res)
-    out_j: FloatArray = np.concatenate(jac)
-    return out_r, out_j
-
-
-def _twist_rows(  # noqa: PLR0913, PLR0917, PLR0914 - the system's arguments, passed on
-    p: FloatArray,
-    quat: FloatArray,
-    sw: FloatArray,
-    center: FloatArray,
-    axis: FloatArray,
-    radius: float,
-    r0: FloatArray,
-    reference: FloatArray | None,
-    sp: float,
-    so: float,
-) -> tuple[FloatArray, FloatArray]:
-    """Twist-consistency residuals √w·wrap(ψ − φ)/σt, shape (n,), and Jacobian (n, 9).
-
-    φ is the position's angle about the axis from the reference radial
-    direction u0 (``reference`` projected ⊥ axis), ψ the orientation's twist
-    about the axis from r0. The likelihood scores each pose at the fused
-    angle q = φ + f·(ψ − φ), f = σp²/(σp² + R²σo²), charging R²(φ − q)²/σp²
-    and (ψ − q)²/σo² on top of the height, radial and swing errors; profiled
-    over q these two are (ψ − φ)²/σt² with σt² = σo² + σp²/R² (to second
-    order in the errors). Without this row the twist of r0 about the axis is
-    not identified and the refit's objective is not the one it is scored on.
-    """
-    e1 = perpendicular(axis)
-    e2 = cross(axis, e1)
-    ref = e1 if reference is None else reference
-    w_ref = ref - (ref @ axis) * axis
-    norm = float(np.linalg.norm(w_ref))
-    u0, alpha = (w_ref / norm, float(ref @ axis) / norm) if norm > 1e-12 else (e1, 0.0)
-    v0 = cross(axis, u0)
-    v = p - center
-    h, x, y = v @ axis, v @ u0, v @ v0
-    rho2 = np.maximum(x * x + y * y, 1e-300)
-    rel = quat_multiply(quat, quat_conjugate(r0))
-    vq, wq = rel[:, :3], rel[:, 3]
-    along = vq @ axis
-    d = wrap_angle(2.0 * np.arctan2(along, wq) - np.arctan2(y, x))
-    s2 = so**2 * radius**2 + sp**2
-    g = abs(radius) / np.sqrt(s2)  # 1/σt, finite at R = 0 where φ means nothing
-    jac = np.zeros((p.shape[0], 9))
-    # dφ: a centre shift turns the position about the axis, a tilt turns u0 and v0
-    jac[:, :3] = (x[:, None] * v0 - y[:, None] * u0) / rho2[:, None]
-    for col, e in ((3, e1), (4, e2)):
-        ue = u0 @ e
-        dx = -ue * h - alpha * (v @ e - ue * x)
-        dy = v @ cross(e, u0) - alpha * (v @ cross(axis, e) - ue * y)
-        dpsi = 2.0 * wq * (vq @ e) / np.maximum(wq**2 + along**2, 1e-300)
-        jac[:, col] = dpsi - (x * dy - y * dx) / rho2
-    # dψ/dδ: turning r0 by δ turns rel by −δ (its twist by −δ·axis)
-    jac[:, 6:] = -(wq[:, None] * (wq[:, None] * axis + cross(axis, vq)) + along[:, None] * vq)
-    jac[:, 6:] /= np.maximum(wq**2 + along**2, 1e-300)[:, None]
-    jac *= (g * sw)[:, None]
-    jac[:, 5] = (1.0 if radius >= 0.0 else -1.0) * sp**2 / s2**1.5 * d * sw
-    out: FloatArray = g * d * sw
-    return out, jac
-
-
 _FLAT_SAGITTA = 0.01  # fraction of σp below which a circle's bend is not seen
 
 
@@ -227,13 +93,13 @@ def refit_revolute(
     and the radial distance from the circle, over σp, and — with
     orientations — the part of the orientation change not about the axis
     (its swing rotation vector), over σo, and the disagreement of the twist
-    about the axis with the position's angle (:func:`_twist_rows`), so that
-    the sum is the scoring likelihood's Σ w·m to second order. Parameters:
-    centre (3), axis (2), radius (1) and, with orientations, the reference
-    orientation (3). Analytic Jacobian, compiled
-    (:func:`~dofscout.perception.circle_lm.revolute_lm`;
-    :func:`_revolute_system` is its NumPy reference); at most ``max_steps``
-    accepted steps, fewer once a step gains less than 1e-9 of the cost.
+    about the axis with the position's angle, so that the sum is the scoring
+    likelihood's Σ w·m to second order (derived in
+    :mod:`~dofscout.perception.lm_reference`). Parameters: centre (3), axis
+    (2), radius (1) and, with orientations, the reference orientation (3).
+    Analytic Jacobian, compiled (:func:`~dofscout.perception.circle_lm.revolute_lm`);
+    at most ``max_steps`` accepted steps, fewer once a step gains less than
+    1e-9 of the cost.
     """
     sp, so = previous.sigma_pos, previous.sigma_ori
     with_ori = quat is not None and previous.orientation is not None
