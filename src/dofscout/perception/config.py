@@ -24,8 +24,8 @@ class FitConfig:
         outlier_penalty: λ, nats charged per expected outlier.
         lsq_max_nfev: most Levenberg–Marquardt steps per revolute refit (per
             EM round) when orientations are fitted; fewer once a step gains
-            less than 1e-9 of the cost. The residual now includes the twist
-            about the axis, as the likelihood does, so steps no longer lower
+            less than 1e-9 of the cost. The residual includes the twist
+            about the axis, as the likelihood does, so a step does not lower
             the likelihood. On the articulation benchmark (50 trials a
             condition) 5 steps fit doors as well as 3 (seeds 0 and 1) and as
             7, 10 or 30 (seed 0), and fit drawers faster than 3 (fewer EM
