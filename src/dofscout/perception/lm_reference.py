@@ -46,16 +46,20 @@ def _revolute_system(
     h = v @ axis
     vp = v - h[:, None] * axis
     rho = np.sqrt(np.sum(vp**2, axis=1))
+    with_ori = quat is not None and r0 is not None
+    res = [h / sp * sw, (rho - radius) / sp * sw]
+    if quat is not None and r0 is not None:
+        rel = quat_multiply(quat, quat_conjugate(r0))
+        vq, wq = rel[:, :3], rel[:, 3]
+        along = vq @ axis
+        vpq = vq - along[:, None] * axis
+        # 2·v⊥ ≈ the swing rotation vector [rad]
+        res.append((2.0 * vpq / so * sw[:, None]).reshape(-1))
+        r_t, j_t = _twist_rows(p, quat, sw, center, axis, radius, r0, reference, sp, so)
+        res.append(r_t)
+    out_r: FloatArray = np.concatenate(res)
     if not with_jac:
-        res_only = [h / sp * sw, (rho - radius) / sp * sw]
-        if quat is not None and r0 is not None:
-            vq = quat_multiply(quat, quat_conjugate(r0))[:, :3]
-            vpq = vq - (vq @ axis)[:, None] * axis
-            res_only.append((2.0 * vpq / so * sw[:, None]).reshape(-1))
-            res_only.append(
-                _twist_rows(p, quat, sw, center, axis, radius, r0, reference, sp, so)[0]
-            )
-        return np.concatenate(res_only), None
+        return out_r, None
     u = np.where((rho > 1e-12)[:, None], vp / np.maximum(rho, 1e-300)[:, None], e1)
     jh = np.zeros((n, 9))
     jh[:, :3] = -axis
@@ -66,13 +70,8 @@ def _revolute_system(
     jd[:, 3] = -h * (u @ e1)
     jd[:, 4] = -h * (u @ e2)
     jd[:, 5] = -1.0
-    res = [h / sp * sw, (rho - radius) / sp * sw]
     jac = [jh / sp * sw[:, None], jd / sp * sw[:, None]]
-    if quat is not None and r0 is not None:
-        rel = quat_multiply(quat, quat_conjugate(r0))
-        vq, wq = rel[:, :3], rel[:, 3]
-        along = vq @ axis
-        vpq = vq - along[:, None] * axis
+    if with_ori:
         jo = np.zeros((n, 3, 9))
         jo[:, :, 3] = -((vq @ e1)[:, None] * axis + along[:, None] * e1)
         jo[:, :, 4] = -((vq @ e2)[:, None] * axis + along[:, None] * e2)
@@ -83,13 +82,8 @@ def _revolute_system(
         skew[:, 2, 0], skew[:, 2, 1] = -vq[:, 1], vq[:, 0]
         dv = -0.5 * (wq[:, None, None] * np.eye(3) + skew)
         jo[:, :, 6:] = dv - axis[None, :, None] * np.einsum("k,nkj->nj", axis, dv)[:, None, :]
-        # 2·v⊥ ≈ the swing rotation vector [rad]
-        res.append((2.0 * vpq / so * sw[:, None]).reshape(-1))
         jac.append((2.0 * jo / so * sw[:, None, None]).reshape(-1, 9))
-        r_t, j_t = _twist_rows(p, quat, sw, center, axis, radius, r0, reference, sp, so)
-        res.append(r_t)
         jac.append(j_t)
-    out_r: FloatArray = np.concatenate(res)
     out_j: FloatArray = np.concatenate(jac)
     return out_r, out_j
 
