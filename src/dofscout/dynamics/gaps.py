@@ -103,6 +103,25 @@ def _rows(  # noqa: PLR0917  # a compiled kernel takes flat arguments
         x[i, 0], x[i, 1], gap_lo[i], gap_up[i] = lo, hi, g_lo, g_up
 
 
+def _convert(  # noqa: PLR0913, PLR0917  # the candidates' fields and the series' timing
+    x: FloatArray,
+    hit_lo: BoolArray,
+    hit_up: BoolArray,
+    gap_lo: FloatArray,
+    gap_up: FloatArray,
+    n: int,
+    dt: float,
+    substeps: int,
+    *,
+    from_gaps: bool,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Copies of rows ``x[:, :5]`` and of the gaps, converted one way by :func:`_rows`."""
+    rows = np.array(x[:, :5], dtype=np.float64)
+    lo, up = np.array(gap_lo, dtype=np.float64), np.array(gap_up, dtype=np.float64)
+    _rows(rows, hit_lo, hit_up, lo, up, int(n), float(dt) / substeps, int(substeps), from_gaps)
+    return rows, lo, up
+
+
 def limits_from_gaps(  # noqa: PLR0913  # the candidates' fields and the series' timing
     x: FloatArray,
     *,
@@ -126,11 +145,7 @@ def limits_from_gaps(  # noqa: PLR0913  # the candidates' fields and the series'
         dt: sample interval [s].
         substeps: model steps per sample.
     """
-    rows = np.array(x[:, :5], dtype=np.float64)
-    lo, up = np.array(gap_lo, dtype=np.float64), np.array(gap_up, dtype=np.float64)
-    _rows(
-        rows, hit_lo, hit_up, lo, up, int(n), float(dt) / substeps, int(substeps), True
-    )  # fmt: skip
+    rows, _, _ = _convert(x, hit_lo, hit_up, gap_lo, gap_up, n, dt, substeps, from_gaps=True)
     x[:, :2] = rows[:, :2]
 
 
@@ -150,9 +165,5 @@ def gaps_from_limits(  # noqa: PLR0913  # the candidates' fields and the series'
     The inverse of :func:`limits_from_gaps`; ``gap_lo`` and ``gap_up``
     (shape (m,)) are written, unreached limits' gaps kept.
     """
-    lo, up = np.array(gap_lo, dtype=np.float64), np.array(gap_up, dtype=np.float64)
-    _rows(
-        np.array(x[:, :5], dtype=np.float64), hit_lo, hit_up, lo, up,
-        int(n), float(dt) / substeps, int(substeps), False,
-    )  # fmt: skip
+    _, lo, up = _convert(x, hit_lo, hit_up, gap_lo, gap_up, n, dt, substeps, from_gaps=False)
     gap_lo[:], gap_up[:] = lo, up
