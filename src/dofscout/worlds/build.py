@@ -19,6 +19,7 @@ from dofscout.worlds.spec import ObjectSpec, SceneSpec
 
 __all__ = [
     "EFFECTOR_BODY",
+    "EFFECTOR_GRIP",
     "EFFECTOR_PREFIX",
     "LIMIT_SOLIMP",
     "LIMIT_SOLREF",
@@ -30,6 +31,8 @@ __all__ = [
 EFFECTOR_PREFIX = "dofscout_"
 #: The flying ball's mocap body.
 EFFECTOR_BODY = "dofscout_ball"
+#: The ball's grip: a connect equality from the ball to the gripped body, off until a pull.
+EFFECTOR_GRIP = "dofscout_grip"
 #: Limit constraint reference in MuJoCo's direct form (-stiffness, -damping),
 #: an acceleration law independent of the joint's inertia: a stiff spring
 #: (natural frequency 300 rad/s, so ~3 mrad or 3 mm of overshoot at 1 unit/s,
@@ -151,6 +154,16 @@ def add_effector(spec: "mujoco.MjSpec", radius: float = 0.04) -> None:
         rgba=np.array([0.1, 0.8, 0.2, 1.0]),
         contype=0,
         conaffinity=0,
+    )
+    # The ball's suction grip for pulls: inactive; the agent sets the gripped
+    # body (eq_obj2id), the anchors (eq_data) and eq_active at the contact.
+    spec.add_equality(
+        name=EFFECTOR_GRIP,
+        type=mujoco.mjtEq.mjEQ_CONNECT,
+        objtype=mujoco.mjtObj.mjOBJ_BODY,
+        name1=EFFECTOR_BODY,
+        name2="world",
+        active=False,
     )
 
 
