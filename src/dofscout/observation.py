@@ -10,12 +10,22 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["JOINT_TYPES", "OBJECT_TYPES", "THETA_NAMES", "Interaction", "Observation"]
+__all__ = [
+    "ACTION_KINDS",
+    "JOINT_TYPES",
+    "OBJECT_TYPES",
+    "THETA_NAMES",
+    "Interaction",
+    "Observation",
+]
 
 #: Object types, in the order used by every array in the belief.
 OBJECT_TYPES: tuple[str, str] = ("static", "movable")
 #: Joint types given "movable", in the order used by every array in the belief.
 JOINT_TYPES: tuple[str, str] = ("revolute", "prismatic")
+#: Kinds of action: ``touch`` (the toy world's abstract interaction), ``push``
+#: (a force into the surface) and ``pull`` (a grip at the surface, pulled away).
+ACTION_KINDS: tuple[str, str, str] = ("touch", "push", "pull")
 #: Joint parameters of each joint type: lower limit, upper limit [rad or m],
 #: friction (deceleration per unit speed, see ``dofscout.dynamics``).
 THETA_NAMES: tuple[str, str, str] = ("lower", "upper", "friction")
@@ -46,6 +56,14 @@ class Observation:
             in a rigid-body world whose properties do not change, that is a
             joint held at its limit (or by friction), not evidence of a
             static object, so the belief leaves every distribution as it is.
+        static_weight: the static pseudo-count a no-motion adds: one in the
+            paper; in the physical loop the probability that a movable
+            object would have moved under this action (a push into a closed
+            door says little, a pull on it much).
+        action_kind: index into :data:`ACTION_KINDS` of the action taken, or
+            ``None``: the belief counts each kind's motions and no-motions.
+        joint_q: the object's joint coordinate where the action left it (in
+            the belief's θ coordinate), or ``None`` when unknown.
     """
 
     object: int
@@ -56,6 +74,9 @@ class Observation:
     theta_cov: FloatArray | None = None
     theta_is_posterior: bool = False
     blocked: bool = False
+    static_weight: float = 1.0
+    action_kind: int | None = None
+    joint_q: float | None = None
 
 
 @dataclass(frozen=True)

@@ -90,8 +90,16 @@ def test_every_registered_strategy_selects_a_valid_object(name):
     b = SceneBelief(world.names)
     strategy = make_strategy(name)
     rng = np.random.default_rng(0)
+    truth = world.true_types()
+    kinds = ("static", "revolute", "prismatic")
+
+    def identified(belief):
+        best = np.argmax(belief.p_joint(), axis=1)
+        return int(sum(kinds[k] == t for k, t in zip(best, truth, strict=True)))
+
     for step in range(12):
-        i = strategy.select(b, rng, SelectionContext(step=step, peek=world.peek))
+        ctx = SelectionContext(step=step, peek=world.peek, identified=identified)
+        i = strategy.select(b, rng, ctx)
         assert 0 <= i < len(world.names)
         b.update(world.observe(i))
 
@@ -106,7 +114,9 @@ def test_round_robin_cycles_and_ties_are_random():
 
 
 def test_unknown_strategy_lists_allowed():
-    with pytest.raises(ConfigError, match="allowed: eig, max-entropy, oracle"):
+    with pytest.raises(
+        ConfigError, match="allowed: eig, eig-per-second, max-entropy, oracle, oracle-identify"
+    ):
         make_strategy("greedy")
 
 
@@ -145,3 +155,54 @@ def test_parallel_eig_matches_serial_reference():
     np.testing.assert_allclose(
         expected_change_of_entropy(b, model), eig_reference(b, model), atol=1e-10
     )
+
+
+def test_action_information_equals_eq8_for_sure_actions_and_shrinks_when_blocked():
+    from dofscout.strategies import ActionSet, action_information
+
+    world = make_toy_world("five", noise=0.0, seed=0)
+    b = SceneBelief(world.names)
+    for i in (1, 3):
+        b.update(world.observe(i))
+    model = MeasurementModel(noise=0.05)
+    sure = ActionSet.one_per_object(len(b))
+    eq8 = expected_change_of_entropy(b, model)
+    np.testing.assert_allclose(action_information(b, sure, model), eq8)
+    # The same actions through the general path (p_move just below one) agree closely.
+    general = ActionSet(
+        object=sure.object, kind=sure.kind, p_move=np.full(5, 1 - 1e-9),
+        static_weight=np.ones(5), seconds=np.ones(5),
+    )  # fmt: skip
+    np.testing.assert_allclose(action_information(b, general, model), eq8, atol=1e-6)
+    # A push predicted to be blocked, whose no-motion says nothing, is worth less.
+    blocked = ActionSet(
+        object=sure.object, kind=sure.kind, p_move=np.full(5, 0.05),
+        static_weight=np.zeros(5), seconds=np.ones(5),
+    )  # fmt: skip
+    assert np.all(action_information(b, blocked, model) < 0.2 * eq8 + 1e-9)
+
+
+def test_motion_probability_predicts_blocked_push_and_free_pull():
+    from dofscout.belief.motion import motion_probability
+    from dofscout.observation import ACTION_KINDS
+
+    b = SceneBelief(["drawer"])
+    k = 1  # prismatic
+    b.theta_mean[0, k] = (0.0, 0.4, 1.0)
+    b.theta_cov[0, k] = np.diag([0.004**2, 0.004**2, 0.1])
+    b.joint_q[0] = 0.0  # closed, at the lower limit
+    push, pull = ACTION_KINDS.index("push"), ACTION_KINDS.index("pull")
+    p = motion_probability(
+        b, np.array([0, 0]), np.array([push, pull]), np.array([-1.0, 1.0]), np.array([k, k])
+    )
+    assert p[0] < 0.01 and p[1] > 0.99
+    # Unknown geometry: the kind's prior, then its own record.
+    b2 = SceneBelief(["door"])
+    p0 = motion_probability(b2, np.array([0]), np.array([push]), np.zeros(1), np.zeros(1, int))
+    from dofscout.observation import Observation
+
+    for _ in range(4):
+        b2.update(Observation(object=0, moved=False, action_kind=push, static_weight=0.5))
+    p1 = motion_probability(b2, np.array([0]), np.array([push]), np.zeros(1), np.zeros(1, int))
+    assert p1 < p0
+    np.testing.assert_allclose(b2.object_counts[0], [1.0 + 4 * 0.5, 1.0])

@@ -19,7 +19,7 @@ from dofscout.belief.entropy import ENTROPY_MEASURES, EntropyMeasure, entropy_te
 from dofscout.belief.gaussian import conjugate_update
 from dofscout.belief.kernels import entropy_kernel
 from dofscout.errors import ConfigError
-from dofscout.observation import JOINT_TYPES, Observation
+from dofscout.observation import ACTION_KINDS, JOINT_TYPES, Observation
 
 __all__ = ["BeliefConfig", "SceneBelief"]
 
@@ -77,6 +77,9 @@ class SceneBelief:
         joint_counts: shape (n, 2), pseudo-counts of (revolute, prismatic).
         theta_mean: shape (n, 2, 3), mean of (lower, upper, friction) per joint.
         theta_cov: shape (n, 2, 3, 3), its covariance.
+        joint_q: shape (n,), the last observed joint coordinate (NaN: unknown).
+        action_outcomes: shape (n, len(ACTION_KINDS), 2), per kind of action
+            the counts of (moved, did not move).
     """
 
     def __init__(self, names: list[str] | tuple[str, ...], config: BeliefConfig | None = None):
@@ -91,6 +94,8 @@ class SceneBelief:
         self.theta_cov: FloatArray = np.tile(
             np.diag(np.asarray(c.theta_sd, float) ** 2), (n, 2, 1, 1)
         )
+        self.joint_q: FloatArray = np.full(n, np.nan)
+        self.action_outcomes: FloatArray = np.zeros((n, len(ACTION_KINDS), 2))
 
     def __len__(self) -> int:
         return len(self.names)
@@ -103,6 +108,8 @@ class SceneBelief:
         other.joint_counts = self.joint_counts.copy()
         other.theta_mean = self.theta_mean.copy()
         other.theta_cov = self.theta_cov.copy()
+        other.joint_q = self.joint_q.copy()
+        other.action_outcomes = self.action_outcomes.copy()
         return other
 
     # -- marginals ---------------------------------------------------------
@@ -163,8 +170,10 @@ class SceneBelief:
     def update(self, obs: Observation) -> None:
         """Fuse one observation of one object (the only mutation of the belief).
 
-        A blocked push (no motion of an object seen moving before) changes
-        nothing. Not moved adds one static count. Moved adds one movable count, adds
+        The action's outcome is counted per kind and the joint coordinate
+        kept, whatever the outcome. A blocked push (no motion of an object
+        seen moving before) changes no distribution. Not moved adds
+        ``static_weight`` static counts. Moved adds one movable count, adds
         ``joint_evidence`` to the joint-type counts and, when parameters were
         measured, fuses them into θ of that joint: by a conjugate update with
         the measurement covariance, or by replacing θ with a posterior that
@@ -175,10 +184,14 @@ class SceneBelief:
             raise ConfigError(
                 f"observation of object {i}; the belief has objects 0..{len(self) - 1}"
             )
+        self._record_action(i, obs)
         if obs.blocked:
             return
         if not obs.moved:
-            self.object_counts[i, 0] += 1.0
+            w = float(obs.static_weight)
+            if not (np.isfinite(w) and w >= 0.0):
+                raise ConfigError(f"static_weight must be finite and >= 0, got {w}")
+            self.object_counts[i, 0] += w
             return
         self.object_counts[i, 1] += 1.0
         evidence = np.asarray(obs.joint_evidence, float)
@@ -206,6 +219,17 @@ class SceneBelief:
             self.theta_mean[i, k], self.theta_cov[i, k] = conjugate_update(
                 self.theta_mean[i, k], self.theta_cov[i, k], mean, cov
             )
+
+    def _record_action(self, i: int, obs: Observation) -> None:
+        """Count the action's outcome by kind and keep the joint coordinate it left."""
+        if obs.action_kind is not None:
+            if not 0 <= obs.action_kind < len(ACTION_KINDS):
+                raise ConfigError(
+                    f"action_kind {obs.action_kind}; allowed 0..{len(ACTION_KINDS) - 1}"
+                )
+            self.action_outcomes[i, obs.action_kind, 0 if obs.moved else 1] += 1.0
+        if obs.joint_q is not None and np.isfinite(obs.joint_q):
+            self.joint_q[i] = float(obs.joint_q)
 
     def to_dict(self) -> dict[str, object]:
         """The belief in the render's JSON schema (see ``dofscout.viz``)."""

@@ -1,7 +1,9 @@
 """Strategies that pick the next object to explore, behind one interface."""
 
 from dofscout.strategies.base import (
+    ACTION_KINDS,
     STRATEGIES,
+    ActionSet,
     MeasurementModel,
     SelectionContext,
     Strategy,
@@ -10,23 +12,30 @@ from dofscout.strategies.base import (
 )
 from dofscout.strategies.information import (
     ExpectedChangeStrategy,
+    InformationPerSecondStrategy,
     MaxEntropyStrategy,
+    action_information,
     expected_change_of_entropy,
     outcome_probabilities,
 )
-from dofscout.strategies.oracle import OracleStrategy
+from dofscout.strategies.oracle import IdentifyingOracleStrategy, OracleStrategy
 from dofscout.strategies.simple import RandomStrategy, RoundRobinStrategy
 
 __all__ = [
+    "ACTION_KINDS",
     "STRATEGIES",
+    "ActionSet",
     "ExpectedChangeStrategy",
+    "InformationPerSecondStrategy",
     "MaxEntropyStrategy",
     "MeasurementModel",
+    "IdentifyingOracleStrategy",
     "OracleStrategy",
     "RandomStrategy",
     "RoundRobinStrategy",
     "SelectionContext",
     "Strategy",
+    "action_information",
     "argmax_random_ties",
     "expected_change_of_entropy",
     "make_strategy",

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import ClassVar
 
 import numpy as np
@@ -12,10 +12,12 @@ from numpy.typing import NDArray
 
 from dofscout.belief.scene import SceneBelief
 from dofscout.errors import ConfigError
-from dofscout.observation import Observation
+from dofscout.observation import ACTION_KINDS, Observation
 
 __all__ = [
+    "ACTION_KINDS",
     "STRATEGIES",
+    "ActionSet",
     "MeasurementModel",
     "SelectionContext",
     "Strategy",
@@ -56,22 +58,95 @@ class MeasurementModel:
 
 
 @dataclass(frozen=True)
+class ActionSet:
+    """The candidate actions of one decision, as a struct of arrays over m actions.
+
+    What the environment predicts of each action is all a strategy needs to
+    weigh it; the contacts themselves stay with the environment.
+
+    Attributes:
+        object: shape (m,), the object each action acts on.
+        kind: shape (m,), index into :data:`ACTION_KINDS`.
+        p_move: shape (m,), probability that the action moves the object if
+            the object is movable (a closed drawer pushed inward: near 0).
+        static_weight: shape (m,), the static pseudo-count a no-motion outcome
+            of the action adds: how likely a movable object would have moved
+            under it (0 when a no-motion says nothing, e.g. for an object
+            already seen moving, which must be held at a limit).
+        seconds: shape (m,), predicted agent time of the action (travel and
+            action) [s].
+    """
+
+    object: NDArray[np.intp]
+    kind: NDArray[np.intp]
+    p_move: FloatArray
+    static_weight: FloatArray
+    seconds: FloatArray
+
+    def __post_init__(self) -> None:
+        m = np.shape(self.object)[0] if np.ndim(self.object) == 1 else -1
+        for name in ("kind", "p_move", "static_weight", "seconds"):
+            if np.shape(getattr(self, name)) != (m,):
+                raise ConfigError(f"ActionSet.{name} must have shape ({m},)")
+
+    def __len__(self) -> int:
+        return int(self.object.shape[0])
+
+    @classmethod
+    def one_per_object(
+        cls, n: int, available: NDArray[np.bool_] | None = None, kind: str = "touch"
+    ) -> ActionSet:
+        """One sure action per available object: the paper's abstract interaction."""
+        idx = np.arange(n) if available is None else np.flatnonzero(available)
+        m = idx.size
+        return cls(
+            object=idx.astype(np.intp),
+            kind=np.full(m, ACTION_KINDS.index(kind), dtype=np.intp),
+            p_move=np.ones(m),
+            static_weight=np.ones(m),
+            seconds=np.ones(m),
+        )
+
+    def objects_available(self, n: int) -> NDArray[np.bool_]:
+        """Shape (n,), which objects have at least one action."""
+        mask = np.zeros(n, dtype=bool)
+        mask[self.object] = True
+        return mask
+
+    def is_plain(self) -> bool:
+        """Whether every action is the paper's sure interaction (Eq. 8 applies as is)."""
+        return bool(np.all(self.p_move == 1.0) and np.all(self.static_weight == 1.0))
+
+
+@dataclass(frozen=True)
 class SelectionContext:
     """What a strategy may look at besides the belief.
 
     Attributes:
         step: index of the decision in the episode (0 for the first).
         model: the measurement model (used by expected-change strategies).
-        peek: for the clairvoyant oracle only: the observation that
-            interacting with object i would actually produce next.
+        peek: for the clairvoyant references only: the observation that
+            action ``a`` of :attr:`actions` would actually produce next.
         available: shape (n,), which objects may be chosen (e.g. not the
             ones the agent found unreachable); ``None`` means all.
+        actions: the candidate actions; ``None`` means one sure action per
+            available object.
+        identified: for ``oracle-identify`` only: how many objects a belief
+            has identified against the ground truth.
     """
 
     step: int = 0
     model: MeasurementModel = field(default_factory=MeasurementModel)
     peek: Callable[[int], Observation] | None = None
     available: NDArray[np.bool_] | None = None
+    actions: ActionSet | None = None
+    identified: Callable[[SceneBelief], int] | None = None
+
+    def action_set(self, n: int) -> ActionSet:
+        """The candidate actions (one per available object when none were given)."""
+        if self.actions is not None:
+            return self.actions
+        return ActionSet.one_per_object(n, self.available)
 
     def candidates(self, n: int) -> NDArray[np.intp]:
         """Indices of the objects that may be chosen."""
@@ -99,13 +174,31 @@ def argmax_random_ties(
 
 
 class Strategy(ABC):
-    """Chooses the next object to interact with."""
+    """Chooses the next object to interact with, and the action on it."""
 
     name: ClassVar[str]
 
     @abstractmethod
     def select(self, belief: SceneBelief, rng: np.random.Generator, ctx: SelectionContext) -> int:
         """Index of the object to explore next."""
+
+    def select_action(
+        self, belief: SceneBelief, rng: np.random.Generator, ctx: SelectionContext
+    ) -> int:
+        """Index into ``ctx.action_set`` of the action to take next.
+
+        By default the object is chosen by :meth:`select` and one of its
+        actions uniformly at random (no draw when it has only one).
+        """
+        actions = ctx.action_set(len(belief))
+        if len(actions) == 0:
+            raise ConfigError("no object is available to explore")
+        mask = actions.objects_available(len(belief))
+        if ctx.available is not None:
+            mask &= ctx.available
+        i = self.select(belief, rng, replace(ctx, available=mask))
+        mine = np.flatnonzero(actions.object == i)
+        return int(mine[0] if mine.size == 1 else mine[rng.integers(mine.size)])
 
 
 STRATEGIES: dict[str, type[Strategy]] = {}

@@ -8,6 +8,7 @@ from dofscout.belief.gaussian import posterior_covariance
 from dofscout.belief.kernels import eig_kernel
 from dofscout.belief.scene import SceneBelief
 from dofscout.strategies.base import (
+    ActionSet,
     MeasurementModel,
     SelectionContext,
     Strategy,
@@ -17,7 +18,9 @@ from dofscout.strategies.base import (
 
 __all__ = [
     "ExpectedChangeStrategy",
+    "InformationPerSecondStrategy",
     "MaxEntropyStrategy",
+    "action_information",
     "eig_reference",
     "expected_change_of_entropy",
     "outcome_probabilities",
@@ -123,3 +126,110 @@ class ExpectedChangeStrategy(Strategy):
     def select(self, belief: SceneBelief, rng: np.random.Generator, ctx: SelectionContext) -> int:
         """argmax_i of :func:`expected_change_of_entropy`, ties at random."""
         return argmax_random_ties(expected_change_of_entropy(belief, ctx.model), rng, ctx.available)
+
+    def select_action(
+        self, belief: SceneBelief, rng: np.random.Generator, ctx: SelectionContext
+    ) -> int:
+        """argmax_a of :func:`action_information`, ties at random."""
+        actions = ctx.action_set(len(belief))
+        return argmax_random_ties(
+            action_information(belief, actions, ctx.model), rng, _allowed(actions, ctx)
+        )
+
+
+def action_information(
+    belief: SceneBelief, actions: ActionSet, model: MeasurementModel
+) -> FloatArray:
+    """Eq. 8 for every candidate action: the expected decrease of its object's entropy.
+
+    An action on object i moves it with probability P(movable)·p_move; a
+    motion is then read as in Eq. 8 (one movable count, a joint-type count,
+    θ contracted). A no-motion outcome adds ``static_weight`` static counts
+    (none for an object already seen moving), so an action predicted to be
+    blocked is predicted to say little. With ``p_move = static_weight = 1``
+    this is exactly :func:`expected_change_of_entropy` of the object, and
+    that compiled kernel is used.
+
+    Returns:
+        shape (m,), the expected decrease of the acted-on object's entropy [nats].
+    """
+    if len(actions) == 0:
+        return np.zeros(0)
+    if actions.is_plain():
+        per_object: FloatArray = expected_change_of_entropy(belief, model)[actions.object]
+        return per_object
+    c = belief.config
+    n = len(belief)
+    delta = np.asarray(c.delta, dtype=float)
+    oc, jc = belief.object_counts, belief.joint_counts
+    sd0 = belief.theta_sd()
+    post_var = np.diagonal(
+        posterior_covariance(belief.theta_cov, model.theta_cov[None]), axis1=-2, axis2=-1
+    )
+    k_types = jc.shape[1]
+    n_theta = sd0.shape[1]
+    # Hypothetical beliefs per object: as now, and after a motion read as joint k.
+    o_rows, j_rows, sd_rows = [oc], [jc], [sd0]
+    for k in range(k_types):
+        sd_k = sd0.copy()
+        if k < n_theta:
+            sd_k[:, k] = np.sqrt(post_var[:, k])
+        o_rows.append(oc + np.array([0.0, 1.0]))
+        j_rows.append(jc + np.eye(k_types)[k])
+        sd_rows.append(sd_k)
+    o_all, j_all, sd_all = np.concatenate(o_rows), np.concatenate(j_rows), np.concatenate(sd_rows)
+    h = hybrid_entropy(
+        o_all[:, 0] / o_all.sum(axis=1), j_all / j_all.sum(axis=1, keepdims=True), sd_all,
+        measure=c.measure, sigma_nil=c.sigma_nil, delta=delta,
+    ).reshape(1 + k_types, n)  # fmt: skip
+    i = actions.object
+    # After a no-motion, per action: the static count grows by the action's weight.
+    w = actions.static_weight
+    o_nm = oc[i] + np.stack([w, np.zeros_like(w)], axis=1)
+    h_nm = hybrid_entropy(
+        o_nm[:, 0] / o_nm.sum(axis=1), jc[i] / jc[i].sum(axis=1, keepdims=True), sd0[i],
+        measure=c.measure, sigma_nil=c.sigma_nil, delta=delta,
+    )  # fmt: skip
+    p_m = oc[i, 1] / oc[i].sum(axis=1)
+    p_k = jc[i] / jc[i].sum(axis=1, keepdims=True)
+    p_moved_k = (p_m * actions.p_move)[:, None] * p_k  # (m, K)
+    p_nm = 1.0 - p_moved_k.sum(axis=1)
+    # The noise model: an outcome is replaced by a uniform draw over the K + 1 readings.
+    eps = float(model.noise)
+    p_nm = (1.0 - eps) * p_nm + eps / (k_types + 1)
+    p_moved_k = (1.0 - eps) * p_moved_k + eps / (k_types + 1)
+    expected = p_nm * h_nm + (p_moved_k * h[1:, i].T).sum(axis=1)
+    gain: FloatArray = h[0, i] - expected
+    return gain
+
+
+@register
+class InformationPerSecondStrategy(Strategy):
+    """The action of largest expected information per second of agent time.
+
+    The paper's cost-aware future work: :func:`action_information` divided
+    by the action's predicted travel and action time.
+    """
+
+    name = "eig-per-second"
+
+    def select(self, belief: SceneBelief, rng: np.random.Generator, ctx: SelectionContext) -> int:
+        """The object of the best action."""
+        actions = ctx.action_set(len(belief))
+        return int(actions.object[self.select_action(belief, rng, ctx)])
+
+    def select_action(
+        self, belief: SceneBelief, rng: np.random.Generator, ctx: SelectionContext
+    ) -> int:
+        """argmax_a of information / seconds, ties at random."""
+        actions = ctx.action_set(len(belief))
+        gain = action_information(belief, actions, ctx.model)
+        score = gain / np.maximum(actions.seconds, 1e-3)
+        return argmax_random_ties(score, rng, _allowed(actions, ctx))
+
+
+def _allowed(actions: ActionSet, ctx: SelectionContext) -> NDArray[np.bool_] | None:
+    if ctx.available is None:
+        return None
+    allowed: NDArray[np.bool_] = ctx.available[actions.object]
+    return allowed
