@@ -11,6 +11,7 @@ import numpy as np
 from dofscout.experiments.explore import Episode, ExploreConfig, run_episode
 from dofscout.experiments.predictive import friction_predictive_check
 from dofscout.experiments.records import write_json_atomic, write_parquet_atomic
+from dofscout.export.model import learned_model
 
 __all__ = ["STAGES", "run_explore_job", "stage_seconds"]
 
@@ -73,7 +74,7 @@ def _plot(episode: Episode, out: Path) -> None:
 def run_explore_job(
     config: ExploreConfig, out: Path, *, quiet: bool = False, video: Path | None = None
 ) -> dict[str, Any]:
-    """Explore and write steps.parquet, summary.json, belief.json and the figures."""
+    """Explore and write steps.parquet, summary.json, belief.json, model.json and the figures."""
     from dofscout.viz import render_scene  # noqa: PLC0415
 
     recorder = None
@@ -108,6 +109,7 @@ def run_explore_job(
     write_parquet_atomic(episode.rows, out / "steps.parquet")
     write_json_atomic(summary, out / "summary.json")
     write_json_atomic(episode.belief.to_dict(), out / "belief.json")
+    write_json_atomic(learned_model(episode, scene=config.scene), out / "model.json")
     _plot(episode, out)
     render_scene(episode.world, episode.belief.to_dict(), out / "scene_belief.png")
     return summary
