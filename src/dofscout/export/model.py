@@ -328,6 +328,8 @@ def learned_model(
         _learned_object(i, belief, world, episode.tracks[i], cfg) for i in range(len(belief.names))
     )
     source = scene if scene is not None else str(world.source)
+    if Path(source).exists():  # a scene file: found again from any working directory
+        source = str(Path(source).resolve())
     return LearnedScene(scene=source, objects=objects, identify=cfg).to_dict()
 
 
