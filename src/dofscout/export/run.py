@@ -18,7 +18,7 @@ MODEL_FILE = "model.json"
 
 
 def load_run(run_dir: Path) -> tuple[Any, LearnedScene]:
-    """The explored scene (a :class:`dofscout.worlds.World` at its initial state) and its learned model.
+    """The explored scene (a ``World`` at its initial state) and its learned model.
 
     Raises:
         ConfigError: ``run_dir`` is not a directory or has no ``model.json``.
@@ -39,7 +39,9 @@ def load_run(run_dir: Path) -> tuple[Any, LearnedScene]:
     return load_world(learned.scene), learned
 
 
-def render_twin(twin: TwinScene, fmt: str, *, mesh_dir: str = "meshes") -> tuple[str, dict[str, str]]:
+def render_twin(
+    twin: TwinScene, fmt: str, *, mesh_dir: str = "meshes"
+) -> tuple[str, dict[str, str]]:
     """The twin's document in ``fmt``, and its mesh files (relative path → text).
 
     Raises:

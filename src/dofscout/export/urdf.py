@@ -52,7 +52,11 @@ def _obj_text(vertices: NDArray[np.float64], faces: NDArray[np.int32]) -> str:
 
 
 def _geometry(
-    link: ET.Element, g: TwinGeom, offset: NDArray[np.float64], meshes: dict[str, str], mesh_dir: str
+    link: ET.Element,
+    g: TwinGeom,
+    offset: NDArray[np.float64],
+    meshes: dict[str, str],
+    mesh_dir: str,
 ) -> None:
     pos, quat = g.pos + offset, g.quat
     geometry = ET.Element("geometry")
