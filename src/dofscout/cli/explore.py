@@ -27,6 +27,17 @@ def register(sub: Any) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from dofscout.cli.preflight import (  # noqa: PLC0415
+        VIDEO_SUFFIXES,
+        check_output_dir,
+        check_output_file,
+    )
+
+    # Outputs first: a bad path fails before the heavy imports and the work.
+    check_output_dir(args.out, "--out")
+    if args.video is not None:
+        check_output_file(args.video, "--video", suffixes=VIDEO_SUFFIXES)
+
     from dofscout.experiments.explore import ExploreConfig  # noqa: PLC0415
     from dofscout.experiments.explore_job import run_explore_job  # noqa: PLC0415
     from dofscout.worlds import load_world  # noqa: PLC0415

@@ -53,6 +53,7 @@ def handler(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
     import numpy as np  # noqa: PLC0415 - heavy imports stay out of `dofscout --help`
 
+    from dofscout.cli.preflight import check_output_file  # noqa: PLC0415
     from dofscout.perception import (  # noqa: PLC0415 - lazy, as above
         PrismaticModel,
         RevoluteModel,
@@ -60,6 +61,8 @@ def handler(args: argparse.Namespace) -> int:
         load_trajectory,
     )
 
+    if args.q_out is not None:
+        check_output_file(args.q_out, "--q-out")
     traj = load_trajectory(args.file)
     quat = None if args.ignore_orientation else traj.quat_world
     result = fit(

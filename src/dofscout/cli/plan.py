@@ -31,10 +31,13 @@ def register(subparsers: "argparse._SubParsersAction[argparse.ArgumentParser]") 
 def _plan(args: argparse.Namespace) -> int:
     import numpy as np  # noqa: PLC0415  (heavy imports only when the command runs)
 
+    from dofscout.cli.preflight import check_output_file  # noqa: PLC0415
     from dofscout.errors import ConfigError  # noqa: PLC0415
 
     if args.video is not None and args.video.suffix.lower() not in (".mp4", ".gif"):
         raise ConfigError(f"{args.video}: video format must be .mp4 or .gif")
+    if args.video is not None:
+        check_output_file(args.video, "--video")
     rng = np.random.default_rng(args.seed)
     if args.agent == "ball":
         stats, frames_of = _plan_ball(args, rng)

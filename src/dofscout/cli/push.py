@@ -37,9 +37,12 @@ def _push(args: argparse.Namespace) -> int:
 
     from dofscout.agents import PushConfig, push  # noqa: PLC0415
     from dofscout.agents.trajectory_text import interaction_to_text  # noqa: PLC0415
+    from dofscout.cli.preflight import check_output_file  # noqa: PLC0415
     from dofscout.errors import ConfigError  # noqa: PLC0415
     from dofscout.worlds import load_world  # noqa: PLC0415
 
+    if args.out is not None:
+        check_output_file(args.out, "--out")
     config = PushConfig()
     changes = {
         k: v for k, v in (("force", args.force), ("duration", args.duration)) if v is not None

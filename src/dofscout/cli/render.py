@@ -33,14 +33,22 @@ def register(subparsers: "argparse._SubParsersAction[argparse.ArgumentParser]") 
 def _render(args: argparse.Namespace) -> int:
     import numpy as np  # noqa: PLC0415  (heavy imports only when the command runs)
 
+    from dofscout.cli.preflight import (  # noqa: PLC0415
+        IMAGE_SUFFIXES,
+        VIDEO_SUFFIXES,
+        check_output_file,
+    )
     from dofscout.errors import ConfigError  # noqa: PLC0415
     from dofscout.viz import load_belief, render_push_video, render_scene  # noqa: PLC0415
     from dofscout.worlds import load_world  # noqa: PLC0415
 
     if (args.video is None) != (args.object is None):
         raise ConfigError("render: --video and --object go together")
-    world = load_world(args.scene, exclude=args.exclude)
+    check_output_file(args.out, "--out", suffixes=IMAGE_SUFFIXES)
+    if args.video is not None:
+        check_output_file(args.video, "--video", suffixes=VIDEO_SUFFIXES)
     belief = load_belief(args.belief) if args.belief is not None else None
+    world = load_world(args.scene, exclude=args.exclude)
     if args.object is not None:
         world.object(args.object)
     size = {"width": args.width, "height": args.height}

@@ -37,6 +37,16 @@ def register(sub: Any) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from dofscout.cli.preflight import check_output_dir, check_ray_address  # noqa: PLC0415
+    from dofscout.errors import ConfigError  # noqa: PLC0415
+
+    # Outputs first: a bad path fails before the heavy imports and the work.
+    check_output_dir(args.out, "--out")
+    if args.ray_address is not None:
+        if args.backend != "ray":
+            raise ConfigError("--ray-address: only with --backend ray")
+        check_ray_address(args.ray_address, "--ray-address")
+
     from dofscout.experiments.sweep import SweepConfig, run_sweep  # noqa: PLC0415
     from dofscout.experiments.sweep_report import format_table  # noqa: PLC0415
 

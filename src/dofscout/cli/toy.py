@@ -32,6 +32,11 @@ def register(sub: Any) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from dofscout.cli.preflight import check_output_dir  # noqa: PLC0415
+
+    # Outputs first: a bad path fails before the heavy imports and the work.
+    check_output_dir(args.out, "--out")
+
     from dofscout.experiments.toy import ToyExperimentConfig  # noqa: PLC0415
     from dofscout.experiments.toy_job import run_toy_job  # noqa: PLC0415
 

@@ -54,9 +54,15 @@ class BeliefView:
 
 
 def _number(value: Any, where: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+    if isinstance(value, bool) or not isinstance(value, int | float):
         raise ConfigError(f"{where}: must be a finite number, got {value!r}")
-    return float(value)
+    try:
+        number = float(value)
+    except OverflowError:  # an integer beyond float's range
+        number = math.inf
+    if not math.isfinite(number):
+        raise ConfigError(f"{where}: must be a finite number, got {number!r}")
+    return number
 
 
 def parse_belief(doc: Mapping[str, Any], source: str = "<belief>") -> BeliefView:
@@ -105,8 +111,12 @@ def load_belief(path: str | Path) -> BeliefView:
         doc = json.loads(path.read_text(encoding="utf-8"))
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read belief file ({exc.strerror})") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"{path}: not a belief file (not UTF-8 text)") from None
     except json.JSONDecodeError as exc:
         raise ConfigError(f"{path}: not valid JSON ({exc.msg}, line {exc.lineno})") from None
+    except RecursionError:
+        raise ConfigError(f"{path}: not a belief file (JSON nested too deeply)") from None
     return parse_belief(doc, str(path))
 
 
