@@ -136,7 +136,7 @@ def test_worlds_package_imports_without_mujoco():
 
 
 def test_unknown_scene_and_format(tmp_path):
-    with pytest.raises(SceneError, match="shipped scene: apartment, wall-and-door"):
+    with pytest.raises(SceneError, match="shipped scene: apartment, home, wall-and-door"):
         load_world("kitchen")
     bad = tmp_path / "scene.obj"
     bad.write_text("x")

@@ -55,6 +55,7 @@ def _row(gt: Any) -> dict[str, Any]:
         # JSON has no infinity: an unlimited joint reports null.
         "lower": None if math.isinf(gt.lower) else _num(gt.lower),
         "upper": None if math.isinf(gt.upper) else _num(gt.upper),
+        "q0": _num(gt.q0),
         "damping": _num(gt.damping),
         "frictionloss": _num(gt.frictionloss),
         "inertia": _num(gt.inertia),
@@ -77,7 +78,8 @@ def _check(args: argparse.Namespace) -> int:
     joints = sum(r["kind"] in ("revolute", "prismatic") for r in rows)
     print(f"scene {world.name}: {len(rows)} objects, {joints} one-DOF joints")
     head = f"{'name':20s} {'body':>4s} {'kind':9s} {'axis_world':>20s} {'anchor_world':>22s} "
-    print(head + f"{'lower':>8s} {'upper':>8s} {'damping':>8s} {'friction':>8s} {'decel':>7s}")
+    tail = f"{'lower':>8s} {'upper':>8s} {'q0':>8s} {'damping':>8s} {'friction':>8s} {'decel':>7s}"
+    print(head + tail)
     for r in rows:
         cells = [
             f"{r['name'][:20]:20s}",
@@ -85,7 +87,10 @@ def _check(args: argparse.Namespace) -> int:
             f"{r['kind']:9s}",
             f"{_show_vec(r['axis_world']):>20s}",
             f"{_show_vec(r['anchor_world']):>22s}",
-            *(f"{_show_num(r[k]):>8s}" for k in ("lower", "upper", "damping", "frictionloss")),
+            *(
+                f"{_show_num(r[k]):>8s}"
+                for k in ("lower", "upper", "q0", "damping", "frictionloss")
+            ),
             f"{_show_num(r['friction_decel']):>7s}",
         ]
         print(" ".join(cells))

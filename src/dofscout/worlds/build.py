@@ -6,6 +6,10 @@ static parts they are mounted in (a drawer inside its cabinet, a door in its
 frame): their stops are the joint limits, and their dissipation is exactly the
 joint's damping and friction loss — what the point-mass model assumes.
 
+An object's parts are extra geoms of its body, named as
+:meth:`ObjectSpec.part_names` says; its mass is spread over all its geoms in
+proportion to their volumes (one uniform density).
+
 Joint limits bounce: every joint limit of a built scene uses
 :data:`LIMIT_SOLREF` / :data:`LIMIT_SOLIMP`, a stiff, undamped soft
 constraint (see the module constants for the measured restitution).
@@ -15,7 +19,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from dofscout.worlds._mj import mujoco
-from dofscout.worlds.spec import ObjectSpec, SceneSpec
+from dofscout.worlds.spec import ObjectSpec, PartSpec, SceneSpec
 
 __all__ = [
     "EFFECTOR_BODY",
@@ -64,23 +68,52 @@ def _quat_wxyz(euler: tuple[float, float, float]) -> np.ndarray:
     return np.roll(xyzw, 1)
 
 
+def _volume(shape: str, size: tuple[float, ...]) -> float:
+    """Volume of a MuJoCo primitive [m^3]."""
+    if shape == "box":
+        return 8.0 * size[0] * size[1] * size[2]
+    if shape == "sphere":
+        return 4.0 / 3.0 * np.pi * size[0] ** 3
+    cylinder = np.pi * size[0] ** 2 * 2.0 * size[1]
+    return cylinder + (4.0 / 3.0 * np.pi * size[0] ** 3 if shape == "capsule" else 0.0)
+
+
+def _part_in_body(obj: ObjectSpec, part: PartSpec) -> tuple[np.ndarray, np.ndarray]:
+    """A part's position [m] and orientation (w, x, y, z) in its object's body frame."""
+    if part.frame == "object":
+        return np.asarray(part.pos, dtype=float), _quat_wxyz(part.euler)
+    rot_world_body = Rotation.from_euler("xyz", obj.euler)
+    p_body = rot_world_body.inv().apply(np.asarray(part.pos, dtype=float) - np.asarray(obj.pos))
+    rot_body_part = rot_world_body.inv() * Rotation.from_euler("xyz", part.euler)
+    return p_body, np.roll(rot_body_part.as_quat(), 1)
+
+
 def _add_object(spec: "mujoco.MjSpec", obj: ObjectSpec) -> None:
     rot = Rotation.from_euler("xyz", obj.euler)
     pos = np.asarray(obj.pos, dtype=float)
     body = spec.worldbody.add_body(name=obj.name, pos=pos, quat=_quat_wxyz(obj.euler))
     bits = _COLLISION_BITS[obj.kind]
-    size = np.zeros(3)
-    size[: len(obj.size)] = obj.size
-    geom = body.add_geom(
-        name=obj.name,
-        type=_GEOM_TYPES[obj.shape],
-        size=size,
-        rgba=np.asarray(obj.rgba),
-        contype=bits,
-        conaffinity=bits,
-    )
-    if obj.mass is not None and obj.kind != "static":
-        geom.mass = obj.mass
+    shapes = [(obj.name, obj.shape, obj.size, np.zeros(3), np.array([1.0, 0, 0, 0]), obj.rgba)]
+    for part, name in zip(obj.parts, obj.part_names(), strict=True):
+        p_body, quat_body = _part_in_body(obj, part)
+        rgba = part.rgba if part.rgba is not None else obj.rgba
+        shapes.append((name, part.shape, part.size, p_body, quat_body, rgba))
+    volumes = np.array([_volume(shape, size) for _, shape, size, *_ in shapes])
+    for (name, shape, size_, p_body, quat_body, rgba), volume in zip(shapes, volumes, strict=True):
+        size = np.zeros(3)
+        size[: len(size_)] = size_
+        geom = body.add_geom(
+            name=name,
+            type=_GEOM_TYPES[shape],
+            size=size,
+            pos=p_body,
+            quat=quat_body,
+            rgba=np.asarray(rgba),
+            contype=bits,
+            conaffinity=bits,
+        )
+        if obj.mass is not None and obj.kind != "static":
+            geom.mass = obj.mass * volume / volumes.sum()
     if obj.kind == "free":
         body.add_freejoint(name=obj.name)
     elif obj.kind in ("revolute", "prismatic"):
@@ -99,6 +132,7 @@ def _add_object(spec: "mujoco.MjSpec", obj: ObjectSpec) -> None:
             limited=mujoco.mjtLimited.mjLIMITED_TRUE,
             damping=obj.damping,
             frictionloss=obj.frictionloss,
+            armature=obj.armature,
             solref_limit=np.array(LIMIT_SOLREF),
             solimp_limit=np.array(LIMIT_SOLIMP),
         )

@@ -18,6 +18,14 @@ object. Poses and joint geometry are in the world frame at joint coordinate
     upper = 0.6
     frictionloss = 4.0              # [N] (prismatic) or [N m] (revolute)
     mass = 20.0
+    q0 = 0.3                        # starts here (default 0), within [lower, upper]
+
+    [[objects.parts]]               # extra geoms of the same body
+    name = "handle"
+    shape = "box"
+    size = [0.02, 0.02, 0.1]
+    pos = [0.35, -0.05, 0.0]        # in the object's frame (frame = "world": world)
+    handle = true                   # geom named "door_handle": agents prefer it
 """
 
 import math
@@ -33,6 +41,7 @@ __all__ = [
     "KINDS",
     "SHAPES",
     "ObjectSpec",
+    "PartSpec",
     "SceneOptions",
     "SceneSpec",
     "load_scene_spec",
@@ -45,6 +54,59 @@ KINDS: tuple[str, ...] = ("static", "revolute", "prismatic", "free")
 SHAPES: dict[str, int] = {"box": 3, "cylinder": 2, "capsule": 2, "sphere": 1}
 
 Vec3 = tuple[float, float, float]
+
+
+def _check_size(shape: str, size: tuple[float, ...]) -> None:
+    n = SHAPES[shape]
+    if len(size) != n:
+        raise ValueError(f"field 'size': a {shape} takes {n} values, got {len(size)}")
+    if any(not (s > 0.0 and math.isfinite(s)) for s in size):
+        raise ValueError("field 'size': every value must be positive and finite")
+
+
+def _check_rgba(rgba: tuple[float, ...] | None) -> None:
+    if rgba is not None and any(not 0.0 <= c <= 1.0 for c in rgba):
+        raise ValueError("field 'rgba': every channel must lie in [0, 1]")
+
+
+class PartSpec(BaseModel):
+    """One extra geom of an object: a panel of a carcass, a handle, a kettle's spout.
+
+    A part belongs to its object's body and moves with it. Its geom is named
+    ``<object>_<name>``; a handle's name always contains ``handle`` (the
+    convention by which agents prefer handles), so a handle part called
+    ``bar`` becomes ``<object>_bar_handle``.
+
+    Attributes:
+        name: part name, unique within the object; default ``part<i>`` (or
+            ``handle<i>`` for a handle).
+        shape: one of :data:`SHAPES`.
+        size: MuJoCo primitive size, as for :class:`ObjectSpec` [m].
+        pos: shape (3,), centre of the primitive at q = 0 [m], in the frame
+            named by ``frame``.
+        euler: shape (3,), orientation as extrinsic x-y-z Euler angles [rad],
+            in that frame.
+        frame: ``"object"`` (the object's pose, default) or ``"world"``.
+        rgba: colour; default the object's.
+        handle: whether the part is a handle.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    name: str | None = Field(default=None, min_length=1)
+    shape: Literal["box", "cylinder", "capsule", "sphere"]
+    size: tuple[float, ...]
+    pos: Vec3 = (0.0, 0.0, 0.0)
+    euler: Vec3 = (0.0, 0.0, 0.0)
+    frame: Literal["object", "world"] = "object"
+    rgba: tuple[float, float, float, float] | None = None
+    handle: bool = False
+
+    @model_validator(mode="after")
+    def _check(self) -> "PartSpec":
+        _check_size(self.shape, self.size)
+        _check_rgba(self.rgba)
+        return self
 
 
 class ObjectSpec(BaseModel):
@@ -66,7 +128,14 @@ class ObjectSpec(BaseModel):
         upper: upper joint limit [rad or m].
         damping: viscous joint damping [N s/m or N m s/rad].
         frictionloss: dry joint friction [N or N m].
-        mass: mass of a moving object [kg].
+        armature: rotor inertia added to the joint coordinate [kg m^2 or kg]
+            (revolute, prismatic): keeps a light lever's speed under a push finite.
+        mass: mass of a moving object [kg], spread over its geoms in proportion
+            to their volumes.
+        q0: initial joint coordinate [rad or m] (revolute, prismatic): the
+            world starts, and resets, there; it must lie in [lower, upper].
+            The pose, axis and limits stay given at q = 0.
+        parts: extra geoms of the object's body (:class:`PartSpec`).
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -84,22 +153,38 @@ class ObjectSpec(BaseModel):
     upper: float | None = None
     damping: float = Field(default=0.0, ge=0.0)
     frictionloss: float = Field(default=0.0, ge=0.0)
+    armature: float = Field(default=0.0, ge=0.0)
     mass: float | None = Field(default=None, gt=0.0)
+    q0: float = 0.0
+    parts: tuple[PartSpec, ...] = ()
 
     @model_validator(mode="after")
     def _check(self) -> "ObjectSpec":
-        n = SHAPES[self.shape]
-        if len(self.size) != n:
-            raise ValueError(f"field 'size': a {self.shape} takes {n} values, got {len(self.size)}")
-        if any(not (s > 0.0 and math.isfinite(s)) for s in self.size):
-            raise ValueError("field 'size': every value must be positive and finite")
-        if any(not 0.0 <= c <= 1.0 for c in self.rgba):
-            raise ValueError("field 'rgba': every channel must lie in [0, 1]")
+        _check_size(self.shape, self.size)
+        _check_rgba(self.rgba)
         if self.kind != "static" and self.mass is None:
             raise ValueError(f"field 'mass': required for a {self.kind} object (a mass > 0 [kg])")
         if self.kind in ("revolute", "prismatic"):
             self._check_joint()
+        elif self.q0 != 0.0:
+            raise ValueError(
+                f"field 'q0': only a revolute or prismatic object has one, not a {self.kind}"
+            )
+        names = [p for p in self.part_names() if p is not None]
+        for i, name in enumerate(names):
+            if name in names[:i]:
+                raise ValueError(f"part '{name}': field 'name': part names must be unique")
         return self
+
+    def part_names(self) -> tuple[str, ...]:
+        """The MuJoCo geom name of each part, in order (see :class:`PartSpec`)."""
+        out = []
+        for i, part in enumerate(self.parts):
+            base = part.name or (f"handle{i}" if part.handle else f"part{i}")
+            if part.handle and "handle" not in base:
+                base += "_handle"
+            out.append(f"{self.name}_{base}")
+        return tuple(out)
 
     def _check_joint(self) -> None:
         for name in ("axis", "lower", "upper"):
@@ -118,6 +203,11 @@ class ObjectSpec(BaseModel):
             raise ValueError(
                 "fields 'lower', 'upper': the pose is given at q = 0, "
                 "which must lie in [lower, upper]"
+            )
+        if not self.lower <= self.q0 <= self.upper:
+            raise ValueError(
+                f"field 'q0': must lie in [lower, upper] = [{self.lower}, {self.upper}], "
+                f"got {self.q0}"
             )
 
 
@@ -156,6 +246,7 @@ class SceneSpec(BaseModel):
     @model_validator(mode="after")
     def _unique(self) -> "SceneSpec":
         seen: set[str] = set()
+        geoms: set[str] = set()
         for obj in self.objects:
             if obj.name in seen:
                 raise ValueError(f"object '{obj.name}': field 'name': names must be unique")
@@ -164,6 +255,13 @@ class SceneSpec(BaseModel):
                     f"object '{obj.name}': field 'name': the prefix 'dofscout_' is reserved"
                 )
             seen.add(obj.name)
+            for geom in (obj.name, *obj.part_names()):
+                if geom in geoms:
+                    raise ValueError(
+                        f"object '{obj.name}': geom name '{geom}' is taken by another "
+                        "object or part; rename one"
+                    )
+                geoms.add(geom)
         return self
 
 
@@ -179,6 +277,9 @@ def _describe(error: Any, raw: dict[str, Any]) -> str:
             name = objs[loc[1]].get("name")
         where = f"object '{name}'" if name else f"object #{loc[1] + 1}"
         loc = loc[2:]
+        if len(loc) >= 2 and loc[0] == "parts" and isinstance(loc[1], int):
+            where += f": part #{loc[1] + 1}"
+            loc = loc[2:]
     elif loc:
         where = f"table '{loc[0]}'"
         loc = loc[1:]

@@ -48,6 +48,8 @@ class GroundTruth:
         frictionloss: dry friction [N or N m], ``nan`` without a 1-DOF joint.
         inertia: effective inertia of the joint coordinate at the initial
             state, armature included [kg or kg m^2], ``nan`` without a 1-DOF joint.
+        q0: the joint coordinate at the initial state [rad or m], ``nan``
+            without a 1-DOF joint.
     """
 
     name: str
@@ -63,6 +65,7 @@ class GroundTruth:
     damping: float
     frictionloss: float
     inertia: float
+    q0: float
 
     @property
     def friction_decel(self) -> float:
@@ -112,7 +115,7 @@ def ground_truth(
             mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, joint) if joint is not None else ""
         )
         return GroundTruth(
-            name, body, kind, joints, joint, jname or "", None, None, nan, nan, nan, nan, nan
+            name, body, kind, joints, joint, jname or "", None, None, nan, nan, nan, nan, nan, nan
         )
     j = joints[0]
     dof = int(model.jnt_dofadr[j])
@@ -136,4 +139,5 @@ def ground_truth(
         damping=float(model.dof_damping[dof]),
         frictionloss=float(model.dof_frictionloss[dof]),
         inertia=float(full[dof, dof]),
+        q0=float(data.qpos[model.jnt_qposadr[j]]),
     )

@@ -23,7 +23,7 @@ from dofscout.worlds.truth import GroundTruth, ground_truth
 __all__ = ["SHIPPED_SCENES", "PerceivedObject", "World", "load_world", "scene_path"]
 
 #: Scenes shipped as package data, by name.
-SHIPPED_SCENES: tuple[str, ...] = ("apartment", "wall-and-door")
+SHIPPED_SCENES: tuple[str, ...] = ("apartment", "home", "wall-and-door")
 
 _GEOM_NAMES = {
     int(mujoco.mjtGeom.mjGEOM_PLANE): "plane",
@@ -50,6 +50,8 @@ class PerceivedObject:
         quat_world: shape (4,), body orientation at load time, (x, y, z, w).
         aabb_world: shape (2, 3), world-aligned bounding box (min, max) of the
             body's geoms at load time [m].
+        handle_geoms: ids of the body's geoms whose name contains ``handle``
+            (any case): what a person would grip; empty when it has none.
     """
 
     name: str
@@ -60,6 +62,7 @@ class PerceivedObject:
     p_world: NDArray[np.float64]
     quat_world: NDArray[np.float64]
     aabb_world: NDArray[np.float64]
+    handle_geoms: tuple[int, ...] = ()
 
 
 def scene_path(name: str) -> Path:
@@ -82,6 +85,11 @@ def _perceive(
 ) -> PerceivedObject:
     start, n = int(model.body_geomadr[body]), int(model.body_geomnum[body])
     geoms = tuple(range(start, start + n))
+    handles = tuple(
+        g
+        for g in geoms
+        if "handle" in (mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or "").lower()
+    )
     boxes = [_geom_aabb_world(model, data, g) for g in geoms]
     largest = max(geoms, key=lambda g: float(np.prod(model.geom_aabb[g, 3:])))
     return PerceivedObject(
@@ -93,6 +101,7 @@ def _perceive(
         p_world=np.array(data.xpos[body], dtype=float),
         quat_world=np.roll(np.array(data.xquat[body], dtype=float), -1),
         aabb_world=np.stack([np.min([b[0] for b in boxes], 0), np.max([b[1] for b in boxes], 0)]),
+        handle_geoms=handles,
     )
 
 
@@ -121,6 +130,7 @@ class World:
         exclude: Sequence[str] = (),
         ball_radius: float = 0.04,
         ball_home: Sequence[float] | None = None,
+        initial: Mapping[str, float] | None = None,
     ) -> None:
         add_effector(spec, ball_radius)
         try:
@@ -136,6 +146,7 @@ class World:
         self.effector_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, EFFECTOR_BODY)
         self.effector_mocap = int(m.body_mocapid[self.effector_body])
         self.ball_radius = ball_radius
+        self._set_initial(source, initial)
         mujoco.mj_forward(m, self.data)
         prefixes = (EFFECTOR_PREFIX, *exclude)
         dropped: set[int] = set()
@@ -160,6 +171,17 @@ class World:
         self.ball_home = np.asarray(ball_home, dtype=float)
         self._qpos0 = np.array(self.data.qpos)
         self.reset()
+
+    def _set_initial(self, source: Path, initial: Mapping[str, float] | None) -> None:
+        """Initial joint state: the first keyframe if any, else qpos0, then ``initial``."""
+        m = self.model
+        if initial is None and m.nkey > 0:
+            self.data.qpos[:] = m.key_qpos[0]
+        for joint, q in (initial or {}).items():
+            j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, joint)
+            if j < 0:
+                raise SceneError(f"{source}: initial position of unknown joint {joint!r}")
+            self.data.qpos[m.jnt_qposadr[j]] = q
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -227,7 +249,8 @@ def load_world(
             ``dofscout_`` so that the object table leaves it out).
 
     Returns:
-        The world at its initial state.
+        The world at its initial state: each TOML object's ``q0``, or an
+        MJCF's first keyframe (``qpos0`` when it has none).
 
     Raises:
         SceneError: unknown name, unreadable or invalid file.
@@ -249,9 +272,10 @@ def load_world(
         built = mjspec_from_scene(scene)
         if attach is not None:
             attach(built)
+        initial = {o.name: o.q0 for o in scene.objects if o.kind in ("revolute", "prismatic")}
         return World(
             built, name=scene.scene.name, source=path, exclude=exclude,
-            ball_radius=ball_radius, ball_home=home,
+            ball_radius=ball_radius, ball_home=home, initial=initial,
         )  # fmt: skip
     if suffix in (".xml", ".mjcf"):
         try:
