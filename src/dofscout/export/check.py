@@ -96,8 +96,8 @@ def simulate_push(  # noqa: PLR0913 - one push is this many numbers
     *,
     point_body: FloatArray,
     force_body: FloatArray,
-    push_steps: int,
-    sample_steps: int,
+    push_duration: float,
+    sample_period: float,
     samples: int,
     rest_speed: float,
 ) -> PushTrack:
@@ -109,11 +109,14 @@ def simulate_push(  # noqa: PLR0913 - one push is this many numbers
         body: the pushed body's id.
         point_body: shape (3,), the contact point in the body frame [m].
         force_body: shape (3,), the force in the body frame [N].
-        push_steps: physics steps the force acts.
-        sample_steps: physics steps per sample.
+        push_duration: how long the force acts [s], rounded to whole physics steps.
+        sample_period: time between samples [s], rounded to whole physics steps.
         samples: samples, the first at first contact.
         rest_speed: below this joint speed everywhere, the model stays put.
     """
+    dt = float(model.opt.timestep)
+    push_steps = max(1, round(push_duration / dt))
+    sample_steps = max(1, round(sample_period / dt))
     pts = np.empty((samples, 3))
     rots = np.empty((samples, 3, 3))
     mujoco.mj_forward(model, data)
@@ -216,10 +219,8 @@ def twin_check_world(
     twin = twin_scene(world.model, learned, name=f"{world.name}_twin")
     tm = mujoco.MjModel.from_xml_string(to_mjcf(twin))
     td = mujoco.MjData(tm)
-    dt = float(world.model.opt.timestep)
-    sample_steps = max(1, round(1.0 / (push.sensor_rate * dt)))
-    push_steps = max(1, round(push.duration / dt))
-    samples = int(math.ceil(cfg.horizon / (sample_steps * dt))) + 1
+    period = 1.0 / push.sensor_rate
+    samples = int(math.ceil(cfg.horizon / period)) + 1
     world.reset()
     rows: list[dict[str, Any]] = []
     for i, lo in enumerate(learned.objects):
@@ -239,8 +240,9 @@ def twin_check_world(
             point_body = rot0.T @ (point - world.data.xpos[body])
             force_body = rot0.T @ (push.force * direction)
             kw = {
-                "point_body": point_body, "force_body": force_body, "push_steps": push_steps,
-                "sample_steps": sample_steps, "samples": samples, "rest_speed": cfg.rest_speed,
+                "point_body": point_body, "force_body": force_body,
+                "push_duration": push.duration, "sample_period": period, "samples": samples,
+                "rest_speed": cfg.rest_speed,
             }  # fmt: skip
             true = simulate_push(world.model, world.data, body, **kw)
             world.reset()
@@ -279,7 +281,7 @@ def twin_check_world(
             "position_tol_m": cfg.position_tol,
             "angle_tol_deg": cfg.angle_tol_deg,
             "force_n": push.force,
-            "duration_s": push_steps * dt,
+            "duration_s": push.duration,
             "sample_rate_hz": push.sensor_rate,
         },  # fmt: skip
         "median_rms_m": float(np.median([r["rms_m"] for r in scored])) if scored else None,
