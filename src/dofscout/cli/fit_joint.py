@@ -8,6 +8,9 @@ from typing import Any
 
 __all__ = ["register"]
 
+# The noise sds a fit can use [m or rad]: beyond them its likelihoods overflow.
+_SIGMA_MIN, _SIGMA_MAX = 1e-9, 1e3
+
 
 def register(subparsers: Any) -> None:
     """Add the ``fit-joint`` command to the CLI's sub-parsers."""
@@ -54,6 +57,7 @@ def handler(args: argparse.Namespace) -> int:
     import numpy as np  # noqa: PLC0415 - heavy imports stay out of `dofscout --help`
 
     from dofscout.cli.preflight import check_output_file  # noqa: PLC0415
+    from dofscout.errors import ConfigError  # noqa: PLC0415
     from dofscout.perception import (  # noqa: PLC0415 - lazy, as above
         PrismaticModel,
         RevoluteModel,
@@ -61,6 +65,12 @@ def handler(args: argparse.Namespace) -> int:
         load_trajectory,
     )
 
+    for option, value, unit in (("--sigma-pos", args.sigma_pos, "m"),
+                                ("--sigma-ori", args.sigma_ori, "rad")):  # fmt: skip
+        if not _SIGMA_MIN <= value <= _SIGMA_MAX:
+            raise ConfigError(
+                f"{option}: must lie in [{_SIGMA_MIN:g}, {_SIGMA_MAX:g}] {unit}, got {value}"
+            )
     if args.q_out is not None:
         check_output_file(args.q_out, "--q-out")
     traj = load_trajectory(args.file)

@@ -46,8 +46,11 @@ def read_series(path: Path, dt: float | None) -> tuple[np.ndarray, float]:
     """Read a series file; returns (q on a uniform grid, NaN = missing; dt [s]).
 
     Raises:
-        InferenceError: unreadable file, malformed lines, or times off the grid.
+        InferenceError: unreadable file, malformed lines, times off the grid, or
+            a ``dt`` that is not a finite number > 0.
     """
+    if dt is not None and not (math.isfinite(dt) and dt > 0):
+        raise InferenceError(f"{path}: dt must be a finite number > 0 [s], got {dt}")
     try:
         text = path.read_text()
     except (OSError, UnicodeDecodeError) as exc:

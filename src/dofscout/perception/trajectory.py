@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 
 from dofscout.errors import DofscoutWarning, TrajectoryError
 
-__all__ = ["Trajectory", "TrajectoryWarning", "clean_poses", "load_trajectory"]
+__all__ = ["MAX_POSITION", "Trajectory", "TrajectoryWarning", "clean_poses", "load_trajectory"]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -34,6 +34,10 @@ BoolArray = NDArray[np.bool_]
 _LAYOUTS: dict[int, tuple[bool, bool]] = {3: (False, False), 4: (True, False), 7: (False, True)}
 _LAYOUTS[8] = (True, True)
 _SPLIT = re.compile(r"[,\s]+")
+
+#: The farthest a usable position lies from the origin, per axis [m]: a room, not a number
+#: whose square overflows in the fits.
+MAX_POSITION = 1e6
 
 
 class TrajectoryWarning(DofscoutWarning):
@@ -114,7 +118,8 @@ def clean_poses(
     """Check shapes and drop unusable rows.
 
     A row is dropped, with one :class:`TrajectoryWarning` for all of them,
-    when a position is not finite, or a quaternion is not finite or has a
+    when a position is not finite or lies beyond :data:`MAX_POSITION` of the
+    origin, or a quaternion is not finite or has a
     norm below 1e-9; quaternions are normalised.
 
     Args:
@@ -135,7 +140,8 @@ def clean_poses(
         raise TrajectoryError(f"{source}: positions must have shape (n, 3), got {p.shape}")
     if p.shape[0] == 0:
         raise TrajectoryError(f"{source}: no poses")
-    valid: BoolArray = np.all(np.isfinite(p), axis=1)
+    with np.errstate(invalid="ignore"):
+        valid: BoolArray = np.all(np.abs(p) <= MAX_POSITION, axis=1)
     quat: FloatArray | None = None
     if quat_world is not None:
         quat = _as_float(quat_world, f"{source}: quaternions")
@@ -149,11 +155,13 @@ def clean_poses(
         valid &= np.all(np.isfinite(quat), axis=1) & np.isfinite(norm) & (norm > 1e-9)
     dropped = int(np.count_nonzero(~valid))
     if dropped == p.shape[0]:
-        raise TrajectoryError(f"{source}: none of the {dropped} poses is finite")
+        raise TrajectoryError(
+            f"{source}: none of the {dropped} poses is finite and within {MAX_POSITION:g} m"
+        )
     if dropped:
         warnings.warn(
-            f"{source}: dropped {dropped} of {p.shape[0]} poses with NaN, infinite or "
-            "zero-norm entries",
+            f"{source}: dropped {dropped} of {p.shape[0]} poses with NaN, infinite, "
+            f"beyond {MAX_POSITION:g} m or zero-norm entries",
             TrajectoryWarning,
             stacklevel=3,
         )
