@@ -81,7 +81,7 @@ class Observation:
 
 @dataclass(frozen=True)
 class Interaction:
-    """What the agent observed of one push on one object.
+    """What the agent observed of one action (push or pull) on one object.
 
     Attributes:
         object: the pushed object's name.
@@ -97,6 +97,10 @@ class Interaction:
         sim_seconds: simulated time of the whole action (travel and push) [s].
         q_true: shape (n,), the true joint coordinate at the sample times, for
             evaluation only; ``None`` for a static or compound object.
+        kind: the action, ``"push"`` or ``"pull"``.
+        agent_seconds: the agent's simulated time of the action: travel,
+            action and observation [s]; NaN when not known.
+        contact_geom: id of the MuJoCo geom acted on; -1 when not known.
     """
 
     object: str
@@ -109,3 +113,6 @@ class Interaction:
     push_duration: float
     sim_seconds: float
     q_true: FloatArray | None = None
+    kind: str = "push"
+    agent_seconds: float = float("nan")
+    contact_geom: int = -1

@@ -1,15 +1,23 @@
-"""The paper's action: push an object with a fixed force, observe its noisy pose trajectory.
+"""The agent's actions on an object: push and pull at a contact, observed as noisy poses.
 
-A push draws a random surface point, flies the ball there, applies a fixed
-force at that point directed at the object's centre of mass for a fixed
-duration, withdraws the ball, and records the object's pose at the sensor rate
-from first contact until it rests or a timeout.
+An action is (object, contact, kind). The contact is a reachable point on one
+of the object's geoms (:func:`candidate_contacts` samples them, handles first;
+:func:`sample_contact` draws the paper's uniformly random one). The ball
+flies there, acts for ``duration``, lets go, and the object's pose is recorded
+at the sensor rate from first contact until it rests or a timeout.
 
-The force is an external force on the object (``xfrc_applied``) at the
-contact point, fixed in the object's frame (it turns with a door as a finger
-would). After ``push_duration`` the object is free: the ball collides with
-nothing, so the rest of the trajectory is pure free sliding under joint
-friction, damping and limits.
+* ``push``, the paper's action: a fixed force at the contact directed at the
+  centre of mass, an external force on the object (``xfrc_applied``) fixed in
+  the object's frame (it turns with a door as a finger would).
+* ``pull``: the ball grips the surface by suction: the model's connect
+  equality :data:`~dofscout.worlds.build.EFFECTOR_GRIP` is switched on between
+  the ball and the object at the contact, and the ball is driven out along the
+  surface's outward normal (fixed in the object's frame, so it stays normal to
+  a turning door), keeping the grip's force at ``force``; the object follows
+  only through that constraint. After ``duration`` the grip is switched off.
+
+Either way the rest of the trajectory is pure free sliding under joint
+friction, damping and limits: the ball collides with nothing.
 """
 
 from collections.abc import Callable, Iterator
@@ -19,15 +27,24 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dofscout.agents.ball import FlyingBall
+from dofscout.agents.motion import sphere_clearance
 from dofscout.agents.sensor import moved_beyond_noise, observe_poses
 from dofscout.errors import ConfigError, SceneError
 from dofscout.observation import Interaction
 from dofscout.worlds._mj import mujoco
-from dofscout.worlds.world import World
+from dofscout.worlds.build import EFFECTOR_GRIP
+from dofscout.worlds.world import PerceivedObject, World
 
 __all__ = [
+    "ACTION_KINDS",
     "Contact",
     "PushConfig",
+    "act",
+    "candidate_contacts",
+    "check_action",
+    "estimate_action_seconds",
+    "is_handle",
+    "pull_direction",
     "observe_interaction",
     "push",
     "sample_contact",
@@ -36,6 +53,8 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 _ONE_DOF = ("revolute", "prismatic")
+#: The kinds of action, in the order strategies and records list them.
+ACTION_KINDS: tuple[str, str] = ("push", "pull")
 
 
 @dataclass(frozen=True)
@@ -66,6 +85,15 @@ class PushConfig:
         approach: length of the ball's final approach along the surface normal [m].
         standoff: gap between ball and surface at the pre-contact point [m].
         max_tries: contact points drawn before giving up on an object.
+        max_stretch: longest the pull's grip stretches to reach ``force`` [m];
+            a light part whose inertia needs more is pulled with less.
+        grip_stiffness: the grip's stiffness in MuJoCo's direct ``solref``
+            form, an acceleration per metre of stretch [1/s^2], undamped: the
+            ball is kinematic, so a damper would brake the part it pulls.
+        contact_views: directions from which :func:`candidate_contacts` looks
+            at each geom.
+        contact_rays: rays cast per direction, aimed at random points of the
+            geom's bounding box.
     """
 
     force: float = 150.0
@@ -81,9 +109,16 @@ class PushConfig:
     approach: float = 0.25
     standoff: float = 0.02
     max_tries: int = 200
+    max_stretch: float = 0.05
+    grip_stiffness: float = 3000.0
+    contact_views: int = 16
+    contact_rays: int = 6
 
     def __post_init__(self) -> None:
-        positive = ("force", "duration", "sensor_rate", "timeout", "rest_window", "approach")
+        positive = (
+            "force", "duration", "sensor_rate", "timeout", "rest_window", "approach",
+            "max_stretch", "grip_stiffness",
+        )  # fmt: skip
         for name in positive:
             if not getattr(self, name) > 0:
                 raise ConfigError(f"PushConfig.{name}: must be > 0, got {getattr(self, name)}")
@@ -92,25 +127,77 @@ class PushConfig:
                 raise ConfigError(f"PushConfig.{name}: must be >= 0, got {getattr(self, name)}")
         if not 0 < self.moved_alpha < 1:
             raise ConfigError(f"PushConfig.moved_alpha: must lie in (0, 1), got {self.moved_alpha}")
-        if self.max_tries < 1:
-            raise ConfigError(f"PushConfig.max_tries: must be >= 1, got {self.max_tries}")
+        for name in ("max_tries", "contact_views", "contact_rays"):
+            if getattr(self, name) < 1:
+                raise ConfigError(f"PushConfig.{name}: must be >= 1, got {getattr(self, name)}")
 
 
 @dataclass(frozen=True)
 class Contact:
-    """A reachable point on an object's surface.
+    """A point on an object's surface where the agent can act.
 
     Attributes:
         point_world: shape (3,), the contact point [m].
         normal_world: shape (3,), unit outward surface normal there.
-        direction_world: shape (3,), unit force direction, towards the centre of mass.
-        route: shape (k, 3), the ball's waypoints to the pre-contact point [m].
+        direction_world: shape (3,), unit push direction, towards the centre
+            of mass (a pull goes along ``normal_world``).
+        route: shape (k, 3), the ball's waypoints from where it was to the
+            pre-contact point [m]; ``None`` when not planned yet (:func:`act`
+            plans it, and replans a route that starts elsewhere).
+        geom: id of the MuJoCo geom hit; -1 when unknown.
+        handle: whether that geom is a handle (:func:`is_handle`).
+        pull_world: shape (3,), unit direction of a pull here; ``None``: along
+            ``normal_world``. On a handle it is the direction the handle sticks
+            out of its part (:func:`pull_direction`), the way a hand pulls a
+            handle whatever side of the bar it holds.
     """
 
     point_world: FloatArray
     normal_world: FloatArray
     direction_world: FloatArray
-    route: FloatArray
+    route: FloatArray | None
+    geom: int = -1
+    handle: bool = False
+    pull_world: FloatArray | None = None
+
+    @property
+    def pull_direction_world(self) -> FloatArray:
+        """Shape (3,), unit direction a pull at this contact goes."""
+        return self.normal_world if self.pull_world is None else self.pull_world
+
+
+def pull_direction(world: World, geom: int, normal_world: FloatArray) -> FloatArray:
+    """The direction to pull at a point of ``geom`` with outward normal ``normal_world``.
+
+    Off a handle, the outward normal. On a handle, the direction it sticks out
+    of its part: of the face of the body's largest non-handle geom's bounding
+    box through which the handle's centre lies farthest out (in units of that
+    box's half sizes); the normal when the body has no other geom.
+
+    Returns:
+        Shape (3,), a unit vector in the world frame.
+    """
+    if not is_handle(world, geom):
+        return np.asarray(normal_world, dtype=float)
+    m, d = world.model, world.data
+    body = int(m.geom_bodyid[geom])
+    start, count = int(m.body_geomadr[body]), int(m.body_geomnum[body])
+    others = [g for g in range(start, start + count) if g != geom and not is_handle(world, g)]
+    if not others:
+        return np.asarray(normal_world, dtype=float)
+    main = max(others, key=lambda g: float(np.prod(m.geom_aabb[g, 3:])))
+    rot = d.geom_xmat[main].reshape(3, 3)
+    centre = d.geom_xpos[main] + rot @ m.geom_aabb[main, :3]
+    handle_centre = d.geom_xpos[geom] + d.geom_xmat[geom].reshape(3, 3) @ m.geom_aabb[geom, :3]
+    offset = (rot.T @ (handle_centre - centre)) / np.maximum(m.geom_aabb[main, 3:], 1e-9)
+    axis = int(np.argmax(np.abs(offset)))
+    return np.asarray(np.sign(offset[axis]) * rot[:, axis], dtype=float)
+
+
+def is_handle(world: World, geom: int) -> bool:
+    """Whether a geom is a handle: its MuJoCo name contains ``handle`` (any case)."""
+    name = mujoco.mj_id2name(world.model, mujoco.mjtObj.mjOBJ_GEOM, geom)
+    return name is not None and "handle" in name.lower()
 
 
 def surface_points(
@@ -169,36 +256,293 @@ def sample_contact(
         SceneError: no reachable point in ``config.max_tries`` draws.
     """
     for point, n, direction in surface_points(world, name, rng, config.max_tries):
-        route = ball.route(point + (world.ball_radius + config.standoff) * n, n, config.approach)
+        route = ball.route(_precontact(world, point, n, config), n, config.approach)
         if route is not None:
             return Contact(point, n, direction, route)
     raise SceneError(f"object {name!r}: no reachable surface point in {config.max_tries} tries")
+
+
+def _precontact(
+    world: World, point: FloatArray, normal: FloatArray, config: PushConfig
+) -> FloatArray:
+    """Where the ball's centre waits before touching: ``standoff`` off the surface."""
+    return point + (world.ball_radius + config.standoff) * normal
+
+
+def _geom_hits(
+    world: World,
+    obj: PerceivedObject,
+    rng: np.random.Generator,
+    config: PushConfig,
+    groups: NDArray[np.uint8] | None,
+) -> tuple[FloatArray, FloatArray, NDArray[np.int32], NDArray[np.int64]]:
+    """Visible points of every geom of ``obj``, by rays from many directions at each geom.
+
+    For each geom, ``contact_views`` origins are drawn uniformly on a sphere
+    about the geom's bounding-box centre, far enough out for the ball's
+    approach; from each, ``contact_rays`` rays (one ``mj_multiRay`` call) aim
+    at uniform points of the geom's bounding box, so that small parts (knobs,
+    switches, handles) are hit as often as large ones.
+
+    Returns:
+        ``(points, normals, geoms, target)``: shape (k, 3) hits [m], their unit
+        outward normals, the geom hit, and the geom each ray aimed at; only
+        rays whose first hit is on the object's body.
+    """
+    m, d = world.model, world.data
+    views, rays = config.contact_views, config.contact_rays
+    points, normals, hit_geoms, aimed = [], [], [], []
+    out_geom = np.zeros(rays, dtype=np.int32)
+    out_dist = np.zeros(rays)
+    out_normal = np.zeros(3 * rays)
+    for g in obj.geoms:
+        if m.geom_rbound[g] <= 0.0:  # a plane: no centre to aim at
+            continue
+        rot = d.geom_xmat[g].reshape(3, 3)
+        centre_local, half = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
+        centre = d.geom_xpos[g] + rot @ centre_local
+        far = (
+            float(np.linalg.norm(half))
+            + 2.0 * world.ball_radius
+            + config.standoff
+            + config.approach
+        )
+        u = rng.normal(size=(views, 3))
+        u /= np.linalg.norm(u, axis=1, keepdims=True)
+        targets_local = centre_local + half * rng.uniform(-1.0, 1.0, size=(views, rays, 3))
+        targets = d.geom_xpos[g] + targets_local @ rot.T
+        for k in range(views):
+            origin = centre + far * u[k]
+            vec = targets[k] - origin
+            vec /= np.linalg.norm(vec, axis=1, keepdims=True)
+            mujoco.mj_multiRay(
+                m, d, origin, vec.ravel(), groups, 1, world.effector_body,
+                out_geom, out_dist, out_normal, rays, 2.0 * far,
+            )  # fmt: skip
+            ok = (out_geom >= 0) & (out_dist >= 0)
+            ok[ok] = m.geom_bodyid[out_geom[ok]] == obj.body
+            if not ok.any():
+                continue
+            points.append(origin + out_dist[ok, None] * vec[ok])
+            normals.append(out_normal.reshape(rays, 3)[ok])
+            hit_geoms.append(out_geom[ok].copy())
+            aimed.append(np.full(int(ok.sum()), g, dtype=np.int64))
+    if not points:
+        return np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0, np.int32), np.zeros(0, np.int64)
+    n = np.concatenate(normals)
+    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
+    return np.concatenate(points), n, np.concatenate(hit_geoms), np.concatenate(aimed)
+
+
+def candidate_contacts(
+    world: World,
+    name: str,
+    rng: np.random.Generator,
+    n: int,
+    *,
+    ball: FlyingBall,
+    config: PushConfig | None = None,
+    routes: bool = False,
+    groups: NDArray[np.uint8] | None = None,
+) -> list[Contact]:
+    """Up to ``n`` contacts on an object where the ball can act, handles first.
+
+    Points are sampled on the object's geoms themselves (rays from many
+    directions at each geom's own centre, see ``contact_views`` and
+    ``contact_rays`` in :class:`PushConfig`) and visited round robin over the
+    geoms, handle geoms first in each round, so that every geom with a
+    reachable point contributes one before any contributes two: every
+    reachable handle is included when ``n`` is at least the number of handle
+    geoms. The list holds the handle contacts first.
+
+    Every contact returned is on the object's body, seen unoccluded from
+    outside, and has room for the ball: its pre-contact point (``standoff``
+    off the surface) is free and the straight approach along the normal
+    (``approach`` long) is clear. With ``routes``, the ball's whole route there
+    from where it is is planned as well (with its mover, which may be costly)
+    and stored; otherwise :func:`act` plans it and raises if it is blocked.
+
+    Args:
+        world: the world, at its current state.
+        name: the object.
+        rng: randomness of the rays.
+        n: most contacts wanted (>= 1).
+        ball: the flying ball (its size, position and mover).
+        config: action settings; :class:`PushConfig` defaults if ``None``.
+        routes: plan and check the ball's whole route to each contact.
+        groups: geom groups the rays see (MuJoCo's ``geomgroup``); all if ``None``.
+
+    Returns:
+        Between 1 and ``n`` contacts.
+
+    Raises:
+        ConfigError: ``n`` < 1.
+        SceneError: unknown object, or no reachable point on it (the message
+            says whether no ray reached the object or the ball had no room).
+    """
+    config = config if config is not None else PushConfig()
+    if n < 1:
+        raise ConfigError(f"candidate_contacts: n must be >= 1, got {n}")
+    obj = world.object(name)
+    com = np.asarray(world.data.xipos[obj.body], dtype=float)
+    points, normals, geoms, aimed = _geom_hits(world, obj, rng, config, groups)
+    if len(points) == 0:
+        raise SceneError(
+            f"object {name!r}: no ray from {config.contact_views} directions per geom "
+            "reaches its surface unoccluded"
+        )
+    handle = {int(g): is_handle(world, int(g)) for g in np.unique(geoms)}
+    order = rng.permutation(len(points))
+    # Round robin over the geoms aimed at, handle geoms first.
+    queues: dict[int, list[int]] = {}
+    for i in order:
+        queues.setdefault(int(aimed[i]), []).append(int(i))
+    keys = sorted(queues, key=lambda g: (not is_handle(world, g), g))
+    chosen: list[Contact] = []
+    seen: set[int] = set()
+    while len(chosen) < n and any(queues[g] for g in keys):
+        for g in keys:
+            if len(chosen) >= n:
+                break
+            while queues[g]:
+                i = queues[g].pop()
+                if i in seen:
+                    continue
+                seen.add(i)
+                g_hit = int(geoms[i])
+                contact = _reachable(
+                    world, ball, config, point=points[i], normal=normals[i], com=com,
+                    geom=g_hit, handle=handle[g_hit], routes=routes,
+                )  # fmt: skip
+                if contact is not None:
+                    chosen.append(contact)
+                    break
+    if not chosen:
+        raise SceneError(
+            f"object {name!r}: none of {len(points)} visible surface points has room "
+            f"for the ball (radius {world.ball_radius} m) and its approach"
+        )
+    return sorted(chosen, key=lambda c: not c.handle)
+
+
+#: Clearance the ball keeps at the ends of its approach [m] (the straight mover's margin).
+_APPROACH_MARGIN = 0.005
+#: Rays of the approach check: the axis and a ring at the ball's radius.
+_RING = np.array(
+    [[0.0, 0.0]]
+    + [[np.cos(a), np.sin(a)] for a in np.linspace(0.0, 2.0 * np.pi, 6, endpoint=False)]
+)
+
+
+def _approach_clear(world: World, goal: FloatArray, entry: FloatArray, normal: FloatArray) -> bool:
+    """Whether the ball fits at ``entry`` and ``goal`` and nothing lies between them.
+
+    The swept ball is checked by its two end spheres and by rays (one
+    ``mj_multiRay``) from the entry's centre to the goal's centre and to a ring
+    at the ball's radius about it, across the approach.
+    """
+    m, d = world.model, world.data
+    if sphere_clearance(world, goal, cap=0.05) < _APPROACH_MARGIN:
+        return False
+    length = float(np.linalg.norm(entry - goal))
+    if sphere_clearance(world, entry, cap=length) < _APPROACH_MARGIN:
+        return False
+    a = np.cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 1.0, 0.0])
+    a /= np.linalg.norm(a)
+    b = np.cross(normal, a)
+    targets = goal + world.ball_radius * (_RING[:, :1] * a + _RING[:, 1:] * b)
+    vec = targets - entry
+    reach = np.linalg.norm(vec, axis=1)
+    vec /= reach[:, None]
+    n = len(targets)
+    geom = np.zeros(n, dtype=np.int32)
+    dist = np.zeros(n)
+    mujoco.mj_multiRay(
+        m, d, entry, vec.ravel(), None, 1, world.effector_body, geom, dist, None, n,
+        float(reach.max()),
+    )  # fmt: skip
+    return not bool(np.any((geom >= 0) & (dist >= 0) & (dist < reach)))
+
+
+def _reachable(
+    world: World,
+    ball: FlyingBall,
+    config: PushConfig,
+    *,
+    point: FloatArray,
+    normal: FloatArray,
+    com: FloatArray,
+    geom: int,
+    handle: bool,
+    routes: bool,
+) -> Contact | None:
+    """The contact at ``point`` if the ball fits there and can approach along the normal."""
+    goal = _precontact(world, point, normal, config)
+    entry = goal + config.approach * normal
+    if not _approach_clear(world, goal, entry, normal):
+        return None
+    route = None
+    if routes:
+        route = ball.route(goal, normal, config.approach)
+        if route is None:
+            return None
+    to_com = com - point
+    length = float(np.linalg.norm(to_com))
+    direction = to_com / length if length > 1e-12 else -normal
+    pull = pull_direction(world, geom, normal) if handle else None
+    return Contact(
+        np.array(point), np.array(normal), direction, route, geom=geom, handle=handle,
+        pull_world=pull,
+    )  # fmt: skip
 
 
 def _q(d: "mujoco.MjData", qadr: int) -> float:
     return float(d.qpos[qadr]) if qadr >= 0 else 0.0
 
 
-def _apply(
-    world: World, body: int, point_body: FloatArray, force_body: FloatArray, normal_body: FloatArray
-) -> None:
-    """Set the push force at the body-fixed contact point, and keep the ball on it."""
-    d = world.data
-    rot = d.xmat[body].reshape(3, 3)
-    p_world = d.xpos[body] + rot @ point_body
-    f = rot @ force_body
-    r = p_world - d.xipos[body]
-    d.xfrc_applied[body, :3] = f
-    # Torque about the centre of mass, r x f, written out: np.cross is slow for 3-vectors.
-    d.xfrc_applied[body, 3] = r[1] * f[2] - r[2] * f[1]
-    d.xfrc_applied[body, 4] = r[2] * f[0] - r[0] * f[2]
-    d.xfrc_applied[body, 5] = r[0] * f[1] - r[1] * f[0]
-    d.mocap_pos[world.effector_mocap] = p_world + world.ball_radius * (rot @ normal_body)
+class _PushForce:
+    """The push: a fixed force at the body-fixed contact point, the ball kept on it."""
+
+    def __init__(
+        self,
+        world: World,
+        body: int,
+        point_body: FloatArray,
+        force_body: FloatArray,
+        normal_body: FloatArray,
+    ) -> None:
+        self.world, self.body = world, body
+        self.point_body, self.force_body, self.normal_body = point_body, force_body, normal_body
+
+    def start(self) -> None:
+        """Nothing to switch on: the force is set before every step."""
+
+    def hold(self) -> None:
+        """Set the force at the contact point's current place, and the ball on it."""
+        w, body = self.world, self.body
+        d = w.data
+        rot = d.xmat[body].reshape(3, 3)
+        p_world = d.xpos[body] + rot @ self.point_body
+        f = rot @ self.force_body
+        r = p_world - d.xipos[body]
+        d.xfrc_applied[body, :3] = f
+        # Torque about the centre of mass, r x f, written out: np.cross is slow for 3-vectors.
+        d.xfrc_applied[body, 3] = r[1] * f[2] - r[2] * f[1]
+        d.xfrc_applied[body, 4] = r[2] * f[0] - r[0] * f[2]
+        d.xfrc_applied[body, 5] = r[0] * f[1] - r[1] * f[0]
+        d.mocap_pos[w.effector_mocap] = p_world + w.ball_radius * (rot @ self.normal_body)
+
+    def after_step(self) -> None:
+        """Nothing to measure: the force is exact."""
+
+    def stop(self) -> None:
+        """Remove the force."""
+        self.world.data.xfrc_applied[self.body] = 0.0
 
 
 @dataclass(frozen=True)
 class _Track:
-    """The true track of one push: samples from first contact, and its timing."""
+    """The true track of one action: samples from first contact, and its timing."""
 
     t: FloatArray
     p_world: FloatArray
@@ -209,6 +553,105 @@ class _Track:
     rest_n: int
 
 
+#: Impedance (MuJoCo ``solimp``) of the grip: low, a soft constraint.
+_GRIP_IMPEDANCE = 0.01
+
+
+class _Grip:
+    """The ball's suction grip on a body, through the model's connect equality.
+
+    While on, the ball is kept ``stretch`` out from the gripped point along the
+    pull direction (both fixed in the body's frame); after every physics step
+    the stretch is rescaled so that the grip's constraint force along the pull
+    approaches ``force`` (the constraint is an undamped spring: its force grows
+    with the stretch), within ``(0, max_stretch]``.
+    """
+
+    def __init__(
+        self,
+        world: World,
+        body: int,
+        point_body: FloatArray,
+        direction_body: FloatArray,
+        config: PushConfig,
+    ) -> None:
+        m = world.model
+        self.world, self.body, self.config = world, body, config
+        self.eq = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY, EFFECTOR_GRIP)
+        if self.eq < 0:
+            raise SceneError(
+                f"world {world.name!r}: no grip equality {EFFECTOR_GRIP!r}; "
+                "build the model with dofscout.worlds.build.add_effector"
+            )
+        self.point_body, self.direction_body = point_body, direction_body
+        self.stretch = 0.1 * config.max_stretch
+        self.forces: list[float] = []
+
+    def start(self) -> None:
+        """Grip: the ball's surface point at the contact joins the body's point."""
+        m, d = self.world.model, self.world.data
+        m.eq_obj2id[self.eq] = self.body
+        m.eq_solref[self.eq] = (-self.config.grip_stiffness, 0.0)
+        # A low impedance makes the grip compliant in every direction (a
+        # spring whose force is set by the stretch, not by the part's
+        # inertia): a stiff grip would hold the point against its own arc,
+        # across the pull, where a hinge allows no motion, and jam the door.
+        m.eq_solimp[self.eq] = (_GRIP_IMPEDANCE, _GRIP_IMPEDANCE, 0.001, 0.5, 2.0)
+        m.eq_data[self.eq, 3:6] = self.point_body
+        self.hold()
+        d.eq_active[self.eq] = 1
+
+    def hold(self) -> None:
+        """Put the ball ``stretch`` out from the gripped point, along the pull.
+
+        The grip's anchor on the ball is the ball's surface point facing the
+        object (the mocap ball does not turn, so the anchor turns with the pull).
+        """
+        w = self.world
+        m, d = w.model, w.data
+        # mj_step leaves the poses one step behind: the grip must hold the point where it is.
+        mujoco.mj_kinematics(m, d)
+        rot = d.xmat[self.body].reshape(3, 3)
+        p_world = d.xpos[self.body] + rot @ self.point_body
+        pull = rot @ self.direction_body
+        m.eq_data[self.eq, :3] = -w.ball_radius * pull
+        d.mocap_pos[w.effector_mocap] = p_world + (self.stretch + w.ball_radius) * pull
+
+    def after_step(self) -> None:
+        """Rescale the stretch towards ``force`` from the last step's grip force."""
+        d = self.world.data
+        nefc = int(d.nefc)
+        rows = (d.efc_type[:nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & (
+            d.efc_id[:nefc] == self.eq
+        )
+        # The connect's rows are the world axes; its force on the ball is minus
+        # the pull. Only the pull's component counts: across it a hinge or
+        # slide carries any force without motion.
+        rot = d.xmat[self.body].reshape(3, 3)
+        f = max(-float(d.efc_force[:nefc][rows] @ (rot @ self.direction_body)), 0.0)
+        self.forces.append(f)
+        gain = 2.0 if f <= 1e-9 else float(np.clip(self.config.force / f, 0.5, 2.0))
+        self.stretch = min(self.stretch * gain, self.config.max_stretch)
+
+    def stop(self) -> None:
+        """Let go: the equality off, and the body back to the world in the model."""
+        m, d = self.world.model, self.world.data
+        d.eq_active[self.eq] = 0
+        m.eq_obj2id[self.eq] = 0
+
+
+def _withdraw(
+    world: World, body: int, point_body: FloatArray, normal_body: FloatArray, config: PushConfig
+) -> None:
+    """Put the ball ``approach`` out along the contact's normal, where it now is."""
+    d = world.data
+    rot = d.xmat[body].reshape(3, 3)
+    here = d.xpos[body] + rot @ point_body
+    d.mocap_pos[world.effector_mocap] = here + (world.ball_radius + config.approach) * (
+        rot @ normal_body
+    )
+
+
 def _simulate(
     world: World,
     *,
@@ -217,22 +660,29 @@ def _simulate(
     qadr: int,
     config: PushConfig,
     on_sample: Callable[[World, float], None] | None,
+    kind: str = "push",
 ) -> _Track:
-    """Apply the force, then let the object slide free until it rests or the timeout."""
+    """Act for ``duration``, then let the object slide free until it rests or the timeout."""
     m, d = world.model, world.data
     rot0 = d.xmat[body].reshape(3, 3).copy()
     point_body = rot0.T @ (contact.point_world - d.xpos[body])
     force_body = rot0.T @ (config.force * contact.direction_world)
     normal_body = rot0.T @ contact.normal_world
+    pull_body = rot0.T @ contact.pull_direction_world
+    effector: _PushForce | _Grip = (
+        _Grip(world, body, point_body, pull_body, config)
+        if kind == "pull"
+        else _PushForce(world, body, point_body, force_body, normal_body)
+    )
     dt = float(m.opt.timestep)
     k = max(1, round(1.0 / (config.sensor_rate * dt)))
     push_steps = max(1, round(config.duration / dt))
     n_max = int(np.ceil(config.timeout / (k * dt))) + 1
     rest_n = max(1, int(np.ceil(config.rest_window / (k * dt))))
-    withdraw_to = contact.point_world + (world.ball_radius + config.approach) * contact.normal_world
     ts, ps, qs, js = [0.0], [d.xpos[body].copy()], [d.xquat[body].copy()], [_q(d, qadr)]
     if on_sample is not None:
         on_sample(world, 0.0)
+    effector.start()
     # Rest: sample-to-sample motion below these, in the body origin's metres
     # and in the quaternion dot product (cos of half the turned angle).
     max_step = config.rest_speed * k * dt
@@ -245,13 +695,15 @@ def _simulate(
         else:
             for _ in range(k):
                 if step < push_steps:
-                    _apply(world, body, point_body, force_body, normal_body)
+                    effector.hold()
                 mujoco.mj_step(m, d)
                 step += 1
-                if step == push_steps:
-                    # The force stops and the ball leaves at once: the object slides free.
-                    d.xfrc_applied[body] = 0.0
-                    d.mocap_pos[world.effector_mocap] = withdraw_to
+                if step < push_steps:
+                    effector.after_step()
+                elif step == push_steps:
+                    # The action stops and the ball leaves at once: the object slides free.
+                    effector.stop()
+                    _withdraw(world, body, point_body, normal_body, config)
         # mj_step leaves poses at the previous step's state; bring them up to date.
         mujoco.mj_kinematics(m, d)
         ts.append(step * dt)
@@ -265,7 +717,7 @@ def _simulate(
         still = still + 1 if resting and step > push_steps else 0
         if still >= rest_n:
             break
-    d.xfrc_applied[body] = 0.0
+    effector.stop()
     mujoco.mj_forward(m, d)
     return _Track(
         t=np.asarray(ts),
@@ -310,15 +762,19 @@ def observe_interaction(
     qadr: int,
     dt: float,
     sim_seconds: float,
+    kind: str = "push",
 ) -> Interaction:
-    """What the sensor reports of a simulated push: noisy poses, ``moved``, timing.
+    """What the sensor reports of a simulated action: noisy poses, ``moved``, timing.
 
-    Shared by every agent's push (the flying ball here, the robot in
+    Shared by every agent (the flying ball here, the robot in
     :mod:`dofscout.agents.robot`), so that all of them observe alike.
+    ``force_world`` is the commanded force: towards the centre of mass for a
+    push, along :attr:`Contact.pull_direction_world` for a pull.
     """
     p_obs, quat_obs = observe_poses(
         track.p_world, track.quat_xyzw, rng, config.position_noise, config.orientation_noise
     )
+    direction = contact.pull_direction_world if kind == "pull" else contact.direction_world
     return Interaction(
         object=name,
         t=track.t,
@@ -333,11 +789,123 @@ def observe_interaction(
             alpha=config.moved_alpha,
         ),
         contact_world=contact.point_world,
-        force_world=config.force * contact.direction_world,
+        force_world=config.force * np.asarray(direction, dtype=float),
         push_duration=track.push_steps * dt,
         sim_seconds=sim_seconds,
         q_true=track.q if qadr >= 0 else None,
+        kind=kind,
+        agent_seconds=sim_seconds,
+        contact_geom=contact.geom,
     )
+
+
+def check_action(world: World, name: str, kind: str, contact: Contact | None = None) -> None:
+    """Raise if ``kind`` is not an action, or the action cannot be done on ``name``.
+
+    A pull grips by suction, so it needs something solid: an object none of
+    whose geoms collides (``contype`` and ``conaffinity`` both 0: a purely
+    visual body) cannot be gripped, nor can a contact whose geom does not
+    belong to the object's body.
+
+    Raises:
+        ConfigError: unknown kind (the message lists :data:`ACTION_KINDS`).
+        SceneError: unknown object, a contact on another body, or a pull on an
+            object that cannot be gripped.
+    """
+    if kind not in ACTION_KINDS:
+        raise ConfigError(f"action kind {kind!r} unknown; allowed: {', '.join(ACTION_KINDS)}")
+    obj = world.object(name)
+    m = world.model
+    if contact is not None and contact.geom >= 0 and int(m.geom_bodyid[contact.geom]) != obj.body:
+        raise SceneError(
+            f"object {name!r}: the contact's geom {contact.geom} belongs to another body"
+        )
+    if kind == "pull" and not any(
+        int(m.geom_contype[g]) or int(m.geom_conaffinity[g]) for g in obj.geoms
+    ):
+        raise SceneError(
+            f"object {name!r} cannot be gripped for a pull: none of its geoms collides "
+            "(contype = conaffinity = 0); push it instead"
+        )
+
+
+def _route_to(world: World, ball: FlyingBall, contact: Contact, config: PushConfig) -> FloatArray:
+    """The contact's route if it starts where the ball is, else a freshly planned one."""
+    route = contact.route
+    if route is not None and np.allclose(route[0], ball.position, atol=1e-9):
+        return route
+    goal = _precontact(world, contact.point_world, contact.normal_world, config)
+    route = ball.route(goal, contact.normal_world, config.approach)
+    if route is None:
+        raise SceneError(
+            f"contact at {np.round(contact.point_world, 3).tolist()}: the ball's mover "
+            "finds no route there from where the ball is"
+        )
+    return route
+
+
+def act(
+    world: World,
+    name: str,
+    rng: np.random.Generator,
+    config: PushConfig | None = None,
+    *,
+    ball: FlyingBall | None = None,
+    kind: str = "push",
+    contact: Contact | None = None,
+    on_sample: Callable[[World, float], None] | None = None,
+) -> Interaction:
+    """Act on one object once (push or pull) and observe it; the world keeps its end state.
+
+    Args:
+        world: the world, modified in place.
+        name: the object.
+        rng: randomness of the contact point (when drawn) and the sensor noise.
+        config: action and sensor settings; :class:`PushConfig` defaults if ``None``.
+        ball: the flying ball to use; if ``None``, a new one on ``world`` whose
+            every move is planned (RRT-Connect, optimisation, timing).
+        kind: ``"push"`` or ``"pull"`` (:data:`ACTION_KINDS`).
+        contact: where to act (e.g. from :func:`candidate_contacts`); if
+            ``None``, a uniformly random reachable point (:func:`sample_contact`).
+        on_sample: called after every pose sample with the world and the time
+            since first contact [s], and along the travel with times < 0.
+
+    Returns:
+        The interaction: ``t`` from first contact, ``kind``, ``agent_seconds``
+        (travel, action and observation [s]), and ``q_true`` the true joint
+        coordinate for revolute and prismatic objects.
+
+    Raises:
+        ConfigError: unknown kind.
+        SceneError: unknown object, no reachable surface point, a contact the
+            ball cannot reach, or a pull on an object that cannot be gripped.
+    """
+    config = config if config is not None else PushConfig()
+    check_action(world, name, kind, contact)
+    if ball is None:
+        from dofscout.motion import OmplMover  # noqa: PLC0415 — motion builds on agents
+
+        ball = FlyingBall(world, mover=OmplMover(rng))
+    m, d = world.model, world.data
+    obj = world.object(name)
+    if contact is None:
+        contact = sample_contact(world, obj.name, rng, ball, config)
+    route = _route_to(world, ball, contact, config)
+    if on_sample is not None:
+        _show_travel(world, ball, route, config.sensor_rate, on_sample)
+    travel = ball.follow(route[1:])
+    mujoco.mj_forward(m, d)
+    gt = world.truth[obj.name]
+    qadr = int(m.jnt_qposadr[gt.joint]) if gt.joint is not None and gt.kind in _ONE_DOF else -1
+    track = _simulate(
+        world, body=obj.body, contact=contact, qadr=qadr, config=config,
+        on_sample=on_sample, kind=kind,
+    )  # fmt: skip
+    dt = float(m.opt.timestep)
+    return observe_interaction(
+        obj.name, track, contact, rng, config, qadr=qadr, dt=dt,
+        sim_seconds=travel + track.steps * dt, kind=kind,
+    )  # fmt: skip
 
 
 def push(
@@ -349,44 +917,45 @@ def push(
     ball: FlyingBall | None = None,
     on_sample: Callable[[World, float], None] | None = None,
 ) -> Interaction:
-    """Push one object once and observe it; the world keeps the state it ends in.
+    """The paper's action: push one object once at a random reachable point.
 
-    Args:
-        world: the world, modified in place.
-        object_name: the object to push.
-        rng: randomness of the contact point and the sensor noise.
-        config: push and sensor settings; :class:`PushConfig` defaults if ``None``.
-        ball: the flying ball to use; if ``None``, a new one on ``world`` whose
-            every move is planned (RRT-Connect, optimisation, timing).
-        on_sample: called after every pose sample with the world and the time
-            since first contact [s] (e.g. to render a video frame).
-
-    Returns:
-        The interaction, with ``t`` from first contact and ``q_true`` the true
-        joint coordinate for revolute and prismatic objects.
+    :func:`act` with ``kind="push"`` and a contact from :func:`sample_contact`.
 
     Raises:
         SceneError: unknown object, or no reachable surface point.
     """
-    config = config if config is not None else PushConfig()
-    if ball is None:
-        from dofscout.motion import OmplMover  # noqa: PLC0415 — motion builds on agents
+    return act(world, object_name, rng, config, ball=ball, on_sample=on_sample)
 
-        ball = FlyingBall(world, mover=OmplMover(rng))
-    m, d = world.model, world.data
-    obj = world.object(object_name)
-    contact = sample_contact(world, obj.name, rng, ball, config)
-    if on_sample is not None:
-        _show_travel(world, ball, contact.route, config.sensor_rate, on_sample)
-    travel = ball.follow(contact.route[1:])
-    mujoco.mj_forward(m, d)
-    gt = world.truth[obj.name]
-    qadr = int(m.jnt_qposadr[gt.joint]) if gt.joint is not None and gt.kind in _ONE_DOF else -1
-    track = _simulate(
-        world, body=obj.body, contact=contact, qadr=qadr, config=config, on_sample=on_sample
+
+def estimate_action_seconds(
+    world: World,
+    ball: FlyingBall,
+    contact: Contact,
+    config: PushConfig | None = None,
+    *,
+    observe_seconds: float | None = None,
+) -> float:
+    """A cheap estimate of the agent time of an action at ``contact`` [s], without planning.
+
+    Travel: the length of the ball's unobstructed route from where it is (up
+    to its travel altitude, over, down to the approach's start, in along the
+    normal) over its speed. Action and observation: ``duration`` plus
+    ``observe_seconds`` (default ``rest_window``, the least observation: an
+    action that does not move the object; a moving object adds its sliding
+    time, up to ``timeout``).
+    """
+    config = config if config is not None else PushConfig()
+    goal = _precontact(world, contact.point_world, contact.normal_world, config)
+    entry = goal + config.approach * contact.normal_world
+    here = ball.position
+    top = max(ball.altitude, float(here[2]))
+    over = max(ball.altitude, float(entry[2]))
+    legs = (
+        (top - float(here[2]))
+        + float(np.linalg.norm(entry[:2] - here[:2]))
+        + abs(top - over)
+        + (over - float(entry[2]))
+        + config.approach
     )
-    dt = float(m.opt.timestep)
-    return observe_interaction(
-        obj.name, track, contact, rng, config, qadr=qadr, dt=dt,
-        sim_seconds=travel + track.steps * dt,
-    )  # fmt: skip
+    observe = config.rest_window if observe_seconds is None else observe_seconds
+    return legs / ball.speed + config.duration + observe

@@ -1,4 +1,4 @@
-"""The mobile manipulator: Fetch reaches a pre-contact pose, pushes, withdraws.
+"""The mobile manipulator: Fetch reaches a pre-contact pose, pushes or pulls, withdraws.
 
 A push with the robot: a surface point of the object is drawn (a ray from a
 uniformly random direction towards the centre of mass, as for the ball) and
@@ -11,6 +11,14 @@ towards the centre of mass at the contact for the configured duration
 (``xfrc_applied``, exactly the configured force, as the ball's push). The
 robot's geoms do not collide in the simulation, so the object then slides
 free; the robot withdraws to the pre-contact pose while it is observed.
+
+A pull with the robot is suction at the gripper, not a grasp: the tip holds
+the surface at the contact through the same connect equality as the ball's
+(:func:`dofscout.agents.push.act`, the grip's anchor at the finger tip), is
+pulled out along :attr:`~dofscout.agents.push.Contact.pull_direction_world`
+for the configured duration with the configured force, and lets go; the
+arm's kinematic configuration is not driven along with it during those
+0.1 s, only the grip's anchor.
 
 The robot is kinematic: its joints are set along the timed trajectories.
 When the world to push in has no robot (it was loaded without
@@ -30,6 +38,7 @@ from dofscout.agents.push import (
     Contact,
     PushConfig,
     _simulate,
+    check_action,
     observe_interaction,
     surface_points,
 )
@@ -340,9 +349,10 @@ def push_with_robot(
     rng: np.random.Generator,
     config: PushConfig | None = None,
     *,
+    kind: str = "push",
     on_sample: Callable[[World, float], None] | None = None,
 ) -> Interaction:
-    """Push one object once with the robot and observe it; the world keeps its end state.
+    """Push or pull one object once with the robot and observe it; the world keeps its end state.
 
     Args:
         world: the world, modified in place (the robot's ``world``).
@@ -350,6 +360,7 @@ def push_with_robot(
         object_name: the object to push.
         rng: randomness of the contact point and the sensor noise.
         config: push and sensor settings (force, duration, sensor); defaults if ``None``.
+        kind: ``"push"`` or ``"pull"`` (suction at the gripper, see the module).
         on_sample: called with the world and the time since first contact [s]
             along the travel (negative times) and after every pose sample.
 
@@ -358,12 +369,15 @@ def push_with_robot(
         observation, and whatever of the withdrawal outlasts the observation.
 
     Raises:
-        SceneError: unknown object, or no reachable surface point.
+        ConfigError: unknown kind.
+        SceneError: unknown object, no reachable surface point, or a pull on
+            an object that cannot be gripped.
         PlanningError: no collision-free motion in ``robot.config.attempts`` contacts.
     """
     config = config if config is not None else PushConfig()
     if world is not robot.world:
         raise SceneError("push_with_robot: the robot agent belongs to another world")
+    check_action(world, object_name, kind)
     obj = world.object(object_name)
     error: DofscoutError | None = None
     for _ in range(robot.config.attempts):
@@ -403,6 +417,7 @@ def push_with_robot(
         qadr=qadr,
         config=config,
         on_sample=follow,
+        kind=kind,
     )  # fmt: skip
     robot.robot.place(contact.q_pre)
     d.mocap_pos[world.effector_mocap] = world.ball_home
@@ -413,6 +428,7 @@ def push_with_robot(
     return observe_interaction(
         obj.name, track, contact_pt, rng, config, qadr=qadr, dt=dt,
         sim_seconds=travel + observed + max(withdraw.duration - (observed - push_end), 0.0),
+        kind=kind,
     )  # fmt: skip
 
 
@@ -434,11 +450,12 @@ class RobotPusher:
         self.config = config
         self.on_sample = on_sample
 
-    def __call__(self, name: str, rng: np.random.Generator) -> Interaction:
-        """Push ``name`` once; see :func:`push_with_robot`."""
+    def __call__(self, name: str, rng: np.random.Generator, kind: str = "push") -> Interaction:
+        """Push or pull ``name`` once; see :func:`push_with_robot`."""
         return push_with_robot(
-            self.agent.world, self.agent, name, rng, self.config, on_sample=self.on_sample
-        )
+            self.agent.world, self.agent, name, rng, self.config, kind=kind,
+            on_sample=self.on_sample,
+        )  # fmt: skip
 
 
 def make_robot_pusher(
