@@ -10,21 +10,32 @@ An object's parts are extra geoms of its body, named as
 :meth:`ObjectSpec.part_names` says; its mass is spread over all its geoms in
 proportion to their volumes (one uniform density).
 
+Included URDF and MJCF files (``[[include]]``, read by
+:mod:`dofscout.worlds.assets`) are attached at their pose with their prefix;
+their geoms follow the same collision groups, their one-DOF joints the same
+limit constraint, and their URDF joints without ``<dynamics>`` get the
+scene's default friction loss and damping, with one warning naming them.
+
 Joint limits bounce: every joint limit of a built scene uses
 :data:`LIMIT_SOLREF` / :data:`LIMIT_SOLIMP`, a stiff, undamped soft
 constraint (see the module constants for the measured restitution).
 """
 
+import warnings
+
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from dofscout.errors import DofscoutWarning, SceneError
 from dofscout.worlds._mj import mujoco
-from dofscout.worlds.spec import ObjectSpec, PartSpec, SceneSpec
+from dofscout.worlds.assets import Asset, load_asset
+from dofscout.worlds.spec import IncludeSpec, ObjectSpec, PartSpec, SceneSpec
 
 __all__ = [
     "EFFECTOR_BODY",
     "EFFECTOR_GRIP",
     "EFFECTOR_PREFIX",
+    "EMPTY_PREFIX_WARNING",
     "LIMIT_SOLIMP",
     "LIMIT_SOLREF",
     "add_effector",
@@ -220,4 +231,95 @@ def mjspec_from_scene(scene: SceneSpec) -> "mujoco.MjSpec":
     _add_stage(spec, scene)
     for obj in scene.objects:
         _add_object(spec, obj)
+    owners = {
+        name: f"object '{obj.name}'"
+        for obj in scene.objects
+        for name in (obj.name, *obj.part_names())
+    }
+    undamped: list[str] = []
+    for i, inc in enumerate(scene.include):
+        asset = load_asset(inc.path)
+        _prepare_asset(asset, scene)
+        _claim_names(asset, inc, f"include #{i + 1} ({asset.path})", owners)
+        if asset.undamped:
+            undamped.append(f"{asset.path}: {', '.join(inc.prefix + j for j in asset.undamped)}")
+        frame = spec.worldbody.add_frame(
+            pos=np.asarray(inc.pos, dtype=float), quat=_quat_wxyz(inc.euler)
+        )
+        _attach(spec, asset, inc.prefix, frame)
+    if undamped:
+        warnings.warn(
+            f"joints without <dynamics> get the scene's default friction loss "
+            f"{scene.scene.default_frictionloss} and damping {scene.scene.default_damping}: "
+            + "; ".join(undamped),
+            DofscoutWarning,
+            stacklevel=2,
+        )
     return spec
+
+
+#: What MuJoCo says of an attachment without a prefix (compiling such a spec
+#: repeats it as a Python warning): that the model may not save back to XML
+#: unchanged. An empty prefix is how a lone URDF keeps its names.
+EMPTY_PREFIX_WARNING = "Attaching a spec with an empty prefix"
+
+
+def _attach(spec: "mujoco.MjSpec", asset: Asset, prefix: str, frame: "mujoco.MjsFrame") -> None:
+    handler = mujoco.get_mju_user_warning()
+    if not prefix:
+        mujoco.set_mju_user_warning(lambda _msg: None)
+    try:
+        spec.attach(asset.spec, prefix=prefix, frame=frame)
+    except ValueError as exc:
+        raise SceneError(
+            f"{asset.path}: cannot place it into the scene: {str(exc).splitlines()[0]}"
+        ) from None
+    finally:
+        mujoco.set_mju_user_warning(handler)
+
+
+def _prepare_asset(asset: Asset, scene: SceneSpec) -> None:
+    """Give an asset the built scene's collision groups, limit constraint and default dynamics."""
+    one_dof = (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)
+    for joint in asset.spec.joints:
+        if joint.type in one_dof:
+            joint.solref_limit = np.array(LIMIT_SOLREF)
+            joint.solimp_limit = np.array(LIMIT_SOLIMP)
+        if joint.name in asset.undamped:
+            joint.damping = np.array([scene.scene.default_damping, 0.0, 0.0])
+            joint.frictionloss = scene.scene.default_frictionloss
+    for body in asset.spec.bodies:
+        kinds: set[mujoco.mjtJoint] = set()
+        b = body
+        while b.name != "world":
+            kinds.update(j.type for j in b.joints)
+            b = b.parent
+        bits = 3 if mujoco.mjtJoint.mjJNT_FREE in kinds else 2 if kinds else 1
+        for geom in body.geoms:
+            if geom.contype or geom.conaffinity:  # visual-only geoms stay so
+                geom.contype = geom.conaffinity = bits
+
+
+def _claim_names(asset: Asset, inc: IncludeSpec, mine: str, owners: dict[str, str]) -> None:
+    """Record the asset's prefixed names in ``owners``; a name taken already is an error."""
+    s = asset.spec
+    elements = [
+        *(("body", b.name) for b in s.bodies if b.name != "world"),
+        *(("joint", j.name) for j in s.joints),
+        *(("geom", g.name) for g in s.geoms),
+        *(("site", x.name) for x in s.sites),
+        *(("mesh", x.name) for x in s.meshes),
+        *(("material", x.name) for x in s.materials),
+        *(("texture", x.name) for x in s.textures),
+    ]
+    for element, name in elements:
+        if not name:
+            continue
+        full = inc.prefix + name
+        owner = owners.get(full)
+        if owner is not None and owner != mine:
+            raise SceneError(
+                f"{asset.path}: {element} '{name}' (as '{full}') clashes with a name of "
+                f"{owner}; give the include a different prefix"
+            )
+        owners[full] = mine

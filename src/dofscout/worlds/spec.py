@@ -26,6 +26,12 @@ object. Poses and joint geometry are in the world frame at joint coordinate
     size = [0.02, 0.02, 0.1]
     pos = [0.35, -0.05, 0.0]        # in the object's frame (frame = "world": world)
     handle = true                   # geom named "door_handle": agents prefer it
+
+    [[include]]                     # a URDF or MJCF asset placed into the scene
+    path = "assets/cabinet.urdf"    # relative to this file
+    pos = [2.0, 1.0, 0.0]
+    euler = [0.0, 0.0, 1.57]
+    prefix = "cab_"                 # prepended to its bodies', joints' and geoms' names
 """
 
 import math
@@ -39,7 +45,9 @@ from dofscout.errors import SceneError
 
 __all__ = [
     "KINDS",
+    "MAX_SIZE",
     "SHAPES",
+    "IncludeSpec",
     "ObjectSpec",
     "PartSpec",
     "SceneOptions",
@@ -55,13 +63,17 @@ SHAPES: dict[str, int] = {"box": 3, "cylinder": 2, "capsule": 2, "sphere": 1}
 
 Vec3 = tuple[float, float, float]
 
+#: The largest primitive size a scene file may give [m]: beyond it the volumes
+#: that spread an object's mass overflow.
+MAX_SIZE = 1e4
+
 
 def _check_size(shape: str, size: tuple[float, ...]) -> None:
     n = SHAPES[shape]
     if len(size) != n:
         raise ValueError(f"field 'size': a {shape} takes {n} values, got {len(size)}")
-    if any(not (s > 0.0 and math.isfinite(s)) for s in size):
-        raise ValueError("field 'size': every value must be positive and finite")
+    if any(not 0.0 < s <= MAX_SIZE for s in size):
+        raise ValueError(f"field 'size': every value must be positive and at most {MAX_SIZE:g} [m]")
 
 
 def _check_rgba(rgba: tuple[float, ...] | None) -> None:
@@ -211,6 +223,36 @@ class ObjectSpec(BaseModel):
             )
 
 
+class IncludeSpec(BaseModel):
+    """A URDF or MJCF file placed into the scene (see :mod:`dofscout.worlds.assets`).
+
+    Attributes:
+        path: the file, ``.urdf``, ``.xml`` or ``.mjcf``; a relative path is
+            relative to the scene file.
+        pos: shape (3,), where the asset's world frame goes in the scene [m].
+        euler: shape (3,), its orientation as extrinsic x-y-z Euler angles [rad].
+        prefix: prepended to the names of its bodies, joints and geoms.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    path: str = Field(min_length=1)
+    pos: Vec3 = (0.0, 0.0, 0.0)
+    euler: Vec3 = (0.0, 0.0, 0.0)
+    prefix: str = ""
+
+    @model_validator(mode="after")
+    def _check(self) -> "IncludeSpec":
+        suffix = Path(self.path).suffix.lower()
+        if suffix not in (".urdf", ".xml", ".mjcf"):
+            raise ValueError(
+                f"field 'path': unknown asset format {suffix!r}; allowed: .urdf, .xml, .mjcf"
+            )
+        if self.prefix.startswith("dofscout_"):
+            raise ValueError("field 'prefix': the prefix 'dofscout_' is reserved")
+        return self
+
+
 class SceneOptions(BaseModel):
     """Scene-wide settings.
 
@@ -220,6 +262,9 @@ class SceneOptions(BaseModel):
         floor: whether to add a ground plane at z = 0.
         ball_start: shape (3,), where the flying ball waits [m]; ``None`` puts it
             above the scene's centre.
+        default_frictionloss: dry friction given to every joint of an included
+            URDF that has no ``<dynamics>`` [N or N m].
+        default_damping: viscous damping given to those joints [N s/m or N m s/rad].
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -228,6 +273,8 @@ class SceneOptions(BaseModel):
     timestep: float = Field(default=1.0 / 300.0, gt=0.0, le=0.01)
     floor: bool = True
     ball_start: Vec3 | None = None
+    default_frictionloss: float = Field(default=1.0, ge=0.0)
+    default_damping: float = Field(default=0.0, ge=0.0)
 
 
 class SceneSpec(BaseModel):
@@ -235,16 +282,21 @@ class SceneSpec(BaseModel):
 
     Attributes:
         scene: scene-wide settings.
-        objects: the objects, at least one, with unique names.
+        objects: the objects, with unique names.
+        include: the URDF and MJCF files placed into the scene (TOML
+            ``[[include]]``); a scene has at least one object or include.
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     scene: SceneOptions = SceneOptions()
-    objects: tuple[ObjectSpec, ...] = Field(min_length=1)
+    objects: tuple[ObjectSpec, ...] = ()
+    include: tuple[IncludeSpec, ...] = ()
 
     @model_validator(mode="after")
     def _unique(self) -> "SceneSpec":
+        if not self.objects and not self.include:
+            raise ValueError("table 'objects': a scene needs at least one object or include")
         seen: set[str] = set()
         geoms: set[str] = set()
         for obj in self.objects:
@@ -280,6 +332,9 @@ def _describe(error: Any, raw: dict[str, Any]) -> str:
         if len(loc) >= 2 and loc[0] == "parts" and isinstance(loc[1], int):
             where += f": part #{loc[1] + 1}"
             loc = loc[2:]
+    elif len(loc) >= 2 and loc[0] == "include" and isinstance(loc[1], int):
+        where = f"include #{loc[1] + 1}"
+        loc = loc[2:]
     elif loc:
         where = f"table '{loc[0]}'"
         loc = loc[1:]
@@ -316,6 +371,9 @@ def parse_scene_spec(raw: dict[str, Any], source: str = "<scene>") -> SceneSpec:
 def load_scene_spec(path: str | Path) -> SceneSpec:
     """Read and validate a TOML scene file.
 
+    Relative ``[[include]]`` paths come back relative to the working
+    directory, i.e. joined to the scene file's folder.
+
     Raises:
         SceneError: the file is missing, not TOML, or not a valid scene.
     """
@@ -324,6 +382,13 @@ def load_scene_spec(path: str | Path) -> SceneSpec:
         raw = tomllib.loads(path.read_text(encoding="utf-8"))
     except OSError as exc:
         raise SceneError(f"{path}: cannot read scene file ({exc.strerror})") from None
+    except UnicodeDecodeError:
+        raise SceneError(f"{path}: not a scene file (not UTF-8 text)") from None
     except tomllib.TOMLDecodeError as exc:
         raise SceneError(f"{path}: not valid TOML ({exc})") from None
+    includes = raw.get("include")
+    if isinstance(includes, list):
+        for inc in includes:
+            if isinstance(inc, dict) and isinstance(inc.get("path"), str):
+                inc["path"] = str(path.parent / inc["path"])
     return parse_scene_spec(raw, str(path))

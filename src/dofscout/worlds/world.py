@@ -5,6 +5,7 @@ state and the state persists (a door stays where it was pushed) until
 :meth:`World.reset`.
 """
 
+import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from importlib import resources
@@ -16,8 +17,14 @@ from numpy.typing import NDArray
 
 from dofscout.errors import SceneError
 from dofscout.worlds._mj import mujoco
-from dofscout.worlds.build import EFFECTOR_BODY, EFFECTOR_PREFIX, add_effector, mjspec_from_scene
-from dofscout.worlds.spec import load_scene_spec
+from dofscout.worlds.build import (
+    EFFECTOR_BODY,
+    EFFECTOR_PREFIX,
+    EMPTY_PREFIX_WARNING,
+    add_effector,
+    mjspec_from_scene,
+)
+from dofscout.worlds.spec import IncludeSpec, SceneOptions, SceneSpec, load_scene_spec
 from dofscout.worlds.truth import GroundTruth, ground_truth
 
 __all__ = ["SHIPPED_SCENES", "PerceivedObject", "World", "load_world", "scene_path"]
@@ -134,7 +141,9 @@ class World:
     ) -> None:
         add_effector(spec, ball_radius)
         try:
-            self.model = spec.compile()
+            with warnings.catch_warnings():
+                warnings.filterwarnings("ignore", message=EMPTY_PREFIX_WARNING)
+                self.model = spec.compile()
         except ValueError as exc:
             raise SceneError(
                 f"{source}: MuJoCo cannot compile it: {str(exc).splitlines()[0]}"
@@ -238,9 +247,12 @@ def load_world(
     """Load a shipped scene by name, a TOML scene file, or any MJCF file.
 
     Args:
-        source: ``"apartment"``, ``"wall-and-door"``, or a path ending in
-            ``.toml`` (a dofscout scene) or ``.xml`` / ``.mjcf`` (MJCF, with
-            includes, meshes and nested bodies; degrees converted on compile).
+        source: a shipped scene's name (:data:`SHIPPED_SCENES`), or a path
+            ending in ``.toml`` (a dofscout scene), ``.urdf`` (placed on a
+            floor as a scene's one include, with the default joint dynamics
+            of :class:`~dofscout.worlds.spec.SceneOptions`) or ``.xml`` /
+            ``.mjcf`` (MJCF, with includes, meshes and nested bodies; degrees
+            converted on compile).
         exclude: body-name prefixes to drop from the object table, with their
             subtrees (e.g. a robot standing in the scene).
         ball_radius: radius of the flying ball added to the scene [m].
@@ -266,8 +278,12 @@ def load_world(
                 f"{', '.join(SHIPPED_SCENES)}"
             )
     suffix = path.suffix.lower()
-    if suffix == ".toml":
-        scene = load_scene_spec(path)
+    if suffix in (".toml", ".urdf"):
+        scene = (
+            load_scene_spec(path)
+            if suffix == ".toml"
+            else SceneSpec(scene=SceneOptions(name=path.stem), include=(IncludeSpec(path=text),))
+        )
         home = scene.scene.ball_start
         built = mjspec_from_scene(scene)
         if attach is not None:
@@ -285,4 +301,4 @@ def load_world(
         if attach is not None:
             attach(spec)
         return World(spec, name=path.stem, source=path, exclude=exclude, ball_radius=ball_radius)
-    raise SceneError(f"{path}: unknown scene format {suffix!r}; allowed: .toml, .xml, .mjcf")
+    raise SceneError(f"{path}: unknown scene format {suffix!r}; allowed: .toml, .urdf, .xml, .mjcf")

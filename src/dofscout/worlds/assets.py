@@ -1,0 +1,157 @@
+"""URDF and MJCF assets: read one file into a ``mujoco.MjSpec`` ready to place into a scene.
+
+A URDF compiles through MuJoCo's own URDF importer (angles in radians, mesh
+paths relative to the URDF file). Its links stay bodies of their own (MuJoCo
+would otherwise fuse the links fixed to the world into it, and they would
+leave the object table), only collision geometry is kept, and the geom names
+are the ``<collision name=…>`` attributes (so a collision named ``*handle*``
+is a handle). An MJCF part keeps its own compiler settings: its angles are
+converted from degrees when it says so (MuJoCo's default).
+
+Before MuJoCo sees a file, :func:`load_asset` checks what it would report
+badly or not at all, each as a one-line :class:`~dofscout.errors.SceneError`
+naming the file and the element: a missing file or mesh, a revolute or
+prismatic joint without limits, a joint kind dofscout cannot explore
+(``continuous``, ``floating``, ``planar``). URDF joints without
+``<dynamics>`` are listed in :attr:`Asset.undamped` for the caller to give
+them defaults (and to warn once).
+"""
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+from dofscout.errors import SceneError
+from dofscout.worlds._mj import mujoco
+
+__all__ = ["ASSET_SUFFIXES", "Asset", "load_asset"]
+
+#: File name endings :func:`load_asset` reads.
+ASSET_SUFFIXES: tuple[str, ...] = (".urdf", ".xml", ".mjcf")
+
+_URDF_LIMITED = ("revolute", "prismatic")
+_URDF_ALLOWED = ("revolute", "prismatic", "fixed")
+
+
+@dataclass(frozen=True)
+class Asset:
+    """One asset file, parsed.
+
+    Attributes:
+        path: the file.
+        spec: its MuJoCo model specification (not compiled), names unprefixed.
+        undamped: names of its joints without ``<dynamics>`` (URDF only).
+    """
+
+    path: Path
+    spec: "mujoco.MjSpec"
+    undamped: tuple[str, ...]
+
+
+def _check_urdf(path: Path) -> tuple[str, ...]:
+    """Validate a URDF's joints and meshes; return the joints without ``<dynamics>``."""
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise SceneError(f"{path}: not valid URDF XML ({exc})") from None
+    if root.tag != "robot":
+        raise SceneError(f"{path}: not a URDF: the root element is <{root.tag}>, not <robot>")
+    undamped: list[str] = []
+    for joint in root.iter("joint"):
+        name = joint.get("name", "?")
+        kind = joint.get("type", "?")
+        if kind not in _URDF_ALLOWED:
+            raise SceneError(
+                f"{path}: joint '{name}': type '{kind}' has no limits to explore; "
+                f"allowed: {', '.join(_URDF_ALLOWED)}"
+            )
+        if kind not in _URDF_LIMITED:
+            continue
+        limit = joint.find("limit")
+        if limit is None or limit.get("lower") is None or limit.get("upper") is None:
+            raise SceneError(
+                f"{path}: joint '{name}': a {kind} joint needs <limit lower=… upper=…>"
+            )
+        lower, upper = float(limit.get("lower", "nan")), float(limit.get("upper", "nan"))
+        if not (math.isfinite(lower) and math.isfinite(upper) and lower < upper):
+            raise SceneError(
+                f"{path}: joint '{name}': <limit> needs finite lower < upper, got {lower}, {upper}"
+            )
+        if joint.find("dynamics") is None:
+            undamped.append(name)
+    for link in root.iter("link"):
+        for mesh in link.iter("mesh"):
+            filename = mesh.get("filename", "")
+            if filename.startswith("package://"):
+                raise SceneError(
+                    f"{path}: link '{link.get('name', '?')}': mesh '{filename}': "
+                    "package:// paths are not resolved; give a path relative to the URDF"
+                )
+            if not (path.parent / filename).is_file():
+                raise SceneError(
+                    f"{path}: link '{link.get('name', '?')}': mesh '{filename}' not found "
+                    f"(looked in {path.parent})"
+                )
+    return tuple(undamped)
+
+
+def _check_mjcf(path: Path, spec: "mujoco.MjSpec") -> None:
+    """Every hinge and slide limited; every mesh file present."""
+    one_dof = (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)
+    for joint in spec.joints:
+        if joint.type not in one_dof:
+            continue
+        limited = joint.limited == mujoco.mjtLimited.mjLIMITED_TRUE or (
+            joint.limited == mujoco.mjtLimited.mjLIMITED_AUTO
+            and spec.compiler.autolimits
+            and joint.range[0] < joint.range[1]
+        )
+        if not limited:
+            raise SceneError(
+                f"{path}: joint '{joint.name or '?'}': a hinge or slide joint needs a range "
+                '(range="lower upper")'
+            )
+    meshdir = path.parent / (spec.meshdir or "")
+    for mesh in spec.meshes:
+        if mesh.file and not (meshdir / mesh.file).is_file():
+            raise SceneError(
+                f"{path}: mesh '{mesh.name or mesh.file}': file '{mesh.file}' not found "
+                f"(looked in {meshdir})"
+            )
+
+
+def load_asset(path: str | Path) -> Asset:
+    """Read a URDF or MJCF file into a model specification, checking it first.
+
+    Args:
+        path: a ``.urdf``, ``.xml`` or ``.mjcf`` file.
+
+    Returns:
+        The parsed asset.
+
+    Raises:
+        SceneError: the file is missing, not valid, has a joint without limits,
+            or refers to a mesh that is not there; one line naming the file
+            and the element.
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in ASSET_SUFFIXES:
+        raise SceneError(
+            f"{path}: unknown asset format {suffix!r}; allowed: {', '.join(ASSET_SUFFIXES)}"
+        )
+    if not path.is_file():
+        raise SceneError(f"{path}: no such asset file")
+    undamped = _check_urdf(path) if suffix == ".urdf" else ()
+    try:
+        spec = mujoco.MjSpec.from_file(str(path))
+    except ValueError as exc:
+        kind = "URDF" if suffix == ".urdf" else "MJCF"
+        raise SceneError(f"{path}: not a valid {kind} file: {str(exc).splitlines()[0]}") from None
+    if suffix == ".urdf":
+        spec.compiler.fusestatic = False
+        spec.compiler.discardvisual = True
+    else:
+        _check_mjcf(path, spec)
+    return Asset(path=path, spec=spec, undamped=undamped)
