@@ -269,7 +269,7 @@ def test_bad_actions_are_one_line_errors(world):
 def test_push_cli_kind(scene_file, capsys):
     assert main(["push", str(scene_file), "drawer", "--kind", "pull", "--seed", "1"]) == 0
     out = capsys.readouterr().out
-    assert "# object: drawer" in out
+    assert "# object: drawer" in out and "# kind: pull" in out and "# moved: true" in out
     assert main(["push", str(scene_file), "drawer", "--kind", "shove"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("dofscout: error: ") and "allowed: push, pull" in err

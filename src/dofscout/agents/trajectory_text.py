@@ -1,4 +1,4 @@
-"""The observed trajectory of a push as text: ``t x y z qx qy qz qw`` per line.
+"""The observed trajectory of an action (push or pull) as text: ``t x y z qx qy qz qw`` per line.
 
 Lines starting with ``#`` are headers (``# key: value``); the last header
 names the columns. Times [s] from first contact, positions [m] in the world,
@@ -33,7 +33,7 @@ def interaction_to_text(
     """The text form of an interaction's observed trajectory.
 
     Args:
-        interaction: the push's outcome.
+        interaction: the action's outcome.
         header: extra ``# key: value`` lines (scene, seed, ...), written first.
 
     Returns:
@@ -44,6 +44,7 @@ def interaction_to_text(
     meta.update(
         {
             "object": interaction.object,
+            "kind": interaction.kind,
             "moved": interaction.moved,
             "contact_world_m": interaction.contact_world,
             "force_world_N": interaction.force_world,
