@@ -27,6 +27,7 @@ _COMMAND_MODULES: tuple[str, ...] = (
     "plan",
     "infer_dynamics",
     "fit_joint",
+    "export",
 )
 
 

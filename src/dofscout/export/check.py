@@ -194,7 +194,11 @@ def _angles_deg(a: FloatArray, b: FloatArray) -> FloatArray:
 
 
 def twin_check_world(
-    world: Any, learned: LearnedScene, config: TwinCheckConfig | None = None
+    world: Any,
+    learned: LearnedScene,
+    config: TwinCheckConfig | None = None,
+    *,
+    twin: TwinScene | None = None,
 ) -> dict[str, Any]:
     """Score the twin of ``learned`` against ``world`` (see the module docstring).
 
@@ -203,6 +207,7 @@ def twin_check_world(
             initial state before and after.
         learned: its learned model.
         config: the check's settings.
+        twin: the twin to check; default :func:`twin_scene`'s of ``learned``.
 
     Returns:
         ``objects`` (per object: name, truth, twin joint, identified, pushes,
@@ -216,7 +221,8 @@ def twin_check_world(
 
     cfg = config if config is not None else TwinCheckConfig()
     push = PushConfig()
-    twin = twin_scene(world.model, learned, name=f"{world.name}_twin")
+    if twin is None:
+        twin = twin_scene(world.model, learned, name=f"{world.name}_twin")
     tm = mujoco.MjModel.from_xml_string(to_mjcf(twin))
     td = mujoco.MjData(tm)
     period = 1.0 / push.sensor_rate

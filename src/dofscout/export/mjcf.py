@@ -14,7 +14,6 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from dofscout.export.twin import TwinBody, TwinGeom, TwinScene
-from dofscout.worlds.build import LIMIT_SOLIMP, LIMIT_SOLREF
 
 __all__ = ["probability_note", "to_mjcf"]
 
@@ -60,7 +59,7 @@ def _geom(parent: ET.Element, g: TwinGeom, assets: ET.Element) -> None:
     ET.SubElement(parent, "geom", attrs)
 
 
-def _body(world: ET.Element, b: TwinBody, assets: ET.Element) -> None:
+def _body(world: ET.Element, b: TwinBody, assets: ET.Element, twin: TwinScene) -> None:
     if not b.learned.identified:
         world.append(ET.Comment(probability_note(b)))
     body = ET.SubElement(world, "body", name=b.name, pos=_v(b.p_world), quat=_v(b.quat_world))
@@ -74,7 +73,7 @@ def _body(world: ET.Element, b: TwinBody, assets: ET.Element) -> None:
             body, "joint", name=b.name, type="hinge" if b.joint == "revolute" else "slide",
             pos=_v(b.anchor_body), axis=_v(b.axis_body), limited="true",
             range=_v((b.lower, b.upper)), frictionloss=_f(b.frictionloss), damping="0",
-            armature="0", solreflimit=_v(LIMIT_SOLREF), solimplimit=_v(LIMIT_SOLIMP),
+            armature="0", solreflimit=_v(twin.limit_solref), solimplimit=_v(twin.limit_solimp),
         )  # fmt: skip
     elif b.joint == "free":
         ET.SubElement(body, "freejoint", name=b.name)
@@ -113,7 +112,7 @@ def to_mjcf(twin: TwinScene) -> str:
     for g in twin.world_geoms:
         _geom(world, g, assets)
     for b in twin.bodies:
-        _body(world, b, assets)
+        _body(world, b, assets, twin)
     if len(assets) == 0:
         root.remove(assets)
     ET.indent(root)

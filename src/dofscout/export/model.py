@@ -51,6 +51,16 @@ ONE_DOF: tuple[str, str] = ("revolute", "prismatic")
 SCHEMA = 1
 
 
+#: The order of the types in files (JSON sorts keys; the twin's files should not).
+TYPE_ORDER: tuple[str, ...] = ("static", *JOINT_TYPES, "free")
+
+
+def _ordered(probabilities: dict[str, float]) -> dict[str, float]:
+    """The same dict with the known types first, in :data:`TYPE_ORDER`."""
+    rank = {t: i for i, t in enumerate(TYPE_ORDER)}
+    return dict(sorted(probabilities.items(), key=lambda kv: (rank.get(kv[0], len(rank)), kv[0])))
+
+
 @dataclass(frozen=True)
 class IdentifyConfig:
     """When an object counts as identified.
@@ -166,7 +176,7 @@ class LearnedObject:
             obj = cls(
                 name=str(d["name"]),
                 body=int(d["body"]),
-                probabilities={str(k): float(v) for k, v in d["probabilities"].items()},
+                probabilities=_ordered({str(k): float(v) for k, v in d["probabilities"].items()}),
                 best_type=str(d["best_type"]),
                 identified=bool(d["identified"]),
                 joint_type=joint,

@@ -42,6 +42,7 @@ from scipy.spatial.transform import Rotation
 from dofscout.errors import SceneError
 from dofscout.export.model import ONE_DOF, LearnedObject, LearnedScene
 from dofscout.worlds._mj import mujoco
+from dofscout.worlds.build import LIMIT_SOLIMP, LIMIT_SOLREF
 
 __all__ = [
     "GEOM_TYPES",
@@ -147,10 +148,12 @@ class TwinScene:
 
     Attributes:
         name: the twin's model name.
-        timestep: physics step [s], the explored scene's.
+        timestep: physics step [s].
         gravity: shape (3,), [m/s²], the explored scene's.
         world_geoms: geoms of the world body (floor, ...).
         bodies: one per learned object, in the learned model's order.
+        limit_solref: MuJoCo ``solreflimit`` of every one-DOF joint.
+        limit_solimp: MuJoCo ``solimplimit`` of every one-DOF joint.
     """
 
     name: str
@@ -158,6 +161,8 @@ class TwinScene:
     gravity: FloatArray
     world_geoms: tuple[TwinGeom, ...]
     bodies: tuple[TwinBody, ...]
+    limit_solref: tuple[float, float] = LIMIT_SOLREF
+    limit_solimp: tuple[float, float, float, float, float] = LIMIT_SOLIMP
 
 
 def axis_inertia(
@@ -284,13 +289,22 @@ def _body(model: mujoco.MjModel, learned: LearnedObject) -> TwinBody:
     )
 
 
-def twin_scene(model: mujoco.MjModel, learned: LearnedScene, *, name: str = "twin") -> TwinScene:
+def twin_scene(
+    model: mujoco.MjModel,
+    learned: LearnedScene,
+    *,
+    name: str = "twin",
+    substeps: int = 1,
+    limit_solref: tuple[float, float] = LIMIT_SOLREF,
+) -> TwinScene:
     """The twin of a learned scene, with the shapes and inertia of the explored scene's model.
 
     Args:
         model: the explored scene's compiled model (the world's).
         learned: the learned model of that scene.
         name: the twin's model name.
+        substeps: physics steps of the twin per step of the scene.
+        limit_solref: the joints' limit reference (MuJoCo's direct form).
 
     Raises:
         SceneError: a learned object whose body is not the scene's body of
@@ -298,8 +312,9 @@ def twin_scene(model: mujoco.MjModel, learned: LearnedScene, *, name: str = "twi
     """
     return TwinScene(
         name=name,
-        timestep=float(model.opt.timestep),
+        timestep=float(model.opt.timestep) / substeps,
         gravity=np.array(model.opt.gravity, dtype=float),
         world_geoms=_geoms(model, 0, "world"),
         bodies=tuple(_body(model, o) for o in learned.objects),
+        limit_solref=limit_solref,
     )
