@@ -46,6 +46,7 @@ from dofscout.errors import SceneError
 __all__ = [
     "KINDS",
     "MAX_SIZE",
+    "MIN_SIZE",
     "SHAPES",
     "IncludeSpec",
     "ObjectSpec",
@@ -63,17 +64,19 @@ SHAPES: dict[str, int] = {"box": 3, "cylinder": 2, "capsule": 2, "sphere": 1}
 
 Vec3 = tuple[float, float, float]
 
-#: The largest primitive size a scene file may give [m]: beyond it the volumes
-#: that spread an object's mass overflow.
-MAX_SIZE = 1e4
+#: The smallest and largest primitive size a scene file may give [m]: outside
+#: them the volumes that spread an object's mass underflow or overflow.
+MIN_SIZE, MAX_SIZE = 1e-6, 1e4
 
 
 def _check_size(shape: str, size: tuple[float, ...]) -> None:
     n = SHAPES[shape]
     if len(size) != n:
         raise ValueError(f"field 'size': a {shape} takes {n} values, got {len(size)}")
-    if any(not 0.0 < s <= MAX_SIZE for s in size):
-        raise ValueError(f"field 'size': every value must be positive and at most {MAX_SIZE:g} [m]")
+    if any(not MIN_SIZE <= s <= MAX_SIZE for s in size):
+        raise ValueError(
+            f"field 'size': every value must be positive, in [{MIN_SIZE:g}, {MAX_SIZE:g}] m"
+        )
 
 
 def _check_rgba(rgba: tuple[float, ...] | None) -> None:
