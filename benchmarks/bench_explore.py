@@ -7,7 +7,8 @@ import argparse
 import json
 import time
 
-from dofscout.experiments.explore import ExploreConfig, run_episode
+from dofscout.experiments.config import EpisodeConfig, SceneWorldConfig
+from dofscout.experiments.episode import run_episode
 from dofscout.experiments.explore_job import stage_seconds
 
 
@@ -17,14 +18,15 @@ def main() -> None:
     ap.add_argument("--agent", default="ball")
     ap.add_argument("--planner", default="ompl")
     ap.add_argument("--strategy", default="eig")
+    ap.add_argument("--actions", type=lambda t: t.split(","), default=["push", "pull"])
     ap.add_argument("--steps", type=int, default=15)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
-    config = ExploreConfig(
-        scene=args.scene, agent=args.agent, planner=args.planner, strategy=args.strategy,
-        steps=args.steps, seed=args.seed,
+    world = SceneWorldConfig(
+        scene=args.scene, agent=args.agent, planner=args.planner, actions=tuple(args.actions),
     )  # fmt: skip
+    config = EpisodeConfig(world=world, strategy=args.strategy, steps=args.steps, seed=args.seed)
     start = time.perf_counter()
     episode = run_episode(config)
     wall = time.perf_counter() - start

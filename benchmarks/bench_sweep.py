@@ -15,6 +15,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from dofscout.experiments.config import world_config
 from dofscout.experiments.sweep import SweepConfig, run_sweep
 
 STRATEGIES = ("random", "round-robin", "max-entropy", "eig")
@@ -30,8 +31,9 @@ def main() -> None:
     os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
     runs = -(-args.tasks // len(STRATEGIES))
     config = SweepConfig(
-        target=args.scene, strategies=STRATEGIES, runs=runs, steps=args.steps, entropy="chain"
-    )
+        world=world_config(args.scene), strategies=STRATEGIES, runs=runs, steps=args.steps,
+        entropy="chain",
+    )  # fmt: skip
     n_tasks = runs * len(STRATEGIES)
     base = None
     summaries = []

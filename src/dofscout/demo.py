@@ -8,19 +8,19 @@ strategies, 3 runs of 15 steps each, on a local process pool. Writes
 import sys
 from pathlib import Path
 
+from dofscout.experiments.config import SceneWorldConfig
 from dofscout.experiments.sweep import SweepConfig, run_sweep
 from dofscout.experiments.sweep_report import format_table
 
 __all__ = ["DEMO", "main"]
 
 DEMO = SweepConfig(
-    target="apartment",
+    world=SceneWorldConfig(scene="apartment", agent="ball"),
     strategies=("random", "round-robin", "max-entropy", "eig"),
     runs=3,
     steps=15,
     entropy="chain",
     seed=0,
-    agent="ball",
 )
 
 

@@ -11,19 +11,25 @@ import pytest
 
 from dofscout.dynamics import InferenceConfig
 from dofscout.errors import ConfigError
-from dofscout.experiments.explore import ExploreConfig, run_episode
+from dofscout.experiments.config import EpisodeConfig, SceneWorldConfig
+from dofscout.experiments.episode import run_episode
 
 FAST = InferenceConfig(n_walkers=16, n_burn=40, n_steps=40, n_candidates=300, n_rounds=2)
 
 
+EPISODE_FIELDS = ("strategy", "steps", "entropy", "seed", "run")
+
+
 def _config(**kw):
     base = {"scene": "wall-and-door", "planner": "straight", "steps": 4, "inference": FAST}
-    return ExploreConfig(**{**base, **kw})
+    merged = {**base, **kw}
+    episode = {k: merged.pop(k) for k in EPISODE_FIELDS if k in merged}
+    return EpisodeConfig(world=SceneWorldConfig(**merged), **episode)
 
 
 def test_short_loop_learns_the_door_and_is_deterministic():
-    a = run_episode(_config(strategy="round-robin"))
-    b = run_episode(_config(strategy="round-robin"))
+    a = run_episode(_config(strategy="round-robin", actions=("push",)))
+    b = run_episode(_config(strategy="round-robin", actions=("push",)))
     keys = ("object", "moved", "total_entropy", "fit_type", "lower", "upper", "friction")
     assert [[r[k] for k in keys] for r in a.rows] == [[r[k] for k in keys] for r in b.rows]
     names = a.belief.names
@@ -35,7 +41,7 @@ def test_short_loop_learns_the_door_and_is_deterministic():
     assert not any(r["moved"] for r in a.rows if r["object"] == wall)
     i = names.index(door)
     assert a.belief.p_joint()[i].argmax() == 2  # prismatic
-    assert a.final_accuracy["type_accuracy"] == 1.0
+    assert a.final_score.type_accuracy == 1.0
     h = [r["total_entropy"] for r in a.rows]
     assert np.all(np.isfinite(h))
     assert h[-1] < h[0]
@@ -61,8 +67,8 @@ def test_a_static_only_scene_gives_honest_records(tmp_path):
     ep = run_episode(_config(scene=str(scene), strategy="eig", steps=3))
     assert len(ep.rows) == 4
     assert not any(r["moved"] for r in ep.rows[1:] if r["error"] is None)
-    assert ep.final_accuracy["type_accuracy"] == 1.0
-    assert ep.final_accuracy["limit_error"] is None
+    assert ep.final_score.type_accuracy == 1.0
+    assert ep.final_score.limit_error is None
 
 
 def test_bad_names_are_refused():

@@ -11,11 +11,13 @@ from pathlib import Path
 import pytest
 
 from dofscout.errors import ConfigError
+from dofscout.experiments.config import ToyWorldConfig
 from dofscout.experiments.sweep import SweepConfig, all_tasks, run_sweep
 
 SMALL = SweepConfig(
-    target="toy:five", strategies=("random", "round-robin", "eig"), runs=3, steps=8, noise=0.05
-)
+    world=ToyWorldConfig(world="five", noise=0.05), strategies=("random", "round-robin", "eig"),
+    runs=3, steps=8,
+)  # fmt: skip
 
 
 def _sweep_cmd(out: Path, *extra: str) -> list[str]:

@@ -3,12 +3,11 @@
 import numpy as np
 import pytest
 
+from dofscout.belief import BeliefConfig
+from dofscout.experiments.config import ToyWorldConfig
 from dofscout.experiments.summary import summarize_strategies
-from dofscout.experiments.toy import (
-    ToyExperimentConfig,
-    belief_after_each_explored,
-    run_toy_experiment,
-)
+from dofscout.experiments.sweep import SweepConfig, all_tasks, run_task
+from dofscout.experiments.toy import belief_after_each_explored
 
 CASES = [(noise, measure) for noise in (0.0, 0.05) for measure in ("paper", "chain")]
 
@@ -16,16 +15,20 @@ CASES = [(noise, measure) for noise in (0.0, 0.05) for measure in ("paper", "cha
 @pytest.fixture(scope="module", params=CASES, ids=[f"noise{n}-{m}" for n, m in CASES])
 def experiment(request):
     noise, measure = request.param
-    config = ToyExperimentConfig(
-        noise=noise, runs=20, steps=30, strategies=("random", "round-robin", "eig"), entropy=measure
-    )
-    rows = run_toy_experiment(config, quiet=True)
+    config = SweepConfig(
+        world=ToyWorldConfig(noise=noise), runs=20, steps=30,
+        strategies=("random", "round-robin", "eig"), entropy=measure,
+    )  # fmt: skip
+    rows = [r for task in all_tasks(config) for r in run_task(config, task)]
     return config, rows, summarize_strategies(rows, ("wall", "door"), config.strategies)
 
 
 def test_claim_i_door_more_interesting_after_five_each(experiment):
     config, _, _ = experiment
-    fig6 = belief_after_each_explored(config, times=5)
+    fig6 = belief_after_each_explored(
+        config.world, runs=config.runs, seed=config.seed,
+        belief_config=BeliefConfig(measure=config.entropy), times=5,
+    )  # fmt: skip
     wall, door = fig6["objects"].index("wall"), fig6["objects"].index("door")
     assert fig6["eig"][door] > fig6["eig"][wall]
     assert fig6["total"][door] > fig6["total"][wall]
@@ -53,5 +56,5 @@ def test_claim_iii_eig_area_not_larger_than_heuristics(experiment):
 
 def test_type_accuracy_reaches_one_without_noise(experiment):
     config, _, summary = experiment
-    if config.noise == 0.0:
+    if config.world.noise == 0.0:
         assert summary["eig"]["final_type_accuracy"] == 1.0

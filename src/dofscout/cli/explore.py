@@ -6,6 +6,9 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from dofscout.cli.arguments import csv_list
+from dofscout.errors import ConfigError
+
 __all__ = ["register"]
 
 
@@ -17,6 +20,15 @@ def register(sub: Any) -> None:
     p.add_argument("--agent", default="ball", help="ball or robot")
     p.add_argument("--planner", default="ompl", help="ompl or straight (ball only)")
     p.add_argument("--strategy", default="eig")
+    p.add_argument(
+        "--actions", type=csv_list, default=("push", "pull"),
+        help="kinds of action: push or push,pull (default; push alone is the paper's)",
+    )  # fmt: skip
+    p.add_argument(
+        "--no-motion", default="weighted",
+        help="a no-motion counts as 'weighted' evidence of static (default) or one 'count' "
+        "(the paper's)",
+    )  # fmt: skip
     p.add_argument("--steps", type=int, default=30)
     p.add_argument("--entropy", default="chain", help="chain or paper")
     p.add_argument("--seed", type=int, default=0)
@@ -38,27 +50,32 @@ def _run(args: argparse.Namespace) -> int:
     if args.video is not None:
         check_output_file(args.video, "--video", suffixes=VIDEO_SUFFIXES)
 
-    from dofscout.experiments.explore import ExploreConfig  # noqa: PLC0415
+    from dofscout.experiments.config import EpisodeConfig, SceneWorldConfig  # noqa: PLC0415
+    from dofscout.experiments.environment import object_names  # noqa: PLC0415
     from dofscout.experiments.explore_job import run_explore_job  # noqa: PLC0415
-    from dofscout.worlds import load_world  # noqa: PLC0415
 
-    config = ExploreConfig(
+    world = SceneWorldConfig(
         scene=args.scene,
         exclude=tuple(args.exclude),
         agent=args.agent,
         planner=args.planner,
-        strategy=args.strategy,
-        steps=args.steps,
-        entropy=args.entropy,
-        seed=args.seed,
+        actions=args.actions,
+        no_motion=args.no_motion,
     )
-    load_world(config.scene, exclude=config.exclude)  # a bad scene fails before anything is written
+    config = EpisodeConfig(
+        world=world, strategy=args.strategy, steps=args.steps, entropy=args.entropy,
+        seed=args.seed,
+    )  # fmt: skip
+    if not object_names(world):  # a bad scene fails before anything is written
+        raise ConfigError(f"scene {args.scene!r}: no objects to explore")
     s = run_explore_job(config, args.out, quiet=args.quiet, video=args.video)
     if not args.quiet:
         speed = s["speed"]
         print(
             f"{args.scene}: {args.steps} steps of {args.strategy}: final entropy "
             f"{s['final_entropy']:.2f}, type accuracy {s['final_type_accuracy']:.2f}, "
+            f"identified {s['final_dof_identified']} of {s['dof_total']} (from step "
+            f"{s['pushes_to_identify']}), "
             f"median step {speed['seconds_per_step_median']:.2f} s -> {args.out}/"
         )
     return 0

@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from dofscout.cli.toy import _csv
+from dofscout.cli.arguments import csv_list
 
 __all__ = ["register"]
 
@@ -16,17 +16,29 @@ def register(sub: Any) -> None:
     p = sub.add_parser("sweep", help="paired sweep over strategies x runs (paper Fig. 8)")
     p.add_argument("target", help="toy:WORLD, a shipped scene name, a TOML scene or an MJCF file")
     p.add_argument(
-        "--strategies", type=_csv, default=("random", "round-robin", "max-entropy", "eig")
+        "--strategies", type=csv_list, default=("random", "round-robin", "max-entropy", "eig")
     )
     p.add_argument("--runs", type=int, default=19)
     p.add_argument("--steps", type=int, default=30)
-    p.add_argument("--agent", default="ball", help="ball or robot (scenes only)")
-    p.add_argument("--planner", default="ompl", help="ompl or straight (scenes, ball only)")
-    p.add_argument("--exclude", action="append", default=[], metavar="PREFIX")
+    p.add_argument("--agent", default=None, help="ball or robot (scenes only; default ball)")
+    p.add_argument(
+        "--planner", default=None, help="ompl or straight (scenes, ball only; default ompl)"
+    )
+    p.add_argument("--exclude", action="append", default=None, metavar="PREFIX")
     p.add_argument(
         "--entropy", default=None, help="paper or chain (default: paper for toy:, chain for scenes)"
     )
-    p.add_argument("--noise", type=float, default=0.0, help="toy only: observation noise")
+    p.add_argument("--noise", type=float, default=None, help="toy only: observation noise")
+    p.add_argument(
+        "--actions", type=csv_list, default=None,
+        help="scenes only: kinds of action, push or push,pull (default push,pull; "
+        "push: the paper's)",
+    )  # fmt: skip
+    p.add_argument(
+        "--no-motion", default=None,
+        help="scenes only: a no-motion counts as 'weighted' evidence of static (default) or one "
+        "'count' (the paper's)",
+    )  # fmt: skip
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", type=Path, required=True)
     p.add_argument("--workers", type=int, default=None, help="default: number of cores")
@@ -47,20 +59,22 @@ def _run(args: argparse.Namespace) -> int:
             raise ConfigError("--ray-address: only with --backend ray")
         check_ray_address(args.ray_address, "--ray-address")
 
+    from dofscout.experiments.config import world_config  # noqa: PLC0415
     from dofscout.experiments.sweep import SweepConfig, run_sweep  # noqa: PLC0415
     from dofscout.experiments.sweep_report import format_table  # noqa: PLC0415
 
+    world = world_config(
+        args.target, noise=args.noise, agent=args.agent, planner=args.planner,
+        exclude=None if args.exclude is None else tuple(args.exclude),
+        actions=args.actions, no_motion=args.no_motion,
+    )  # fmt: skip
     config = SweepConfig(
-        target=args.target,
+        world=world,
         strategies=args.strategies,
         runs=args.runs,
         steps=args.steps,
         entropy=args.entropy or ("paper" if args.target.startswith("toy:") else "chain"),
         seed=args.seed,
-        noise=args.noise,
-        agent=args.agent,
-        planner=args.planner,
-        exclude=tuple(args.exclude),
     )
     summary = run_sweep(
         config,

@@ -6,11 +6,9 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from dofscout.cli.arguments import csv_list
+
 __all__ = ["register"]
-
-
-def _csv(text: str) -> tuple[str, ...]:
-    return tuple(s.strip() for s in text.split(",") if s.strip())
 
 
 def register(sub: Any) -> None:
@@ -21,7 +19,9 @@ def register(sub: Any) -> None:
     p.add_argument("--runs", type=int, default=20)
     p.add_argument("--steps", type=int, default=30)
     p.add_argument(
-        "--strategies", type=_csv, default=("random", "round-robin", "max-entropy", "eig", "oracle")
+        "--strategies",
+        type=csv_list,
+        default=("random", "round-robin", "max-entropy", "eig", "oracle"),
     )
     p.add_argument("--entropy", default="paper", help="paper or chain")
     p.add_argument("--theta-sd", type=float, default=1.0, help="parameter measurement noise sd")
@@ -37,32 +37,20 @@ def _run(args: argparse.Namespace) -> int:
     # Outputs first: a bad path fails before the heavy imports and the work.
     check_output_dir(args.out, "--out")
 
-    from dofscout.experiments.toy import ToyExperimentConfig  # noqa: PLC0415
+    from dofscout.experiments.config import world_config  # noqa: PLC0415
+    from dofscout.experiments.sweep import SweepConfig  # noqa: PLC0415
+    from dofscout.experiments.sweep_report import format_table  # noqa: PLC0415
     from dofscout.experiments.toy_job import run_toy_job  # noqa: PLC0415
 
-    config = ToyExperimentConfig(
-        world=args.world,
-        noise=args.noise,
+    config = SweepConfig(
+        world=world_config(f"toy:{args.world}", noise=args.noise, theta_sd=args.theta_sd),
+        strategies=args.strategies,
         runs=args.runs,
         steps=args.steps,
-        strategies=args.strategies,
         entropy=args.entropy,
         seed=args.seed,
-        theta_sd=args.theta_sd,
     )
     summary = run_toy_job(config, args.out, quiet=args.quiet)
     if not args.quiet:
         print(format_table(summary))
     return 0
-
-
-def format_table(summary: dict[str, Any]) -> str:
-    """A short per-strategy table of a summary."""
-    lines = [f"{'strategy':<13} {'auc':>10} {'final H':>9} {'type acc':>9}  most explored"]
-    for name, s in summary["strategies"].items():
-        top = max(s["object_share"].items(), key=lambda kv: kv[1]) if s["object_share"] else ("", 0)
-        lines.append(
-            f"{name:<13} {s['auc']:>10.3f} {s['final_entropy']:>9.3f} "
-            f"{s['final_type_accuracy']:>9.2f}  {top[0]} ({top[1]:.0%})"
-        )
-    return "\n".join(lines)

@@ -22,6 +22,8 @@ __all__ = ["evaluate"]
 TYPE_NAMES = ("static", *JOINT_TYPES)
 #: A limit counts as reached when the true path came this close (fraction of range).
 REACHED_FRACTION = 0.03
+#: A learned limit counts as identified within this fraction of the true range.
+IDENTIFY_FRACTION = 0.05
 
 
 def _angle_between_lines(a: np.ndarray, b: np.ndarray) -> float:
@@ -32,9 +34,16 @@ def _angle_between_lines(a: np.ndarray, b: np.ndarray) -> float:
 def _object_accuracy(
     i: int, belief: SceneBelief, gt: GroundTruth, track: ObjectTrack
 ) -> dict[str, Any]:
-    best = TYPE_NAMES[int(np.argmax(belief.p_joint()[i]))]
+    p = belief.p_joint()[i]
+    best = TYPE_NAMES[int(np.argmax(p))]
     out: dict[str, Any] = {"name": gt.name, "truth": gt.kind, "believed": best}
     out["type_right"] = best == gt.kind
+    # Identification asks for a strict majority, so an untouched object (the
+    # prior's 50 % static) is not identified; static (and free) objects are
+    # identified by their type alone.
+    out["identified"] = bool(
+        out["type_right"] and float(np.max(p)) > 0.5 and gt.kind not in JOINT_TYPES
+    )
     if gt.kind not in JOINT_TYPES or not out["type_right"] or track.last_fit is None:
         return out
     axis = track.last_fit.models[gt.kind].model
@@ -65,6 +74,7 @@ def _object_accuracy(
         upper_reached=bool(reached[1]),
         friction_truth=gt.friction_decel,
         friction_learned=float(belief.theta_mean[i, k, 2]),
+        identified=bool(np.all(errors <= IDENTIFY_FRACTION) and float(np.max(p)) > 0.5),
     )
     return out
 
@@ -79,7 +89,9 @@ def evaluate(
         static / revolute / prismatic objects), ``limit_error`` (mean error,
         as a fraction of the range, of the limits the object was pushed into,
         over movable objects of the right type; None if none), ``axis_error_deg``
-        (mean over those objects; None if none) and ``objects`` (the details).
+        (mean over those objects; None if none), ``dof_identified`` (objects
+        whose type is right and, for a joint, both learned limits within
+        :data:`IDENTIFY_FRACTION` of the range) and ``objects`` (the details).
     """
     rows = [
         _object_accuracy(i, belief, truth[name], tracks[i])
@@ -98,5 +110,6 @@ def evaluate(
         "type_accuracy": float(np.mean([r["type_right"] for r in rows])) if rows else 0.0,
         "limit_error": float(np.mean(reached_errors)) if reached_errors else None,
         "axis_error_deg": float(np.mean(axis)) if axis else None,
+        "dof_identified": int(sum(r["identified"] for r in rows)),
         "objects": rows,
     }

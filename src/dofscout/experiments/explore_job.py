@@ -2,15 +2,16 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from dofscout.experiments.explore import Episode, ExploreConfig, run_episode
+from dofscout.experiments.config import EpisodeConfig
+from dofscout.experiments.episode import Episode, run_episode
 from dofscout.experiments.predictive import friction_predictive_check
 from dofscout.experiments.records import write_json_atomic, write_parquet_atomic
+from dofscout.experiments.summary import pushes_to_identify
 from dofscout.export.model import learned_model
 
 __all__ = ["STAGES", "run_explore_job", "stage_seconds"]
@@ -72,7 +73,7 @@ def _plot(episode: Episode, out: Path) -> None:
 
 
 def run_explore_job(
-    config: ExploreConfig, out: Path, *, quiet: bool = False, video: Path | None = None
+    config: EpisodeConfig, out: Path, *, quiet: bool = False, video: Path | None = None
 ) -> dict[str, Any]:
     """Explore and write steps.parquet, summary.json, belief.json, model.json and the figures."""
     from dofscout.viz import render_scene  # noqa: PLC0415
@@ -86,18 +87,26 @@ def run_explore_job(
     if recorder is not None:
         recorder.close()
     friction = friction_predictive_check(episode, seed=config.seed, run=config.run)
-    h = [r["total_entropy"] for r in episode.rows]
-    cfg = asdict(config)
+    rows = episode.rows
+    h = [r["total_entropy"] for r in rows]
+    final = episode.final_score
+    ident = np.array([r["dof_identified"] for r in rows], dtype=float)
+    total = np.array([r["dof_total"] for r in rows], dtype=float)
     summary = {
-        "config": cfg,
+        "config": config.to_dict(),
         "seed": config.seed,
         "objects": list(episode.belief.names),
-        "auc": float(np.trapezoid(h, [r["step"] for r in episode.rows])),
+        "auc": float(np.trapezoid(h, [r["step"] for r in rows])),
         "final_entropy": h[-1],
-        "final_type_accuracy": episode.final_accuracy["type_accuracy"],
-        "final_limit_error": episode.final_accuracy["limit_error"],
-        "final_axis_error_deg": episode.final_accuracy["axis_error_deg"],
-        "accuracy": episode.final_accuracy["objects"],
+        "final_type_accuracy": final.type_accuracy,
+        "final_limit_error": final.limit_error,
+        "final_axis_error_deg": final.axis_error_deg,
+        "final_dof_identified": final.dof_identified,
+        "dof_total": final.dof_total,
+        "pushes_to_identify": pushes_to_identify(ident, total),
+        "agent_seconds": float(sum(r["agent_seconds"] or 0.0 for r in rows)),
+        "unreachable": dict(episode.env.reasons) if hasattr(episode.env, "reasons") else {},
+        "accuracy": list(final.objects),
         "friction_check": friction,
         "object_share": {
             n: sum(r["object"] == n for r in episode.rows[1:]) / max(len(episode.rows) - 1, 1)
@@ -109,7 +118,7 @@ def run_explore_job(
     write_parquet_atomic(episode.rows, out / "steps.parquet")
     write_json_atomic(summary, out / "summary.json")
     write_json_atomic(episode.belief.to_dict(), out / "belief.json")
-    write_json_atomic(learned_model(episode, scene=config.scene), out / "model.json")
+    write_json_atomic(learned_model(episode, scene=config.world.target), out / "model.json")
     _plot(episode, out)
     render_scene(episode.world, episode.belief.to_dict(), out / "scene_belief.png")
     return summary

@@ -34,10 +34,11 @@ def _start_state(q: np.ndarray, dt: float) -> tuple[float, float]:
 
 def friction_predictive_check(episode: Any, *, seed: int, run: int) -> list[dict[str, Any]]:
     """Predicted vs observed travel of a fresh push for every eligible object."""
-    world, belief = episode.world, episode.belief
-    dt = 1.0 / episode.pusher.config.sensor_rate
+    env = episode.env
+    world, belief = env.world, episode.belief
+    dt = env.dt
     out: list[dict[str, Any]] = []
-    for acc in episode.final_accuracy["objects"]:
+    for acc in episode.final_score.objects:
         if "lower_error" not in acc:
             continue
         i = belief.names.index(acc["name"])
@@ -46,7 +47,7 @@ def friction_predictive_check(episode: Any, *, seed: int, run: int) -> list[dict
         saved = (world.data.qpos.copy(), world.data.qvel.copy(), world.data.mocap_pos.copy())
         rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(run, i, 10**6)))
         try:
-            fresh = episode.pusher(acc["name"], rng)
+            fresh = env.random_push(acc["name"], rng)
             free = fresh.t >= fresh.push_duration - 1e-9
             q = track.last_fit.project(
                 fresh.p_world[free], fresh.quat_world[free], joint_type=JOINT_TYPES[k]

@@ -7,7 +7,21 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["summarize_strategies"]
+__all__ = ["pushes_to_identify", "summarize_strategies"]
+
+
+def pushes_to_identify(identified: np.ndarray, total: np.ndarray) -> float | None:
+    """The first step from which every object stays identified, or None if never.
+
+    Args:
+        identified: shape (steps,), objects identified after each step (step 0 first).
+        total: shape (steps,), objects scored.
+    """
+    ok = identified >= total
+    if not ok[-1]:
+        return None
+    bad = np.flatnonzero(~ok)
+    return float(bad[-1] + 1 if bad.size else 0)
 
 
 def summarize_strategies(
@@ -28,6 +42,17 @@ def summarize_strategies(
         steps = sorted({r["step"] for r in mine})
         h = np.array([r["total_entropy"] for r in mine]).reshape(len(runs), len(steps))
         acc = np.array([r["type_accuracy"] for r in mine]).reshape(len(runs), len(steps))
+        ident = np.array([r.get("dof_identified") or 0 for r in mine], dtype=float)
+        ident = ident.reshape(len(runs), len(steps))
+        total = np.array([r.get("dof_total") or 0 for r in mine], dtype=float)
+        total = total.reshape(len(runs), len(steps))
+        per_run = [pushes_to_identify(ident[k], total[k]) for k in range(len(runs))]
+        reached = [p for p in per_run if p is not None]
+        # The median over runs, counting a run that never got there as
+        # infinitely late: None when half or more never did.
+        ordered = sorted(reached) + [np.inf] * (len(per_run) - len(reached))
+        med = float(np.median(ordered)) if ordered else np.inf
+        agent = np.array([r.get("agent_seconds") or 0.0 for r in mine], dtype=float)
         chosen = [r["object"] for r in mine if r["step"] > 0]
         mean = h.mean(axis=0)
         out[name] = {
@@ -38,6 +63,12 @@ def summarize_strategies(
             "auc": float(np.trapezoid(mean, steps)),
             "final_entropy": float(mean[-1]),
             "final_type_accuracy": float(acc.mean(axis=0)[-1]),
+            "dof_identified_mean": ident.mean(axis=0).tolist(),
+            "dof_total": float(total[:, -1].max()) if total.size else 0.0,
+            "pushes_to_identify": med if np.isfinite(med) else None,
+            "pushes_to_identify_runs": per_run,
+            "identified_share": len(reached) / max(len(per_run), 1),
+            "agent_seconds_per_run": float(agent.sum() / max(len(runs), 1)),
             "object_share": {o: chosen.count(o) / max(len(chosen), 1) for o in object_names},
         }
     return out

@@ -19,17 +19,22 @@ from __future__ import annotations
 import json
 import os
 from collections.abc import Callable, Iterable
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from dofscout.errors import ConfigError
+from dofscout.experiments.config import EpisodeConfig, WorldConfig, world_config_from_dict
+from dofscout.experiments.environment import object_names
+from dofscout.experiments.episode import run_episode
 from dofscout.experiments.records import read_rows, write_json_atomic, write_parquet_atomic
 from dofscout.progress import progress
 
 __all__ = [
     "BACKENDS",
     "SweepConfig",
+    "collect_rows",
+    "iter_strategy_runs",
     "Task",
     "pending_tasks",
     "prepare_sweep_dir",
@@ -45,67 +50,65 @@ class SweepConfig:
     """Everything that fixes a sweep's numbers (not how it is executed).
 
     Attributes:
-        target: ``toy:WORLD`` for the toy world, else a scene (shipped name,
-            TOML or MJCF path) for the physical exploration loop.
+        world: the world (:func:`~dofscout.experiments.config.world_config`
+            builds it from a target name).
         strategies: registry names.
         runs: runs per strategy, ≥ 1.
         steps: interactions per episode, ≥ 1.
         entropy: ``paper`` or ``chain``.
         seed: the seed of the whole sweep.
-        noise: toy only: observation-noise probability.
-        theta_sd: toy only: parameter measurement noise sd.
-        agent: physical only: ``ball`` or ``robot``.
-        planner: physical only: the ball's planner, ``ompl`` or ``straight``.
-        exclude: physical only: body-name prefixes to leave out.
     """
 
-    target: str
+    world: WorldConfig
     strategies: tuple[str, ...]
     runs: int
     steps: int
     entropy: str = "paper"
     seed: int = 0
-    noise: float = 0.0
-    theta_sd: float = 1.0
-    agent: str = "ball"
-    planner: str = "ompl"
-    exclude: tuple[str, ...] = field(default_factory=tuple)
 
     @property
-    def is_toy(self) -> bool:
-        """Whether the target is a toy world."""
-        return self.target.startswith("toy:")
+    def target(self) -> str:
+        """The world's registry name."""
+        return self.world.target
+
+    def episode(self, strategy: str, run: int) -> EpisodeConfig:
+        """The configuration of one (strategy, run) episode."""
+        return EpisodeConfig(
+            world=self.world, strategy=strategy, steps=self.steps,
+            entropy=self.entropy,  # type: ignore[arg-type]
+            seed=self.seed, run=run,
+        )  # fmt: skip
 
     def validate(self) -> None:
         """Raise a one-line ConfigError for any bad value (before anything is written)."""
-        if self.is_toy:
-            self.toy_config(run_count=self.runs)  # validates world, noise, names
-        else:
-            from dofscout.experiments.explore import validate_explore  # noqa: PLC0415
-
-            validate_explore(self)
-
-    def toy_config(self, run_count: int | None = None) -> Any:
-        """The toy experiment's configuration for this sweep."""
-        from dofscout.experiments.toy import ToyExperimentConfig  # noqa: PLC0415
-
-        return ToyExperimentConfig(
-            world=self.target[4:],
-            noise=self.noise,
-            runs=run_count or self.runs,
-            steps=self.steps,
-            strategies=self.strategies,
-            entropy=self.entropy,  # type: ignore[arg-type]
-            seed=self.seed,
-            theta_sd=self.theta_sd,
-        )
+        if not self.strategies:
+            raise ConfigError("--strategies must name at least one strategy")
+        if self.runs < 1:
+            raise ConfigError(f"--runs must be ≥ 1, got {self.runs}")
+        for name in self.strategies:
+            self.episode(name, 0)
+        if not object_names(self.world):
+            raise ConfigError(f"scene {self.target!r}: no objects to explore")
 
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON-able form (what config.json holds)."""
-        d = asdict(self)
-        d["strategies"] = list(self.strategies)
-        d["exclude"] = list(self.exclude)
-        return d
+        return {
+            "world": self.world.to_dict(),
+            "strategies": list(self.strategies),
+            "runs": self.runs,
+            "steps": self.steps,
+            "entropy": self.entropy,
+            "seed": self.seed,
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> SweepConfig:
+        """Inverse of :meth:`to_dict`."""
+        return cls(
+            world=world_config_from_dict(d["world"]), strategies=tuple(d["strategies"]),
+            runs=int(d["runs"]), steps=int(d["steps"]), entropy=str(d["entropy"]),
+            seed=int(d["seed"]),
+        )  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -128,33 +131,13 @@ def all_tasks(config: SweepConfig) -> list[Task]:
 
 def run_task(config: SweepConfig, task: Task) -> list[dict[str, Any]]:
     """The rows of one task; a pure function of its arguments."""
-    if config.is_toy:
-        from dofscout.experiments.toy import run_toy_episode, strategy_rng  # noqa: PLC0415
-
-        toy = config.toy_config()
-        rows = run_toy_episode(
-            toy.make_world(task.run),
-            task.strategy,
-            steps=config.steps,
-            belief_config=toy.belief_config(),
-            rng=strategy_rng(config.seed, task.run, task.strategy),
-        )
-    else:
-        from dofscout.experiments.explore import run_sweep_episode  # noqa: PLC0415
-
-        rows = run_sweep_episode(config, task.strategy, task.run)
-    return [{"run": task.run, "strategy": task.strategy, **r} for r in rows]
+    episode = run_episode(config.episode(task.strategy, task.run))
+    return [{"run": task.run, "strategy": task.strategy, **r} for r in episode.rows]
 
 
 def _run_and_write(config_dict: dict[str, Any], task: Task, parts: str) -> str:
     """Worker entry point: run one task and write its part atomically."""
-    config = SweepConfig(
-        **{
-            **config_dict,
-            "strategies": tuple(config_dict["strategies"]),
-            "exclude": tuple(config_dict["exclude"]),
-        }
-    )
+    config = SweepConfig.from_dict(config_dict)
     rows = run_task(config, task)
     write_parquet_atomic(rows, Path(parts) / f"{task.key}.parquet")
     return task.key

@@ -13,7 +13,7 @@ import numpy as np  # noqa: E402
 
 from dofscout.experiments.toy_figures import plot_entropy_curves  # noqa: E402
 
-__all__ = ["plot_accuracy_curves", "plot_entropy_band"]
+__all__ = ["plot_accuracy_curves", "plot_entropy_band", "plot_identification"]
 
 _LABELS = {
     "type_accuracy": "type accuracy",
@@ -45,4 +45,35 @@ def plot_accuracy_curves(summary: dict[str, Any], path: Path, *, title: str) -> 
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(path)
+    plt.close(fig)
+
+
+def plot_identification(summary: dict[str, Any], path: Path, *, title: str) -> None:
+    """Identification curves beside the entropy curves, one line per strategy.
+
+    Left: mean total entropy. Right: mean share of objects identified (type
+    right, a joint's limits within 5 % of its range), with each strategy's
+    median pushes to identify marked.
+    """
+    fig, (ax_h, ax_i) = plt.subplots(1, 2, figsize=(10.5, 3.8))
+    for name, s in summary["strategies"].items():
+        steps = np.asarray(s["steps"], dtype=float)
+        (line,) = ax_h.plot(steps, s["entropy_mean"], lw=1.5, label=name)
+        total = max(float(s.get("dof_total") or 0.0), 1.0)
+        share = np.asarray(s.get("dof_identified_mean", [0.0] * steps.size), dtype=float) / total
+        ax_i.plot(steps, share, lw=1.5, color=line.get_color(), label=name)
+        ptl = s.get("pushes_to_identify")
+        if ptl is not None:
+            ax_i.axvline(ptl, color=line.get_color(), lw=0.8, ls="--")
+    ax_h.set_xlabel("interactions")
+    ax_h.set_ylabel("total entropy [nats]")
+    ax_i.set_xlabel("interactions")
+    ax_i.set_ylabel("objects identified [share]")
+    ax_i.set_ylim(-0.02, 1.02)
+    for ax in (ax_h, ax_i):
+        ax.grid(alpha=0.3)
+    ax_i.legend(fontsize=7, frameon=False)
+    fig.suptitle(f"{title} (dashed: median pushes to identify)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 from scipy import stats
 
+from dofscout.experiments.environment import object_names
 from dofscout.experiments.records import write_json_atomic
 from dofscout.experiments.summary import summarize_strategies
 from dofscout.experiments.sweep import SweepConfig, iter_strategy_runs
@@ -17,15 +18,6 @@ __all__ = ["paired_differences", "write_report", "write_sweep_outputs"]
 
 #: Per-step accuracy columns summarised when the rows carry them.
 ACCURACY_COLUMNS = ("type_accuracy", "limit_error", "axis_error_deg")
-
-
-def object_names(config: SweepConfig) -> tuple[str, ...]:
-    """The objects of the sweep's world, in index order."""
-    if config.is_toy:
-        return tuple(config.toy_config().make_world(0).names)
-    from dofscout.experiments.explore import scene_object_names  # noqa: PLC0415
-
-    return scene_object_names(config)
 
 
 def _per_run(rows: list[dict[str, Any]], strategy: str) -> dict[str, np.ndarray]:
@@ -101,11 +93,13 @@ def write_sweep_outputs(
     from dofscout.experiments.sweep_figures import (  # noqa: PLC0415
         plot_accuracy_curves,
         plot_entropy_band,
+        plot_identification,
     )
 
-    names = object_names(config)
+    names = object_names(config.world)
     summary: dict[str, Any] = {
         "config": config.to_dict(),
+        "target": config.target,
         "seed": config.seed,
         "objects": list(names),
         "strategies": summarize_strategies(rows, names, config.strategies),
@@ -117,6 +111,7 @@ def write_sweep_outputs(
     title = f"{config.target}: {config.runs} runs × {config.steps} steps"
     plot_entropy_band(summary, out / "fig8_entropy.png", title=title)
     plot_accuracy_curves(summary, out / "fig8_accuracy.png", title=title)
+    plot_identification(summary, out / "fig_identification.png", title=title)
     write_report(summary, out / "report.md")
     return summary
 
@@ -126,8 +121,9 @@ def format_table(summary: dict[str, Any]) -> str:
     paired = summary.get("paired_vs_round_robin", {})
     lines = [
         "| strategy | AUC (mean) | final entropy | final type accuracy "
+        "| pushes to identify (median) | runs identified "
         "| ΔAUC vs round robin [95 % CI] |",
-        "|---|---:|---:|---:|---|",
+        "|---|---:|---:|---:|---:|---:|---|",
     ]
     for name, s in summary["strategies"].items():
         d = paired.get(name, {}).get("auc")
@@ -137,9 +133,12 @@ def format_table(summary: dict[str, Any]) -> str:
             diff = f"{d['mean']:+.2f}"
         else:
             diff = "—"
+        ptl = s.get("pushes_to_identify")
+        ptl_text = "never" if ptl is None else f"{ptl:.0f}"
         lines.append(
             f"| {name} | {s['auc']:.2f} | {s['final_entropy']:.3f} | "
-            f"{s['final_type_accuracy']:.2f} | {diff} |"
+            f"{s['final_type_accuracy']:.2f} | {ptl_text} | {s.get('identified_share', 0):.0%} "
+            f"| {diff} |"
         )
     return "\n".join(lines)
 
@@ -148,13 +147,17 @@ def write_report(summary: dict[str, Any], path: Path) -> None:
     """A short human-readable report with the table and the figures."""
     c = summary["config"]
     text = (
-        f"# Sweep on `{c['target']}`\n\n"
+        f"# Sweep on `{summary['target']}`\n\n"
         f"{c['runs']} runs × {c['steps']} steps per strategy, entropy measure `{c['entropy']}`, "
         f"seed {c['seed']}. Strategies within a run meet the same world randomness, so the "
         "differences to round robin are paired.\n\n"
         f"{format_table(summary)}\n\n"
-        "AUC: area under the mean total-entropy curve (nats × interactions); lower is better.\n\n"
-        "![entropy](fig8_entropy.png)\n\n![accuracy](fig8_accuracy.png)\n"
+        "AUC: area under the mean total-entropy curve (nats × interactions); lower is better. "
+        "Pushes to identify: the first step from which every object stays identified (type "
+        "right; a joint's two learned limits within 5 % of its range), median over runs "
+        "(never: half the runs or more did not get there).\n\n"
+        "![entropy](fig8_entropy.png)\n\n![accuracy](fig8_accuracy.png)\n\n"
+        "![identification](fig_identification.png)\n"
     )
     tmp = path.with_suffix(".md.tmp")
     tmp.write_text(text)

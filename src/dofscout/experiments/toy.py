@@ -1,107 +1,35 @@
-"""The toy-world experiment: runs × strategies × steps on a preset toy world.
+"""The toy world as an environment of the episode loop, and the data of the paper's Fig. 6.
 
 Within one run every strategy meets the same world (same seed: common random
-numbers), so strategies compare paired. Each strategy's own randomness (ties,
-the random strategy) comes from a stream keyed by the strategy's name.
+numbers), so strategies compare paired.
 """
 
 from __future__ import annotations
 
-import zlib
-from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
 
-from dofscout.belief import BeliefConfig, EntropyMeasure, SceneBelief
-from dofscout.errors import ConfigError
-from dofscout.progress import progress
-from dofscout.strategies import MeasurementModel, SelectionContext, make_strategy
-from dofscout.worlds.toy import ToyWorld, make_toy_world
+from dofscout.belief import BeliefConfig, SceneBelief
+from dofscout.experiments.config import ToyWorldConfig
+from dofscout.experiments.environment import Outcome, Score
+from dofscout.observation import Observation
+from dofscout.strategies import ActionSet, MeasurementModel
+from dofscout.worlds.toy import make_toy_world
 
 __all__ = [
+    "IDENTIFY_FRACTION",
     "PAPER_STRATEGIES",
-    "ToyExperimentConfig",
-    "run_toy_episode",
-    "run_toy_experiment",
+    "ToyEnvironment",
+    "belief_after_each_explored",
     "true_type_accuracy",
+    "world_seed",
 ]
 
 PAPER_STRATEGIES: tuple[str, ...] = ("random", "round-robin", "max-entropy", "eig")
 TYPE_NAMES = ("static", "revolute", "prismatic")
-
-
-@dataclass(frozen=True)
-class ToyExperimentConfig:
-    """Everything that fixes a toy experiment's numbers.
-
-    Attributes:
-        world: preset name (``wall-and-door``, ``five``, ``random:N``).
-        noise: observation noise probability, in [0, 1].
-        runs: number of runs (worlds seeds), ≥ 1.
-        steps: interactions per episode, ≥ 1.
-        strategies: registry names.
-        entropy: ``paper`` or ``chain``.
-        seed: the seed of the whole experiment.
-        theta_sd: sd of the parameter measurement noise.
-    """
-
-    world: str = "wall-and-door"
-    noise: float = 0.0
-    runs: int = 20
-    steps: int = 30
-    strategies: tuple[str, ...] = (*PAPER_STRATEGIES, "oracle")
-    entropy: EntropyMeasure = "paper"
-    seed: int = 0
-    theta_sd: float = 1.0
-    belief: BeliefConfig = field(default_factory=BeliefConfig)
-
-    def __post_init__(self) -> None:
-        if not 0.0 <= self.noise <= 1.0:
-            raise ConfigError(f"--noise must be in [0, 1], got {self.noise}")
-        if self.runs < 1:
-            raise ConfigError(f"--runs must be ≥ 1, got {self.runs}")
-        if self.steps < 1:
-            raise ConfigError(f"--steps must be ≥ 1, got {self.steps}")
-        if not self.strategies:
-            raise ConfigError("--strategies must name at least one strategy")
-        for name in self.strategies:
-            make_strategy(name)  # raises with the allowed names
-        BeliefConfig(measure=self.entropy)  # validates the measure's name
-        make_toy_world(self.world, noise=self.noise, seed=0)  # validates the world name
-
-    def belief_config(self) -> BeliefConfig:
-        """The belief's configuration, with this experiment's entropy measure."""
-        return BeliefConfig(**{**asdict(self.belief), "measure": self.entropy})
-
-    def sweep_config(self) -> Any:
-        """The same experiment as a sweep (one code path for both)."""
-        from dofscout.experiments.sweep import SweepConfig  # noqa: PLC0415
-
-        return SweepConfig(
-            target=f"toy:{self.world}",
-            strategies=self.strategies,
-            runs=self.runs,
-            steps=self.steps,
-            entropy=self.entropy,
-            seed=self.seed,
-            noise=self.noise,
-            theta_sd=self.theta_sd,
-        )
-
-    def make_world(self, run: int) -> ToyWorld:
-        """The world of one run (shared by every strategy of that run)."""
-        return make_toy_world(
-            self.world, noise=self.noise, theta_sd=self.theta_sd, seed=world_seed(self.seed, run)
-        )
-
-    def to_dict(self) -> dict[str, Any]:
-        """Plain JSON-able form."""
-        d = asdict(self)
-        d["strategies"] = list(self.strategies)
-        d["belief"] = {k: list(v) if isinstance(v, tuple) else v for k, v in d["belief"].items()}
-        d["belief"]["measure"] = self.entropy
-        return d
+#: A learned limit counts as identified within this fraction of the true range.
+IDENTIFY_FRACTION = 0.05
 
 
 def toy_measurement_model(noise: float, theta_sd: float) -> MeasurementModel:
@@ -116,70 +44,82 @@ def true_type_accuracy(belief: SceneBelief, true_types: tuple[str, ...]) -> floa
     return float(np.mean(best == truth))
 
 
-def strategy_rng(seed: int, run: int, strategy: str) -> np.random.Generator:
-    """The strategy's own stream, keyed by its name so subsets do not shift it."""
-    key = zlib.crc32(strategy.encode())
-    return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(run, key)))
-
-
 def world_seed(seed: int, run: int) -> int:
     """The world seed of one run, shared by every strategy of that run."""
     return int(np.random.SeedSequence(seed, spawn_key=(run,)).generate_state(1)[0])
 
 
-def run_toy_episode(
-    world: ToyWorld,
-    strategy_name: str,
-    *,
-    steps: int,
-    belief_config: BeliefConfig,
-    rng: np.random.Generator,
-) -> list[dict[str, Any]]:
-    """One episode: ``steps`` interactions chosen by the strategy.
+class ToyEnvironment:
+    """The toy world as an :class:`~dofscout.experiments.environment.Environment`.
 
-    Returns:
-        One row per step 0..steps (step 0 is the prior, ``object`` None):
-        step, object, total_entropy, object_entropy (list), type_accuracy.
+    One sure action (``touch``) per object; the world's own observation model
+    is the strategies' measurement model.
     """
-    strategy = make_strategy(strategy_name)
-    belief = SceneBelief(world.names, belief_config)
-    model = MeasurementModel(
-        noise=world.noise, theta_cov=np.tile(world.theta_sd**2 * np.eye(3), (2, 1, 1))
-    )
-    truth = world.true_types()
 
-    def row(step: int, obj: str | None) -> dict[str, Any]:
-        h = belief.entropies()
-        return {
-            "step": step,
-            "object": obj,
-            "total_entropy": float(h.sum()),
-            "object_entropy": h.tolist(),
-            "type_accuracy": true_type_accuracy(belief, truth),
-        }
+    timed = False
 
-    rows = [row(0, None)]
-    for step in range(steps):
-        ctx = SelectionContext(step=step, model=model, peek=world.peek)
-        i = strategy.select(belief, rng, ctx)
-        belief.update(world.observe(i))
-        rows.append(row(step + 1, world.names[i]))
-    return rows
+    def __init__(self, config: ToyWorldConfig, *, seed: int, run: int) -> None:
+        self.config = config
+        self.world = make_toy_world(
+            config.world, noise=config.noise, theta_sd=config.theta_sd, seed=world_seed(seed, run)
+        )
+        self._actions = ActionSet.one_per_object(len(self.world.names))
+        self._model = toy_measurement_model(config.noise, config.theta_sd)
+        truth = self.world.true_types()
+        self._truth = np.array([TYPE_NAMES.index(t) for t in truth])
+        theta = np.array([o.theta for o in self.world.objects], dtype=float)
+        self._limits = theta[:, :2]
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The objects, in index order."""
+        return self.world.names
+
+    def candidate_actions(self, belief: SceneBelief) -> ActionSet:
+        """One sure action per object."""
+        return self._actions
+
+    def act(self, actions: ActionSet, a: int, belief: SceneBelief) -> Outcome:
+        """Observe the object of action ``a``."""
+        return Outcome(self.world.observe(int(actions.object[a])))
+
+    def peek(self, actions: ActionSet, a: int, belief: SceneBelief) -> Observation:
+        """The observation :meth:`act` would give (the world's next draw)."""
+        return self.world.peek(int(actions.object[a]))
+
+    def measurement_model(self) -> MeasurementModel:
+        """The toy world's own observation model."""
+        return self._model
+
+    def score(self, belief: SceneBelief) -> Score:
+        """Type accuracy, and objects identified (type right; limits within 5 % of the range)."""
+        pj = belief.p_joint()
+        best = np.argmax(pj, axis=1)
+        right = best == self._truth
+        movable = self._truth > 0
+        k = np.clip(self._truth - 1, 0, 1)
+        learned = belief.theta_mean[np.arange(len(best)), k, :2]
+        span = np.maximum(self._limits[:, 1] - self._limits[:, 0], 1e-9)
+        close = np.all(np.abs(learned - self._limits) <= IDENTIFY_FRACTION * span[:, None], axis=1)
+        # A strict majority: an untouched object (the prior's 50 % static) is not identified.
+        ident = right & (np.max(pj, axis=1) > 0.5) & (~movable | close)
+        return Score(
+            type_accuracy=float(np.mean(right)), dof_identified=int(ident.sum()),
+            dof_total=len(right),
+        )  # fmt: skip
+
+    def close(self) -> None:
+        """Nothing to release."""
 
 
-def run_toy_experiment(config: ToyExperimentConfig, *, quiet: bool = False) -> list[dict[str, Any]]:
-    """All runs × strategies in memory: the sweep's tasks, without files."""
-    from dofscout.experiments.sweep import all_tasks, run_task  # noqa: PLC0415
-
-    sweep = config.sweep_config()
-    tasks = all_tasks(sweep)
-    rows: list[dict[str, Any]] = []
-    for task in progress(tasks, total=len(tasks), desc="toy", quiet=quiet):
-        rows.extend(run_task(sweep, task))
-    return rows
-
-
-def belief_after_each_explored(config: ToyExperimentConfig, times: int = 5) -> dict[str, Any]:
+def belief_after_each_explored(
+    world_config: ToyWorldConfig,
+    *,
+    runs: int,
+    seed: int,
+    belief_config: BeliefConfig,
+    times: int = 5,
+) -> dict[str, Any]:
     """The paper's Fig. 6 data: the belief once every object was explored ``times`` times.
 
     Each run's world is explored round robin for ``times × n`` steps; the
@@ -189,15 +129,12 @@ def belief_after_each_explored(config: ToyExperimentConfig, times: int = 5) -> d
     """
     from dofscout.strategies import expected_change_of_entropy  # noqa: PLC0415 — keeps imports light
 
-    belief_config = config.belief_config()
+    config = world_config
     acc: dict[str, list[np.ndarray]] = {}
     names: tuple[str, ...] = ()
-    for run in range(config.runs):
+    for run in range(runs):
         world = make_toy_world(
-            config.world,
-            noise=config.noise,
-            theta_sd=config.theta_sd,
-            seed=world_seed(config.seed, run),
+            config.world, noise=config.noise, theta_sd=config.theta_sd, seed=world_seed(seed, run)
         )
         names = world.names
         belief = SceneBelief(world.names, belief_config)
@@ -222,6 +159,6 @@ def belief_after_each_explored(config: ToyExperimentConfig, times: int = 5) -> d
     return {
         "objects": list(names),
         "times": times,
-        "measure": config.entropy,
+        "measure": belief_config.measure,
         **{k: np.mean(v, axis=0).tolist() for k, v in acc.items()},
     }

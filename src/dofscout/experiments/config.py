@@ -1,0 +1,224 @@
+"""The configurations of the experiments layer, one per concern, and the world registry.
+
+- :class:`ToyWorldConfig`: a toy world (no physics) and its observer's noise;
+- :class:`SceneWorldConfig`: a physical scene, the agent, its planner and actions;
+- :class:`EpisodeConfig`: one episode over either world (strategy, steps, seed);
+- :func:`world_config`: the registry from a target name — ``toy:NAME``, a
+  shipped scene name, a TOML scene or an MJCF/URDF path — to a world config.
+
+Every config validates on construction and raises a one-line ConfigError
+naming the field and what is allowed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+from dofscout.belief import BeliefConfig, EntropyMeasure
+from dofscout.dynamics import InferenceConfig
+from dofscout.errors import ConfigError
+from dofscout.strategies import make_strategy
+
+__all__ = [
+    "ACTIONS",
+    "AGENTS",
+    "NO_MOTION_EVIDENCE",
+    "PLANNERS",
+    "EpisodeConfig",
+    "SceneWorldConfig",
+    "ToyWorldConfig",
+    "WorldConfig",
+    "world_config",
+    "world_config_from_dict",
+]
+
+AGENTS = ("ball", "robot")
+PLANNERS = ("ompl", "straight")
+#: Kinds of physical action an episode may use.
+ACTIONS = ("push", "pull")
+#: How a no-motion counts towards "static": ``weighted`` by how likely a
+#: movable object would have moved under the action, or one ``count`` per
+#: action as in the paper.
+NO_MOTION_EVIDENCE = ("weighted", "count")
+
+
+@dataclass(frozen=True)
+class ToyWorldConfig:
+    """A toy world: preset objects and a noisy observer.
+
+    Attributes:
+        world: preset name (``wall-and-door``, ``five``, ``random:N``).
+        noise: observation noise probability, in [0, 1].
+        theta_sd: sd of the parameter measurement noise, > 0.
+    """
+
+    world: str = "wall-and-door"
+    noise: float = 0.0
+    theta_sd: float = 1.0
+
+    def __post_init__(self) -> None:
+        from dofscout.worlds.toy import make_toy_world  # noqa: PLC0415
+
+        if not 0.0 <= self.noise <= 1.0:
+            raise ConfigError(f"--noise must be in [0, 1], got {self.noise}")
+        if not self.theta_sd > 0.0:
+            raise ConfigError(f"--theta-sd must be > 0, got {self.theta_sd}")
+        make_toy_world(self.world, noise=self.noise, seed=0)  # validates the name
+
+    @property
+    def target(self) -> str:
+        """The registry name of this world."""
+        return f"toy:{self.world}"
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON-able form, tagged with its kind."""
+        return {"kind": "toy", **asdict(self)}
+
+
+@dataclass(frozen=True)
+class SceneWorldConfig:
+    """A physical scene and the agent that explores it.
+
+    Attributes:
+        scene: shipped scene name, TOML scene or MJCF/URDF path.
+        exclude: body-name prefixes left out of the object table.
+        agent: ``ball`` or ``robot``.
+        planner: the ball's motion: ``ompl`` (RRT-Connect, then optimised) or
+            ``straight`` (straight legs that stop before collisions).
+        actions: kinds of action the agent may take (:data:`ACTIONS`);
+            ``("push",)`` is the paper's.
+        contacts: candidate contacts drawn per object and step.
+        no_motion: :data:`NO_MOTION_EVIDENCE`.
+        inference: dynamics sampler settings.
+    """
+
+    scene: str = "apartment"
+    exclude: tuple[str, ...] = ()
+    agent: str = "ball"
+    planner: str = "ompl"
+    actions: tuple[str, ...] = ("push", "pull")
+    contacts: int = 4
+    no_motion: str = "weighted"
+    inference: InferenceConfig = field(default_factory=InferenceConfig)
+
+    def __post_init__(self) -> None:
+        if self.agent not in AGENTS:
+            raise ConfigError(f"unknown agent {self.agent!r}; allowed: {', '.join(AGENTS)}")
+        if self.planner not in PLANNERS:
+            raise ConfigError(f"unknown planner {self.planner!r}; allowed: {', '.join(PLANNERS)}")
+        if not self.actions:
+            raise ConfigError(f"--actions must name at least one of {', '.join(ACTIONS)}")
+        for kind in self.actions:
+            if kind not in ACTIONS:
+                raise ConfigError(f"unknown action kind {kind!r}; allowed: {', '.join(ACTIONS)}")
+        if len(set(self.actions)) != len(self.actions):
+            raise ConfigError(f"--actions lists a kind twice: {','.join(self.actions)}")
+        if self.contacts < 1:
+            raise ConfigError(f"--contacts must be ≥ 1, got {self.contacts}")
+        if self.no_motion not in NO_MOTION_EVIDENCE:
+            raise ConfigError(
+                f"unknown no-motion evidence {self.no_motion!r}; "
+                f"allowed: {', '.join(NO_MOTION_EVIDENCE)}"
+            )
+
+    @property
+    def target(self) -> str:
+        """The registry name of this world."""
+        return self.scene
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON-able form, tagged with its kind."""
+        d = asdict(self)
+        d["exclude"] = list(self.exclude)
+        d["actions"] = list(self.actions)
+        return {"kind": "scene", **d}
+
+
+WorldConfig = ToyWorldConfig | SceneWorldConfig
+
+
+def world_config(target: str, **options: Any) -> WorldConfig:
+    """The world a target names: ``toy:NAME`` or a scene (name, TOML, MJCF or URDF path).
+
+    Options that do not apply to the target's kind are refused (e.g.
+    ``noise`` for a scene), so that nothing is silently ignored. Options
+    that are ``None`` are left at their defaults.
+    """
+    options = {k: v for k, v in options.items() if v is not None}
+    toy = target.startswith("toy:")
+    allowed = (
+        {"noise", "theta_sd"}
+        if toy
+        else {"exclude", "agent", "planner", "actions", "contacts", "no_motion", "inference"}
+    )
+    wrong = sorted(set(options) - allowed)
+    if wrong:
+        flags = ", ".join("--" + w.replace("_", "-") for w in wrong)
+        kind = "toy: worlds" if toy else "scenes"
+        raise ConfigError(f"{flags} do(es) not apply to {kind} ({target!r})")
+    if toy:
+        return ToyWorldConfig(world=target[4:], **options)
+    return SceneWorldConfig(scene=target, **options)
+
+
+def world_config_from_dict(d: dict[str, Any]) -> WorldConfig:
+    """Inverse of ``to_dict`` of either world config."""
+    d = dict(d)
+    kind = d.pop("kind", None)
+    if kind == "toy":
+        return ToyWorldConfig(**d)
+    if kind == "scene":
+        inference = d.pop("inference", None)
+        inf = InferenceConfig(**inference) if isinstance(inference, dict) else InferenceConfig()
+        return SceneWorldConfig(
+            **{**d, "exclude": tuple(d.get("exclude", ())), "actions": tuple(d.get("actions", ()))},
+            inference=inf,
+        )
+    raise ConfigError(f"unknown world kind {kind!r}; allowed: toy, scene")
+
+
+@dataclass(frozen=True)
+class EpisodeConfig:
+    """One episode: a strategy acting ``steps`` times in a world.
+
+    Attributes:
+        world: the world.
+        strategy: registry name.
+        steps: interactions, ≥ 1.
+        entropy: ``paper`` or ``chain``.
+        seed: the seed of the whole experiment.
+        run: the run index within a sweep (keys the world randomness).
+        belief: priors of the belief.
+    """
+
+    world: WorldConfig = field(default_factory=SceneWorldConfig)
+    strategy: str = "eig"
+    steps: int = 30
+    entropy: EntropyMeasure = "chain"
+    seed: int = 0
+    run: int = 0
+    belief: BeliefConfig = field(default_factory=BeliefConfig)
+
+    def __post_init__(self) -> None:
+        if self.steps < 1:
+            raise ConfigError(f"--steps must be ≥ 1, got {self.steps}")
+        make_strategy(self.strategy)
+        BeliefConfig(measure=self.entropy)
+
+    def belief_config(self) -> BeliefConfig:
+        """The belief's configuration with this episode's entropy measure."""
+        from dataclasses import replace  # noqa: PLC0415
+
+        return replace(self.belief, measure=self.entropy)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON-able form."""
+        return {
+            "world": self.world.to_dict(),
+            "strategy": self.strategy,
+            "steps": self.steps,
+            "entropy": self.entropy,
+            "seed": self.seed,
+            "run": self.run,
+        }

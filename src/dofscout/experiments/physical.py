@@ -1,0 +1,399 @@
+"""The physical world as an environment of the episode loop (paper Sec. VI–VII-B, and pull).
+
+Each decision's candidate actions are (object, contact, kind): contacts
+sampled on every reachable object's geoms (handles first) × the configured
+kinds (push, pull). What the world predicts of each — the probability that
+it moves the object if movable (:func:`dofscout.belief.motion.motion_probability`,
+from the object's fitted joint, its coordinate now and its record), the
+weight of a no-motion as evidence of "static", and the agent's time — goes
+to the strategy with it. Acting is: the agent travels and acts, the
+articulation fit and the dynamics inference interpret the trajectory
+(:mod:`dofscout.experiments.interpret`), and the belief reads the
+observation. The ground truth is read only by :meth:`SceneEnvironment.score`.
+
+Randomness: the k-th action on object i in run r draws its sensor noise,
+fit and sampler streams from ``SeedSequence(seed, (r, i, k))`` and the
+contacts of its j-th sampling from ``(r, i, 2**22 + j)``, so every strategy
+of a run meets the same world randomness.
+"""
+
+from __future__ import annotations
+
+import copy
+import time
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dofscout.belief import SceneBelief
+from dofscout.belief.motion import motion_probability
+from dofscout.errors import ConfigError, DofscoutError
+from dofscout.experiments.accuracy import evaluate
+from dofscout.experiments.config import SceneWorldConfig
+from dofscout.experiments.environment import Outcome, Score
+from dofscout.experiments.interpret import ObjectTrack, interpret
+from dofscout.experiments.measurement import ContractionModel
+from dofscout.observation import ACTION_KINDS, JOINT_TYPES, Observation
+from dofscout.strategies import ActionSet, MeasurementModel
+from dofscout.worlds._mj import mujoco
+
+__all__ = ["SceneEnvironment", "contact_direction"]
+
+FloatArray = NDArray[np.float64]
+#: Failed actions on an object (no route to any contact) before it counts as unreachable.
+MAX_FAILURES = 3
+
+
+def _stream(seed: int, run: int, i: int, k: int) -> np.random.Generator:
+    return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(run, i, k)))
+
+
+class _TimedMover:
+    """Wraps a mover to add up the wall time spent planning."""
+
+    def __init__(self, inner: Any) -> None:
+        self.inner = inner
+        self.seconds = 0.0
+
+    def plan(self, world: Any, start: Any, goal: Any) -> Any:
+        t0 = time.perf_counter()
+        try:
+            return self.inner.plan(world, start, goal)
+        finally:
+            self.seconds += time.perf_counter() - t0
+
+
+def contact_direction(fit: Any, joint: str, point: FloatArray, force_dir: FloatArray) -> float:
+    """The sign (+1, −1) of a force's effect on a fitted joint's coordinate; 0 if unclear.
+
+    The velocity of the contact point per unit q is the axis (prismatic) or
+    axis × (point − centre) (revolute, right-hand rule); a force at an angle
+    of more than about 78° to it is called unclear.
+    """
+    if fit is None or joint not in JOINT_TYPES:
+        return 0.0
+    model = getattr(fit.models.get(joint), "model", None) if hasattr(fit, "models") else None
+    if model is None:
+        return 0.0
+    if joint == "prismatic":
+        v = np.asarray(getattr(model, "direction", getattr(model, "axis", np.zeros(3))), float)
+    else:
+        axis = np.asarray(getattr(model, "axis", np.zeros(3)), float)
+        center = np.asarray(getattr(model, "center", np.zeros(3)), float)
+        v = np.cross(axis, np.asarray(point, float) - center)
+    nv = float(np.linalg.norm(v))
+    if nv < 1e-9:
+        return 0.0
+    c = float(np.dot(v, force_dir)) / nv
+    return float(np.sign(c)) if abs(c) > 0.2 else 0.0
+
+
+class SceneEnvironment:
+    """A MuJoCo scene explored by the flying ball or the robot."""
+
+    timed = True
+
+    def __init__(
+        self,
+        config: SceneWorldConfig,
+        *,
+        seed: int,
+        run: int,
+        loaded: Any = None,
+        on_sample: Any = None,
+    ) -> None:
+        from dofscout.worlds import load_world  # noqa: PLC0415
+
+        self.config, self.seed, self.run = config, seed, run
+        world = loaded if loaded is not None else load_world(config.scene, exclude=config.exclude)
+        if not world.names:
+            raise ConfigError(f"scene {config.scene!r}: no objects to explore")
+        self.world = world
+        self.on_sample = on_sample
+        self._make_agent(_stream(seed, run, 2**21, 0))
+        self.dt = 1.0 / self.push_config.sensor_rate
+        self.sigma_pos = max(self.push_config.position_noise, 1e-4)
+        self.sigma_ori = max(self.push_config.orientation_noise, 1e-3)
+        n = len(world.names)
+        self.tracks = [ObjectTrack() for _ in world.names]
+        self.unreachable = np.zeros(n, dtype=bool)
+        self.reasons: dict[str, str] = {}
+        self._contacts: dict[int, list[Any]] = {}
+        self._samplings = np.zeros(n, dtype=np.int64)
+        self._failures = np.zeros(n, dtype=np.int64)
+        self.contraction: ContractionModel | None = None
+
+    # -- the agent ---------------------------------------------------------
+    def _make_agent(self, plan_rng: np.random.Generator) -> None:
+        from dofscout.agents import FlyingBall, PushConfig, StraightMover  # noqa: PLC0415
+
+        self.push_config = PushConfig()
+        self.ball: Any = None
+        self.robot: Any = None
+        self.timer: Any = None
+        if self.config.agent == "robot":
+            try:
+                from dofscout.agents.robot import make_robot_pusher  # noqa: PLC0415
+            except ImportError:
+                raise ConfigError("--agent robot is not available in this build") from None
+            self.robot, self.timer = make_robot_pusher(
+                self.world, rng=plan_rng, on_sample=self.on_sample
+            )
+            self.push_config = self.robot.config
+            return
+        if self.config.planner == "ompl":
+            from dofscout.motion import OmplMover  # noqa: PLC0415
+
+            inner: Any = OmplMover(rng=plan_rng)
+        else:
+            inner = StraightMover()
+        timer = _TimedMover(inner)
+        self.timer = timer
+        self.ball = FlyingBall(self.world, mover=timer)  # type: ignore[arg-type]
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The perceived objects, in index order."""
+        names: tuple[str, ...] = self.world.names
+        return names
+
+    @property
+    def truth(self) -> Any:
+        """The scene's ground truth (evaluation only)."""
+        return self.world.truth
+
+    def stream(self, i: int) -> np.random.Generator:
+        """The randomness of object i's next action (noise, fit, sampler)."""
+        return _stream(self.seed, self.run, i, self.tracks[i].pushes)
+
+    # -- actions -----------------------------------------------------------
+    def _object_contacts(self, i: int) -> list[Any]:
+        """Candidate contacts of object i (cached until it is acted on)."""
+        if i in self._contacts:
+            return self._contacts[i]
+        if self.ball is None:  # the robot samples its own contact per action
+            self._contacts[i] = [None]
+            return self._contacts[i]
+        from dofscout.agents.push import candidate_contacts  # noqa: PLC0415
+
+        rng = _stream(self.seed, self.run, i, 2**22 + int(self._samplings[i]))
+        self._samplings[i] += 1
+        try:
+            contacts = candidate_contacts(
+                self.world, self.names[i], rng, self.config.contacts, ball=self.ball,
+                config=self.push_config,
+            )  # fmt: skip
+        except DofscoutError as exc:
+            self.unreachable[i] = True
+            self.reasons[self.names[i]] = str(exc)
+            contacts = []
+        self._contacts[i] = contacts
+        return contacts
+
+    def candidate_actions(self, belief: SceneBelief) -> ActionSet:
+        """Every reachable object's contacts × the configured kinds, with predictions."""
+        from dofscout.agents.push import estimate_action_seconds  # noqa: PLC0415
+
+        self._ensure_contraction(belief)
+        obj, kind, contact, direction, joint, seconds = [], [], [], [], [], []
+        best_joint = np.argmax(belief.joint_counts[:, :2], axis=1)
+        for i in range(len(self.names)):
+            if self.unreachable[i]:
+                continue
+            track = self.tracks[i]
+            for c, ct in enumerate(self._object_contacts(i)):
+                est = (
+                    1.0
+                    if ct is None
+                    else estimate_action_seconds(self.world, self.ball, ct, self.push_config)
+                )
+                for k in self.config.actions:
+                    obj.append(i)
+                    kind.append(ACTION_KINDS.index(k))
+                    contact.append(c)
+                    joint.append(int(best_joint[i]))
+                    seconds.append(est)
+                    if ct is None or track.last_fit is None:
+                        direction.append(0.0)
+                        continue
+                    f = ct.direction_world if k == "push" else ct.normal_world
+                    direction.append(
+                        contact_direction(
+                            track.last_fit, JOINT_TYPES[best_joint[i]], ct.point_world, f
+                        )
+                    )
+        objects = np.asarray(obj, dtype=np.intp)
+        kinds = np.asarray(kind, dtype=np.intp)
+        if objects.size == 0:
+            empty = np.zeros(0)
+            return ActionSet(objects, kinds, empty, empty, empty)
+        p_move = motion_probability(
+            belief, objects, kinds, np.asarray(direction), np.asarray(joint, dtype=np.intp)
+        )
+        seen_moving = np.array([bool(self.tracks[i].moving) for i in objects])
+        if self.config.no_motion == "count":
+            p_move = np.ones_like(p_move)
+            weight = np.where(seen_moving, 0.0, 1.0)
+        else:
+            weight = np.where(seen_moving, 0.0, p_move)
+        self._contact_index = np.asarray(contact, dtype=np.intp)
+        return ActionSet(objects, kinds, p_move, weight, np.asarray(seconds, dtype=float))
+
+    def _do(self, actions: ActionSet, a: int, rng: np.random.Generator) -> Any:
+        i = int(actions.object[a])
+        kind = ACTION_KINDS[int(actions.kind[a])]
+        contact = self._object_contacts(i)[int(self._contact_index[a])]
+        if self.ball is None:
+            if kind == "push":
+                return self.robot(self.names[i], rng)
+            return self.robot(self.names[i], rng, kind=kind)
+        from dofscout.agents.push import act  # noqa: PLC0415
+
+        return act(
+            self.world, self.names[i], rng, self.push_config, ball=self.ball, kind=kind,
+            contact=contact, on_sample=self.on_sample,
+        )  # fmt: skip
+
+    def random_push(self, name: str, rng: np.random.Generator) -> Any:
+        """The paper's push at a random reachable point of ``name`` (no record, no belief)."""
+        if self.ball is None:
+            return self.robot(name, rng)
+        from dofscout.agents.push import act  # noqa: PLC0415
+
+        return act(self.world, name, rng, self.push_config, ball=self.ball, kind="push")
+
+    def _interpret(self, i: int, interaction: Any, track: ObjectTrack, belief: SceneBelief,
+                   rng: np.random.Generator) -> Any:  # fmt: skip
+        prior = (belief.theta_mean[i].copy(), belief.theta_cov[i].copy())
+        return interpret(
+            i, interaction, track, theta_prior=prior, dt=self.dt, sigma_pos=self.sigma_pos,
+            sigma_ori=self.sigma_ori, rng=rng, inference_config=self.config.inference,
+        )  # fmt: skip
+
+    def _observation(self, obs: Observation, actions: ActionSet, a: int) -> Observation:
+        """The interpretation's observation with the action's evidence weight and kind."""
+        from dataclasses import replace  # noqa: PLC0415
+
+        return replace(
+            obs, static_weight=float(actions.static_weight[a]), action_kind=int(actions.kind[a])
+        )
+
+    def peek(self, actions: ActionSet, a: int, belief: SceneBelief) -> Observation:
+        """The observation action ``a`` would give, simulated from a saved state then restored.
+
+        It draws from the very stream the real action would, so the peeked
+        observation is the actual one. Costly (an action and an inference per
+        candidate): a reference, not a strategy a robot could run.
+        """
+        d = self.world.data
+        saved = (d.qpos.copy(), d.qvel.copy(), d.mocap_pos.copy(), d.time, d.eq_active.copy())
+        ball_state = None if self.ball is None else self.ball.position.copy()
+        i = int(actions.object[a])
+        rng = self.stream(i)
+        try:
+            interaction = self._do(actions, a, rng)
+            track = copy.deepcopy(self.tracks[i])
+            obs = self._interpret(i, interaction, track, belief, rng).observation
+            return self._observation(obs, actions, a)
+        except DofscoutError:
+            return Observation(object=i, moved=False, static_weight=0.0)
+        finally:
+            d.qpos[:], d.qvel[:], d.mocap_pos[:] = saved[0], saved[1], saved[2]
+            d.time = saved[3]
+            d.eq_active[:] = saved[4]
+            if ball_state is not None:
+                self.ball.place(ball_state)
+            mujoco.mj_forward(self.world.model, d)
+
+    def act(self, actions: ActionSet, a: int, belief: SceneBelief) -> Outcome:
+        """Take action ``a``, interpret it, and return the observation and the record."""
+        contraction = self._ensure_contraction(belief)
+        i = int(actions.object[a])
+        kind = ACTION_KINDS[int(actions.kind[a])]
+        rng = self.stream(i)
+        self.timer.seconds = 0.0
+        t0 = time.perf_counter()
+        base: dict[str, Any] = {
+            "action": kind,
+            "predicted_p_move": float(actions.p_move[a]),
+            "predicted_seconds": float(actions.seconds[a]),
+        }
+        try:
+            interaction = self._do(actions, a, rng)
+        except DofscoutError as exc:
+            self._contacts.pop(i, None)  # draw new contacts next time
+            self.tracks[i].pushes += 1
+            self._failures[i] += 1
+            if self._failures[i] >= MAX_FAILURES:
+                self.unreachable[i] = True
+                self.reasons[self.names[i]] = str(exc)
+            return Outcome(Observation(object=i, moved=False, static_weight=0.0), {
+                **base, "error": str(exc)})  # fmt: skip
+        self._contacts.pop(i, None)  # the object (maybe) moved: its contacts are stale
+        push_wall = time.perf_counter() - t0
+        prior_cov = belief.theta_cov[i].copy()
+        result = self._interpret(i, interaction, self.tracks[i], belief, rng)
+        obs = self._observation(result.observation, actions, a)
+        if obs.theta_joint is not None and obs.theta_cov is not None:
+            contraction.observe(obs.theta_joint, prior_cov[obs.theta_joint], obs.theta_cov)
+        agent_s = float(getattr(interaction, "agent_seconds", np.nan))
+        if not np.isfinite(agent_s):
+            agent_s = float(interaction.sim_seconds)
+        record: dict[str, Any] = {
+            **base,
+            "moved": bool(interaction.moved),
+            "sim_seconds": float(interaction.sim_seconds),
+            "agent_seconds": agent_s,
+            "wall_plan": self.timer.seconds,
+            "wall_push": push_wall - self.timer.seconds,
+            "wall_fit": result.fit_seconds,
+            "wall_infer": result.infer_seconds,
+            "note": result.note,
+        }
+        if result.fit is not None:
+            f = result.fit
+            record.update(
+                fit_type=f.joint_type,
+                p_rigid=f.probabilities["rigid"],
+                p_prismatic=f.probabilities["prismatic"],
+                p_revolute=f.probabilities["revolute"],
+                p_free=f.probabilities.get("free"),
+                fit_axis=None if f.axis is None else [float(x) for x in f.axis],
+            )
+        if result.posterior is not None and obs.theta_joint is not None:
+            post = result.posterior
+            record.update(
+                inferred_joint=JOINT_TYPES[obs.theta_joint],
+                lower=float(post.mean[0]), lower_sd=float(post.sd[0]),
+                upper=float(post.mean[1]), upper_sd=float(post.sd[1]),
+                friction=float(post.mean[2]), friction_sd=float(post.sd[2]),
+                mcmc_acceptance=float(post.acceptance), mcmc_ess_min=float(post.ess_min),
+            )  # fmt: skip
+        return Outcome(obs, record)
+
+    def _ensure_contraction(self, belief: SceneBelief) -> ContractionModel:
+        if self.contraction is None:
+            self.contraction = ContractionModel(np.diag(np.asarray(belief.config.theta_sd) ** 2))
+        return self.contraction
+
+    def measurement_model(self) -> MeasurementModel:
+        """The parameter contraction the dynamics inference delivered so far."""
+        if self.contraction is None:
+            return MeasurementModel()
+        return self.contraction.model()
+
+    def score(self, belief: SceneBelief) -> Score:
+        """The belief against the scene's ground truth."""
+        acc = evaluate(belief, self.world.truth, self.tracks)
+        return Score(
+            type_accuracy=acc["type_accuracy"],
+            dof_identified=int(acc["dof_identified"]),
+            dof_total=len(acc["objects"]),
+            limit_error=acc["limit_error"],
+            axis_error_deg=acc["axis_error_deg"],
+            objects=tuple(acc["objects"]),
+        )
+
+    def close(self) -> None:
+        """Nothing to release (the world is garbage-collected)."""
