@@ -59,10 +59,11 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, door_run, capsys, argv, mess
     empty.mkdir()
     fill = {"{empty}": str(empty), "{run}": str(door_run), "{tmp}": str(tmp_path)}
     args = []
-    for a in argv:
+    for arg in argv:
+        filled = arg
         for k, v in fill.items():
-            a = a.replace(k, v)
-        args.append(a)
+            filled = filled.replace(k, v)
+        args.append(filled)
     assert main(args) == 2
     err = capsys.readouterr().err.strip()
     assert message in err and len(err.splitlines()) == 1, err
