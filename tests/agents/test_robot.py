@@ -1,14 +1,16 @@
-"""Pushing with the Fetch robot: doors and drawers move, static objects do not."""
+"""Pushing and pulling with the Fetch robot: doors and drawers move, static objects do not."""
 
 import numpy as np
 import pytest
 
-from dofscout.agents import PushConfig
+from dofscout.agents import FlyingBall, PushConfig, candidate_contacts
 from dofscout.agents.robot import PlanTimer, RobotConfig, make_robot_pusher, push_with_robot
 from dofscout.cli import main
 from dofscout.errors import ConfigError, SceneError
+from dofscout.motion.fetch import ROBOT_GROUP
 from dofscout.motion.fetch_robot import has_fetch, load_fetch_world
 from dofscout.worlds import load_world
+from dofscout.worlds.build import EFFECTOR_GRIP
 
 MOVABLE = ("door_left", "door_right", "door_side", "sliding_door", "drawer_low", "drawer_high")
 
@@ -100,3 +102,27 @@ def test_push_cli_with_the_robot(tmp_path, capsys):
     assert main(["push", "apartment", "nothing", "--agent", "robot"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("dofscout: error:")
+
+
+def test_robot_pulls_a_closed_drawer_open_at_a_given_handle_contact():
+    world = load_fetch_world("home")
+    pusher, _ = make_robot_pusher(world, rng=np.random.default_rng(0))
+    groups = np.ones(6, dtype=np.uint8)
+    groups[ROBOT_GROUP] = 0  # the rays see the scene through the robot
+    rng = np.random.default_rng(1)
+    contacts = candidate_contacts(
+        world, "drawer_top", rng, 4, ball=FlyingBall(world), groups=groups
+    )
+    assert contacts[0].handle
+    blocked = pusher("drawer_top", rng, kind="push", contact=contacts[0])
+    assert not blocked.moved and blocked.kind == "push"
+    world.reset()
+    pusher.agent.robot.place(pusher.agent.robot.stow(np.zeros(3)))
+    opened = pusher("drawer_top", rng, kind="pull", contact=contacts[0])
+    assert opened.moved and opened.kind == "pull" and opened.q_true is not None
+    assert opened.q_true[-1] > 0.1
+    assert opened.agent_seconds == opened.sim_seconds > opened.t[-1]
+    eq = world.model.equality(EFFECTOR_GRIP).id
+    assert not world.data.eq_active[eq]
+    with pytest.raises(ConfigError, match="allowed: push, pull"):
+        pusher("drawer_top", rng, kind="yank")

@@ -195,23 +195,56 @@ class RobotPusherAgent:
         for point, n, direction in hits:
             if not low <= point[2] <= high:
                 continue
-            q_pre = precontact_configuration(
-                self.ik, checker, point + self.config.offset * n, n, rng
-            )
-            if q_pre is None:
-                continue
-            _, axis = self.ik.tip_frame(q_pre)
-            q_contact, pos_err, ang_err = self.ik.solve(point + self.config.touch * n, axis, q_pre)
-            if not self.ik.ok(pos_err, ang_err) or not self.robot.space.contains(q_contact):
-                continue
-            # The straight approach must not swing the arm round: a short joint move.
-            if float(np.max(np.abs(q_contact - q_pre))) > 0.5:
-                continue
-            return RobotContact(point, n, direction, q_pre, q_contact)
+            found = self._configurations(point, n, direction, checker, rng)
+            if found is not None:
+                return found
         raise SceneError(
             f"object {name!r}: no surface point the robot can reach "
             f"in {self.config.max_tries} tries"
         )
+
+    def _configurations(
+        self,
+        point: FloatArray,
+        n: FloatArray,
+        direction: FloatArray,
+        checker: StateChecker,
+        rng: np.random.Generator,
+    ) -> RobotContact | None:
+        """IK for the pre-contact and contact poses at ``point``; ``None`` if out of reach."""
+        q_pre = precontact_configuration(self.ik, checker, point + self.config.offset * n, n, rng)
+        if q_pre is None:
+            return None
+        _, axis = self.ik.tip_frame(q_pre)
+        q_contact, pos_err, ang_err = self.ik.solve(point + self.config.touch * n, axis, q_pre)
+        if not self.ik.ok(pos_err, ang_err) or not self.robot.space.contains(q_contact):
+            return None
+        # The straight approach must not swing the arm round: a short joint move.
+        if float(np.max(np.abs(q_contact - q_pre))) > 0.5:
+            return None
+        return RobotContact(point, n, direction, q_pre, q_contact)
+
+    def contact_at(self, contact: Contact, rng: np.random.Generator) -> RobotContact:
+        """The robot's configurations for a given contact (e.g. from ``candidate_contacts``).
+
+        Raises:
+            SceneError: the arm cannot reach it without collision.
+        """
+        t0 = time.perf_counter()
+        try:
+            self._synced()
+            checker = self.robot.checker(margin=self.config.margin)
+            found = self._configurations(
+                contact.point_world, contact.normal_world, contact.direction_world, checker, rng
+            )
+        finally:
+            self.timer.seconds += time.perf_counter() - t0
+        if found is None:
+            raise SceneError(
+                f"contact at {np.round(contact.point_world, 3).tolist()}: "
+                "the robot finds no collision-free pose there"
+            )
+        return found
 
     def plan_to(self, goal: FloatArray) -> MotionPlan:
         """Plan a collision-free motion from where the robot stands to ``goal``, shape (11,).
@@ -350,6 +383,7 @@ def push_with_robot(
     config: PushConfig | None = None,
     *,
     kind: str = "push",
+    contact: Contact | None = None,
     on_sample: Callable[[World, float], None] | None = None,
 ) -> Interaction:
     """Push or pull one object once with the robot and observe it; the world keeps its end state.
@@ -361,6 +395,9 @@ def push_with_robot(
         rng: randomness of the contact point and the sensor noise.
         config: push and sensor settings (force, duration, sensor); defaults if ``None``.
         kind: ``"push"`` or ``"pull"`` (suction at the gripper, see the module).
+        contact: where to act (e.g. from
+            :func:`~dofscout.agents.push.candidate_contacts`, with rays that
+            do not see the robot's geom group); a reachable random point if ``None``.
         on_sample: called with the world and the time since first contact [s]
             along the travel (negative times) and after every pose sample.
 
@@ -377,13 +414,14 @@ def push_with_robot(
     config = config if config is not None else PushConfig()
     if world is not robot.world:
         raise SceneError("push_with_robot: the robot agent belongs to another world")
-    check_action(world, object_name, kind)
+    check_action(world, object_name, kind, contact)
     obj = world.object(object_name)
     error: DofscoutError | None = None
-    for _ in range(robot.config.attempts):
-        contact = robot.sample_contact(obj.name, rng)
+    given = robot.contact_at(contact, rng) if contact is not None else None
+    for _ in range(1 if given is not None else robot.config.attempts):
+        at = given if given is not None else robot.sample_contact(obj.name, rng)
         try:
-            travel = robot.reach(contact, on_sample)
+            travel = robot.reach(at, on_sample)
             break
         except PlanningError as exc:
             error = exc
@@ -394,7 +432,7 @@ def push_with_robot(
     mujoco.mj_forward(m, d)
     gt = world.truth[obj.name]
     qadr = int(m.jnt_qposadr[gt.joint]) if gt.joint is not None and gt.kind in _ONE_DOF else -1
-    withdraw = robot.withdraw_trajectory(contact)
+    withdraw = robot.withdraw_trajectory(at)
     push_end = max(1, round(config.duration / float(m.opt.timestep))) * float(m.opt.timestep)
 
     def follow(w: World, t: float) -> None:
@@ -406,9 +444,9 @@ def push_with_robot(
         if on_sample is not None:
             on_sample(w, t)
 
-    contact_pt = Contact(
-        contact.point_world, contact.normal_world, contact.direction_world,
-        contact.point_world[None],
+    # The given contact keeps its geom, handle and pull direction.
+    contact_pt = contact if contact is not None else Contact(
+        at.point_world, at.normal_world, at.direction_world, at.point_world[None],
     )  # fmt: skip
     track = _simulate(
         world,
@@ -419,7 +457,7 @@ def push_with_robot(
         on_sample=follow,
         kind=kind,
     )  # fmt: skip
-    robot.robot.place(contact.q_pre)
+    robot.robot.place(at.q_pre)
     d.mocap_pos[world.effector_mocap] = world.ball_home
     mujoco.mj_kinematics(m, d)
     dt = float(m.opt.timestep)
@@ -450,11 +488,17 @@ class RobotPusher:
         self.config = config
         self.on_sample = on_sample
 
-    def __call__(self, name: str, rng: np.random.Generator, kind: str = "push") -> Interaction:
+    def __call__(
+        self,
+        name: str,
+        rng: np.random.Generator,
+        kind: str = "push",
+        contact: Contact | None = None,
+    ) -> Interaction:
         """Push or pull ``name`` once; see :func:`push_with_robot`."""
         return push_with_robot(
             self.agent.world, self.agent, name, rng, self.config, kind=kind,
-            on_sample=self.on_sample,
+            contact=contact, on_sample=self.on_sample,
         )  # fmt: skip
 
 
