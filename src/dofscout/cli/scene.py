@@ -15,10 +15,11 @@ def register(subparsers: "argparse._SubParsersAction[argparse.ArgumentParser]") 
     check = sub.add_parser(
         "check",
         help="list every explorable object with its ground-truth joint",
-        description="Read a TOML scene, a shipped scene name, or any MJCF file and list every "
-        "object with its ground truth (limits in radians or metres, axes in the world frame).",
+        description="Read a TOML scene, a shipped scene name, or any MJCF or URDF file and list "
+        "every object with its ground truth (limits and initial position q0 in radians or "
+        "metres, axes in the world frame).",
     )
-    check.add_argument("path", metavar="PATH", help="shipped scene name, .toml or .xml file")
+    check.add_argument("path", metavar="PATH", help="shipped scene name, .toml, .xml or .urdf file")
     check.add_argument(
         "--exclude", action="append", default=[], metavar="PREFIX",
         help="drop bodies whose name starts with PREFIX, with their subtrees (repeatable)",
