@@ -37,6 +37,7 @@ from dofscout.worlds.world import PerceivedObject, World
 
 __all__ = [
     "ACTION_KINDS",
+    "ActionTrack",
     "Contact",
     "PushConfig",
     "act",
@@ -48,6 +49,7 @@ __all__ = [
     "observe_interaction",
     "push",
     "sample_contact",
+    "simulate_action",
     "surface_points",
 ]
 
@@ -541,8 +543,18 @@ class _PushForce:
 
 
 @dataclass(frozen=True)
-class _Track:
-    """The true track of one action: samples from first contact, and its timing."""
+class ActionTrack:
+    """The true track of one action: samples from first contact, and its timing.
+
+    Attributes:
+        t: shape (n,), sample times from first contact [s].
+        p_world: shape (n, 3), true body-frame positions [m].
+        quat_xyzw: shape (n, 4), true orientations, scalar last.
+        q: shape (n,), true joint coordinate (0 where the object has none).
+        steps: physics steps simulated.
+        push_steps: physics steps of the action itself.
+        rest_n: samples at rest that ended the observation.
+    """
 
     t: FloatArray
     p_world: FloatArray
@@ -652,7 +664,7 @@ def _withdraw(
     )
 
 
-def _simulate(
+def simulate_action(
     world: World,
     *,
     body: int,
@@ -661,8 +673,13 @@ def _simulate(
     config: PushConfig,
     on_sample: Callable[[World, float], None] | None,
     kind: str = "push",
-) -> _Track:
-    """Act for ``duration``, then let the object slide free until it rests or the timeout."""
+) -> ActionTrack:
+    """Act for ``duration``, then let the object slide free until it rests or the timeout.
+
+    Shared by every agent: the ball's :func:`act` and the robot's push, which
+    place their effector at the contact first. ``qadr`` is the ``qpos``
+    address of the object's one-DOF joint, -1 if none.
+    """
     m, d = world.model, world.data
     rot0 = d.xmat[body].reshape(3, 3).copy()
     point_body = rot0.T @ (contact.point_world - d.xpos[body])
@@ -719,7 +736,7 @@ def _simulate(
             break
     effector.stop()
     mujoco.mj_forward(m, d)
-    return _Track(
+    return ActionTrack(
         t=np.asarray(ts),
         p_world=np.asarray(ps),
         quat_xyzw=np.roll(np.asarray(qs), -1, axis=1),
@@ -754,7 +771,7 @@ def _show_travel(
 
 def observe_interaction(
     name: str,
-    track: "_Track",
+    track: ActionTrack,
     contact: Contact,
     rng: np.random.Generator,
     config: PushConfig,
@@ -897,7 +914,7 @@ def act(
     mujoco.mj_forward(m, d)
     gt = world.truth[obj.name]
     qadr = int(m.jnt_qposadr[gt.joint]) if gt.joint is not None and gt.kind in _ONE_DOF else -1
-    track = _simulate(
+    track = simulate_action(
         world, body=obj.body, contact=contact, qadr=qadr, config=config,
         on_sample=on_sample, kind=kind,
     )  # fmt: skip
@@ -919,7 +936,18 @@ def push(
 ) -> Interaction:
     """The paper's action: push one object once at a random reachable point.
 
-    :func:`act` with ``kind="push"`` and a contact from :func:`sample_contact`.
+    :func:`act` with ``kind="push"`` and a contact from :func:`sample_contact`;
+    the world keeps the state it ends in.
+
+    Args:
+        world: the world, modified in place.
+        object_name: the object to push.
+        rng: randomness of the contact point and the sensor noise.
+        config: push and sensor settings; :class:`PushConfig` defaults if ``None``.
+        ball: the flying ball to use; if ``None``, a new one on ``world`` whose
+            every move is planned (RRT-Connect, optimisation, timing).
+        on_sample: called after every pose sample with the world and the time
+            since first contact [s] (e.g. to render a video frame).
 
     Raises:
         SceneError: unknown object, or no reachable surface point.

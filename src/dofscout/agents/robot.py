@@ -37,9 +37,9 @@ from numpy.typing import NDArray
 from dofscout.agents.push import (
     Contact,
     PushConfig,
-    _simulate,
     check_action,
     observe_interaction,
+    simulate_action,
     surface_points,
 )
 from dofscout.errors import ConfigError, DofscoutError, PlanningError, SceneError
@@ -448,7 +448,7 @@ def push_with_robot(
     contact_pt = contact if contact is not None else Contact(
         at.point_world, at.normal_world, at.direction_world, at.point_world[None],
     )  # fmt: skip
-    track = _simulate(
+    track = simulate_action(
         world,
         body=obj.body,
         contact=contact_pt,
