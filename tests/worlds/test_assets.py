@@ -81,6 +81,16 @@ def test_truth_of_included_parts(composed):
     np.testing.assert_allclose(world.model.jnt_solref[j], [-9.0e4, -6.0])
 
 
+def test_an_included_mjcf_starts_at_its_first_keyframe(composed):
+    world, _ = composed
+    assert world.truth["toy_lid"].q0 == pytest.approx(0.3)
+    assert world.truth["left_door"].q0 == 0.0
+    world.data.qpos[:] = 0.0
+    world.reset()
+    assert world.joint_q("toy_lid") == pytest.approx(0.3)
+    assert world.joint_q("right_drawer") == 0.0
+
+
 def test_include_pose_places_axes_and_anchors(composed):
     world, _ = composed
     rot = Rotation.from_euler("xyz", [0.0, 0.0, math.pi / 2])

@@ -14,7 +14,9 @@ Included URDF and MJCF files (``[[include]]``, read by
 :mod:`dofscout.worlds.assets`) are attached at their pose with their prefix;
 their geoms follow the same collision groups, their one-DOF joints the same
 limit constraint, and their URDF joints without ``<dynamics>`` get the
-scene's default friction loss and damping, with one warning naming them.
+scene's default friction loss and damping, with one warning naming them. An
+included MJCF's first keyframe is kept as its initial state
+(:data:`INCLUDE_KEYFRAME`).
 
 Joint limits bounce: every joint limit of a built scene uses
 :data:`LIMIT_SOLREF` / :data:`LIMIT_SOLIMP`, a stiff, undamped soft
@@ -36,6 +38,7 @@ __all__ = [
     "EFFECTOR_GRIP",
     "EFFECTOR_PREFIX",
     "EMPTY_PREFIX_WARNING",
+    "INCLUDE_KEYFRAME",
     "LIMIT_SOLIMP",
     "LIMIT_SOLREF",
     "add_effector",
@@ -240,6 +243,12 @@ def mjspec_from_scene(scene: SceneSpec) -> "mujoco.MjSpec":
     for i, inc in enumerate(scene.include):
         asset = load_asset(inc.path)
         _prepare_asset(asset, scene)
+        # The asset's first keyframe is its initial state: renamed so that the
+        # world finds it among the attached ones, the others dropped.
+        for key in list(asset.spec.keys)[1:]:
+            asset.spec.delete(key)
+        if asset.spec.keys:
+            asset.spec.keys[0].name = f"{INCLUDE_KEYFRAME}{i}"
         _claim_names(asset, inc, f"include #{i + 1} ({asset.path})", owners)
         if asset.undamped:
             undamped.append(f"{asset.path}: {', '.join(inc.prefix + j for j in asset.undamped)}")
@@ -258,6 +267,9 @@ def mjspec_from_scene(scene: SceneSpec) -> "mujoco.MjSpec":
     return spec
 
 
+#: Name (after the include's prefix, before its index) of the keyframe that
+#: carries an included asset's initial state: its first keyframe.
+INCLUDE_KEYFRAME = "dofscout_initial"
 #: What MuJoCo says of an attachment without a prefix (compiling such a spec
 #: repeats it as a Python warning): that the model may not save back to XML
 #: unchanged. An empty prefix is how a lone URDF keeps its names.

@@ -21,6 +21,7 @@ from dofscout.worlds.build import (
     EFFECTOR_BODY,
     EFFECTOR_PREFIX,
     EMPTY_PREFIX_WARNING,
+    INCLUDE_KEYFRAME,
     add_effector,
     mjspec_from_scene,
 )
@@ -112,6 +113,26 @@ def _perceive(
     )
 
 
+def _check_finite(model: "mujoco.MjModel", source: Path) -> None:
+    """Refuse geometry or masses that are not finite: every pose would come out NaN.
+
+    Raises:
+        SceneError: names the first geom or body with a non-finite value.
+    """
+    geoms = np.hstack([model.geom_size, model.geom_aabb, model.geom_pos]).reshape(model.ngeom, -1)
+    bodies = np.hstack([model.body_mass[:, None], model.body_inertia, model.body_pos])
+    for kind, values, what in (
+        (mujoco.mjtObj.mjOBJ_GEOM, geoms, "size or position"),
+        (mujoco.mjtObj.mjOBJ_BODY, bodies, "mass, inertia or position"),
+    ):
+        bad = np.flatnonzero(~np.all(np.isfinite(values), axis=1))
+        if bad.size:
+            i = int(bad[0])
+            label = "geom" if kind == mujoco.mjtObj.mjOBJ_GEOM else "body"
+            name = mujoco.mj_id2name(model, kind, i) or f"{label}{i}"
+            raise SceneError(f"{source}: {label} '{name}': its {what} is not finite")
+
+
 class World:
     """A compiled scene with its state, perceived objects and ground truth.
 
@@ -148,6 +169,7 @@ class World:
             raise SceneError(
                 f"{source}: MuJoCo cannot compile it: {str(exc).splitlines()[0]}"
             ) from None
+        _check_finite(self.model, source)
         self.name = name
         self.source = source
         self.data = mujoco.MjData(self.model)
@@ -182,10 +204,21 @@ class World:
         self.reset()
 
     def _set_initial(self, source: Path, initial: Mapping[str, float] | None) -> None:
-        """Initial joint state: the first keyframe if any, else qpos0, then ``initial``."""
+        """Initial joint state, from qpos0.
+
+        Without ``initial`` (an MJCF scene): its first keyframe, if any. With
+        it (a built scene): each included asset's keyframe where it differs
+        from qpos0 (MuJoCo fills the rest of an attached keyframe with
+        qpos0), then ``initial``, joint name to coordinate [rad or m].
+        """
         m = self.model
         if initial is None and m.nkey > 0:
             self.data.qpos[:] = m.key_qpos[0]
+        for k in range(m.nkey if initial is not None else 0):
+            name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_KEY, k) or ""
+            if INCLUDE_KEYFRAME in name:
+                own = m.key_qpos[k] != m.qpos0
+                self.data.qpos[own] = m.key_qpos[k][own]
         for joint, q in (initial or {}).items():
             j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, joint)
             if j < 0:
@@ -261,8 +294,9 @@ def load_world(
             ``dofscout_`` so that the object table leaves it out).
 
     Returns:
-        The world at its initial state: each TOML object's ``q0``, or an
-        MJCF's first keyframe (``qpos0`` when it has none).
+        The world at its initial state: each TOML object's ``q0`` and each
+        included MJCF's first keyframe, or an MJCF scene's first keyframe
+        (``qpos0`` where there is none).
 
     Raises:
         SceneError: unknown name, unreadable or invalid file.

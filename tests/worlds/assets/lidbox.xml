@@ -1,5 +1,6 @@
 <!-- A test MJCF part in MuJoCo's default angle unit, degrees: a box whose lid
-     hinges open by 90 degrees about the box's back top edge. -->
+     hinges open by 90 degrees about the box's back top edge. Its first keyframe
+     (the lid ajar by 0.3 rad; keyframe qpos is in radians) is its initial state. -->
 <mujoco model="lidbox">
   <worldbody>
     <body name="box" pos="0 0 0.15">
@@ -10,4 +11,8 @@
       </body>
     </body>
   </worldbody>
+  <keyframe>
+    <key name="ajar" qpos="0.3"/>
+    <key name="open" qpos="1.5"/>
+  </keyframe>
 </mujoco>
