@@ -1,14 +1,19 @@
 """Multi-geom objects (parts, handles) and initial joint positions (q0) of TOML scenes."""
 
 import json
+import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
 
 from dofscout.cli import main
 from dofscout.errors import SceneError
 from dofscout.worlds import load_world
 from dofscout.worlds._mj import mujoco
+from dofscout.worlds.build import mjspec_from_scene
 from dofscout.worlds.spec import parse_scene_spec
 
 SCENE = """
@@ -158,3 +163,26 @@ def test_a_part_name_that_clashes_with_another_object_fails():
     raw["objects"].append({**raw["objects"][0], "name": "door_knob", "parts": []})
     with pytest.raises(SceneError, match="object 'door_knob': geom name 'door_knob' is taken"):
         parse_scene_spec(raw, "s.toml")
+
+
+_angles = st.tuples(*[st.floats(-math.pi, math.pi)] * 3)
+_points = st.tuples(*[st.floats(-2.0, 2.0)] * 3)
+
+
+@settings(max_examples=25, deadline=None, derandomize=True, database=None)
+@given(obj_pos=_points, obj_euler=_angles, part_pos=_points, part_euler=_angles)
+def test_a_part_in_the_world_frame_lands_where_it_is_given(
+    obj_pos, obj_euler, part_pos, part_euler
+):
+    """World-frame parts are placed as given, whatever the object's own pose."""
+    part = {"name": "p", "shape": "box", "size": [0.1, 0.2, 0.3], "pos": list(part_pos),
+            "euler": list(part_euler), "frame": "world"}  # fmt: skip
+    raw = {"objects": [{"name": "o", "shape": "sphere", "size": [0.1], "pos": list(obj_pos),
+                        "euler": list(obj_euler), "kind": "static", "parts": [part]}]}  # fmt: skip
+    model = mjspec_from_scene(parse_scene_spec(raw)).compile()
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    g = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "o_p")
+    np.testing.assert_allclose(data.geom_xpos[g], part_pos, atol=1e-9)
+    want = Rotation.from_euler("xyz", part_euler).as_matrix()
+    np.testing.assert_allclose(data.geom_xmat[g].reshape(3, 3), want, atol=1e-9)
