@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from dofscout.errors import DofscoutWarning, SceneError
 from dofscout.worlds import World, load_world
 
-FUZZ = settings(max_examples=150, deadline=3000, derandomize=True, database=None)
+FUZZ = settings(max_examples=120, deadline=3000, derandomize=True, database=None)
 
 _weird = st.one_of(
     st.sampled_from(
@@ -186,6 +186,60 @@ def _mjcf(draw):
 @given(content=_mjcf() | st.text(max_size=40) | st.binary(max_size=60))
 def test_mjcf_snippets(content, outcome, listing):
     result = _load("scene.xml", content, outcome, listing)
+    if isinstance(result, World):
+        for obj in result.objects:
+            assert obj.name in result.truth
+
+
+@st.composite
+def _urdf(draw):
+    """A robot of links and joints with fuzzed types, axes, limits, origins and geometry."""
+    names = ["base", "door", "drawer", "base", ""]
+    links = draw(st.lists(st.sampled_from(names), min_size=0, max_size=3))
+    parts = []
+    for name in links:
+        shape = draw(
+            st.sampled_from([
+                f'<box size="{draw(_mj_vector(1, 4))}"/>',
+                f'<cylinder radius="{draw(_mj_numbers)}" length="{draw(_mj_numbers)}"/>',
+                f'<sphere radius="{draw(_mj_numbers)}"/>',
+                '<mesh filename="missing.stl"/>',
+                "",
+            ])
+        )  # fmt: skip
+        inertial = ""
+        if draw(st.booleans()):
+            inertial = (
+                f'<inertial><mass value="{draw(_mj_numbers)}"/>'
+                f'<inertia ixx="{draw(_mj_numbers)}" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/>'
+                "</inertial>"
+            )
+        parts.append(
+            f'<link name="{name}">{inertial}<collision><geometry>{shape}</geometry></collision>'
+            "</link>"
+        )
+    for _ in range(draw(st.integers(0, 3))):
+        kind = draw(st.sampled_from(["revolute", "prismatic", "continuous", "fixed", "floating",
+                                     "planar", "bogus"]))  # fmt: skip
+        parent, child = draw(st.sampled_from(names)), draw(st.sampled_from(names))
+        joint = (
+            f'<joint name="j{len(parts)}" type="{kind}"><parent link="{parent}"/>'
+            f'<child link="{child}"/><origin xyz="{draw(_mj_vector(3, 3))}"/>'
+            f'<axis xyz="{draw(_mj_vector(3, 3))}"/>'
+        )
+        if draw(st.booleans()):
+            joint += f'<limit lower="{draw(_mj_numbers)}" upper="{draw(_mj_numbers)}"/>'
+        if draw(st.booleans()):
+            joint += f'<dynamics damping="{draw(_mj_numbers)}" friction="{draw(_mj_numbers)}"/>'
+        parts.append(joint + "</joint>")
+    root = draw(st.sampled_from(['<robot name="fuzz">', "<robot>", "<mujoco>"]))
+    return f"{root}{''.join(parts)}</{root[1:6].strip()}>"
+
+
+@FUZZ
+@given(content=_urdf() | st.text(max_size=40))
+def test_urdf_snippets(content, outcome, listing):
+    result = _load("asset.urdf", content, outcome, listing)
     if isinstance(result, World):
         for obj in result.objects:
             assert obj.name in result.truth

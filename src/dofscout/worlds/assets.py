@@ -49,6 +49,14 @@ class Asset:
     undamped: tuple[str, ...]
 
 
+def _number(text: str | None) -> float:
+    """A URDF attribute as a number; NaN where it is none (the caller refuses NaN)."""
+    try:
+        return float(text if text is not None else "nan")
+    except ValueError:
+        return math.nan
+
+
 def _check_urdf(path: Path) -> tuple[str, ...]:
     """Validate a URDF's joints and meshes; return the joints without ``<dynamics>``."""
     try:
@@ -73,7 +81,7 @@ def _check_urdf(path: Path) -> tuple[str, ...]:
             raise SceneError(
                 f"{path}: joint '{name}': a {kind} joint needs <limit lower=… upper=…>"
             )
-        lower, upper = float(limit.get("lower", "nan")), float(limit.get("upper", "nan"))
+        lower, upper = _number(limit.get("lower")), _number(limit.get("upper"))
         if not (math.isfinite(lower) and math.isfinite(upper) and lower < upper):
             raise SceneError(
                 f"{path}: joint '{name}': <limit> needs finite lower < upper, got {lower}, {upper}"
