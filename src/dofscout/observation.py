@@ -21,8 +21,13 @@ __all__ = [
 
 #: Object types, in the order used by every array in the belief.
 OBJECT_TYPES: tuple[str, str] = ("static", "movable")
-#: Joint types given "movable", in the order used by every array in the belief.
+#: Joint types given "movable" that have parameters θ, in the order used by
+#: every θ array in the belief.
 JOINT_TYPES: tuple[str, str] = ("revolute", "prismatic")
+#: Every type of motion given "movable": the joint types, then ``free`` (a
+#: body that moves but that no one-DOF joint explains, e.g. a kettle slid
+#: across a counter), which has no θ: its parameters are nil.
+MOTION_TYPES: tuple[str, str, str] = ("revolute", "prismatic", "free")
 #: Kinds of action: ``touch`` (the toy world's abstract interaction), ``push``
 #: (a force into the surface) and ``pull`` (a grip at the surface, pulled away).
 ACTION_KINDS: tuple[str, str, str] = ("touch", "push", "pull")
@@ -40,10 +45,10 @@ class Observation:
     Attributes:
         object: index of the object in the scene belief.
         moved: whether the object was seen to move.
-        joint_evidence: shape (2,), non-negative weights over
-            :data:`JOINT_TYPES` added to the joint-type pseudo-counts; a
-            one-hot vector counts one observation of that type. Ignored when
-            ``moved`` is false.
+        joint_evidence: shape (2,) or (3,), non-negative weights over
+            :data:`MOTION_TYPES` (a missing ``free`` weight is 0) added to the
+            joint-type pseudo-counts; a one-hot vector counts one observation
+            of that type. Ignored when ``moved`` is false.
         theta_joint: index into :data:`JOINT_TYPES` of the joint whose
             parameters were measured, or ``None`` when nothing was measured.
         theta_mean: shape (3,), the measurement (or posterior mean) of

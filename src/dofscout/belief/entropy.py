@@ -168,10 +168,11 @@ def entropy_terms(
 
     Args:
         p_static: shape (n,), P(O = static).
-        p_joint_given_movable: shape (n, 2), P(J = k | movable) over
-            (revolute, prismatic).
+        p_joint_given_movable: shape (n, K), P(J = k | movable) over
+            (revolute, prismatic) or (revolute, prismatic, free); ``free``
+            has no θ (its parameters are nil).
         theta_sd: shape (n, 2, 3), marginal standard deviations of
-            (lower, upper, friction) for each joint type.
+            (lower, upper, friction) for each joint type with θ.
         measure: ``"paper"`` or ``"chain"`` (see the module docstring).
         sigma_nil: sd of the narrow Gaussian standing in for nil (paper only).
         delta: quantization resolution per parameter, shape (3,) or scalar
@@ -183,22 +184,25 @@ def entropy_terms(
         ``H_theta_prismatic`` (paper: differential entropy of the nil-mixture
         marginal; chain: quantized entropy of the conditional); the weights
         ``w_J``, ``w_revolute``, ``w_prismatic`` with which they enter the
-        total; and ``total``.
+        total (and ``w_free``, P(J = free), when K = 3); and ``total``.
     """
     p_mov = 1.0 - p_static
     h_o = categorical_entropy(np.stack([p_static, p_mov], axis=-1))
-    p_joint = p_mov[:, None] * p_joint_given_movable  # marginal P(J = k), (n, 2)
+    p_joint = p_mov[:, None] * p_joint_given_movable  # marginal P(J = k), (n, K)
+    p_theta = p_joint[:, :2]  # the types with θ; θ is nil under static and free
     if measure == "paper":
         h_j = categorical_entropy(np.concatenate([p_static[:, None], p_joint], axis=-1))
-        h_theta = nil_mixture_entropy(p_joint[:, :, None], theta_sd, sigma_nil).sum(axis=-1)
+        h_theta = nil_mixture_entropy(p_theta[:, :, None], theta_sd, sigma_nil).sum(axis=-1)
     elif measure == "chain":
         h_j = categorical_entropy(p_joint_given_movable)
         h_theta = quantized_gaussian_entropy(theta_sd, np.asarray(delta, dtype=float)).sum(axis=-1)
     else:
         allowed = ", ".join(ENTROPY_MEASURES)
         raise ValueError(f"unknown entropy measure {measure!r}; allowed: {allowed}")
-    total = h_o + p_mov * h_j + (p_joint * h_theta).sum(axis=-1)
+    total = h_o + p_mov * h_j + (p_theta * h_theta).sum(axis=-1)
+    extra = {"w_free": p_joint[:, 2]} if p_joint.shape[1] > 2 else {}
     return {
+        **extra,
         "H_O": h_o,
         "H_J": h_j,
         "H_theta_revolute": h_theta[:, 0],

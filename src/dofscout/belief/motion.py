@@ -62,7 +62,8 @@ def motion_probability(
     q = belief.joint_q[objects]
     known = (direction != 0) & np.isfinite(q)
     if not np.any(known):
-        return np.clip(p_kind, 1e-6, 1.0 - 1e-6)
+        p_only: FloatArray = np.clip(p_kind, 1e-6, 1.0 - 1e-6)
+        return p_only
     mean = belief.theta_mean[objects, joint]  # (m, 3)
     sd = np.sqrt(np.diagonal(belief.theta_cov[objects, joint], axis1=-2, axis2=-1))  # (m, 3)
     span = np.maximum(np.abs(mean[:, 1] - mean[:, 0]), 1e-3)
@@ -72,5 +73,5 @@ def motion_probability(
     limit_sd = np.maximum(np.where(up, sd[:, 1], sd[:, 0]), 1e-6)
     room = np.where(up, limit - q - step, q - step - limit)
     p_geom = ndtr(room / limit_sd)
-    p: FloatArray = np.where(known, p_geom, p_kind)
-    return np.clip(p, 1e-6, 1.0 - 1e-6)
+    p: FloatArray = np.clip(np.where(known, p_geom, p_kind), 1e-6, 1.0 - 1e-6)
+    return p

@@ -1,9 +1,11 @@
 """The belief over every object of a scene, stored as arrays (struct of arrays).
 
-Per object i: O ∈ {static, movable} and J ∈ {revolute, prismatic} given
-movable, each a categorical with pseudo-counts; θ_revolute and θ_prismatic,
-each a Gaussian over (lower, upper, friction). J's nil value is implied:
-P(J = nil) = P(O = static), P(J = k) = P(movable)·P(k | movable). This is the
+Per object i: O ∈ {static, movable} and J ∈ {revolute, prismatic} (or
+{revolute, prismatic, free} when the configuration has a ``free`` prior)
+given movable, each a categorical with pseudo-counts; θ_revolute and
+θ_prismatic, each a Gaussian over (lower, upper, friction). J's nil value is
+implied: P(J = nil) = P(O = static), P(J = k) = P(movable)·P(k | movable);
+θ is nil under static and under free. This is the
 one mutable object of the core; :meth:`SceneBelief.update` is its only
 mutation, and :meth:`SceneBelief.copy` gives an independent belief.
 """
@@ -19,7 +21,7 @@ from dofscout.belief.entropy import ENTROPY_MEASURES, EntropyMeasure, entropy_te
 from dofscout.belief.gaussian import conjugate_update
 from dofscout.belief.kernels import entropy_kernel
 from dofscout.errors import ConfigError
-from dofscout.observation import ACTION_KINDS, JOINT_TYPES, Observation
+from dofscout.observation import ACTION_KINDS, JOINT_TYPES, MOTION_TYPES, Observation
 
 __all__ = ["BeliefConfig", "SceneBelief"]
 
@@ -41,6 +43,9 @@ class BeliefConfig:
     Attributes:
         object_counts: prior pseudo-counts of (static, movable).
         joint_counts: prior pseudo-counts of (revolute, prismatic).
+        free_count: prior pseudo-count of a free body (moves, but no one-DOF
+            joint explains it); ``None`` leaves the type out, as the paper
+            does.
         theta_mean: prior mean of (lower, upper, friction), both joint types.
         theta_sd: prior sd of (lower, upper, friction), both joint types.
         sigma_nil: sd of the narrow Gaussian that stands in for nil (paper Ĥ).
@@ -50,6 +55,7 @@ class BeliefConfig:
 
     object_counts: tuple[float, float] = (1.0, 1.0)
     joint_counts: tuple[float, float] = (1.0, 1.0)
+    free_count: float | None = None
     theta_mean: tuple[float, float, float] = field(default_factory=_default_theta_mean)
     theta_sd: tuple[float, float, float] = field(default_factory=_default_theta_sd)
     sigma_nil: float = 0.05
@@ -63,6 +69,8 @@ class BeliefConfig:
             )
         if min(self.object_counts) <= 0 or min(self.joint_counts) <= 0:
             raise ConfigError("prior pseudo-counts must be > 0")
+        if self.free_count is not None and not self.free_count > 0:
+            raise ConfigError(f"free_count must be > 0 or None, got {self.free_count}")
         if min(self.theta_sd) <= 0 or self.sigma_nil <= 0 or min(self.delta) <= 0:
             raise ConfigError("theta_sd, sigma_nil and delta must be > 0")
 
@@ -74,7 +82,8 @@ class SceneBelief:
         names: the objects' names, in index order.
         config: the priors and entropy settings.
         object_counts: shape (n, 2), pseudo-counts of (static, movable).
-        joint_counts: shape (n, 2), pseudo-counts of (revolute, prismatic).
+        joint_counts: shape (n, K), pseudo-counts of (revolute, prismatic)
+            and, with a ``free`` prior, free (K = 3).
         theta_mean: shape (n, 2, 3), mean of (lower, upper, friction) per joint.
         theta_cov: shape (n, 2, 3, 3), its covariance.
         joint_q: shape (n,), the last observed joint coordinate (NaN: unknown).
@@ -89,7 +98,8 @@ class SceneBelief:
         self.config = config if config is not None else BeliefConfig()
         n, c = len(self.names), self.config
         self.object_counts: FloatArray = np.tile(np.asarray(c.object_counts, float), (n, 1))
-        self.joint_counts: FloatArray = np.tile(np.asarray(c.joint_counts, float), (n, 1))
+        joint_prior = (*c.joint_counts, *(() if c.free_count is None else (c.free_count,)))
+        self.joint_counts: FloatArray = np.tile(np.asarray(joint_prior, float), (n, 1))
         self.theta_mean: FloatArray = np.tile(np.asarray(c.theta_mean, float), (n, 2, 1))
         self.theta_cov: FloatArray = np.tile(
             np.diag(np.asarray(c.theta_sd, float) ** 2), (n, 2, 1, 1)
@@ -118,13 +128,18 @@ class SceneBelief:
         p: FloatArray = self.object_counts[:, 0] / self.object_counts.sum(axis=1)
         return p
 
+    @property
+    def motion_types(self) -> tuple[str, ...]:
+        """The types of motion of J given movable (:data:`MOTION_TYPES`, or its joints only)."""
+        return MOTION_TYPES[: self.joint_counts.shape[1]]
+
     def p_joint_given_movable(self) -> FloatArray:
-        """Shape (n, 2), P(J = k | movable) over (revolute, prismatic)."""
+        """Shape (n, K), P(J = k | movable) over :attr:`motion_types`."""
         p: FloatArray = self.joint_counts / self.joint_counts.sum(axis=1, keepdims=True)
         return p
 
     def p_joint(self) -> FloatArray:
-        """Shape (n, 3), the marginal of J over (nil, revolute, prismatic); rows sum to 1."""
+        """Shape (n, 1 + K), the marginal of J over (nil, *motion_types); rows sum to 1."""
         ps = self.p_static()
         return np.concatenate([ps[:, None], (1.0 - ps)[:, None] * self.p_joint_given_movable()], 1)
 
@@ -149,10 +164,13 @@ class SceneBelief:
     def entropies(self, measure: EntropyMeasure | None = None) -> FloatArray:
         """Shape (n,), each object's entropy [nats] under ``measure`` (default: config's).
 
-        Computed by the compiled kernel; :meth:`entropy_terms` is the NumPy
-        reference with every term.
+        Computed by the compiled kernel for the paper's two joint types;
+        with ``free`` (scenes of a few hundred objects at most) by the NumPy
+        :meth:`entropy_terms`, which is also the kernel's tested reference.
         """
         c = self.config
+        if self.joint_counts.shape[1] != 2:
+            return self.entropy_terms(measure)["total"]
         return entropy_kernel(
             self.object_counts,
             self.joint_counts,
@@ -194,11 +212,7 @@ class SceneBelief:
             self.object_counts[i, 0] += w
             return
         self.object_counts[i, 1] += 1.0
-        evidence = np.asarray(obs.joint_evidence, float)
-        if evidence.shape != (2,) or np.any(~np.isfinite(evidence)) or np.any(evidence < 0):
-            raise ConfigError(
-                f"joint_evidence must be 2 finite non-negative weights over {JOINT_TYPES}"
-            )
+        evidence = self._evidence(obs.joint_evidence)
         self.joint_counts[i] += evidence
         k = obs.theta_joint
         if k is None:
@@ -220,6 +234,27 @@ class SceneBelief:
                 self.theta_mean[i, k], self.theta_cov[i, k], mean, cov
             )
 
+    def _evidence(self, joint_evidence: FloatArray) -> FloatArray:
+        """The joint-type evidence over this belief's motion types (a missing free weight is 0)."""
+        k = self.joint_counts.shape[1]
+        evidence = np.asarray(joint_evidence, float)
+        if evidence.ndim != 1 or not 2 <= evidence.size <= 3:
+            raise ConfigError(f"joint_evidence must be 2 or 3 weights over {MOTION_TYPES}")
+        if evidence.size > k:
+            if evidence[k:].sum() > 0:
+                raise ConfigError(
+                    "joint_evidence weighs 'free', but this belief has no free type "
+                    "(BeliefConfig.free_count is None)"
+                )
+            evidence = evidence[:k]
+        elif evidence.size < k:
+            evidence = np.concatenate([evidence, np.zeros(k - evidence.size)])
+        if np.any(~np.isfinite(evidence)) or np.any(evidence < 0):
+            raise ConfigError(
+                f"joint_evidence must be finite non-negative weights over {self.motion_types}"
+            )
+        return evidence
+
     def _record_action(self, i: int, obs: Observation) -> None:
         """Count the action's outcome by kind and keep the joint coordinate it left."""
         if obs.action_kind is not None:
@@ -235,7 +270,7 @@ class SceneBelief:
         """The belief in the render's JSON schema (see ``dofscout.viz``)."""
         pj = self.p_joint()
         h = self.entropies()
-        k_best = np.argmax(pj[:, 1:], axis=1)
+        k_best = np.argmax(pj[:, 1:3], axis=1)
         objects = []
         for i, name in enumerate(self.names):
             k = int(k_best[i])
@@ -246,6 +281,7 @@ class SceneBelief:
                     "p_static": float(pj[i, 0]),
                     "p_revolute": float(pj[i, 1]),
                     "p_prismatic": float(pj[i, 2]),
+                    **({"p_free": float(pj[i, 3])} if pj.shape[1] > 3 else {}),
                     "entropy": float(h[i]),
                     "joint": JOINT_TYPES[k],
                     "lower": float(m[0]),

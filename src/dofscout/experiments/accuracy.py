@@ -14,12 +14,12 @@ import numpy as np
 
 from dofscout.belief import SceneBelief
 from dofscout.experiments.interpret import ObjectTrack
-from dofscout.observation import JOINT_TYPES
+from dofscout.observation import JOINT_TYPES, MOTION_TYPES
 from dofscout.worlds.truth import GroundTruth
 
 __all__ = ["evaluate"]
 
-TYPE_NAMES = ("static", *JOINT_TYPES)
+TYPE_NAMES = ("static", *MOTION_TYPES)
 #: A limit counts as reached when the true path came this close (fraction of range).
 REACHED_FRACTION = 0.03
 #: A learned limit counts as identified within this fraction of the true range.
@@ -93,10 +93,12 @@ def evaluate(
         whose type is right and, for a joint, both learned limits within
         :data:`IDENTIFY_FRACTION` of the range) and ``objects`` (the details).
     """
+    # Free bodies are scored only where the belief can hold the type.
+    scored = ("static", *belief.motion_types)
     rows = [
         _object_accuracy(i, belief, truth[name], tracks[i])
         for i, name in enumerate(belief.names)
-        if truth[name].kind in TYPE_NAMES
+        if truth[name].kind in scored
     ]
     reached_errors = [
         r[f"{side}_error"]

@@ -23,6 +23,7 @@ from dofscout.strategies import make_strategy
 __all__ = [
     "ACTIONS",
     "AGENTS",
+    "FREE_PRIOR",
     "NO_MOTION_EVIDENCE",
     "PLANNERS",
     "EpisodeConfig",
@@ -41,6 +42,9 @@ ACTIONS = ("push", "pull")
 #: movable object would have moved under the action, or one ``count`` per
 #: action as in the paper.
 NO_MOTION_EVIDENCE = ("weighted", "count")
+#: Prior pseudo-count of the free type (against 1 each for revolute and
+#: prismatic): free bodies are rarer than hinges and slides in a room.
+FREE_PRIOR = 0.5
 
 
 @dataclass(frozen=True)
@@ -90,6 +94,9 @@ class SceneWorldConfig:
             ``("push",)`` is the paper's.
         contacts: candidate contacts drawn per object and step.
         no_motion: :data:`NO_MOTION_EVIDENCE`.
+        free_objects: whether the belief holds the ``free`` type (a body
+            that moves but no one-DOF joint explains); the paper's belief
+            has no such type.
         inference: dynamics sampler settings.
     """
 
@@ -100,6 +107,7 @@ class SceneWorldConfig:
     actions: tuple[str, ...] = ("push", "pull")
     contacts: int = 4
     no_motion: str = "weighted"
+    free_objects: bool = True
     inference: InferenceConfig = field(default_factory=InferenceConfig)
 
     def __post_init__(self) -> None:
@@ -150,7 +158,16 @@ def world_config(target: str, **options: Any) -> WorldConfig:
     allowed = (
         {"noise", "theta_sd"}
         if toy
-        else {"exclude", "agent", "planner", "actions", "contacts", "no_motion", "inference"}
+        else {
+            "exclude",
+            "agent",
+            "planner",
+            "actions",
+            "contacts",
+            "no_motion",
+            "free_objects",
+            "inference",
+        }
     )
     wrong = sorted(set(options) - allowed)
     if wrong:
@@ -207,10 +224,17 @@ class EpisodeConfig:
         BeliefConfig(measure=self.entropy)
 
     def belief_config(self) -> BeliefConfig:
-        """The belief's configuration with this episode's entropy measure."""
+        """The belief's configuration: this episode's entropy measure, and free objects.
+
+        The free type gets the prior pseudo-count :data:`FREE_PRIOR` where the
+        world has free objects (and the belief does not set its own).
+        """
         from dataclasses import replace  # noqa: PLC0415
 
-        return replace(self.belief, measure=self.entropy)
+        free = self.belief.free_count
+        if free is None and isinstance(self.world, SceneWorldConfig) and self.world.free_objects:
+            free = FREE_PRIOR
+        return replace(self.belief, measure=self.entropy, free_count=free)
 
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON-able form."""

@@ -5,10 +5,12 @@ articulation model is fitted to all of the object's moving trajectories seen
 so far (the first pose of the first one is q = 0), and the direction of the
 axis is held to the first fit's (``axis_hint``), so that the limits learned
 from one push are comparable with the next. The joint-type evidence added to
-the belief is the fit's BIC probabilities of revolute and prismatic,
-renormalised over the two: soft counts, so that an ambiguous fit (a door
+the belief is the fit's probabilities of revolute, prismatic and free,
+renormalised over the three: soft counts, so that an ambiguous fit (a door
 pushed by a few degrees looks almost like a line) does not count as a
-certain observation; for a clear fit they are one-hot in effect.
+certain observation; for a clear fit they are one-hot in effect. A body the
+fit calls free (it moves, but no one-DOF joint explains it) has no joint
+coordinate and no θ: its observation carries the type evidence alone.
 """
 
 from __future__ import annotations
@@ -20,14 +22,26 @@ from numpy.typing import NDArray
 
 from dofscout.dynamics import DynamicsPosterior, GaussianPrior, InferenceConfig, infer
 from dofscout.errors import DofscoutError
-from dofscout.observation import JOINT_TYPES, Interaction, Observation
+from dofscout.observation import JOINT_TYPES, MOTION_TYPES, Interaction, Observation
 from dofscout.perception import ArticulationFit, FitConfig, fit
 
-__all__ = ["Interpretation", "ObjectTrack", "interpret"]
+__all__ = ["Interpretation", "ObjectTrack", "interpret", "motion_evidence"]
 
 FloatArray = NDArray[np.float64]
 #: Fewest free-motion samples worth a dynamics inference.
 MIN_FREE_SAMPLES = 5
+
+
+def motion_evidence(probabilities: dict[str, float]) -> FloatArray:
+    """Shape (3,), the fit's P(revolute), P(prismatic), P(free) renormalised over the three.
+
+    A fit without a free model gives P(free) = 0; (1/3, 1/3, 1/3) when none
+    has any probability.
+    """
+    p = np.array([float(probabilities.get(t, 0.0)) for t in MOTION_TYPES])
+    s = float(p.sum())
+    out: FloatArray = p / s if s > 0.0 else np.full(3, 1.0 / 3.0)
+    return out
 
 
 @dataclass
@@ -62,7 +76,7 @@ class Interpretation:
     note: str = ""
 
 
-def interpret(
+def interpret(  # noqa: PLR0911 — one exit per reason θ was not measured
     index: int,
     interaction: Interaction,
     track: ObjectTrack,
@@ -114,8 +128,13 @@ def interpret(
     track.last_fit = art
     if track.axis_hint is None and art.axis is not None:
         track.axis_hint = np.array(art.axis)
-    evidence = art.joint_evidence()
+    evidence = motion_evidence(art.probabilities)
     k = int(np.argmax(evidence))
+    if MOTION_TYPES[k] == "free":
+        return Interpretation(
+            Observation(object=index, moved=True, joint_evidence=evidence),
+            fit=art, fit_seconds=fit_seconds, note="free: no one-DOF joint explains the motion",
+        )  # fmt: skip
     free = interaction.t >= interaction.push_duration - 1e-9
     try:
         q = art.project(

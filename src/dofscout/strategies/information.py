@@ -30,24 +30,31 @@ FloatArray = NDArray[np.float64]
 
 
 def outcome_probabilities(belief: SceneBelief, noise: float) -> FloatArray:
-    """Predictive probabilities of (static, movable + revolute, movable + prismatic).
+    """Predictive probabilities of (static, movable + each motion type).
 
     The belief's predictive marginal, mixed with the uniform replacement of
-    the observation-noise model: P(o) = (1 − noise)·P_belief(o) + noise / 3.
+    the observation-noise model: P(o) = (1 − noise)·P_belief(o) + noise / (1 + K).
 
     Returns:
-        shape (n, 3), rows summing to 1.
+        shape (n, 1 + K), rows summing to 1.
     """
-    p: FloatArray = (1.0 - noise) * belief.p_joint() + noise / 3.0
+    pj = belief.p_joint()
+    p: FloatArray = (1.0 - noise) * pj + noise / pj.shape[1]
     return p
 
 
 def expected_change_of_entropy(belief: SceneBelief, model: MeasurementModel) -> FloatArray:
     """Eq. 8 for every object, by the compiled kernel (see :func:`eig_reference`).
 
+    With the free type (K = 3) the kernel does not apply and the NumPy
+    enumeration of :func:`action_information` gives the same quantity.
+
     Returns:
         shape (n,), the expected decrease of each object's entropy [nats].
     """
+    if belief.joint_counts.shape[1] != 2:
+        n = len(belief)
+        return _outcome_gain(belief, np.arange(n), np.ones(n), np.ones(n), model)
     c = belief.config
     return eig_kernel(
         belief.object_counts,
@@ -158,6 +165,17 @@ def action_information(
     if actions.is_plain():
         per_object: FloatArray = expected_change_of_entropy(belief, model)[actions.object]
         return per_object
+    return _outcome_gain(belief, actions.object, actions.p_move, actions.static_weight, model)
+
+
+def _outcome_gain(
+    belief: SceneBelief,
+    objects: NDArray[np.intp],
+    p_move: FloatArray,
+    static_weight: FloatArray,
+    model: MeasurementModel,
+) -> FloatArray:
+    """H(b_i) − E_o[H(b_i | o)] for m (object, p_move, static_weight) triples, in NumPy."""
     c = belief.config
     n = len(belief)
     delta = np.asarray(c.delta, dtype=float)
@@ -182,9 +200,9 @@ def action_information(
         o_all[:, 0] / o_all.sum(axis=1), j_all / j_all.sum(axis=1, keepdims=True), sd_all,
         measure=c.measure, sigma_nil=c.sigma_nil, delta=delta,
     ).reshape(1 + k_types, n)  # fmt: skip
-    i = actions.object
+    i = objects
     # After a no-motion, per action: the static count grows by the action's weight.
-    w = actions.static_weight
+    w = static_weight
     o_nm = oc[i] + np.stack([w, np.zeros_like(w)], axis=1)
     h_nm = hybrid_entropy(
         o_nm[:, 0] / o_nm.sum(axis=1), jc[i] / jc[i].sum(axis=1, keepdims=True), sd0[i],
@@ -192,7 +210,7 @@ def action_information(
     )  # fmt: skip
     p_m = oc[i, 1] / oc[i].sum(axis=1)
     p_k = jc[i] / jc[i].sum(axis=1, keepdims=True)
-    p_moved_k = (p_m * actions.p_move)[:, None] * p_k  # (m, K)
+    p_moved_k = (p_m * p_move)[:, None] * p_k  # (m, K)
     p_nm = 1.0 - p_moved_k.sum(axis=1)
     # The noise model: an outcome is replaced by a uniform draw over the K + 1 readings.
     eps = float(model.noise)
