@@ -357,12 +357,16 @@ def candidate_contacts(
     reachable handle is included when ``n`` is at least the number of handle
     geoms. The list holds the handle contacts first.
 
-    Every contact returned is on the object's body, seen unoccluded from
-    outside, and has room for the ball: its pre-contact point (``standoff``
-    off the surface) is free and the straight approach along the normal
-    (``approach`` long) is clear. With ``routes``, the ball's whole route there
-    from where it is is planned as well (with its mover, which may be costly)
-    and stored; otherwise :func:`act` plans it and raises if it is blocked.
+    Every contact returned is on the object's body and seen unoccluded from
+    some direction, the ball fits at its pre-contact point (``standoff`` off
+    the surface) and at the start of its approach (``approach`` out along the
+    normal), and the ball's straight route there from where it is (up to the
+    travel altitude, over, down, in; :meth:`FlyingBall.route`) is clear for a
+    bundle of rays along each leg (its axis and a ring at the ball's radius),
+    all without planning. With ``routes``, the route is also planned with the
+    ball's mover (which may be costly) and stored; otherwise :func:`act` plans
+    it, and raises in the rare case that a contact passing the ray check has
+    no route.
 
     Args:
         world: the world, at its current state.
@@ -400,6 +404,14 @@ def candidate_contacts(
     for i in order:
         queues.setdefault(int(aimed[i]), []).append(int(i))
     keys = sorted(queues, key=lambda g: (not is_handle(world, g), g))
+    # The route's first leg, the lift to the travel altitude, is every contact's.
+    here = ball.position
+    up = np.array([here[0], here[1], max(ball.altitude, float(here[2]))])
+    if not _leg_clear(world, here, up):
+        raise SceneError(
+            f"object {name!r}: the ball cannot rise from {np.round(here, 3).tolist()} "
+            "to its travel altitude"
+        )
     chosen: list[Contact] = []
     seen: set[int] = set()
     while len(chosen) < n and any(queues[g] for g in keys):
@@ -414,7 +426,7 @@ def candidate_contacts(
                 g_hit = int(geoms[i])
                 contact = _reachable(
                     world, ball, config, point=points[i], normal=normals[i], com=com,
-                    geom=g_hit, handle=handle[g_hit], routes=routes,
+                    geom=g_hit, handle=handle[g_hit], routes=routes, up=up,
                 )  # fmt: skip
                 if contact is not None:
                     chosen.append(contact)
@@ -429,41 +441,58 @@ def candidate_contacts(
 
 #: Clearance the ball keeps at the ends of its approach [m] (the straight mover's margin).
 _APPROACH_MARGIN = 0.005
-#: Rays of the approach check: the axis and a ring at the ball's radius.
+#: Rays of the route check: the axis and a ring at the ball's radius.
 _RING = np.array(
     [[0.0, 0.0]]
     + [[np.cos(a), np.sin(a)] for a in np.linspace(0.0, 2.0 * np.pi, 6, endpoint=False)]
 )
 
 
-def _approach_clear(world: World, goal: FloatArray, entry: FloatArray, normal: FloatArray) -> bool:
-    """Whether the ball fits at ``entry`` and ``goal`` and nothing lies between them.
+def _leg_clear(world: World, start: FloatArray, end: FloatArray) -> bool:
+    """Whether rays from ``start`` to ``end`` and to a ring at the ball's radius about it are free.
 
-    The swept ball is checked by its two end spheres and by rays (one
-    ``mj_multiRay``) from the entry's centre to the goal's centre and to a ring
-    at the ball's radius about it, across the approach.
+    One ``mj_multiRay``: a cheap stand-in for sweeping the ball along the leg.
     """
     m, d = world.model, world.data
-    if sphere_clearance(world, goal, cap=0.05) < _APPROACH_MARGIN:
-        return False
-    length = float(np.linalg.norm(entry - goal))
-    if sphere_clearance(world, entry, cap=length) < _APPROACH_MARGIN:
-        return False
-    a = np.cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 1.0, 0.0])
-    a /= np.linalg.norm(a)
-    b = np.cross(normal, a)
-    targets = goal + world.ball_radius * (_RING[:, :1] * a + _RING[:, 1:] * b)
-    vec = targets - entry
+    axis = end - start
+    length = float(np.linalg.norm(axis))
+    if length < 1e-9:
+        return True
+    u = axis / length
+    # Two unit vectors across u, written out (np.cross is slow for 3-vectors).
+    # u x (1, 0, 0), or u x (0, 1, 0) when u is near the x axis.
+    a = np.array([0.0, u[2], -u[1]]) if abs(u[0]) < 0.9 else np.array([-u[2], 0.0, u[0]])
+    a /= np.sqrt(a @ a)
+    b = np.array([u[1] * a[2] - u[2] * a[1], u[2] * a[0] - u[0] * a[2], u[0] * a[1] - u[1] * a[0]])
+    targets = end + world.ball_radius * (_RING[:, :1] * a + _RING[:, 1:] * b)
+    vec = targets - start
     reach = np.linalg.norm(vec, axis=1)
     vec /= reach[:, None]
     n = len(targets)
     geom = np.zeros(n, dtype=np.int32)
     dist = np.zeros(n)
     mujoco.mj_multiRay(
-        m, d, entry, vec.ravel(), None, 1, world.effector_body, geom, dist, None, n,
+        m, d, start, vec.ravel(), None, 1, world.effector_body, geom, dist, None, n,
         float(reach.max()),
     )  # fmt: skip
     return not bool(np.any((geom >= 0) & (dist >= 0) & (dist < reach)))
+
+
+def _route_clear(world: World, up: FloatArray, goal: FloatArray, entry: FloatArray) -> bool:
+    """Whether the ball's straight route to ``goal`` looks free, without planning.
+
+    The route is :meth:`FlyingBall.route`'s after its first leg (from ``up``,
+    the ball lifted to its travel altitude, over, down to ``entry``, in to
+    ``goal``); the ball must fit at ``entry`` and ``goal`` (sphere distances)
+    and every leg must pass :func:`_leg_clear`.
+    """
+    if sphere_clearance(world, goal, cap=0.05) < _APPROACH_MARGIN:
+        return False
+    if sphere_clearance(world, entry, cap=0.05) < _APPROACH_MARGIN:
+        return False
+    over = np.array([entry[0], entry[1], max(float(up[2]), float(entry[2]))])
+    legs = ((entry, goal), (over, entry), (up, over))
+    return all(_leg_clear(world, a, b) for a, b in legs)
 
 
 def _reachable(
@@ -477,11 +506,12 @@ def _reachable(
     geom: int,
     handle: bool,
     routes: bool,
+    up: FloatArray,
 ) -> Contact | None:
     """The contact at ``point`` if the ball fits there and can approach along the normal."""
     goal = _precontact(world, point, normal, config)
     entry = goal + config.approach * normal
-    if not _approach_clear(world, goal, entry, normal):
+    if not _route_clear(world, up, goal, entry):
         return None
     route = None
     if routes:
