@@ -99,8 +99,10 @@ def test_heavy_noise_and_huge_values_never_crash():
     rng = np.random.default_rng(7)
     for scale in (0.5, 1e6):
         p = rng.normal(scale=scale, size=(30, 3))
-        f = fit(p, Rotation.random(30, random_state=1).as_quat(), rng=rng)
-        assert f.joint_type in ("rigid", "prismatic", "revolute")
+        with warnings.catch_warnings():  # poses beyond the trajectory's bound are dropped
+            warnings.simplefilter("ignore", TrajectoryWarning)
+            f = fit(p, Rotation.random(30, random_state=1).as_quat(), rng=rng)
+        assert f.joint_type in ("rigid", "prismatic", "revolute", "free")
 
 
 def test_nan_rows_are_dropped_with_a_warning_and_q_keeps_alignment():

@@ -22,7 +22,7 @@ def test_fit_joint_json_on_each_layout(tmp_path, capsys, cols):
     assert main(["fit-joint", str(f), "--json", "--sigma-pos", "0.003"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["type"] == "revolute" and out["n"] == 60
-    assert set(out["probabilities"]) == {"rigid", "prismatic", "revolute"}
+    assert set(out["probabilities"]) == {"rigid", "prismatic", "revolute", "free"}
     assert abs(np.dot(out["axis"], tr.axis)) > np.cos(np.radians(5.0))
     assert out["radius"] == pytest.approx(tr.radius, abs=0.03)
     assert len(out["center"]) == 3 and len(out["limits"]) == 2

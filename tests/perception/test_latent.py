@@ -28,7 +28,7 @@ def test_laplace_charges_moving_models_by_their_traversed_range():
             tr.p_world,
             sigma_pos=0.005,
             rng=np.random.default_rng(0),
-            config=FitConfig(complexity=s),
+            config=FitConfig(complexity=s, selection="white"),
         )  # fmt: skip
         for s in ("bic", "laplace")
     }
@@ -52,7 +52,8 @@ def test_short_noisy_drawers_with_orientations_are_not_rigid():
                                   outlier_ratio=0.1, opening_m=(0.05, 0.06))  # fmt: skip
         for scheme in hits:
             f = fit(tr.p_world, tr.quat_world, sigma_pos=0.01, sigma_ori=0.02,
-                    rng=np.random.default_rng(1), config=FitConfig(complexity=scheme))  # fmt: skip
+                    rng=np.random.default_rng(1),
+                    config=FitConfig(complexity=scheme, selection="white"))  # fmt: skip
             hits[scheme] += f.joint_type == "prismatic"
     assert hits["laplace"] >= 11
     assert hits["bic"] <= 6  # the fault this scheme removes

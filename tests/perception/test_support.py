@@ -54,7 +54,7 @@ def test_complexity_schemes_change_only_the_penalty(with_ori):
             quat,
             sigma_pos=0.003,
             rng=np.random.default_rng(0),
-            config=FitConfig(complexity=s),
+            config=FitConfig(complexity=s, selection="white"),
         )  # fmt: skip
         for s in ("sturm", "free", "bic")
     }

@@ -16,21 +16,24 @@ def register(subparsers: Any) -> None:
     """Add the ``fit-joint`` command to the CLI's sub-parsers."""
     p = subparsers.add_parser(
         "fit-joint",
-        help="fit rigid / prismatic / revolute models to a pose trajectory file",
+        help="fit rigid / prismatic / revolute / free models to a pose trajectory file",
         description=(
             "Read one pose a line (3: x y z, 4: t x y z, 7: x y z qx qy qz qw, "
             "8: t x y z qx qy qz qw; '#' lines are comments) and report the joint "
-            "type chosen by BIC, its axis and the observed range."
+            "type (rigid, prismatic, revolute or free), its axis and the observed range. "
+            "The noise is estimated from the track unless --sigma-pos/--sigma-ori fix it."
         ),
     )
     p.add_argument("file", metavar="FILE", help="trajectory file, e.g. written by `dofscout push`")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument(
-        "--sigma-pos", type=float, default=0.005, help="position noise per axis [m] (0.005)"
-    )
+        "--sigma-pos", type=_sigma, default="auto",
+        help="position noise per axis [m], or 'auto' to estimate it from the track (auto)",
+    )  # fmt: skip
     p.add_argument(
-        "--sigma-ori", type=float, default=0.05, help="orientation noise per axis [rad] (0.05)"
-    )
+        "--sigma-ori", type=_sigma, default="auto",
+        help="orientation noise per axis [rad], or 'auto' (auto)",
+    )  # fmt: skip
     p.add_argument(
         "--ignore-orientation", action="store_true", help="fit positions only, even if present"
     )
@@ -52,6 +55,16 @@ def register(subparsers: Any) -> None:
     p.set_defaults(func=handler)
 
 
+def _sigma(text: str) -> float | str:
+    """``auto`` or a number (validated by the library, which names the field)."""
+    if text == "auto":
+        return text
+    try:
+        return float(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"{text!r}: must be a number [m or rad] or auto") from exc
+
+
 def handler(args: argparse.Namespace) -> int:
     """Run the command; returns the exit code."""
     import numpy as np  # noqa: PLC0415 - heavy imports stay out of `dofscout --help`
@@ -67,7 +80,7 @@ def handler(args: argparse.Namespace) -> int:
 
     for option, value, unit in (("--sigma-pos", args.sigma_pos, "m"),
                                 ("--sigma-ori", args.sigma_ori, "rad")):  # fmt: skip
-        if not _SIGMA_MIN <= value <= _SIGMA_MAX:
+        if value != "auto" and not _SIGMA_MIN <= value <= _SIGMA_MAX:
             raise ConfigError(
                 f"{option}: must lie in [{_SIGMA_MIN:g}, {_SIGMA_MAX:g}] {unit}, got {value}"
             )
@@ -81,6 +94,7 @@ def handler(args: argparse.Namespace) -> int:
         sigma_pos=args.sigma_pos,
         sigma_ori=args.sigma_ori,
         rng=np.random.default_rng(args.seed),
+        t=traj.t,
     )
     out: dict[str, Any] = {
         "type": result.joint_type,

@@ -2,8 +2,11 @@
 
 :func:`fit` fits a rigid, a prismatic and a revolute model to the poses —
 sample consensus over minimal sets, then EM over an inlier/outlier mixture
-whose M-step refits each model weighted by inlier probability — and compares
-them by BIC (see :mod:`dofscout.perception.likelihood`).
+whose M-step refits each model weighted by inlier probability — and chooses
+among them and a free body by a likelihood that allows for correlated noise
+and smooth systematic error, the noise levels estimated from the data (see
+:mod:`dofscout.perception.selection`; the white-noise BIC of
+:mod:`dofscout.perception.likelihood` is ``FitConfig(selection="white")``).
 
 Conventions of the joint coordinate q, shared by every model and by
 :meth:`ArticulationFit.project`, so that q from several pushes of one object
@@ -27,17 +30,32 @@ from dofscout.errors import ConfigError, TrajectoryError
 from dofscout.observation import JOINT_TYPES
 from dofscout.perception.config import FitConfig, default_config
 from dofscout.perception.fitting import ModelFit, fit_model
-from dofscout.perception.likelihood import bic_probabilities
-from dofscout.perception.models import PrismaticModel, RevoluteModel, RigidModel
+from dofscout.perception.likelihood import FREE_COMPLEXITY, bic_probabilities
+from dofscout.perception.models import FreeModel, PrismaticModel, RevoluteModel, RigidModel
+from dofscout.perception.rotations import quat_conjugate, quat_multiply, rotvec_from_quat
+from dofscout.perception.selection import (
+    RHO_GRID,
+    NoiseFit,
+    correlated_loglik,
+    estimate_noise,
+    legendre,
+    radius_log_prior,
+    smooth_path_outliers,
+    unit_interval,
+    white_loglik,
+)
 from dofscout.perception.trajectory import clean_poses
 
 __all__ = ["MODEL_TYPES", "ArticulationFit", "FitConfig", "default_config", "fit"]
 
 FloatArray = NDArray[np.float64]
-Model = RigidModel | PrismaticModel | RevoluteModel
+BoolArray = NDArray[np.bool_]
+Model = RigidModel | PrismaticModel | RevoluteModel | FreeModel
 
-#: The models compared, in the order of ties (simplest first).
-MODEL_TYPES: tuple[str, str, str] = ("rigid", "prismatic", "revolute")
+#: The types compared, in the order of ties (simplest first).
+MODEL_TYPES: tuple[str, ...] = ("rigid", "prismatic", "revolute", "free")
+#: The types fitted as a geometric model by sample consensus and EM.
+JOINT_MODEL_TYPES: tuple[str, ...] = ("rigid", "prismatic", "revolute")
 
 
 @dataclass(frozen=True)
@@ -45,14 +63,18 @@ class ArticulationFit:
     """The result of :func:`fit`.
 
     Attributes:
-        joint_type: the model with the lowest BIC: "rigid", "prismatic" or
-            "revolute".
-        probabilities: model → probability, ∝ exp(−BIC/2), summing to 1.
-        bic: model → BIC (``inf`` where a model could not be fitted).
-        log_likelihood: model → penalised log-likelihood.
-        model: the chosen model's parameters.
+        joint_type: the most probable type: "rigid", "prismatic", "revolute"
+            or "free".
+        probabilities: type → probability, ∝ exp(−score/2), summing to 1.
+        bic: type → score, −2·log of the unnormalised posterior (BIC under
+            the "white" selection); ``inf`` where a model could not be fitted.
+        log_likelihood: type → log-likelihood (under the "correlated"
+            selection: rigid's white, the others' correlated-noise one).
+        model: the chosen model's parameters (a :class:`FreeModel` has no
+            axis and no joint coordinate).
         q: shape (n,), the chosen model's joint coordinate of every input
-            pose (NaN for dropped rows) [m or rad].
+            pose (NaN for dropped rows, and everywhere for a free body)
+            [m or rad].
         q_range: (lowest, highest) q over the chosen model's inlier poses.
         residual_rms: inlier-weighted RMS position error of the chosen
             model [m].
@@ -122,71 +144,80 @@ class ArticulationFit:
         kind = self.joint_type if joint_type is None else joint_type
         if kind not in self.models:
             raise TrajectoryError(f"joint_type: {kind!r}; allowed are {', '.join(MODEL_TYPES)}")
+        if kind == "free":
+            raise TrajectoryError("joint_type: a free body has no joint coordinate to project on")
         mf = self.models[kind]
         if mf.model is None:
             raise TrajectoryError(f"joint_type: no {kind} model could be fitted to these poses")
         return mf.project(p_world, quat_world)
 
 
-def fit(
+def fit(  # noqa: PLR0914 - the estimator's one pipeline, read top to bottom
     p_world: object,
     quat_world: object | None = None,
     *,
-    sigma_pos: float = 0.005,
-    sigma_ori: float = 0.05,
+    sigma_pos: float | str = "auto",
+    sigma_ori: float | str = "auto",
     rng: np.random.Generator,
     config: FitConfig | None = None,
     reference: int = 0,
     axis_hint: object | None = None,
+    t: object | None = None,
 ) -> ArticulationFit:
-    """Fit rigid, prismatic and revolute models and select by BIC.
+    """Fit rigid, prismatic, revolute and free models and choose the type.
 
     Args:
         p_world: shape (n, 3), observed positions [m].
         quat_world: shape (n, 4), observed orientations, scalar last, or
             ``None`` to fit positions only.
-        sigma_pos: position noise per axis [m].
-        sigma_ori: orientation noise per axis [rad].
+        sigma_pos: position noise per axis [m], or "auto" to estimate it
+            (per model, from the data).
+        sigma_ori: orientation noise per axis [rad], or "auto".
         rng: drives the sample consensus.
         config: estimator settings; default :func:`default_config`.
         reference: index of the input pose where q = 0; if that row is
             dropped, the first usable pose after it (or before, if none).
         axis_hint: shape (3,); orients the fitted direction/axis towards it.
+        t: shape (n,), sample times [s], increasing; default evenly spaced.
+            The correlated-noise likelihood spaces its correlation by them.
 
     Returns:
-        The fit; probabilities are normalised over the three models from
-        their BIC with equal priors.
+        The fit; probabilities over :data:`MODEL_TYPES` (see
+        :mod:`dofscout.perception.selection` for how they are computed).
 
     Raises:
-        TrajectoryError: malformed poses.
+        TrajectoryError: malformed poses or times.
         ConfigError: a non-positive noise or bad settings.
     """
     cfg = default_config() if config is None else config
-    for name, value in (("sigma_pos", sigma_pos), ("sigma_ori", sigma_ori)):
-        if not (isinstance(value, int | float) and np.isfinite(value) and value > 0):
-            raise ConfigError(f"{name}: {value!r}; must be a finite number > 0")
+    fixed_pos = _sigma("sigma_pos", sigma_pos)
+    fixed_ori = _sigma("sigma_ori", sigma_ori)
     p, quat, valid = clean_poses(p_world, quat_world)
+    times = _times(t, valid)
     hint = _hint(axis_hint)
     rows = np.flatnonzero(valid)
     if not isinstance(reference, int | np.integer) or not 0 <= reference < valid.size:
         raise TrajectoryError(f"reference: {reference!r}; must be an index below {valid.size}")
     after = np.flatnonzero(rows >= reference)
     ref = int(after[0]) if after.size else rows.size - 1
+    sp = fixed_pos if fixed_pos is not None else estimate_noise(p, times)
+    so = fixed_ori if fixed_ori is not None else _orientation_noise(quat, times)
     fits: dict[str, ModelFit] = {}
     with np.errstate(all="ignore"):
-        for kind in MODEL_TYPES:
+        for kind in JOINT_MODEL_TYPES:
             fits[kind] = fit_model(
-                kind,
-                p,
-                quat,
-                rng=rng,
-                sigma_pos=float(sigma_pos),
-                sigma_ori=float(sigma_ori),
-                reference=ref,
-                axis_hint=hint,
-                config=cfg,
+                kind, p, quat, rng=rng, sigma_pos=sp, sigma_ori=so, reference=ref,
+                axis_hint=hint, config=cfg,
+            )  # fmt: skip
+        if cfg.selection == "white":
+            bics = np.array([fits[k].bic for k in JOINT_MODEL_TYPES] + [np.inf])
+            lls = {k: fits[k].log_likelihood for k in JOINT_MODEL_TYPES} | {"free": -np.inf}
+        else:
+            bics, lls, fits["free"] = _correlated_scores(
+                fits, p, quat, times, fixed_pos=fixed_pos, fixed_ori=fixed_ori, config=cfg
             )
-    bics = np.array([fits[k].bic for k in MODEL_TYPES])
+    if "free" not in fits:
+        fits["free"] = _unfitted_free(p.shape[0])
     probs = bic_probabilities(bics)
     best = MODEL_TYPES[int(np.argmin(bics))]
     chosen = fits[best]
@@ -197,8 +228,8 @@ def fit(
     return ArticulationFit(
         joint_type=best,
         probabilities={k: float(v) for k, v in zip(MODEL_TYPES, probs, strict=True)},
-        bic={k: fits[k].bic for k in MODEL_TYPES},
-        log_likelihood={k: fits[k].log_likelihood for k in MODEL_TYPES},
+        bic={k: float(b) for k, b in zip(MODEL_TYPES, bics, strict=True)},
+        log_likelihood={k: float(lls[k]) for k in MODEL_TYPES},
         model=chosen.model,
         q=q_full,
         q_range=chosen.q_range,
@@ -206,6 +237,198 @@ def fit(
         outlier_ratio=chosen.outlier_ratio,
         n=int(p.shape[0]),
         models=fits,
+    )
+
+
+def _sigma(name: str, value: object) -> float | None:
+    if isinstance(value, str) and value == "auto":
+        return None
+    if not (isinstance(value, int | float) and np.isfinite(value) and value > 0):
+        raise ConfigError(f"{name}: {value!r}; must be a finite number > 0 or 'auto'")
+    return float(value)
+
+
+def _times(t: object | None, valid: BoolArray) -> FloatArray:
+    if t is None:
+        return np.flatnonzero(valid).astype(np.float64)
+    try:
+        arr = np.asarray(t, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError) as exc:
+        raise TrajectoryError(f"t: not numeric ({exc})") from exc
+    if arr.size != valid.size:
+        raise TrajectoryError(f"t: {arr.size} times for {valid.size} poses; must match")
+    out = arr[valid]
+    if not np.all(np.isfinite(out)) or np.any(np.diff(out) < 0.0):
+        raise TrajectoryError("t: times must be finite and non-decreasing")
+    return out
+
+
+def _orientation_noise(quat: FloatArray | None, times: FloatArray) -> float:
+    if quat is None:
+        return 0.05
+    rel = rotvec_from_quat(quat_multiply(quat, quat_conjugate(quat[0])))
+    return max(estimate_noise(rel, times), 1e-3)
+
+
+def _unfitted_free(n: int) -> ModelFit:
+    return ModelFit(
+        "free", None, -np.inf, np.inf, 1.0, np.full(n, np.nan), (np.nan, np.nan), np.nan,
+        np.zeros(n, dtype=bool),
+    )  # fmt: skip
+
+
+def _logsumexp(x: FloatArray) -> float:
+    m = float(np.max(x))
+    if not np.isfinite(m):
+        return m
+    return m + float(np.log(np.sum(np.exp(x - m))))
+
+
+@dataclass(frozen=True)
+class _Channels:
+    """One model's residual channels for the correlated stage."""
+
+    pos: FloatArray
+    ori: FloatArray | None
+    drift: FloatArray | None
+    fixed: FloatArray | None
+    width: float
+    k: int
+    prior: float
+
+
+def _channel_loglik(
+    ch: _Channels,
+    tk: FloatArray,
+    config: FitConfig,
+    noise: tuple[float | None, float | None],
+    rho: FloatArray,
+) -> tuple[float, NoiseFit, NoiseFit | None]:
+    """Correlated-noise log-likelihood of a model's channels, its latent range and prior."""
+    pos = correlated_loglik(
+        ch.pos, tk, drift=ch.drift, tau=config.drift_scale_pos, fixed=ch.fixed,
+        sigma=noise[0], rho_grid=rho,
+    )  # fmt: skip
+    ll = pos.loglik - tk.size * np.log(ch.width) + ch.prior
+    ori = None
+    if ch.ori is not None:
+        ori = correlated_loglik(
+            ch.ori, tk, drift=ch.drift, tau=config.drift_scale_ori, fixed=ch.fixed,
+            sigma=noise[1], rho_grid=rho, sigma_range=(1e-5, 1.0),
+        )  # fmt: skip
+        ll += ori.loglik
+    return ll, pos, ori
+
+
+def _correlated_scores(  # noqa: PLR0914, PLR0915 - two stages over the models, kept together
+    fits: dict[str, ModelFit],
+    p: FloatArray,
+    quat: FloatArray | None,
+    times: FloatArray,
+    *,
+    fixed_pos: float | None,
+    fixed_ori: float | None,
+    config: FitConfig,
+) -> tuple[FloatArray, dict[str, float], ModelFit]:
+    """The two-stage scores of :mod:`~dofscout.perception.selection` as −2·log score."""
+    n_all = p.shape[0]
+    moving = [k for k in ("prismatic", "revolute") if fits[k].model is not None]
+    # every model is scored on the same poses: all but those that neither the
+    # best one-DOF model nor a smooth path explains, so that a model pays for
+    # the poses it calls outliers unless they are gross
+    keep = ~smooth_path_outliers(p, times)
+    if moving:
+        keep |= fits[min(moving, key=lambda k: fits[k].outlier_ratio)].inlier
+    if np.count_nonzero(keep) < 3:
+        keep = np.ones(n_all, dtype=bool)
+    pk, qk, tk = p[keep], None if quat is None else quat[keep], times[keep]
+    n = pk.shape[0]
+    log_n = float(np.log(max(n, 2)))
+    with_ori = qk is not None
+    rho = RHO_GRID[config.max_correlation + 1e-12 >= RHO_GRID]
+    s_time = unit_interval(tk)
+
+    def white(r: FloatArray | None, fixed: float | None) -> tuple[float, float]:
+        return (0.0, 1.0) if r is None else white_loglik(r, fixed)
+
+    rigid = fits["rigid"].model
+    assert rigid is not None  # noqa: S101 - rigid always fits one pose or more
+    r_pos, r_ori, _ = rigid.residuals(pk, qk)  # type: ignore[union-attr]
+    ll_rigid = white(r_pos, fixed_pos)[0] + white(r_ori, fixed_ori)[0]
+    stage1 = {"rigid": ll_rigid - 0.5 * FREE_COMPLEXITY[with_ori]["rigid"] * log_n}
+    channels: dict[str, _Channels] = {}
+    for kind in moving:
+        model = fits[kind].model
+        c_pos, c_ori, q = model.residuals(pk, qk)  # type: ignore[union-attr]
+        ll_p, s_p = white(c_pos, fixed_pos)
+        ll_o, s_o = white(c_ori, fixed_ori)
+        # the traversed range in the units of the dimension the latent q
+        # absorbed: along the track [m] (an angle times the radius), or the
+        # twist [rad] for a part turning about its own centre
+        if c_pos.shape[1] == 3:
+            width = float(np.ptp(q)) + 2.0 * s_o
+        else:
+            radius = model.radius if isinstance(model, RevoluteModel) else 1.0
+            width = float(np.ptp(q)) * radius + 2.0 * s_p
+        k = FREE_COMPLEXITY[with_ori][kind]
+        stage1[kind] = ll_p + ll_o - n * np.log(width) - 0.5 * (k + 2) * log_n
+        drift = np.column_stack([legendre(unit_interval(q), 3), legendre(s_time, 1)])
+        prior = 0.0
+        if isinstance(model, RevoluteModel) and config.radius_prior:
+            prior = radius_log_prior(model.radius)
+        channels[kind] = _Channels(c_pos, c_ori, drift, None, width, k, prior)
+    degree = config.free_degree
+    free_fit = _unfitted_free(n_all)
+    if "prismatic" in channels and degree > 0 and n > 3 * degree + 6:
+        line = channels["prismatic"]
+        k = line.k + (2 + (3 if with_ori else 0)) * degree
+        path = legendre(s_time, degree)
+        channels["free"] = _Channels(line.pos, line.ori, line.drift, path, line.width, k, 0.0)
+        free_fit = _free_fit(p, times, keep, degree, fits["prismatic"])
+    lls = {"rigid": ll_rigid} | {k: -np.inf for k in ("prismatic", "revolute", "free")}
+    scores = {"rigid": stage1["rigid"]}
+    if moving:
+        # the sensor's noise (σ and ρ per channel group) is one for all the
+        # models: estimated by the one-DOF model that explains the data best,
+        # so that no other model can read its misfit as noise of its own
+        pool = moving
+        own = {k: _channel_loglik(channels[k], tk, config, (fixed_pos, fixed_ori), rho)
+               for k in pool}  # fmt: skip
+        best = max(pool, key=lambda k: own[k][0] - 0.5 * channels[k].k * log_n)
+        _, npos, nori = own[best]
+        noise = (npos.sigma, None if nori is None else nori.sigma)
+        shared = np.array([npos.rho])
+        stage2: dict[str, float] = {}
+        for kind, ch in channels.items():
+            ll = _channel_loglik(ch, tk, config, noise, shared)[0]
+            lls[kind] = ll
+            stage2[kind] = ll - 0.5 * ch.k * log_n
+        moved = _logsumexp(np.array([stage1[k] for k in moving]))
+        s2 = np.array(list(stage2.values()))
+        post = s2 - _logsumexp(s2)
+        scores |= {k: moved + float(v) for k, v in zip(stage2, post, strict=True)}
+    out = np.array([-2.0 * scores.get(k, -np.inf) for k in MODEL_TYPES])
+    return out, lls, free_fit
+
+
+def _free_fit(
+    p: FloatArray, times: FloatArray, keep: BoolArray, degree: int, line: ModelFit
+) -> ModelFit:
+    """The free model's result: its mean position, RMS about its smooth path, no q."""
+    n = p.shape[0]
+    basis = np.column_stack([np.ones(n), legendre(unit_interval(times), degree)])
+    coef, *_ = np.linalg.lstsq(basis[keep], p[keep], rcond=None)
+    res = p[keep] - basis[keep] @ coef
+    return ModelFit(
+        joint_type="free",
+        model=FreeModel(np.mean(p[keep], axis=0), degree),
+        log_likelihood=-np.inf,
+        bic=np.inf,
+        outlier_ratio=line.outlier_ratio,
+        q=np.full(n, np.nan),
+        q_range=(np.nan, np.nan),
+        residual_rms=float(np.sqrt(np.mean(np.sum(res * res, axis=1)))),
+        inlier=keep.copy(),
     )
 
 

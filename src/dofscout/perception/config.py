@@ -7,7 +7,10 @@ import numpy as np
 from dofscout.errors import ConfigError
 from dofscout.perception.likelihood import COMPLEXITY_SCHEMES
 
-__all__ = ["FitConfig", "default_config"]
+__all__ = ["SELECTIONS", "FitConfig", "default_config"]
+
+#: Type-selection rules of :attr:`FitConfig.selection`.
+SELECTIONS: tuple[str, ...] = ("correlated", "white")
 
 
 @dataclass(frozen=True)
@@ -57,6 +60,20 @@ class FitConfig:
         clamp_to_support: score each pose against the stretch of the line or
             circle the track traversed, not the whole of it (see
             :mod:`dofscout.perception.support`).
+        selection: how the type is chosen: "correlated" (the default; AR(1)
+            noise, drift, radius prior and the free model, see
+            :mod:`dofscout.perception.selection`) or "white" (BIC of the
+            white-noise mixture likelihood under ``complexity``; no free
+            model).
+        max_correlation: the highest lag-1 noise correlation the
+            "correlated" selection considers; 0 reads the noise as white.
+        drift_scale_pos: prior standard deviation τ of each position drift
+            coefficient [m]; 0 turns the drift off.
+        drift_scale_ori: the same for orientations [rad].
+        radius_prior: charge a revolute model the log-normal prior of its
+            radius.
+        free_degree: Legendre degree in time of the free model's path; 0
+            leaves the free model out.
     """
 
     sac_iterations: int = 100
@@ -69,8 +86,14 @@ class FitConfig:
     lsq_max_nfev_positions: int = 30
     complexity: str = "laplace"
     clamp_to_support: bool = True
+    selection: str = "correlated"
+    max_correlation: float = 0.97
+    drift_scale_pos: float = 0.005
+    drift_scale_ori: float = 0.03
+    radius_prior: bool = True
+    free_degree: int = 5
 
-    def __post_init__(self) -> None:
+    def __post_init__(self) -> None:  # noqa: PLR0912 - one check a field
         for name in (
             "sac_iterations", "sac_em_iterations", "em_max_iterations", "lsq_max_nfev",
             "lsq_max_nfev_positions",
@@ -92,6 +115,26 @@ class FitConfig:
             raise ConfigError(
                 f"FitConfig.complexity: {self.complexity!r}; allowed are "
                 + ", ".join(COMPLEXITY_SCHEMES)
+            )
+        if self.selection not in SELECTIONS:
+            raise ConfigError(
+                f"FitConfig.selection: {self.selection!r}; allowed are " + ", ".join(SELECTIONS)
+            )
+        if not (0.0 <= self.max_correlation < 1.0):
+            raise ConfigError(
+                f"FitConfig.max_correlation: {self.max_correlation!r}; must be in [0, 1)"
+            )
+        for name in ("drift_scale_pos", "drift_scale_ori"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value >= 0.0):
+                raise ConfigError(f"FitConfig.{name}: {value!r}; must be finite and ≥ 0")
+        if not isinstance(self.free_degree, int) or not 0 <= self.free_degree <= 12:
+            raise ConfigError(
+                f"FitConfig.free_degree: {self.free_degree!r}; must be an integer in 0..12"
+            )
+        if not isinstance(self.radius_prior, bool):
+            raise ConfigError(
+                f"FitConfig.radius_prior: {self.radius_prior!r}; must be true or false"
             )
         if not isinstance(self.clamp_to_support, bool):
             raise ConfigError(

@@ -26,6 +26,7 @@ from dofscout.perception.likelihood import (
     responsibilities,
 )
 from dofscout.perception.models import (
+    FreeModel,
     PrismaticModel,
     RevoluteModel,
     RigidModel,
@@ -69,7 +70,7 @@ class ModelFit:
     """
 
     joint_type: str
-    model: Model | None
+    model: Model | FreeModel | None
     log_likelihood: float
     bic: float
     outlier_ratio: float

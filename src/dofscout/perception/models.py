@@ -23,21 +23,28 @@ from dofscout.perception.rotations import (
     quat_from_axis_angle,
     quat_multiply,
     quat_twist_angle,
+    rotvec_from_quat,
 )
 
 __all__ = [
+    "FreeModel",
     "PrismaticModel",
     "RevoluteModel",
     "RigidModel",
     "prismatic_errors",
     "revolute_errors",
     "revolute_errors_numpy",
+    "Channels",
     "rigid_errors",
     "wrap_angle",
 ]
 
 FloatArray = NDArray[np.float64]
 Errors = tuple[FloatArray, FloatArray | None, FloatArray]
+#: Residual channels of one model: position residual components shape (n, c)
+#: [m], orientation residual rotation vectors shape (n, 3) or ``None`` [rad],
+#: and the joint coordinate q shape (n,).
+Channels = tuple[FloatArray, FloatArray | None, FloatArray]
 
 
 def wrap_angle(x: FloatArray) -> FloatArray:
@@ -54,6 +61,24 @@ def _orientation_error(r0: FloatArray | None, quat: FloatArray | None) -> FloatA
     d = np.minimum(np.abs(r0 @ quat.T), 1.0)
     out: FloatArray = 2.0 * np.arctan2(np.sqrt((1.0 - d) * (1.0 + d)), d)
     return out
+
+
+def _perp_basis(d: FloatArray) -> FloatArray:
+    """Two unit vectors ⊥ unit ``d`` and each other, shape (2, 3)."""
+    helper = np.eye(3)[int(np.argmin(np.abs(d)))]
+    e1 = cross(d, helper)
+    e1 = e1 / np.linalg.norm(e1)
+    out: FloatArray = np.stack([e1, cross(d, e1)])
+    return out
+
+
+def _orientation_residual(
+    model_quat: FloatArray | None, quat: FloatArray | None
+) -> FloatArray | None:
+    """Rotation vectors of observed · model⁻¹, shape (n, 3) [rad]."""
+    if model_quat is None or quat is None:
+        return None
+    return rotvec_from_quat(quat_multiply(quat, quat_conjugate(model_quat)))
 
 
 def rigid_errors(
@@ -200,6 +225,11 @@ class RigidModel:
         e_p, e_o, q = rigid_errors(self.position[None], r0, p, quat)
         return e_p[0], None if e_o is None else e_o[0], q[0]
 
+    def residuals(self, p: FloatArray, quat: FloatArray | None = None) -> Channels:
+        """Residual channels (:data:`Channels`): 3 position components, world frame."""
+        rel: FloatArray = p - self.position
+        return rel, _orientation_residual(self.orientation, quat), np.zeros(p.shape[0])
+
 
 @dataclass(frozen=True)
 class PrismaticModel:
@@ -220,6 +250,13 @@ class PrismaticModel:
         r0 = None if self.orientation is None else self.orientation[None]
         e_p, e_o, q = prismatic_errors(self.origin[None], self.direction[None], r0, p, quat)
         return e_p[0], None if e_o is None else e_o[0], q[0]
+
+    def residuals(self, p: FloatArray, quat: FloatArray | None = None) -> Channels:
+        """Residual channels (:data:`Channels`): the 2 components ⊥ the line."""
+        rel = p - self.origin
+        q: FloatArray = rel @ self.direction
+        perp: FloatArray = rel @ _perp_basis(self.direction).T
+        return perp, _orientation_residual(self.orientation, quat), q
 
 
 @dataclass(frozen=True)
@@ -260,3 +297,61 @@ class RevoluteModel:
             sigma_ori=self.sigma_ori,
         )
         return e_p[0], None if e_o is None else e_o[0], q[0]
+
+    def residuals(self, p: FloatArray, quat: FloatArray | None = None) -> Channels:
+        """Residual channels (:data:`Channels`), five a pose with orientations, two without.
+
+        The latent angle absorbs one dimension of each pose: the position's
+        angle about the axis where the position resolves the angle better
+        than the orientation (radius/σp ≥ 1/σo) — then the channels are the
+        axial and radial position error and the whole orientation error —
+        else the orientation's twist about the axis — then the whole
+        position error (axial, radial, tangential) and the orientation error
+        ⊥ the axis.
+        """
+        v0 = cross(self.axis, self.reference)
+        rel = p - self.center
+        phi = np.arctan2(rel @ v0, rel @ self.reference)
+        by_twist = quat is not None and (
+            self.orientation is not None and self.radius * self.sigma_ori < self.sigma_pos
+        )
+        q = phi
+        if by_twist:
+            assert quat is not None and self.orientation is not None  # noqa: S101 - by_twist
+            rot_rel = quat_multiply(quat, quat_conjugate(self.orientation))
+            q = quat_twist_angle(rot_rel, np.broadcast_to(self.axis, (p.shape[0], 3)))
+        radial = np.cos(q)[:, None] * self.reference + np.sin(q)[:, None] * v0
+        res = rel - self.radius * radial
+        cols = [res @ self.axis, np.sum(res * radial, axis=1)]
+        if by_twist:
+            cols.append(np.sum(res * cross(self.axis, radial), axis=1))
+        comps: FloatArray = np.stack(cols, axis=1)
+        model_quat = None
+        if self.orientation is not None:
+            twist = quat_from_axis_angle(np.broadcast_to(self.axis, (q.size, 3)), q)
+            model_quat = quat_multiply(twist, self.orientation)
+        ori = _orientation_residual(model_quat, quat)
+        if by_twist and ori is not None:
+            ori = ori @ _perp_basis(self.axis).T
+        return comps, ori, q
+
+
+@dataclass(frozen=True)
+class FreeModel:
+    """A body moving along a smooth path that no one-DOF joint explains.
+
+    It has no axis and no joint coordinate: :meth:`errors` returns the
+    distance from the track's mean position and NaN for q.
+
+    Attributes:
+        position: shape (3,), mean position of the track [m].
+        degree: Legendre degree in time of the fitted path.
+    """
+
+    position: FloatArray
+    degree: int
+
+    def errors(self, p: FloatArray, quat: FloatArray | None = None) -> Errors:
+        """``(e_p, None, q)`` of poses p shape (n, 3); q is NaN, each (n,)."""
+        e_p: FloatArray = np.linalg.norm(p - self.position, axis=1)
+        return e_p, None, np.full(p.shape[0], np.nan)

@@ -20,6 +20,7 @@ __all__ = [
     "quat_normalize",
     "quat_swing_angle",
     "quat_twist_angle",
+    "rotvec_from_quat",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -154,4 +155,16 @@ def quat_mean(q: FloatArray, weights: FloatArray) -> FloatArray:
     m = (q * weights[:, None]).T @ q
     _, vecs = np.linalg.eigh(m)
     out: FloatArray = quat_normalize(vecs[:, -1])
+    return out
+
+
+def rotvec_from_quat(q: FloatArray) -> FloatArray:
+    """Rotation vectors (axis · angle, angle in [0, π]) of unit quaternions, shape (..., 3)."""
+    q = np.where(q[..., 3:4] < 0.0, -q, q)
+    v = q[..., :3]
+    s = np.linalg.norm(v, axis=-1, keepdims=True)
+    angle = 2.0 * np.arctan2(s, q[..., 3:4])
+    # angle / s → 2 as s → 0 (small-angle limit of 2·atan2(s, w) / s with w → 1)
+    scale = np.where(s > 1e-12, angle / np.maximum(s, 1e-300), 2.0)
+    out: FloatArray = v * scale
     return out

@@ -1,0 +1,258 @@
+"""Choosing the joint type when the errors are neither white nor known.
+
+Real tracks carry deviations that are not white Gaussian noise: noise
+correlated over successive frames, a smooth warp of the sensor's space that
+bows a straight track, slow drift, wobble of the part. Read under a white
+likelihood with an assumed σ, that structure is evidence of curvature, and a
+drawer comes out a door of radius 5 m. The selection here therefore treats the
+errors as what they are, in two stages:
+
+1. **Did it move** (rigid against the best one-DOF model): white Gaussian
+   residuals, each model's σ its own maximum-likelihood estimate, each
+   pose's latent q integrated out over the traversed range (a pose costs
+   log W for the coordinate it could have taken). Motion is large against
+   any error here, and a correlated-noise model must *not* be used for this
+   step: with ρ near 1 an AR(1) process is a random walk, which explains any
+   slow motion as noise more cheaply than a uniform prior over q does.
+2. **How it moved** (prismatic, revolute, free — all on the residuals of a
+   path through the same poses): each model's residual channels (the
+   position components across its track, and the rotation vector of the
+   orientation error) get the likelihood
+
+   r = B·c + e,   e ~ AR(1) with variance σ² and lag-1 correlation ρ per
+   median time step (ρ^(Δt/Δt₀) across a gap or jittered sample),
+   c ~ N(0, τ²) for the drift coefficients,
+
+   with σ and ρ per model and per channel group maximised over a grid (or σ
+   fixed where the user gives it) and the drift integrated out in closed
+   form. The drift basis B holds low-order Legendre polynomials of the
+   model's own q (a warp of space is a smooth function of where the body
+   is) and one of time (slow drift). τ, the prior scale of a drift
+   coefficient, is a few millimetres: the size of a calibration warp. A
+   curvature the drift can absorb costs ½·(c/τ)² nats, so a door must bend
+   more than a warp plausibly does to count as one, while a track that
+   bends by metres' worth of a warp cannot hide in it.
+
+   The AR(1) part buys robustness to correlated noise: with ρ estimated,
+   a smooth wander of the residuals is cheap under every model, and the
+   circle no longer gains tens of nats from fitting it. The drift part buys
+   robustness to systematic bow, which no noise model explains. A
+   revolute model also pays the prior log-density of its radius (log-normal
+   about :data:`RADIUS_PRIOR_MEDIAN`): a door of radius many times its
+   stroke is an implausible mechanism, and the prior says how implausible.
+   The free model is the prismatic track plus an unpenalised smooth path in
+   time (Legendre degree ``free_degree`` per channel): it pays ½·log n per
+   coefficient (BIC), so it wins only where the path bends or turns by far
+   more than the drift prior allows, and never for a path a one-DOF joint
+   explains.
+
+Both stages add ½·log n per geometric parameter (BIC). The type
+probabilities factor: P(rigid) from stage 1; P(type) = P(moved)·P(type | moved)
+for the others.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = [
+    "RADIUS_PRIOR_LOG_SD",
+    "RADIUS_PRIOR_MEDIAN",
+    "RHO_GRID",
+    "NoiseFit",
+    "correlated_loglik",
+    "estimate_noise",
+    "legendre",
+    "radius_log_prior",
+    "unit_interval",
+    "white_loglik",
+]
+
+FloatArray = NDArray[np.float64]
+
+#: Lag-1 correlations (per median time step) over which ρ is maximised.
+RHO_GRID: FloatArray = np.array([0.0, 0.3, 0.5, 0.7, 0.8, 0.86, 0.9, 0.93, 0.95, 0.97])
+#: Median of the log-normal prior over a revolute radius [m].
+RADIUS_PRIOR_MEDIAN = 0.4
+#: Standard deviation of log(radius) under that prior.
+RADIUS_PRIOR_LOG_SD = 1.0
+_SIGMA_STEPS = 96
+_PHI_MAX = 0.995
+
+
+@dataclass(frozen=True)
+class NoiseFit:
+    """The maximised (or fixed-σ) likelihood of some residual channels.
+
+    Attributes:
+        loglik: log-likelihood [nats], drift integrated out.
+        sigma: the noise's standard deviation per channel [m or rad].
+        rho: its lag-1 correlation per median time step.
+    """
+
+    loglik: float
+    sigma: float
+    rho: float
+
+
+def unit_interval(x: FloatArray) -> FloatArray:
+    """``x`` mapped affinely onto [−1, 1], shape (n,); zeros where it does not vary."""
+    lo, hi = float(np.min(x)), float(np.max(x))
+    if not hi - lo > 1e-12:
+        return np.zeros_like(x)
+    out: FloatArray = (2.0 * x - (lo + hi)) / (hi - lo)
+    return out
+
+
+def legendre(s: FloatArray, degree: int) -> FloatArray:
+    """Legendre polynomials P1..P_degree at s in [−1, 1], shape (n, degree)."""
+    out = np.empty((s.size, degree))
+    p_prev, p = np.ones_like(s), s
+    for k in range(1, degree + 1):
+        out[:, k - 1] = p
+        p_prev, p = p, ((2 * k + 1) * s * p - k * p_prev) / (k + 1)
+    return out
+
+
+def radius_log_prior(radius: float) -> float:
+    """Log prior of a revolute radius [m] relative to the prior's mode, ≤ 0 [nats]."""
+    if not radius > 0.0:
+        return -np.inf
+    z = np.log(radius / RADIUS_PRIOR_MEDIAN) / RADIUS_PRIOR_LOG_SD
+    return float(-0.5 * z * z)
+
+
+def white_loglik(r: FloatArray, sigma: float | None) -> tuple[float, float]:
+    """Isotropic white Gaussian log-likelihood of residuals ``r`` shape (n, c).
+
+    Returns:
+        ``(loglik, sigma)``: σ is its maximum-likelihood value when ``sigma``
+        is ``None`` (floored at 1e-6), else the given one.
+    """
+    m = r.size
+    ss = float(np.sum(r * r))
+    s = max(float(np.sqrt(ss / m)), 1e-6) if sigma is None else sigma
+    return float(-0.5 * ss / s**2 - m * np.log(s * np.sqrt(2.0 * np.pi))), s
+
+
+def _whiten(a: FloatArray, phi: FloatArray, scale: FloatArray) -> FloatArray:
+    """Innovations of AR(1) series along axis −2: a (n, m) → (R, n, m)."""
+    out = np.empty((phi.shape[0],) + a.shape)
+    out[:, 0] = a[0]
+    out[:, 1:] = (a[None, 1:] - phi[:, :, None] * a[None, :-1]) / scale[:, :, None]
+    return out
+
+
+def correlated_loglik(
+    r: FloatArray,
+    t: FloatArray,
+    *,
+    drift: FloatArray | None,
+    tau: float,
+    fixed: FloatArray | None = None,
+    sigma: float | None = None,
+    rho_grid: FloatArray = RHO_GRID,
+    sigma_range: tuple[float, float] = (1e-5, 0.3),
+) -> NoiseFit:
+    """Log-likelihood of residual channels under AR(1) noise and a Gaussian drift.
+
+    Each channel (column of ``r``) is r = B·c + F·β + e with e AR(1)
+    (variance σ², lag-1 correlation ρ^(Δt/Δt₀), Δt₀ the median step), the
+    drift c ~ N(0, τ²·I) integrated out, β (if any) profiled out at its
+    maximum likelihood, σ and ρ shared by the channels.
+
+    Args:
+        r: shape (n, c), residuals [m or rad].
+        t: shape (n,), increasing sample times [any unit].
+        drift: shape (n, k), the drift basis B, or ``None``.
+        tau: prior standard deviation of each drift coefficient [m or rad].
+        fixed: shape (n, kf), a basis F of unpenalised coefficients, or ``None``.
+        sigma: a fixed σ, or ``None`` to maximise over a log grid.
+        rho_grid: the correlations tried; ``(0.0,)`` for white noise.
+        sigma_range: the grid's bounds for σ.
+
+    Returns:
+        The best (σ, ρ) and the log-likelihood there.
+    """
+    n, c = r.shape
+    dt = np.diff(t)
+    pos = dt[dt > 0]
+    step = float(np.median(pos)) if pos.size else 1.0
+    expo = np.maximum(dt / step, 1e-3)
+    rho = np.asarray(rho_grid, dtype=np.float64)
+    phi = np.minimum(rho[:, None] ** expo[None], _PHI_MAX)  # (R, n − 1)
+    scale = np.sqrt(1.0 - phi * phi)
+    log_jac = -np.log(scale).sum(axis=1)  # (R,)
+    y = _whiten(r, phi, scale)  # (R, n, c)
+    x = _whiten(drift, phi, scale) if drift is not None and tau > 0.0 else None
+    if fixed is not None:
+        q, _ = np.linalg.qr(_whiten(fixed, phi, scale))  # (R, n, kf)
+        y = y - q @ (np.swapaxes(q, 1, 2) @ y)
+        if x is not None:
+            x = x - q @ (np.swapaxes(q, 1, 2) @ x)
+    yy = np.sum(y * y, axis=1)  # (R, c)
+    s2 = (
+        np.array([sigma**2])
+        if sigma is not None
+        else np.geomspace(sigma_range[0], sigma_range[1], _SIGMA_STEPS) ** 2
+    )
+    logdet = n * np.log(s2)[None, :]  # (R, S)
+    quad = yy[:, None, :] / s2[None, :, None]  # (R, S, c)
+    if x is not None:
+        lam, vec = np.linalg.eigh(np.swapaxes(x, 1, 2) @ x)  # (R, k), (R, k, k)
+        lam = np.maximum(lam, 0.0)
+        b = np.swapaxes(vec, 1, 2) @ (np.swapaxes(x, 1, 2) @ y)  # (R, k, c)
+        t2 = tau * tau
+        logdet = logdet + np.log1p(t2 * lam[:, None, :] / s2[None, :, None]).sum(-1)
+        shrink = (b * b)[:, None] / (s2[None, :, None, None] / t2 + lam[:, None, :, None])
+        quad = quad - shrink.sum(axis=2) / s2[None, :, None]
+    ll = -0.5 * (c * (n * np.log(2.0 * np.pi) + logdet) + quad.sum(-1)) + c * log_jac[:, None]
+    i, j = np.unravel_index(int(np.argmax(ll)), ll.shape)
+    return NoiseFit(float(ll[i, j]), float(np.sqrt(s2[j])), float(rho[i]))
+
+
+def estimate_noise(x: FloatArray, t: FloatArray, degree: int = 6) -> float:
+    """Robust noise scale of a track about a smooth path, [units of x].
+
+    A Legendre polynomial of ``degree`` in time is fitted to each column of
+    ``x`` shape (n, c) with one round of outlier rejection; the result is the
+    MAD-based standard deviation of what is left, floored at 1e-5. It sets
+    the scale of the consensus and EM stages, not the selection.
+    """
+    n = x.shape[0]
+    if n < degree + 3:
+        return 1e-3
+    basis = np.column_stack([np.ones(n), legendre(unit_interval(t), degree)])
+    keep = np.ones(n, dtype=bool)
+    mad = 0.0
+    for _ in range(2):
+        coef, *_ = np.linalg.lstsq(basis[keep], x[keep], rcond=None)
+        res = np.linalg.norm(x - basis @ coef, axis=1)
+        mad = float(np.median(res[keep]))
+        keep = res <= 4.0 * mad + 1e-12
+    # |res| of c-dimensional N(0, σ²): median ≈ σ·√(c − 2/3)
+    return max(float(mad / np.sqrt(max(x.shape[1] - 2.0 / 3.0, 0.5))), 1e-5)
+
+
+def smooth_path_outliers(x: FloatArray, t: FloatArray, degree: int = 6) -> NDArray[np.bool_]:
+    """Poses far off a smooth path through the track: gross outliers, shape (n,).
+
+    The path is :func:`estimate_noise`'s polynomial; a pose is an outlier
+    when it lies more than six robust standard deviations (and 1 cm) off it.
+    A one-DOF model may call poses outliers that are only off *its* path;
+    these are the poses no smooth motion explains.
+    """
+    n = x.shape[0]
+    if n < degree + 3:
+        return np.zeros(n, dtype=bool)
+    basis = np.column_stack([np.ones(n), legendre(unit_interval(t), degree)])
+    keep = np.ones(n, dtype=bool)
+    res = np.zeros(n)
+    for _ in range(3):
+        coef, *_ = np.linalg.lstsq(basis[keep], x[keep], rcond=None)
+        res = np.linalg.norm(x - basis @ coef, axis=1)
+        scale = float(np.median(res[keep])) / np.sqrt(max(x.shape[1] - 2.0 / 3.0, 0.5))
+        keep = res <= max(6.0 * scale, 0.01)
+    out: NDArray[np.bool_] = ~keep
+    return out

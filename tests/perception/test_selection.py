@@ -1,0 +1,121 @@
+"""Type selection under correlated noise, smooth warp and free motion."""
+
+import json
+
+import numpy as np
+import pytest
+from scipy.stats import multivariate_normal
+
+from dofscout.cli import main
+from dofscout.errors import ConfigError
+from dofscout.perception import fit
+from dofscout.perception.selection import correlated_loglik, legendre, unit_interval
+from dofscout.perception.synthetic import RealisticErrors, realistic_track, synthetic_trajectory
+
+#: The issue's recording: AR(1) noise 2.5 mm (ρ 0.9), a warp bowing straight tracks by 5 mm.
+ISSUE_ERRORS = RealisticErrors(ar_sigma=0.0025, ar_rho=0.9, ori_sigma=0.02, warp=0.005)
+
+
+def _drawer(seed):
+    rng = np.random.default_rng(seed)
+    tr = synthetic_trajectory("prismatic", rng=rng, n=80, noise_pos=0.0, opening_m=(0.45, 0.45))
+    return realistic_track(tr, ISSUE_ERRORS, rng=rng)
+
+
+def _door(seed):
+    rng = np.random.default_rng(seed)
+    tr = synthetic_trajectory("revolute", rng=rng, n=80, noise_pos=0.0, radius=(0.4, 0.4),
+                              opening_rad=(np.pi / 2, np.pi / 2))  # fmt: skip
+    return realistic_track(tr, ISSUE_ERRORS, rng=rng)
+
+
+def _fit_joint(tmp_path, capsys, t, p):
+    f = tmp_path / "track.txt"
+    np.savetxt(f, np.c_[t, p], fmt="%.7f")
+    assert main(["fit-joint", str(f), "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_fit_joint_defaults_call_a_bowed_drawer_under_ar_noise_prismatic(tmp_path, capsys, seed):
+    t, p, _ = _drawer(seed)
+    out = _fit_joint(tmp_path, capsys, t, p)
+    assert out["type"] == "prismatic"
+    assert out["probabilities"]["prismatic"] > 0.8
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_fit_joint_defaults_call_a_door_under_the_same_errors_revolute(tmp_path, capsys, seed):
+    t, p, _ = _door(seed)
+    out = _fit_joint(tmp_path, capsys, t, p)
+    assert out["type"] == "revolute"
+    assert out["radius"] == pytest.approx(0.4, abs=0.05)
+
+
+def test_the_white_bic_at_the_old_default_sigma_reads_the_bowed_drawer_as_a_door():
+    # the fault the correlated selection removes (issue: drawers called doors of radius 4–6 m)
+    from dofscout.perception import FitConfig  # noqa: PLC0415
+
+    wrong = 0
+    for seed in range(4):
+        t, p, _ = _drawer(seed)
+        f = fit(p, t=t, sigma_pos=0.002, rng=np.random.default_rng(0),
+                config=FitConfig(selection="white"))  # fmt: skip
+        wrong += f.joint_type == "revolute"
+    assert wrong >= 2
+
+
+def test_free_motion_from_positions_is_mostly_free_and_realistic_joints_are_not():
+    # measured: 6 of these 10 S-shaped slides are typed free, the others a
+    # small-radius door (benchmarks/RESULTS.md); the target is all of them
+    hits = 0
+    for seed in range(10):
+        rng = np.random.default_rng(100 + seed)
+        tr = synthetic_trajectory("free", rng=rng, n=100, noise_pos=0.0)
+        t, p, _ = realistic_track(tr, RealisticErrors(ar_sigma=0.0025, ar_rho=0.9), rng=rng)
+        hits += fit(p, t=t, rng=rng).joint_type == "free"
+    assert hits >= 6
+    for seed in range(4):
+        for make in (_drawer, _door):
+            t, p, quat = make(seed)
+            for q in (None, quat):
+                f = fit(p, q, t=t, rng=np.random.default_rng(seed))
+                assert f.probabilities["free"] < 0.2
+                assert f.joint_type != "free"
+
+
+def test_a_free_fit_has_no_axis_and_no_joint_coordinate():
+    rng = np.random.default_rng(103)
+    tr = synthetic_trajectory("free", rng=rng, n=100, noise_pos=0.0)
+    t, p, _ = realistic_track(tr, RealisticErrors(ar_sigma=0.0025, ar_rho=0.9), rng=rng)
+    f = fit(p, t=t, rng=rng)
+    assert f.joint_type == "free"
+    assert f.axis is None and np.all(np.isnan(f.q))
+    assert set(f.probabilities) == {"rigid", "prismatic", "revolute", "free"}
+    assert sum(f.probabilities.values()) == pytest.approx(1.0)
+
+
+def test_correlated_loglik_is_the_gaussian_marginal():
+    # r = B c + e, e AR(1) with jittered times, c ~ N(0, τ² I): against a dense Gaussian
+    rng = np.random.default_rng(3)
+    n, sigma, rho, tau = 40, 0.003, 0.8, 0.004
+    t = np.cumsum(rng.uniform(0.5, 1.5, n))
+    step = np.median(np.diff(t))
+    lag = np.abs(t[:, None] - t[None, :]) / step
+    basis = legendre(unit_interval(t), 3)
+    cov = sigma**2 * rho**lag + tau**2 * basis @ basis.T
+    r = rng.multivariate_normal(np.zeros(n), cov, size=2).T
+    got = correlated_loglik(r, t, drift=basis, tau=tau, sigma=sigma, rho_grid=np.array([rho]))
+    want = sum(multivariate_normal(np.zeros(n), cov).logpdf(r[:, j]) for j in range(2))
+    assert got.loglik == pytest.approx(want, abs=1e-6)
+    assert got.sigma == sigma and got.rho == rho
+
+
+def test_sigma_auto_fixed_and_bad():
+    t, p, _ = _drawer(0)
+    rng = np.random.default_rng(0)
+    assert fit(p, t=t, sigma_pos=0.0025, rng=rng).joint_type == "prismatic"
+    with pytest.raises(ConfigError, match="sigma_pos"):
+        fit(p, sigma_pos="guess", rng=rng)
+    with pytest.raises(ConfigError, match="sigma_ori"):
+        fit(p, sigma_ori=-1.0, rng=rng)
