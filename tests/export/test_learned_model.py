@@ -88,3 +88,23 @@ def test_malformed_model_json_names_the_field(tmp_path, apartment_run, edit, mes
     with pytest.raises(ConfigError, match=message) as info:
         load_learned_model(tmp_path / "model.json")
     assert "\n" not in str(info.value)
+
+
+def test_a_body_believed_free_is_exported_free(tmp_path):
+    from dofscout.belief import BeliefConfig, SceneBelief  # noqa: PLC0415
+    from dofscout.export import write_twin  # noqa: PLC0415
+    from dofscout.observation import Observation  # noqa: PLC0415
+    from dofscout.worlds import load_world  # noqa: PLC0415
+
+    episode = synthetic_episode("wall-and-door")
+    belief = SceneBelief(episode.world.names, BeliefConfig(free_count=1.0))
+    for _ in range(4):
+        belief.update(Observation(object=1, moved=True, joint_evidence=np.array([0.0, 0.0, 1.0])))
+    episode.belief = belief
+    model = learned_model(episode, scene="wall-and-door")
+    door = model["objects"][1]
+    assert door["best_type"] == "free" and door["joint_type"] == "free" and door["identified"]
+    assert set(door["probabilities"]) == {"static", "revolute", "prismatic", "free"}
+    write_json_atomic(model, tmp_path / "model.json")
+    write_twin(tmp_path, "mjcf", tmp_path / "twin.xml")
+    assert load_world(tmp_path / "twin.xml").truth["door"].kind == "free"

@@ -25,7 +25,7 @@ def test_a_twin_built_from_the_true_values_predicts_every_push(apartment):
         assert row["rms_m"] < 1e-5, row
         assert row["within_share"] == 1.0, row
     assert report["median_rms_m"] < 1e-5
-    assert report["unidentified"] == []
+    assert report["unidentified"] == [] and report["one_dof_not_scored"] == []
     assert set(report["identified_one_dof"]) == {
         n for n, t in apartment.truth.items() if t.kind in ("revolute", "prismatic")
     }
@@ -59,6 +59,7 @@ def test_a_wrong_twin_is_caught(apartment):
     assert row["rms_m"] > 0.05 and row["within_share"] == 0.0
     assert [r["name"] for r in report["unidentified"]] == ["door_left"]
     assert "door_left" not in report["identified_one_dof"]
+    assert report["one_dof_not_scored"] == ["door_left"]  # left out of the median, not hidden
 
 
 def test_the_same_seed_gives_the_same_report_and_another_seed_other_pushes(apartment_run):

@@ -96,6 +96,8 @@ def _twin_check(args: argparse.Namespace) -> int:
         f"{'-' if med is None else f'{100 * med:.2f} cm'} "
         f"({', '.join(report['identified_one_dof']) or 'none'})"
     )
+    left_out = report["one_dof_not_scored"]
+    print(f"true doors and drawers left out: {', '.join(left_out) if left_out else 'none'}")
     missing = [r["name"] for r in report["unidentified"]]
     print(f"unidentified: {', '.join(missing) if missing else 'none'}")
     return 0

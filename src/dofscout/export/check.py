@@ -212,9 +212,12 @@ def twin_check_world(
     Returns:
         ``objects`` (per object: name, truth, twin joint, identified, pushes,
         ``rms_m``, ``max_error_m``, ``within_share``, ``end_within_share``),
-        ``median_rms_m`` over the identified objects that are truly revolute
-        or prismatic (``None`` if none), those objects' names, the
-        ``unidentified`` ones with their scores, and the settings.
+        ``median_rms_m`` and ``median_within_share`` over the identified
+        objects the twin has as revolute or prismatic (``None`` if none),
+        their names (``identified_one_dof``), the true doors and drawers left
+        out of that median (``one_dof_not_scored``: unidentified, or believed
+        static), every ``unidentified`` object with its scores, and the
+        settings.
     """
     from dofscout.agents.push import PushConfig, surface_points  # noqa: PLC0415
     from dofscout.export.mjcf import to_mjcf  # noqa: PLC0415
@@ -277,7 +280,9 @@ def twin_check_world(
             }
         )
     world.reset()
-    scored = [r for r in rows if r["identified"] and r["truth"] in ONE_DOF and r["pushes"]]
+    # The twin's doors and drawers, whatever they truly are: what a user of the twin trusts.
+    scored = [r for r in rows if r["identified"] and r["twin_joint"] in ONE_DOF and r["pushes"]]
+    not_scored = [r for r in rows if r["truth"] in ONE_DOF and r not in scored]
     return {
         "scene": world.name,
         "config": {
@@ -295,6 +300,7 @@ def twin_check_world(
             float(np.median([r["within_share"] for r in scored])) if scored else None
         ),
         "identified_one_dof": [r["name"] for r in scored],
+        "one_dof_not_scored": [r["name"] for r in not_scored],
         "unidentified": [r for r in rows if not r["identified"]],
         "objects": rows,
     }

@@ -33,7 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dofscout.errors import ConfigError
-from dofscout.observation import JOINT_TYPES
+from dofscout.observation import JOINT_TYPES, MOTION_TYPES
 
 __all__ = [
     "ONE_DOF",
@@ -52,7 +52,7 @@ SCHEMA = 1
 
 
 #: The order of the types in files (JSON sorts keys; the twin's files should not).
-TYPE_ORDER: tuple[str, ...] = ("static", *JOINT_TYPES, "free")
+TYPE_ORDER: tuple[str, ...] = ("static", *MOTION_TYPES)
 
 
 def _ordered(probabilities: dict[str, float]) -> dict[str, float]:
@@ -263,8 +263,8 @@ def _learned_object(
 ) -> LearnedObject:
     name = belief.names[i]
     perceived = world.object(name)
-    types = ("static", *JOINT_TYPES)
     pj = belief.p_joint()[i]
+    types = ("static", *MOTION_TYPES[: pj.size - 1])  # free only where the belief has it
     probabilities = {t: float(p) for t, p in zip(types, pj, strict=True)}
     best = types[int(np.argmax(pj))]
     sure = probabilities[best] >= identify.min_probability
