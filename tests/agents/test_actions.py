@@ -152,6 +152,15 @@ def test_pulling_at_the_handle_opens_drawer_and_door(world):
             assert world.joint_q(name) == pytest.approx(q, abs=2e-3)
 
 
+def test_pulling_a_static_object_is_blocked(world):
+    # The grip joins two bodies that cannot move: MuJoCo emits no rows for it.
+    rng = np.random.default_rng(5)
+    (c,) = candidate_contacts(world, "frame", rng, 1, ball=_ball(world))
+    it = act(world, "frame", rng, kind="pull", contact=c, ball=_ball(world))
+    assert not it.moved and it.q_true is None
+    _no_grip_left(world)
+
+
 def test_pushing_the_closed_door_is_blocked(world):
     rng = np.random.default_rng(4)
     face = _front(world, "door", rng, np.array([1.0, 0.0, 0.0]))

@@ -670,7 +670,14 @@ class _Grip:
         # the pull. Only the pull's component counts: across it a hinge or
         # slide carries any force without motion.
         rot = d.xmat[self.body].reshape(3, 3)
-        f = max(-float(d.efc_force[:nefc][rows] @ (rot @ self.direction_body)), 0.0)
+        # A grip on a body fixed to the world (a wall) joins two bodies that
+        # cannot move, and MuJoCo then emits no rows for it: no force.
+        force_rows = d.efc_force[:nefc][rows]
+        f = (
+            max(-float(force_rows @ (rot @ self.direction_body)), 0.0)
+            if force_rows.size == 3
+            else 0.0
+        )
         self.forces.append(f)
         gain = 2.0 if f <= 1e-9 else float(np.clip(self.config.force / f, 0.5, 2.0))
         self.stretch = min(self.stretch * gain, self.config.max_stretch)
