@@ -122,8 +122,10 @@ class PushConfig:
             "max_stretch", "grip_stiffness",
         )  # fmt: skip
         for name in positive:
-            if not getattr(self, name) > 0:
-                raise ConfigError(f"PushConfig.{name}: must be > 0, got {getattr(self, name)}")
+            if not 0 < getattr(self, name) < np.inf:
+                raise ConfigError(
+                    f"PushConfig.{name}: must be finite and > 0, got {getattr(self, name)}"
+                )
         for name in ("position_noise", "orientation_noise", "rest_speed", "rest_angular_speed"):
             if not getattr(self, name) >= 0:
                 raise ConfigError(f"PushConfig.{name}: must be >= 0, got {getattr(self, name)}")
@@ -174,7 +176,8 @@ def pull_direction(world: World, geom: int, normal_world: FloatArray) -> FloatAr
     Off a handle, the outward normal. On a handle, the direction it sticks out
     of its part: of the face of the body's largest non-handle geom's bounding
     box through which the handle's centre lies farthest out (in units of that
-    box's half sizes); the normal when the body has no other geom.
+    box's half sizes); the normal when the body has no other geom or the
+    handle's centre lies within that box (a lever's tip).
 
     Returns:
         Shape (3,), a unit vector in the world frame.
@@ -193,6 +196,10 @@ def pull_direction(world: World, geom: int, normal_world: FloatArray) -> FloatAr
     handle_centre = d.geom_xpos[geom] + d.geom_xmat[geom].reshape(3, 3) @ m.geom_aabb[geom, :3]
     offset = (rot.T @ (handle_centre - centre)) / np.maximum(m.geom_aabb[main, 3:], 1e-9)
     axis = int(np.argmax(np.abs(offset)))
+    if abs(offset[axis]) <= 1.0:
+        # The handle's centre lies within the part's box (a lever's tip): it
+        # sticks out of no face, and the surface normal is the pull.
+        return np.asarray(normal_world, dtype=float)
     return np.asarray(np.sign(offset[axis]) * rot[:, axis], dtype=float)
 
 
@@ -277,7 +284,7 @@ def _geom_hits(
     rng: np.random.Generator,
     config: PushConfig,
     groups: NDArray[np.uint8] | None,
-) -> tuple[FloatArray, FloatArray, NDArray[np.int32], NDArray[np.int64]]:
+) -> tuple[FloatArray, FloatArray, NDArray[np.int32]]:
     """Visible points of every geom of ``obj``, by rays from many directions at each geom.
 
     For each geom, ``contact_views`` origins are drawn uniformly on a sphere
@@ -287,13 +294,13 @@ def _geom_hits(
     switches, handles) are hit as often as large ones.
 
     Returns:
-        ``(points, normals, geoms, target)``: shape (k, 3) hits [m], their unit
-        outward normals, the geom hit, and the geom each ray aimed at; only
-        rays whose first hit is on the object's body.
+        ``(points, normals, geoms)``: shape (k, 3) hits [m], their unit
+        outward normals, and the geom hit; only rays whose first hit is on
+        the object's body.
     """
     m, d = world.model, world.data
     views, rays = config.contact_views, config.contact_rays
-    points, normals, hit_geoms, aimed = [], [], [], []
+    points, normals, hit_geoms = [], [], []
     out_geom = np.zeros(rays, dtype=np.int32)
     out_dist = np.zeros(rays)
     out_normal = np.zeros(3 * rays)
@@ -328,12 +335,11 @@ def _geom_hits(
             points.append(origin + out_dist[ok, None] * vec[ok])
             normals.append(out_normal.reshape(rays, 3)[ok])
             hit_geoms.append(out_geom[ok].copy())
-            aimed.append(np.full(int(ok.sum()), g, dtype=np.int64))
     if not points:
-        return np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0, np.int32), np.zeros(0, np.int64)
+        return np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0, np.int32)
     n = np.concatenate(normals)
     n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
-    return np.concatenate(points), n, np.concatenate(hit_geoms), np.concatenate(aimed)
+    return np.concatenate(points), n, np.concatenate(hit_geoms)
 
 
 def candidate_contacts(
@@ -391,7 +397,7 @@ def candidate_contacts(
         raise ConfigError(f"candidate_contacts: n must be >= 1, got {n}")
     obj = world.object(name)
     com = np.asarray(world.data.xipos[obj.body], dtype=float)
-    points, normals, geoms, aimed = _geom_hits(world, obj, rng, config, groups)
+    points, normals, geoms = _geom_hits(world, obj, rng, config, groups)
     if len(points) == 0:
         raise SceneError(
             f"object {name!r}: no ray from {config.contact_views} directions per geom "
@@ -399,10 +405,11 @@ def candidate_contacts(
         )
     handle = {int(g): is_handle(world, int(g)) for g in np.unique(geoms)}
     order = rng.permutation(len(points))
-    # Round robin over the geoms aimed at, handle geoms first.
+    # Round robin over the geoms hit, handle geoms first: a ray aimed at a
+    # handle that hits the part it is mounted on counts for the part.
     queues: dict[int, list[int]] = {}
     for i in order:
-        queues.setdefault(int(aimed[i]), []).append(int(i))
+        queues.setdefault(int(geoms[i]), []).append(int(i))
     keys = sorted(queues, key=lambda g: (not is_handle(world, g), g))
     # The route's first leg, the lift to the travel altitude, is every contact's.
     here = ball.position
