@@ -302,3 +302,15 @@ def test_pulls_open_the_closed_mechanisms_of_home():
         opened = act(world, name, rng, kind="pull", contact=contacts[0], ball=ball)
         assert opened.moved and opened.q_true is not None
         assert abs(opened.q_true[-1]) > 0.1, name
+
+
+def test_a_lever_tip_inside_its_bar_pulls_along_the_normal():
+    world = load_world("home")
+    (tip,) = world.object("tap_lever").handle_geoms
+    normal = np.array([-1.0, 0.0, 0.0])
+    np.testing.assert_allclose(pull_direction(world, tip, normal), normal)
+    ball = FlyingBall(world, mover=StraightMover())
+    rng = np.random.default_rng(0)
+    (c,) = candidate_contacts(world, "tap_lever", rng, 1, ball=ball)
+    assert c.handle and c.geom == tip
+    assert act(world, "tap_lever", rng, kind="pull", contact=c, ball=ball).moved
