@@ -62,9 +62,10 @@ class Observation:
             joint held at its limit (or by friction), not evidence of a
             static object, so the belief leaves every distribution as it is.
         static_weight: the static pseudo-count a no-motion adds: one in the
-            paper; in the physical loop the probability that a movable
-            object would have moved under this action (a push into a closed
-            door says little, a pull on it much).
+            paper; in the physical loop the probability that the no-motion
+            was a reading of "static" rather than an action that could not
+            move the object (a push into a closed door says little, a pull
+            on it much).
         action_kind: index into :data:`ACTION_KINDS` of the action taken, or
             ``None``: the belief counts each kind's motions and no-motions.
         joint_q: the object's joint coordinate where the action left it (in

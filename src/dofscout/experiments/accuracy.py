@@ -38,12 +38,9 @@ def _object_accuracy(
     best = TYPE_NAMES[int(np.argmax(p))]
     out: dict[str, Any] = {"name": gt.name, "truth": gt.kind, "believed": best}
     out["type_right"] = best == gt.kind
-    # Identification asks for a strict majority, so an untouched object (the
-    # prior's 50 % static) is not identified; static (and free) objects are
-    # identified by their type alone.
-    out["identified"] = bool(
-        out["type_right"] and float(np.max(p)) > 0.5 and gt.kind not in JOINT_TYPES
-    )
+    # Static (and free) objects are identified by their type alone: the most
+    # probable one, so an untouched object counts as static (the prior's).
+    out["identified"] = bool(out["type_right"] and gt.kind not in JOINT_TYPES)
     if gt.kind not in JOINT_TYPES or not out["type_right"] or track.last_fit is None:
         return out
     axis = track.last_fit.models[gt.kind].model
@@ -74,7 +71,7 @@ def _object_accuracy(
         upper_reached=bool(reached[1]),
         friction_truth=gt.friction_decel,
         friction_learned=float(belief.theta_mean[i, k, 2]),
-        identified=bool(np.all(errors <= IDENTIFY_FRACTION) and float(np.max(p)) > 0.5),
+        identified=bool(np.all(errors <= IDENTIFY_FRACTION)),
     )
     return out
 

@@ -116,11 +116,7 @@ def _first_per_object_kind(actions: ActionSet) -> tuple[ActionSet, np.ndarray]:
     key = actions.object * len(ACTION_KINDS) + actions.kind
     _, first = np.unique(key, return_index=True)
     first = np.sort(first)
-    subset = ActionSet(
-        actions.object[first], actions.kind[first], actions.p_move[first],
-        actions.static_weight[first], actions.seconds[first],
-    )  # fmt: skip
-    return subset, first
+    return actions.subset(first), first
 
 
 class Exploration:

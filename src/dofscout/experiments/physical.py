@@ -38,7 +38,7 @@ from dofscout.observation import ACTION_KINDS, JOINT_TYPES, Observation
 from dofscout.strategies import ActionSet, MeasurementModel
 from dofscout.worlds._mj import mujoco
 
-__all__ = ["SceneEnvironment", "contact_direction"]
+__all__ = ["SceneEnvironment", "contact_direction", "no_motion_weight", "theta_information"]
 
 FloatArray = NDArray[np.float64]
 #: Failed actions on an object (no route to any contact) before it counts as unreachable.
@@ -87,6 +87,38 @@ def contact_direction(fit: Any, joint: str, point: FloatArray, force_dir: FloatA
         return 0.0
     c = float(np.dot(v, force_dir)) / nv
     return float(np.sign(c)) if abs(c) > 0.2 else 0.0
+
+
+def theta_information(direction: FloatArray) -> FloatArray:
+    """Shape (m, 3): how much a motion informs (lower, upper, friction), by its direction.
+
+    A motion towards the upper limit (+1) can only meet that limit, one
+    towards the lower (−1) only the other; each slides, so friction is always
+    measured. Unknown direction (0): either limit, half each.
+    """
+    d = np.asarray(direction, float)
+    lower = np.where(d < 0, 1.0, np.where(d > 0, 0.0, 0.5))
+    return np.stack([lower, 1.0 - lower, np.ones_like(lower)], axis=1)
+
+
+def no_motion_weight(
+    belief: SceneBelief, objects: NDArray[np.intp], p_move: FloatArray
+) -> FloatArray:
+    """The static pseudo-count a no-motion adds: P(the action read the type | no motion).
+
+    An action on a movable object moves it with probability π (``p_move``);
+    read it as an effective reading of the type with probability π (a static
+    object then stays put, a movable one moves) and as no reading otherwise.
+    A no-motion is then an effective reading of "static" with probability
+    π·P(static) / (π·P(static) + 1 − π): the paper's one count at π = 1, and
+    little from an action that could not have moved the object anyway. It
+    keeps the belief's expected P(movable) (nearly) unchanged by an action,
+    as a Bayesian update would, so that no kind of action looks informative
+    merely by being unlikely to move anything.
+    """
+    ps = belief.p_static()[objects]
+    out: FloatArray = p_move * ps / np.maximum(p_move * ps + 1.0 - p_move, 1e-12)
+    return out
 
 
 class SceneEnvironment:
@@ -236,9 +268,12 @@ class SceneEnvironment:
             p_move = np.ones_like(p_move)
             weight = np.where(seen_moving, 0.0, 1.0)
         else:
-            weight = np.where(seen_moving, 0.0, p_move)
+            weight = np.where(seen_moving, 0.0, no_motion_weight(belief, objects, p_move))
         self._contact_index = np.asarray(contact, dtype=np.intp)
-        return ActionSet(objects, kinds, p_move, weight, np.asarray(seconds, dtype=float))
+        return ActionSet(
+            objects, kinds, p_move, weight, np.asarray(seconds, dtype=float),
+            theta_information(np.asarray(direction)),
+        )  # fmt: skip
 
     def _do(self, actions: ActionSet, a: int, rng: np.random.Generator) -> Any:
         i = int(actions.object[a])

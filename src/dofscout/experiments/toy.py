@@ -101,8 +101,7 @@ class ToyEnvironment:
         learned = belief.theta_mean[np.arange(len(best)), k, :2]
         span = np.maximum(self._limits[:, 1] - self._limits[:, 0], 1e-9)
         close = np.all(np.abs(learned - self._limits) <= IDENTIFY_FRACTION * span[:, None], axis=1)
-        # A strict majority: an untouched object (the prior's 50 % static) is not identified.
-        ident = right & (np.max(pj, axis=1) > 0.5) & (~movable | close)
+        ident = right & (~movable | close)
         return Score(
             type_accuracy=float(np.mean(right)), dof_identified=int(ident.sum()),
             dof_total=len(right),

@@ -70,11 +70,16 @@ class ActionSet:
         p_move: shape (m,), probability that the action moves the object if
             the object is movable (a closed drawer pushed inward: near 0).
         static_weight: shape (m,), the static pseudo-count a no-motion outcome
-            of the action adds: how likely a movable object would have moved
-            under it (0 when a no-motion says nothing, e.g. for an object
+            of the action adds: the probability that the no-motion was a
+            reading of "static" rather than an action that could not move
+            the object (0 when a no-motion says nothing, e.g. for an object
             already seen moving, which must be held at a limit).
         seconds: shape (m,), predicted agent time of the action (travel and
             action) [s].
+        theta_weight: shape (m, 3), how much a motion under the action
+            informs each of (lower, upper, friction), in [0, 1]: a motion
+            towards the upper limit says much of it and little of the lower
+            one; ``None`` means ones (the paper's one measurement of all).
     """
 
     object: NDArray[np.intp]
@@ -82,12 +87,15 @@ class ActionSet:
     p_move: FloatArray
     static_weight: FloatArray
     seconds: FloatArray
+    theta_weight: FloatArray | None = None
 
     def __post_init__(self) -> None:
         m = np.shape(self.object)[0] if np.ndim(self.object) == 1 else -1
         for name in ("kind", "p_move", "static_weight", "seconds"):
             if np.shape(getattr(self, name)) != (m,):
                 raise ConfigError(f"ActionSet.{name} must have shape ({m},)")
+        if self.theta_weight is not None and np.shape(self.theta_weight) != (m, 3):
+            raise ConfigError(f"ActionSet.theta_weight must have shape ({m}, 3)")
 
     def __len__(self) -> int:
         return int(self.object.shape[0])
@@ -115,7 +123,19 @@ class ActionSet:
 
     def is_plain(self) -> bool:
         """Whether every action is the paper's sure interaction (Eq. 8 applies as is)."""
-        return bool(np.all(self.p_move == 1.0) and np.all(self.static_weight == 1.0))
+        return bool(
+            np.all(self.p_move == 1.0)
+            and np.all(self.static_weight == 1.0)
+            and (self.theta_weight is None or np.all(self.theta_weight == 1.0))
+        )
+
+    def subset(self, index: NDArray[np.intp]) -> ActionSet:
+        """The actions at ``index``, in that order."""
+        return ActionSet(
+            self.object[index], self.kind[index], self.p_move[index],
+            self.static_weight[index], self.seconds[index],
+            None if self.theta_weight is None else self.theta_weight[index],
+        )  # fmt: skip
 
 
 @dataclass(frozen=True)

@@ -53,8 +53,7 @@ def expected_change_of_entropy(belief: SceneBelief, model: MeasurementModel) -> 
         shape (n,), the expected decrease of each object's entropy [nats].
     """
     if belief.joint_counts.shape[1] != 2:
-        n = len(belief)
-        return _outcome_gain(belief, np.arange(n), np.ones(n), np.ones(n), model)
+        return _outcome_gain(belief, ActionSet.one_per_object(len(belief)), model)
     c = belief.config
     return eig_kernel(
         belief.object_counts,
@@ -165,19 +164,19 @@ def action_information(
     if actions.is_plain():
         per_object: FloatArray = expected_change_of_entropy(belief, model)[actions.object]
         return per_object
-    return _outcome_gain(belief, actions.object, actions.p_move, actions.static_weight, model)
+    return _outcome_gain(belief, actions, model)
 
 
-def _outcome_gain(
-    belief: SceneBelief,
-    objects: NDArray[np.intp],
-    p_move: FloatArray,
-    static_weight: FloatArray,
-    model: MeasurementModel,
-) -> FloatArray:
-    """H(b_i) − E_o[H(b_i | o)] for m (object, p_move, static_weight) triples, in NumPy."""
+def _outcome_gain(belief: SceneBelief, actions: ActionSet, model: MeasurementModel) -> FloatArray:
+    """H(b_i) − E_o[H(b_i | o)] for each of m actions, in NumPy.
+
+    The action's ``theta_weight`` (m, 3) scales the information a motion adds to each of
+    (lower, upper, friction): 1 is one full measurement, 0 none (e.g. a
+    motion away from a limit says little of it). The contracted variance is
+    interpolated in information: 1/σ'² = 1/σ² + w·(1/σ₁² − 1/σ²), with σ₁
+    the full measurement's posterior.
+    """
     c = belief.config
-    n = len(belief)
     delta = np.asarray(c.delta, dtype=float)
     oc, jc = belief.object_counts, belief.joint_counts
     sd0 = belief.theta_sd()
@@ -186,28 +185,35 @@ def _outcome_gain(
     )
     k_types = jc.shape[1]
     n_theta = sd0.shape[1]
-    # Hypothetical beliefs per object: as now, and after a motion read as joint k.
-    o_rows, j_rows, sd_rows = [oc], [jc], [sd0]
+    i = actions.object
+    p_move, static_weight = actions.p_move, actions.static_weight
+    m = i.size
+    w_theta = np.ones((m, 3)) if actions.theta_weight is None else actions.theta_weight
+    var0 = sd0[i] ** 2  # (m, 2, 3)
+    info = 1.0 / var0 + w_theta[:, None, :] * (1.0 / post_var[i] - 1.0 / var0)
+    sd_meas = np.sqrt(1.0 / info)  # (m, 2, 3)
+    # Hypothetical beliefs per action: after a motion read as each motion type k.
+    o_rows, j_rows, sd_rows = [], [], []
     for k in range(k_types):
-        sd_k = sd0.copy()
+        sd_k = sd0[i].copy()
         if k < n_theta:
-            sd_k[:, k] = np.sqrt(post_var[:, k])
-        o_rows.append(oc + np.array([0.0, 1.0]))
-        j_rows.append(jc + np.eye(k_types)[k])
+            sd_k[:, k] = sd_meas[:, k]
+        o_rows.append(oc[i] + np.array([0.0, 1.0]))
+        j_rows.append(jc[i] + np.eye(k_types)[k])
         sd_rows.append(sd_k)
+    # ... and after a no-motion: the static count grows by the action's weight.
+    o_rows.append(oc[i] + np.stack([static_weight, np.zeros(m)], axis=1))
+    j_rows.append(jc[i])
+    sd_rows.append(sd0[i])
+    o_rows.append(oc[i])  # as now
+    j_rows.append(jc[i])
+    sd_rows.append(sd0[i])
     o_all, j_all, sd_all = np.concatenate(o_rows), np.concatenate(j_rows), np.concatenate(sd_rows)
     h = hybrid_entropy(
         o_all[:, 0] / o_all.sum(axis=1), j_all / j_all.sum(axis=1, keepdims=True), sd_all,
         measure=c.measure, sigma_nil=c.sigma_nil, delta=delta,
-    ).reshape(1 + k_types, n)  # fmt: skip
-    i = objects
-    # After a no-motion, per action: the static count grows by the action's weight.
-    w = static_weight
-    o_nm = oc[i] + np.stack([w, np.zeros_like(w)], axis=1)
-    h_nm = hybrid_entropy(
-        o_nm[:, 0] / o_nm.sum(axis=1), jc[i] / jc[i].sum(axis=1, keepdims=True), sd0[i],
-        measure=c.measure, sigma_nil=c.sigma_nil, delta=delta,
-    )  # fmt: skip
+    ).reshape(k_types + 2, m)  # fmt: skip
+    h_moved, h_nm, h0 = h[:k_types], h[k_types], h[k_types + 1]
     p_m = oc[i, 1] / oc[i].sum(axis=1)
     p_k = jc[i] / jc[i].sum(axis=1, keepdims=True)
     p_moved_k = (p_m * p_move)[:, None] * p_k  # (m, K)
@@ -216,8 +222,8 @@ def _outcome_gain(
     eps = float(model.noise)
     p_nm = (1.0 - eps) * p_nm + eps / (k_types + 1)
     p_moved_k = (1.0 - eps) * p_moved_k + eps / (k_types + 1)
-    expected = p_nm * h_nm + (p_moved_k * h[1:, i].T).sum(axis=1)
-    gain: FloatArray = h[0, i] - expected
+    expected = p_nm * h_nm + (p_moved_k * h_moved.T).sum(axis=1)
+    gain: FloatArray = h0 - expected
     return gain
 
 

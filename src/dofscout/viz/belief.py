@@ -34,7 +34,7 @@ from dofscout.errors import ConfigError
 
 __all__ = ["BeliefView", "belief_alphas", "load_belief", "parse_belief"]
 
-_OPTIONAL_PROBS = ("p_static", "p_revolute", "p_prismatic")
+_OPTIONAL_PROBS = ("p_static", "p_revolute", "p_prismatic", "p_free")
 _OPTIONAL_NUMBERS = ("lower", "upper", "friction", "lower_sd", "upper_sd", "friction_sd")
 _JOINTS = ("revolute", "prismatic")
 
