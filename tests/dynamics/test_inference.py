@@ -177,7 +177,9 @@ def test_same_seed_same_posterior(upper_only):
         {"thin": 0},
         {"substeps": 0},
         {"noise_sd_range": (0.1, 0.01)},
-        {"limit_move_weight": 0.3, "independence_weight": 0.5},
+        {"n_particles": 10},
+        {"n_draws": 0},
+        {"sampler": "metropolis"},
     ],
 )
 def test_bad_config_raises(kwargs):

@@ -142,11 +142,9 @@ def _run(args: argparse.Namespace) -> int:
             )
         config = replace(config, noise_sd_range=(low, float(args.noise_max)))
     if args.samples is not None:
-        if args.samples < 2 * config.n_walkers:
-            raise ConfigError(
-                f"--samples: need at least {2 * config.n_walkers}, got {args.samples}"
-            )
-        config = replace(config, n_steps=math.ceil(args.samples / config.n_walkers))
+        if args.samples < 100:
+            raise ConfigError(f"--samples: need at least 100, got {args.samples}")
+        config = replace(config, n_draws=args.samples)
     posterior = infer(q, dt, rng=np.random.default_rng(args.seed), config=config)
     summary = _summary(posterior)
     if args.plot is not None:

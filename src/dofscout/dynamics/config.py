@@ -1,20 +1,30 @@
-"""Settings of the dynamics inference: the fast default and the paper-like one."""
+"""Settings of the dynamics inference: the fast default and the paper-like reference."""
 
 from dataclasses import dataclass
 
 from dofscout.errors import ConfigError
 
-__all__ = ["PAPER_LIKE_CONFIG", "InferenceConfig"]
+__all__ = ["PAPER_LIKE_CONFIG", "SAMPLER_NAMES", "InferenceConfig"]
+
+#: Names of the samplers :func:`~dofscout.dynamics.infer` dispatches to (see
+#: :data:`dofscout.dynamics.samplers.SAMPLERS`).
+SAMPLER_NAMES: tuple[str, ...] = ("laplace_is", "emcee")
 
 
 @dataclass(frozen=True)
 class InferenceConfig:
-    """Settings of :func:`infer`; the defaults take about 0.3–0.7 s per series.
+    """Settings of :func:`~dofscout.dynamics.infer`.
 
     Attributes:
-        n_walkers: ensemble size (even, >= 12).
-        n_burn: ensemble steps discarded as burn-in.
-        n_steps: ensemble steps kept (before thinning).
+        sampler: which sampler, one of :data:`SAMPLER_NAMES`: ``"laplace_is"``
+            (the default, :mod:`~dofscout.dynamics.importance`) or ``"emcee"``
+            (the plain reference, :mod:`~dofscout.dynamics.reference`).
+        n_particles: draws of the importance sampler's second round (the
+            first takes half as many).
+        n_draws: equally weighted draws the importance sampler returns.
+        n_walkers: ensemble size of the reference (even, >= 12).
+        n_burn: its ensemble steps discarded as burn-in.
+        n_steps: its ensemble steps kept (before thinning).
         thin: keep every ``thin``-th step.
         p0_sd: sd of the initial-position prior around the first sample [rad or m].
         v0_sd: sd of the initial-velocity prior around the first difference
@@ -24,38 +34,32 @@ class InferenceConfig:
         substeps: model steps per sample (``τ = dt / substeps``); 1 is the
             paper's model, more removes the Euler bias of ``F`` for a joint
             that stops within a few samples.
-        n_candidates: population of the vectorised MAP search.
+        n_candidates: population of the default's vectorised MAP search.
         n_rounds: generations of that search.
-        n_polish: evaluations of the final Nelder–Mead polish.
-        limit_move_weight: share of the steps, for each of L, U and F, that redraw it
-            from its prior (see :mod:`dofscout.dynamics.moves`); the rest are
-            differential-evolution moves.
-        independence_weight: share of the steps proposing every parameter
-            from a Student-t fitted to the ensemble after burn-in.
-        r_hat_target: the kept run is extended by ``n_steps`` at a time while
-            the split R-hat of θ exceeds this (> 1; ``inf`` never extends) ...
-        max_rounds: ... and fewer than this many rounds of ``n_steps`` have run
-            (a count, not a time budget: the same seed gives the same numbers
-            on any machine; 10 rounds is ~2 s here).
+        n_polish: evaluations of each Nelder–Mead polish of that search.
     """
 
+    sampler: str = "laplace_is"
+    n_particles: int = 2000
+    n_draws: int = 2000
     n_walkers: int = 48
-    n_burn: int = 150
-    n_steps: int = 200
+    n_burn: int = 1000
+    n_steps: int = 1000
     thin: int = 1
     p0_sd: float = 0.32
     v0_sd: float = 0.32
     noise_sd_range: tuple[float, float] = (1e-4, 0.1)
     substeps: int = 8
-    n_candidates: int = 800
-    n_rounds: int = 4
-    n_polish: int = 300
-    limit_move_weight: float = 0.1
-    independence_weight: float = 0.5
-    r_hat_target: float = 1.05
-    max_rounds: int = 10
+    n_candidates: int = 400
+    n_rounds: int = 2
+    n_polish: int = 150
 
     def __post_init__(self) -> None:
+        if self.sampler not in SAMPLER_NAMES:
+            raise ConfigError(
+                f"InferenceConfig.sampler: unknown {self.sampler!r}; allowed: "
+                + ", ".join(SAMPLER_NAMES)
+            )
         if self.n_walkers < 12 or self.n_walkers % 2:
             raise ConfigError(
                 f"InferenceConfig.n_walkers: need an even number >= 12, got {self.n_walkers}"
@@ -66,6 +70,9 @@ class InferenceConfig:
         for name in ("n_burn", "n_rounds"):
             if getattr(self, name) < 0:
                 raise ConfigError(f"InferenceConfig.{name}: must be >= 0")
+        for name in ("n_particles", "n_draws"):
+            if getattr(self, name) < 100:
+                raise ConfigError(f"InferenceConfig.{name}: must be >= 100")
         if self.n_steps < 2 * self.thin:
             raise ConfigError(
                 f"InferenceConfig.n_steps: need >= 2·thin = {2 * self.thin}, got {self.n_steps}"
@@ -77,27 +84,12 @@ class InferenceConfig:
             raise ConfigError(
                 f"InferenceConfig.noise_sd_range: need 0 < low < high, got {self.noise_sd_range}"
             )
-        if not (
-            self.limit_move_weight >= 0
-            and self.independence_weight >= 0
-            and 3 * self.limit_move_weight + self.independence_weight < 1
-        ):
-            raise ConfigError(
-                "InferenceConfig.limit_move_weight, independence_weight: need non-negative "
-                "weights with 3·limit_move_weight + independence_weight < 1"
-            )
-        if not (self.r_hat_target > 1 and self.max_rounds >= 1):
-            raise ConfigError(
-                "InferenceConfig.r_hat_target, max_rounds: need r_hat_target > 1 and "
-                f"max_rounds >= 1, got {self.r_hat_target} and {self.max_rounds}"
-            )
         if self.n_candidates < 16:
             raise ConfigError("InferenceConfig.n_candidates: must be >= 16")
 
 
-#: Heavier settings in the spirit of the paper's 20,000 draws (5,000 burn-in,
-#: thin 2): ~14× the default's sampling work and a larger MAP search, about
-#: 4 s per series of 100–200 samples on the 2-core development machine.
+#: The plain reference in the spirit of the paper's 20,000 draws (5,000
+#: burn-in, thin 2): emcee's stretch move from a SciPy MAP.
 PAPER_LIKE_CONFIG = InferenceConfig(
-    n_walkers=48, n_burn=1000, n_steps=4000, thin=2, n_candidates=2000, n_rounds=8
+    sampler="emcee", n_walkers=48, n_burn=1000, n_steps=4000, thin=2
 )

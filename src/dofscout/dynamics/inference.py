@@ -1,4 +1,4 @@
-"""MCMC inference of the joint parameters (lower, upper, friction) from q(t).
+"""Inference of the joint parameters (lower, upper, friction) from q(t).
 
 Model (paper Sec. VI-B, Eqs. 10–13; units in :mod:`dofscout.dynamics.model`):
 ``o_t = p_t + ε``, ``ε ~ N(0, σ²)``, with ``p_t`` the point-mass path from
@@ -17,51 +17,10 @@ Why the limits stay honest: the likelihood is flat in a limit the path never
 reaches, so such a limit's posterior is its prior truncated at the path's
 extreme and keeps all of the prior's mass beyond the observed range.
 
-Sampling, with emcee (one compiled log-posterior call per ensemble step), one
-ensemble per *kind of bounce* (which limits the path reflects off: none, the
-lower, the upper or both; :func:`~dofscout.dynamics.model.bounce_kinds`). The
-kinds split the parameter space into disjoint regions, so the posterior is
-the mixture of its restrictions to them, weighted by their evidence:
-
-1. modes: the best point of each of the (at most three) most probable kinds
-   (:mod:`~dofscout.dynamics.search`);
-2. every kind whose Laplace evidence at its mode is within 30 nats of the
-   best gets walkers around its mode (the Hessian covariance; unreached
-   limits drawn from their truncated prior). Laplace only screens: at a
-   bounce the posterior is a thin, bent ridge, and against bridge sampling
-   it was off by up to 21 nats over 200 calibration series;
-3. burn-in stage one, on the whole posterior: differential-evolution moves
-   plus prior redraws of L, U and F (:func:`~dofscout.dynamics.moves.limit_move`);
-   stuck walkers restarted. The ensemble then takes the kind most of its
-   walkers are in (so one started in a poor kind can move to a better one;
-   of two that meet, the better stays), and a rough bridge-sampling estimate
-   from these draws drops kinds more than :data:`SCREEN_NATS` below the best;
-4. stage two and the kept run, each ensemble restricted to its kind (the
-   posterior times the indicator of the kind, so walkers cannot leak into a
-   neighbour's region): the same moves plus a Student-t independence move
-   fitted to the stage before, then fixed, so each chain is a proper
-   Metropolis–Hastings chain; while R-hat exceeds ``r_hat_target`` and
-   ``max_rounds`` allow, it is extended in rounds with the t refitted to the
-   draws so far, keeping the second half;
-5. each kind's evidence by bridge sampling with a t fitted to its kept draws
-   (:func:`~dofscout.dynamics.evidence.bridge_log_evidence`), and the result
-   takes from each kind's chain its evidence share of the draws
-   (:func:`~dofscout.dynamics.posterior.summarize_mixture`):
-   ``limit_hit_prob`` is then the posterior probability of the kinds that
-   reach each limit, ``r_hat`` the worst of the contributing chains.
-
-The walkers move in (L, U, log F, p0, v0, σ) with the Jacobian of log F, so
-the long tail of F for a joint that stops within a few samples is a straight
-ridge (see :class:`~dofscout.dynamics.ensemble.LogFrictionPosterior`); results are
-reported in F.
-
-Known limits: a kind that the search misses and no ensemble wanders into is
-absent from the mixture. Within one kind, paths with different numbers of
-bounces are separate modes that the restricted ensemble has to cross on its
-own: the search ended within 3 nats of the truth's mode on each of the 200
-calibration series, but on a drawer bouncing three times 2 searches in 20
-ended one bounce off. R-hat, computed per kind, flags walkers split between
-such sub-modes.
+Sampling is delegated to the sampler ``config.sampler`` names
+(:mod:`dofscout.dynamics.samplers`): by default mode-wise Laplace proposals
+and importance sampling (:mod:`dofscout.dynamics.importance`), or the plain
+reference, emcee from a SciPy MAP (:mod:`dofscout.dynamics.reference`).
 
 Sequential use: :meth:`DynamicsPosterior.as_prior` moment-matches the samples
 to a Gaussian, which is what the belief stores (analytic entropy, cheap
@@ -72,47 +31,20 @@ truncated side, which errs towards too wide, never too narrow.
 import time
 import warnings
 from dataclasses import replace
-from functools import partial
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.special import logsumexp
 
 from dofscout.dynamics.config import InferenceConfig
-from dofscout.dynamics.diagnostics import effective_sample_size
-from dofscout.dynamics.ensemble import (
-    F_TINY,
-    Explored,
-    LogFrictionPosterior,
-    explore,
-    kept_run,
-    make_sampler,
-    repair,
-    settle,
-    to_log_f,
-)
-from dofscout.dynamics.evidence import LaplaceMode, bridge_log_evidence, laplace_log_evidence
 from dofscout.dynamics.logpost import LogPosterior
-from dofscout.dynamics.model import simulate
-from dofscout.dynamics.moves import limit_move, log_friction_move
-from dofscout.dynamics.posterior import DynamicsPosterior, summarize_mixture
+from dofscout.dynamics.posterior import DynamicsPosterior
 from dofscout.dynamics.priors import DEFAULT_UNIFORM_PRIOR, ThetaPrior
-from dofscout.dynamics.search import find_modes
+from dofscout.dynamics.samplers import get_sampler
 from dofscout.errors import DofscoutWarning, InferenceError
 
-__all__ = ["SCREEN_NATS", "build_log_posterior", "infer"]
+__all__ = ["build_log_posterior", "infer"]
 
 FloatArray = NDArray[np.float64]
-
-#: A kind of bounce whose evidence, estimated from the first stage of burn-in,
-#: is more than this below the best kind's is not sampled further [nats]:
-#: its share of the posterior would be below 5e-5.
-SCREEN_NATS = 10.0
-# A kind whose Laplace evidence at the search's point is more than this below
-# the best one's is not explored at all [nats]. The Laplace approximation of a
-# bounce's thin, bent ridge (and of a mode the search left short) was off by
-# up to 21 nats against bridge sampling over 200 calibration series.
-_LAPLACE_WINDOW = 30.0
 
 
 def _prepare(q: FloatArray, dt: float) -> FloatArray:
@@ -202,31 +134,6 @@ def build_log_posterior(
     )
 
 
-def _initial_walkers(
-    post: LogPosterior,
-    x_mode: FloatArray,
-    laplace: LaplaceMode,
-    rng: np.random.Generator,
-    n_walkers: int,
-) -> FloatArray:
-    """Walkers around one mode: its Laplace covariance, unreached limits from their prior."""
-    _, cov, curved = laplace
-    n = post.obs.shape[0]
-    walkers = np.tile(x_mode, (n_walkers, 1))
-    walkers[:, curved] = rng.multivariate_normal(x_mode[curved], cov, size=n_walkers)
-    path = simulate(x_mode[None, :], n, post.dt, substeps=post.substeps)[0]
-    s = post.sigma_hat
-    if not curved[0]:
-        draws = post.prior.marginal_sample(rng, 0, n_walkers, below=float(path.min()))
-        walkers[:, 0] = np.where(np.isnan(draws), x_mode[0] - s, draws)
-    if not curved[1]:
-        draws = post.prior.marginal_sample(rng, 1, n_walkers, above=float(path.max()))
-        walkers[:, 1] = np.where(np.isnan(draws), x_mode[1] + s, draws)
-    walkers[:, 2] = np.abs(walkers[:, 2])
-    spread = np.sqrt(np.diag(np.cov(walkers, rowvar=False)))
-    return repair(post, walkers, x_mode, spread, rng)
-
-
 def infer(
     q: FloatArray,
     dt: float,
@@ -246,8 +153,9 @@ def infer(
             default uniform priors (``L ~ U(−1.5, 1.5)``, ``U ~ U(−1, 2)``,
             ``F ~ U(0, 10)``). A Gaussian is typically the belief's θ, i.e.
             the previous interaction's :meth:`DynamicsPosterior.as_prior`.
-        rng: random generator (candidates, walkers and the sampler's moves).
-        config: sampler settings; ``None`` gives :class:`InferenceConfig()`.
+        rng: random generator of the sampler.
+        config: which sampler and its settings; ``None`` gives
+            :class:`InferenceConfig()` (the fast default).
 
     Returns:
         The posterior: samples shape (m, 3) in the order of
@@ -260,78 +168,6 @@ def infer(
     """
     start = time.perf_counter()
     cfg = InferenceConfig() if config is None else config
-    theta_prior: ThetaPrior = DEFAULT_UNIFORM_PRIOR if prior is None else prior
-    post = build_log_posterior(q, dt, prior=theta_prior, config=cfg)
-    modes = find_modes(post, rng=rng, config=cfg)
-    laplace = [laplace_log_evidence(post, m) for m in modes]
-    log_z_laplace = np.array([lz for lz, _, _ in laplace])
-    window = _LAPLACE_WINDOW if cfg.n_burn >= 4 else SCREEN_NATS
-    screened = [
-        int(i)
-        for i in np.argsort(-log_z_laplace)
-        if log_z_laplace[i] >= log_z_laplace.max() - window
-    ]
-    # The sampler works in log F (see LogFrictionPosterior).
-    zpost = LogFrictionPosterior(post)
-    # Prior redraws of L, U and F: exact for a flat direction (an unreached
-    # limit, the friction of a joint that never moved), rejected otherwise.
-    limit_moves = [(limit_move(theta_prior, j), cfg.limit_move_weight) for j in range(2)]
-    limit_moves.append((log_friction_move(theta_prior), cfg.limit_move_weight))
-    explored: dict[int, Explored] = {}
-    for i in screened:
-        walkers = to_log_f(_initial_walkers(post, modes[i], laplace[i], rng, cfg.n_walkers))
-        z_mode = to_log_f(modes[i][None, :])[0]
-        run = explore(zpost, walkers, z_map=z_mode, cfg=cfg, prior_moves=limit_moves, rng=rng)
-        # Two ensembles that settled on one kind: the better one samples it.
-        if run.kind not in explored or run.best > explored[run.kind].best:
-            explored[run.kind] = run
-    finite = [run.log_z for run in explored.values() if np.isfinite(run.log_z)]
-    rough = max(finite, default=-np.inf)
-    chains, log_z, kinds, acceptances, ess_by_chain = [], [], [], [], []
-    lp_modes = post(np.asarray(modes))
-    best_x, best_lp = modes[int(np.argmax(lp_modes))], float(np.max(lp_modes))
-    for kind in sorted(explored, key=lambda k: -explored[k].best):
-        if explored[kind].log_z < rough - SCREEN_NATS:
-            continue
-        kpost = LogFrictionPosterior(replace(post, bounce_kind=kind))
-        walkers, fit = settle(kpost, explored[kind], cfg=cfg, prior_moves=limit_moves, rng=rng)
-        make = partial(make_sampler, kpost, cfg, limit_moves, rng=rng)
-        chain, log_prob, acceptance = kept_run(make, walkers, fit, cfg)
-        flat = chain.reshape(-1, 6)
-        ess = effective_sample_size(chain[:, :, :3])
-        log_z.append(
-            bridge_log_evidence(
-                kpost,
-                to_log_f(flat),
-                log_prob,
-                n_effective=float(ess.min()),
-                rng=rng,
-                n_proposal=1000,
-            )
-        )
-        ess_by_chain.append(ess)
-        chains.append(chain)
-        kinds.append(kind)
-        acceptances.append(acceptance)
-        # The chain's log densities carry the Jacobian of log F; the MAP is in F.
-        lp_x = log_prob - np.log(np.maximum(flat[:, 2], F_TINY))
-        if lp_x.max() > best_lp:
-            best_x, best_lp = flat[int(np.argmax(lp_x))], float(lp_x.max())
-    log_z_arr = np.asarray(log_z)
-    if not np.any(np.isfinite(log_z_arr)):
-        # No proposal landed in any kind's region: no grounds to weigh them.
-        log_z_arr = np.zeros(len(log_z))
-    log_w = log_z_arr - logsumexp(log_z_arr)
-    result = summarize_mixture(
-        chains=chains,
-        weights=np.exp(log_w),
-        kinds=np.asarray(kinds, dtype=np.intp),
-        acceptances=np.asarray(acceptances),
-        ess=ess_by_chain,
-        map_params=np.asarray(best_x, dtype=np.float64),
-        n_obs=int(np.isfinite(post.obs).sum()),
-        dt=float(dt),
-        substeps=cfg.substeps,
-        seconds=0.0,
-    )
-    return replace(result, seconds=time.perf_counter() - start)
+    post = build_log_posterior(q, dt, prior=prior, config=cfg)
+    result = get_sampler(cfg.sampler).sample(post, rng=rng, config=cfg)
+    return replace(result, dt=float(dt), seconds=time.perf_counter() - start)

@@ -1,7 +1,7 @@
-"""The compiled log posterior over (L, U, F, p0, v0, σ), vectorised over walkers.
+"""The compiled log posterior over (L, U, F, p0, v0, σ), vectorised over rows.
 
-One numba call per ensemble step: the prior, the physical constraints and the
-likelihood of every walker (NumPy glue per call cost more than the simulation).
+One numba call per batch of rows: the prior, the physical constraints and the
+likelihood of every row (NumPy glue per call cost more than the simulation).
 See :mod:`dofscout.dynamics.inference` for the model and priors.
 """
 
@@ -11,7 +11,7 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.dynamics.model import _sse, _sse_kind
+from dofscout.dynamics.model import _step_flagged
 from dofscout.dynamics.priors import GaussianPrior, ThetaPrior
 from dofscout.errors import ConfigError
 
@@ -20,11 +20,13 @@ __all__ = ["LogPosterior"]
 FloatArray = NDArray[np.float64]
 
 _UNIFORM = 0
+# Rows whose paths one kernel pass advances side by side.
+_LANES = 8
 _GAUSSIAN = 1
 
 
 @nb.njit(cache=True)
-def _log_posterior(  # noqa: PLR0912, PLR0917  # a compiled kernel: flat arguments, one loop
+def _log_posterior(  # noqa: PLR0917  # a compiled kernel: flat arguments
     x: FloatArray,
     obs: FloatArray,
     dt: float,
@@ -35,6 +37,27 @@ def _log_posterior(  # noqa: PLR0912, PLR0917  # a compiled kernel: flat argumen
     hyper: FloatArray,
     bounce_kind: int,
 ) -> FloatArray:
+    out = np.empty(x.shape[0])
+    kinds = np.empty(x.shape[0], dtype=np.intp)
+    _fill(x, obs, dt, substeps, kind, vec, mat, hyper, bounce_kind, out, kinds)
+    return out
+
+
+@nb.njit(cache=True)
+def _fill(  # noqa: PLR0912, PLR0913, PLR0915, PLR0917  # a compiled kernel: flat arguments
+    x: FloatArray,
+    obs: FloatArray,
+    dt: float,
+    substeps: int,
+    kind: int,
+    vec: FloatArray,
+    mat: FloatArray,
+    hyper: FloatArray,
+    bounce_kind: int,
+    out: FloatArray,
+    kinds: NDArray[np.intp],
+) -> None:
+    """Log posterior of every row into ``out``, its kind of bounce into ``kinds`` (−1 outside)."""
     m = x.shape[0]
     tau = dt / substeps
     p0_mean, p0_sd, v0_mean, v0_sd, noise_lo, noise_hi = (
@@ -46,9 +69,11 @@ def _log_posterior(  # noqa: PLR0912, PLR0917  # a compiled kernel: flat argumen
         hyper[5],
     )
     half_log_2pi = 0.5 * np.log(2.0 * np.pi)
-    out = np.empty(m)
     d = np.empty(3)
+    valid = np.empty(m, dtype=np.intp)
+    n_valid = 0
     for i in range(m):
+        kinds[i] = -1
         lo, hi, f, p, v, sigma = x[i, 0], x[i, 1], x[i, 2], x[i, 3], x[i, 4], x[i, 5]
         if not (f >= 0.0 and lo < hi and lo <= p <= hi and noise_lo <= sigma <= noise_hi):
             out[i] = -np.inf
@@ -71,15 +96,56 @@ def _log_posterior(  # noqa: PLR0912, PLR0917  # a compiled kernel: flat argumen
                     quad += d[j] * mat[j, k] * d[k]
             lp = -0.5 * quad
         lp -= 0.5 * ((p - p0_mean) / p0_sd) ** 2 + 0.5 * ((v - v0_mean) / v0_sd) ** 2
-        if bounce_kind < 0:
-            sse, count = _sse(obs, p, v, f, lo, hi, tau, substeps)
-        else:
-            sse, count, kind_i = _sse_kind(obs, p, v, f, lo, hi, tau, substeps)
-            if kind_i != bounce_kind:
+        out[i] = lp
+        valid[n_valid] = i
+        n_valid += 1
+    # The paths of _LANES rows advance together: one path is a chain of
+    # dependent steps whose latency, not arithmetic, bounds it, and
+    # independent chains side by side fill the pipeline.
+    n = obs.shape[0]
+    p_l = np.empty(_LANES)
+    v_l = np.empty(_LANES)
+    sse_l = np.empty(_LANES)
+    kind_l = np.empty(_LANES, dtype=np.intp)
+    rows = np.empty(_LANES, dtype=np.intp)
+    for start in range(0, n_valid, _LANES):
+        lanes = min(_LANES, n_valid - start)
+        for b in range(lanes):
+            i = valid[start + b]
+            rows[b] = i
+            p_l[b] = x[i, 3]
+            v_l[b] = x[i, 4]
+            sse_l[b] = 0.0
+            kind_l[b] = 0
+        count = 0
+        for t in range(n):
+            o = obs[t]
+            # NaN marks a missing sample; the path is still simulated through it.
+            if not np.isnan(o):
+                count += 1
+                for b in range(lanes):
+                    r = o - p_l[b]
+                    sse_l[b] += r * r
+            if t < n - 1:
+                for _ in range(substeps):
+                    for b in range(lanes):
+                        i = rows[b]
+                        p_b, v_b, bounced = _step_flagged(
+                            p_l[b], v_l[b], x[i, 2], x[i, 0], x[i, 1], tau
+                        )
+                        p_l[b] = p_b
+                        v_l[b] = v_b
+                        kind_l[b] |= bounced
+        for b in range(lanes):
+            i = rows[b]
+            kinds[i] = kind_l[b]
+            if bounce_kind >= 0 and kind_l[b] != bounce_kind:
                 out[i] = -np.inf
                 continue
-        out[i] = lp - 0.5 * sse / (sigma * sigma) - count * (np.log(sigma) + half_log_2pi)
-    return out
+            sigma = x[i, 5]
+            out[i] = (
+                out[i] - 0.5 * sse_l[b] / (sigma * sigma) - count * (np.log(sigma) + half_log_2pi)
+            )
 
 
 @dataclass(frozen=True)
@@ -98,7 +164,7 @@ class LogPosterior:
         noise_lo: lower end of the uniform noise-sd prior [rad or m].
         noise_hi: upper end.
         sigma_hat: robust estimate of the noise sd from the data [rad or m],
-            used only to scale the search and the initial walkers.
+            used only to scale the search and the samplers' proposals.
         bounce_kind: ``-1`` for the whole posterior, or a code of
             :data:`~dofscout.dynamics.model.BOUNCE_KINDS` (0 none, 1 lower,
             2 upper, 3 both) for the posterior times the indicator that the
@@ -152,3 +218,18 @@ class LogPosterior:
         """Shape (W, 6) -> (W,) [nats]; −inf outside the support."""
         args = getattr(self, "_args")  # noqa: B009  # set in __post_init__ of a frozen class
         return np.asarray(_log_posterior(np.ascontiguousarray(x, dtype=np.float64), *args))
+
+    def with_kinds(self, x: FloatArray) -> tuple[FloatArray, NDArray[np.intp]]:
+        """The log posterior of rows shape (W, 6) and each row's kind of bounce, in one pass.
+
+        Returns:
+            ``(log_post, kinds)``, each shape (W,): [nats] (−inf outside the
+            support) and codes of :data:`~dofscout.dynamics.model.BOUNCE_KINDS`
+            (−1 for a row outside the support's constraints).
+        """
+        args = getattr(self, "_args")  # noqa: B009  # set in __post_init__ of a frozen class
+        arr = np.ascontiguousarray(x, dtype=np.float64)
+        out = np.empty(arr.shape[0])
+        kinds = np.empty(arr.shape[0], dtype=np.intp)
+        _fill(*(arr, *args, out, kinds))
+        return out, kinds

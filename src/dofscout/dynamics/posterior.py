@@ -10,7 +10,7 @@ from dofscout.dynamics.model import simulate
 from dofscout.dynamics.priors import GaussianPrior
 from dofscout.errors import ConfigError
 
-__all__ = ["QUANTILE_LEVELS", "DynamicsPosterior", "summarize", "summarize_mixture"]
+__all__ = ["QUANTILE_LEVELS", "DynamicsPosterior", "from_draws", "summarize"]
 
 FloatArray = NDArray[np.float64]
 
@@ -35,10 +35,14 @@ class DynamicsPosterior:
             :data:`QUANTILE_LEVELS`.
         map_params: shape (6,), the most probable point seen,
             (lower, upper, friction, p0, v0, sigma).
-        acceptance: mean acceptance fraction of the walkers.
+        acceptance: the share of the sampler's work kept: the walkers' mean
+            acceptance fraction for MCMC, the efficiency ``ess / draws`` for
+            importance sampling.
         ess: shape (3,), effective sample size of each θ coordinate.
         ess_min: the smallest of ``ess``.
-        r_hat: the largest split R-hat over θ, walkers taken as chains.
+        r_hat: the largest R-hat over θ: split R-hat with walkers as chains
+            for MCMC, Gelman–Rubin over batches of the weighted draws for
+            importance sampling (see :mod:`dofscout.dynamics.importance`).
         limit_hit_prob: shape (2,), posterior probability that the path reaches
             the lower / the upper limit; near 0 means the data say little about
             that limit beyond "outside the observed range".
@@ -121,7 +125,7 @@ def summarize(
         substeps: model steps per sample.
         seconds: wall time so far [s].
     """
-    return _from_draws(
+    return from_draws(
         chain.reshape(-1, chain.shape[-1]),
         ess=effective_sample_size(chain[:, :, :3]),
         r_hat=split_r_hat(chain[:, :, :3]),
@@ -135,7 +139,7 @@ def summarize(
     )
 
 
-def _from_draws(  # noqa: PLR0913  # the posterior's fields that are not summaries of the draws
+def from_draws(  # noqa: PLR0913  # the posterior's fields that are not summaries of the draws
     draws: FloatArray,
     *,
     ess: FloatArray,
@@ -150,11 +154,15 @@ def _from_draws(  # noqa: PLR0913  # the posterior's fields that are not summari
 ) -> DynamicsPosterior:
     """The posterior of draws shape (m, 6), summaries computed here, the rest as given."""
     theta = np.ascontiguousarray(draws[:, :3])
+    # Not np.cov: its BLAS product starts threads, which on a shared machine
+    # cost more than this 3 x 3 sum.
+    d = theta - theta.mean(axis=0)
+    cov = np.einsum("nj,nk->jk", d, d) / max(theta.shape[0] - 1, 1)
     return DynamicsPosterior(
         samples=theta,
         nuisance_samples=np.ascontiguousarray(draws[:, 3:6]),
         mean=theta.mean(axis=0),
-        cov=np.atleast_2d(np.cov(theta, rowvar=False)),
+        cov=cov,
         quantiles=np.asarray(np.quantile(theta, QUANTILE_LEVELS, axis=0)),
         map_params=map_params,
         acceptance=acceptance,
@@ -162,93 +170,6 @@ def _from_draws(  # noqa: PLR0913  # the posterior's fields that are not summari
         ess_min=float(ess.min()),
         r_hat=float(np.nanmax(r_hat)) if np.any(np.isfinite(r_hat)) else float("nan"),
         limit_hit_prob=limit_hit_prob,
-        n_obs=n_obs,
-        dt=dt,
-        substeps=substeps,
-        seconds=seconds,
-    )
-
-
-def _shares(weights: FloatArray, total: int) -> NDArray[np.intp]:
-    """Largest-remainder split of ``total`` draws by ``weights`` (which sum to 1)."""
-    raw = np.asarray(weights, dtype=np.float64) * total
-    counts = np.floor(raw).astype(np.intp)
-    order = np.argsort(-(raw - counts), kind="stable")
-    counts[order[: total - int(counts.sum())]] += 1
-    return counts
-
-
-def summarize_mixture(  # noqa: PLR0913  # the mixture's parts, all needed
-    *,
-    chains: list[FloatArray],
-    weights: FloatArray,
-    kinds: NDArray[np.intp],
-    acceptances: FloatArray,
-    ess: list[FloatArray] | None = None,
-    map_params: FloatArray,
-    n_obs: int,
-    dt: float,
-    substeps: int,
-    seconds: float,
-) -> DynamicsPosterior:
-    """Build a :class:`DynamicsPosterior` from the chains of several kinds of bounce.
-
-    Each chain samples the posterior restricted to one kind; the mixture
-    takes from chain ``k`` a share ``weights[k]`` of the draws (largest
-    remainder, spread evenly over the chain), which is the whole posterior
-    when the weights are the kinds' evidence shares. With one chain it is
-    :func:`summarize` of that chain.
-
-    Args:
-        chains: each shape (steps, walkers, 6), all the same shape.
-        weights: shape (k,), the kinds' posterior probabilities (sum 1).
-        kinds: shape (k,), their codes in
-            :data:`~dofscout.dynamics.model.BOUNCE_KINDS`.
-        acceptances: shape (k,), mean acceptance of each chain.
-        ess: each shape (3,), the chains' effective sample sizes of θ if
-            already computed; ``None`` computes them.
-        map_params: shape (6,).
-        n_obs: finite samples used.
-        dt: sample interval [s].
-        substeps: model steps per sample.
-        seconds: wall time so far [s].
-
-    Returns:
-        The posterior; ``ess`` is that of the mixture's mean, ``Σ w²·var/ess``
-        of the chains against the mixture's variance; ``r_hat`` the largest
-        over the chains that contribute draws; ``limit_hit_prob`` the shares
-        of the kinds that reach each limit.
-    """
-    total = chains[0].shape[0] * chains[0].shape[1]
-    counts = _shares(weights, total)
-    used = [k for k in range(len(chains)) if counts[k] > 0]
-    parts = []
-    for k in used:
-        flat = chains[k].reshape(total, -1)
-        parts.append(flat[np.linspace(0, total - 1, counts[k]).round().astype(np.intp)])
-    draws = np.vstack(parts)
-    share = counts[used] / total
-    var_of_mean = np.zeros(3)
-    r_hats = []
-    for s, k in zip(share, used, strict=True):
-        chain = chains[k][:, :, :3]
-        ess_k = effective_sample_size(chain) if ess is None else ess[k]
-        var_of_mean += s**2 * chain.reshape(total, 3).var(axis=0) / ess_k
-        r_hats.append(split_r_hat(chain))
-    var_mix = draws[:, :3].var(axis=0)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        ess_mix = np.where(var_of_mean > 0, var_mix / var_of_mean, float(total))
-    ess_mix = np.minimum(ess_mix, float(total))
-    code = np.asarray(kinds)[used]
-    return _from_draws(
-        draws,
-        ess=ess_mix,
-        r_hat=np.concatenate(r_hats),
-        acceptance=float(np.sum(share * np.asarray(acceptances)[used])),
-        limit_hit_prob=np.array(
-            [float(np.sum(share * (code & 1 > 0))), float(np.sum(share * (code & 2 > 0)))]
-        ),
-        map_params=map_params,
         n_obs=n_obs,
         dt=dt,
         substeps=substeps,

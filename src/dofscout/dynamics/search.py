@@ -80,7 +80,11 @@ def _polish_class(post: LogPosterior, pop: Population, i: int, maxfev: int) -> F
 
 
 def find_modes(
-    post: LogPosterior, *, rng: np.random.Generator, config: InferenceConfig | None = None
+    post: LogPosterior,
+    *,
+    rng: np.random.Generator,
+    config: InferenceConfig | None = None,
+    polish_full: bool = True,
 ) -> FloatArray:
     """The best points of the most probable kinds of bounce (none, lower, upper, both).
 
@@ -88,6 +92,9 @@ def find_modes(
         post: the log posterior (see :func:`dofscout.dynamics.build_log_posterior`).
         rng: random generator.
         config: search sizes; ``None`` for the defaults.
+        polish_full: end with a Nelder–Mead polish on the full model; without
+            it the rows are the optimum of the coarser model step the search
+            runs on (for a caller that refines them itself).
 
     Returns:
         shape (k, 6), rows (L, U, F, p0, v0, σ), best first, ``k`` 1 to 3:
@@ -173,8 +180,11 @@ def find_modes(
     # (a stop just short of a limit becomes a graze): the unpolished row then
     # still stands for its own kind.
     picked = first + others
-    polished = np.asarray([_polish(full, rows[i], cfg.n_polish) for i in picked])
-    cand = np.vstack([polished, rows[picked]])
+    if polish_full:
+        polished = np.asarray([_polish(full, rows[i], cfg.n_polish) for i in picked])
+        cand = np.vstack([polished, rows[picked]])
+    else:
+        cand = rows[picked]
     lp_cand = full(cand)
     kinds_cand = bounce_kinds(cand, full.obs.shape[0], full.dt, substeps=full.substeps)
     out = np.asarray(

@@ -1,0 +1,674 @@
+"""The default sampler: mode-wise Laplace proposals and adaptive importance sampling.
+
+The posterior over (L, U, F, p0, v0, σ) is a handful of narrow modes, one per
+kind of bounce the data allow (:func:`~dofscout.dynamics.model.bounce_kinds`),
+with a limit the path never reaches flat at its prior. The compiled model
+evaluates thousands of parameter sets per call, so instead of a chain this
+sampler draws them all at once from a proposal built around the modes and
+weighs them by ``posterior / proposal``. The kinds' shares then come out of
+the weights: no separate evidence is needed.
+
+Stages, each a function below (:class:`LaplaceImportanceSampler` switches the
+optional ones off for the benchmark's ablations):
+
+1. :func:`~dofscout.dynamics.search.find_modes`: the best point of each
+   plausible kind, found on a coarse model step;
+2. :func:`refine_mode` (optional): Newton steps with a finite-difference
+   gradient and Hessian on the full model, from the coarse optimum;
+3. :func:`laplace_component`: a Student-t over the curved coordinates with
+   the Laplace covariance, and each flat one (an unreached limit, the
+   friction of a joint that hardly moves) from its prior truncated to where
+   the data leave it flat; plus a defensive component three times as wide
+   (optional) so that the weights stay bounded in the tails;
+4. :func:`importance_round`: draws from the mixture and their log weights;
+5. :func:`adapt_components` (optional): each kind's component refitted to
+   its weighted draws (a kind that only the draws found gets one of its
+   own), the kinds' shares set by their weighted mass, and a second, larger
+   round drawn; both rounds are weighed against the mixture of the two
+   proposals (the balance heuristic), so every draw counts;
+6. :func:`resample`: systematic resampling to equally weighted draws.
+
+Where the weights still concentrate on fewer than ``fallback_ess`` draws, the
+proposal missed the posterior's shape and the plain reference
+(:mod:`~dofscout.dynamics.reference`) samples the series instead.
+
+Coordinates: z = (L, U, log F, p0, v0/√F, log σ), with the Jacobian
+``F^1.5·σ`` in the target. For a joint that stops within a few samples the
+data fix the distance ``v0²/(2F)`` far better than F or v0, so the
+posterior is a long ridge ``v0 ∝ √F`` with a tail to large F; in these
+coordinates that ridge is straight and axis-aligned, which a Student-t
+covers, and F and σ stay positive.
+
+Diagnostics (see :class:`~dofscout.dynamics.posterior.DynamicsPosterior`):
+``ess`` is Kish's effective sample size of the weights, ``acceptance`` the
+efficiency ``ess / draws``, and ``r_hat`` the Gelman–Rubin statistic over four
+random batches of the weighted draws, each batch taken as a chain of its own
+effective size: it flags weights that one batch's few heavy draws dominate.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.special import gammaln, logsumexp, ndtr
+
+from dofscout.dynamics.config import InferenceConfig
+from dofscout.dynamics.logpost import LogPosterior
+from dofscout.dynamics.model import bounce_kinds, simulate
+from dofscout.dynamics.posterior import DynamicsPosterior, from_draws
+from dofscout.dynamics.priors import GaussianPrior, ThetaPrior
+from dofscout.dynamics.reference import EmceeReferenceSampler
+from dofscout.dynamics.search import find_modes
+
+__all__ = [
+    "Component",
+    "LaplaceImportanceSampler",
+    "adapt_components",
+    "importance_round",
+    "laplace_component",
+    "refine_mode",
+    "resample",
+    "to_z",
+    "x_from_z",
+]
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+IntArray = NDArray[np.intp]
+
+# Degrees of freedom and scale (× the covariance's sd) of the main and the
+# defensive components.
+_DF_MAIN, _SCALE_MAIN = 5.0, 1.3
+_DF_DEFENSIVE, _SCALE_DEFENSIVE = 3.0, 3.0
+# Share of each kind's draws that its defensive component takes.
+_DEFENSIVE_SHARE = 0.2
+# Below this share a component still gets this share of the second round's draws.
+_MIN_KIND_SHARE = 0.05
+# A kind found only by the draws gets a component above this weighted mass.
+_NEW_KIND_MASS = 0.01
+# Fewest effective draws a refit covariance is trusted with.
+_MIN_FIT_ESS = 30.0
+# log F sd above which a mode also gets a component with F from its prior.
+_LOOSE_LOG_F_SD = 0.15
+# A freed mode further below the best than this is not added [nats].
+_FREE_WINDOW = 60.0
+# Batches of the R-hat over weighted draws.
+_BATCHES = 4
+# Smallest friction the log-F coordinate represents [rad/s² or m/s²].
+F_TINY = 1e-12
+
+
+def to_z(x: FloatArray) -> FloatArray:
+    """Rows (L, U, F, p0, v0, σ) -> (L, U, log F, p0, v0/√F, log σ); shape (m, 6)."""
+    z = np.array(x, dtype=np.float64)
+    f = np.maximum(z[:, 2], F_TINY)
+    z[:, 2] = np.log(f)
+    z[:, 4] = z[:, 4] / np.sqrt(f)
+    with np.errstate(divide="ignore"):
+        z[:, 5] = np.log(z[:, 5])
+    return z
+
+
+def x_from_z(z: FloatArray) -> FloatArray:
+    """Inverse of :func:`to_z`; shape (m, 6)."""
+    x = np.array(z, dtype=np.float64)
+    with np.errstate(over="ignore", invalid="ignore"):
+        x[:, 2] = np.exp(z[:, 2])
+        x[:, 4] = z[:, 4] * np.exp(0.5 * z[:, 2])
+        x[:, 5] = np.exp(z[:, 5])
+    return x
+
+
+def _log_target(post: LogPosterior, z: FloatArray) -> tuple[FloatArray, IntArray]:
+    """Log posterior density in z (with the Jacobian F^1.5·σ) and each row's kind of bounce."""
+    lp, kinds = post.with_kinds(x_from_z(z))
+    with np.errstate(invalid="ignore"):
+        out = lp + 1.5 * z[:, 2] + z[:, 5]
+    return np.asarray(np.where(np.isnan(out), -np.inf, out)), kinds
+
+
+def _steps(post: LogPosterior, x: FloatArray) -> FloatArray:
+    """Finite-difference steps in z at ``x``: a fraction of the noise for positions."""
+    s = post.sigma_hat
+    root_f = np.sqrt(max(float(x[2]), 1e-6))
+    return np.array([0.3 * s, 0.3 * s, 0.01, 0.3 * s, 0.3 * s / (post.dt * root_f), 0.02])
+
+
+def _derivatives(
+    post: LogPosterior, z: FloatArray, basis: FloatArray, idx: IntArray
+) -> tuple[float, FloatArray, FloatArray]:
+    """Value, gradient and Hessian of the log target along the columns of ``basis``, one call.
+
+    ``basis`` is shape (k, k): column ``a`` is the step, in the coordinates
+    ``idx`` of z, of the a-th direction. Central differences; a stencil
+    point outside the support counts as 50 nats below the centre, so a kink
+    of the model cannot break the Hessian.
+    """
+    k = idx.size
+    pairs = np.array([(a, b) for a in range(k) for b in range(a + 1, k)], dtype=np.intp).reshape(
+        -1, 2
+    )
+    signs = np.array([(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)])
+    axis = np.repeat(basis.T, 2, axis=0) * np.tile([1.0, -1.0], k)[:, None]
+    cross = (
+        signs[None, :, 0, None] * basis.T[pairs[:, 0]][:, None, :]
+        + signs[None, :, 1, None] * basis.T[pairs[:, 1]][:, None, :]
+    ).reshape(-1, k)
+    pts = np.tile(z, (1 + axis.shape[0] + cross.shape[0], 1))
+    pts[1:, idx] += np.vstack([axis, cross])
+    f, _ = _log_target(post, pts)
+    if not np.isfinite(f[0]):
+        # A centre outside the support (σ at a bound of its prior): no slope,
+        # unit curvature along the current axes.
+        return float(f[0]), np.zeros(k), -np.eye(k)
+    f = np.where(np.isfinite(f), f, f[0] - 50.0)
+    plus, minus = f[1 : 1 + 2 * k : 2], f[2 : 2 + 2 * k : 2]
+    grad = 0.5 * (plus - minus)
+    hess = np.diag(plus - 2 * f[0] + minus)
+    base = 1 + 2 * k
+    quad = f[base:].reshape(-1, 4) @ np.array([0.25, -0.25, -0.25, 0.25])
+    hess[pairs[:, 0], pairs[:, 1]] = quad
+    hess[pairs[:, 1], pairs[:, 0]] = quad
+    return float(f[0]), grad, hess
+
+
+def _floored_inverse(hess: FloatArray, floor: float) -> FloatArray:
+    """Inverse of |−Hessian|: eigenvalues by magnitude, floored (positive definite).
+
+    A negative curvature (a saddle, far from the mode) keeps its scale
+    instead of being read as a flat direction.
+    """
+    vals, vecs = np.linalg.eigh(-0.5 * (hess + hess.T))
+    return np.asarray((vecs / np.maximum(np.abs(vals), floor)) @ vecs.T)
+
+
+def _curved_mask(post: LogPosterior, x: FloatArray) -> tuple[BoolArray, int]:
+    """Coordinates the likelihood bends in at ``x``: reached limits, and the rest; its kind."""
+    kind = int(bounce_kinds(x[None, :], post.obs.shape[0], post.dt, substeps=post.substeps)[0])
+    return np.array([bool(kind & 1), bool(kind & 2), True, True, True, True]), kind
+
+
+def _local_fit(
+    post: LogPosterior, x: FloatArray, *, newton: int, passes: int
+) -> tuple[FloatArray, FloatArray, BoolArray, int]:
+    """Newton steps and Hessian passes in the posterior's own axes.
+
+    The posterior at a bounce is a thin ridge (correlations of 0.99+), so
+    each pass takes its finite differences along the principal axes of the
+    previous pass's covariance, one sd long: the first along the coordinates
+    with steps of a fraction of the noise. A Newton pass also moves to the
+    best of four step lengths along the (damped) Newton step.
+
+    Returns:
+        ``(x, cov, curved, kind)``: the final point shape (6,); the
+        covariance over the curved coordinates in z; the mask of those; the
+        kind of bounce at ``x``.
+    """
+    curved, kind = _curved_mask(post, x)
+    x = _park_flat_limits(post, x, curved)
+    idx = np.flatnonzero(curved)
+    basis = np.diag(_steps(post, x)[idx])
+    z = to_z(x[None, :])[0]
+    cov = basis @ basis.T
+    moves = 0
+    for it in range(newton + passes):
+        f0, grad, hess = _derivatives(post, z, basis, idx)
+        cov_u = _floored_inverse(hess, 1e-2)
+        cov = basis @ cov_u @ basis.T
+        vals, vecs = np.linalg.eigh(0.5 * (cov + cov.T))
+        # The first pass only finds the axes: its steps are not yet to scale.
+        if it > 0 and moves < newton:
+            moves += 1
+            step = cov_u @ grad
+            step *= min(1.0, 10.0 / max(float(np.abs(step).max()), 1e-300))
+            trial = np.tile(z, (4, 1))
+            trial[:, idx] += np.array([1.0, 0.5, 0.25, 0.1])[:, None] * (basis @ step)
+            f_trial, _ = _log_target(post, trial)
+            best = int(np.argmax(f_trial))
+            if not f_trial[best] > f0 + 1e-2:
+                moves = newton  # converged: the remaining passes only measure
+            else:
+                z = trial[best]
+        basis = vecs * np.sqrt(np.maximum(vals, 1e-300))
+    x_new = x_from_z(z[None, :])[0]
+    new_curved, new_kind = _curved_mask(post, x_new)
+    if new_kind != kind:
+        # A step carried the point into another kind: keep the start's.
+        return _local_fit(post, x, newton=0, passes=passes) if newton else (x, cov, curved, kind)
+    return x_new, cov, new_curved, new_kind
+
+
+def _park_flat_limits(post: LogPosterior, x: FloatArray, curved: BoolArray) -> FloatArray:
+    """``x`` with each unreached limit well beyond the path, so no stencil step meets it."""
+    low, high = _path_bounds(post, x)
+    margin = max(20.0 * post.sigma_hat, 0.01)
+    out = x.copy()
+    if not curved[0]:
+        out[0] = min(out[0], low - margin)
+    if not curved[1]:
+        out[1] = max(out[1], high + margin)
+    return out
+
+
+def with_free_mode(post: LogPosterior, modes: FloatArray) -> FloatArray:
+    """``modes`` (shape (k, 6)) and, if none of them reaches no limit, the best one freed.
+
+    The search ranks kinds by density, but a path that reaches no limit
+    leaves both limits flat over their prior, which can outweigh a denser
+    bounce many times over (two samples that a bounce also explains). The
+    best mode with both limits moved beyond its path stands for that kind,
+    unless it is more than 60 nats below the best.
+    """
+    kinds = bounce_kinds(modes, post.obs.shape[0], post.dt, substeps=post.substeps)
+    if np.any(kinds == 0):
+        return modes
+    free = _park_flat_limits(post, modes[0], np.zeros(6, dtype=np.bool_))
+    lp = post(np.vstack([modes[:1], free[None, :]]))
+    if not lp[1] >= lp[0] - _FREE_WINDOW:
+        return modes
+    return np.vstack([modes, free[None, :]])
+
+
+def refine_mode(post: LogPosterior, x_mode: FloatArray, *, newton: int = 4) -> FloatArray:
+    """Newton steps on the full model from ``x_mode`` (shape (6,)); the best point, shape (6,)."""
+    return _local_fit(post, x_mode, newton=newton, passes=0)[0]
+
+
+@dataclass(frozen=True)
+class Component:
+    """One component of the proposal, in z coordinates.
+
+    Attributes:
+        centre: shape (6,), z of the centre (flat coordinates: unused).
+        curved: shape (6,), the coordinates the Student-t covers.
+        chol: shape (k, k), Cholesky factor of the t's scale, k = curved.sum().
+        df: the t's degrees of freedom.
+        lower_below: a flat L is drawn from its prior below this [rad or m].
+        upper_above: a flat U is drawn from its prior above this [rad or m].
+        kind: the kind of bounce the component stands for.
+        defensive: a wide component that only bounds the weights.
+    """
+
+    centre: FloatArray
+    curved: BoolArray
+    chol: FloatArray
+    df: float
+    lower_below: float
+    upper_above: float
+    kind: int
+    defensive: bool = False
+
+    def widened(self, factor: float, df: float, slack: float) -> "Component":
+        """The same component with the t's scale × ``factor`` and flat bounds moved by ``slack``."""
+        return Component(
+            self.centre, self.curved, self.chol * factor, df,
+            self.lower_below + slack, self.upper_above - slack, self.kind, defensive=True,
+        )  # fmt: skip
+
+
+def _marginal_logpdf(
+    prior: ThetaPrior, index: int, values: FloatArray, above: float, below: float
+) -> FloatArray:
+    """Log density of θ[index]'s prior marginal truncated to (above, below); shape (m,)."""
+    if isinstance(prior, GaussianPrior):
+        mu, s = float(prior.mean[index]), float(prior.sd[index])
+        a, b = (above - mu) / s, (below - mu) / s
+        log_mass = float(np.log(max(float(ndtr(b) - ndtr(a)), 1e-300)))
+        dens = -0.5 * ((values - mu) / s) ** 2 - np.log(s) - 0.5 * np.log(2 * np.pi) - log_mass
+    else:
+        lo, hi = max(float(prior.low[index]), above), min(float(prior.high[index]), below)
+        dens = np.full(values.shape, -np.log(max(hi - lo, 1e-300)))
+    inside = (values > above) & (values < below)
+    return np.asarray(np.where(inside, dens, -np.inf))
+
+
+def _t_draws(
+    rng: np.random.Generator, centre: FloatArray, chol: FloatArray, df: float, n: int
+) -> FloatArray:
+    z = np.einsum("nk,jk->nj", rng.standard_normal((n, centre.size)), chol)
+    return np.asarray(centre + z * np.sqrt(df / rng.chisquare(df, size=n))[:, None])
+
+
+def _t_logpdf(x: FloatArray, centre: FloatArray, chol: FloatArray, df: float) -> FloatArray:
+    d = centre.size
+    # einsum, not a BLAS solve: BLAS starts threads that cost more than the sum.
+    r = np.einsum("jk,nk->nj", np.linalg.inv(chol), x - centre)
+    quad = np.sum(r * r, axis=1)
+    log_norm = (
+        gammaln(0.5 * (df + d)) - gammaln(0.5 * df) - 0.5 * d * np.log(df * np.pi)
+        - float(np.sum(np.log(np.diag(chol))))
+    )  # fmt: skip
+    return np.asarray(log_norm - 0.5 * (df + d) * np.log1p(quad / df))
+
+
+def _draw(comp: Component, prior: ThetaPrior, rng: np.random.Generator, n: int) -> FloatArray:
+    """``n`` draws of one component; shape (n, 6) in z."""
+    z = np.tile(comp.centre, (n, 1))
+    z[:, comp.curved] = _t_draws(rng, comp.centre[comp.curved], comp.chol, comp.df, n)
+    if not comp.curved[0]:
+        z[:, 0] = prior.marginal_sample(rng, 0, n, below=comp.lower_below)
+    if not comp.curved[1]:
+        z[:, 1] = prior.marginal_sample(rng, 1, n, above=comp.upper_above)
+    if not comp.curved[2]:
+        z[:, 2] = np.log(prior.marginal_sample(rng, 2, n, above=0.0))
+    # A truncated marginal without mass gives NaN: the target rejects such rows.
+    return np.asarray(np.where(np.isnan(z), np.inf, z))
+
+
+def _log_density(comp: Component, prior: ThetaPrior, z: FloatArray) -> FloatArray:
+    """Log density of one component at rows ``z`` shape (m, 6); shape (m,)."""
+    out = _t_logpdf(z[:, comp.curved], comp.centre[comp.curved], comp.chol, comp.df)
+    if not comp.curved[0]:
+        out += _marginal_logpdf(prior, 0, z[:, 0], -np.inf, comp.lower_below)
+    if not comp.curved[1]:
+        out += _marginal_logpdf(prior, 1, z[:, 1], comp.upper_above, np.inf)
+    if not comp.curved[2]:
+        with np.errstate(over="ignore"):
+            f = np.exp(z[:, 2])
+        out += _marginal_logpdf(prior, 2, f, 0.0, np.inf) + z[:, 2]
+    return np.asarray(np.where(np.isnan(out), -np.inf, out))
+
+
+def _path_bounds(post: LogPosterior, x: FloatArray) -> tuple[float, float]:
+    path = simulate(x[None, :], post.obs.shape[0], post.dt, substeps=post.substeps)[0]
+    return float(path.min()), float(path.max())
+
+
+def laplace_component(
+    post: LogPosterior, x_mode: FloatArray, *, newton: int = 0
+) -> tuple[Component, ...]:
+    """The Student-t at a mode with its Laplace covariance; flat coordinates from the prior.
+
+    Args:
+        post: the log posterior.
+        x_mode: shape (6,), the mode (L, U, F, p0, v0, σ).
+        newton: Newton steps first (:func:`refine_mode`'s stage, sharing its
+            Hessians).
+
+    Returns:
+        The main component (scale 1.3× the Laplace sd, 5 dof) and, where the
+        data leave log F loosely fixed (sd > 0.15), a second one drawing F
+        from its prior and the rest from their Laplace conditional given F:
+        a joint that hardly moves leaves F at its prior, which no t in log F
+        covers, and the weights choose between the two.
+    """
+    x, cov, curved, kind = _local_fit(post, x_mode, newton=newton, passes=2)
+    z = to_z(x[None, :])[0]
+    low, high = _path_bounds(post, x)
+    chol = np.asarray(np.linalg.cholesky(0.5 * (cov + cov.T)) * _SCALE_MAIN, dtype=np.float64)
+    out = [Component(z, curved, chol, _DF_MAIN, low, high, kind)]
+    idx = np.flatnonzero(curved)
+    f_pos = int(np.flatnonzero(idx == 2)[0])
+    if np.sqrt(cov[f_pos, f_pos]) > _LOOSE_LOG_F_SD:
+        flat = curved.copy()
+        flat[2] = False
+        keep = np.flatnonzero(idx != 2)
+        cond = (
+            cov[np.ix_(keep, keep)]
+            - np.outer(cov[keep, f_pos], cov[f_pos, keep]) / cov[f_pos, f_pos]
+        )
+        chol_c = np.linalg.cholesky(0.5 * (cond + cond.T)) * _SCALE_MAIN
+        out.append(Component(z, flat, chol_c, _DF_MAIN, low, high, kind))
+    return tuple(out)
+
+
+def _defensive(comp: Component, post: LogPosterior) -> Component:
+    return comp.widened(_SCALE_DEFENSIVE / _SCALE_MAIN, _DF_DEFENSIVE, 5.0 * post.sigma_hat)
+
+
+def _allocation(shares: FloatArray, total: int) -> IntArray:
+    """Largest-remainder split of ``total`` draws by ``shares`` (which sum to 1)."""
+    raw = np.asarray(shares, dtype=np.float64) * total
+    counts = np.floor(raw).astype(np.intp)
+    order = np.argsort(-(raw - counts), kind="stable")
+    counts[order[: total - int(counts.sum())]] += 1
+    return counts
+
+
+@dataclass(frozen=True)
+class Round:
+    """The draws of one importance round and what they need later.
+
+    Attributes:
+        z: shape (m, 6), the draws in z.
+        log_target: shape (m,), the log target at them [nats].
+        kinds: shape (m,), their kinds of bounce (−1 outside the support).
+        components: the proposal's components.
+        shares: shape (c,), each component's share of the draws.
+        origin: shape (m,), the component each draw came from.
+    """
+
+    z: FloatArray
+    log_target: FloatArray
+    kinds: IntArray
+    components: tuple[Component, ...]
+    shares: FloatArray
+    origin: IntArray
+
+
+def _log_mixture(
+    components: tuple[Component, ...], shares: FloatArray, prior: ThetaPrior, z: FloatArray
+) -> FloatArray:
+    parts = np.array([_log_density(c, prior, z) for c in components])
+    with np.errstate(divide="ignore"):
+        return np.asarray(logsumexp(parts + np.log(shares)[:, None], axis=0))
+
+
+def importance_round(
+    post: LogPosterior,
+    components: tuple[Component, ...],
+    shares: FloatArray,
+    n: int,
+    rng: np.random.Generator,
+) -> Round:
+    """``n`` draws from the mixture (stratified by ``shares``), evaluated in one call."""
+    counts = _allocation(shares, n)
+    z = np.vstack(
+        [_draw(c, post.prior, rng, int(k)) for c, k in zip(components, counts, strict=True)]
+    )
+    with np.errstate(invalid="ignore", over="ignore"):
+        lt, kinds = _log_target(post, z)
+    origin = np.repeat(np.arange(len(components)), counts)
+    return Round(z, lt, kinds, components, counts / n, origin)
+
+
+def combined_log_weights(post: LogPosterior, rounds: list[Round]) -> FloatArray:
+    """Log weights of all rounds' draws against the mixture of all their proposals."""
+    z = np.vstack([r.z for r in rounds])
+    lt = np.concatenate([r.log_target for r in rounds])
+    sizes = np.array([r.z.shape[0] for r in rounds], dtype=np.float64)
+    log_q = np.array([_log_mixture(r.components, r.shares, post.prior, z) for r in rounds])
+    with np.errstate(divide="ignore"):
+        log_q_all = logsumexp(log_q + np.log(sizes / sizes.sum())[:, None], axis=0)
+    with np.errstate(invalid="ignore"):
+        log_w = lt - log_q_all
+    return np.asarray(np.where(np.isfinite(log_w), log_w, -np.inf))
+
+
+def _normalised(log_w: FloatArray) -> FloatArray:
+    top = float(np.max(log_w))
+    if not np.isfinite(top):
+        return np.full(log_w.shape, 1.0 / log_w.size)
+    w = np.exp(log_w - top)
+    return np.asarray(w / w.sum())
+
+
+def _kish(w: FloatArray) -> float:
+    total = float(w.sum())
+    return total * total / float(np.sum(w * w)) if total > 0 else 0.0
+
+
+def _refit(comp: Component, z: FloatArray, w: FloatArray) -> Component:
+    """``comp`` moved to the weighted mean and covariance (× 1.3²) of draws ``z``.
+
+    Kept as it is when the draws hold fewer than 30 effective ones.
+    """
+    if _kish(w) < _MIN_FIT_ESS:
+        return comp
+    w = w / w.sum()
+    zk = z[:, comp.curved]
+    mean = np.einsum("n,nk->k", w, zk)
+    d = zk - mean
+    cov = np.einsum("n,nj,nk->jk", w, d, d)
+    cov = 0.5 * (cov + cov.T) + np.diag(1e-12 * np.diag(cov) + 1e-300)
+    try:
+        chol = np.linalg.cholesky(cov) * _SCALE_MAIN
+    except np.linalg.LinAlgError:
+        return comp
+    centre = comp.centre.copy()
+    centre[comp.curved] = mean
+    return Component(
+        centre, comp.curved, chol, _DF_MAIN, comp.lower_below, comp.upper_above, comp.kind
+    )
+
+
+def adapt_components(
+    post: LogPosterior, first: Round, log_w: FloatArray, *, defensive: bool
+) -> tuple[tuple[Component, ...], FloatArray]:
+    """Components refitted to the weighted draws of ``first``, and their shares.
+
+    Each component is refitted to the weighted draws of its kind of bounce
+    (:func:`_refit`); flat coordinates keep their bounds. A kind holds its
+    weighted mass, split between its components by the mass of the draws
+    each produced; a kind with mass but no component gets one at its best
+    draw. Every component keeps at least a 5 % share.
+    """
+    w = _normalised(log_w)
+    comps: list[Component] = []
+    mass: list[float] = []
+    own = [c for c in range(len(first.components)) if not first.components[c].defensive]
+    for kind in range(4):
+        in_kind = first.kinds == kind
+        kind_mass = float(w[in_kind].sum())
+        mine = [c for c in own if first.components[c].kind == kind]
+        if not mine:
+            if kind_mass < _NEW_KIND_MASS:
+                continue
+            best = int(np.flatnonzero(in_kind)[np.argmax(w[in_kind])])
+            x_best = x_from_z(first.z[best][None, :])[0]
+            curved, _ = _curved_mask(post, x_best)
+            low, high = _path_bounds(post, x_best)
+            eye = np.eye(int(curved.sum()))
+            comps.append(_refit(Component(first.z[best], curved, eye, _DF_MAIN, low, high, kind),
+                                first.z[in_kind], w[in_kind]))  # fmt: skip
+            mass.append(kind_mass)
+            continue
+        made = np.array([float(w[in_kind & (first.origin == c)].sum()) for c in mine])
+        split = made / made.sum() if made.sum() > 0 else np.full(len(mine), 1.0 / len(mine))
+        for c, part in zip(mine, split, strict=True):
+            comps.append(_refit(first.components[c], first.z[in_kind], w[in_kind]))
+            mass.append(kind_mass * float(part))
+    share = np.maximum(np.asarray(mass), _MIN_KIND_SHARE)
+    share = share / share.sum()
+    if not defensive:
+        return tuple(comps), share
+    both = tuple(comps) + tuple(_defensive(c, post) for c in comps)
+    return both, np.concatenate([(1 - _DEFENSIVE_SHARE) * share, _DEFENSIVE_SHARE * share])
+
+
+def resample(w: FloatArray, size: int, rng: np.random.Generator) -> IntArray:
+    """Systematic resampling: ``size`` indices drawn in proportion to ``w`` (sums to 1)."""
+    edges = np.cumsum(w)
+    edges[-1] = 1.0
+    u = (rng.random() + np.arange(size)) / size
+    return np.asarray(np.searchsorted(edges, u, side="right"), dtype=np.intp)
+
+
+def _batch_r_hat(theta: FloatArray, w: FloatArray, rng: np.random.Generator) -> float:
+    """Gelman–Rubin over random batches of weighted draws, each a chain of its Kish size."""
+    batch = rng.permutation(theta.shape[0]) % _BATCHES
+    means, variances, sizes = [], [], []
+    for b in range(_BATCHES):
+        wb = w[batch == b]
+        if wb.sum() <= 0:
+            return float("inf")
+        wb = wb / wb.sum()
+        tb = theta[batch == b]
+        mu = np.einsum("n,nk->k", wb, tb)
+        means.append(mu)
+        variances.append(np.einsum("n,nk->k", wb, (tb - mu) ** 2))
+        sizes.append(_kish(wb))
+    n = max(float(np.mean(sizes)), 2.0)
+    within = np.mean(variances, axis=0)
+    between = np.var(np.asarray(means), axis=0, ddof=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        r = np.sqrt((n - 1) / n + between / within)
+    r = np.where(within > 0, r, 1.0)
+    return float(np.max(r))
+
+
+@dataclass(frozen=True)
+class LaplaceImportanceSampler:
+    """Mode-wise Laplace proposals and two importance rounds (the module's stages).
+
+    Attributes:
+        refine: Newton-refine the search's modes on the full model.
+        defensive: add the wide defensive components.
+        adapt: refit the proposal to the first round and draw a second.
+        fallback_ess: below this many effective draws the weights are not
+            trusted and the plain reference sampler runs instead.
+        name: the registry name.
+    """
+
+    refine: bool = True
+    defensive: bool = True
+    adapt: bool = True
+    fallback_ess: float = 50.0
+    name: str = "laplace_is"
+
+    def sample(
+        self, post: LogPosterior, *, rng: np.random.Generator, config: InferenceConfig
+    ) -> DynamicsPosterior:
+        """Posterior draws of one series' log posterior (see the module)."""
+        modes = find_modes(post, rng=rng, config=config, polish_full=not self.refine)
+        modes = with_free_mode(post, modes)
+        main = tuple(
+            c for m in modes for c in laplace_component(post, m, newton=8 if self.refine else 0)
+        )
+        modes = x_from_z(np.asarray([c.centre for c in main]))
+        share = np.full(len(main), 1.0 / len(main))
+        if self.defensive:
+            comps = main + tuple(_defensive(c, post) for c in main)
+            shares = np.concatenate([(1 - _DEFENSIVE_SHARE) * share, _DEFENSIVE_SHARE * share])
+        else:
+            comps, shares = main, share
+        n = config.n_particles
+        rounds = [importance_round(post, comps, shares, n // 2 if self.adapt else n, rng)]
+        log_w = combined_log_weights(post, rounds)
+        if self.adapt:
+            comps, shares = adapt_components(post, rounds[0], log_w, defensive=self.defensive)
+            rounds.append(importance_round(post, comps, shares, n, rng))
+            log_w = combined_log_weights(post, rounds)
+        w = _normalised(log_w)
+        ess = _kish(w)
+        if ess < self.fallback_ess:
+            # Weights this uneven mean the proposal missed the posterior's
+            # shape (a σ pinned at its bound by a series of two samples, say).
+            return EmceeReferenceSampler().sample(post, rng=rng, config=config)
+        z = np.vstack([r.z for r in rounds])
+        kinds = np.concatenate([r.kinds for r in rounds])
+        lt = np.concatenate([r.log_target for r in rounds])
+        pick = resample(w, config.n_draws, rng)
+        draws = x_from_z(z[pick])
+        # The MAP in x: the target in z carries the Jacobian F^1.5·σ.
+        lp_x = lt - 1.5 * z[:, 2] - z[:, 5]
+        lp_modes = post(modes)
+        if np.max(lp_modes) >= np.max(lp_x):
+            map_params = modes[int(np.argmax(lp_modes))]
+        else:
+            map_params = x_from_z(z[int(np.argmax(lp_x))][None, :])[0]
+        # From the returned draws, so that the shares agree with the samples.
+        drawn = kinds[pick]
+        hit = np.array([np.mean((drawn >= 0) & (drawn & 1 > 0)), np.mean(drawn & 2 > 0)])
+        return from_draws(
+            draws,
+            ess=np.full(3, min(ess, float(config.n_draws))),
+            r_hat=np.array([_batch_r_hat(x_from_z(z[w > 0])[:, :3], w[w > 0], rng)]),
+            acceptance=ess / w.size,
+            limit_hit_prob=hit,
+            map_params=np.asarray(map_params, dtype=np.float64),
+            n_obs=int(np.isfinite(post.obs).sum()),
+            dt=post.dt,
+            substeps=post.substeps,
+            seconds=0.0,
+        )
