@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+import warnings
 
 import mujoco
 import numpy as np
@@ -63,6 +64,18 @@ def test_urdf_twin_is_read_by_mujocos_importer_with_the_learned_model(tmp_path, 
         np.testing.assert_allclose(
             data.xipos[body], load_world("apartment").data.xipos[o.body], atol=0.01
         )
+
+
+def test_scene_check_reads_the_urdf_twin_back(tmp_path, apartment_run):
+    out = tmp_path / "twin.urdf"
+    write_twin(apartment_run, "urdf", out)
+    learned = load_learned_model(apartment_run / "model.json")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # MuJoCo's note that both time steps agree
+        twin = load_world(out)
+    assert set(twin.names) == {o.name for o in learned.objects}
+    for o in learned.objects:
+        _assert_reads_back(twin.truth[o.name], o)
 
 
 @pytest.mark.parametrize(("fmt", "suffix"), [("mjcf", "xml"), ("urdf", "urdf")])

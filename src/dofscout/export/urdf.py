@@ -18,6 +18,7 @@ attributes; an unidentified object also gets a comment before its link.
 
 from __future__ import annotations
 
+import dataclasses
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -83,8 +84,8 @@ def _geometry(
         filename = f"{mesh_dir}/{g.name}.obj"
         meshes[filename] = _obj_text(g.mesh_vertices, g.mesh_faces)
         ET.SubElement(geometry, "mesh", filename=filename)
-    for tag in ("visual", "collision"):
-        el = ET.SubElement(link, tag, name=g.name)
+    for tag, name in (("visual", f"{g.name}_visual"), ("collision", g.name)):
+        el = ET.SubElement(link, tag, name=name)
         ET.SubElement(el, "origin", xyz=_v(pos), rpy=_rpy(quat))
         el.append(geometry)
 
@@ -153,7 +154,9 @@ def to_urdf(twin: TwinScene, *, mesh_dir: str = "meshes") -> tuple[str, dict[str
     ET.SubElement(mj, "option", timestep=_f(twin.timestep), gravity=_v(twin.gravity))
     world = ET.SubElement(robot, "link", name="world")
     for g in twin.world_geoms:
-        _geometry(world, g, np.zeros(3), meshes, mesh_dir)
+        # prefixed: a scene that places this URDF adds a floor of its own, named "floor"
+        g_world = dataclasses.replace(g, name=f"twin_{g.name}")
+        _geometry(world, g_world, np.zeros(3), meshes, mesh_dir)
     for b in twin.bodies:
         _link(robot, b, meshes, mesh_dir)
         _joint(robot, b)
