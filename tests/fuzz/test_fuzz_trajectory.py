@@ -1,18 +1,14 @@
 """Fuzzed trajectory and series files, read alone and through ``fit-joint`` / ``infer-dynamics``."""
 
-import contextlib
-import io
 import tempfile
-import warnings
 from pathlib import Path
 
 import numpy as np
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from dofscout.cli import main
 from dofscout.cli.infer_dynamics import read_series
-from dofscout.errors import DofscoutWarning, InferenceError, TrajectoryError
+from dofscout.errors import InferenceError, TrajectoryError
 from dofscout.perception import Trajectory, load_trajectory
 
 FUZZ = settings(max_examples=120, deadline=2000, derandomize=True, database=None)
@@ -80,28 +76,6 @@ def test_read_series(content, dt, outcome, listing):
     assert isinstance(result, tuple | InferenceError), type(result)
 
 
-def _cli(argv):
-    """Run the CLI in-process: (exit code, stdout, stderr)."""
-    out, err = io.StringIO(), io.StringIO()
-    with (
-        contextlib.redirect_stdout(out),
-        contextlib.redirect_stderr(err),
-        warnings.catch_warnings(),
-    ):
-        warnings.simplefilter("ignore", DofscoutWarning)  # a repaired input is a result
-        code = main(argv)
-    return code, out.getvalue(), err.getvalue()
-
-
-def _check_cli_outcome(code, err):
-    assert code in (0, 2), (code, err)
-    errors = [line for line in err.splitlines() if line.startswith("dofscout: error:")]
-    if code == 2:
-        assert len(errors) == 1 and err.strip().splitlines()[-1] == errors[0], err
-    else:
-        assert not errors, err
-
-
 @settings(max_examples=60, deadline=5000, derandomize=True, database=None)
 @example(content="1e300 -1e300 1e300\n" * 10, sigma="0.005", ignore_orientation=True)
 @example(content="0 0 0 0 0 0 0\n" * 5, sigma="0.005", ignore_orientation=False)
@@ -110,15 +84,14 @@ def _check_cli_outcome(code, err):
     sigma=st.sampled_from(["0.005", "0", "-1", "nan", "inf", "1e-300", "1e300"]),
     ignore_orientation=st.booleans(),
 )
-def test_fit_joint_cli(content, sigma, ignore_orientation, listing):
+def test_fit_joint_cli(content, sigma, ignore_orientation, cli, listing):
     def run(path):
         q_out = path.with_name("q.txt")
         argv = ["fit-joint", str(path), "--json", "--q-out", str(q_out), "--sigma-pos", sigma]
         if ignore_orientation:
             argv.append("--ignore-orientation")
-        return _cli(argv)
+        return cli(argv)
 
     (code, _, err), files = _in_tmp("traj.txt", content, run, listing)
-    _check_cli_outcome(code, err)
     # The joint coordinate is written whole or not at all.
     assert files == (["q.txt", "traj.txt"] if code == 0 else ["traj.txt"]), (files, err)

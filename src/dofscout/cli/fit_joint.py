@@ -84,6 +84,8 @@ def handler(args: argparse.Namespace) -> int:
             raise ConfigError(
                 f"{option}: must lie in [{_SIGMA_MIN:g}, {_SIGMA_MAX:g}] {unit}, got {value}"
             )
+    if not math.isfinite(args.q_from):
+        raise ConfigError(f"--q-from: must be a finite time [s], got {args.q_from}")
     if args.q_out is not None:
         check_output_file(args.q_out, "--q-out")
     traj = load_trajectory(args.file)

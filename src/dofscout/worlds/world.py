@@ -160,6 +160,8 @@ class World:
         ball_home: Sequence[float] | None = None,
         initial: Mapping[str, float] | None = None,
     ) -> None:
+        if any(not prefix for prefix in exclude):
+            raise SceneError(f"{source}: exclude: an empty prefix drops every body; give a name")
         add_effector(spec, ball_radius)
         try:
             with warnings.catch_warnings():
