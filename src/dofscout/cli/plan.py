@@ -63,6 +63,7 @@ def _plan_ball(args: argparse.Namespace, rng: Any) -> tuple[dict[str, Any], Any]
     world = load_world(args.scene)
     obj = world.object(args.to)
     contact = sample_contact(world, obj.name, rng, FlyingBall(world), PushConfig())
+    assert contact.route is not None  # sample_contact draws only contacts with a route
     goal = contact.route[-1]
     mover = OmplMover(rng, strict=True)
     plan = mover.plan_motion(world, world.ball_home, goal)
