@@ -62,13 +62,13 @@ class ToyWorldConfig:
     theta_sd: float = 1.0
 
     def __post_init__(self) -> None:
-        from dofscout.worlds.toy import make_toy_world  # noqa: PLC0415
+        from dofscout.worlds.toy import check_toy_world_name  # noqa: PLC0415
 
         if not 0.0 <= self.noise <= 1.0:
             raise ConfigError(f"--noise must be in [0, 1], got {self.noise}")
         if not self.theta_sd > 0.0:
             raise ConfigError(f"--theta-sd must be > 0, got {self.theta_sd}")
-        make_toy_world(self.world, noise=self.noise, seed=0)  # validates the name
+        check_toy_world_name(self.world)
 
     @property
     def target(self) -> str:

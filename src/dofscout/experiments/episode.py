@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import time
 import zlib
-from dataclasses import asdict, dataclass, fields
+from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
@@ -98,11 +98,12 @@ class StepRecord:
     mcmc_ess_min: float | None = None
 
     def to_row(self) -> dict[str, Any]:
-        """Plain dict (every field, for Parquet)."""
-        return asdict(self)
+        """Plain dict (every field, for Parquet); shallow, the lists are shared."""
+        return {name: getattr(self, name) for name in _FIELD_NAMES}
 
 
-_FIELDS = {f.name for f in fields(StepRecord)}
+_FIELD_NAMES = tuple(f.name for f in fields(StepRecord))
+_FIELDS = set(_FIELD_NAMES)
 
 
 def strategy_rng(seed: int, run: int, strategy: str) -> np.random.Generator:

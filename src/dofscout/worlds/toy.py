@@ -17,7 +17,14 @@ from numpy.typing import NDArray
 from dofscout.errors import ConfigError
 from dofscout.observation import JOINT_TYPES, Observation
 
-__all__ = ["TOY_WORLDS", "ToyObject", "ToyWorld", "make_toy_world"]
+__all__ = [
+    "TOY_WORLDS",
+    "ToyObject",
+    "ToyOutcomes",
+    "ToyWorld",
+    "check_toy_world_name",
+    "make_toy_world",
+]
 
 FloatArray = NDArray[np.float64]
 KINDS = ("static", *JOINT_TYPES)
@@ -48,6 +55,22 @@ class ToyObject:
             raise ConfigError(f"object {self.name!r}: lower limit above upper limit")
 
 
+@dataclass(frozen=True)
+class ToyOutcomes:
+    """One observation of each object, as arrays.
+
+    Attributes:
+        outcome: shape (n,), 0 static (not moved), 1 moved as revolute, 2 moved as prismatic.
+        theta_mean: shape (n, 3), the measured (lower, upper, friction) of the
+            outcome's joint (meaningless where static).
+        theta_sd: sd of each measured parameter (isotropic, uncorrelated).
+    """
+
+    outcome: NDArray[np.int64]
+    theta_mean: FloatArray
+    theta_sd: float
+
+
 class ToyWorld:
     """Objects and a noisy observer.
 
@@ -76,11 +99,14 @@ class ToyWorld:
         self.theta_sd = float(theta_sd)
         self._seed = seed
         self._visits = np.zeros(len(objects), dtype=np.int64)
+        self._names = tuple(o.name for o in self.objects)
+        self._kinds = np.array([KINDS.index(o.kind) for o in self.objects], dtype=np.int64)
+        self._theta = np.array([o.theta for o in self.objects], dtype=float).reshape(-1, 3)
 
     @property
     def names(self) -> tuple[str, ...]:
         """Object names in index order."""
-        return tuple(o.name for o in self.objects)
+        return self._names
 
     def true_types(self) -> tuple[str, ...]:
         """Each object's true type: static, revolute or prismatic."""
@@ -116,6 +142,25 @@ class ToyWorld:
         self._visits[i] += 1
         return obs
 
+    def observe_each(self, rng: np.random.Generator) -> ToyOutcomes:
+        """One observation of every object at once, drawn from ``rng``.
+
+        The same observer as :meth:`observe` (outcome replaced by a uniform
+        draw with probability ``noise``; parameters measured around the true
+        ones, or around :data:`PHANTOM_THETA` for a spurious joint), but from
+        one stream for all objects, vectorized: for statistics over many
+        rounds, not for episodes (it neither reads nor advances the
+        per-object streams of :meth:`observe`).
+        """
+        n = len(self._kinds)
+        outcome = self._kinds.copy()
+        replaced = rng.random(n) < self.noise
+        outcome[replaced] = rng.integers(3, size=int(replaced.sum()))
+        true_joint = self._kinds == outcome
+        center = np.where(true_joint[:, None], self._theta, np.asarray(PHANTOM_THETA))
+        z = center + self.theta_sd * rng.standard_normal((n, 3))
+        return ToyOutcomes(outcome=outcome, theta_mean=z, theta_sd=self.theta_sd)
+
 
 def _wall_and_door(_: np.random.Generator) -> list[ToyObject]:
     return [ToyObject("wall", "static"), ToyObject("door", "prismatic", (0.0, 0.8, 0.3))]
@@ -132,16 +177,29 @@ def _five(_: np.random.Generator) -> list[ToyObject]:
 
 
 def _random(n: int, rng: np.random.Generator) -> list[ToyObject]:
-    kinds = rng.choice(np.array(KINDS), size=n)
-    objects = []
-    for i, kind in enumerate(kinds):
-        lower = -rng.uniform(0.0, 1.0)
-        upper = lower + rng.uniform(0.2, 2.0)
-        objects.append(ToyObject(f"object-{i}", str(kind), (lower, upper, rng.uniform(0.0, 2.0))))
-    return objects
+    kinds = rng.integers(len(KINDS), size=n)
+    lower = -rng.uniform(0.0, 1.0, size=n)
+    upper = lower + rng.uniform(0.2, 2.0, size=n)
+    friction = rng.uniform(0.0, 2.0, size=n)
+    theta = np.stack([lower, upper, friction], axis=1).tolist()
+    return [
+        ToyObject(f"object-{i}", KINDS[k], tuple(t))  # type: ignore[arg-type]
+        for i, (k, t) in enumerate(zip(kinds.tolist(), theta, strict=True))
+    ]
 
 
 TOY_WORLDS: tuple[str, ...] = ("wall-and-door", "five", "random:N")
+
+
+def check_toy_world_name(name: str) -> None:
+    """Raise a one-line ConfigError unless ``name`` is a preset toy world (builds nothing)."""
+    if name in ("wall-and-door", "five"):
+        return
+    if name.startswith("random:") and name[7:].isdigit() and int(name[7:]) >= 1:
+        return
+    raise ConfigError(
+        f"unknown toy world {name!r}; allowed: {', '.join(TOY_WORLDS)} (N ≥ 1 an integer)"
+    )
 
 
 def make_toy_world(name: str, *, noise: float, theta_sd: float = 1.0, seed: int = 0) -> ToyWorld:
@@ -150,15 +208,12 @@ def make_toy_world(name: str, *, noise: float, theta_sd: float = 1.0, seed: int 
     ``random:N`` draws N objects (types uniform, plausible limits and
     friction) from ``seed``, so each run of an experiment meets its own world.
     """
+    check_toy_world_name(name)
     layout_rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(2**31,)))
     if name == "wall-and-door":
         objects = _wall_and_door(layout_rng)
     elif name == "five":
         objects = _five(layout_rng)
-    elif name.startswith("random:") and name[7:].isdigit() and int(name[7:]) >= 1:
-        objects = _random(int(name[7:]), layout_rng)
     else:
-        raise ConfigError(
-            f"unknown toy world {name!r}; allowed: {', '.join(TOY_WORLDS)} (N ≥ 1 an integer)"
-        )
+        objects = _random(int(name[7:]), layout_rng)
     return ToyWorld(objects, noise=noise, theta_sd=theta_sd, seed=seed)
