@@ -19,7 +19,7 @@ __all__ = ["probability_note", "to_mjcf"]
 
 
 def _f(x: float) -> str:
-    return f"{float(x):.9g}"
+    return repr(float(x))
 
 
 def _v(a: ArrayLike) -> str:

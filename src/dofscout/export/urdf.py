@@ -35,7 +35,7 @@ PLANE_HALF = 50.0
 
 
 def _f(x: float) -> str:
-    return f"{float(x):.9g}"
+    return repr(float(x))
 
 
 def _v(a: ArrayLike) -> str:
