@@ -4,12 +4,15 @@ import pytest
 from dofscout.belief import BeliefConfig, SceneBelief
 from dofscout.belief.entropy import hybrid_entropy
 from dofscout.belief.kernels import PARALLEL_MIN_OBJECTS
+from dofscout.belief.motion import motion_probability
 from dofscout.errors import ConfigError
-from dofscout.observation import Observation
+from dofscout.observation import ACTION_KINDS, Observation
 from dofscout.strategies import (
     STRATEGIES,
+    ActionSet,
     MeasurementModel,
     SelectionContext,
+    action_information,
     argmax_random_ties,
     expected_change_of_entropy,
     make_strategy,
@@ -158,8 +161,6 @@ def test_parallel_eig_matches_serial_reference():
 
 
 def test_action_information_equals_eq8_for_sure_actions_and_shrinks_when_blocked():
-    from dofscout.strategies import ActionSet, action_information
-
     world = make_toy_world("five", noise=0.0, seed=0)
     b = SceneBelief(world.names)
     for i in (1, 3):
@@ -183,9 +184,6 @@ def test_action_information_equals_eq8_for_sure_actions_and_shrinks_when_blocked
 
 
 def test_motion_probability_predicts_blocked_push_and_free_pull():
-    from dofscout.belief.motion import motion_probability
-    from dofscout.observation import ACTION_KINDS
-
     b = SceneBelief(["drawer"])
     k = 1  # prismatic
     b.theta_mean[0, k] = (0.0, 0.4, 1.0)
@@ -199,8 +197,6 @@ def test_motion_probability_predicts_blocked_push_and_free_pull():
     # Unknown geometry: the kind's prior, then its own record.
     b2 = SceneBelief(["door"])
     p0 = motion_probability(b2, np.array([0]), np.array([push]), np.zeros(1), np.zeros(1, int))
-    from dofscout.observation import Observation
-
     for _ in range(4):
         b2.update(Observation(object=0, moved=False, action_kind=push, static_weight=0.5))
     p1 = motion_probability(b2, np.array([0]), np.array([push]), np.zeros(1), np.zeros(1, int))

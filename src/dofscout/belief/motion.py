@@ -41,6 +41,8 @@ def motion_probability(
     kinds: NDArray[np.intp],
     direction: FloatArray,
     joint: NDArray[np.intp],
+    *,
+    outcomes: FloatArray | None = None,
 ) -> FloatArray:
     """P(the action moves object i | i is movable), for m candidate actions.
 
@@ -52,12 +54,16 @@ def motion_probability(
             coordinate (+1, −1), or 0 where the joint's geometry is unknown.
         joint: shape (m,), the index of the believed joint type (into θ's
             first axis) used for the limits where ``direction`` is known.
+        outcomes: shape (m, 2), the (moved, did not move) record that bears
+            on each action (e.g. earlier actions at similar contacts); default
+            the object's record of the action's kind.
 
     Returns:
         shape (m,), in (0, 1).
     """
     prior = np.array([KIND_PRIOR[k] for k in ACTION_KINDS])  # (kinds, 2)
-    counts = belief.action_outcomes[objects, kinds] + prior[kinds]
+    record = belief.action_outcomes[objects, kinds] if outcomes is None else outcomes
+    counts = record + prior[kinds]
     p_kind = counts[:, 0] / counts.sum(axis=1)
     q = belief.joint_q[objects]
     known = (direction != 0) & np.isfinite(q)

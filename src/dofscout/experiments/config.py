@@ -105,7 +105,7 @@ class SceneWorldConfig:
     agent: str = "ball"
     planner: str = "ompl"
     actions: tuple[str, ...] = ("push", "pull")
-    contacts: int = 4
+    contacts: int = 6
     no_motion: str = "weighted"
     free_objects: bool = True
     inference: InferenceConfig = field(default_factory=InferenceConfig)

@@ -53,6 +53,10 @@ class ObjectTrack:
     axis_hint: FloatArray | None = None
     q_true_ref: float | None = None
     last_fit: ArticulationFit | None = None
+    #: Every action's (contact normal (3,), kind index, moved) before the
+    #: object was first seen moving: where its joint's geometry is unknown,
+    #: these say which contacts and kinds fail.
+    tried: list[tuple[FloatArray, int, bool]] = field(default_factory=list)
 
 
 @dataclass(frozen=True)

@@ -89,6 +89,33 @@ def contact_direction(fit: Any, joint: str, point: FloatArray, force_dir: FloatA
     return float(np.sign(c)) if abs(c) > 0.2 else 0.0
 
 
+#: Sharpness of the similarity of two contact normals, (n·n')^p for n·n' > 0.
+NORMAL_SIMILARITY_POWER = 4
+#: Weight of a try of the other kind at a similar contact (a push and a pull
+#: at one face act along the same line).
+OTHER_KIND_WEIGHT = 0.5
+
+
+def contact_record(
+    tried: list[tuple[FloatArray, int, bool]], normal: FloatArray, kind: int
+) -> FloatArray:
+    """Shape (2,): the (moved, did not move) record of earlier tries that bears on an action.
+
+    Each earlier try counts by the similarity of its contact normal to this
+    one's, (n·n')^p where positive, halved for the other kind: a sliding
+    door pulled on its face does not move, and neither will it pulled or
+    pushed on that face again, while its edge is untried.
+    """
+    out = np.zeros(2)
+    for n_j, k_j, moved in tried:
+        c = float(np.dot(n_j, normal))
+        if c <= 0.0:
+            continue
+        w = c**NORMAL_SIMILARITY_POWER * (1.0 if k_j == kind else OTHER_KIND_WEIGHT)
+        out[0 if moved else 1] += w
+    return out
+
+
 def theta_information(direction: FloatArray) -> FloatArray:
     """Shape (m, 3): how much a motion informs (lower, upper, friction), by its direction.
 
@@ -260,9 +287,21 @@ class SceneEnvironment:
         if objects.size == 0:
             empty = np.zeros(0)
             return ActionSet(objects, kinds, empty, empty, empty)
+        normals = [
+            np.zeros(3) if self._object_contacts(i)[c] is None
+            else self._object_contacts(i)[c].normal_world
+            for i, c in zip(obj, contact, strict=True)
+        ]  # fmt: skip
+        record = np.array(
+            [
+                contact_record(self.tracks[i].tried, n, k)
+                for i, n, k in zip(obj, normals, kind, strict=True)
+            ]
+        ).reshape(-1, 2)
         p_move = motion_probability(
-            belief, objects, kinds, np.asarray(direction), np.asarray(joint, dtype=np.intp)
-        )
+            belief, objects, kinds, np.asarray(direction), np.asarray(joint, dtype=np.intp),
+            outcomes=record,
+        )  # fmt: skip
         seen_moving = np.array([bool(self.tracks[i].moving) for i in objects])
         if self.config.no_motion == "count":
             p_move = np.ones_like(p_move)
@@ -354,6 +393,7 @@ class SceneEnvironment:
             "predicted_p_move": float(actions.p_move[a]),
             "predicted_seconds": float(actions.seconds[a]),
         }
+        contact = self._object_contacts(i)[int(self._contact_index[a])]
         try:
             interaction = self._do(actions, a, rng)
         except DofscoutError as exc:
@@ -366,6 +406,9 @@ class SceneEnvironment:
             return Outcome(Observation(object=i, moved=False, static_weight=0.0), {
                 **base, "error": str(exc)})  # fmt: skip
         self._contacts.pop(i, None)  # the object (maybe) moved: its contacts are stale
+        if not self.tracks[i].moving and contact is not None:
+            tried = (np.asarray(contact.normal_world, float), int(actions.kind[a]))
+            self.tracks[i].tried.append((*tried, bool(interaction.moved)))
         push_wall = time.perf_counter() - t0
         prior_cov = belief.theta_cov[i].copy()
         result = self._interpret(i, interaction, self.tracks[i], belief, rng)
