@@ -125,10 +125,13 @@ def _run(args: argparse.Namespace) -> int:
     from dataclasses import replace  # noqa: PLC0415
 
     from dofscout.cli.preflight import PLOT_SUFFIXES, check_output_file  # noqa: PLC0415
-    from dofscout.dynamics import InferenceConfig, infer  # noqa: PLC0415
 
+    # Outputs first: a bad path fails before the heavy imports and the work.
     if args.plot is not None:
         check_output_file(args.plot, "--plot", suffixes=PLOT_SUFFIXES)
+
+    from dofscout.dynamics import InferenceConfig, infer  # noqa: PLC0415
+
     if args.dt is not None and not (math.isfinite(args.dt) and args.dt > 0):
         raise ConfigError(f"--dt: must be a finite number > 0 [s], got {args.dt}")
     q, dt = read_series(args.file, args.dt)

@@ -39,14 +39,17 @@ def _render(args: argparse.Namespace) -> int:
         check_output_file,
     )
     from dofscout.errors import ConfigError  # noqa: PLC0415
-    from dofscout.viz import load_belief, render_push_video, render_scene  # noqa: PLC0415
-    from dofscout.worlds import load_world  # noqa: PLC0415
 
     if (args.video is None) != (args.object is None):
         raise ConfigError("render: --video and --object go together")
+    # Outputs first: a bad path fails before the heavy imports and the work.
     check_output_file(args.out, "--out", suffixes=IMAGE_SUFFIXES)
     if args.video is not None:
         check_output_file(args.video, "--video", suffixes=VIDEO_SUFFIXES)
+
+    from dofscout.viz import load_belief, render_push_video, render_scene  # noqa: PLC0415
+    from dofscout.worlds import load_world  # noqa: PLC0415
+
     belief = load_belief(args.belief) if args.belief is not None else None
     world = load_world(args.scene, exclude=args.exclude)
     if args.object is not None:
