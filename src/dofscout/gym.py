@@ -338,6 +338,9 @@ class ExploreEnv(gymnasium.Env[dict[str, Any], np.int64]):
             ConfigError: the action is out of range or not in ``info["action_mask"]``,
                 or the episode is over.
         """
+        self._require_episode()
+        if self._over:
+            raise ConfigError("the episode is over (terminated or truncated); call reset()")
         a = int(action)
         if not 0 <= a < self._first.size:
             raise ConfigError(f"action {a}; allowed 0..{self._first.size - 1}")
