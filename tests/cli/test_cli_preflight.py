@@ -257,3 +257,12 @@ def test_infer_dynamics_plot_format(capsys, monkeypatch, tmp_path):
     series.write_text("0 0\n0.1 0.05\n")
     assert main(["infer-dynamics", str(series), "--plot", str(tmp_path / "p.xyz")]) == 2
     _one_line_error(capsys, "--plot", "allowed: .png")
+
+
+def test_sweep_ray_address_from_the_environment(capsys, monkeypatch, tmp_path):
+    _forbid(monkeypatch, "dofscout.experiments.sweep.run_sweep")
+    address = f"127.0.0.1:{_closed_port()}"
+    monkeypatch.setenv("RAY_ADDRESS", address)
+    argv = ["sweep", "toy:five", "--runs", "1", "--backend", "ray", "--out", str(tmp_path / "s")]
+    assert main(argv) == 2
+    _one_line_error(capsys, "RAY_ADDRESS", address, "cannot connect")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 from pathlib import Path
 from typing import Any
 
@@ -58,6 +59,8 @@ def _run(args: argparse.Namespace) -> int:
         if args.backend != "ray":
             raise ConfigError("--ray-address: only with --backend ray")
         check_ray_address(args.ray_address, "--ray-address")
+    elif args.backend == "ray" and os.environ.get("RAY_ADDRESS"):  # what ray.init() would join
+        check_ray_address(os.environ["RAY_ADDRESS"], "RAY_ADDRESS")
 
     from dofscout.experiments.config import world_config  # noqa: PLC0415
     from dofscout.experiments.sweep import SweepConfig, run_sweep  # noqa: PLC0415
