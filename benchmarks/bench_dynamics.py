@@ -1,6 +1,6 @@
-"""Joint-dynamics inference: dofscout (emcee, compiled model) against PyMC Metropolis.
+"""Joint-dynamics inference: dofscout's default, the plain reference, PyMC Metropolis and SMC.
 
-Twenty synthetic series (10 doors in rad, 10 drawers in m), bouncing off no
+Synthetic series (10 doors in rad, 10 drawers in m per 20), bouncing off no
 limit, the upper, the lower or both, sampled at 30 Hz with 2 mm (or 2 mrad)
 noise; the truth is simulated with 10 substeps per sample. Every method sees
 the same data, the same model (``substeps`` model steps per sample) and the
@@ -13,15 +13,29 @@ true speed drops by at least 10 % over the series (every series here). RMSE
 and coverage90 (share of informed parameters whose 5–95 % interval holds the
 truth) use informed parameters only; ``coverage90_all`` uses all three.
 
-PyMC runs as the paper did: Metropolis, 20,000 draws of which 5,000 are
-tuning/burn-in, thin 2, one chain, started at dofscout's MAP search (which its
-time includes). Its likelihood calls the same compiled simulator through a
-PyTensor Op, so the speedup measures the samplers, not Python against numba
-(the paper's original ran a Python loop per evaluation and was slower still).
+Methods, on the same series in one process:
+
+- ``dofscout``: the default sampler (mode-wise Laplace + importance sampling,
+  :mod:`dofscout.dynamics.importance`); ``fallbacks`` counts the series it
+  handed to the reference;
+- ``reference`` (``--reference`` or ``--compare-pymc``): the plain reference,
+  emcee's stretch move from a SciPy MAP, :data:`PAPER_LIKE_CONFIG` sizes;
+- ``dofscout-no-<stage>`` (``--ablate``): the default with one stage off;
+- ``pymc`` (``--compare-pymc``): PyMC Metropolis as the paper ran it, 20,000
+  draws of which 5,000 are tuning/burn-in, thin 2, one chain, started at
+  dofscout's MAP search (which its time includes);
+- ``pymc-smc`` (``--compare-pymc``): ``pm.sample_smc`` (its default IMH
+  kernel, 1,000 particles, one chain) from the priors.
+
+PyMC's likelihood calls the same compiled log likelihood through a PyTensor
+Op, so the speedups measure the samplers, not Python against numba. PyMC comes
+from ``make bench-env``; ``--pymc-series N`` runs its two arms on the first N
+series only (its timings are then compared with dofscout's on those).
 
 Output, one JSON line each: the simulator's speed (10,000 parameter sets ×
-200 steps, target ≤ 20 ms); per method ``seconds_per_series`` (median),
-``rmse``, ``coverage90``, ``ess_min`` (median); and ``speedup_vs_pymc``.
+200 steps); per method ``seconds`` (median, p90, p95, max a series),
+``rmse``, ``coverage90``, ``ess_min`` (median) and R-hat where it applies;
+then ``speedup_vs_pymc`` (Metropolis) and ``speedup_vs_pymc_smc``.
 
 Usage: ``python benchmarks/bench_dynamics.py --json [--compare-pymc] [--series N]``.
 """
@@ -30,13 +44,15 @@ import argparse
 import json
 import logging
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from dofscout.dynamics import (
     DEFAULT_UNIFORM_PRIOR,
+    PAPER_LIKE_CONFIG,
     InferenceConfig,
+    LaplaceImportanceSampler,
     build_log_posterior,
     find_map,
     infer,
@@ -104,11 +120,21 @@ def make_cases(rng: np.random.Generator, count: int = 20) -> list[Case]:
     return cases
 
 
+def _seconds(results: list[dict]) -> dict:
+    t = np.array([r["seconds"] for r in results])
+    return {
+        "median": float(np.median(t)),
+        "p90": float(np.quantile(t, 0.9)),
+        "p95": float(np.quantile(t, 0.95)),
+        "max": float(t.max()),
+    }
+
+
 def score(method: str, results: list[dict], cases: list[Case]) -> dict:
-    err = {k: [] for k in "LUF"}
+    err: dict[str, list[float]] = {k: [] for k in "LUF"}
     covered, covered_all = [], []
-    by = {k: [] for k in "LUF"}
-    for res, case in zip(results, cases, strict=True):
+    by: dict[str, list[bool]] = {k: [] for k in "LUF"}
+    for res, case in zip(results, cases, strict=False):
         inside = (res["q05"] <= case.theta) & (case.theta <= res["q95"])
         covered_all.extend(inside.tolist())
         for j, key in enumerate("LUF"):
@@ -116,20 +142,27 @@ def score(method: str, results: list[dict], cases: list[Case]) -> dict:
                 err[key].append(res["mean"][j] - case.theta[j])
                 covered.append(bool(inside[j]))
                 by[key].append(bool(inside[j]))
-    return {
+    r_hat = [r["r_hat"] for r in results if "r_hat" in r]
+    out = {
         "method": method,
         "seconds_per_series": float(np.median([r["seconds"] for r in results])),
+        "seconds": _seconds(results),
         "rmse": {k: float(np.sqrt(np.mean(np.square(v)))) if v else None for k, v in err.items()},
         "coverage90": float(np.mean(covered)),
         "coverage90_all": float(np.mean(covered_all)),
         # With 38 informed parameters a 90 % interval covers all of them 1.8 %
         # of the time: use --series 100 or more to judge calibration.
         "coverage90_by": {k: float(np.mean(v)) if v else None for k, v in by.items()},
-        "r_hat_over_1.1": int(sum(r.get("r_hat", 1.0) > 1.1 for r in results)),
         "ess_min": float(np.median([r["ess_min"] for r in results])),
         "n_informed": {k: len(v) for k, v in err.items()},
         "series": len(results),
     }
+    if r_hat:
+        out["r_hat_median"] = float(np.median(r_hat))
+        out["r_hat_over_1.1"] = int(sum(r > 1.1 for r in r_hat))
+    if method.startswith("dofscout"):
+        out["fallbacks"] = int(sum(r.get("sampler") == "emcee" for r in results))
+    return out
 
 
 def run_dofscout(
@@ -147,12 +180,41 @@ def run_dofscout(
                 "seconds": post.seconds,
                 "ess_min": post.ess_min,
                 "r_hat": post.r_hat,
+                "sampler": post.sampler,
             }
         )
     return out
 
 
-def run_pymc(cases: list[Case], rng: np.random.Generator, config: InferenceConfig) -> list[dict]:
+def run_ablation(cases: list[Case], seed: int, stage: str) -> list[dict]:
+    """The default with one stage switched off (the sampler called directly)."""
+    sampler = replace(LaplaceImportanceSampler(), **{stage: False})
+    config = InferenceConfig()
+    rng = np.random.default_rng(seed)
+    out = []
+    for case in cases:
+        start = time.perf_counter()
+        post = sampler.sample(
+            build_log_posterior(case.obs, DT, config=config), rng=rng, config=config
+        )
+        out.append(
+            {
+                "mean": post.mean,
+                "q05": post.quantiles[0],
+                "q95": post.quantiles[-1],
+                "seconds": time.perf_counter() - start,
+                "ess_min": post.ess_min,
+                "r_hat": post.r_hat,
+                "sampler": post.sampler,
+            }
+        )
+    return out
+
+
+def run_pymc(
+    cases: list[Case], rng: np.random.Generator, config: InferenceConfig, *, smc: bool = False
+) -> list[dict]:
+    """PyMC Metropolis from dofscout's MAP (the paper's run), or ``pm.sample_smc``."""
     # PyMC is the optional `bench` extra: imported only under --compare-pymc.
     import pymc as pm  # noqa: PLC0415
     import pytensor.tensor as pt  # noqa: PLC0415
@@ -184,7 +246,7 @@ def run_pymc(cases: list[Case], rng: np.random.Generator, config: InferenceConfi
         start = time.perf_counter()
         post = build_log_posterior(case.obs, DT, config=config)
         obs = post.obs
-        x_map = find_map(post, rng=rng, config=config)
+        x_map = None if smc else find_map(post, rng=rng, config=config)
         prior = DEFAULT_UNIFORM_PRIOR
         with pm.Model():
             lower = pm.Uniform("L", prior.low[0], prior.high[0])
@@ -195,22 +257,39 @@ def run_pymc(cases: list[Case], rng: np.random.Generator, config: InferenceConfi
             sigma = pm.Uniform("sigma", post.noise_lo, post.noise_hi)
             params = pt.stack([lower, upper, friction, p0, v0, sigma])
             pm.Potential("lik", LogLik(obs, config.substeps)(params))
-            init = dict(zip(("L", "U", "F", "p0", "v0", "sigma"), x_map.tolist(), strict=True))
-            trace = pm.sample(
-                draws=15000,
-                tune=5000,
-                step=pm.Metropolis(),
-                chains=1,
-                cores=1,
-                initvals=init,
-                progressbar=False,
-                compute_convergence_checks=False,
-                random_seed=int(rng.integers(2**31)),
-                return_inferencedata=False,
-            )
-        draws = np.column_stack([trace["L"], trace["U"], trace["F"]])[::2]
+            seed = int(rng.integers(2**31))
+            if smc:
+                trace = pm.sample_smc(
+                    draws=1000,
+                    chains=1,
+                    cores=1,
+                    progressbar=False,
+                    compute_convergence_checks=False,
+                    random_seed=seed,
+                    return_inferencedata=False,
+                )
+            else:
+                assert x_map is not None  # noqa: S101
+                names = ("L", "U", "F", "p0", "v0", "sigma")
+                init = dict(zip(names, x_map.tolist(), strict=True))
+                trace = pm.sample(
+                    draws=15000,
+                    tune=5000,
+                    step=pm.Metropolis(),
+                    chains=1,
+                    cores=1,
+                    initvals=init,
+                    progressbar=False,
+                    compute_convergence_checks=False,
+                    random_seed=seed,
+                    return_inferencedata=False,
+                )
+        draws = np.column_stack([trace["L"], trace["U"], trace["F"]])
+        if not smc:
+            draws = draws[::2]
         seconds = time.perf_counter() - start
-        ess = effective_sample_size(draws[:, None, :])
+        # SMC's particles are independent after resampling: their count is the ESS.
+        ess = np.full(3, float(draws.shape[0])) if smc else effective_sample_size(draws[:, None, :])
         out.append(
             {
                 "mean": draws.mean(axis=0),
@@ -246,22 +325,46 @@ def time_simulator(rng: np.random.Generator, sets: int = 10_000, steps: int = 20
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="print JSON lines only")
-    parser.add_argument("--compare-pymc", action="store_true", help="also run PyMC Metropolis")
+    parser.add_argument(
+        "--compare-pymc", action="store_true", help="also run the reference and PyMC's samplers"
+    )
+    parser.add_argument("--reference", action="store_true", help="also run the plain reference")
+    parser.add_argument("--ablate", action="store_true", help="the default with each stage off")
     parser.add_argument("--series", type=int, default=20, help="number of synthetic series")
+    parser.add_argument("--pymc-series", type=int, default=None, help="PyMC on the first N only")
     parser.add_argument("--seed", type=int, default=2014)
     args = parser.parse_args()
     cases = make_cases(np.random.default_rng(args.seed), args.series)
     config = InferenceConfig()
-    ours = score(
-        "dofscout", run_dofscout(cases, np.random.default_rng(args.seed + 1), config), cases
-    )
+    ours_raw = run_dofscout(cases, np.random.default_rng(args.seed + 1), config)
+    ours = score("dofscout", ours_raw, cases)
     lines = [time_simulator(np.random.default_rng(args.seed)), ours]
+    if args.reference or args.compare_pymc:
+        ref = run_dofscout(cases, np.random.default_rng(args.seed + 3), PAPER_LIKE_CONFIG)
+        lines.append(score("reference", ref, cases))
+    if args.ablate:
+        for stage in ("refine", "defensive", "adapt"):
+            raw = run_ablation(cases, args.seed + 1, stage)
+            lines.append(score(f"dofscout-no-{stage}", raw, cases))
     if args.compare_pymc:
-        theirs = score("pymc", run_pymc(cases, np.random.default_rng(args.seed + 2), config), cases)
-        speedup = theirs["seconds_per_series"] / ours["seconds_per_series"]
-        lines += [theirs, {"speedup_vs_pymc": speedup}]
+        sub = cases[: args.pymc_series] if args.pymc_series else cases
+        ours_sub = float(np.median([r["seconds"] for r in ours_raw[: len(sub)]]))
+        metro = score("pymc", run_pymc(sub, np.random.default_rng(args.seed + 2), config), sub)
+        smc = score(
+            "pymc-smc", run_pymc(sub, np.random.default_rng(args.seed + 4), config, smc=True), sub
+        )
+        lines += [
+            metro,
+            smc,
+            {
+                "pymc_series": len(sub),
+                "dofscout_seconds_on_those": ours_sub,
+                "speedup_vs_pymc": metro["seconds_per_series"] / ours_sub,
+                "speedup_vs_pymc_smc": smc["seconds_per_series"] / ours_sub,
+            },
+        ]
     for line in lines:
-        print(json.dumps(line) if args.json else json.dumps(line, indent=2))
+        print(json.dumps(line) if args.json else json.dumps(line, indent=2), flush=True)
 
 
 if __name__ == "__main__":

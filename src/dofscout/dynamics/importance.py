@@ -671,4 +671,4 @@ class LaplaceImportanceSampler:
             dt=post.dt,
             substeps=post.substeps,
             seconds=0.0,
-        )
+        ).with_sampler(self.name)

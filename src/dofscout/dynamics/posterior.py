@@ -1,6 +1,6 @@
 """The result of the dynamics inference: samples and their Gaussian summary."""
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -50,6 +50,8 @@ class DynamicsPosterior:
         dt: sample interval [s].
         substeps: model steps per sample used in the fit.
         seconds: wall time of the inference [s].
+        sampler: the registry name of the sampler that drew the samples
+            (the default hands a series it cannot weigh to ``"emcee"``).
     """
 
     samples: FloatArray
@@ -67,11 +69,16 @@ class DynamicsPosterior:
     dt: float
     substeps: int
     seconds: float
+    sampler: str = ""
 
     @property
     def sd(self) -> FloatArray:
         """Shape (3,), posterior standard deviations of θ."""
         return np.asarray(np.sqrt(np.diag(self.cov)))
+
+    def with_sampler(self, name: str) -> "DynamicsPosterior":
+        """The same posterior, marked as drawn by the sampler ``name``."""
+        return replace(self, sampler=name)
 
     def quantile(self, level: float) -> FloatArray:
         """Shape (3,), the ``level`` quantile of each θ coordinate."""

@@ -117,4 +117,4 @@ class EmceeReferenceSampler:
             dt=post.dt,
             substeps=post.substeps,
             seconds=0.0,
-        )
+        ).with_sampler(self.name)
