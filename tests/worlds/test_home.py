@@ -145,3 +145,20 @@ def test_a_pull_at_the_handle_opens_it_and_it_rests_in_time(home, name):
     home.reset()
     assert farthest > 0.3 * (gt.upper - gt.lower)
     assert t < cfg.timeout - 2.0, f"{name} still moving after {t:.1f} s"
+
+
+def test_no_two_mechanisms_touch_anywhere_in_their_ranges(home):
+    """Jointed parts collide with each other in the simulation: keep them apart."""
+    m, d = _all_colliding(home, margin=0.0005)
+    names = _mechanisms(home)
+    grid = {n: np.linspace(home.truth[n].lower, home.truth[n].upper, 5) for n in names}
+    adr = {n: int(m.jnt_qposadr[home.truth[n].joint]) for n in names}
+    body = {n: home.object(n).body for n in names}
+    for i, a in enumerate(names):
+        for b in names[i + 1 :]:
+            for qa in grid[a]:
+                for qb in grid[b]:
+                    d.qpos[:] = home.data.qpos
+                    d.qpos[adr[a]], d.qpos[adr[b]] = qa, qb
+                    hits = [h for h in _contacts(m, d, {body[a]}) if body[b] in h[:2]]
+                    assert hits == [], f"{a} at {qa:.2f} touches {b} at {qb:.2f}"
