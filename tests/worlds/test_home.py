@@ -115,8 +115,11 @@ def test_mechanisms_sweep_their_range_without_touching(home):
             assert hits == [], f"{name} at q = {q:.3f} touches {hits}"
 
 
-@pytest.mark.parametrize("name", ["hall_door", "fridge_door", "cabinet_door_right", "drawer_top",
-                                  "patio_door", "tap_lever", "sideboard_drawer"])  # fmt: skip
+#: Every mechanism of the scene, read from its file (cheap: no MuJoCo).
+MECHANISMS = [o.name for o in load_scene_spec(scene_path("home")).objects if o.kind in ONE_DOF]
+
+
+@pytest.mark.parametrize("name", MECHANISMS)
 def test_a_pull_at_the_handle_opens_it_and_it_rests_in_time(home, name):
     """The push's force and duration along the opening direction, at the handle."""
     cfg = PushConfig()
