@@ -1,8 +1,9 @@
 """Fuzz tests: whatever is fed in, a result or a one-line ``DofscoutError``, nothing half-written.
 
-Each test bounds its examples and deadline (``settings`` on the test) so
-that the fuzz tests together stay under ~90 s; examples are derandomized so
-that a failure reproduces.
+Each test bounds its examples (``settings`` on the test) so that the fuzz
+tests together stay under ~90 s; examples are derandomized so that a failure
+reproduces. Deadlines are generous (a loaded machine) or off where the first
+example compiles the numba kernels.
 """
 
 import contextlib

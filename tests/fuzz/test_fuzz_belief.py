@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from dofscout.errors import ConfigError
 from dofscout.viz.belief import BeliefView, load_belief
 
-FUZZ = settings(max_examples=150, deadline=1000, derandomize=True, database=None)
+FUZZ = settings(max_examples=150, deadline=10_000, derandomize=True, database=None)
 
 _scalars = (
     st.none()

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from dofscout.errors import DofscoutWarning, SceneError
 from dofscout.worlds import World, load_world
 
-FUZZ = settings(max_examples=120, deadline=3000, derandomize=True, database=None)
+FUZZ = settings(max_examples=120, deadline=10_000, derandomize=True, database=None)
 
 _weird = st.one_of(
     st.sampled_from(

@@ -11,7 +11,7 @@ from dofscout.cli.infer_dynamics import read_series
 from dofscout.errors import InferenceError, TrajectoryError
 from dofscout.perception import Trajectory, load_trajectory
 
-FUZZ = settings(max_examples=120, deadline=2000, derandomize=True, database=None)
+FUZZ = settings(max_examples=120, deadline=10_000, derandomize=True, database=None)
 
 _numbers = st.one_of(
     st.floats(min_value=-2.0, max_value=2.0),
@@ -76,7 +76,7 @@ def test_read_series(content, dt, outcome, listing):
     assert isinstance(result, tuple | InferenceError), type(result)
 
 
-@settings(max_examples=60, deadline=5000, derandomize=True, database=None)
+@settings(max_examples=60, deadline=None, derandomize=True, database=None)
 @example(content="1e300 -1e300 1e300\n" * 10, sigma="0.005", ignore_orientation=True)
 @example(content="0 0 0 0 0 0 0\n" * 5, sigma="0.005", ignore_orientation=False)
 @given(
