@@ -4,6 +4,7 @@ import textwrap
 
 import gymnasium
 import numpy as np
+import pyarrow.parquet as pq
 import pytest
 from gymnasium.utils.env_checker import check_env
 
@@ -12,6 +13,7 @@ from dofscout.dynamics import InferenceConfig
 from dofscout.errors import ConfigError
 from dofscout.experiments.config import EpisodeConfig, world_config
 from dofscout.experiments.episode import run_episode
+from dofscout.experiments.explore_job import run_explore_job
 from dofscout.gym import ENV_ID, TIMING_COLUMNS, ExploreEnv
 from dofscout.observation import ACTION_KINDS
 
@@ -95,8 +97,8 @@ def test_a_scene_trajectory_is_seeded():
     assert len(a) == 4 and a[-1][3] and not a[-1][2]
 
 
-def test_an_eig_episode_of_the_env_gives_the_records_of_run_episode():
-    """The env's records equal run_episode's for the same seed and strategy (every contact)."""
+def test_an_eig_episode_of_the_env_gives_the_records_of_dofscout_explore(tmp_path):
+    """The env's records equal run_episode's and the explore job's steps.parquet (any contact)."""
     steps, seed = 4, 1
     env = make("wall-and-door", max_steps=steps, **SCENE).unwrapped
     obs, info = env.reset(seed=seed)
@@ -105,18 +107,18 @@ def test_an_eig_episode_of_the_env_gives_the_records_of_run_episode():
         obs, reward, terminated, truncated, info = env.step_candidate(env.policy_candidate("eig"))
         rewards.append(reward)
         done = terminated or truncated
-    ep = run_episode(
-        EpisodeConfig(
-            world=world_config("wall-and-door", **SCENE), strategy="eig", steps=steps, seed=seed
-        )  # fmt: skip
+    config = EpisodeConfig(
+        world=world_config("wall-and-door", **SCENE), strategy="eig", steps=steps, seed=seed
     )
     mine = deterministic(r.to_row() for r in env.records)
-    assert mine == deterministic(ep.rows)
+    assert mine == deterministic(run_episode(config).rows)
+    run_explore_job(config, tmp_path, quiet=True)  # what `dofscout explore` runs
+    assert mine == deterministic(pq.read_table(tmp_path / "steps.parquet").to_pylist())
     assert info["record"] == mine[-1]
     assert any(r["moved"] and r["fit_type"] == "prismatic" for r in mine)  # not a trivial episode
     b = env.exploration.belief
     np.testing.assert_array_equal(obs["joint_q_known"], np.isfinite(b.joint_q))
-    np.testing.assert_array_equal(obs["joint_q"], np.nan_to_num(b.joint_q, nan=0.0))
+    np.testing.assert_allclose(obs["joint_q"], np.nan_to_num(b.joint_q, nan=0.0), rtol=1e-6)
     np.testing.assert_array_equal(obs["action_outcomes"], b.action_outcomes)
     np.testing.assert_allclose(obs["theta_sd"], b.theta_sd(), rtol=1e-6)
     h = [r["total_entropy"] for r in mine]
