@@ -204,6 +204,9 @@ class SceneBelief:
             )
         self._record_action(i, obs)
         if obs.blocked:
+            # Held at a limit: no type evidence, but a limit measured where the
+            # action left the joint, when the observation carries one.
+            self._fuse_theta(i, obs)
             return
         if not obs.moved:
             w = float(obs.static_weight)
@@ -214,6 +217,10 @@ class SceneBelief:
         self.object_counts[i, 1] += 1.0
         evidence = self._evidence(obs.joint_evidence)
         self.joint_counts[i] += evidence
+        self._fuse_theta(i, obs)
+
+    def _fuse_theta(self, i: int, obs: Observation) -> None:
+        """Fuse the observation's θ measurement or posterior into θ of its joint, if any."""
         k = obs.theta_joint
         if k is None:
             return
@@ -232,6 +239,42 @@ class SceneBelief:
         else:
             self.theta_mean[i, k], self.theta_cov[i, k] = conjugate_update(
                 self.theta_mean[i, k], self.theta_cov[i, k], mean, cov
+            )
+
+    def update_each(
+        self, joint: NDArray[np.int64], theta_mean: FloatArray, theta_cov: FloatArray
+    ) -> None:
+        """Fuse one observation of every object at once: :meth:`update`, vectorized.
+
+        The same as one :meth:`update` per object i with a one-count outcome
+        (no action kind): ``joint[i] = -1`` did not move (one static count);
+        ``joint[i] = k`` in {0, 1} moved as joint k (a movable count, one-hot
+        evidence for k, and ``theta_mean[i]`` with covariance ``theta_cov``
+        fused into θ_k by the conjugate update).
+
+        Args:
+            joint: shape (n,), -1 static, else the joint type measured.
+            theta_mean: shape (n, 3), the measured (lower, upper, friction).
+            theta_cov: shape (3, 3), their measurement covariance.
+        """
+        n = len(self.names)
+        joint = np.asarray(joint)
+        theta_mean = np.asarray(theta_mean, float)
+        theta_cov = np.asarray(theta_cov, float)
+        if joint.shape != (n,) or np.any((joint < -1) | (joint > 1)):
+            raise ConfigError(f"joint must be shape ({n},) with values in -1, 0, 1")
+        if theta_mean.shape != (n, 3) or theta_cov.shape != (3, 3):
+            raise ConfigError(f"theta_mean must be shape ({n}, 3) and theta_cov (3, 3)")
+        if not (np.all(np.isfinite(theta_mean)) and np.all(np.isfinite(theta_cov))):
+            raise ConfigError("theta_mean and theta_cov must be finite")
+        moved = joint >= 0
+        self.object_counts[:, 0] += ~moved
+        self.object_counts[:, 1] += moved
+        for k in (0, 1):
+            idx = np.flatnonzero(joint == k)
+            self.joint_counts[idx, k] += 1.0
+            self.theta_mean[idx, k], self.theta_cov[idx, k] = conjugate_update(
+                self.theta_mean[idx, k], self.theta_cov[idx, k], theta_mean[idx], theta_cov
             )
 
     def _evidence(self, joint_evidence: FloatArray) -> FloatArray:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Sequence
 from typing import Any
 
@@ -28,6 +29,10 @@ def summarize_strategies(
     rows: Sequence[dict[str, Any]], object_names: Sequence[str], strategies: Sequence[str]
 ) -> dict[str, Any]:
     """Per strategy: mean/sd curves, AUC, final values and object shares.
+
+    ``object_share`` holds the share of the actions that went to each
+    object that was acted on at all (objects never chosen are left out, so
+    that its size follows the steps, not the objects).
 
     ``rows`` carry run, strategy, step, object, total_entropy, type_accuracy;
     step 0 is the prior. The AUC is the trapezoid area under the mean total
@@ -69,6 +74,6 @@ def summarize_strategies(
             "pushes_to_identify_runs": per_run,
             "identified_share": len(reached) / max(len(per_run), 1),
             "agent_seconds_per_run": float(agent.sum() / max(len(runs), 1)),
-            "object_share": {o: chosen.count(o) / max(len(chosen), 1) for o in object_names},
+            "object_share": {o: c / len(chosen) for o, c in sorted(Counter(chosen).items())},
         }
     return out

@@ -21,7 +21,10 @@ __all__ = [
     "IDENTIFY_FRACTION",
     "PAPER_STRATEGIES",
     "ToyEnvironment",
+    "FIG6_TOP_K",
     "belief_after_each_explored",
+    "fig6_objects_shown",
+    "fig6_summary",
     "true_type_accuracy",
     "world_seed",
 ]
@@ -30,6 +33,13 @@ PAPER_STRATEGIES: tuple[str, ...] = ("random", "round-robin", "max-entropy", "ei
 TYPE_NAMES = ("static", "revolute", "prismatic")
 #: A learned limit counts as identified within this fraction of the true range.
 IDENTIFY_FRACTION = 0.05
+#: Fig. 6 keeps one value per object up to this many; beyond, the objects of
+#: highest entropy and histograms over all.
+FIG6_TOP_K = 20
+#: Bins of Fig. 6's histograms.
+FIG6_BINS = 40
+#: Spawn key of the stream Fig. 6's rounds are drawn from (apart from the world's own).
+FIG6_STREAM = 2**31 + 6
 
 
 def toy_measurement_model(noise: float, theta_sd: float) -> MeasurementModel:
@@ -121,28 +131,32 @@ def belief_after_each_explored(
 ) -> dict[str, Any]:
     """The paper's Fig. 6 data: the belief once every object was explored ``times`` times.
 
-    Each run's world is explored round robin for ``times × n`` steps; the
-    returned per-object values are means over runs: probabilities of the
-    object and joint types (with nil), each entropy term, the total entropy and
-    the expected change of entropy (Eq. 8) under the configured measure.
+    Each run's world is explored ``times`` rounds, every object once per
+    round (the order within a round does not matter: one object's
+    observation changes only its own belief), all objects of a round drawn
+    at once by :meth:`~dofscout.worlds.toy.ToyWorld.observe_each` from the
+    run's own stream. The returned per-object values are means over runs:
+    probabilities of the object and joint types (with nil), each entropy
+    term, the total entropy and the expected change of entropy (Eq. 8)
+    under the configured measure.
     """
     from dofscout.strategies import expected_change_of_entropy  # noqa: PLC0415 — keeps imports light
 
     config = world_config
     acc: dict[str, list[np.ndarray]] = {}
     names: tuple[str, ...] = ()
+    model = toy_measurement_model(config.noise, config.theta_sd)
     for run in range(runs):
+        wseed = world_seed(seed, run)
         world = make_toy_world(
-            config.world, noise=config.noise, theta_sd=config.theta_sd, seed=world_seed(seed, run)
+            config.world, noise=config.noise, theta_sd=config.theta_sd, seed=wseed
         )
+        rng = np.random.default_rng(np.random.SeedSequence(wseed, spawn_key=(FIG6_STREAM,)))
         names = world.names
         belief = SceneBelief(world.names, belief_config)
         for _ in range(times):
-            for i in range(len(world.names)):
-                belief.update(world.observe(i))
-        model = MeasurementModel(
-            noise=config.noise, theta_cov=np.tile(config.theta_sd**2 * np.eye(3), (2, 1, 1))
-        )
+            o = world.observe_each(rng)
+            belief.update_each(o.outcome - 1, o.theta_mean, o.theta_sd**2 * np.eye(3))
         values = dict(belief.entropy_terms())
         pj = belief.p_joint()
         values.update(
@@ -161,3 +175,42 @@ def belief_after_each_explored(
         "measure": belief_config.measure,
         **{k: np.mean(v, axis=0).tolist() for k, v in acc.items()},
     }
+
+
+def fig6_objects_shown(fig6: dict[str, Any], top_k: int = FIG6_TOP_K) -> np.ndarray:
+    """Indices of the objects Fig. 6 shows one by one: all, or the ``top_k`` of highest entropy.
+
+    Returns:
+        shape (min(n, top_k),), in index order when all fit, else by
+        decreasing total entropy (ties: lower index first).
+    """
+    total = np.asarray(fig6["total"], dtype=float)
+    if total.size <= top_k:
+        return np.arange(total.size)
+    top = np.argpartition(-total, top_k - 1)[:top_k]
+    return top[np.lexsort((top, -total[top]))]
+
+
+def fig6_summary(fig6: dict[str, Any], top_k: int = FIG6_TOP_K) -> dict[str, Any]:
+    """Fig. 6's data as the summary keeps it (and the figure reads it).
+
+    Up to ``top_k`` objects: ``fig6`` itself. Beyond: the per-object values
+    of the ``top_k`` objects of highest total entropy only, ``n_objects``,
+    and ``histograms`` of the total entropy and the expected change over
+    every object (``edges`` shape (bins + 1,), ``counts`` shape (bins,)), so
+    that the summary's size does not grow with the number of objects.
+    """
+    n = len(fig6["objects"])
+    if n <= top_k:
+        return fig6
+    shown = fig6_objects_shown(fig6, top_k)
+    out: dict[str, Any] = {"times": fig6["times"], "measure": fig6["measure"], "n_objects": n}
+    for key, value in fig6.items():
+        if isinstance(value, list) and len(value) == n:
+            out[key] = [value[i] for i in shown.tolist()]
+    histograms = {}
+    for key in ("total", "eig"):
+        counts, edges = np.histogram(np.asarray(fig6[key], dtype=float), bins=FIG6_BINS)
+        histograms[key] = {"edges": edges.tolist(), "counts": counts.tolist()}
+    out["histograms"] = histograms
+    return out

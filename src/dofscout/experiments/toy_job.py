@@ -10,7 +10,7 @@ from dofscout.errors import ConfigError
 from dofscout.experiments.config import ToyWorldConfig
 from dofscout.experiments.sweep import SweepConfig, run_sweep
 from dofscout.experiments.sweep_report import write_sweep_outputs
-from dofscout.experiments.toy import belief_after_each_explored
+from dofscout.experiments.toy import belief_after_each_explored, fig6_summary
 from dofscout.experiments.toy_figures import plot_belief_fig6, plot_entropy_curves
 
 __all__ = ["run_toy_job"]
@@ -33,6 +33,7 @@ def run_toy_job(
             world, runs=sweep.runs, seed=sweep.seed,
             belief_config=BeliefConfig(measure=sweep.entropy),  # type: ignore[arg-type]
         )  # fmt: skip
+        fig6 = fig6_summary(fig6)
         summary = write_sweep_outputs(sweep, target, rows, extra={"fig6": fig6})
         title = f"toy world {world.world}, noise {world.noise:g}, {sweep.runs} runs"
         plot_entropy_curves(summary, target / "fig7_entropy.png", title=title)

@@ -9,6 +9,7 @@ observation of any object can be peeked at without consuming it (the oracle).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -209,11 +210,15 @@ def make_toy_world(name: str, *, noise: float, theta_sd: float = 1.0, seed: int 
     friction) from ``seed``, so each run of an experiment meets its own world.
     """
     check_toy_world_name(name)
+    return ToyWorld(list(_layout(name, seed)), noise=noise, theta_sd=theta_sd, seed=seed)
+
+
+@functools.lru_cache(maxsize=4)
+def _layout(name: str, seed: int) -> tuple[ToyObject, ...]:
+    """The objects of a preset (immutable, so a sweep's repeated builds share them)."""
     layout_rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(2**31,)))
     if name == "wall-and-door":
-        objects = _wall_and_door(layout_rng)
-    elif name == "five":
-        objects = _five(layout_rng)
-    else:
-        objects = _random(int(name[7:]), layout_rng)
-    return ToyWorld(objects, noise=noise, theta_sd=theta_sd, seed=seed)
+        return tuple(_wall_and_door(layout_rng))
+    if name == "five":
+        return tuple(_five(layout_rng))
+    return tuple(_random(int(name[7:]), layout_rng))
