@@ -48,6 +48,8 @@ Reward
 Episode end
     ``terminated`` when no candidate action is left
     (:attr:`Exploration.done`), ``truncated`` after ``max_steps`` actions.
+    A world with no candidate at all after ``reset`` shows an all-zero
+    ``action_mask``, and :meth:`ExploreEnv.step` refuses every action.
 
 Info
     ``action_mask``, ``candidates`` (how many candidate actions there are
