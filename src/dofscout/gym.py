@@ -25,7 +25,7 @@ Actions
     (object, kind) takes the first candidate of that object and kind (handles
     come first among a scene's contacts). ``info["action_mask"]`` (int8,
     shape ``(n_objects * n_kinds,)``) marks the pairs that have a candidate
-    now; an unmasked action is refused with a :class:`~dofscout.errors.ConfigError`
+    now (none once the episode is over); an unmasked action is refused with a :class:`~dofscout.errors.ConfigError`
     (use ``action_space.sample(mask=info["action_mask"])``).
     :meth:`ExploreEnv.step_candidate` takes any candidate (any contact) by its
     index into ``exploration.actions``.

@@ -138,6 +138,24 @@ def test_eig_through_the_discrete_actions_gives_run_episodes_records_in_a_toy_wo
     assert [r.to_row() for r in env.unwrapped.records] == ep.rows
 
 
+def test_with_one_contact_the_discrete_eig_policy_is_run_episodes_eig():
+    options = {**SCENE, "contacts": 1}
+    env = make("wall-and-door", max_steps=3, **options)
+    _, info = env.reset(seed=1)
+    truncated = False
+    while not truncated:
+        # At most one candidate per (object, kind): its first is the strategy's own.
+        assert info["candidates"] == info["action_mask"].sum() > 0
+        _, _, _, truncated, info = env.step(env.unwrapped.policy_action("eig"))
+    assert not info["action_mask"].any()  # the episode is over: nothing is accepted
+    ep = run_episode(
+        EpisodeConfig(
+            world=world_config("wall-and-door", **options), strategy="eig", steps=3, seed=1
+        )  # fmt: skip
+    )
+    assert deterministic(r.to_row() for r in env.unwrapped.records) == deterministic(ep.rows)
+
+
 def test_an_action_maps_to_the_first_candidate_of_its_object_and_kind(tmp_path):
     scene = tmp_path / "hidden.xml"
     scene.write_text(
