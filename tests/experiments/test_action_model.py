@@ -3,7 +3,7 @@
 import numpy as np
 
 from dofscout.belief import SceneBelief
-from dofscout.experiments.physical import contact_record, no_motion_weight, theta_information
+from dofscout.experiments.physical import contact_record, no_motion_weight
 
 
 def test_contact_record_and_no_motion_weight():
@@ -21,5 +21,3 @@ def test_contact_record_and_no_motion_weight():
     after_move, after_none = 2 / 3, 1 / (2 + wn)
     expected = pi * (1 - ps) * after_move + (1 - pi * (1 - ps)) * after_none
     assert abs(expected - 0.5) < 0.02
-    np.testing.assert_allclose(theta_information(np.array([1.0, -1.0, 0.0]))[:, :2],
-                               [[0, 1], [1, 0], [0.5, 0.5]])  # fmt: skip

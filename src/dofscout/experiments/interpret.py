@@ -149,9 +149,11 @@ def interpret(  # noqa: PLR0911 — one exit per reason θ was not measured
             Observation(object=index, moved=True, joint_evidence=evidence),
             fit=art, fit_seconds=fit_seconds, note=f"no projection: {exc}",
         )  # fmt: skip
-    if np.count_nonzero(np.isfinite(q)) < MIN_FREE_SAMPLES:
+    finite = q[np.isfinite(q)]
+    q_rest = float(finite[-1]) if finite.size else None  # where the joint came to rest
+    if finite.size < MIN_FREE_SAMPLES:
         return Interpretation(
-            Observation(object=index, moved=True, joint_evidence=evidence),
+            Observation(object=index, moved=True, joint_evidence=evidence, joint_q=q_rest),
             fit=art, fit_seconds=fit_seconds, note="too few free-motion samples",
         )  # fmt: skip
     mean, cov = theta_prior
@@ -163,7 +165,7 @@ def interpret(  # noqa: PLR0911 — one exit per reason θ was not measured
         )  # fmt: skip
     except DofscoutError as exc:
         return Interpretation(
-            Observation(object=index, moved=True, joint_evidence=evidence),
+            Observation(object=index, moved=True, joint_evidence=evidence, joint_q=q_rest),
             fit=art, fit_seconds=fit_seconds, note=f"no inference: {exc}",
             infer_seconds=time.perf_counter() - start,
         )  # fmt: skip
@@ -176,5 +178,6 @@ def interpret(  # noqa: PLR0911 — one exit per reason θ was not measured
         theta_mean=post.mean,
         theta_cov=post.as_prior().cov,
         theta_is_posterior=True,
+        joint_q=q_rest,
     )
     return Interpretation(obs, art, post, fit_seconds, infer_seconds)

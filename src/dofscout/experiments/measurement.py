@@ -10,6 +10,12 @@ mean observed information gain of joint type k. Before the first push of a
 type, one pseudo-observation of information Σ_prior⁻¹ (one push as
 informative as the prior) stands in; it is averaged with the real gains and
 soon outweighed.
+
+Objects differ: a small lever's track is noisy and its limits hard to pin
+down, a door's one push may reveal both. So each object has its own R_ik,
+the mean of its own gains with the type's mean gain standing in as one
+pseudo-observation: a push that keeps failing to narrow an object's θ stops
+being predicted to narrow it.
 """
 
 from __future__ import annotations
@@ -37,20 +43,28 @@ class ContractionModel:
     Args:
         prior_cov: shape (3, 3), the belief's prior covariance of θ.
         noise: probability that an outcome is misread, for the strategy.
+        n_objects: objects with their own model (0: one model per type only).
     """
 
-    def __init__(self, prior_cov: FloatArray, noise: float = 0.0) -> None:
+    def __init__(self, prior_cov: FloatArray, noise: float = 0.0, n_objects: int = 0) -> None:
         info0 = np.linalg.inv(prior_cov)
         self._sum = np.stack([info0, info0])  # one pseudo-observation per type
         self._count = np.ones(2)
+        self._obj_sum = np.zeros((n_objects, 2, 3, 3))
+        self._obj_count = np.zeros((n_objects, 2))
         self.noise = noise
         self._floor = 1e-6 * float(np.min(np.diag(info0)))
 
-    def observe(self, joint: int, prior_cov: FloatArray, post_cov: FloatArray) -> None:
+    def observe(
+        self, joint: int, prior_cov: FloatArray, post_cov: FloatArray, obj: int | None = None
+    ) -> None:
         """Record one replacement of θ_joint's covariance ``prior_cov`` by ``post_cov``."""
-        gain = np.linalg.inv(post_cov) - np.linalg.inv(prior_cov)
-        self._sum[joint] += _psd_floor(gain, self._floor)
+        gain = _psd_floor(np.linalg.inv(post_cov) - np.linalg.inv(prior_cov), self._floor)
+        self._sum[joint] += gain
         self._count[joint] += 1.0
+        if obj is not None and self._obj_sum.shape[0]:
+            self._obj_sum[obj, joint] += gain
+            self._obj_count[obj, joint] += 1.0
 
     def measurement_covariance(self) -> FloatArray:
         """Shape (2, 3, 3), the effective R of each joint type."""
@@ -58,6 +72,15 @@ class ContractionModel:
         cov: FloatArray = np.linalg.inv(np.stack([_psd_floor(m, self._floor) for m in mean_info]))
         return cov
 
+    def object_covariance(self) -> FloatArray:
+        """Shape (n, 2, 3, 3), each object's effective R (its own gains, the type's as a prior)."""
+        type_mean = self._sum / self._count[:, None, None]
+        info = (type_mean[None] + self._obj_sum) / (1.0 + self._obj_count)[..., None, None]
+        flat = info.reshape(-1, 3, 3)
+        cov: FloatArray = np.linalg.inv(np.stack([_psd_floor(m, self._floor) for m in flat]))
+        return cov.reshape(info.shape)
+
     def model(self) -> MeasurementModel:
-        """The strategies' measurement model as learned so far."""
-        return MeasurementModel(noise=self.noise, theta_cov=self.measurement_covariance())
+        """The strategies' measurement model as learned so far (per object where it has objects)."""
+        cov = self.object_covariance() if self._obj_sum.shape[0] else self.measurement_covariance()
+        return MeasurementModel(noise=self.noise, theta_cov=cov)

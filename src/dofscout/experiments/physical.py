@@ -38,7 +38,12 @@ from dofscout.observation import ACTION_KINDS, JOINT_TYPES, Observation
 from dofscout.strategies import ActionSet, MeasurementModel
 from dofscout.worlds._mj import mujoco
 
-__all__ = ["SceneEnvironment", "contact_direction", "no_motion_weight", "theta_information"]
+__all__ = [
+    "SceneEnvironment",
+    "blocked_at_limit",
+    "contact_direction",
+    "no_motion_weight",
+]
 
 FloatArray = NDArray[np.float64]
 #: Failed actions on an object (no route to any contact) before it counts as unreachable.
@@ -89,6 +94,9 @@ def contact_direction(fit: Any, joint: str, point: FloatArray, force_dir: FloatA
     return float(np.sign(c)) if abs(c) > 0.2 else 0.0
 
 
+#: A pull at a handle starts with this extra (moved, did not move) record:
+#: handles are where a person opens a door or a drawer.
+HANDLE_PULL_RECORD = np.array([2.0, 0.0])
 #: Sharpness of the similarity of two contact normals, (n·n')^p for n·n' > 0.
 NORMAL_SIMILARITY_POWER = 4
 #: Weight of a try of the other kind at a similar contact (a push and a pull
@@ -116,16 +124,34 @@ def contact_record(
     return out
 
 
-def theta_information(direction: FloatArray) -> FloatArray:
-    """Shape (m, 3): how much a motion informs (lower, upper, friction), by its direction.
+#: The sd of a limit measured by a blocked action, as a fraction of the
+#: learned range: a stop met within a small step of where the joint rests
+#: (wide, since friction can hold a joint short of its stop).
+LIMIT_SD_FRACTION = 0.08
 
-    A motion towards the upper limit (+1) can only meet that limit, one
-    towards the lower (−1) only the other; each slides, so friction is always
-    measured. Unknown direction (0): either limit, half each.
+
+def blocked_at_limit(
+    obs: Observation, belief: SceneBelief, joint: int, direction: float, sd_fraction: float
+) -> Observation:
+    """A blocked action as a measurement of the limit on its side, where it is known.
+
+    The joint moved before and did not move now under an action whose
+    direction in the joint coordinate is known: the limit that way lies
+    where the joint rests, q, to within ``sd_fraction`` of the range. The
+    other components are left unmeasured (a variance far above the prior).
     """
-    d = np.asarray(direction, float)
-    lower = np.where(d < 0, 1.0, np.where(d > 0, 0.0, 0.5))
-    return np.stack([lower, 1.0 - lower, np.ones_like(lower)], axis=1)
+    from dataclasses import replace  # noqa: PLC0415
+
+    q = float(belief.joint_q[obs.object])
+    if direction == 0.0 or not np.isfinite(q):
+        return obs
+    mean = belief.theta_mean[obs.object, joint].copy()
+    span = max(abs(float(mean[1] - mean[0])), 1e-3)
+    side = 1 if direction > 0 else 0
+    mean[side] = q
+    var = np.full(3, 1e6)
+    var[side] = (sd_fraction * span) ** 2
+    return replace(obs, theta_joint=joint, theta_mean=mean, theta_cov=np.diag(var))
 
 
 def no_motion_weight(
@@ -292,10 +318,15 @@ class SceneEnvironment:
             else self._object_contacts(i)[c].normal_world
             for i, c in zip(obj, contact, strict=True)
         ]  # fmt: skip
+        handles = [
+            ct is not None and bool(ct.handle)
+            for ct in (self._object_contacts(i)[c] for i, c in zip(obj, contact, strict=True))
+        ]
         record = np.array(
             [
                 contact_record(self.tracks[i].tried, n, k)
-                for i, n, k in zip(obj, normals, kind, strict=True)
+                + (HANDLE_PULL_RECORD if h and ACTION_KINDS[k] == "pull" else 0.0)
+                for i, n, k, h in zip(obj, normals, kind, handles, strict=True)
             ]
         ).reshape(-1, 2)
         p_move = motion_probability(
@@ -309,9 +340,11 @@ class SceneEnvironment:
         else:
             weight = np.where(seen_moving, 0.0, no_motion_weight(belief, objects, p_move))
         self._contact_index = np.asarray(contact, dtype=np.intp)
+        self._direction = np.asarray(direction, dtype=float)
+        self._joint = np.asarray(joint, dtype=np.intp)
         return ActionSet(
             objects, kinds, p_move, weight, np.asarray(seconds, dtype=float),
-            theta_information(np.asarray(direction)),
+            direction=np.asarray(direction, dtype=float),
         )  # fmt: skip
 
     def _do(self, actions: ActionSet, a: int, rng: np.random.Generator) -> Any:
@@ -413,8 +446,12 @@ class SceneEnvironment:
         prior_cov = belief.theta_cov[i].copy()
         result = self._interpret(i, interaction, self.tracks[i], belief, rng)
         obs = self._observation(result.observation, actions, a)
+        if obs.blocked:
+            obs = blocked_at_limit(
+                obs, belief, int(self._joint[a]), float(self._direction[a]), LIMIT_SD_FRACTION
+            )
         if obs.theta_joint is not None and obs.theta_cov is not None:
-            contraction.observe(obs.theta_joint, prior_cov[obs.theta_joint], obs.theta_cov)
+            contraction.observe(obs.theta_joint, prior_cov[obs.theta_joint], obs.theta_cov, obj=i)
         agent_s = float(getattr(interaction, "agent_seconds", np.nan))
         if not np.isfinite(agent_s):
             agent_s = float(interaction.sim_seconds)
@@ -452,7 +489,9 @@ class SceneEnvironment:
 
     def _ensure_contraction(self, belief: SceneBelief) -> ContractionModel:
         if self.contraction is None:
-            self.contraction = ContractionModel(np.diag(np.asarray(belief.config.theta_sd) ** 2))
+            self.contraction = ContractionModel(
+                np.diag(np.asarray(belief.config.theta_sd) ** 2), n_objects=len(self.names)
+            )
         return self.contraction
 
     def measurement_model(self) -> MeasurementModel:

@@ -40,8 +40,9 @@ class MeasurementModel:
     Attributes:
         noise: probability that the discrete outcome is replaced by a uniform
             draw over (static, movable + revolute, movable + prismatic).
-        theta_cov: shape (2, 3, 3), the effective measurement covariance of
-            (lower, upper, friction) for each joint type: one interaction
+        theta_cov: shape (2, 3, 3), or (n, 2, 3, 3) per object, the effective
+            measurement covariance of (lower, upper, friction) for each joint
+            type: one interaction
             contracts θ's covariance Σ to Σ − Σ(Σ + R)⁻¹Σ. In the toy world it
             is the true parameter noise; in the physical loop it is learned
             from the contraction the dynamics inference actually delivered.
@@ -53,8 +54,8 @@ class MeasurementModel:
     def __post_init__(self) -> None:
         if not 0.0 <= self.noise <= 1.0:
             raise ConfigError(f"noise must be in [0, 1], got {self.noise}")
-        if np.shape(self.theta_cov) != (2, 3, 3):
-            raise ConfigError("theta_cov must have shape (2, 3, 3)")
+        if np.shape(self.theta_cov)[-3:] != (2, 3, 3) or np.ndim(self.theta_cov) not in (3, 4):
+            raise ConfigError("theta_cov must have shape (2, 3, 3) or (n, 2, 3, 3)")
 
 
 @dataclass(frozen=True)
@@ -76,10 +77,12 @@ class ActionSet:
             already seen moving, which must be held at a limit).
         seconds: shape (m,), predicted agent time of the action (travel and
             action) [s].
-        theta_weight: shape (m, 3), how much a motion under the action
-            informs each of (lower, upper, friction), in [0, 1]: a motion
-            towards the upper limit says much of it and little of the lower
-            one; ``None`` means ones (the paper's one measurement of all).
+        direction: shape (m,), the sign of the action's effect on the joint
+            coordinate where the world knows it (+1 towards the upper limit,
+            −1 towards the lower), 0 where it does not (either, half each).
+            A motion measures the limit it moves towards and the friction,
+            not the other limit. ``None``: the paper's one measurement of
+            all three.
     """
 
     object: NDArray[np.intp]
@@ -87,15 +90,15 @@ class ActionSet:
     p_move: FloatArray
     static_weight: FloatArray
     seconds: FloatArray
-    theta_weight: FloatArray | None = None
+    direction: FloatArray | None = None
 
     def __post_init__(self) -> None:
         m = np.shape(self.object)[0] if np.ndim(self.object) == 1 else -1
         for name in ("kind", "p_move", "static_weight", "seconds"):
             if np.shape(getattr(self, name)) != (m,):
                 raise ConfigError(f"ActionSet.{name} must have shape ({m},)")
-        if self.theta_weight is not None and np.shape(self.theta_weight) != (m, 3):
-            raise ConfigError(f"ActionSet.theta_weight must have shape ({m}, 3)")
+        if self.direction is not None and np.shape(self.direction) != (m,):
+            raise ConfigError(f"ActionSet.direction must have shape ({m},)")
 
     def __len__(self) -> int:
         return int(self.object.shape[0])
@@ -126,7 +129,7 @@ class ActionSet:
         return bool(
             np.all(self.p_move == 1.0)
             and np.all(self.static_weight == 1.0)
-            and (self.theta_weight is None or np.all(self.theta_weight == 1.0))
+            and self.direction is None
         )
 
     def subset(self, index: NDArray[np.intp]) -> ActionSet:
@@ -134,7 +137,7 @@ class ActionSet:
         return ActionSet(
             self.object[index], self.kind[index], self.p_move[index],
             self.static_weight[index], self.seconds[index],
-            None if self.theta_weight is None else self.theta_weight[index],
+            None if self.direction is None else self.direction[index],
         )  # fmt: skip
 
 

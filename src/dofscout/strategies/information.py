@@ -52,7 +52,7 @@ def expected_change_of_entropy(belief: SceneBelief, model: MeasurementModel) -> 
     Returns:
         shape (n,), the expected decrease of each object's entropy [nats].
     """
-    if belief.joint_counts.shape[1] != 2:
+    if belief.joint_counts.shape[1] != 2 or np.ndim(model.theta_cov) == 4:
         return _outcome_gain(belief, ActionSet.one_per_object(len(belief)), model)
     c = belief.config
     return eig_kernel(
@@ -170,50 +170,58 @@ def action_information(
 def _outcome_gain(belief: SceneBelief, actions: ActionSet, model: MeasurementModel) -> FloatArray:
     """H(b_i) − E_o[H(b_i | o)] for each of m actions, in NumPy.
 
-    The action's ``theta_weight`` (m, 3) scales the information a motion adds to each of
-    (lower, upper, friction): 1 is one full measurement, 0 none (e.g. a
-    motion away from a limit says little of it). The contracted variance is
-    interpolated in information: 1/σ'² = 1/σ² + w·(1/σ₁² − 1/σ²), with σ₁
-    the full measurement's posterior.
+    A motion informs θ by the action's ``direction``: towards the upper
+    limit it measures that limit and the friction (information weights
+    (0, 1, 1) on (lower, upper, friction)), towards the lower one (1, 0, 1);
+    of unknown direction it is either, with probability ½ each (a mixture of
+    the two outcomes, not half a measurement of both); without directions, one
+    full measurement (1, 1, 1). A weight w interpolates in information:
+    1/σ'² = 1/σ² + w·(1/σ₁² − 1/σ²), σ₁ the full measurement's posterior.
     """
     c = belief.config
     delta = np.asarray(c.delta, dtype=float)
     oc, jc = belief.object_counts, belief.joint_counts
     sd0 = belief.theta_sd()
-    post_var = np.diagonal(
-        posterior_covariance(belief.theta_cov, model.theta_cov[None]), axis1=-2, axis2=-1
-    )
+    meas = model.theta_cov if np.ndim(model.theta_cov) == 4 else model.theta_cov[None]
+    post_var = np.diagonal(posterior_covariance(belief.theta_cov, meas), axis1=-2, axis2=-1)
     k_types = jc.shape[1]
     n_theta = sd0.shape[1]
     i = actions.object
     p_move, static_weight = actions.p_move, actions.static_weight
     m = i.size
-    w_theta = np.ones((m, 3)) if actions.theta_weight is None else actions.theta_weight
+    if actions.direction is None:
+        branches = [(np.ones(m), np.ones(3))]
+    else:
+        d = actions.direction
+        p_up = np.where(d > 0, 1.0, np.where(d < 0, 0.0, 0.5))
+        branches = [(1.0 - p_up, np.array([1.0, 0.0, 1.0])), (p_up, np.array([0.0, 1.0, 1.0]))]
     var0 = sd0[i] ** 2  # (m, 2, 3)
-    info = 1.0 / var0 + w_theta[:, None, :] * (1.0 / post_var[i] - 1.0 / var0)
-    sd_meas = np.sqrt(1.0 / info)  # (m, 2, 3)
-    # Hypothetical beliefs per action: after a motion read as each motion type k.
+    # Hypothetical beliefs per action: after a motion read as each motion type
+    # k (in each direction branch), after a no-motion (the static count grows
+    # by the action's weight), and as now.
     o_rows, j_rows, sd_rows = [], [], []
-    for k in range(k_types):
-        sd_k = sd0[i].copy()
-        if k < n_theta:
-            sd_k[:, k] = sd_meas[:, k]
-        o_rows.append(oc[i] + np.array([0.0, 1.0]))
-        j_rows.append(jc[i] + np.eye(k_types)[k])
-        sd_rows.append(sd_k)
-    # ... and after a no-motion: the static count grows by the action's weight.
-    o_rows.append(oc[i] + np.stack([static_weight, np.zeros(m)], axis=1))
-    j_rows.append(jc[i])
-    sd_rows.append(sd0[i])
-    o_rows.append(oc[i])  # as now
-    j_rows.append(jc[i])
-    sd_rows.append(sd0[i])
+    for _, w_theta in branches:
+        info = 1.0 / var0 + w_theta * (1.0 / post_var[i] - 1.0 / var0)
+        sd_meas = np.sqrt(1.0 / info)  # (m, 2, 3)
+        for k in range(k_types):
+            sd_k = sd0[i].copy()
+            if k < n_theta:
+                sd_k[:, k] = sd_meas[:, k]
+            o_rows.append(oc[i] + np.array([0.0, 1.0]))
+            j_rows.append(jc[i] + np.eye(k_types)[k])
+            sd_rows.append(sd_k)
+    o_rows += [oc[i] + np.stack([static_weight, np.zeros(m)], axis=1), oc[i]]
+    j_rows += [jc[i], jc[i]]
+    sd_rows += [sd0[i], sd0[i]]
     o_all, j_all, sd_all = np.concatenate(o_rows), np.concatenate(j_rows), np.concatenate(sd_rows)
     h = hybrid_entropy(
         o_all[:, 0] / o_all.sum(axis=1), j_all / j_all.sum(axis=1, keepdims=True), sd_all,
         measure=c.measure, sigma_nil=c.sigma_nil, delta=delta,
-    ).reshape(k_types + 2, m)  # fmt: skip
-    h_moved, h_nm, h0 = h[:k_types], h[k_types], h[k_types + 1]
+    ).reshape(-1, m)  # fmt: skip
+    nb = len(branches)
+    h_branch = h[: nb * k_types].reshape(nb, k_types, m)
+    h_moved = sum(p_b * h_branch[b] for b, (p_b, _) in enumerate(branches))  # (K, m)
+    h_nm, h0 = h[nb * k_types], h[nb * k_types + 1]
     p_m = oc[i, 1] / oc[i].sum(axis=1)
     p_k = jc[i] / jc[i].sum(axis=1, keepdims=True)
     p_moved_k = (p_m * p_move)[:, None] * p_k  # (m, K)
