@@ -88,8 +88,8 @@ _MIN_KIND_SHARE = 0.05
 _NEW_KIND_MASS = 0.01
 # Fewest effective draws a refit covariance is trusted with.
 _MIN_FIT_ESS = 30.0
-# log F sd above which a mode also gets a component with F from its prior.
-_LOOSE_LOG_F_SD = 0.15
+# First-round share of a component with F from its prior, against its mode's main one.
+_FLAT_F_SHARE = 0.3
 # A freed mode further below the best than this is not added [nats].
 _FREE_WINDOW = 60.0
 # Batches of the R-hat over weighted draws.
@@ -197,7 +197,9 @@ def _local_fit(
     each pass takes its finite differences along the principal axes of the
     previous pass's covariance, one sd long: the first along the coordinates
     with steps of a fraction of the noise. A Newton pass also moves to the
-    best of four step lengths along the (damped) Newton step.
+    best of four step lengths along the (damped) Newton step; once none
+    improves by 0.01 nats the passes stop, that pass's Hessian being at the
+    final point along axes already to scale.
 
     Returns:
         ``(x, cov, curved, kind)``: the final point shape (6,); the
@@ -226,9 +228,10 @@ def _local_fit(
             f_trial, _ = _log_target(post, trial)
             best = int(np.argmax(f_trial))
             if not f_trial[best] > f0 + 1e-2:
-                moves = newton  # converged: the remaining passes only measure
-            else:
-                z = trial[best]
+                # Converged: this pass measured the Hessian at the final
+                # point along axes already to scale.
+                break
+            z = trial[best]
         basis = vecs * np.sqrt(np.maximum(vals, 1e-300))
     x_new = x_from_z(z[None, :])[0]
     new_curved, new_kind = _curved_mask(post, x_new)
@@ -386,11 +389,12 @@ def laplace_component(
             Hessians).
 
     Returns:
-        The main component (scale 1.3× the Laplace sd, 5 dof) and, where the
-        data leave log F loosely fixed (sd > 0.15), a second one drawing F
-        from its prior and the rest from their Laplace conditional given F:
-        a joint that hardly moves leaves F at its prior, which no t in log F
-        covers, and the weights choose between the two.
+        The main component (scale 1.3× the Laplace sd, 5 dof) and a second
+        one drawing F from its prior and the rest from their Laplace
+        conditional given F: a joint that hardly moves leaves F at its
+        prior, and one that stops at once leaves a ridge up to the prior's
+        bound, which no t in log F covers (a finite-difference Hessian next
+        to that bound reads it as narrow); the weights choose between the two.
     """
     x, cov, curved, kind = _local_fit(post, x_mode, newton=newton, passes=2)
     z = to_z(x[None, :])[0]
@@ -399,16 +403,14 @@ def laplace_component(
     out = [Component(z, curved, chol, _DF_MAIN, low, high, kind)]
     idx = np.flatnonzero(curved)
     f_pos = int(np.flatnonzero(idx == 2)[0])
-    if np.sqrt(cov[f_pos, f_pos]) > _LOOSE_LOG_F_SD:
-        flat = curved.copy()
-        flat[2] = False
-        keep = np.flatnonzero(idx != 2)
-        cond = (
-            cov[np.ix_(keep, keep)]
-            - np.outer(cov[keep, f_pos], cov[f_pos, keep]) / cov[f_pos, f_pos]
-        )
-        chol_c = np.linalg.cholesky(0.5 * (cond + cond.T)) * _SCALE_MAIN
-        out.append(Component(z, flat, chol_c, _DF_MAIN, low, high, kind))
+    flat = curved.copy()
+    flat[2] = False
+    keep = np.flatnonzero(idx != 2)
+    cond = (
+        cov[np.ix_(keep, keep)] - np.outer(cov[keep, f_pos], cov[f_pos, keep]) / cov[f_pos, f_pos]
+    )
+    chol_c = np.linalg.cholesky(0.5 * (cond + cond.T)) * _SCALE_MAIN
+    out.append(Component(z, flat, chol_c, _DF_MAIN, low, high, kind))
     return tuple(out)
 
 
@@ -626,7 +628,8 @@ class LaplaceImportanceSampler:
             c for m in modes for c in laplace_component(post, m, newton=8 if self.refine else 0)
         )
         modes = x_from_z(np.asarray([c.centre for c in main]))
-        share = np.full(len(main), 1.0 / len(main))
+        share = np.array([1.0 if c.curved[2] else _FLAT_F_SHARE for c in main])
+        share = share / share.sum()
         if self.defensive:
             comps = main + tuple(_defensive(c, post) for c in main)
             shares = np.concatenate([(1 - _DEFENSIVE_SHARE) * share, _DEFENSIVE_SHARE * share])
