@@ -25,8 +25,9 @@ Actions
     (object, kind) takes the first candidate of that object and kind (handles
     come first among a scene's contacts). ``info["action_mask"]`` (int8,
     shape ``(n_objects * n_kinds,)``) marks the pairs that have a candidate
-    now (none once the episode is over); an unmasked action is refused with a :class:`~dofscout.errors.ConfigError`
-    (use ``action_space.sample(mask=info["action_mask"])``).
+    now (none once the episode is over); an unmasked action is refused with
+    a :class:`~dofscout.errors.ConfigError` (use
+    ``action_space.sample(mask=info["action_mask"])``).
     :meth:`ExploreEnv.step_candidate` takes any candidate (any contact) by its
     index into ``exploration.actions``.
 
@@ -82,7 +83,7 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
-from dofscout.belief import BeliefConfig, SceneBelief
+from dofscout.belief import BeliefConfig, EntropyMeasure, SceneBelief
 from dofscout.dynamics import InferenceConfig
 from dofscout.errors import ConfigError
 from dofscout.experiments.config import (
@@ -218,7 +219,7 @@ class ExploreEnv(gymnasium.Env[dict[str, Any], np.int64]):
         exploration: the current episode (None before the first reset).
     """
 
-    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 2}  # noqa: RUF012  (Gymnasium's class attribute)
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 2}
 
     def __init__(
         self,
@@ -230,7 +231,7 @@ class ExploreEnv(gymnasium.Env[dict[str, Any], np.int64]):
         inference: InferenceConfig | Mapping[str, Any] | None = None,
         max_steps: int = 30,
         reward: str = "entropy",
-        entropy: str = "chain",
+        entropy: EntropyMeasure = "chain",
         belief: BeliefConfig | None = None,
         run: int = 0,
         render_mode: str | None = None,
@@ -253,7 +254,7 @@ class ExploreEnv(gymnasium.Env[dict[str, Any], np.int64]):
             raise ConfigError(f"unknown render_mode {render_mode!r}; allowed: None, rgb_array")
         # The loop's own episode config: the belief is the one run_episode builds.
         self.episode_config = EpisodeConfig(
-            world=world, strategy="random", steps=int(max_steps), entropy=entropy,  # type: ignore[arg-type]
+            world=world, strategy="random", steps=int(max_steps), entropy=entropy,
             run=int(run), belief=belief if belief is not None else BeliefConfig(),
         )  # fmt: skip
         self.world_config: WorldConfig = world
