@@ -386,7 +386,8 @@ class ExploreEnv(gymnasium.Env[dict[str, Any], np.int64]):
         ``strategy_rng(seed, run, strategy)``, and decides in the loop's
         context, as :func:`dofscout.experiments.episode.run_episode` does, so
         ``step_candidate(policy_candidate(s))`` at every step gives the
-        records of ``run_episode`` with strategy ``s`` and the same seed.
+        records of ``run_episode`` with strategy ``s`` and the same seed
+        (each call draws from that stream: ask once per step).
 
         Returns:
             The index into ``exploration.actions``.
