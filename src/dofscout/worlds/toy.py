@@ -184,7 +184,7 @@ def _random(n: int, rng: np.random.Generator) -> list[ToyObject]:
     friction = rng.uniform(0.0, 2.0, size=n)
     theta = np.stack([lower, upper, friction], axis=1).tolist()
     return [
-        ToyObject(f"object-{i}", KINDS[k], tuple(t))  # type: ignore[arg-type]
+        ToyObject(f"object-{i}", KINDS[k], tuple(t))
         for i, (k, t) in enumerate(zip(kinds.tolist(), theta, strict=True))
     ]
 
