@@ -122,6 +122,24 @@ class SceneBelief:
         other.action_outcomes = self.action_outcomes.copy()
         return other
 
+    def rows(self, objects: NDArray[np.intp]) -> SceneBelief:
+        """An independent belief over the objects ``objects`` (repeats allowed), rows copied.
+
+        Row j of the result is object ``objects[j]``'s belief (named after
+        it), so that hypothetical updates of many candidate actions cost
+        their own rows, not a copy of the whole scene each.
+        """
+        idx = np.asarray(objects, dtype=np.intp)
+        other = SceneBelief.__new__(SceneBelief)
+        other.names, other.config = tuple(self.names[i] for i in idx.tolist()), self.config
+        other.object_counts = self.object_counts[idx]
+        other.joint_counts = self.joint_counts[idx]
+        other.theta_mean = self.theta_mean[idx]
+        other.theta_cov = self.theta_cov[idx]
+        other.joint_q = self.joint_q[idx]
+        other.action_outcomes = self.action_outcomes[idx]
+        return other
+
     # -- marginals ---------------------------------------------------------
     def p_static(self) -> FloatArray:
         """Shape (n,), P(O = static)."""

@@ -1,5 +1,7 @@
 """Clairvoyant references: they see each action's actual next observation."""
 
+from dataclasses import replace
+
 import numpy as np
 
 from dofscout.belief.scene import SceneBelief
@@ -49,11 +51,14 @@ class OracleStrategy(Strategy):
     ) -> int:
         """argmax_a of H(b_i) − H(b_i | actual next observation of a)."""
         actions = ctx.action_set(len(belief))
-        before = belief.entropies()
-        trials = _peeked_beliefs(belief, ctx, self.name)
-        gain = np.array(
-            [before[i] - t.entropies()[i] for i, t in zip(actions.object, trials, strict=True)]
-        )
+        if ctx.peek is None:
+            raise ConfigError(f"strategy {self.name!r} needs a world that can peek at observations")
+        # An observation changes only its own object's belief: one row per
+        # action holds every hypothetical update, and one kernel call scores them.
+        trial = belief.rows(actions.object)
+        for a in range(len(actions)):
+            trial.update(replace(ctx.peek(a), object=a))
+        gain = belief.entropies()[actions.object] - trial.entropies()
         allowed = None if ctx.available is None else ctx.available[actions.object]
         return argmax_random_ties(gain, rng, allowed)
 

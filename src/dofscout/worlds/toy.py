@@ -100,6 +100,7 @@ class ToyWorld:
         self.theta_sd = float(theta_sd)
         self._seed = seed
         self._visits = np.zeros(len(objects), dtype=np.int64)
+        self._peeked: dict[int, Observation] = {}
         self._names = tuple(o.name for o in self.objects)
         self._kinds = np.array([KINDS.index(o.kind) for o in self.objects], dtype=np.int64)
         self._theta = np.array([o.theta for o in self.objects], dtype=float).reshape(-1, 3)
@@ -134,12 +135,20 @@ class ToyWorld:
         )
 
     def peek(self, i: int) -> Observation:
-        """The observation :meth:`observe` would return for object ``i`` now."""
-        return self._draw(i, int(self._visits[i]))
+        """The observation :meth:`observe` would return for object ``i`` now.
+
+        Kept until ``i`` is observed, so that a clairvoyant reference peeking
+        at every object each step draws only the acted-on object's anew.
+        """
+        obs = self._peeked.get(i)
+        if obs is None:
+            obs = self._peeked[i] = self._draw(i, int(self._visits[i]))
+        return obs
 
     def observe(self, i: int) -> Observation:
         """Interact with object ``i``: its next observation."""
         obs = self.peek(i)
+        del self._peeked[i]
         self._visits[i] += 1
         return obs
 
