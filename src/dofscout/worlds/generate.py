@@ -48,7 +48,7 @@ MAX_ROOMS = 400
 _STATIC: tuple[
     tuple[str, tuple[float, float, float], tuple[float, float, float], tuple[float, ...]], ...
 ] = (
-    ("wall", (0.75, 0.05, 1.2), (-1.75, 2.45, 1.2), (0.86, 0.84, 0.78, 1.0)),
+    ("wall", (0.75, 0.05, 1.05), (-1.75, 2.45, 1.05), (0.86, 0.84, 0.78, 1.0)),
     ("table", (0.6, 0.4, 0.375), (-1.2, -0.6, 0.375), (0.55, 0.42, 0.30, 1.0)),
     ("chair_a", (0.2, 0.2, 0.25), (-1.2, 0.2, 0.25), (0.40, 0.30, 0.22, 1.0)),
     ("chair_b", (0.2, 0.2, 0.25), (-1.2, -1.4, 0.25), (0.40, 0.30, 0.22, 1.0)),
@@ -133,7 +133,7 @@ def rooms_scene(rooms: int, rng: np.random.Generator) -> dict[str, Any]:
         objects.append(_mechanism(r, ox, oy, rng))
     cols = math.ceil(math.sqrt(rooms))
     rows = math.ceil(rooms / cols)
-    centre = [0.5 * (cols - 1) * ROOM_PITCH, 0.5 * (rows - 1) * ROOM_PITCH, 2.4]
+    centre = [0.5 * (cols - 1) * ROOM_PITCH, 0.5 * (rows - 1) * ROOM_PITCH, 2.6]
     return {"scene": {"name": f"rooms-{rooms}", "ball_start": centre}, "objects": objects}
 
 
