@@ -57,6 +57,9 @@ class ObjectTrack:
     #: object was first seen moving: where its joint's geometry is unknown,
     #: these say which contacts and kinds fail.
     tried: list[tuple[FloatArray, int, bool]] = field(default_factory=list)
+    #: The (contact normal, kind) of every action that did not move the
+    #: object since it last moved: where it rests now, those fail.
+    stuck: list[tuple[FloatArray, int]] = field(default_factory=list)
 
 
 @dataclass(frozen=True)

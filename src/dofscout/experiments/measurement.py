@@ -12,10 +12,13 @@ informative as the prior) stands in; it is averaged with the real gains and
 soon outweighed.
 
 Objects differ: a small lever's track is noisy and its limits hard to pin
-down, a door's one push may reveal both. So each object has its own R_ik,
-the mean of its own gains with the type's mean gain standing in as one
-pseudo-observation: a push that keeps failing to narrow an object's θ stops
-being predicted to narrow it.
+down, a door's one push may reveal both. So each object has its own R_ik:
+an exponentially weighted mean of its own gains (weight
+:data:`OBJECT_GAIN_WEIGHT` on the newest), starting from the type's mean
+gain. Real posteriors are not conjugate fusions — once systematic errors
+dominate, another push adds little — so the recent gains, not the first
+(measured against the broad prior), predict the next: a push that keeps
+failing to narrow an object's θ soon stops being predicted to narrow it.
 """
 
 from __future__ import annotations
@@ -25,7 +28,10 @@ from numpy.typing import NDArray
 
 from dofscout.strategies import MeasurementModel
 
-__all__ = ["ContractionModel"]
+__all__ = ["OBJECT_GAIN_WEIGHT", "ContractionModel"]
+
+#: Weight of an object's newest information gain in its running estimate.
+OBJECT_GAIN_WEIGHT = 0.5
 
 FloatArray = NDArray[np.float64]
 
@@ -50,8 +56,8 @@ class ContractionModel:
         info0 = np.linalg.inv(prior_cov)
         self._sum = np.stack([info0, info0])  # one pseudo-observation per type
         self._count = np.ones(2)
-        self._obj_sum = np.zeros((n_objects, 2, 3, 3))
-        self._obj_count = np.zeros((n_objects, 2))
+        self._obj_info = np.zeros((n_objects, 2, 3, 3))
+        self._obj_seen = np.zeros((n_objects, 2), dtype=bool)
         self.noise = noise
         self._floor = 1e-6 * float(np.min(np.diag(info0)))
 
@@ -62,9 +68,15 @@ class ContractionModel:
         gain = _psd_floor(np.linalg.inv(post_cov) - np.linalg.inv(prior_cov), self._floor)
         self._sum[joint] += gain
         self._count[joint] += 1.0
-        if obj is not None and self._obj_sum.shape[0]:
-            self._obj_sum[obj, joint] += gain
-            self._obj_count[obj, joint] += 1.0
+        if obj is not None and self._obj_info.shape[0]:
+            before = (
+                self._obj_info[obj, joint]
+                if self._obj_seen[obj, joint]
+                else self._sum[joint] / self._count[joint]
+            )
+            w = OBJECT_GAIN_WEIGHT
+            self._obj_info[obj, joint] = (1.0 - w) * before + w * gain
+            self._obj_seen[obj, joint] = True
 
     def measurement_covariance(self) -> FloatArray:
         """Shape (2, 3, 3), the effective R of each joint type."""
@@ -73,14 +85,14 @@ class ContractionModel:
         return cov
 
     def object_covariance(self) -> FloatArray:
-        """Shape (n, 2, 3, 3), each object's effective R (its own gains, the type's as a prior)."""
+        """Shape (n, 2, 3, 3), each object's effective R (its recent gains; the type's before)."""
         type_mean = self._sum / self._count[:, None, None]
-        info = (type_mean[None] + self._obj_sum) / (1.0 + self._obj_count)[..., None, None]
+        info = np.where(self._obj_seen[..., None, None], self._obj_info, type_mean[None])
         flat = info.reshape(-1, 3, 3)
         cov: FloatArray = np.linalg.inv(np.stack([_psd_floor(m, self._floor) for m in flat]))
         return cov.reshape(info.shape)
 
     def model(self) -> MeasurementModel:
         """The strategies' measurement model as learned so far (per object where it has objects)."""
-        cov = self.object_covariance() if self._obj_sum.shape[0] else self.measurement_covariance()
+        cov = self.object_covariance() if self._obj_info.shape[0] else self.measurement_covariance()
         return MeasurementModel(noise=self.noise, theta_cov=cov)

@@ -333,6 +333,15 @@ class SceneEnvironment:
             belief, objects, kinds, np.asarray(direction), np.asarray(joint, dtype=np.intp),
             outcomes=record,
         )  # fmt: skip
+        # Where the object rests now, actions like those that just failed fail:
+        # each similar failure since its last motion divides the odds.
+        stuck = np.array(
+            [
+                contact_record([(n_j, k_j, False) for n_j, k_j in self.tracks[i].stuck], n, k)[1]
+                for i, n, k in zip(obj, normals, kind, strict=True)
+            ]
+        )
+        p_move = p_move / (1.0 + stuck)
         seen_moving = np.array([bool(self.tracks[i].moving) for i in objects])
         if self.config.no_motion == "count":
             p_move = np.ones_like(p_move)
@@ -439,9 +448,15 @@ class SceneEnvironment:
             return Outcome(Observation(object=i, moved=False, static_weight=0.0), {
                 **base, "error": str(exc)})  # fmt: skip
         self._contacts.pop(i, None)  # the object (maybe) moved: its contacts are stale
-        if not self.tracks[i].moving and contact is not None:
+        if contact is not None:
             tried = (np.asarray(contact.normal_world, float), int(actions.kind[a]))
-            self.tracks[i].tried.append((*tried, bool(interaction.moved)))
+            track = self.tracks[i]
+            if not track.moving:
+                track.tried.append((*tried, bool(interaction.moved)))
+            elif interaction.moved:
+                track.stuck.clear()
+            else:
+                track.stuck.append(tried)
         push_wall = time.perf_counter() - t0
         prior_cov = belief.theta_cov[i].copy()
         result = self._interpret(i, interaction, self.tracks[i], belief, rng)
