@@ -33,8 +33,10 @@ the selection being measured: "full" (the default), "no_ar" (white noise),
 trial is *identifiable* when the signal that separates its type from the
 others exceeds three times the largest error of the same shape the
 condition adds: a door's sagitta (positions) or turn (orientations) against
-the warp plus the noise, a drawer's stroke against drift, warp and noise;
-fixed parts and free bodies always.
+the warp plus the noise, a drawer's stroke against drift, warp and noise
+and, against a door, the circle through its bowed track (sagitta warp + 2σ)
+implausible (radius over 2 m) or, with orientations, turning by more than
+three times wobble plus noise; fixed parts and free bodies always.
 """
 
 import argparse
@@ -201,7 +203,15 @@ def _identifiable(kind, tr, err, orientation):
     if kind in ("rigid", "free"):
         return True
     if kind == "prismatic":
-        return float(np.ptp(tr.q_true)) > 3.0 * (err.drift + err.warp + noise)
+        # against rigid: the stroke; against a door: the circle through the
+        # bowed track must be an implausible door (radius over 2 m) or, with
+        # orientations, turn by more than the wobble and noise could
+        stroke = float(np.ptp(tr.q_true))
+        r_eq = stroke**2 / (8.0 * (err.warp + 2.0 * noise) + 1e-12)
+        door_ruled_out = r_eq > 2.0 or (
+            orientation and stroke / r_eq > 3.0 * (err.wobble + err.ori_sigma)
+        )
+        return stroke > 3.0 * (err.drift + err.warp + noise) and door_ruled_out
     angle = float(np.ptp(tr.q_true))
     sagitta = tr.radius * (1.0 - np.cos(0.5 * angle))
     ok = sagitta > 3.0 * (err.warp + noise)

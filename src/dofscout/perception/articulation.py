@@ -32,10 +32,16 @@ from dofscout.perception.config import FitConfig, default_config
 from dofscout.perception.fitting import ModelFit, fit_model
 from dofscout.perception.likelihood import FREE_COMPLEXITY, bic_probabilities
 from dofscout.perception.models import FreeModel, PrismaticModel, RevoluteModel, RigidModel
-from dofscout.perception.rotations import quat_conjugate, quat_multiply, rotvec_from_quat
+from dofscout.perception.rotations import (
+    quat_conjugate,
+    quat_mean,
+    quat_multiply,
+    rotvec_from_quat,
+)
 from dofscout.perception.selection import (
     RHO_GRID,
     NoiseFit,
+    along_track_loglik,
     correlated_loglik,
     estimate_noise,
     legendre,
@@ -295,6 +301,14 @@ class _Channels:
     width: float
     k: int
     prior: float
+    #: length of the track [m]: a smooth warp of space bends a short track less
+    extent: float = 0.0
+    #: shape (n,), the coordinate along the joint [m, or rad for ``twist``]
+    along: FloatArray | None = None
+    #: whether ``along`` is the orientation's twist (its noise is σ_ori)
+    twist: bool = False
+    #: the body does not move along ``along`` (the rigid model)
+    still: bool = False
 
 
 def _channel_loglik(
@@ -303,24 +317,46 @@ def _channel_loglik(
     config: FitConfig,
     noise: tuple[float | None, float | None],
     rho: FloatArray,
+    *,
+    restricted: bool = False,
 ) -> tuple[float, NoiseFit, NoiseFit | None]:
     """Correlated-noise log-likelihood of a model's channels, its latent range and prior."""
+    drift_pos = drift_ori = None
+    if ch.drift is not None:
+        # the last column is slow drift in time, whose prior is tighter than
+        # a warp's (a push at constant speed is not drift); the others are a
+        # warp along the track, which bows a track by ∝ its length² and turns
+        # its orientation by ∝ its length
+        span = min(1.0, ch.extent / config.warp_span)
+        scale = np.full(ch.drift.shape[1], span**2)
+        scale[-1] = config.drift_scale_time / max(config.drift_scale_pos, 1e-12)
+        drift_pos = ch.drift * scale
+        scale_o = np.full(ch.drift.shape[1], span)
+        scale_o[-1] = 1.0
+        drift_ori = ch.drift * scale_o
     pos = correlated_loglik(
-        ch.pos, tk, drift=ch.drift, tau=config.drift_scale_pos, fixed=ch.fixed,
-        sigma=noise[0], rho_grid=rho,
+        ch.pos, tk, drift=drift_pos, tau=config.drift_scale_pos, fixed=ch.fixed,
+        sigma=noise[0], rho_grid=rho, restricted=restricted,
     )  # fmt: skip
-    ll = pos.loglik - tk.size * np.log(ch.width) + ch.prior
+    ll = pos.loglik + ch.prior
     ori = None
     if ch.ori is not None:
         ori = correlated_loglik(
-            ch.ori, tk, drift=ch.drift, tau=config.drift_scale_ori, fixed=ch.fixed,
-            sigma=noise[1], rho_grid=rho, sigma_range=(1e-5, 1.0),
+            ch.ori, tk, drift=drift_ori, tau=config.drift_scale_ori, fixed=ch.fixed,
+            sigma=noise[1], rho_grid=rho, sigma_range=(1e-5, 1.0), restricted=restricted,
         )  # fmt: skip
         ll += ori.loglik
+    if ch.along is not None:
+        noise_along = ori if ch.twist and ori is not None else pos
+        tau_t = config.drift_scale_ori if ch.twist else config.drift_scale_time
+        ll += along_track_loglik(
+            ch.along, tk, sigma=noise_along.sigma, rho=noise_along.rho, still=ch.still,
+            drift_scale=tau_t if ch.drift is not None else 0.0,
+        )[0]  # fmt: skip
     return ll, pos, ori
 
 
-def _correlated_scores(  # noqa: PLR0914, PLR0915 - two stages over the models, kept together
+def _correlated_scores(  # noqa: PLR0912, PLR0914, PLR0915 - one pass over the models
     fits: dict[str, ModelFit],
     p: FloatArray,
     quat: FloatArray | None,
@@ -330,7 +366,7 @@ def _correlated_scores(  # noqa: PLR0914, PLR0915 - two stages over the models, 
     fixed_ori: float | None,
     config: FitConfig,
 ) -> tuple[FloatArray, dict[str, float], ModelFit]:
-    """The two-stage scores of :mod:`~dofscout.perception.selection` as −2·log score."""
+    """The scores of :mod:`~dofscout.perception.selection` as −2·log score."""
     n_all = p.shape[0]
     moving = [k for k in ("prismatic", "revolute") if fits[k].model is not None]
     # every model is scored on the same poses: all but those that neither the
@@ -339,6 +375,14 @@ def _correlated_scores(  # noqa: PLR0914, PLR0915 - two stages over the models, 
     keep = ~smooth_path_outliers(p, times)
     if moving:
         keep |= fits[min(moving, key=lambda k: fits[k].outlier_ratio)].inlier
+    # a frame the sensor repeated is not a new measurement (and would read
+    # as noise correlated at lag one)
+    repeat = np.zeros(n_all, dtype=bool)
+    repeat[1:] = np.all(p[1:] == p[:-1], axis=1)
+    if quat is not None:
+        repeat[1:] &= np.all(quat[1:] == quat[:-1], axis=1)
+    if np.count_nonzero(keep & ~repeat) >= 3:
+        keep &= ~repeat
     if np.count_nonzero(keep) < 3:
         keep = np.ones(n_all, dtype=bool)
     pk, qk, tk = p[keep], None if quat is None else quat[keep], times[keep]
@@ -346,68 +390,80 @@ def _correlated_scores(  # noqa: PLR0914, PLR0915 - two stages over the models, 
     log_n = float(np.log(max(n, 2)))
     with_ori = qk is not None
     rho = RHO_GRID[config.max_correlation + 1e-12 >= RHO_GRID]
-    s_time = unit_interval(tk)
+    time_drift = legendre(unit_interval(tk), 1)
 
-    def white(r: FloatArray | None, fixed: float | None) -> tuple[float, float]:
-        return (0.0, 1.0) if r is None else white_loglik(r, fixed)
+    def white(r: FloatArray | None, fixed: float | None) -> float:
+        return 1.0 if r is None else white_loglik(r, fixed)[1]
 
-    rigid = fits["rigid"].model
-    assert rigid is not None  # noqa: S101 - rigid always fits one pose or more
-    r_pos, r_ori, _ = rigid.residuals(pk, qk)  # type: ignore[union-attr]
-    ll_rigid = white(r_pos, fixed_pos)[0] + white(r_ori, fixed_ori)[0]
-    stage1 = {"rigid": ll_rigid - 0.5 * FREE_COMPLEXITY[with_ori]["rigid"] * log_n}
-    channels: dict[str, _Channels] = {}
-    for kind in moving:
+    # a fixed orientation (and the rigid position) at their estimates on the
+    # scored poses, so that models differ only where their motion does
+    r_mean = None if qk is None else quat_mean(qk, np.ones(n))
+    r_pos, r_ori, _ = RigidModel(pk.mean(axis=0), r_mean).residuals(pk, qk)
+    k_rigid = FREE_COMPLEXITY[with_ori]["rigid"]
+    channels = {"rigid": _Channels(r_pos, r_ori, time_drift, None, 1.0, k_rigid, 0.0)}
+    readings: list[tuple[str, bool]] = [(k, False) for k in moving]
+    if with_ori and "revolute" in moving:
+        readings.append(("revolute", True))
+    for kind, by_twist in readings:
         model = fits[kind].model
-        c_pos, c_ori, q = model.residuals(pk, qk)  # type: ignore[union-attr]
-        ll_p, s_p = white(c_pos, fixed_pos)
-        ll_o, s_o = white(c_ori, fixed_ori)
+        if isinstance(model, RevoluteModel):
+            c_pos, c_ori, q = model.residuals(pk, qk, by_twist=by_twist)
+        else:
+            line = PrismaticModel(model.origin, model.direction, r_mean)  # type: ignore[union-attr]
+            c_pos, c_ori, q = line.residuals(pk, qk)
+        s_p, s_o = white(c_pos, fixed_pos), white(c_ori, fixed_ori)
         # the traversed range in the units of the dimension the latent q
         # absorbed: along the track [m] (an angle times the radius), or the
         # twist [rad] for a part turning about its own centre
-        if c_pos.shape[1] == 3:
+        if by_twist:
             width = float(np.ptp(q)) + 2.0 * s_o
         else:
             radius = model.radius if isinstance(model, RevoluteModel) else 1.0
             width = float(np.ptp(q)) * radius + 2.0 * s_p
-        k = FREE_COMPLEXITY[with_ori][kind]
-        stage1[kind] = ll_p + ll_o - n * np.log(width) - 0.5 * (k + 2) * log_n
-        drift = np.column_stack([legendre(unit_interval(q), 3), legendre(s_time, 1)])
+        drift = np.column_stack([legendre(unit_interval(q), 3), time_drift])
         prior = 0.0
         if isinstance(model, RevoluteModel) and config.radius_prior:
             prior = radius_log_prior(model.radius)
-        channels[kind] = _Channels(c_pos, c_ori, drift, None, width, k, prior)
+        k = FREE_COMPLEXITY[with_ori][kind] + 2  # + the speed and step scale of q
+        arm = model.radius if isinstance(model, RevoluteModel) else 1.0
+        along = q if by_twist else q * arm
+        channels[kind + ("/twist" if by_twist else "")] = _Channels(
+            c_pos, c_ori, drift, None, width, k, prior, float(np.ptp(q)) * arm, along, by_twist
+        )
     degree = config.free_degree
     free_fit = _unfitted_free(n_all)
     if "prismatic" in channels and degree > 0 and n > 3 * degree + 6:
-        line = channels["prismatic"]
-        k = line.k + (2 + (3 if with_ori else 0)) * degree
-        path = legendre(s_time, degree)
-        channels["free"] = _Channels(line.pos, line.ori, line.drift, path, line.width, k, 0.0)
+        # the free body's path about the track's principal line (not the
+        # EM's line, which a free path may leave mostly as outliers): smooth
+        # as a function of where the body is along the line (in time, a smooth
+        # path would also smooth the noise of q that a joint model pays per pose)
+        centre = pk.mean(axis=0)
+        axis = np.linalg.svd(pk - centre, full_matrices=False)[2][0]
+        f_pos, f_ori, f_q = PrismaticModel(centre, axis, r_mean).residuals(pk, qk)
+        width = float(np.ptp(f_q)) + 2.0 * white(f_pos, fixed_pos)
+        drift = np.column_stack([legendre(unit_interval(f_q), 3), time_drift])
+        k = FREE_COMPLEXITY[with_ori]["prismatic"] + 2 + (2 + (3 if with_ori else 0)) * degree
+        path = legendre(unit_interval(f_q), degree)
+        channels["free"] = _Channels(
+            f_pos, f_ori, drift, path, width, k, 0.0, float(np.ptp(f_q)), f_q
+        )
         free_fit = _free_fit(p, times, keep, degree, fits["prismatic"])
-    lls = {"rigid": ll_rigid} | {k: -np.inf for k in ("prismatic", "revolute", "free")}
-    scores = {"rigid": stage1["rigid"]}
-    if moving:
-        # the sensor's noise (σ and ρ per channel group) is one for all the
-        # models: estimated by the one-DOF model that explains the data best,
-        # so that no other model can read its misfit as noise of its own
-        pool = moving
-        own = {k: _channel_loglik(channels[k], tk, config, (fixed_pos, fixed_ori), rho)
-               for k in pool}  # fmt: skip
-        best = max(pool, key=lambda k: own[k][0] - 0.5 * channels[k].k * log_n)
-        _, npos, nori = own[best]
-        noise = (npos.sigma, None if nori is None else nori.sigma)
-        shared = np.array([npos.rho])
-        stage2: dict[str, float] = {}
-        for kind, ch in channels.items():
-            ll = _channel_loglik(ch, tk, config, noise, shared)[0]
+    # each model's noise (σ and ρ per channel group) is its own maximum-
+    # likelihood estimate (or σ as given): with the motion itself smooth in
+    # every moving model (a random walk with drift along the joint), no
+    # model gains by reading structure as noise that another reads as motion
+    noise, shared = (fixed_pos, fixed_ori), rho
+    lls = {k: -np.inf for k in MODEL_TYPES}
+    scores = {k: -np.inf for k in MODEL_TYPES}
+    for name, ch in channels.items():
+        # a revolute model is read both ways with orientations (its angle
+        # from the position or from the twist): the better reading counts
+        kind = name.split("/")[0]
+        ll = _channel_loglik(ch, tk, config, noise, shared)[0]
+        if ll > lls[kind]:
             lls[kind] = ll
-            stage2[kind] = ll - 0.5 * ch.k * log_n
-        moved = _logsumexp(np.array([stage1[k] for k in moving]))
-        s2 = np.array(list(stage2.values()))
-        post = s2 - _logsumexp(s2)
-        scores |= {k: moved + float(v) for k, v in zip(stage2, post, strict=True)}
-    out = np.array([-2.0 * scores.get(k, -np.inf) for k in MODEL_TYPES])
+            scores[kind] = ll - 0.5 * ch.k * log_n
+    out = np.array([-2.0 * scores[k] for k in MODEL_TYPES])
     return out, lls, free_fit
 
 

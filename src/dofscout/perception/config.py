@@ -68,8 +68,14 @@ class FitConfig:
         max_correlation: the highest lag-1 noise correlation the
             "correlated" selection considers; 0 reads the noise as white.
         drift_scale_pos: prior standard deviation τ of each position drift
-            coefficient [m]; 0 turns the drift off.
+            coefficient of the warp (a function of q) [m]; 0 turns the drift
+            off.
+        drift_scale_time: the same for the slow drift in time [m]; tighter,
+            since a push at constant speed is also linear in time.
         drift_scale_ori: the same for orientations [rad].
+        warp_span: the track length [m] over which a warp reaches its full
+            prior scale; a shorter track's warp coefficients are scaled by
+            (length / span)² (positions) and length / span (orientations).
         radius_prior: charge a revolute model the log-normal prior of its
             radius.
         free_degree: Legendre degree in time of the free model's path; 0
@@ -89,7 +95,9 @@ class FitConfig:
     selection: str = "correlated"
     max_correlation: float = 0.97
     drift_scale_pos: float = 0.005
+    drift_scale_time: float = 0.0015
     drift_scale_ori: float = 0.03
+    warp_span: float = 0.5
     radius_prior: bool = True
     free_degree: int = 5
 
@@ -124,10 +132,12 @@ class FitConfig:
             raise ConfigError(
                 f"FitConfig.max_correlation: {self.max_correlation!r}; must be in [0, 1)"
             )
-        for name in ("drift_scale_pos", "drift_scale_ori"):
+        for name in ("drift_scale_pos", "drift_scale_time", "drift_scale_ori"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value >= 0.0):
                 raise ConfigError(f"FitConfig.{name}: {value!r}; must be finite and ≥ 0")
+        if not (np.isfinite(self.warp_span) and self.warp_span > 0.0):
+            raise ConfigError(f"FitConfig.warp_span: {self.warp_span!r}; must be finite and > 0")
         if not isinstance(self.free_degree, int) or not 0 <= self.free_degree <= 12:
             raise ConfigError(
                 f"FitConfig.free_degree: {self.free_degree!r}; must be an integer in 0..12"

@@ -298,32 +298,31 @@ class RevoluteModel:
         )
         return e_p[0], None if e_o is None else e_o[0], q[0]
 
-    def residuals(self, p: FloatArray, quat: FloatArray | None = None) -> Channels:
-        """Residual channels (:data:`Channels`), five a pose with orientations, two without.
+    def residuals(
+        self, p: FloatArray, quat: FloatArray | None = None, *, by_twist: bool = False
+    ) -> Channels:
+        """Residual channels (:data:`Channels`): the latent angle absorbs one dimension a pose.
 
-        The latent angle absorbs one dimension of each pose: the position's
-        angle about the axis where the position resolves the angle better
-        than the orientation (radius/σp ≥ 1/σo) — then the channels are the
-        axial and radial position error and the whole orientation error —
-        else the orientation's twist about the axis — then the whole
-        position error (axial, radial, tangential) and the orientation error
-        ⊥ the axis.
+        By default the angle is the position's about the axis, which absorbs
+        the tangential error: the channels are the axial and radial position
+        error and the whole orientation error. With ``by_twist`` (and
+        orientations) it is the orientation's twist about the axis: the
+        channels are the whole position error (axial, radial, tangential)
+        and the orientation error ⊥ the axis — the better reading for a
+        part turning about its own centre.
         """
         v0 = cross(self.axis, self.reference)
         rel = p - self.center
-        phi = np.arctan2(rel @ v0, rel @ self.reference)
-        by_twist = quat is not None and (
-            self.orientation is not None and self.radius * self.sigma_ori < self.sigma_pos
-        )
-        q = phi
-        if by_twist:
-            assert quat is not None and self.orientation is not None  # noqa: S101 - by_twist
+        q = np.arctan2(rel @ v0, rel @ self.reference)
+        twist_read = by_twist and quat is not None and self.orientation is not None
+        if twist_read:
+            assert quat is not None and self.orientation is not None  # noqa: S101 - twist_read
             rot_rel = quat_multiply(quat, quat_conjugate(self.orientation))
             q = quat_twist_angle(rot_rel, np.broadcast_to(self.axis, (p.shape[0], 3)))
         radial = np.cos(q)[:, None] * self.reference + np.sin(q)[:, None] * v0
         res = rel - self.radius * radial
         cols = [res @ self.axis, np.sum(res * radial, axis=1)]
-        if by_twist:
+        if twist_read:
             cols.append(np.sum(res * cross(self.axis, radial), axis=1))
         comps: FloatArray = np.stack(cols, axis=1)
         model_quat = None
@@ -331,7 +330,7 @@ class RevoluteModel:
             twist = quat_from_axis_angle(np.broadcast_to(self.axis, (q.size, 3)), q)
             model_quat = quat_multiply(twist, self.orientation)
         ori = _orientation_residual(model_quat, quat)
-        if by_twist and ori is not None:
+        if twist_read and ori is not None:
             ori = ori @ _perp_basis(self.axis).T
         return comps, ori, q
 

@@ -154,6 +154,7 @@ def correlated_loglik(
     sigma: float | None = None,
     rho_grid: FloatArray = RHO_GRID,
     sigma_range: tuple[float, float] = (1e-5, 0.3),
+    restricted: bool = False,
 ) -> NoiseFit:
     """Log-likelihood of residual channels under AR(1) noise and a Gaussian drift.
 
@@ -171,6 +172,9 @@ def correlated_loglik(
         sigma: a fixed σ, or ``None`` to maximise over a log grid.
         rho_grid: the correlations tried; ``(0.0,)`` for white noise.
         sigma_range: the grid's bounds for σ.
+        restricted: choose σ and ρ by the restricted (REML) likelihood, which
+            does not read what the unpenalised coefficients absorb as
+            missing noise; the returned log-likelihood is the plain one.
 
     Returns:
         The best (σ, ρ) and the log-likelihood there.
@@ -186,8 +190,12 @@ def correlated_loglik(
     log_jac = -np.log(scale).sum(axis=1)  # (R,)
     y = _whiten(r, phi, scale)  # (R, n, c)
     x = _whiten(drift, phi, scale) if drift is not None and tau > 0.0 else None
+    reml = np.zeros((rho.size, 1))
     if fixed is not None:
-        q, _ = np.linalg.qr(_whiten(fixed, phi, scale))  # (R, n, kf)
+        fw = _whiten(fixed, phi, scale)
+        if restricted:
+            reml = -0.5 * c * np.linalg.slogdet(np.swapaxes(fw, 1, 2) @ fw)[1][:, None]
+        q, _ = np.linalg.qr(fw)  # (R, n, kf)
         y = y - q @ (np.swapaxes(q, 1, 2) @ y)
         if x is not None:
             x = x - q @ (np.swapaxes(q, 1, 2) @ x)
@@ -208,7 +216,10 @@ def correlated_loglik(
         shrink = (b * b)[:, None] / (s2[None, :, None, None] / t2 + lam[:, None, :, None])
         quad = quad - shrink.sum(axis=2) / s2[None, :, None]
     ll = -0.5 * (c * (n * np.log(2.0 * np.pi) + logdet) + quad.sum(-1)) + c * log_jac[:, None]
-    i, j = np.unravel_index(int(np.argmax(ll)), ll.shape)
+    score = ll
+    if restricted and fixed is not None:
+        score = ll + reml + 0.5 * c * fixed.shape[1] * np.log(s2)[None, :]
+    i, j = np.unravel_index(int(np.argmax(score)), ll.shape)
     return NoiseFit(float(ll[i, j]), float(np.sqrt(s2[j])), float(rho[i]))
 
 
@@ -256,3 +267,67 @@ def smooth_path_outliers(x: FloatArray, t: FloatArray, degree: int = 6) -> NDArr
         keep = res <= max(6.0 * scale, 0.01)
     out: NDArray[np.bool_] = ~keep
     return out
+
+
+def along_track_loglik(
+    a: FloatArray,
+    t: FloatArray,
+    *,
+    sigma: float,
+    rho: float,
+    steps: int = 12,
+    still: bool = False,
+    drift_scale: float = 0.0,
+) -> tuple[float, float]:
+    """Log-likelihood of a track's coordinate along its joint, q latent and smooth.
+
+    a = q + e: the noise e is AR(1) (σ, ρ per median time step, as in
+    :func:`correlated_loglik`), the latent coordinate q a random walk with
+    drift (an unknown start and speed, profiled out, and a step scale s per
+    median time step, maximised over a grid). A body that does not move is
+    the case s = 0 with no speed, so a rigid model and a moving one see the
+    same noise and differ only in how they explain the motion.
+
+    Args:
+        a: shape (n,), the coordinate [m or rad].
+        t: shape (n,), sample times, non-decreasing.
+        sigma: the noise's standard deviation [units of a].
+        rho: its lag-1 correlation.
+        steps: grid points for s.
+        still: the body does not move: s = 0 and no speed (the rigid case).
+        drift_scale: prior standard deviation of a sensor drift linear in
+            time [units of a], as the other channels carry it.
+
+    Returns:
+        ``(loglik, s)``.
+    """
+    n = a.size
+    if n < 3:
+        return 0.0, 0.0
+    dt = np.diff(t)
+    pos = dt[dt > 0]
+    step = float(np.median(pos)) if pos.size else 1.0
+    tau = (t - t[0]) / step
+    lag = np.abs(tau[:, None] - tau[None, :])
+    noise = sigma**2 * np.minimum(rho**lag, 1.0) if rho > 0 else sigma**2 * np.eye(n)
+    noise = noise + 1e-9 * sigma**2 * np.eye(n)  # round-off guard, relative to σ²
+    brown = np.minimum(tau[:, None], tau[None, :])
+    if drift_scale > 0.0:
+        ramp = legendre(unit_interval(t), 1)[:, 0]
+        noise = noise + drift_scale**2 * np.outer(ramp, ramp)
+    spread = max(float(np.ptp(a)), sigma)
+    s_grid = np.geomspace(1e-3, 3.0, steps) * spread / max(tau[-1], 1.0) ** 0.5
+    if still:
+        s_grid, steps = np.zeros(1), 1
+    cov = noise[None] + (s_grid**2)[:, None, None] * brown[None]  # (S, n, n)
+    chol = np.linalg.cholesky(cov)
+    fixed = np.column_stack([np.ones(n), tau / max(tau[-1], 1.0)])[:, : 1 if still else 2]
+    rhs = np.concatenate([a[:, None], fixed], axis=1)  # (n, 1 + kf)
+    z = np.linalg.solve(chol, np.broadcast_to(rhs, (steps,) + rhs.shape))  # L⁻¹ [a, F]
+    zy, zf = z[:, :, 0], z[:, :, 1:]
+    beta = np.linalg.solve(np.swapaxes(zf, 1, 2) @ zf, np.swapaxes(zf, 1, 2) @ zy[..., None])
+    res = zy - (zf @ beta)[..., 0]
+    logdet = 2.0 * np.log(np.diagonal(chol, axis1=1, axis2=2)).sum(axis=1)
+    ll = -0.5 * (n * np.log(2.0 * np.pi) + logdet + np.sum(res * res, axis=1))
+    i = int(np.argmax(ll))
+    return float(ll[i]), float(s_grid[i])
