@@ -24,8 +24,9 @@ optional ones off for the benchmark's ablations):
 5. :func:`adapt_components` (optional): each kind's component refitted to
    its weighted draws (a kind that only the draws found gets one of its
    own), the kinds' shares set by their weighted mass, and a second, larger
-   round drawn; both rounds are weighed against the mixture of the two
-   proposals (the balance heuristic), so every draw counts;
+   round drawn (up to two more while fewer than 300 draws are effective);
+   all rounds are weighed against the mixture of their proposals (the
+   balance heuristic), so every draw counts;
 6. :func:`resample`: systematic resampling to equally weighted draws.
 
 Where the weights still concentrate on fewer than ``fallback_ess`` draws, the
@@ -46,11 +47,11 @@ random batches of the weighted draws, each batch taken as a chain of its own
 effective size: it flags weights that one batch's few heavy draws dominate.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.special import gammaln, logsumexp, ndtr
+from scipy.special import gammaln, ndtr
 
 from dofscout.dynamics.config import InferenceConfig
 from dofscout.dynamics.logpost import LogPosterior
@@ -90,6 +91,8 @@ _NEW_KIND_MASS = 0.01
 _MIN_FIT_ESS = 30.0
 # First-round share of a component with F from its prior, against its mode's main one.
 _FLAT_F_SHARE = 0.3
+# Fewer effective draws than this after the second round call for another.
+_GOOD_ESS = 300.0
 # A freed mode further below the best than this is not added [nats].
 _FREE_WINDOW = 60.0
 # Batches of the R-hat over weighted draws.
@@ -227,11 +230,12 @@ def _local_fit(
             trial[:, idx] += np.array([1.0, 0.5, 0.25, 0.1])[:, None] * (basis @ step)
             f_trial, _ = _log_target(post, trial)
             best = int(np.argmax(f_trial))
-            if not f_trial[best] > f0 + 1e-2:
+            if f_trial[best] > f0 + 1e-2:
+                z = trial[best]
+            elif it >= 2:
                 # Converged: this pass measured the Hessian at the final
-                # point along axes already to scale.
+                # point along axes already twice refined.
                 break
-            z = trial[best]
         basis = vecs * np.sqrt(np.maximum(vals, 1e-300))
     x_new = x_from_z(z[None, :])[0]
     new_curved, new_kind = _curved_mask(post, x_new)
@@ -438,6 +442,7 @@ class Round:
         components: the proposal's components.
         shares: shape (c,), each component's share of the draws.
         origin: shape (m,), the component each draw came from.
+        log_q: shape (m,), the proposal's log density at the draws.
     """
 
     z: FloatArray
@@ -446,6 +451,15 @@ class Round:
     components: tuple[Component, ...]
     shares: FloatArray
     origin: IntArray
+    log_q: FloatArray
+
+
+def _logsumexp0(a: FloatArray) -> FloatArray:
+    """Log-sum-exp over axis 0 of shape (c, m) -> (m,); −inf where a column is all −inf."""
+    top = np.max(a, axis=0)
+    safe = np.where(np.isfinite(top), top, 0.0)
+    with np.errstate(divide="ignore"):
+        return np.asarray(safe + np.log(np.sum(np.exp(a - safe), axis=0)))
 
 
 def _log_mixture(
@@ -453,7 +467,22 @@ def _log_mixture(
 ) -> FloatArray:
     parts = np.array([_log_density(c, prior, z) for c in components])
     with np.errstate(divide="ignore"):
-        return np.asarray(logsumexp(parts + np.log(shares)[:, None], axis=0))
+        return _logsumexp0(parts + np.log(shares)[:, None])
+
+
+def with_defensive(
+    post: LogPosterior, components: tuple[Component, ...], shares: FloatArray
+) -> tuple[tuple[Component, ...], FloatArray]:
+    """Each component with F in its t gives a fifth of its share to a defensive copy.
+
+    A component drawing F from its prior is wide along the ridges already.
+    """
+    shares = np.asarray(shares, dtype=np.float64)
+    wide = [i for i, c in enumerate(components) if c.curved[2]]
+    out = shares.copy()
+    out[wide] *= 1 - _DEFENSIVE_SHARE
+    extra = tuple(_defensive(components[i], post) for i in wide)
+    return components + extra, np.concatenate([out, _DEFENSIVE_SHARE * shares[wide]])
 
 
 def importance_round(
@@ -471,17 +500,28 @@ def importance_round(
     with np.errstate(invalid="ignore", over="ignore"):
         lt, kinds = _log_target(post, z)
     origin = np.repeat(np.arange(len(components)), counts)
-    return Round(z, lt, kinds, components, counts / n, origin)
+    log_q = _log_mixture(components, counts / n, post.prior, z)
+    return Round(z, lt, kinds, components, counts / n, origin, log_q)
 
 
 def combined_log_weights(post: LogPosterior, rounds: list[Round]) -> FloatArray:
     """Log weights of all rounds' draws against the mixture of all their proposals."""
-    z = np.vstack([r.z for r in rounds])
     lt = np.concatenate([r.log_target for r in rounds])
     sizes = np.array([r.z.shape[0] for r in rounds], dtype=np.float64)
-    log_q = np.array([_log_mixture(r.components, r.shares, post.prior, z) for r in rounds])
+    # Row s: proposal s at every round's draws (its own draws' densities cached).
+    log_q = np.array(
+        [
+            np.concatenate(
+                [
+                    r.log_q if r is s else _log_mixture(s.components, s.shares, post.prior, r.z)
+                    for r in rounds
+                ]
+            )
+            for s in rounds
+        ]
+    )
     with np.errstate(divide="ignore"):
-        log_q_all = logsumexp(log_q + np.log(sizes / sizes.sum())[:, None], axis=0)
+        log_q_all = _logsumexp0(log_q + np.log(sizes / sizes.sum())[:, None])
     with np.errstate(invalid="ignore"):
         log_w = lt - log_q_all
     return np.asarray(np.where(np.isfinite(log_w), log_w, -np.inf))
@@ -503,13 +543,18 @@ def _kish(w: FloatArray) -> float:
 def _refit(comp: Component, z: FloatArray, w: FloatArray) -> Component:
     """``comp`` moved to the weighted mean and covariance (× 1.3²) of draws ``z``.
 
-    Kept as it is when the draws hold fewer than 30 effective ones.
+    With fewer than 30 effective draws only the centre moves.
     """
-    if _kish(w) < _MIN_FIT_ESS:
+    if not w.sum() > 0:
         return comp
     w = w / w.sum()
     zk = z[:, comp.curved]
     mean = np.einsum("n,nk->k", w, zk)
+    if _kish(w) < _MIN_FIT_ESS:
+        # Too few to fit a covariance, enough to say where the mass is.
+        centre = comp.centre.copy()
+        centre[comp.curved] = mean
+        return replace(comp, centre=centre)
     d = zk - mean
     cov = np.einsum("n,nj,nk->jk", w, d, d)
     cov = 0.5 * (cov + cov.T) + np.diag(1e-12 * np.diag(cov) + 1e-300)
@@ -564,8 +609,7 @@ def adapt_components(
     share = share / share.sum()
     if not defensive:
         return tuple(comps), share
-    both = tuple(comps) + tuple(_defensive(c, post) for c in comps)
-    return both, np.concatenate([(1 - _DEFENSIVE_SHARE) * share, _DEFENSIVE_SHARE * share])
+    return with_defensive(post, tuple(comps), share)
 
 
 def resample(w: FloatArray, size: int, rng: np.random.Generator) -> IntArray:
@@ -630,20 +674,22 @@ class LaplaceImportanceSampler:
         modes = x_from_z(np.asarray([c.centre for c in main]))
         share = np.array([1.0 if c.curved[2] else _FLAT_F_SHARE for c in main])
         share = share / share.sum()
-        if self.defensive:
-            comps = main + tuple(_defensive(c, post) for c in main)
-            shares = np.concatenate([(1 - _DEFENSIVE_SHARE) * share, _DEFENSIVE_SHARE * share])
-        else:
-            comps, shares = main, share
+        comps, shares = with_defensive(post, main, share) if self.defensive else (main, share)
         n = config.n_particles
         rounds = [importance_round(post, comps, shares, n // 2 if self.adapt else n, rng)]
         log_w = combined_log_weights(post, rounds)
-        if self.adapt:
-            comps, shares = adapt_components(post, rounds[0], log_w, defensive=self.defensive)
-            rounds.append(importance_round(post, comps, shares, n, rng))
-            log_w = combined_log_weights(post, rounds)
         w = _normalised(log_w)
         ess = _kish(w)
+        # Adapt once, and again (at most twice) while the weights stay uneven.
+        while self.adapt and (len(rounds) == 1 or (ess < _GOOD_ESS and len(rounds) < 4)):
+            last = rounds[-1]
+            comps, shares = adapt_components(
+                post, last, log_w[-last.z.shape[0] :], defensive=self.defensive
+            )
+            rounds.append(importance_round(post, comps, shares, n, rng))
+            log_w = combined_log_weights(post, rounds)
+            w = _normalised(log_w)
+            ess = _kish(w)
         if ess < self.fallback_ess:
             # Weights this uneven mean the proposal missed the posterior's
             # shape (a σ pinned at its bound by a series of two samples, say).
