@@ -40,7 +40,7 @@ class InferenceConfig:
     """
 
     sampler: str = "laplace_is"
-    n_particles: int = 2000
+    n_particles: int = 1500
     n_draws: int = 2000
     n_walkers: int = 48
     n_burn: int = 1000
