@@ -70,6 +70,10 @@ class Observation:
             ``None``: the belief counts each kind's motions and no-motions.
         joint_q: the object's joint coordinate where the action left it (in
             the belief's θ coordinate), or ``None`` when unknown.
+        retract_no_motion: with ``moved``: take back the static counts the
+            object's earlier weighted no-motions added — in a rigid-body
+            world a motion proves the object movable, so those were actions
+            that could not move it, not readings of "static".
     """
 
     object: int
@@ -83,6 +87,7 @@ class Observation:
     static_weight: float = 1.0
     action_kind: int | None = None
     joint_q: float | None = None
+    retract_no_motion: bool = False
 
 
 @dataclass(frozen=True)

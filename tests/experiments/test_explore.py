@@ -28,8 +28,9 @@ def _config(**kw):
 
 
 def test_short_loop_learns_the_door_and_is_deterministic():
-    a = run_episode(_config(strategy="round-robin", actions=("push",)))
-    b = run_episode(_config(strategy="round-robin", actions=("push",)))
+    # The paper's loop: push only, no free type.
+    a = run_episode(_config(strategy="round-robin", actions=("push",), free_objects=False))
+    b = run_episode(_config(strategy="round-robin", actions=("push",), free_objects=False))
     keys = ("object", "moved", "total_entropy", "fit_type", "lower", "upper", "friction")
     assert [[r[k] for k in keys] for r in a.rows] == [[r[k] for k in keys] for r in b.rows]
     names = a.belief.names
@@ -139,7 +140,23 @@ def test_an_unreachable_object_is_recorded_not_a_crash(tmp_path):
         )
     )
     ep = run_episode(_config(scene=str(scene), strategy="round-robin", steps=4))
-    hidden = [r for r in ep.rows[1:] if r["object"] == "hidden"]
-    assert hidden and hidden[0]["error"]  # the reason is on record
-    assert len(hidden) == 1  # and the object is not chosen again
-    assert all(r["object"] == "crate" for r in ep.rows[1:] if r is not hidden[0])
+    # It is never chosen (no candidate action reaches it), and the reason is on record.
+    assert "hidden" in ep.env.reasons and "surface point" in ep.env.reasons["hidden"]
+    assert all(r["object"] == "crate" for r in ep.rows[1:])
+    assert len(ep.rows) == 5
+
+
+def test_default_loop_pulls_and_learns_the_door_deterministically():
+    # A pull on the sliding door's face pulls across its slide: eig learns
+    # from those failures to try its other faces, and it moves within 10.
+    a = run_episode(_config(strategy="eig", steps=10))
+    b = run_episode(_config(strategy="eig", steps=10))
+    keys = ("object", "action", "moved", "total_entropy", "fit_type", "lower", "upper")
+    assert [[r[k] for k in keys] for r in a.rows] == [[r[k] for k in keys] for r in b.rows]
+    assert a.belief.motion_types == ("revolute", "prismatic", "free")
+    assert {r["action"] for r in a.rows[1:]} <= {"push", "pull"}
+    door = a.belief.names.index("door")
+    assert a.belief.p_joint()[door].argmax() == 2  # prismatic
+    assert a.final_score.type_accuracy == 1.0
+    for r in a.rows[1:]:
+        assert 0.0 < r["predicted_p_move"] < 1.0 and r["agent_seconds"] > 0.0

@@ -87,6 +87,8 @@ class SceneBelief:
         theta_mean: shape (n, 2, 3), mean of (lower, upper, friction) per joint.
         theta_cov: shape (n, 2, 3, 3), its covariance.
         joint_q: shape (n,), the last observed joint coordinate (NaN: unknown).
+        no_motion_counts: shape (n,), the static counts added by no-motions
+            (a later ``retract_no_motion`` takes them back).
         action_outcomes: shape (n, len(ACTION_KINDS), 2), per kind of action
             the counts of (moved, did not move).
     """
@@ -105,6 +107,7 @@ class SceneBelief:
             np.diag(np.asarray(c.theta_sd, float) ** 2), (n, 2, 1, 1)
         )
         self.joint_q: FloatArray = np.full(n, np.nan)
+        self.no_motion_counts: FloatArray = np.zeros(n)
         self.action_outcomes: FloatArray = np.zeros((n, len(ACTION_KINDS), 2))
 
     def __len__(self) -> int:
@@ -119,6 +122,7 @@ class SceneBelief:
         other.theta_mean = self.theta_mean.copy()
         other.theta_cov = self.theta_cov.copy()
         other.joint_q = self.joint_q.copy()
+        other.no_motion_counts = self.no_motion_counts.copy()
         other.action_outcomes = self.action_outcomes.copy()
         return other
 
@@ -137,6 +141,7 @@ class SceneBelief:
         other.theta_mean = self.theta_mean[idx]
         other.theta_cov = self.theta_cov[idx]
         other.joint_q = self.joint_q[idx]
+        other.no_motion_counts = self.no_motion_counts[idx]
         other.action_outcomes = self.action_outcomes[idx]
         return other
 
@@ -231,7 +236,11 @@ class SceneBelief:
             if not (np.isfinite(w) and w >= 0.0):
                 raise ConfigError(f"static_weight must be finite and >= 0, got {w}")
             self.object_counts[i, 0] += w
+            self.no_motion_counts[i] += w
             return
+        if obs.retract_no_motion:
+            self.object_counts[i, 0] -= self.no_motion_counts[i]
+            self.no_motion_counts[i] = 0.0
         self.object_counts[i, 1] += 1.0
         evidence = self._evidence(obs.joint_evidence)
         self.joint_counts[i] += evidence

@@ -51,8 +51,8 @@ def _run(args: argparse.Namespace) -> int:
         check_output_file(args.video, "--video", suffixes=VIDEO_SUFFIXES)
 
     from dofscout.experiments.config import EpisodeConfig, SceneWorldConfig  # noqa: PLC0415
-    from dofscout.experiments.environment import object_names  # noqa: PLC0415
     from dofscout.experiments.explore_job import run_explore_job  # noqa: PLC0415
+    from dofscout.worlds import load_world  # noqa: PLC0415
 
     world = SceneWorldConfig(
         scene=args.scene,
@@ -66,9 +66,10 @@ def _run(args: argparse.Namespace) -> int:
         world=world, strategy=args.strategy, steps=args.steps, entropy=args.entropy,
         seed=args.seed,
     )  # fmt: skip
-    if not object_names(world):  # a bad scene fails before anything is written
+    loaded = load_world(world.scene, exclude=world.exclude)  # a bad scene fails first
+    if not loaded.names:
         raise ConfigError(f"scene {args.scene!r}: no objects to explore")
-    s = run_explore_job(config, args.out, quiet=args.quiet, video=args.video)
+    s = run_explore_job(config, args.out, quiet=args.quiet, video=args.video, loaded=loaded)
     if not args.quiet:
         speed = s["speed"]
         print(

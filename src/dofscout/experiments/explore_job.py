@@ -73,9 +73,17 @@ def _plot(episode: Episode, out: Path) -> None:
 
 
 def run_explore_job(
-    config: EpisodeConfig, out: Path, *, quiet: bool = False, video: Path | None = None
+    config: EpisodeConfig,
+    out: Path,
+    *,
+    quiet: bool = False,
+    video: Path | None = None,
+    loaded: Any = None,
 ) -> dict[str, Any]:
-    """Explore and write steps.parquet, summary.json, belief.json, model.json and the figures."""
+    """Explore and write steps.parquet, summary.json, belief.json, model.json and the figures.
+
+    ``loaded`` is the scene's world if the caller has loaded it already.
+    """
     from dofscout.viz import render_scene  # noqa: PLC0415
 
     recorder = None
@@ -83,7 +91,7 @@ def run_explore_job(
         from dofscout.experiments.video import FrameRecorder  # noqa: PLC0415
 
         recorder = FrameRecorder(video)
-    episode = run_episode(config, quiet=quiet, on_sample=recorder)
+    episode = run_episode(config, quiet=quiet, on_sample=recorder, loaded=loaded)
     if recorder is not None:
         recorder.close()
     friction = friction_predictive_check(episode, seed=config.seed, run=config.run)

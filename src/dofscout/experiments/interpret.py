@@ -32,15 +32,17 @@ FloatArray = NDArray[np.float64]
 MIN_FREE_SAMPLES = 5
 
 
-def motion_evidence(probabilities: dict[str, float]) -> FloatArray:
-    """Shape (3,), the fit's P(revolute), P(prismatic), P(free) renormalised over the three.
+def motion_evidence(probabilities: dict[str, float], *, free: bool = True) -> FloatArray:
+    """The fit's P(revolute), P(prismatic) (and P(free)) renormalised over them.
 
-    A fit without a free model gives P(free) = 0; (1/3, 1/3, 1/3) when none
-    has any probability.
+    Shape (3,) with ``free``, else (2,) (a belief without the free type). A
+    fit without a free model gives P(free) = 0; uniform when none has any
+    probability.
     """
-    p = np.array([float(probabilities.get(t, 0.0)) for t in MOTION_TYPES])
+    types = MOTION_TYPES if free else JOINT_TYPES
+    p = np.array([float(probabilities.get(t, 0.0)) for t in types])
     s = float(p.sum())
-    out: FloatArray = p / s if s > 0.0 else np.full(3, 1.0 / 3.0)
+    out: FloatArray = p / s if s > 0.0 else np.full(len(types), 1.0 / len(types))
     return out
 
 
@@ -95,6 +97,7 @@ def interpret(  # noqa: PLR0911 — one exit per reason θ was not measured
     rng: np.random.Generator,
     fit_config: FitConfig | None = None,
     inference_config: InferenceConfig | None = None,
+    free: bool = True,
 ) -> Interpretation:
     """Interpret one push of object ``index``; updates ``track``.
 
@@ -110,6 +113,8 @@ def interpret(  # noqa: PLR0911 — one exit per reason θ was not measured
         rng: randomness of the fit and of the sampler.
         fit_config: articulation estimator settings.
         inference_config: sampler settings.
+        free: whether the belief holds the free type (its evidence then has
+            three weights, else two).
     """
     import time  # noqa: PLC0415
 
@@ -135,9 +140,9 @@ def interpret(  # noqa: PLR0911 — one exit per reason θ was not measured
     track.last_fit = art
     if track.axis_hint is None and art.axis is not None:
         track.axis_hint = np.array(art.axis)
-    evidence = motion_evidence(art.probabilities)
+    evidence = motion_evidence(art.probabilities, free=free)
     k = int(np.argmax(evidence))
-    if MOTION_TYPES[k] == "free":
+    if free and MOTION_TYPES[k] == "free":
         return Interpretation(
             Observation(object=index, moved=True, joint_evidence=evidence),
             fit=art, fit_seconds=fit_seconds, note="free: no one-DOF joint explains the motion",

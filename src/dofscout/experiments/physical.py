@@ -385,15 +385,24 @@ class SceneEnvironment:
         return interpret(
             i, interaction, track, theta_prior=prior, dt=self.dt, sigma_pos=self.sigma_pos,
             sigma_ori=self.sigma_ori, rng=rng, inference_config=self.config.inference,
+            free=self.config.free_objects,
         )  # fmt: skip
 
-    def _observation(self, obs: Observation, actions: ActionSet, a: int) -> Observation:
-        """The interpretation's observation with the action's evidence weight and kind."""
+    def _observation(
+        self, obs: Observation, actions: ActionSet, a: int, first_motion: bool = False
+    ) -> Observation:
+        """The interpretation's observation with the action's evidence weight and kind.
+
+        An object's first motion takes back its earlier no-motions' static
+        counts (they were actions that could not move it), except under the
+        paper's ``count`` evidence.
+        """
         from dataclasses import replace  # noqa: PLC0415
 
         return replace(
-            obs, static_weight=float(actions.static_weight[a]), action_kind=int(actions.kind[a])
-        )
+            obs, static_weight=float(actions.static_weight[a]), action_kind=int(actions.kind[a]),
+            retract_no_motion=first_motion and obs.moved and self.config.no_motion == "weighted",
+        )  # fmt: skip
 
     def peek(self, actions: ActionSet, a: int, belief: SceneBelief) -> Observation:
         """The observation action ``a`` would give, simulated from a saved state then restored.
@@ -410,8 +419,9 @@ class SceneEnvironment:
         try:
             interaction = self._do(actions, a, rng)
             track = copy.deepcopy(self.tracks[i])
+            first_motion = not track.moving
             obs = self._interpret(i, interaction, track, belief, rng).observation
-            return self._observation(obs, actions, a)
+            return self._observation(obs, actions, a, first_motion)
         except DofscoutError:
             return Observation(object=i, moved=False, static_weight=0.0)
         finally:
@@ -459,8 +469,9 @@ class SceneEnvironment:
                 track.stuck.append(tried)
         push_wall = time.perf_counter() - t0
         prior_cov = belief.theta_cov[i].copy()
+        first_motion = not self.tracks[i].moving
         result = self._interpret(i, interaction, self.tracks[i], belief, rng)
-        obs = self._observation(result.observation, actions, a)
+        obs = self._observation(result.observation, actions, a, first_motion)
         if obs.blocked:
             obs = blocked_at_limit(
                 obs, belief, int(self._joint[a]), float(self._direction[a]), LIMIT_SD_FRACTION
