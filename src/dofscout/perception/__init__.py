@@ -12,7 +12,7 @@ from dofscout.perception.articulation import (
     fit,
 )
 from dofscout.perception.fitting import ModelFit
-from dofscout.perception.models import PrismaticModel, RevoluteModel, RigidModel
+from dofscout.perception.models import FreeModel, PrismaticModel, RevoluteModel, RigidModel
 from dofscout.perception.trajectory import (
     Trajectory,
     TrajectoryWarning,
@@ -24,6 +24,7 @@ __all__ = [
     "MODEL_TYPES",
     "ArticulationFit",
     "FitConfig",
+    "FreeModel",
     "ModelFit",
     "PrismaticModel",
     "RevoluteModel",

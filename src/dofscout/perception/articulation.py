@@ -48,7 +48,6 @@ from dofscout.perception.selection import (
     radius_log_prior,
     smooth_path_outliers,
     unit_interval,
-    white_loglik,
 )
 from dofscout.perception.trajectory import clean_poses
 
@@ -283,22 +282,14 @@ def _unfitted_free(n: int) -> ModelFit:
     )  # fmt: skip
 
 
-def _logsumexp(x: FloatArray) -> float:
-    m = float(np.max(x))
-    if not np.isfinite(m):
-        return m
-    return m + float(np.log(np.sum(np.exp(x - m))))
-
-
 @dataclass(frozen=True)
 class _Channels:
-    """One model's residual channels for the correlated stage."""
+    """One model's residual channels, its parameter count k and log prior."""
 
     pos: FloatArray
     ori: FloatArray | None
     drift: FloatArray | None
     fixed: FloatArray | None
-    width: float
     k: int
     prior: float
     #: length of the track [m]: a smooth warp of space bends a short track less
@@ -317,10 +308,8 @@ def _channel_loglik(
     config: FitConfig,
     noise: tuple[float | None, float | None],
     rho: FloatArray,
-    *,
-    restricted: bool = False,
 ) -> tuple[float, NoiseFit, NoiseFit | None]:
-    """Correlated-noise log-likelihood of a model's channels, its latent range and prior."""
+    """Correlated-noise log-likelihood of a model's channels, its motion and prior."""
     drift_pos = drift_ori = None
     if ch.drift is not None:
         # the last column is slow drift in time, whose prior is tighter than
@@ -336,14 +325,14 @@ def _channel_loglik(
         drift_ori = ch.drift * scale_o
     pos = correlated_loglik(
         ch.pos, tk, drift=drift_pos, tau=config.drift_scale_pos, fixed=ch.fixed,
-        sigma=noise[0], rho_grid=rho, restricted=restricted,
+        sigma=noise[0], rho_grid=rho,
     )  # fmt: skip
     ll = pos.loglik + ch.prior
     ori = None
     if ch.ori is not None:
         ori = correlated_loglik(
             ch.ori, tk, drift=drift_ori, tau=config.drift_scale_ori, fixed=ch.fixed,
-            sigma=noise[1], rho_grid=rho, sigma_range=(1e-5, 1.0), restricted=restricted,
+            sigma=noise[1], rho_grid=rho, sigma_range=(1e-5, 1.0),
         )  # fmt: skip
         ll += ori.loglik
     if ch.along is not None:
@@ -392,15 +381,12 @@ def _correlated_scores(  # noqa: PLR0912, PLR0914, PLR0915 - one pass over the m
     rho = RHO_GRID[config.max_correlation + 1e-12 >= RHO_GRID]
     time_drift = legendre(unit_interval(tk), 1)
 
-    def white(r: FloatArray | None, fixed: float | None) -> float:
-        return 1.0 if r is None else white_loglik(r, fixed)[1]
-
     # a fixed orientation (and the rigid position) at their estimates on the
     # scored poses, so that models differ only where their motion does
     r_mean = None if qk is None else quat_mean(qk, np.ones(n))
     r_pos, r_ori, _ = RigidModel(pk.mean(axis=0), r_mean).residuals(pk, qk)
     k_rigid = FREE_COMPLEXITY[with_ori]["rigid"]
-    channels = {"rigid": _Channels(r_pos, r_ori, time_drift, None, 1.0, k_rigid, 0.0)}
+    channels = {"rigid": _Channels(r_pos, r_ori, time_drift, None, k_rigid, 0.0)}
     readings: list[tuple[str, bool]] = [(k, False) for k in moving]
     if with_ori and "revolute" in moving:
         readings.append(("revolute", True))
@@ -411,24 +397,18 @@ def _correlated_scores(  # noqa: PLR0912, PLR0914, PLR0915 - one pass over the m
         else:
             line = PrismaticModel(model.origin, model.direction, r_mean)  # type: ignore[union-attr]
             c_pos, c_ori, q = line.residuals(pk, qk)
-        s_p, s_o = white(c_pos, fixed_pos), white(c_ori, fixed_ori)
-        # the traversed range in the units of the dimension the latent q
-        # absorbed: along the track [m] (an angle times the radius), or the
-        # twist [rad] for a part turning about its own centre
-        if by_twist:
-            width = float(np.ptp(q)) + 2.0 * s_o
-        else:
-            radius = model.radius if isinstance(model, RevoluteModel) else 1.0
-            width = float(np.ptp(q)) * radius + 2.0 * s_p
         drift = np.column_stack([legendre(unit_interval(q), 3), time_drift])
         prior = 0.0
         if isinstance(model, RevoluteModel) and config.radius_prior:
             prior = radius_log_prior(model.radius)
         k = FREE_COMPLEXITY[with_ori][kind] + 2  # + the speed and step scale of q
+        # the coordinate along the joint in the units of the dimension it
+        # absorbs: along the track [m] (an angle times the radius), or the
+        # twist [rad] for a part turning about its own centre
         arm = model.radius if isinstance(model, RevoluteModel) else 1.0
         along = q if by_twist else q * arm
         channels[kind + ("/twist" if by_twist else "")] = _Channels(
-            c_pos, c_ori, drift, None, width, k, prior, float(np.ptp(q)) * arm, along, by_twist
+            c_pos, c_ori, drift, None, k, prior, float(np.ptp(q)) * arm, along, by_twist
         )
     degree = config.free_degree
     free_fit = _unfitted_free(n_all)
@@ -440,13 +420,10 @@ def _correlated_scores(  # noqa: PLR0912, PLR0914, PLR0915 - one pass over the m
         centre = pk.mean(axis=0)
         axis = np.linalg.svd(pk - centre, full_matrices=False)[2][0]
         f_pos, f_ori, f_q = PrismaticModel(centre, axis, r_mean).residuals(pk, qk)
-        width = float(np.ptp(f_q)) + 2.0 * white(f_pos, fixed_pos)
         drift = np.column_stack([legendre(unit_interval(f_q), 3), time_drift])
         k = FREE_COMPLEXITY[with_ori]["prismatic"] + 2 + (2 + (3 if with_ori else 0)) * degree
         path = legendre(unit_interval(f_q), degree)
-        channels["free"] = _Channels(
-            f_pos, f_ori, drift, path, width, k, 0.0, float(np.ptp(f_q)), f_q
-        )
+        channels["free"] = _Channels(f_pos, f_ori, drift, path, k, 0.0, float(np.ptp(f_q)), f_q)
         free_fit = _free_fit(p, times, keep, degree, fits["prismatic"])
     # each model's noise (σ and ρ per channel group) is its own maximum-
     # likelihood estimate (or σ as given): with the motion itself smooth in

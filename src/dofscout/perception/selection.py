@@ -4,51 +4,43 @@ Real tracks carry deviations that are not white Gaussian noise: noise
 correlated over successive frames, a smooth warp of the sensor's space that
 bows a straight track, slow drift, wobble of the part. Read under a white
 likelihood with an assumed σ, that structure is evidence of curvature, and a
-drawer comes out a door of radius 5 m. The selection here therefore treats the
-errors as what they are, in two stages:
+drawer comes out a door of radius 5 m. Every model (rigid, prismatic,
+revolute, free) is therefore scored on the same poses by one likelihood of
+its residuals, in channels: the position error across the track, the
+coordinate along it, and the rotation vector of the orientation error.
 
-1. **Did it move** (rigid against the best one-DOF model): white Gaussian
-   residuals, each model's σ its own maximum-likelihood estimate, each
-   pose's latent q integrated out over the traversed range (a pose costs
-   log W for the coordinate it could have taken). Motion is large against
-   any error here, and a correlated-noise model must *not* be used for this
-   step: with ρ near 1 an AR(1) process is a random walk, which explains any
-   slow motion as noise more cheaply than a uniform prior over q does.
-2. **How it moved** (prismatic, revolute, free — all on the residuals of a
-   path through the same poses): each model's residual channels (the
-   position components across its track, and the rotation vector of the
-   orientation error) get the likelihood
+- **Noise from the data.** Across the track, r = B·c + e with e AR(1)
+  (variance σ², lag-1 correlation ρ per median time step, ρ^(Δt/Δt₀) across
+  a gap or a jittered sample): σ and ρ are each model's own maximum-
+  likelihood estimates over a grid (:func:`correlated_loglik`; σ fixed where
+  the user gives it). The AR(1) part is what keeps the circle from gaining
+  tens of nats by fitting a smooth wander of the noise.
+- **Systematic error.** B holds low-order Legendre polynomials of the
+  model's own q — a warp of space is a smooth function of where the body
+  is — and one of time (slow drift); the coefficients c ~ N(0, τ²) are
+  integrated out in closed form. τ is a few millimetres for a 0.5 m track
+  (the size of a calibration warp) and shrinks with the track's length (² for
+  positions: a warp bows a short track less). A curvature the drift can
+  absorb costs ½·(c/τ)² nats, so a door must bend more than a warp plausibly
+  does; a track bending by metres' worth of warp cannot hide in it.
+- **The motion along the joint.** The coordinate along the track (the
+  latent q times the radius, or the twist for a part turning about its own
+  centre) is q + e with the same noise and q a random walk with drift
+  (:func:`along_track_loglik`); the rigid model is the same likelihood on
+  its three position channels with nothing moving. A slow motion is thus
+  never cheaper as correlated noise than as motion, nor correlated noise
+  cheaper as motion: the two see the same noise model.
+- **Mechanisms.** A revolute model also pays the log-normal prior of its
+  radius (:func:`radius_log_prior`): a door whose radius is many times its
+  stroke is an implausible mechanism, and the prior says how implausible.
+- **Free bodies.** The free model is the track's principal line plus an
+  unpenalised smooth path (Legendre degree ``free_degree`` per channel) as
+  a function of where the body is along that line, with the same drift and
+  noise. It pays ½·log n per coefficient (BIC), so it wins only where the
+  path bends or turns by far more than the drift prior allows.
 
-   r = B·c + e,   e ~ AR(1) with variance σ² and lag-1 correlation ρ per
-   median time step (ρ^(Δt/Δt₀) across a gap or jittered sample),
-   c ~ N(0, τ²) for the drift coefficients,
-
-   with σ and ρ per model and per channel group maximised over a grid (or σ
-   fixed where the user gives it) and the drift integrated out in closed
-   form. The drift basis B holds low-order Legendre polynomials of the
-   model's own q (a warp of space is a smooth function of where the body
-   is) and one of time (slow drift). τ, the prior scale of a drift
-   coefficient, is a few millimetres: the size of a calibration warp. A
-   curvature the drift can absorb costs ½·(c/τ)² nats, so a door must bend
-   more than a warp plausibly does to count as one, while a track that
-   bends by metres' worth of a warp cannot hide in it.
-
-   The AR(1) part buys robustness to correlated noise: with ρ estimated,
-   a smooth wander of the residuals is cheap under every model, and the
-   circle no longer gains tens of nats from fitting it. The drift part buys
-   robustness to systematic bow, which no noise model explains. A
-   revolute model also pays the prior log-density of its radius (log-normal
-   about :data:`RADIUS_PRIOR_MEDIAN`): a door of radius many times its
-   stroke is an implausible mechanism, and the prior says how implausible.
-   The free model is the prismatic track plus an unpenalised smooth path in
-   time (Legendre degree ``free_degree`` per channel): it pays ½·log n per
-   coefficient (BIC), so it wins only where the path bends or turns by far
-   more than the drift prior allows, and never for a path a one-DOF joint
-   explains.
-
-Both stages add ½·log n per geometric parameter (BIC). The type
-probabilities factor: P(rigid) from stage 1; P(type) = P(moved)·P(type | moved)
-for the others.
+Each model adds ½·log n per geometric parameter; the probabilities are
+∝ exp(score) with equal priors.
 """
 
 from dataclasses import dataclass
