@@ -147,10 +147,10 @@ def interpret(  # noqa: PLR0911 — one exit per reason θ was not measured
             Observation(object=index, moved=True, joint_evidence=evidence),
             fit=art, fit_seconds=fit_seconds, note="free: no one-DOF joint explains the motion",
         )  # fmt: skip
-    free = interaction.t >= interaction.push_duration - 1e-9
+    after = interaction.t >= interaction.push_duration - 1e-9  # the free motion
     try:
         q = art.project(
-            interaction.p_world[free], interaction.quat_world[free], joint_type=JOINT_TYPES[k]
+            interaction.p_world[after], interaction.quat_world[after], joint_type=JOINT_TYPES[k]
         )
     except DofscoutError as exc:
         return Interpretation(

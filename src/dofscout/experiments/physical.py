@@ -40,6 +40,7 @@ from dofscout.worlds._mj import mujoco
 
 __all__ = [
     "SceneEnvironment",
+    "action_force",
     "blocked_at_limit",
     "contact_direction",
     "no_motion_weight",
@@ -97,29 +98,37 @@ def contact_direction(fit: Any, joint: str, point: FloatArray, force_dir: FloatA
 #: A pull at a handle starts with this extra (moved, did not move) record:
 #: handles are where a person opens a door or a drawer.
 HANDLE_PULL_RECORD = np.array([2.0, 0.0])
-#: Sharpness of the similarity of two contact normals, (n·n')^p for n·n' > 0.
-NORMAL_SIMILARITY_POWER = 4
-#: Weight of a try of the other kind at a similar contact (a push and a pull
-#: at one face act along the same line).
+#: Sharpness of the similarity of two force directions, (f·f')^p for f·f' > 0.
+FORCE_SIMILARITY_POWER = 4
+#: Weight of a try of the other kind along a similar force (a push and a
+#: pull along one line differ only in how the agent holds the part).
 OTHER_KIND_WEIGHT = 0.5
 
 
+def action_force(contact: Any, kind: str) -> FloatArray:
+    """Shape (3,), the unit direction of the force an action applies at ``contact``."""
+    if contact is None:
+        return np.zeros(3)
+    f = contact.direction_world if kind == "push" else contact.pull_direction_world
+    return np.asarray(f, dtype=float)
+
+
 def contact_record(
-    tried: list[tuple[FloatArray, int, bool]], normal: FloatArray, kind: int
+    tried: list[tuple[FloatArray, int, bool]], force: FloatArray, kind: int
 ) -> FloatArray:
     """Shape (2,): the (moved, did not move) record of earlier tries that bears on an action.
 
-    Each earlier try counts by the similarity of its contact normal to this
-    one's, (n·n')^p where positive, halved for the other kind: a sliding
-    door pulled on its face does not move, and neither will it pulled or
-    pushed on that face again, while its edge is untried.
+    Each earlier try counts by the similarity of its force direction to this
+    one's, (f·f')^p where positive, halved for the other kind: a sliding
+    door pulled out of its face does not move, and neither will it be pulled
+    or pushed along that line again, while a push along its slide is untried.
     """
     out = np.zeros(2)
     for n_j, k_j, moved in tried:
-        c = float(np.dot(n_j, normal))
+        c = float(np.dot(n_j, force))
         if c <= 0.0:
             continue
-        w = c**NORMAL_SIMILARITY_POWER * (1.0 if k_j == kind else OTHER_KIND_WEIGHT)
+        w = c**FORCE_SIMILARITY_POWER * (1.0 if k_j == kind else OTHER_KIND_WEIGHT)
         out[0 if moved else 1] += w
     return out
 
@@ -302,7 +311,7 @@ class SceneEnvironment:
                     if ct is None or track.last_fit is None:
                         direction.append(0.0)
                         continue
-                    f = ct.direction_world if k == "push" else ct.normal_world
+                    f = action_force(ct, k)
                     direction.append(
                         contact_direction(
                             track.last_fit, JOINT_TYPES[best_joint[i]], ct.point_world, f
@@ -314,10 +323,9 @@ class SceneEnvironment:
             empty = np.zeros(0)
             return ActionSet(objects, kinds, empty, empty, empty)
         normals = [
-            np.zeros(3) if self._object_contacts(i)[c] is None
-            else self._object_contacts(i)[c].normal_world
-            for i, c in zip(obj, contact, strict=True)
-        ]  # fmt: skip
+            action_force(self._object_contacts(i)[c], ACTION_KINDS[k])
+            for i, c, k in zip(obj, contact, kind, strict=True)
+        ]
         handles = [
             ct is not None and bool(ct.handle)
             for ct in (self._object_contacts(i)[c] for i, c in zip(obj, contact, strict=True))
@@ -459,7 +467,7 @@ class SceneEnvironment:
                 **base, "error": str(exc)})  # fmt: skip
         self._contacts.pop(i, None)  # the object (maybe) moved: its contacts are stale
         if contact is not None:
-            tried = (np.asarray(contact.normal_world, float), int(actions.kind[a]))
+            tried = (action_force(contact, kind), int(actions.kind[a]))
             track = self.tracks[i]
             if not track.moving:
                 track.tried.append((*tried, bool(interaction.moved)))
