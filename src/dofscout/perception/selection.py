@@ -47,6 +47,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.linalg import solve_triangular
 
 __all__ = [
     "RADIUS_PRIOR_LOG_SD",
@@ -267,7 +268,7 @@ def along_track_loglik(
     *,
     sigma: float,
     rho: float,
-    steps: int = 12,
+    steps: int = 6,
     still: bool = False,
     drift_scale: float = 0.0,
 ) -> tuple[float, float]:
@@ -308,14 +309,14 @@ def along_track_loglik(
         ramp = legendre(unit_interval(t), 1)[:, 0]
         noise = noise + drift_scale**2 * np.outer(ramp, ramp)
     spread = max(float(np.ptp(a)), sigma)
-    s_grid = np.geomspace(1e-3, 3.0, steps) * spread / max(tau[-1], 1.0) ** 0.5
+    s_grid = np.geomspace(3e-3, 1.0, steps) * spread / max(tau[-1], 1.0) ** 0.5
     if still:
         s_grid, steps = np.zeros(1), 1
     cov = noise[None] + (s_grid**2)[:, None, None] * brown[None]  # (S, n, n)
     chol = np.linalg.cholesky(cov)
     fixed = np.column_stack([np.ones(n), tau / max(tau[-1], 1.0)])[:, : 1 if still else 2]
     rhs = np.concatenate([a[:, None], fixed], axis=1)  # (n, 1 + kf)
-    z = np.linalg.solve(chol, np.broadcast_to(rhs, (steps,) + rhs.shape))  # L⁻¹ [a, F]
+    z = np.stack([solve_triangular(c, rhs, lower=True) for c in chol])  # L⁻¹ [a, F]
     zy, zf = z[:, :, 0], z[:, :, 1:]
     beta = np.linalg.solve(np.swapaxes(zf, 1, 2) @ zf, np.swapaxes(zf, 1, 2) @ zy[..., None])
     res = zy - (zf @ beta)[..., 0]
