@@ -38,3 +38,21 @@ def test_rows_are_independent_copies_of_the_chosen_objects():
     sub.update(Observation(object=0, moved=False))
     np.testing.assert_allclose(sub.entropies()[1:], belief.entropies()[[3, 0]])
     assert sub.object_counts[0, 0] == belief.object_counts[3, 0] + 1.0
+
+
+def test_update_rows_is_one_update_per_row_for_every_kind_of_observation():
+    world = make_toy_world("random:40", noise=0.4, seed=2)
+    belief = SceneBelief(world.names)
+    for i in range(40):
+        belief.update(world.observe(i))
+    observations = [world.peek(i) for i in range(40)]
+    # Others than the toy world's plain outcomes go through update() itself.
+    observations[3] = Observation(object=3, moved=False, static_weight=0.3, action_kind=1)
+    observations[5] = Observation(object=5, moved=False, blocked=True)
+    observations[7] = Observation(object=7, moved=True, joint_evidence=np.array([0.2, 0.8]))
+    rows, one = belief.rows(np.arange(40)), belief.copy()
+    rows.update_rows(observations)
+    for obs in observations:
+        one.update(obs)
+    for name in ("object_counts", "joint_counts", "theta_mean", "theta_cov", "action_outcomes"):
+        np.testing.assert_allclose(getattr(rows, name), getattr(one, name), rtol=1e-12, atol=1e-12)

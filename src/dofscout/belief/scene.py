@@ -12,7 +12,7 @@ mutation, and :meth:`SceneBelief.copy` gives an independent belief.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -303,6 +303,66 @@ class SceneBelief:
             self.theta_mean[idx, k], self.theta_cov[idx, k] = conjugate_update(
                 self.theta_mean[idx, k], self.theta_cov[idx, k], theta_mean[idx], theta_cov
             )
+
+    def update_rows(self, observations: list[Observation]) -> None:
+        """Fuse observation j into object j, for every j: :meth:`update` per row, batched.
+
+        The plain outcomes (a no-motion, or a motion with a measured θ fused
+        by the conjugate update, no action kind or joint coordinate) are
+        fused with array operations; any other goes through :meth:`update`.
+        Their ``object`` fields are ignored: the row is the position.
+        """
+        n = len(self.names)
+        if len(observations) != n:
+            raise ConfigError(f"update_rows needs {n} observations, got {len(observations)}")
+        still, weight, moving, k_of, means, covs, evidence = [], [], [], [], [], [], []
+        k_joint = self.joint_counts.shape[1]
+        for j, obs in enumerate(observations):
+            plain = obs.action_kind is None and obs.joint_q is None and not obs.blocked
+            if plain and not obs.moved:
+                still.append(j)
+                weight.append(obs.static_weight)
+                continue
+            ev = obs.joint_evidence
+            if (
+                plain
+                and obs.theta_joint in (0, 1)
+                and not obs.theta_is_posterior
+                and obs.theta_mean is not None
+                and obs.theta_cov is not None
+                and ev is not None
+                and np.shape(ev) == (k_joint,)
+                and np.shape(obs.theta_mean) == (3,)
+                and np.shape(obs.theta_cov) == (3, 3)
+            ):
+                moving.append(j)
+                k_of.append(obs.theta_joint)
+                means.append(obs.theta_mean)
+                covs.append(obs.theta_cov)
+                evidence.append(ev)
+                continue
+            self.update(replace(obs, object=j))
+        if still:
+            w = np.asarray(weight, dtype=float)
+            if not np.all(np.isfinite(w) & (w >= 0.0)):
+                raise ConfigError("static_weight must be finite and >= 0")
+            self.object_counts[np.asarray(still), 0] += w
+        if not moving:
+            return
+        idx, k = np.asarray(moving), np.asarray(k_of)
+        ev_all = np.asarray(evidence, dtype=float)
+        z, r = np.asarray(means, dtype=float), np.asarray(covs, dtype=float)
+        if not (np.all(np.isfinite(ev_all)) and np.all(ev_all >= 0)):
+            raise ConfigError(
+                f"joint_evidence must be finite non-negative weights over {self.motion_types}"
+            )
+        if not (np.all(np.isfinite(z)) and np.all(np.isfinite(r))):
+            raise ConfigError("theta_mean must be shape (3,) and theta_cov (3, 3), finite")
+        self.object_counts[idx, 1] += 1.0
+        self.joint_counts[idx] += ev_all
+        self.theta_mean[idx, k], self.theta_cov[idx, k] = conjugate_update(
+            self.theta_mean[idx, k], self.theta_cov[idx, k], z, r
+        )
 
     def _evidence(self, joint_evidence: FloatArray) -> FloatArray:
         """The joint-type evidence over this belief's motion types (a missing free weight is 0)."""

@@ -1,7 +1,5 @@
 """Clairvoyant references: they see each action's actual next observation."""
 
-from dataclasses import replace
-
 import numpy as np
 
 from dofscout.belief.scene import SceneBelief
@@ -56,8 +54,7 @@ class OracleStrategy(Strategy):
         # An observation changes only its own object's belief: one row per
         # action holds every hypothetical update, and one kernel call scores them.
         trial = belief.rows(actions.object)
-        for a in range(len(actions)):
-            trial.update(replace(ctx.peek(a), object=a))
+        trial.update_rows([ctx.peek(a) for a in range(len(actions))])
         gain = belief.entropies()[actions.object] - trial.entropies()
         allowed = None if ctx.available is None else ctx.available[actions.object]
         return argmax_random_ties(gain, rng, allowed)
