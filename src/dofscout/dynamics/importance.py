@@ -211,6 +211,9 @@ def _local_fit(
     """
     curved, kind = _curved_mask(post, x)
     x = _park_flat_limits(post, x, curved)
+    # A σ at a bound of its prior (a series the model cannot follow) would
+    # leave the centre outside the support after the round trip through log σ.
+    x[5] = np.clip(x[5], post.noise_lo * (1 + 1e-6), post.noise_hi * (1 - 1e-6))
     idx = np.flatnonzero(curved)
     basis = np.diag(_steps(post, x)[idx])
     z = to_z(x[None, :])[0]
