@@ -29,7 +29,7 @@ FloatArray = NDArray[np.float64]
 KIND_PRIOR: dict[str, tuple[float, float]] = {
     "touch": (1e6, 1e-6),
     "push": (1.0, 1.0),
-    "pull": (4.0, 1.0),
+    "pull": (2.0, 0.5),
 }
 #: The smallest motion that counts, as a fraction of the learned range.
 MIN_STEP_FRACTION = 0.03

@@ -97,7 +97,7 @@ def contact_direction(fit: Any, joint: str, point: FloatArray, force_dir: FloatA
 
 #: A pull at a handle starts with this extra (moved, did not move) record:
 #: handles are where a person opens a door or a drawer.
-HANDLE_PULL_RECORD = np.array([2.0, 0.0])
+HANDLE_PULL_RECORD = np.array([1.0, 0.0])
 #: Sharpness of the similarity of two force directions, (f·f')^p for f·f' > 0.
 FORCE_SIMILARITY_POWER = 4
 #: Weight of a try of the other kind along a similar force (a push and a
@@ -379,6 +379,32 @@ class SceneEnvironment:
             contact=contact, on_sample=self.on_sample,
         )  # fmt: skip
 
+    def _do_or_return_home(
+        self, actions: ActionSet, a: int, i: int, record: dict[str, Any]
+    ) -> tuple[Any, np.random.Generator]:
+        """Act; if the ball finds no route from where it is, fly it home and try once more.
+
+        A ball can end up boxed in (under a door it opened, behind a drawer);
+        a robot would back out the way it came. Home is above every object,
+        so the retry plans from free space. The step's ``note`` says so.
+
+        Returns:
+            The interaction and the stream it drew from (the interpretation
+            draws on from it).
+        """
+        rng = self.stream(i)
+        try:
+            return self._do(actions, a, rng), rng
+        except DofscoutError as exc:
+            home = np.asarray(self.world.ball_home, dtype=float)
+            if self.ball is None or np.allclose(self.ball.position, home):
+                raise
+            self.ball.place(home)
+            mujoco.mj_forward(self.world.model, self.world.data)
+            record["note"] = f"the ball flew home and tried again after: {exc}"
+            rng = self.stream(i)
+            return self._do(actions, a, rng), rng
+
     def random_push(self, name: str, rng: np.random.Generator) -> Any:
         """The paper's push at a random reachable point of ``name`` (no record, no belief)."""
         if self.ball is None:
@@ -455,7 +481,7 @@ class SceneEnvironment:
         }
         contact = self._object_contacts(i)[int(self._contact_index[a])]
         try:
-            interaction = self._do(actions, a, rng)
+            interaction, rng = self._do_or_return_home(actions, a, i, base)
         except DofscoutError as exc:
             self._contacts.pop(i, None)  # draw new contacts next time
             self.tracks[i].pushes += 1
@@ -498,7 +524,7 @@ class SceneEnvironment:
             "wall_push": push_wall - self.timer.seconds,
             "wall_fit": result.fit_seconds,
             "wall_infer": result.infer_seconds,
-            "note": result.note,
+            "note": "; ".join(n for n in (base.pop("note", ""), result.note) if n),
         }
         if result.fit is not None:
             f = result.fit
