@@ -24,7 +24,7 @@ def test_update_each_is_one_update_per_object():
                 )
             )  # fmt: skip
     assert {int(k) for k in o.outcome} == {0, 1, 2}
-    for name in ("object_counts", "joint_counts", "theta_mean", "theta_cov"):
+    for name in ("object_counts", "joint_counts", "theta_mean", "theta_cov", "no_motion_counts"):
         np.testing.assert_allclose(getattr(each, name), getattr(one, name), rtol=1e-12, atol=1e-12)
 
 
@@ -50,9 +50,13 @@ def test_update_rows_is_one_update_per_row_for_every_kind_of_observation():
     observations[3] = Observation(object=3, moved=False, static_weight=0.3, action_kind=1)
     observations[5] = Observation(object=5, moved=False, blocked=True)
     observations[7] = Observation(object=7, moved=True, joint_evidence=np.array([0.2, 0.8]))
+    observations[9] = Observation(
+        object=9, moved=True, joint_evidence=np.array([1.0, 0.0]), retract_no_motion=True
+    )
     rows, one = belief.rows(np.arange(40)), belief.copy()
     rows.update_rows(observations)
     for obs in observations:
         one.update(obs)
-    for name in ("object_counts", "joint_counts", "theta_mean", "theta_cov", "action_outcomes"):
+    names = ("object_counts", "joint_counts", "theta_mean", "theta_cov", "action_outcomes")
+    for name in (*names, "no_motion_counts"):
         np.testing.assert_allclose(getattr(rows, name), getattr(one, name), rtol=1e-12, atol=1e-12)

@@ -296,6 +296,7 @@ class SceneBelief:
             raise ConfigError("theta_mean and theta_cov must be finite")
         moved = joint >= 0
         self.object_counts[:, 0] += ~moved
+        self.no_motion_counts += ~moved
         self.object_counts[:, 1] += moved
         for k in (0, 1):
             idx = np.flatnonzero(joint == k)
@@ -308,7 +309,8 @@ class SceneBelief:
         """Fuse observation j into object j, for every j: :meth:`update` per row, batched.
 
         The plain outcomes (a no-motion, or a motion with a measured θ fused
-        by the conjugate update, no action kind or joint coordinate) are
+        by the conjugate update; no action kind, joint coordinate or
+        retraction of no-motions) are
         fused with array operations; any other goes through :meth:`update`.
         Their ``object`` fields are ignored: the row is the position.
         """
@@ -318,7 +320,12 @@ class SceneBelief:
         still, weight, moving, k_of, means, covs, evidence = [], [], [], [], [], [], []
         k_joint = self.joint_counts.shape[1]
         for j, obs in enumerate(observations):
-            plain = obs.action_kind is None and obs.joint_q is None and not obs.blocked
+            plain = (
+                obs.action_kind is None
+                and obs.joint_q is None
+                and not obs.blocked
+                and not obs.retract_no_motion
+            )
             if plain and not obs.moved:
                 still.append(j)
                 weight.append(obs.static_weight)
@@ -347,6 +354,7 @@ class SceneBelief:
             if not np.all(np.isfinite(w) & (w >= 0.0)):
                 raise ConfigError("static_weight must be finite and >= 0")
             self.object_counts[np.asarray(still), 0] += w
+            self.no_motion_counts[np.asarray(still)] += w
         if not moving:
             return
         idx, k = np.asarray(moving), np.asarray(k_of)
