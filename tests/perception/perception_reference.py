@@ -1,8 +1,11 @@
-"""The NumPy reference of the revolute refit's residuals and their Jacobian.
+"""NumPy references of compiled perception kernels, for the tests only.
 
+:func:`revolute_system` is the revolute refit's residuals and Jacobian:
 :mod:`dofscout.perception.circle_system` accumulates the same rows, compiled,
 without building the Jacobian; the tests check the two agree and check this
-Jacobian against finite differences. The docstrings here derive the rows.
+Jacobian against finite differences. :func:`revolute_errors_numpy` is the
+reference of :func:`dofscout.perception.models.revolute_errors`. The
+docstrings here derive the rows.
 """
 
 import numpy as np
@@ -10,14 +13,22 @@ from numpy.typing import NDArray
 
 from dofscout.perception.hypotheses import perpendicular
 from dofscout.perception.models import wrap_angle
-from dofscout.perception.rotations import cross, quat_conjugate, quat_multiply
+from dofscout.perception.rotations import (
+    cross,
+    quat_angle,
+    quat_conjugate,
+    quat_from_axis_angle,
+    quat_multiply,
+    quat_twist_angle,
+)
 
-__all__: list[str] = []
+__all__ = ["revolute_errors_numpy", "revolute_system", "twist_rows"]
 
 FloatArray = NDArray[np.float64]
+Errors = tuple[FloatArray, FloatArray | None, FloatArray]
 
 
-def _revolute_system(
+def revolute_system(
     p: FloatArray,
     quat: FloatArray | None,
     sw: FloatArray,
@@ -37,7 +48,7 @@ def _revolute_system(
     of :func:`perpendicular` (2), radius (1), reference-orientation rotation
     vector (3, zero columns without orientations). Rows: n heights, n radial
     distances and, with orientations, 3·n swing components (pose-major) and
-    n twist consistencies (:func:`_twist_rows`, against ``reference``).
+    n twist consistencies (:func:`twist_rows`, against ``reference``).
     """
     n = p.shape[0]
     e1 = perpendicular(axis)
@@ -55,7 +66,7 @@ def _revolute_system(
         vpq = vq - along[:, None] * axis
         # 2·v⊥ ≈ the swing rotation vector [rad]
         res.append((2.0 * vpq / so * sw[:, None]).reshape(-1))
-        r_t, j_t = _twist_rows(p, quat, sw, center, axis, radius, r0, reference, sp, so)
+        r_t, j_t = twist_rows(p, quat, sw, center, axis, radius, r0, reference, sp, so)
         res.append(r_t)
     out_r: FloatArray = np.concatenate(res)
     if not with_jac:
@@ -88,7 +99,7 @@ def _revolute_system(
     return out_r, out_j
 
 
-def _twist_rows(  # noqa: PLR0913, PLR0917, PLR0914 - the system's arguments, passed on
+def twist_rows(  # noqa: PLR0913, PLR0917, PLR0914 - the system's arguments, passed on
     p: FloatArray,
     quat: FloatArray,
     sw: FloatArray,
@@ -143,3 +154,63 @@ def _twist_rows(  # noqa: PLR0913, PLR0917, PLR0914 - the system's arguments, pa
     jac[:, 5] = (1.0 if radius >= 0.0 else -1.0) * sp**2 / s2**1.5 * d * sw
     out: FloatArray = g * d * sw
     return out, jac
+
+
+def revolute_errors_numpy(  # noqa: PLR0917 - mirrors the model's fields, in order
+    center: FloatArray,
+    axis: FloatArray,
+    u0: FloatArray,
+    radius: FloatArray,
+    r0: FloatArray | None,
+    p: FloatArray,
+    quat: FloatArray | None,
+    *,
+    sigma_pos: float,
+    sigma_ori: float,
+) -> Errors:
+    """Errors of revolute hypotheses at the most likely angle of each pose.
+
+    The model pose at angle q is position c + radius·(cos q·u0 + sin q·v0),
+    v0 = axis × u0, and orientation Rot(axis, q)·r0. The angle of a pose
+    combines the angle of its position about the axis and the twist of its
+    orientation about it, weighted by their information (radius²/σp² and
+    1/σo²): the linearised maximum-likelihood angle, so a part spinning about
+    its own centre (radius 0) is still measured by its orientation.
+
+    Args:
+        center: shape (H, 3), circle centre [m].
+        axis: shape (H, 3), unit rotation axis.
+        u0: shape (H, 3), unit radial direction at q = 0, ⊥ axis.
+        radius: shape (H,), [m].
+        r0: shape (H, 4), orientation at q = 0, or ``None``.
+        p: shape (n, 3), [m].
+        quat: shape (n, 4), or ``None``.
+        sigma_pos: position noise [m].
+        sigma_ori: orientation noise [rad].
+
+    Returns:
+        ``(e_p, e_o, q)``, shape (H, n) each; q in (−π, π].
+    """
+    v0 = cross(axis, u0)
+    rel = p[None] - center[:, None]
+    phi = np.arctan2(
+        np.einsum("hnk,hk->hn", rel, v0), np.einsum("hnk,hk->hn", rel, u0)
+    )  # position angle
+    q: FloatArray = phi
+    rot_rel = None
+    if r0 is not None and quat is not None:
+        rot_rel = quat_multiply(quat[None, :, :], quat_conjugate(r0[:, None, :]))
+        psi = quat_twist_angle(rot_rel, axis[:, None, :])
+        w_p = (radius / sigma_pos) ** 2
+        w_o = 1.0 / sigma_ori**2
+        frac = (w_o / (w_p + w_o))[:, None]
+        q = wrap_angle(phi + frac * wrap_angle(psi - phi))
+    cq, sq = np.cos(q)[..., None], np.sin(q)[..., None]
+    p_hat = center[:, None] + radius[:, None, None] * (cq * u0[:, None] + sq * v0[:, None])
+    e_p: FloatArray = np.linalg.norm(p[None] - p_hat, axis=-1)
+    e_o: FloatArray | None = None
+    if rot_rel is not None:
+        twist = quat_from_axis_angle(np.broadcast_to(axis[:, None, :], q.shape + (3,)), q)
+        # error of Rot(axis, q)·r0 against the observation = angle of rel·twist⁻¹
+        e_o = quat_angle(quat_multiply(rot_rel, quat_conjugate(twist)))
+    return e_p, e_o, q

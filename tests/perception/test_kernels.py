@@ -1,5 +1,6 @@
 import numpy as np
 import pytest
+from perception_reference import revolute_errors_numpy, revolute_system
 
 from dofscout.perception.circle_lm import revolute_lm
 from dofscout.perception.circle_system import _system_jit
@@ -11,8 +12,7 @@ from dofscout.perception.likelihood import (
     mixture_loglik,
     outlier_ratio_em,
 )
-from dofscout.perception.lm_reference import _revolute_system
-from dofscout.perception.models import RevoluteModel, revolute_errors, revolute_errors_numpy
+from dofscout.perception.models import RevoluteModel, revolute_errors
 from dofscout.perception.refits import refit_revolute
 from dofscout.perception.rotations import quat_normalize
 from dofscout.perception.synthetic import synthetic_trajectory
@@ -41,7 +41,7 @@ def test_compiled_normal_equations_match_the_numpy_jacobian(with_ori):
     c, a, r = tr.point + 0.01, tr.axis, tr.radius * 1.05
     r0 = quat_normalize(tr.quat_world[3] + 0.01)
     ref = np.array([0.3, 0.5, 0.2])  # not ⊥ axis: the twist rows project it
-    res, jac = _revolute_system(p := tr.p_world, quat, np.sqrt(w), center=c, axis=a, radius=r,
+    res, jac = revolute_system(p := tr.p_world, quat, np.sqrt(w), center=c, axis=a, radius=r,
                                 r0=r0 if with_ori else None, reference=ref, sp=0.005,
                                 so=0.02)  # fmt: skip
     assert res.shape == (40 * (6 if with_ori else 2),)  # h, d, 3 swing, twist rows

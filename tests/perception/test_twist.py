@@ -2,10 +2,10 @@
 
 import numpy as np
 import pytest
+from perception_reference import revolute_system
 
 from dofscout.perception.circle_lm import revolute_lm
 from dofscout.perception.hypotheses import perpendicular
-from dofscout.perception.lm_reference import _revolute_system
 from dofscout.perception.models import RevoluteModel
 from dofscout.perception.rotations import (
     cross,
@@ -38,15 +38,15 @@ def test_jacobian_matches_central_differences(seed):
     start = dict(center=tr.point + 0.02, axis=tilt / np.linalg.norm(tilt),
                  radius=tr.radius * 0.9, r0=quat_normalize(tr.quat_world[0] + 0.05))  # fmt: skip
     kw = dict(reference=rng.normal(size=3), sp=SP, so=SO)  # a reference off the plane, too
-    res, jac = _revolute_system(tr.p_world, tr.quat_world, sw, **start, **kw)
+    res, jac = revolute_system(tr.p_world, tr.quat_world, sw, **start, **kw)
     eps = 1e-7
     fd = np.empty_like(jac)
     for k in range(9):
         step = np.zeros(9)
         step[k] = eps
-        hi = _revolute_system(tr.p_world, tr.quat_world, sw, **_moved(step, **start), **kw,
+        hi = revolute_system(tr.p_world, tr.quat_world, sw, **_moved(step, **start), **kw,
                               with_jac=False)[0]  # fmt: skip
-        lo = _revolute_system(tr.p_world, tr.quat_world, sw, **_moved(-step, **start), **kw,
+        lo = revolute_system(tr.p_world, tr.quat_world, sw, **_moved(-step, **start), **kw,
                               with_jac=False)[0]  # fmt: skip
         fd[:, k] = (hi - lo) / (2.0 * eps)
     twist = slice(5 * 30, 6 * 30)  # the last n rows

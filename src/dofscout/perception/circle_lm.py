@@ -2,8 +2,8 @@
 
 Each step solves the damped normal equations from JᵀJ (9 × 9) and Jᵀr,
 accumulated pose by pose by :mod:`dofscout.perception.circle_system` instead
-of building the Jacobian; :mod:`dofscout.perception.lm_reference` is the
-NumPy reference of those rows (the tests check they agree) and its
+of building the Jacobian; ``tests/perception/perception_reference.py`` holds
+the NumPy reference of those rows (the tests check they agree) and its
 docstrings derive them.
 """
 

@@ -4,8 +4,8 @@ Rows per pose (each times √w): the height above the circle's plane and the
 radial distance from the circle, over σp, and with orientations the swing of
 the orientation change (its part not about the axis), over σo, and the
 agreement of its twist about the axis with the position's angle, over
-σt = √(σo² + σp²/R²). :mod:`dofscout.perception.lm_reference` is the NumPy
-reference (the tests check they agree) and its docstrings derive the rows;
+σt = √(σo² + σp²/R²). ``tests/perception/perception_reference.py`` holds the
+NumPy reference (the tests check they agree) and its docstrings derive the rows;
 :mod:`dofscout.perception.circle_lm` takes the Levenberg–Marquardt steps.
 """
 
@@ -67,7 +67,7 @@ def _twist_row(
 
     ``v`` is the position from the centre, ``rel`` the orientation change from
     r0, ``f`` the :func:`_twist_frame`; the scale 1/σt is the caller's. As
-    ``lm_reference._twist_rows``.
+    ``perception_reference.twist_rows`` (tests).
     """
     h, x, y = _dot3_jit(v, f[0]), _dot3_jit(v, f[1]), _dot3_jit(v, f[2])
     wq = rel[3]
@@ -120,7 +120,7 @@ def _system(  # noqa: PLR0912, PLR0913, PLR0914, PLR0915, PLR0917 - a numba kern
     """Cost Σ r² and, with ``with_jac``, JᵀJ and Jᵀr accumulated in place.
 
     Parameters: centre shift (3), axis tilt (2), radius (1), reference
-    rotation vector (3); residuals as ``lm_reference._revolute_system``, the twist
+    rotation vector (3); residuals as ``perception_reference.revolute_system`` (tests), the twist
     consistency against the radial direction ``reference`` ⊥ axis.
     """
     m = 9 if with_ori else 6

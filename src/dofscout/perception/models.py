@@ -18,7 +18,6 @@ from numpy.typing import NDArray
 from dofscout.perception.kernels import revolute_errors_batch
 from dofscout.perception.rotations import (
     cross,
-    quat_angle,
     quat_conjugate,
     quat_from_axis_angle,
     quat_multiply,
@@ -33,7 +32,6 @@ __all__ = [
     "RigidModel",
     "prismatic_errors",
     "revolute_errors",
-    "revolute_errors_numpy",
     "Channels",
     "rigid_errors",
     "wrap_angle",
@@ -138,35 +136,15 @@ def revolute_errors(  # noqa: PLR0917 - mirrors the model's fields, in order
     sigma_pos: float,
     sigma_ori: float,
 ) -> Errors:
-    """Errors of revolute hypotheses; compiled, see :func:`revolute_errors_numpy`.
-
-    Args and returns as :func:`revolute_errors_numpy`, its NumPy reference.
-    """
-    return revolute_errors_batch(
-        center, axis, u0, radius, r0, p, quat, sigma_pos=sigma_pos, sigma_ori=sigma_ori
-    )
-
-
-def revolute_errors_numpy(  # noqa: PLR0917 - mirrors the model's fields, in order
-    center: FloatArray,
-    axis: FloatArray,
-    u0: FloatArray,
-    radius: FloatArray,
-    r0: FloatArray | None,
-    p: FloatArray,
-    quat: FloatArray | None,
-    *,
-    sigma_pos: float,
-    sigma_ori: float,
-) -> Errors:
-    """Errors of revolute hypotheses at the most likely angle of each pose.
+    """Errors of revolute hypotheses at the most likely angle of each pose (compiled).
 
     The model pose at angle q is position c + radius·(cos q·u0 + sin q·v0),
     v0 = axis × u0, and orientation Rot(axis, q)·r0. The angle of a pose
     combines the angle of its position about the axis and the twist of its
     orientation about it, weighted by their information (radius²/σp² and
     1/σo²): the linearised maximum-likelihood angle, so a part spinning about
-    its own centre (radius 0) is still measured by its orientation.
+    its own centre (radius 0) is still measured by its orientation. A NumPy
+    reference lives with the tests.
 
     Args:
         center: shape (H, 3), circle centre [m].
@@ -182,29 +160,9 @@ def revolute_errors_numpy(  # noqa: PLR0917 - mirrors the model's fields, in ord
     Returns:
         ``(e_p, e_o, q)``, shape (H, n) each; q in (−π, π].
     """
-    v0 = cross(axis, u0)
-    rel = p[None] - center[:, None]
-    phi = np.arctan2(
-        np.einsum("hnk,hk->hn", rel, v0), np.einsum("hnk,hk->hn", rel, u0)
-    )  # position angle
-    q: FloatArray = phi
-    rot_rel = None
-    if r0 is not None and quat is not None:
-        rot_rel = quat_multiply(quat[None, :, :], quat_conjugate(r0[:, None, :]))
-        psi = quat_twist_angle(rot_rel, axis[:, None, :])
-        w_p = (radius / sigma_pos) ** 2
-        w_o = 1.0 / sigma_ori**2
-        frac = (w_o / (w_p + w_o))[:, None]
-        q = wrap_angle(phi + frac * wrap_angle(psi - phi))
-    cq, sq = np.cos(q)[..., None], np.sin(q)[..., None]
-    p_hat = center[:, None] + radius[:, None, None] * (cq * u0[:, None] + sq * v0[:, None])
-    e_p: FloatArray = np.linalg.norm(p[None] - p_hat, axis=-1)
-    e_o: FloatArray | None = None
-    if rot_rel is not None:
-        twist = quat_from_axis_angle(np.broadcast_to(axis[:, None, :], q.shape + (3,)), q)
-        # error of Rot(axis, q)·r0 against the observation = angle of rel·twist⁻¹
-        e_o = quat_angle(quat_multiply(rot_rel, quat_conjugate(twist)))
-    return e_p, e_o, q
+    return revolute_errors_batch(
+        center, axis, u0, radius, r0, p, quat, sigma_pos=sigma_pos, sigma_ori=sigma_ori
+    )
 
 
 @dataclass(frozen=True)

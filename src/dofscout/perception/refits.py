@@ -95,7 +95,7 @@ def refit_revolute(
     (its swing rotation vector), over σo, and the disagreement of the twist
     about the axis with the position's angle, so that the sum is the scoring
     likelihood's Σ w·m to second order (derived in
-    :mod:`~dofscout.perception.lm_reference`). Parameters: centre (3), axis
+    the NumPy reference with the tests). Parameters: centre (3), axis
     (2), radius (1) and, with orientations, the reference orientation (3).
     Analytic Jacobian, compiled (:func:`~dofscout.perception.circle_lm.revolute_lm`);
     at most ``max_steps`` accepted steps, fewer once a step gains less than
