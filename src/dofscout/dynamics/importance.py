@@ -24,7 +24,7 @@ optional ones off for the benchmark's ablations):
 5. :func:`adapt_components` (optional): each kind's component refitted to
    its weighted draws (a kind that only the draws found gets one of its
    own), the kinds' shares set by their weighted mass, and a second, larger
-   round drawn (up to two more while fewer than 300 draws are effective);
+   round drawn (up to four more while fewer than 300 draws are effective);
    all rounds are weighed against the mixture of their proposals (the
    balance heuristic), so every draw counts;
 6. :func:`resample`: systematic resampling to equally weighted draws.
@@ -91,8 +91,10 @@ _NEW_KIND_MASS = 0.01
 _MIN_FIT_ESS = 30.0
 # First-round share of a component with F from its prior, against its mode's main one.
 _FLAT_F_SHARE = 0.3
-# Fewer effective draws than this after the second round call for another.
+# Fewer effective draws than this after the second round call for another,
+# up to this many rounds in all.
 _GOOD_ESS = 300.0
+_MAX_ROUNDS = 6
 # A freed mode further below the best than this is not added [nats].
 _FREE_WINDOW = 60.0
 # Batches of the R-hat over weighted draws.
@@ -144,8 +146,8 @@ def _derivatives(
 
     ``basis`` is shape (k, k): column ``a`` is the step, in the coordinates
     ``idx`` of z, of the a-th direction. Central differences; a stencil
-    point outside the support counts as 50 nats below the centre, so a kink
-    of the model cannot break the Hessian.
+    point outside the support takes its mirror image's value (50 nats below
+    the centre if that is outside too).
     """
     k = idx.size
     pairs = np.array([(a, b) for a in range(k) for b in range(a + 1, k)], dtype=np.intp).reshape(
@@ -164,12 +166,24 @@ def _derivatives(
         # A centre outside the support (σ at a bound of its prior): no slope,
         # unit curvature along the current axes.
         return float(f[0]), np.zeros(k), -np.eye(k)
-    f = np.where(np.isfinite(f), f, f[0] - 50.0)
-    plus, minus = f[1 : 1 + 2 * k : 2], f[2 : 2 + 2 * k : 2]
+    # A point outside the support (a constraint such as L <= p0 a step
+    # away) takes the value of its mirror image through the centre: the
+    # boundary reflects, and the curvature comes from the side inside.
+    plus, minus = f[1 : 1 + 2 * k : 2].copy(), f[2 : 2 + 2 * k : 2].copy()
+    plus, minus = (
+        np.where(np.isfinite(plus), plus, minus),
+        np.where(np.isfinite(minus), minus, plus),
+    )
+    plus = np.where(np.isfinite(plus), plus, f[0] - 50.0)
+    minus = np.where(np.isfinite(minus), minus, f[0] - 50.0)
     grad = 0.5 * (plus - minus)
     hess = np.diag(plus - 2 * f[0] + minus)
     base = 1 + 2 * k
-    quad = f[base:].reshape(-1, 4) @ np.array([0.25, -0.25, -0.25, 0.25])
+    corners = f[base:].reshape(-1, 4).copy()
+    mirror = corners[:, ::-1]
+    corners = np.where(np.isfinite(corners), corners, mirror)
+    corners = np.where(np.isfinite(corners), corners, f[0] - 50.0)
+    quad = corners @ np.array([0.25, -0.25, -0.25, 0.25])
     hess[pairs[:, 0], pairs[:, 1]] = quad
     hess[pairs[:, 1], pairs[:, 0]] = quad
     return float(f[0]), grad, hess
@@ -684,7 +698,7 @@ class LaplaceImportanceSampler:
         w = _normalised(log_w)
         ess = _kish(w)
         # Adapt once, and again (at most twice) while the weights stay uneven.
-        while self.adapt and (len(rounds) == 1 or (ess < _GOOD_ESS and len(rounds) < 4)):
+        while self.adapt and (len(rounds) == 1 or (ess < _GOOD_ESS and len(rounds) < _MAX_ROUNDS)):
             last = rounds[-1]
             comps, shares = adapt_components(
                 post, last, log_w[-last.z.shape[0] :], defensive=self.defensive
