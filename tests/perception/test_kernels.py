@@ -3,7 +3,7 @@ import pytest
 from perception_reference import revolute_errors_numpy, revolute_system
 
 from dofscout.perception.circle_lm import revolute_lm
-from dofscout.perception.circle_system import _system_jit
+from dofscout.perception.circle_system import system_jit
 from dofscout.perception.kernels import em_outlier_ratio
 from dofscout.perception.likelihood import (
     CHI2_95,
@@ -47,7 +47,7 @@ def test_compiled_normal_equations_match_the_numpy_jacobian(with_ori):
     assert res.shape == (40 * (6 if with_ori else 2),)  # h, d, 3 swing, twist rows
     jtj, jtr = np.zeros((9, 9)), np.zeros(9)
     q_arr = tr.quat_world if with_ori else np.zeros((40, 4))
-    cost = _system_jit(p, q_arr, np.sqrt(w), c, a, r, r0, ref, with_ori, 0.005, 0.02, jtj, jtr,
+    cost = system_jit(p, q_arr, np.sqrt(w), c, a, r, r0, ref, with_ori, 0.005, 0.02, jtj, jtr,
                        True)  # fmt: skip
     m = 9 if with_ori else 6
     assert cost == pytest.approx(res @ res, rel=1e-12)

@@ -12,8 +12,8 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.perception.circle_system import _system_jit
-from dofscout.perception.kernels import _cross3_jit, _dot3_jit, _jit, _perp_jit, _qmul_jit
+from dofscout.perception.circle_system import system_jit
+from dofscout.perception.kernels import cross3_jit, dot3_jit, njit_cached, perp_jit, qmul_jit
 
 __all__ = ["revolute_lm"]
 
@@ -48,7 +48,7 @@ def _solve_spd(a: FloatArray, b: FloatArray, m: int, out: FloatArray) -> bool:
     return True
 
 
-_solve_spd_jit = _jit(_solve_spd)
+_solve_spd_jit = njit_cached(_solve_spd)
 
 
 def _lm(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes plain positional arguments
@@ -77,7 +77,7 @@ def _lm(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes plain positio
     full = np.zeros(9)
     center, axis, radius, r0 = center0.copy(), axis0.copy(), radius0, r00.copy()
     ref, wo = reference, with_ori
-    cost = _system_jit(p, quat, sw, center, axis, radius, r0, ref, wo, sp, so, jtj, jtr, True)
+    cost = system_jit(p, quat, sw, center, axis, radius, r0, ref, wo, sp, so, jtj, jtr, True)
     damping = 1e-3
     steps = 0
     for _ in range(max_steps):
@@ -92,9 +92,9 @@ def _lm(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes plain positio
             if not _solve_spd_jit(a_mat, -jtr, m, full):
                 damping *= 10.0
                 continue
-            e1 = _perp_jit(axis)
-            a_new = axis + full[3] * e1 + full[4] * _cross3_jit(axis, e1)
-            a_new = a_new / math.sqrt(_dot3_jit(a_new, a_new))
+            e1 = perp_jit(axis)
+            a_new = axis + full[3] * e1 + full[4] * cross3_jit(axis, e1)
+            a_new = a_new / math.sqrt(dot3_jit(a_new, a_new))
             c_new = center + full[:3]
             if with_ori:
                 # The tilt turns the plane about the centre: after a long move
@@ -103,7 +103,7 @@ def _lm(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes plain positio
                 # linear step does not see and which cut such steps short.
                 # Positions only keep the plain step: there the correction
                 # made one drawer in 50 a door (10 mm, benchmark seed 1).
-                c_new -= _dot3_jit(full[:3], a_new - axis) * a_new
+                c_new -= dot3_jit(full[:3], a_new - axis) * a_new
             r_new = radius + full[5]
             r0_new = r0
             if with_ori:
@@ -111,16 +111,16 @@ def _lm(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes plain positio
                 if ang > 0.0:
                     sh = math.sin(0.5 * ang) / ang
                     turn = np.array([full[6] * sh, full[7] * sh, full[8] * sh, math.cos(0.5 * ang)])
-                    q = _qmul_jit(turn, r0)
+                    q = qmul_jit(turn, r0)
                     q = q / math.sqrt(q[0] ** 2 + q[1] ** 2 + q[2] ** 2 + q[3] ** 2)
                     r0_new = -q if q[3] < 0.0 else q
-            c_try = _system_jit(
+            c_try = system_jit(
                 p, quat, sw, c_new, a_new, r_new, r0_new, ref, wo, sp, so, dummy_a, dummy_b, False
             )
             if math.isfinite(c_try) and c_try < cost:
                 gain = cost - c_try
                 center, axis, radius, r0 = c_new, a_new, r_new, r0_new
-                cost = _system_jit(
+                cost = system_jit(
                     p, quat, sw, center, axis, radius, r0, ref, wo, sp, so, jtj, jtr, True
                 )
                 damping = max(damping / 10.0, 1e-9)
@@ -135,7 +135,7 @@ def _lm(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes plain positio
     return center, axis, radius, r0, cost, steps
 
 
-_lm_jit = _jit(_lm)
+_lm_jit = njit_cached(_lm)
 
 
 def revolute_lm(  # noqa: PLR0913 - the model's fields, the data and two settings
@@ -189,7 +189,7 @@ def revolute_lm(  # noqa: PLR0913 - the model's fields, the data and two setting
     with_ori = quat is not None and r0 is not None
     q_arr = np.ascontiguousarray(quat if with_ori else np.zeros((p.shape[0], 4)), dtype=np.float64)
     r0_arr = np.asarray(r0 if r0 is not None else np.array([0.0, 0.0, 0.0, 1.0]), dtype=np.float64)
-    ref = _perp_jit(np.asarray(axis, dtype=np.float64)) if reference is None else reference
+    ref = perp_jit(np.asarray(axis, dtype=np.float64)) if reference is None else reference
     c, a, r, q0, cost, _ = _lm_jit(
         np.ascontiguousarray(p, dtype=np.float64),
         q_arr,

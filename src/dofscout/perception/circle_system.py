@@ -14,9 +14,9 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.perception.kernels import _cross3_jit, _dot3_jit, _jit, _perp_jit, _wrap_jit
+from dofscout.perception.kernels import cross3_jit, dot3_jit, njit_cached, perp_jit, wrap_jit
 
-__all__: list[str] = []
+__all__ = ["system_jit"]
 
 FloatArray = NDArray[np.float64]
 
@@ -31,7 +31,7 @@ def _add_row(jtj: FloatArray, jtr: FloatArray, row: FloatArray, r: float, m: int
                 jtj[a, b] += ra * row[b]
 
 
-_add_row_jit = _jit(_add_row)
+_add_row_jit = njit_cached(_add_row)
 
 
 def _twist_frame(axis: FloatArray, e1: FloatArray, reference: FloatArray) -> FloatArray:
@@ -44,20 +44,20 @@ def _twist_frame(axis: FloatArray, e1: FloatArray, reference: FloatArray) -> Flo
     out = np.zeros((10, 3))
     out[0] = axis
     out[3] = e1
-    out[4] = _cross3_jit(axis, e1)
-    u0 = reference - _dot3_jit(reference, axis) * axis
-    norm = math.sqrt(_dot3_jit(u0, u0))
+    out[4] = cross3_jit(axis, e1)
+    u0 = reference - dot3_jit(reference, axis) * axis
+    norm = math.sqrt(dot3_jit(u0, u0))
     out[1] = u0 / norm if norm > 1e-12 else e1
-    out[2] = _cross3_jit(axis, out[1])
+    out[2] = cross3_jit(axis, out[1])
     for j in range(2):
-        out[5 + j] = _cross3_jit(out[3 + j], out[1])
-        out[7 + j] = _cross3_jit(axis, out[3 + j])
-        out[9, 1 + j] = _dot3_jit(out[1], out[3 + j])
-    out[9, 0] = _dot3_jit(reference, axis) / norm if norm > 1e-12 else 0.0
+        out[5 + j] = cross3_jit(out[3 + j], out[1])
+        out[7 + j] = cross3_jit(axis, out[3 + j])
+        out[9, 1 + j] = dot3_jit(out[1], out[3 + j])
+    out[9, 0] = dot3_jit(reference, axis) / norm if norm > 1e-12 else 0.0
     return out
 
 
-_twist_frame_jit = _jit(_twist_frame)
+_twist_frame_jit = njit_cached(_twist_frame)
 
 
 def _twist_row(
@@ -69,10 +69,10 @@ def _twist_row(
     r0, ``f`` the :func:`_twist_frame`; the scale 1/σt is the caller's. As
     ``perception_reference.twist_rows`` (tests).
     """
-    h, x, y = _dot3_jit(v, f[0]), _dot3_jit(v, f[1]), _dot3_jit(v, f[2])
+    h, x, y = dot3_jit(v, f[0]), dot3_jit(v, f[1]), dot3_jit(v, f[2])
     wq = rel[3]
     along = rel[0] * f[0, 0] + rel[1] * f[0, 1] + rel[2] * f[0, 2]
-    d = _wrap_jit(2.0 * math.atan2(along, wq) - math.atan2(y, x))
+    d = wrap_jit(2.0 * math.atan2(along, wq) - math.atan2(y, x))
     if not with_jac:
         return float(d)
     rho2 = max(x * x + y * y, 1e-300)
@@ -82,8 +82,8 @@ def _twist_row(
         row[k] = (x * f[2, k] - y * f[1, k]) / rho2
     for j in range(2):
         ue = f[9, 1 + j]
-        dx = -ue * h - alpha * (_dot3_jit(v, f[3 + j]) - ue * x)
-        dy = _dot3_jit(v, f[5 + j]) - alpha * (_dot3_jit(v, f[7 + j]) - ue * y)
+        dx = -ue * h - alpha * (dot3_jit(v, f[3 + j]) - ue * x)
+        dy = dot3_jit(v, f[5 + j]) - alpha * (dot3_jit(v, f[7 + j]) - ue * y)
         dpsi = 2.0 * wq * (rel[0] * f[3 + j, 0] + rel[1] * f[3 + j, 1] + rel[2] * f[3 + j, 2])
         row[3 + j] = dpsi / t2 - (x * dy - y * dx) / rho2
     row[5] = 0.0
@@ -98,7 +98,7 @@ def _twist_row(
     return float(d)
 
 
-_twist_row_jit = _jit(_twist_row)
+_twist_row_jit = njit_cached(_twist_row)
 
 
 def _system(  # noqa: PLR0912, PLR0913, PLR0914, PLR0915, PLR0917 - a numba kernel, one pass
@@ -124,7 +124,7 @@ def _system(  # noqa: PLR0912, PLR0913, PLR0914, PLR0915, PLR0917 - a numba kern
     consistency against the radial direction ``reference`` ⊥ axis.
     """
     m = 9 if with_ori else 6
-    e1 = _perp_jit(axis)
+    e1 = perp_jit(axis)
     frame = _twist_frame_jit(axis, e1, reference)
     e2 = frame[4]
     s2 = so * so * radius * radius + sp * sp
@@ -142,10 +142,10 @@ def _system(  # noqa: PLR0912, PLR0913, PLR0914, PLR0915, PLR0917 - a numba kern
         s = sw[i]
         for k in range(3):
             v[k] = p[i, k] - center[k]
-        h = _dot3_jit(v, axis)
+        h = dot3_jit(v, axis)
         for k in range(3):
             vp[k] = v[k] - h * axis[k]
-        rho = math.sqrt(_dot3_jit(vp, vp))
+        rho = math.sqrt(dot3_jit(vp, vp))
         r_h = h / sp * s
         r_d = (rho - radius) / sp * s
         cost += r_h * r_h + r_d * r_d
@@ -156,14 +156,14 @@ def _system(  # noqa: PLR0912, PLR0913, PLR0914, PLR0915, PLR0917 - a numba kern
             row[:] = 0.0
             for k in range(3):
                 row[k] = -axis[k] * c
-            row[3] = _dot3_jit(v, e1) * c
-            row[4] = _dot3_jit(v, e2) * c
+            row[3] = dot3_jit(v, e1) * c
+            row[4] = dot3_jit(v, e2) * c
             _add_row_jit(jtj, jtr, row, r_h, m)
             row[:] = 0.0
             for k in range(3):
                 row[k] = -u[k] * c
-            row[3] = -h * _dot3_jit(u, e1) * c
-            row[4] = -h * _dot3_jit(u, e2) * c
+            row[3] = -h * dot3_jit(u, e1) * c
+            row[4] = -h * dot3_jit(u, e2) * c
             row[5] = -c
             _add_row_jit(jtj, jtr, row, r_d, m)
         if with_ori:
@@ -175,15 +175,15 @@ def _system(  # noqa: PLR0912, PLR0913, PLR0914, PLR0915, PLR0917 - a numba kern
             rel[3] = qw * bw - qx * bx - qy * by - qz * bz
             vq = rel[:3]
             wq = rel[3]
-            along = _dot3_jit(vq, axis)
+            along = dot3_jit(vq, axis)
             for k in range(3):
                 vpq[k] = vq[k] - along * axis[k]
             c = 2.0 * s / so
             for k in range(3):
                 cost += (vpq[k] * c) ** 2
             if with_jac:
-                vqe1 = _dot3_jit(vq, e1)
-                vqe2 = _dot3_jit(vq, e2)
+                vqe1 = dot3_jit(vq, e1)
+                vqe2 = dot3_jit(vq, e2)
                 # d(vq)/dδ = -(wq I + [vq]x) / 2, then the part ⊥ axis
                 dv[0, 0], dv[0, 1], dv[0, 2] = -0.5 * wq, 0.5 * vq[2], -0.5 * vq[1]
                 dv[1, 0], dv[1, 1], dv[1, 2] = -0.5 * vq[2], -0.5 * wq, 0.5 * vq[0]
@@ -211,4 +211,4 @@ def _system(  # noqa: PLR0912, PLR0913, PLR0914, PLR0915, PLR0917 - a numba kern
     return cost
 
 
-_system_jit = _jit(_system)
+system_jit = njit_cached(_system)

@@ -17,11 +17,21 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["em_outlier_ratio", "revolute_errors_batch"]
+__all__ = [
+    "cross3_jit",
+    "dot3_jit",
+    "em_outlier_ratio",
+    "njit_cached",
+    "perp_jit",
+    "qmul_jit",
+    "revolute_errors_batch",
+    "wrap_jit",
+]
 
 FloatArray = NDArray[np.float64]
 
-_jit: Any = numba.njit(cache=True, fastmath=False, nogil=True)
+#: The perception kernels' numba decorator: compiled once, cached on disk, GIL released.
+njit_cached: Any = numba.njit(cache=True, fastmath=False, nogil=True)
 _GAMMA_MIN = 1e-9
 
 
@@ -48,7 +58,7 @@ def _em_rows(ratio: FloatArray, max_iter: int, tol: float) -> tuple[FloatArray, 
     return gamma, sumlog
 
 
-_em_rows_jit = _jit(_em_rows)
+_em_rows_jit = njit_cached(_em_rows)
 
 
 def em_outlier_ratio(
@@ -82,7 +92,7 @@ def _perp(a: FloatArray) -> FloatArray:
     return out
 
 
-_perp_jit = _jit(_perp)
+perp_jit = njit_cached(_perp)
 
 
 def _cross3(a: FloatArray, b: FloatArray) -> FloatArray:
@@ -91,7 +101,7 @@ def _cross3(a: FloatArray, b: FloatArray) -> FloatArray:
     return np.array([x, y, a[0] * b[1] - a[1] * b[0]])
 
 
-_cross3_jit = _jit(_cross3)
+cross3_jit = njit_cached(_cross3)
 
 
 def _qmul(a: FloatArray, b: FloatArray) -> FloatArray:
@@ -108,21 +118,21 @@ def _qmul(a: FloatArray, b: FloatArray) -> FloatArray:
     )
 
 
-_qmul_jit = _jit(_qmul)
+qmul_jit = njit_cached(_qmul)
 
 
 def _dot3(a: FloatArray, b: FloatArray) -> float:
     return float(a[0] * b[0] + a[1] * b[1] + a[2] * b[2])
 
 
-_dot3_jit = _jit(_dot3)
+dot3_jit = njit_cached(_dot3)
 
 
 def _wrap(x: float) -> float:
     return math.pi - ((math.pi - x) % (2.0 * math.pi))
 
 
-_wrap_jit = _jit(_wrap)
+wrap_jit = njit_cached(_wrap)
 
 
 def _rev_errors(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes plain positional arguments
@@ -143,7 +153,7 @@ def _rev_errors(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes plain
     q_out = np.empty((h_count, n))
     for k in range(h_count):
         a, u, c, rad = axis[k], u0[k], center[k], radius[k]
-        v = _cross3_jit(a, u)
+        v = cross3_jit(a, u)
         frac = 0.0
         r0c = np.zeros(4)
         if with_ori:
@@ -153,16 +163,16 @@ def _rev_errors(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes plain
             r0c[0], r0c[1], r0c[2], r0c[3] = -r0[k, 0], -r0[k, 1], -r0[k, 2], r0[k, 3]
         for i in range(n):
             rel = p[i] - c
-            q = math.atan2(_dot3_jit(rel, v), _dot3_jit(rel, u))
+            q = math.atan2(dot3_jit(rel, v), dot3_jit(rel, u))
             rr = np.zeros(4)
             if with_ori:
-                rr = _qmul_jit(quat[i], r0c)
+                rr = qmul_jit(quat[i], r0c)
                 psi = 2.0 * math.atan2(rr[0] * a[0] + rr[1] * a[1] + rr[2] * a[2], rr[3])
                 if psi > math.pi:
                     psi -= 2.0 * math.pi
                 elif psi <= -math.pi:
                     psi += 2.0 * math.pi
-                q = _wrap_jit(q + frac * _wrap_jit(psi - q))
+                q = wrap_jit(q + frac * wrap_jit(psi - q))
             cq, sq = math.cos(q), math.sin(q)
             dx = rel[0] - rad * (cq * u[0] + sq * v[0])
             dy = rel[1] - rad * (cq * u[1] + sq * v[1])
@@ -172,14 +182,14 @@ def _rev_errors(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes plain
             if with_ori:
                 sh, ch = math.sin(0.5 * q), math.cos(0.5 * q)
                 tc = np.array([-a[0] * sh, -a[1] * sh, -a[2] * sh, ch])
-                x = _qmul_jit(rr, tc)
+                x = qmul_jit(rr, tc)
                 e_o[k, i] = 2.0 * math.atan2(
                     math.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]), abs(x[3])
                 )
     return e_p, e_o, q_out
 
 
-_rev_errors_jit = _jit(_rev_errors)
+_rev_errors_jit = njit_cached(_rev_errors)
 
 
 def revolute_errors_batch(  # noqa: PLR0913, PLR0917 - the batched model fields and the data
