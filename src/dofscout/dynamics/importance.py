@@ -146,8 +146,8 @@ def _derivatives(
 
     ``basis`` is shape (k, k): column ``a`` is the step, in the coordinates
     ``idx`` of z, of the a-th direction. Central differences; a stencil
-    point outside the support takes its mirror image's value (50 nats below
-    the centre if that is outside too).
+    point outside the support counts as 50 nats below the centre, so a kink
+    of the model cannot break the Hessian.
     """
     k = idx.size
     pairs = np.array([(a, b) for a in range(k) for b in range(a + 1, k)], dtype=np.intp).reshape(
@@ -166,24 +166,12 @@ def _derivatives(
         # A centre outside the support (σ at a bound of its prior): no slope,
         # unit curvature along the current axes.
         return float(f[0]), np.zeros(k), -np.eye(k)
-    # A point outside the support (a constraint such as L <= p0 a step
-    # away) takes the value of its mirror image through the centre: the
-    # boundary reflects, and the curvature comes from the side inside.
-    plus, minus = f[1 : 1 + 2 * k : 2].copy(), f[2 : 2 + 2 * k : 2].copy()
-    plus, minus = (
-        np.where(np.isfinite(plus), plus, minus),
-        np.where(np.isfinite(minus), minus, plus),
-    )
-    plus = np.where(np.isfinite(plus), plus, f[0] - 50.0)
-    minus = np.where(np.isfinite(minus), minus, f[0] - 50.0)
+    f = np.where(np.isfinite(f), f, f[0] - 50.0)
+    plus, minus = f[1 : 1 + 2 * k : 2], f[2 : 2 + 2 * k : 2]
     grad = 0.5 * (plus - minus)
     hess = np.diag(plus - 2 * f[0] + minus)
     base = 1 + 2 * k
-    corners = f[base:].reshape(-1, 4).copy()
-    mirror = corners[:, ::-1]
-    corners = np.where(np.isfinite(corners), corners, mirror)
-    corners = np.where(np.isfinite(corners), corners, f[0] - 50.0)
-    quad = corners @ np.array([0.25, -0.25, -0.25, 0.25])
+    quad = f[base:].reshape(-1, 4) @ np.array([0.25, -0.25, -0.25, 0.25])
     hess[pairs[:, 0], pairs[:, 1]] = quad
     hess[pairs[:, 1], pairs[:, 0]] = quad
     return float(f[0]), grad, hess
