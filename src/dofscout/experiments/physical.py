@@ -30,7 +30,7 @@ from dofscout.belief import SceneBelief
 from dofscout.belief.motion import motion_probability
 from dofscout.errors import ConfigError, DofscoutError
 from dofscout.experiments.accuracy import evaluate
-from dofscout.experiments.config import SceneWorldConfig
+from dofscout.experiments.config import ACTIONS, SceneWorldConfig
 from dofscout.experiments.environment import Outcome, Score
 from dofscout.experiments.interpret import ObjectTrack, interpret
 from dofscout.experiments.measurement import ContractionModel
@@ -44,6 +44,7 @@ __all__ = [
     "blocked_at_limit",
     "contact_direction",
     "no_motion_weight",
+    "with_handle_pulls",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -163,6 +164,39 @@ def blocked_at_limit(
     return replace(obs, theta_joint=joint, theta_mean=mean, theta_cov=np.diag(var))
 
 
+#: A handle's own surface normal counts as another pull direction when it
+#: differs from the handle's "out of the part" pull by more than this [deg].
+HANDLE_SIDE_PULL_DEG = 30.0
+
+
+def with_handle_pulls(contacts: list[Any]) -> tuple[list[Any], list[tuple[str, ...]]]:
+    """The contacts, plus a pull along its own surface normal at each handle's side.
+
+    A pull at a handle goes out of the part (the way a drawer opens); a
+    person also pulls a handle sideways (a sliding door along its slide,
+    from the side of its grab bar). At a contact on a handle's side face,
+    that is a pull along the face's normal: it is added as a pull-only
+    candidate.
+
+    Returns:
+        The contacts and, per contact, the kinds of action it offers.
+    """
+    from dataclasses import replace  # noqa: PLC0415
+
+    out: list[Any] = []
+    kinds: list[tuple[str, ...]] = []
+    cos_max = float(np.cos(np.radians(HANDLE_SIDE_PULL_DEG)))
+    for ct in contacts:
+        out.append(ct)
+        kinds.append(ACTIONS)
+        if ct is None or not ct.handle or ct.pull_world is None:
+            continue
+        if float(np.dot(ct.normal_world, ct.pull_direction_world)) < cos_max:
+            out.append(replace(ct, pull_world=None))
+            kinds.append(("pull",))
+    return out, kinds
+
+
 def no_motion_weight(
     belief: SceneBelief, objects: NDArray[np.intp], p_move: FloatArray
 ) -> FloatArray:
@@ -214,6 +248,7 @@ class SceneEnvironment:
         self.unreachable = np.zeros(n, dtype=bool)
         self.reasons: dict[str, str] = {}
         self._contacts: dict[int, list[Any]] = {}
+        self._contact_kinds: dict[int, list[tuple[str, ...]]] = {}
         self._samplings = np.zeros(n, dtype=np.int64)
         self._failures = np.zeros(n, dtype=np.int64)
         self.contraction: ContractionModel | None = None
@@ -268,22 +303,46 @@ class SceneEnvironment:
             return self._contacts[i]
         if self.ball is None:  # the robot samples its own contact per action
             self._contacts[i] = [None]
+            self._contact_kinds[i] = [ACTIONS]
             return self._contacts[i]
-        from dofscout.agents.push import candidate_contacts  # noqa: PLC0415
 
         rng = _stream(self.seed, self.run, i, 2**22 + int(self._samplings[i]))
         self._samplings[i] += 1
         try:
-            contacts = candidate_contacts(
-                self.world, self.names[i], rng, self.config.contacts, ball=self.ball,
-                config=self.push_config,
-            )  # fmt: skip
+            contacts = self._candidate_contacts_from_anywhere(i, rng)
         except DofscoutError as exc:
             self.unreachable[i] = True
             self.reasons[self.names[i]] = str(exc)
             contacts = []
+        contacts, kinds = with_handle_pulls(contacts)
         self._contacts[i] = contacts
+        self._contact_kinds[i] = kinds
         return contacts
+
+    def _candidate_contacts_from_anywhere(self, i: int, rng: np.random.Generator) -> list[Any]:
+        """Object i's contacts; if the ball is boxed in where it is, from its home."""
+        from dofscout.agents.push import candidate_contacts  # noqa: PLC0415
+
+        def sample() -> list[Any]:
+            contacts: list[Any] = candidate_contacts(
+                self.world, self.names[i], rng, self.config.contacts, ball=self.ball,
+                config=self.push_config,
+            )  # fmt: skip
+            return contacts
+
+        try:
+            return sample()
+        except DofscoutError:
+            home = np.asarray(self.world.ball_home, dtype=float)
+            if np.allclose(self.ball.position, home):
+                raise
+            # Sampling from home plans nothing; the ball flies home only if acted on.
+            here = self.ball.position.copy()
+            self.ball.place(home)
+            try:
+                return sample()
+            finally:
+                self.ball.place(here)
 
     def candidate_actions(self, belief: SceneBelief) -> ActionSet:
         """Every reachable object's contacts × the configured kinds, with predictions."""
@@ -296,13 +355,17 @@ class SceneEnvironment:
             if self.unreachable[i]:
                 continue
             track = self.tracks[i]
-            for c, ct in enumerate(self._object_contacts(i)):
+            contacts = self._object_contacts(i)
+            allowed = self._contact_kinds.get(i, [ACTIONS] * len(contacts))
+            for c, ct in enumerate(contacts):
                 est = (
                     1.0
                     if ct is None
                     else estimate_action_seconds(self.world, self.ball, ct, self.push_config)
                 )
                 for k in self.config.actions:
+                    if k not in allowed[c]:
+                        continue
                     obj.append(i)
                     kind.append(ACTION_KINDS.index(k))
                     contact.append(c)
