@@ -18,7 +18,8 @@ an exponentially weighted mean of its own gains (weight
 gain. Real posteriors are not conjugate fusions — once systematic errors
 dominate, another push adds little — so the recent gains, not the first
 (measured against the broad prior), predict the next: a push that keeps
-failing to narrow an object's θ soon stops being predicted to narrow it.
+failing to narrow an object's θ soon stops being predicted to narrow it
+(down to :data:`TYPE_SHARE` of the type's mean, never to nothing).
 """
 
 from __future__ import annotations
@@ -28,10 +29,13 @@ from numpy.typing import NDArray
 
 from dofscout.strategies import MeasurementModel
 
-__all__ = ["OBJECT_GAIN_WEIGHT", "ContractionModel"]
+__all__ = ["OBJECT_GAIN_WEIGHT", "TYPE_SHARE", "ContractionModel"]
 
 #: Weight of an object's newest information gain in its running estimate.
 OBJECT_GAIN_WEIGHT = 0.5
+#: Share of the type's mean gain kept in every object's prediction, so that
+#: one poor push does not rule an object out for the rest of the episode.
+TYPE_SHARE = 0.2
 
 FloatArray = NDArray[np.float64]
 
@@ -87,7 +91,8 @@ class ContractionModel:
     def object_covariance(self) -> FloatArray:
         """Shape (n, 2, 3, 3), each object's effective R (its recent gains; the type's before)."""
         type_mean = self._sum / self._count[:, None, None]
-        info = np.where(self._obj_seen[..., None, None], self._obj_info, type_mean[None])
+        own = (1.0 - TYPE_SHARE) * self._obj_info + TYPE_SHARE * type_mean[None]
+        info = np.where(self._obj_seen[..., None, None], own, type_mean[None])
         flat = info.reshape(-1, 3, 3)
         cov: FloatArray = np.linalg.inv(np.stack([_psd_floor(m, self._floor) for m in flat]))
         return cov.reshape(info.shape)
