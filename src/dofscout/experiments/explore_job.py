@@ -17,6 +17,8 @@ from dofscout.export.model import learned_model
 __all__ = ["STAGES", "run_explore_job", "stage_seconds"]
 
 STAGES = ("plan", "push", "fit", "infer", "update")
+#: Most per-object curves drawn in the entropy figure.
+PLOTTED_OBJECTS = 24
 
 
 def stage_seconds(rows: list[dict[str, Any]]) -> dict[str, Any]:
@@ -45,8 +47,10 @@ def _plot(episode: Episode, out: Path) -> None:
     fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=110)
     ax.plot(steps, [r["total_entropy"] for r in rows], color="k", lw=2, label="total")
     h = np.array([r["object_entropy"] for r in rows])
-    for j, name in enumerate(episode.belief.names):
-        ax.plot(steps, h[:, j], lw=0.8, alpha=0.7, label=name)
+    # The objects a reader can tell apart: those that lost the most entropy.
+    shown = np.argsort(h[-1] - h[0])[:PLOTTED_OBJECTS]
+    for j in shown:
+        ax.plot(steps, h[:, j], lw=0.8, alpha=0.7, label=episode.belief.names[j])
     ax.set_xlabel("interactions")
     ax.set_ylabel(f"entropy [nats, {episode.belief.config.measure}]")
     ax.legend(fontsize=5, ncol=3, frameon=False)
