@@ -1,4 +1,4 @@
-"""Pushes to the true model: identification per strategy on a scene; one JSON line per arm.
+r"""Pushes to the true model: identification per strategy on a scene; one JSON line per arm.
 
 python benchmarks/bench_identify.py --json --scene home --runs 10 --steps 60 \\
     [--strategies random,round-robin,max-entropy,eig-per-second,eig] [--push-only eig] \\
