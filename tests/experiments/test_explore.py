@@ -160,3 +160,34 @@ def test_default_loop_pulls_and_learns_the_door_deterministically():
     assert a.final_score.type_accuracy == 1.0
     for r in a.rows[1:]:
         assert 0.0 < r["predicted_p_move"] < 1.0 and r["agent_seconds"] > 0.0
+
+
+def test_a_scene_with_no_reachable_object_is_one_line_exit_2(tmp_path):
+    # The only object sits inside a solid block of the world itself.
+    scene = tmp_path / "sealed.xml"
+    scene.write_text(
+        textwrap.dedent(
+            """\
+            <mujoco>
+              <worldbody>
+                <geom name="floor" type="plane" size="3 3 0.1"/>
+                <geom name="block" type="box" size="0.5 0.5 0.5" pos="0 0 0.5"/>
+                <body name="sealed" pos="0 0 0.5">
+                  <joint type="slide" axis="1 0 0" range="-0.1 0.1"/>
+                  <geom type="box" size="0.1 0.1 0.1" contype="0" conaffinity="0"/>
+                </body>
+              </worldbody>
+            </mujoco>
+            """
+        )
+    )
+    out = tmp_path / "never"
+    proc = subprocess.run(
+        [sys.executable, "-m", "dofscout", "explore", str(scene), "--steps", "2",
+         "--planner", "straight", "--out", str(out)],
+        capture_output=True, text=True, check=False,
+    )  # fmt: skip
+    assert proc.returncode == 2, proc.stderr
+    assert "no object can be acted on" in proc.stderr and "sealed" in proc.stderr
+    assert "Traceback" not in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+    assert not out.exists()

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from dofscout.belief import SceneBelief
-from dofscout.errors import ConfigError
+from dofscout.errors import ConfigError, SceneError
 from dofscout.experiments.config import EpisodeConfig
 from dofscout.experiments.environment import Environment, Score, make_environment
 from dofscout.observation import ACTION_KINDS
@@ -248,6 +248,10 @@ def run_episode(
     strategy = make_strategy(config.strategy)
     rng = strategy_rng(config.seed, config.run, config.strategy)
     ex = Exploration(env, SceneBelief(env.names, config.belief_config()))
+    if ex.done:
+        reasons = getattr(env, "reasons", {})
+        detail = "; ".join(f"{k}: {v}" for k, v in reasons.items()) or "no candidate action"
+        raise SceneError(f"no object can be acted on ({detail})")
     for _ in progress(range(config.steps), total=config.steps, desc="explore", quiet=quiet):
         if ex.done:
             break
