@@ -13,7 +13,7 @@ from dofscout.perception.likelihood import (
     outlier_ratio_em,
 )
 from dofscout.perception.models import RevoluteModel, revolute_errors
-from dofscout.perception.refits import refit_revolute
+from dofscout.perception.models.revolute import refit_revolute
 from dofscout.perception.rotations import quat_normalize
 from dofscout.perception.synthetic import synthetic_trajectory
 

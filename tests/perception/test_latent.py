@@ -5,7 +5,7 @@ import pytest
 
 from dofscout.perception import FitConfig, RevoluteModel, fit
 from dofscout.perception.likelihood import FREE_COMPLEXITY, latent_occam_factor, model_complexity
-from dofscout.perception.refits import algebraic_circle
+from dofscout.perception.models.revolute import algebraic_circle
 from dofscout.perception.synthetic import synthetic_trajectory
 
 

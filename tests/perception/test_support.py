@@ -4,7 +4,7 @@ import pytest
 from dofscout.errors import ConfigError
 from dofscout.perception import FitConfig, PrismaticModel, fit
 from dofscout.perception.likelihood import FREE_COMPLEXITY, MODEL_COMPLEXITY
-from dofscout.perception.support import clamped_errors, traversed_support
+from dofscout.perception.support import traversed_support
 from dofscout.perception.synthetic import synthetic_trajectory
 
 
@@ -29,7 +29,7 @@ def test_clamped_errors_change_nothing_inside_the_support():
     m = PrismaticModel(np.zeros(3), np.array([1.0, 0.0, 0.0]))
     p = np.array([[0.05, 0.01, 0.0], [0.5, 0.0, 0.0]])
     e_p, _, q = m.errors(p)
-    e_c, _ = clamped_errors(m, p, None, q, (0.05, 0.05))
+    e_c, _ = m.clamped_errors(p, None, q, (0.05, 0.05))
     assert e_c[0] == pytest.approx(e_p[0]) and e_c[1] == pytest.approx(0.4)
 
 

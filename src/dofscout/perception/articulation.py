@@ -31,7 +31,13 @@ from dofscout.observation import JOINT_TYPES
 from dofscout.perception.config import FitConfig, default_config
 from dofscout.perception.fitting import ModelFit, fit_model
 from dofscout.perception.likelihood import FREE_COMPLEXITY, bic_probabilities
-from dofscout.perception.models import FreeModel, PrismaticModel, RevoluteModel, RigidModel
+from dofscout.perception.models import (
+    JOINT_MODELS,
+    FreeModel,
+    JointModel,
+    PrismaticModel,
+    RigidModel,
+)
 from dofscout.perception.rotations import (
     quat_conjugate,
     quat_mean,
@@ -45,7 +51,6 @@ from dofscout.perception.selection import (
     correlated_loglik,
     estimate_noise,
     legendre,
-    radius_log_prior,
     smooth_path_outliers,
     unit_interval,
 )
@@ -55,12 +60,12 @@ __all__ = ["MODEL_TYPES", "ArticulationFit", "FitConfig", "default_config", "fit
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
-Model = RigidModel | PrismaticModel | RevoluteModel | FreeModel
+Model = JointModel | FreeModel
 
 #: The types compared, in the order of ties (simplest first).
 MODEL_TYPES: tuple[str, ...] = ("rigid", "prismatic", "revolute", "free")
 #: The types fitted as a geometric model by sample consensus and EM.
-JOINT_MODEL_TYPES: tuple[str, ...] = ("rigid", "prismatic", "revolute")
+JOINT_MODEL_TYPES: tuple[str, ...] = tuple(m.name for m in JOINT_MODELS)
 
 
 @dataclass(frozen=True)
@@ -103,11 +108,7 @@ class ArticulationFit:
     @property
     def axis(self) -> FloatArray | None:
         """Unit prismatic direction or revolute axis, shape (3,); ``None`` if rigid."""
-        if isinstance(self.model, PrismaticModel):
-            return self.model.direction
-        if isinstance(self.model, RevoluteModel):
-            return self.model.axis
-        return None
+        return self.model.joint_axis
 
     def joint_evidence(self) -> FloatArray:
         """P(revolute), P(prismatic) renormalised over the two, in ``JOINT_TYPES`` order.
@@ -209,9 +210,9 @@ def fit(  # noqa: PLR0914 - the estimator's one pipeline, read top to bottom
     so = fixed_ori if fixed_ori is not None else _orientation_noise(quat, times)
     fits: dict[str, ModelFit] = {}
     with np.errstate(all="ignore"):
-        for kind in JOINT_MODEL_TYPES:
-            fits[kind] = fit_model(
-                kind, p, quat, rng=rng, sigma_pos=sp, sigma_ori=so, reference=ref,
+        for model_type in JOINT_MODELS:
+            fits[model_type.name] = fit_model(
+                model_type, p, quat, rng=rng, sigma_pos=sp, sigma_ori=so, reference=ref,
                 axis_hint=hint, config=cfg,
             )  # fmt: skip
         if cfg.selection == "white":
@@ -357,7 +358,8 @@ def _correlated_scores(  # noqa: PLR0912, PLR0914, PLR0915 - one pass over the m
 ) -> tuple[FloatArray, dict[str, float], ModelFit]:
     """The scores of :mod:`~dofscout.perception.selection` as −2·log score."""
     n_all = p.shape[0]
-    moving = [k for k in ("prismatic", "revolute") if fits[k].model is not None]
+    joints = {k: m for k, f in fits.items() if isinstance(m := f.model, JointModel) and m.dof > 0}
+    moving = list(joints)
     # every model is scored on the same poses: all but those that neither the
     # best one-DOF model nor a smooth path explains, so that a model pays for
     # the poses it calls outliers unless they are gross
@@ -387,25 +389,17 @@ def _correlated_scores(  # noqa: PLR0912, PLR0914, PLR0915 - one pass over the m
     r_pos, r_ori, _ = RigidModel(pk.mean(axis=0), r_mean).residuals(pk, qk)
     k_rigid = FREE_COMPLEXITY[with_ori]["rigid"]
     channels = {"rigid": _Channels(r_pos, r_ori, time_drift, None, k_rigid, 0.0)}
-    readings: list[tuple[str, bool]] = [(k, False) for k in moving]
-    if with_ori and "revolute" in moving:
-        readings.append(("revolute", True))
+    readings = [(k, t) for k, m in joints.items() for t in m.readings(with_ori)]
     for kind, by_twist in readings:
-        model = fits[kind].model
-        if isinstance(model, RevoluteModel):
-            c_pos, c_ori, q = model.residuals(pk, qk, by_twist=by_twist)
-        else:
-            line = PrismaticModel(model.origin, model.direction, r_mean)  # type: ignore[union-attr]
-            c_pos, c_ori, q = line.residuals(pk, qk)
+        model = joints[kind]
+        c_pos, c_ori, q = model.selection_residuals(pk, qk, r_mean, by_twist=by_twist)
         drift = np.column_stack([legendre(unit_interval(q), 3), time_drift])
-        prior = 0.0
-        if isinstance(model, RevoluteModel) and config.radius_prior:
-            prior = radius_log_prior(model.radius)
+        prior = model.log_prior() if config.radius_prior else 0.0
         k = FREE_COMPLEXITY[with_ori][kind] + 2  # + the speed and step scale of q
         # the coordinate along the joint in the units of the dimension it
         # absorbs: along the track [m] (an angle times the radius), or the
         # twist [rad] for a part turning about its own centre
-        arm = model.radius if isinstance(model, RevoluteModel) else 1.0
+        arm = model.track_scale
         along = q if by_twist else q * arm
         channels[kind + ("/twist" if by_twist else "")] = _Channels(
             c_pos, c_ori, drift, None, k, prior, float(np.ptp(q)) * arm, along, by_twist

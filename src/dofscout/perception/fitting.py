@@ -1,7 +1,10 @@
 """Fitting one articulation model: sample consensus, EM refinement, evaluation.
 
-Used by :func:`dofscout.perception.articulation.fit` for each model type; the
-q conventions (reference pose, sign) are described there.
+:func:`fit_model` runs the same estimator for any joint model through the
+:class:`~dofscout.perception.models.JointModel` protocol;
+:func:`dofscout.perception.articulation.fit` calls it once per registered
+model (:data:`~dofscout.perception.models.JOINT_MODELS`). The q conventions
+(reference pose, sign) are described there.
 """
 
 from collections.abc import Callable
@@ -12,43 +15,22 @@ from numpy.typing import NDArray
 
 from dofscout.errors import TrajectoryError
 from dofscout.perception.config import FitConfig
-from dofscout.perception.hypotheses import (
-    prismatic_hypotheses,
-    revolute_hypotheses,
-    rigid_hypotheses,
-)
 from dofscout.perception.likelihood import (
-    MODEL_DOF,
     bic,
     latent_occam_factor,
     latent_weight,
     model_complexity,
     responsibilities,
 )
-from dofscout.perception.models import (
-    FreeModel,
-    PrismaticModel,
-    RevoluteModel,
-    RigidModel,
-    prismatic_errors,
-    revolute_errors,
-    rigid_errors,
-)
-from dofscout.perception.refits import (
-    algebraic_circle,
-    refit_prismatic,
-    refit_revolute,
-    refit_rigid,
-)
-from dofscout.perception.rotations import cross, quat_from_axis_angle, quat_multiply, quat_normalize
+from dofscout.perception.models import FreeModel, JointModel
+from dofscout.perception.rotations import quat_normalize
 from dofscout.perception.scoring import Evaluation, Scorer
-from dofscout.perception.support import Support, clamped_errors, q_noise, traversed_support
+from dofscout.perception.support import Support, traversed_support
 
 __all__ = ["ModelFit", "fit_model"]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
-Model = RigidModel | PrismaticModel | RevoluteModel
 
 
 @dataclass(frozen=True)
@@ -70,7 +52,7 @@ class ModelFit:
     """
 
     joint_type: str
-    model: Model | FreeModel | None
+    model: JointModel | FreeModel | None
     log_likelihood: float
     bic: float
     outlier_ratio: float
@@ -120,90 +102,8 @@ def _unfitted(kind: str, n: int) -> ModelFit:
     )  # fmt: skip
 
 
-def _best_hypothesis(
-    kind: str,
-    p: FloatArray,
-    quat: FloatArray | None,
-    *,
-    rng: np.random.Generator,
-    h: int,
-    score: "Scorer",
-    sigma_pos: float,
-    sigma_ori: float,
-) -> Model | None:
-    n = p.shape[0]
-    if kind == "rigid":
-        pos, r0 = rigid_hypotheses(p, quat, rng, h)
-        e_p, e_o, _ = rigid_errors(pos, r0, p, quat)
-        i = int(np.argmax(score(e_p, e_o)))
-        return RigidModel(pos[i], None if r0 is None else r0[i])
-    if kind == "prismatic":
-        if n < 2:
-            return None
-        origin, direction, r0, valid = prismatic_hypotheses(p, quat, rng, h)
-        e_p, e_o, _ = prismatic_errors(origin, direction, r0, p, quat)
-        ll = np.where(valid, score(e_p, e_o), -np.inf)
-        i = int(np.argmax(ll))
-        return PrismaticModel(origin[i], direction[i], None if r0 is None else r0[i])
-    center, axis, u0, radius, r0, valid = revolute_hypotheses(p, quat, rng, h)
-    if not np.any(valid):
-        return None
-    e_p, e_o, _ = revolute_errors(
-        center, axis, u0, radius, r0, p, quat, sigma_pos=sigma_pos, sigma_ori=sigma_ori
-    )
-    ll = np.where(valid, score(e_p, e_o), -np.inf)
-    i = int(np.argmax(ll))
-    return RevoluteModel(
-        center[i], axis[i], float(radius[i]), u0[i], None if r0 is None else r0[i],
-        sigma_pos, sigma_ori,
-    )  # fmt: skip
-
-
-def _refit(
-    model: Model, p: FloatArray, quat: FloatArray | None, w: FloatArray, max_nfev: int
-) -> Model:
-    if isinstance(model, RigidModel):
-        return refit_rigid(p, quat, w)
-    if isinstance(model, PrismaticModel):
-        return refit_prismatic(p, quat, w, model)
-    return refit_revolute(p, quat, w, model, max_steps=max_nfev)
-
-
-def _canonical(
-    model: Model,
-    p: FloatArray,
-    quat: FloatArray | None,
-    *,
-    weights: FloatArray,
-    reference: int,
-    hint: FloatArray | None,
-) -> Model:
-    """Shift q to zero at the reference pose and fix the sign convention."""
-    if isinstance(model, RigidModel):
-        return model
-    q = model.errors(p, quat)[2]
-    q_ref = float(q[reference])
-    if isinstance(model, PrismaticModel):
-        origin = model.origin + q_ref * model.direction
-        q = q - q_ref
-        flip = (hint @ model.direction < 0.0) if hint is not None else (weights @ q < 0.0)
-        d = -model.direction if flip else model.direction
-        return PrismaticModel(origin, d, model.orientation)
-    a = model.axis
-    u0 = np.cos(q_ref) * model.reference + np.sin(q_ref) * cross(a, model.reference)
-    r0 = model.orientation
-    if r0 is not None:
-        r0 = quat_normalize(quat_multiply(quat_from_axis_angle(a, np.asarray(q_ref)), r0))
-    shifted = RevoluteModel(model.center, a, model.radius, u0, r0, model.sigma_pos, model.sigma_ori)
-    q = shifted.errors(p, quat)[2]
-    flip = (hint @ a < 0.0) if hint is not None else (weights @ q < 0.0)
-    if not flip:
-        return shifted
-    return RevoluteModel(model.center, -a, model.radius, u0, r0, model.sigma_pos, model.sigma_ori)
-
-
 def fit_model(
-    kind: str,
+    model_type: type[JointModel],
     p: FloatArray,
     quat: FloatArray | None,
     *,
@@ -214,7 +114,11 @@ def fit_model(
     axis_hint: FloatArray | None,
     config: FitConfig,
 ) -> ModelFit:
-    """Fit one model to usable poses p shape (m, 3), quat shape (m, 4) or ``None``."""
+    """Fit one model to usable poses p shape (m, 3), quat shape (m, 4) or ``None``.
+
+    Sample consensus (``model_type.best_hypothesis``), then EM with the
+    model's own refit, then its canonical frame.
+    """
     n = p.shape[0]
     with_ori = quat is not None
     cfg = config
@@ -226,26 +130,26 @@ def fit_model(
         sigma_pos, sigma_ori, with_ori=with_ori, penalty=cfg.outlier_penalty,
         em_iter=cfg.em_max_iterations, em_tol=cfg.em_tol,
     )  # fmt: skip
-    model = _best_hypothesis(
-        kind, p, quat, rng=rng, h=cfg.sac_iterations, score=sac, sigma_pos=sigma_pos,
+    model = model_type.best_hypothesis(
+        p, quat, rng=rng, h=cfg.sac_iterations, score=sac, sigma_pos=sigma_pos,
         sigma_ori=sigma_ori,
     )  # fmt: skip
     if model is None:
-        return _unfitted(kind, n)
+        return _unfitted(model_type.name, n)
 
     marginal = cfg.complexity == "laplace"
     clamp = cfg.clamp_to_support
 
-    def evaluate(m: Model, inlier: BoolArray | None) -> Evaluation:
+    def evaluate(m: JointModel, inlier: BoolArray | None) -> Evaluation:
         e_p, e_o, q = m.errors(p, quat)
         occam = 1.0
-        if not isinstance(m, RigidModel) and (inlier is not None or marginal):
-            periodic = isinstance(m, RevoluteModel)
-            sq = q_noise(m, sigma_pos=sigma_pos, sigma_ori=sigma_ori, with_ori=with_ori)
+        if m.dof > 0 and (inlier is not None or marginal):
+            periodic = m.periodic
+            sq = m.q_sigma(sigma_pos=sigma_pos, sigma_ori=sigma_ori, with_ori=with_ori)
             chosen = np.ones(n, dtype=bool) if inlier is None else inlier
             support = traversed_support(q, chosen, sq, periodic=periodic)
             if support is not None and inlier is not None and clamp:
-                e_p, e_o = clamped_errors(m, p, quat, q, support)
+                e_p, e_o = m.clamped_errors(p, quat, q, support)
             if marginal:
                 occam = latent_occam_factor(_support_width(support, q, sq, periodic), sq)
         ratio = final.ratio(e_p, e_o) * occam
@@ -256,13 +160,13 @@ def fit_model(
     cur = evaluate(model, None)
     if clamp:  # the first inlier set comes from the unclamped fit
         cur = evaluate(model, cur.inlier())
-    if isinstance(model, RevoluteModel) and not with_ori:
+    if not with_ori:
         cur = _better_start(cur, p, steps, lambda m: evaluate(m, cur.inlier() if clamp else None))
     for _ in range(cfg.refine_iterations):
         w = cur.weights()
         if not w.sum() > 1e-12:
             break
-        candidate = _refit(cur.model, p, quat, w, steps)
+        candidate = cur.model.refit(p, quat, w, steps)
         new = evaluate(candidate, cur.inlier() if clamp else None)
         if not new.ll > cur.ll:
             break
@@ -274,16 +178,16 @@ def fit_model(
     r = responsibilities(cur.ratio, np.asarray(gamma))
     inlier: BoolArray = r < 0.5
     w = 1.0 - r
-    model = _canonical(model, p, quat, weights=w * inlier, reference=reference, hint=axis_hint)
+    model = model.canonical(p, quat, weights=w * inlier, reference=reference, hint=axis_hint)
     e_p, _, q = model.errors(p, quat)
     sel = q[inlier] if np.any(inlier) else q
     rms = float(np.sqrt((w @ e_p**2) / w.sum())) if w.sum() > 0 else float(np.sqrt(np.mean(e_p**2)))
-    k = model_complexity(kind, cfg.complexity, with_orientation=with_ori)
+    k = model_complexity(model_type.name, cfg.complexity, with_orientation=with_ori)
     return ModelFit(
-        joint_type=kind,
+        joint_type=model_type.name,
         model=model,
         log_likelihood=ll,
-        bic=bic(ll, n, MODEL_DOF[kind], k, latent_weight=latent_weight(cfg.complexity)),
+        bic=bic(ll, n, model_type.dof, k, latent_weight=latent_weight(cfg.complexity)),
         outlier_ratio=gamma,
         q=q,
         q_range=(float(np.min(sel)), float(np.max(sel))),
@@ -293,16 +197,16 @@ def fit_model(
 
 
 def _better_start(
-    cur: "Evaluation", p: FloatArray, steps: int, evaluate: "Callable[[Model], Evaluation]"
+    cur: "Evaluation", p: FloatArray, steps: int, evaluate: "Callable[[JointModel], Evaluation]"
 ) -> "Evaluation":
-    """The consensus circle or the algebraic one, whichever refits to the higher likelihood."""
+    """The consensus model or one of its restarts, whichever refits to the higher likelihood."""
     w = cur.weights()
-    alt = algebraic_circle(p, w, cur.model)  # type: ignore[arg-type]  # a revolute model
-    if alt is None:
+    restarts = cur.model.restarts(p, w)
+    if not restarts:
         return cur
     best = cur
-    for start in (cur.model, alt):
-        new = evaluate(_refit(start, p, None, w, steps))
+    for start in (cur.model, *restarts):
+        new = evaluate(start.refit(p, None, w, steps))
         if new.ll > best.ll:
             best = new
     return best

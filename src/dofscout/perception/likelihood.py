@@ -222,7 +222,7 @@ def latent_occam_factor(width: float, sigma_q: float) -> float:
     parameter of interest but a latent variable with a prior: uniform over
     the traversed range, width W. Integrating it out of the inlier density,
     ∫ p(pose | q) dq / W ≈ p(pose | q̂) · √(2π)·σ_q / W (Laplace, with σ_q
-    the noise of q from :func:`~dofscout.perception.support.q_noise`), so
+    the noise of q from :meth:`~dofscout.perception.models.JointModel.q_sigma`), so
     each inlier pose pays log(W / (√(2π)·σ_q)) nats: the number of
     distinguishable configurations it could have taken. That is what the
     latent terms of "sturm" and "bic" stand in for with a fixed log n a pose,

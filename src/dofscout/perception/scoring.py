@@ -13,13 +13,12 @@ from dofscout.perception.likelihood import (
     mahalanobis2,
     responsibilities,
 )
-from dofscout.perception.models import PrismaticModel, RevoluteModel, RigidModel
+from dofscout.perception.models import JointModel
 
 __all__ = ["Evaluation", "Scorer"]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
-Model = RigidModel | PrismaticModel | RevoluteModel
 
 
 class Scorer:
@@ -60,7 +59,7 @@ class Scorer:
 class Evaluation:
     """A model with its mixture log-likelihood, γ and per-pose density ratios."""
 
-    model: Model
+    model: JointModel
     ll: float
     gamma: float
     ratio: FloatArray

@@ -1,4 +1,4 @@
-"""The traversed range of a 1-DOF model, and pose errors against it.
+"""The traversed range of a 1-DOF model's joint coordinate.
 
 A prismatic or revolute model is a whole line or circle, but an articulated
 part only ever traversed the stretch of it that the track covers. Scoring a
@@ -11,7 +11,7 @@ nats — more than any BIC complexity difference. Scoring against the
 traversed stretch instead (the model's configuration clamped to the support
 of its inlier poses) removes that freedom: inside the support nothing
 changes, a pose beyond it is as far from the model as it is from the
-stretch's end.
+stretch's end (each model's ``clamped_errors``).
 
 The support is the range of the inlier poses' q after removing isolated
 groups of at most a few poses, separated from the rest by a gap much wider
@@ -21,41 +21,19 @@ than both the noise and the typical spacing of the track.
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.perception.models import PrismaticModel, RevoluteModel, wrap_angle
-from dofscout.perception.rotations import (
-    cross,
-    quat_angle,
-    quat_conjugate,
-    quat_from_axis_angle,
-    quat_multiply,
-)
+from dofscout.perception.models import wrap_angle
+from dofscout.perception.models.base import Support
 
-__all__ = ["Support", "clamped_errors", "q_noise", "traversed_support"]
+__all__ = ["Support", "traversed_support"]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
-#: (centre, half-width) of the traversed range of q [m or rad].
-Support = tuple[float, float]
 
 _GAP_NOISE = 6.0  # a gap wider than 6 σ_q is not noise between neighbours
 _GAP_SPACING = 10.0  # ... nor 10 typical spacings of the track
 _MIN_GROUP = 3  # groups of fewer poses beyond such a gap are not the track
 _MIN_GROUP_FRACTION = 0.05  # ... nor groups holding under 5 % of the inliers
 _MARGIN = 3.0  # the support reaches 3 σ_q past its outermost pose
-
-
-def q_noise(
-    model: PrismaticModel | RevoluteModel, *, sigma_pos: float, sigma_ori: float, with_ori: bool
-) -> float:
-    """Standard deviation of one pose's q from the noise [m or rad].
-
-    A revolute angle is measured by the position (information radius²/σp²)
-    and, with orientations, by the twist (1/σo²).
-    """
-    if isinstance(model, PrismaticModel):
-        return sigma_pos
-    info = (model.radius / sigma_pos) ** 2 + (1.0 / sigma_ori**2 if with_ori else 0.0)
-    return float(1.0 / np.sqrt(info)) if info > 0.0 else float(np.pi)
 
 
 def traversed_support(
@@ -94,44 +72,3 @@ def traversed_support(
     if periodic and half >= np.pi:
         return None
     return ref + 0.5 * (lo + hi), half
-
-
-def clamped_errors(
-    model: PrismaticModel | RevoluteModel,
-    p: FloatArray,
-    quat: FloatArray | None,
-    q: FloatArray,
-    support: Support,
-) -> tuple[FloatArray, FloatArray | None]:
-    """Errors of poses against the model at q clamped to the support.
-
-    Args:
-        model: the fitted model.
-        p: shape (n, 3), positions [m].
-        quat: shape (n, 4), orientations, or ``None``.
-        q: shape (n,), the poses' configuration under ``model`` (from its
-            ``errors``) [m or rad].
-        support: from :func:`traversed_support`.
-
-    Returns:
-        ``(e_p, e_o)``: shape (n,) each, [m] and [rad]; ``e_o`` is ``None``
-        without orientations.
-    """
-    mid, half = support
-    if isinstance(model, PrismaticModel):
-        qc = np.clip(q, mid - half, mid + half)
-        e_p: FloatArray = np.linalg.norm(p - (model.origin + qc[:, None] * model.direction), axis=1)
-        if quat is None or model.orientation is None:
-            return e_p, None
-        e_o: FloatArray = quat_angle(quat_multiply(quat_conjugate(model.orientation), quat))
-        return e_p, e_o
-    qc = mid + np.clip(wrap_angle(q - mid), -half, half)
-    a, u0 = model.axis, model.reference
-    v0 = cross(a, u0)
-    p_hat = model.center + model.radius * (np.cos(qc)[:, None] * u0 + np.sin(qc)[:, None] * v0)
-    e_p = np.linalg.norm(p - p_hat, axis=1)
-    if quat is None or model.orientation is None:
-        return e_p, None
-    rel = quat_multiply(quat, quat_conjugate(model.orientation))
-    twist = quat_from_axis_angle(np.broadcast_to(a, qc.shape + (3,)), qc)
-    return e_p, quat_angle(quat_multiply(rel, quat_conjugate(twist)))

@@ -1,0 +1,194 @@
+"""The protocol every joint model implements, and the helpers they share.
+
+A joint model is a frozen dataclass of one hypothesis' parameters. Its class
+draws hypotheses from minimal sample sets; an instance maps poses to their
+errors, residual channels and joint coordinate q, refits itself to weighted
+poses and puts itself in its canonical frame (q zero at the reference pose,
+sign fixed). The estimator (:mod:`dofscout.perception.fitting`,
+:mod:`dofscout.perception.articulation`) runs sample consensus, EM and
+selection once over the registered models
+(:data:`dofscout.perception.models.JOINT_MODELS`) through this protocol only.
+"""
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable
+from typing import ClassVar, Self
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dofscout.perception.rotations import cross, quat_conjugate, quat_multiply, rotvec_from_quat
+
+__all__ = [
+    "Channels",
+    "Errors",
+    "JointModel",
+    "Score",
+    "orientation_error",
+    "orientation_residual",
+    "perp_basis",
+    "wrap_angle",
+]
+
+FloatArray = NDArray[np.float64]
+Errors = tuple[FloatArray, FloatArray | None, FloatArray]
+#: Residual channels of one model: position residual components shape (n, c)
+#: [m], orientation residual rotation vectors shape (n, 3) or ``None`` [rad],
+#: and the joint coordinate q shape (n,).
+Channels = tuple[FloatArray, FloatArray | None, FloatArray]
+#: Sample-consensus score of error arrays ``(e_p, e_o)`` shape (H, n): the
+#: log-likelihood of each hypothesis, shape (H,).
+Score = Callable[[FloatArray, FloatArray | None], FloatArray]
+#: (centre, half-width) of a traversed range of q [m or rad].
+Support = tuple[float, float]
+
+
+def wrap_angle(x: FloatArray) -> FloatArray:
+    """Angles wrapped to (−π, π] [rad], same shape."""
+    out: FloatArray = np.pi - np.mod(np.pi - x, 2.0 * np.pi)
+    return out
+
+
+def orientation_error(r0: FloatArray | None, quat: FloatArray | None) -> FloatArray | None:
+    """Angles between orientations r0 shape (H, 4) and poses' shape (n, 4): (H, n) [rad].
+
+    ``None`` without orientations on either side.
+    """
+    if r0 is None or quat is None:
+        return None
+    # |w| of conj(r0)·q is the quaternions' dot product: one matrix product for
+    # all (hypothesis, pose) pairs; the vector part's norm is √(1 − w²)
+    d = np.minimum(np.abs(r0 @ quat.T), 1.0)
+    out: FloatArray = 2.0 * np.arctan2(np.sqrt((1.0 - d) * (1.0 + d)), d)
+    return out
+
+
+def perp_basis(d: FloatArray) -> FloatArray:
+    """Two unit vectors ⊥ unit ``d`` and each other, shape (2, 3)."""
+    helper = np.eye(3)[int(np.argmin(np.abs(d)))]
+    e1 = cross(d, helper)
+    e1 = e1 / np.linalg.norm(e1)
+    out: FloatArray = np.stack([e1, cross(d, e1)])
+    return out
+
+
+def orientation_residual(
+    model_quat: FloatArray | None, quat: FloatArray | None
+) -> FloatArray | None:
+    """Rotation vectors of observed · model⁻¹, shape (n, 3) [rad]."""
+    if model_quat is None or quat is None:
+        return None
+    return rotvec_from_quat(quat_multiply(quat, quat_conjugate(model_quat)))
+
+
+class JointModel(ABC):
+    """One joint model: its parameters (the dataclass fields) and what the estimator asks of it.
+
+    Class attributes:
+        name: the type's key in results ("rigid", "prismatic", "revolute").
+        dof: degrees of freedom of the joint (0 or 1).
+        periodic: q is an angle, wrapped to (−π, π].
+    """
+
+    name: ClassVar[str]
+    dof: ClassVar[int]
+    periodic: ClassVar[bool] = False
+
+    @classmethod
+    @abstractmethod
+    def best_hypothesis(
+        cls,
+        p: FloatArray,
+        quat: FloatArray | None,
+        *,
+        rng: np.random.Generator,
+        h: int,
+        score: Score,
+        sigma_pos: float,
+        sigma_ori: float,
+    ) -> Self | None:
+        """The best of ``h`` hypotheses from minimal sample sets of p shape (n, 3), quat (n, 4).
+
+        Returns:
+            The highest-scoring hypothesis, or ``None`` when the poses admit
+            none (too few, degenerate).
+        """
+
+    @abstractmethod
+    def errors(self, p: FloatArray, quat: FloatArray | None = None) -> Errors:
+        """``(e_p, e_o, q)`` of poses p shape (n, 3), quat shape (n, 4); each (n,)."""
+
+    @abstractmethod
+    def residuals(self, p: FloatArray, quat: FloatArray | None = None) -> Channels:
+        """Residual channels (:data:`Channels`) of poses p shape (n, 3), quat (n, 4)."""
+
+    @abstractmethod
+    def refit(self, p: FloatArray, quat: FloatArray | None, w: FloatArray, max_steps: int) -> Self:
+        """The weighted least-squares model from this one; ``w`` shape (n,), inlier weights."""
+
+    @abstractmethod
+    def canonical(
+        self,
+        p: FloatArray,
+        quat: FloatArray | None,
+        *,
+        weights: FloatArray,
+        reference: int,
+        hint: FloatArray | None,
+    ) -> Self:
+        """The same model with q zero at pose ``reference`` and its sign fixed.
+
+        The sign follows ``hint`` (a direction, shape (3,)) when given, else
+        makes the weighted mean q non-negative.
+        """
+
+    @property
+    def joint_axis(self) -> FloatArray | None:
+        """Unit direction or axis of the joint, shape (3,); ``None`` without one."""
+        return None
+
+    def restarts(self, p: FloatArray, w: FloatArray) -> tuple[Self, ...]:
+        """Further starts for the positions-only refit besides this model (none by default)."""
+        return ()
+
+    def q_sigma(self, *, sigma_pos: float, sigma_ori: float, with_ori: bool) -> float:
+        """Standard deviation of one pose's q from the noise [m or rad]."""
+        return sigma_pos
+
+    def clamped_errors(
+        self, p: FloatArray, quat: FloatArray | None, q: FloatArray, support: Support
+    ) -> tuple[FloatArray, FloatArray | None]:
+        """Errors ``(e_p, e_o)`` shape (n,) of poses at q clamped to ``support`` [m], [rad]."""
+        raise NotImplementedError(f"a {self.name} model has no joint coordinate to clamp")
+
+    def readings(self, with_ori: bool) -> tuple[bool, ...]:
+        """The ways the correlated selection reads q: by position (False), by twist (True)."""
+        return (False,)
+
+    def selection_residuals(
+        self,
+        p: FloatArray,
+        quat: FloatArray | None,
+        orientation: FloatArray | None,
+        *,
+        by_twist: bool,
+    ) -> Channels:
+        """Residual channels for the correlated selection.
+
+        Args:
+            p: shape (n, 3), [m].
+            quat: shape (n, 4), or ``None``.
+            orientation: the track's mean orientation shape (4,), for models
+                whose orientation is fixed, or ``None``.
+            by_twist: read q from the orientation's twist (see :meth:`readings`).
+        """
+        return self.residuals(p, quat)
+
+    @property
+    def track_scale(self) -> float:
+        """Length of the track per unit of q [m per m or m per rad]."""
+        return 1.0
+
+    def log_prior(self) -> float:
+        """Log prior density of the model's geometry over plausible mechanisms (0 by default)."""
+        return 0.0

@@ -1,0 +1,110 @@
+"""A fixed pose: the rigid model."""
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dofscout.perception.hypotheses import rigid_hypotheses
+from dofscout.perception.models.base import (
+    Channels,
+    Errors,
+    JointModel,
+    Score,
+    orientation_error,
+    orientation_residual,
+)
+from dofscout.perception.rotations import quat_mean
+
+__all__ = ["RigidModel", "refit_rigid", "rigid_errors"]
+
+FloatArray = NDArray[np.float64]
+
+
+def rigid_errors(
+    position: FloatArray, r0: FloatArray | None, p: FloatArray, quat: FloatArray | None
+) -> Errors:
+    """Errors of rigid hypotheses.
+
+    Args:
+        position: shape (H, 3), [m].
+        r0: shape (H, 4), the fixed orientation, or ``None``.
+        p: shape (n, 3), observed positions [m].
+        quat: shape (n, 4), observed orientations, or ``None``.
+
+    Returns:
+        ``(e_p, e_o, q)``: shape (H, n) each; ``e_o`` is ``None`` without
+        orientations; q is all zeros.
+    """
+    e_p: FloatArray = np.linalg.norm(p[None] - position[:, None], axis=-1)
+    return e_p, orientation_error(r0, quat), np.zeros_like(e_p)
+
+
+@dataclass(frozen=True)
+class RigidModel(JointModel):
+    """A fixed pose.
+
+    Attributes:
+        position: shape (3,), [m].
+        orientation: shape (4,), scalar last, or ``None`` when fitted without.
+    """
+
+    position: FloatArray
+    orientation: FloatArray | None = None
+
+    name: ClassVar[str] = "rigid"
+    dof: ClassVar[int] = 0
+
+    def errors(self, p: FloatArray, quat: FloatArray | None = None) -> Errors:
+        """``(e_p, e_o, q)`` of poses p shape (n, 3), quat shape (n, 4); each (n,)."""
+        r0 = None if self.orientation is None else self.orientation[None]
+        e_p, e_o, q = rigid_errors(self.position[None], r0, p, quat)
+        return e_p[0], None if e_o is None else e_o[0], q[0]
+
+    def residuals(self, p: FloatArray, quat: FloatArray | None = None) -> Channels:
+        """Residual channels (:data:`Channels`): 3 position components, world frame."""
+        rel: FloatArray = p - self.position
+        return rel, orientation_residual(self.orientation, quat), np.zeros(p.shape[0])
+
+    @classmethod
+    def best_hypothesis(
+        cls,
+        p: FloatArray,
+        quat: FloatArray | None,
+        *,
+        rng: np.random.Generator,
+        h: int,
+        score: Score,
+        sigma_pos: float,
+        sigma_ori: float,
+    ) -> "RigidModel":
+        """The best of ``h`` single-pose hypotheses (see :class:`JointModel`)."""
+        pos, r0 = rigid_hypotheses(p, quat, rng, h)
+        e_p, e_o, _ = rigid_errors(pos, r0, p, quat)
+        i = int(np.argmax(score(e_p, e_o)))
+        return RigidModel(pos[i], None if r0 is None else r0[i])
+
+    def refit(
+        self, p: FloatArray, quat: FloatArray | None, w: FloatArray, max_steps: int
+    ) -> "RigidModel":
+        """Weighted mean pose."""
+        return refit_rigid(p, quat, w)
+
+    def canonical(
+        self,
+        p: FloatArray,
+        quat: FloatArray | None,
+        *,
+        weights: FloatArray,
+        reference: int,
+        hint: FloatArray | None,
+    ) -> "RigidModel":
+        """Itself: q is zero everywhere."""
+        return self
+
+
+def refit_rigid(p: FloatArray, quat: FloatArray | None, w: FloatArray) -> RigidModel:
+    """Weighted mean pose; ``w`` shape (n,), inlier weights."""
+    position: FloatArray = (w @ p) / w.sum()
+    return RigidModel(position, None if quat is None else quat_mean(quat, w))
