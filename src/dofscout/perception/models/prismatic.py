@@ -6,7 +6,7 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.perception.hypotheses import prismatic_hypotheses
+from dofscout.perception.hypotheses import distinct_samples
 from dofscout.perception.models.base import (
     Channels,
     Errors,
@@ -19,9 +19,15 @@ from dofscout.perception.models.base import (
 )
 from dofscout.perception.rotations import quat_angle, quat_conjugate, quat_mean, quat_multiply
 
-__all__ = ["PrismaticModel", "prismatic_errors", "refit_prismatic"]
+__all__ = [
+    "PrismaticModel",
+    "prismatic_errors",
+    "prismatic_hypotheses",
+    "refit_prismatic",
+]
 
 FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
 
 
 def prismatic_errors(
@@ -48,6 +54,24 @@ def prismatic_errors(
     perp = rel - q[..., None] * direction[:, None]
     e_p: FloatArray = np.linalg.norm(perp, axis=-1)
     return e_p, orientation_error(r0, quat), q
+
+
+def prismatic_hypotheses(
+    p: FloatArray, quat: FloatArray | None, rng: np.random.Generator, h: int
+) -> tuple[FloatArray, FloatArray, FloatArray | None, BoolArray]:
+    """Lines through ``h`` drawn pairs of positions.
+
+    Returns:
+        ``(origin (h, 3), direction (h, 3), orientation (h, 4) or None,
+        valid (h,))``; a pair of coincident positions is not valid.
+    """
+    ij = distinct_samples(rng, p.shape[0], h, 2)
+    d = p[ij[:, 1]] - p[ij[:, 0]]
+    norm = np.linalg.norm(d, axis=1)
+    valid: BoolArray = norm > 1e-12
+    direction = np.where(valid[:, None], d / np.maximum(norm, 1e-300)[:, None], [1.0, 0.0, 0.0])
+    r0 = None if quat is None else quat[ij[:, 0]]
+    return p[ij[:, 0]], direction, r0, valid
 
 
 @dataclass(frozen=True)

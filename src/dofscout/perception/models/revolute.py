@@ -7,7 +7,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dofscout.perception.circle_lm import revolute_lm
-from dofscout.perception.hypotheses import perpendicular, revolute_hypotheses
+from dofscout.perception.hypotheses import distinct_samples, perpendicular
 from dofscout.perception.kernels import revolute_errors_batch
 from dofscout.perception.models.base import (
     Channels,
@@ -22,6 +22,7 @@ from dofscout.perception.models.base import (
 from dofscout.perception.rotations import (
     cross,
     quat_angle,
+    quat_axis_angle,
     quat_conjugate,
     quat_from_axis_angle,
     quat_multiply,
@@ -30,9 +31,17 @@ from dofscout.perception.rotations import (
 )
 from dofscout.perception.selection import radius_log_prior
 
-__all__ = ["RevoluteModel", "algebraic_circle", "refit_revolute", "revolute_errors"]
+__all__ = [
+    "RevoluteModel",
+    "algebraic_circle",
+    "refit_revolute",
+    "revolute_errors",
+    "revolute_hypotheses",
+]
 
 FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+BoolArray = NDArray[np.bool_]
 _FLAT_SAGITTA = 0.01  # fraction of σp below which a circle's bend is not seen
 
 
@@ -75,6 +84,105 @@ def revolute_errors(  # noqa: PLR0917 - mirrors the model's fields, in order
     return revolute_errors_batch(
         center, axis, u0, radius, r0, p, quat, sigma_pos=sigma_pos, sigma_ori=sigma_ori
     )
+
+
+# Radius of the flat circle over its chord: its sagitta is chord / 800, a line
+# to any data, and its angles stay far from round-off.
+_FLAT_RADIUS = 100.0
+
+
+def _flat_circle(p: FloatArray) -> tuple[FloatArray, FloatArray, IntArray, BoolArray]:
+    """One nearly straight circle through the track's two extreme positions.
+
+    The revolute family contains circles as flat as one likes, so its best fit
+    can never be worse than the straight line's; without this hypothesis two
+    positions (or exactly collinear ones) leave no circle at all, and BIC
+    would give a door probability 0 that the data cannot justify. Its
+    complexity charge still makes the line preferred when nothing bends.
+
+    Returns:
+        ``(center (1, 3), axis (1, 3), first (1,), valid (1,))``.
+    """
+    mean = p.mean(axis=0)
+    rel = p - mean
+    direction = np.linalg.eigh(rel.T @ rel)[1][:, -1]
+    along = rel @ direction
+    i, j = int(np.argmin(along)), int(np.argmax(along))
+    chord = p[j] - p[i]
+    length = float(np.linalg.norm(chord))
+    ok = length > 1e-9 * (1.0 + float(np.max(np.abs(p))))
+    u = chord / length if ok else np.array([1.0, 0.0, 0.0])
+    normal = perpendicular(u)
+    radius = _FLAT_RADIUS * length
+    offset = np.sqrt(max(radius**2 - 0.25 * length**2, 0.0))
+    center = 0.5 * (p[i] + p[j]) + offset * normal
+    return center[None], cross(u, normal)[None], np.array([i]), np.array([ok])
+
+
+def revolute_hypotheses(
+    p: FloatArray, quat: FloatArray | None, rng: np.random.Generator, h: int
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray | None, BoolArray]:
+    """Revolute hypotheses from drawn minimal sets.
+
+    Circles through triples of positions and, with orientations, axes of
+    relative rotations between pairs (half of the draws each), plus one
+    nearly straight circle through the two extreme positions
+    (:func:`_flat_circle`).
+
+    Returns:
+        ``(center (h, 3), axis (h, 3), u0 (h, 3), radius (h,), orientation
+        (h, 4) or None, valid (h,))``; q = 0 at the first pose of each set.
+    """
+    n = p.shape[0]
+    centers, axes, firsts, valids = [], [], [], []
+    h_pairs = h // 2 if quat is not None and n >= 2 else 0
+    if n >= 3 and h - h_pairs > 0:
+        ijk = distinct_samples(rng, n, h - h_pairs, 3)
+        a = p[ijk[:, 0]] - p[ijk[:, 2]]
+        b = p[ijk[:, 1]] - p[ijk[:, 2]]
+        axb = cross(a, b)
+        s2 = np.sum(axb**2, axis=1)
+        ok = s2 > 1e-12 * np.sum(a**2, axis=1) * np.sum(b**2, axis=1) + 1e-300
+        num = cross(np.sum(a**2, axis=1)[:, None] * b - np.sum(b**2, axis=1)[:, None] * a, axb)
+        centers.append(p[ijk[:, 2]] + num / (2.0 * np.maximum(s2, 1e-300))[:, None])
+        axes.append(np.where(ok[:, None], axb / np.sqrt(np.maximum(s2, 1e-300))[:, None], 0.0))
+        firsts.append(ijk[:, 0])
+        valids.append(ok)
+    if h_pairs > 0 and quat is not None:
+        ij = distinct_samples(rng, n, h_pairs, 2)
+        axis, angle = quat_axis_angle(quat_multiply(quat[ij[:, 1]], quat_conjugate(quat[ij[:, 0]])))
+        ok = angle > 1e-6
+        d = p[ij[:, 1]] - p[ij[:, 0]]
+        d_perp = d - np.sum(d * axis, axis=1, keepdims=True) * axis
+        cot_half = 1.0 / np.tan(0.5 * np.maximum(angle, 1e-6))
+        mid = 0.5 * (p[ij[:, 0]] + p[ij[:, 1]])
+        centers.append(mid + 0.5 * cot_half[:, None] * cross(axis, d_perp))
+        axes.append(axis)
+        firsts.append(ij[:, 0])
+        valids.append(ok)
+    if n >= 2:
+        flat_center, flat_axis, flat_first, flat_ok = _flat_circle(p)
+        centers.append(flat_center)
+        axes.append(flat_axis)
+        firsts.append(flat_first)
+        valids.append(flat_ok)
+    if not centers:
+        z = np.zeros((0, 3))
+        return z, z, z, np.zeros(0), None if quat is None else np.zeros((0, 4)), np.zeros(0, bool)
+    center = np.concatenate(centers)
+    first = np.concatenate(firsts)
+    valid: BoolArray = np.concatenate(valids)
+    axis = np.concatenate(axes)
+    axis = np.where(valid[:, None], axis, [0.0, 0.0, 1.0])
+    rel = p[first] - center
+    radial = rel - np.sum(rel * axis, axis=1, keepdims=True) * axis
+    radius = np.linalg.norm(radial, axis=1)
+    u0 = np.where(
+        (radius > 1e-12)[:, None], radial / np.maximum(radius, 1e-300)[:, None], perpendicular(axis)
+    )
+    valid &= np.all(np.isfinite(center), axis=1) & np.isfinite(radius)
+    center = np.where(valid[:, None], center, p[first])
+    return center, axis, u0, radius, None if quat is None else quat[first], valid
 
 
 @dataclass(frozen=True)

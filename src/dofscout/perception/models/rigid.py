@@ -6,7 +6,6 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.perception.hypotheses import rigid_hypotheses
 from dofscout.perception.models.base import (
     Channels,
     Errors,
@@ -17,7 +16,12 @@ from dofscout.perception.models.base import (
 )
 from dofscout.perception.rotations import quat_mean
 
-__all__ = ["RigidModel", "refit_rigid", "rigid_errors"]
+__all__ = [
+    "RigidModel",
+    "refit_rigid",
+    "rigid_errors",
+    "rigid_hypotheses",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -39,6 +43,14 @@ def rigid_errors(
     """
     e_p: FloatArray = np.linalg.norm(p[None] - position[:, None], axis=-1)
     return e_p, orientation_error(r0, quat), np.zeros_like(e_p)
+
+
+def rigid_hypotheses(
+    p: FloatArray, quat: FloatArray | None, rng: np.random.Generator, h: int
+) -> tuple[FloatArray, FloatArray | None]:
+    """Rigid poses at ``h`` drawn observations: position (h, 3), orientation (h, 4)."""
+    i = rng.integers(0, p.shape[0], size=h)
+    return p[i], None if quat is None else quat[i]
 
 
 @dataclass(frozen=True)

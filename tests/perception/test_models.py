@@ -1,0 +1,59 @@
+"""The JointModel protocol, checked for every registered joint model."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from dofscout.perception.articulation import JOINT_MODEL_TYPES, MODEL_TYPES
+from dofscout.perception.models import JOINT_MODELS, FreeModel, JointModel
+from dofscout.perception.synthetic import synthetic_trajectory
+
+
+def _score(e_p, e_o):
+    return -np.sum(e_p**2, axis=-1) / 0.005**2
+
+
+def test_registry_names_the_joint_types_in_order():
+    assert tuple(m.name for m in JOINT_MODELS) == JOINT_MODEL_TYPES
+    assert MODEL_TYPES[: len(JOINT_MODELS)] == JOINT_MODEL_TYPES
+    assert FreeModel(np.zeros(3), 3).joint_axis is None
+
+
+@pytest.mark.parametrize("model_type", JOINT_MODELS, ids=lambda m: m.name)
+@pytest.mark.parametrize("with_ori", [False, True])
+def test_every_model_keeps_the_protocol(model_type: type[JointModel], with_ori: bool):
+    rng = np.random.default_rng(3)
+    tr = synthetic_trajectory(model_type.name, rng=rng, n=60, noise_pos=0.002, noise_ori=0.01)
+    p, quat = tr.p_world, tr.quat_world if with_ori else None
+    m = model_type.best_hypothesis(
+        p, quat, rng=rng, h=64, score=_score, sigma_pos=0.002, sigma_ori=0.01
+    )
+    assert isinstance(m, model_type) and dataclasses.is_dataclass(m)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        m.__setattr__(dataclasses.fields(m)[0].name, None)
+    e_p, e_o, q = m.errors(p, quat)
+    assert e_p.shape == q.shape == (60,) and (e_o is None) == (not with_ori)
+    pos, ori, q_res = m.residuals(p, quat)
+    assert pos.shape[0] == 60 and q_res.shape == (60,) and (ori is None) == (not with_ori)
+    # the refit is a weighted least-squares step: positions-only, it cannot
+    # move further from the poses than the hypothesis it starts from
+    w = np.ones(60)
+    refit = m.refit(p, None, w, 10)
+    assert isinstance(refit, model_type)
+    assert np.sum(refit.errors(p)[0] ** 2) <= np.sum(m.errors(p)[0] ** 2) + 1e-12
+    # the canonical frame changes no error, puts q = 0 at the reference pose
+    # and the weighted q on the positive side
+    c = refit.canonical(p, None, weights=w, reference=5, hint=None)
+    ce_p, _, cq = c.errors(p)
+    np.testing.assert_allclose(ce_p, refit.errors(p)[0], atol=1e-9)
+    assert abs(cq[5]) < 1e-9 and w @ cq >= 0.0
+    axis = c.joint_axis
+    assert (axis is None) == (model_type.dof == 0)
+    if axis is not None:
+        assert np.linalg.norm(axis) == pytest.approx(1.0)
+        flipped = refit.canonical(p, None, weights=w, reference=5, hint=-axis)
+        assert flipped.joint_axis @ axis == pytest.approx(-1.0)
+    assert (
+        model_type.dof in (0, 1) and c.q_sigma(sigma_pos=0.002, sigma_ori=0.01, with_ori=False) > 0
+    )
