@@ -36,7 +36,6 @@ from dofscout.perception.models import (
     FreeModel,
     JointModel,
     PrismaticModel,
-    RigidModel,
 )
 from dofscout.perception.rotations import (
     quat_conjugate,
@@ -358,8 +357,8 @@ def _correlated_scores(  # noqa: PLR0912, PLR0914, PLR0915 - one pass over the m
 ) -> tuple[FloatArray, dict[str, float], ModelFit]:
     """The scores of :mod:`~dofscout.perception.selection` as −2·log score."""
     n_all = p.shape[0]
-    joints = {k: m for k, f in fits.items() if isinstance(m := f.model, JointModel) and m.dof > 0}
-    moving = list(joints)
+    joints = {k: m for k, f in fits.items() if isinstance(m := f.model, JointModel)}
+    moving = [k for k, m in joints.items() if m.dof > 0]
     # every model is scored on the same poses: all but those that neither the
     # best one-DOF model nor a smooth path explains, so that a model pays for
     # the poses it calls outliers unless they are gross
@@ -386,15 +385,17 @@ def _correlated_scores(  # noqa: PLR0912, PLR0914, PLR0915 - one pass over the m
     # a fixed orientation (and the rigid position) at their estimates on the
     # scored poses, so that models differ only where their motion does
     r_mean = None if qk is None else quat_mean(qk, np.ones(n))
-    r_pos, r_ori, _ = RigidModel(pk.mean(axis=0), r_mean).residuals(pk, qk)
-    k_rigid = FREE_COMPLEXITY[with_ori]["rigid"]
-    channels = {"rigid": _Channels(r_pos, r_ori, time_drift, None, k_rigid, 0.0)}
+    channels: dict[str, _Channels] = {}
     readings = [(k, t) for k, m in joints.items() for t in m.readings(with_ori)]
     for kind, by_twist in readings:
         model = joints[kind]
         c_pos, c_ori, q = model.selection_residuals(pk, qk, r_mean, by_twist=by_twist)
-        drift = np.column_stack([legendre(unit_interval(q), 3), time_drift])
         prior = model.log_prior() if config.radius_prior else 0.0
+        if model.dof == 0:  # nothing moves along a joint: drift in time only
+            k = FREE_COMPLEXITY[with_ori][kind]
+            channels[kind] = _Channels(c_pos, c_ori, time_drift, None, k, prior)
+            continue
+        drift = np.column_stack([legendre(unit_interval(q), 3), time_drift])
         k = FREE_COMPLEXITY[with_ori][kind] + 2  # + the speed and step scale of q
         # the coordinate along the joint in the units of the dimension it
         # absorbs: along the track [m] (an angle times the radius), or the

@@ -103,6 +103,17 @@ class RigidModel(JointModel):
         """Weighted mean pose."""
         return refit_rigid(p, quat, w)
 
+    def selection_residuals(
+        self,
+        p: FloatArray,
+        quat: FloatArray | None,
+        orientation: FloatArray | None,
+        *,
+        by_twist: bool,
+    ) -> Channels:
+        """Residual channels about the poses' mean position and ``orientation``."""
+        return RigidModel(p.mean(axis=0), orientation).residuals(p, quat)
+
     def canonical(
         self,
         p: FloatArray,
