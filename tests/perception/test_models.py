@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from dofscout.perception.articulation import JOINT_MODEL_TYPES, MODEL_TYPES
+from dofscout.perception.likelihood import COMPLEXITY_SCHEMES, FREE_COMPLEXITY, MODEL_COMPLEXITY
 from dofscout.perception.models import JOINT_MODELS, FreeModel, JointModel
 from dofscout.perception.synthetic import synthetic_trajectory
 
@@ -18,6 +19,17 @@ def test_registry_names_the_joint_types_in_order():
     assert tuple(m.name for m in JOINT_MODELS) == JOINT_MODEL_TYPES
     assert MODEL_TYPES[: len(JOINT_MODELS)] == JOINT_MODEL_TYPES
     assert FreeModel(np.zeros(3), 3).joint_axis is None
+
+
+@pytest.mark.parametrize("model_type", JOINT_MODELS, ids=lambda m: m.name)
+def test_parameter_counts_follow_the_schemes(model_type: type[JointModel]):
+    for ori in (False, True):
+        counts = {
+            s: model_type.parameter_count(s, with_orientation=ori) for s in COMPLEXITY_SCHEMES
+        }
+        assert counts["sturm"] == MODEL_COMPLEXITY[model_type.name]
+        assert counts["free"] == counts["bic"] == FREE_COMPLEXITY[ori][model_type.name]
+        assert counts["laplace"] == counts["free"] + 2 * model_type.dof
 
 
 @pytest.mark.parametrize("model_type", JOINT_MODELS, ids=lambda m: m.name)

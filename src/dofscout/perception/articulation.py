@@ -392,11 +392,12 @@ def _correlated_scores(  # noqa: PLR0912, PLR0914, PLR0915 - one pass over the m
         c_pos, c_ori, q = model.selection_residuals(pk, qk, r_mean, by_twist=by_twist)
         prior = model.log_prior() if config.radius_prior else 0.0
         if model.dof == 0:  # nothing moves along a joint: drift in time only
-            k = FREE_COMPLEXITY[with_ori][kind]
+            k = model.parameter_count("free", with_orientation=with_ori)
             channels[kind] = _Channels(c_pos, c_ori, time_drift, None, k, prior)
             continue
         drift = np.column_stack([legendre(unit_interval(q), 3), time_drift])
-        k = FREE_COMPLEXITY[with_ori][kind] + 2  # + the speed and step scale of q
+        # + the speed and step scale of q
+        k = model.parameter_count("free", with_orientation=with_ori) + 2
         # the coordinate along the joint in the units of the dimension it
         # absorbs: along the track [m] (an angle times the radius), or the
         # twist [rad] for a part turning about its own centre

@@ -19,7 +19,6 @@ from dofscout.perception.likelihood import (
     bic,
     latent_occam_factor,
     latent_weight,
-    model_complexity,
     responsibilities,
 )
 from dofscout.perception.models import FreeModel, JointModel
@@ -182,7 +181,7 @@ def fit_model(
     e_p, _, q = model.errors(p, quat)
     sel = q[inlier] if np.any(inlier) else q
     rms = float(np.sqrt((w @ e_p**2) / w.sum())) if w.sum() > 0 else float(np.sqrt(np.mean(e_p**2)))
-    k = model_complexity(model_type.name, cfg.complexity, with_orientation=with_ori)
+    k = model_type.parameter_count(cfg.complexity, with_orientation=with_ori)
     return ModelFit(
         joint_type=model_type.name,
         model=model,

@@ -17,6 +17,7 @@ from typing import ClassVar, Self
 import numpy as np
 from numpy.typing import NDArray
 
+from dofscout.perception.likelihood import model_complexity
 from dofscout.perception.rotations import cross, quat_conjugate, quat_multiply, rotvec_from_quat
 
 __all__ = [
@@ -93,6 +94,16 @@ class JointModel(ABC):
     name: ClassVar[str]
     dof: ClassVar[int]
     periodic: ClassVar[bool] = False
+
+    @classmethod
+    def parameter_count(cls, scheme: str, *, with_orientation: bool) -> int:
+        """Parameter count k of the model under a complexity scheme.
+
+        ``scheme`` is one of
+        :data:`~dofscout.perception.likelihood.COMPLEXITY_SCHEMES`; the counts
+        are :func:`~dofscout.perception.likelihood.model_complexity`'s.
+        """
+        return model_complexity(cls.name, scheme, with_orientation=with_orientation)
 
     @classmethod
     @abstractmethod
