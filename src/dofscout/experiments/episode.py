@@ -47,6 +47,8 @@ class StepRecord:
         agent_seconds: the agent's simulated time of the step's action [s].
         predicted_p_move: the world's prediction that the action moves a movable object.
         predicted_seconds: the world's prediction of the agent time [s].
+        force_world: the unit direction of the action's force (push or pull).
+        handle: whether the action's contact was on a handle.
         wall_select: wall time of the strategy's decision [s].
         wall_update: wall time of the belief update [s].
         The other fields are the physical world's: what the action showed
@@ -71,6 +73,8 @@ class StepRecord:
     agent_seconds: float | None = None
     predicted_p_move: float | None = None
     predicted_seconds: float | None = None
+    force_world: list[float] | None = None
+    handle: bool | None = None
     wall_select: float | None = None
     wall_update: float | None = None
     moved: bool | None = None

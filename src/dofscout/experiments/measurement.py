@@ -19,7 +19,7 @@ gain. Real posteriors are not conjugate fusions — once systematic errors
 dominate, another push adds little — so the recent gains, not the first
 (measured against the broad prior), predict the next: a push that keeps
 failing to narrow an object's θ soon stops being predicted to narrow it
-(down to :data:`TYPE_SHARE` of the type's mean, never to nothing).
+(down to :data:`TYPE_SHARE` of the type's mean).
 """
 
 from __future__ import annotations
@@ -33,9 +33,10 @@ __all__ = ["OBJECT_GAIN_WEIGHT", "TYPE_SHARE", "ContractionModel"]
 
 #: Weight of an object's newest information gain in its running estimate.
 OBJECT_GAIN_WEIGHT = 0.5
-#: Share of the type's mean gain kept in every object's prediction, so that
-#: one poor push does not rule an object out for the rest of the episode.
-TYPE_SHARE = 0.2
+#: Share of the type's mean gain kept in every object's prediction once it
+#: has its own (0: a lever whose pushes stopped narrowing its friction is not
+#: kept attractive by the doors' gains).
+TYPE_SHARE = 0.0
 
 FloatArray = NDArray[np.float64]
 

@@ -543,6 +543,9 @@ class SceneEnvironment:
             "predicted_seconds": float(actions.seconds[a]),
         }
         contact = self._object_contacts(i)[int(self._contact_index[a])]
+        if contact is not None:
+            base["force_world"] = [float(x) for x in action_force(contact, kind)]
+            base["handle"] = bool(contact.handle)
         try:
             interaction, rng = self._do_or_return_home(actions, a, i, base)
         except DofscoutError as exc:
