@@ -30,12 +30,11 @@ from dofscout.errors import ConfigError, TrajectoryError
 from dofscout.observation import JOINT_TYPES
 from dofscout.perception.config import FitConfig, default_config
 from dofscout.perception.fitting import ModelFit, fit_model
-from dofscout.perception.likelihood import FREE_COMPLEXITY, bic_probabilities
+from dofscout.perception.likelihood import bic_probabilities
 from dofscout.perception.models import (
     JOINT_MODELS,
     FreeModel,
     JointModel,
-    PrismaticModel,
 )
 from dofscout.perception.rotations import (
     quat_conjugate,
@@ -409,15 +408,12 @@ def _correlated_scores(  # noqa: PLR0912, PLR0914, PLR0915 - one pass over the m
     degree = config.free_degree
     free_fit = _unfitted_free(n_all)
     if "prismatic" in channels and degree > 0 and n > 3 * degree + 6:
-        # the free body's path about the track's principal line (not the
-        # EM's line, which a free path may leave mostly as outliers): smooth
-        # as a function of where the body is along the line (in time, a smooth
-        # path would also smooth the noise of q that a joint model pays per pose)
-        centre = pk.mean(axis=0)
-        axis = np.linalg.svd(pk - centre, full_matrices=False)[2][0]
-        f_pos, f_ori, f_q = PrismaticModel(centre, axis, r_mean).residuals(pk, qk)
+        # the free body's path about the track's principal line: smooth as a
+        # function of where the body is along the line (in time, a smooth path
+        # would also smooth the noise of q that a joint model pays per pose)
+        f_pos, f_ori, f_q = FreeModel.line_residuals(pk, qk, r_mean)
         drift = np.column_stack([legendre(unit_interval(f_q), 3), time_drift])
-        k = FREE_COMPLEXITY[with_ori]["prismatic"] + 2 + (2 + (3 if with_ori else 0)) * degree
+        k = FreeModel.parameter_count(degree, with_orientation=with_ori)
         path = legendre(unit_interval(f_q), degree)
         channels["free"] = _Channels(f_pos, f_ori, drift, path, k, 0.0, float(np.ptp(f_q)), f_q)
         free_fit = _free_fit(p, times, keep, degree, fits["prismatic"])

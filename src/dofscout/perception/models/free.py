@@ -5,7 +5,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.perception.models.base import Errors
+from dofscout.perception.models.base import Channels, Errors
+from dofscout.perception.models.prismatic import PrismaticModel
 
 __all__ = ["FreeModel"]
 
@@ -36,3 +37,31 @@ class FreeModel:
     def joint_axis(self) -> None:
         """``None``: a free body has no joint axis."""
         return None
+
+    @staticmethod
+    def line_residuals(
+        p: FloatArray, quat: FloatArray | None, orientation: FloatArray | None
+    ) -> Channels:
+        """Residual channels about the track's principal line through its mean position.
+
+        The free path is scored about this line, not the EM's line, which a
+        free path may leave mostly as outliers; q is the position along it [m].
+
+        Args:
+            p: shape (n, 3), [m].
+            quat: shape (n, 4), or ``None``.
+            orientation: the track's mean orientation shape (4,), or ``None``.
+        """
+        centre = p.mean(axis=0)
+        axis = np.linalg.svd(p - centre, full_matrices=False)[2][0]
+        return PrismaticModel(centre, axis, orientation).residuals(p, quat)
+
+    @staticmethod
+    def parameter_count(degree: int, *, with_orientation: bool) -> int:
+        """Free parameters of a path of Legendre ``degree`` about the line.
+
+        The line's own, the speed and step scale of q along it, and per degree
+        the two position (and three orientation) coefficients of the path.
+        """
+        line = PrismaticModel.parameter_count("free", with_orientation=with_orientation)
+        return line + 2 + (2 + (3 if with_orientation else 0)) * degree
