@@ -30,7 +30,7 @@ def main(out: Path = Path("runs/demo")) -> int:
     print(f"\napartment, flying ball, 3 runs × 15 steps per strategy -> {out}/")
     print(format_table(summary))
     print(f"\nreport: {out / 'report.md'}; figures: {out / 'fig8_entropy.png'}, "
-          f"{out / 'fig8_accuracy.png'}")  # fmt: skip
+          f"{out / 'fig8_accuracy.png'}, {out / 'fig_identification.png'}")  # fmt: skip
     return 0
 
 
