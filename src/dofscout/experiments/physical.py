@@ -170,7 +170,7 @@ HANDLE_SIDE_PULL_DEG = 30.0
 
 
 def with_handle_pulls(contacts: list[Any]) -> tuple[list[Any], list[tuple[str, ...]]]:
-    """The contacts, plus a pull along its own surface normal at each handle's side.
+    """The contacts with pushes into the surface, plus a pull along a handle's side normal.
 
     A pull at a handle goes out of the part (the way a drawer opens); a
     person also pulls a handle sideways (a sliding door along its slide,
@@ -186,7 +186,15 @@ def with_handle_pulls(contacts: list[Any]) -> tuple[list[Any], list[tuple[str, .
     out: list[Any] = []
     kinds: list[tuple[str, ...]] = []
     cos_max = float(np.cos(np.radians(HANDLE_SIDE_PULL_DEG)))
-    for ct in contacts:
+    for sampled in contacts:
+        # A push goes into the surface, along its inward normal: towards the
+        # centre of mass from a point on a thin door's face runs nearly along
+        # the face and turns nothing.
+        ct = (
+            None
+            if sampled is None
+            else replace(sampled, direction_world=-np.asarray(sampled.normal_world, dtype=float))
+        )
         out.append(ct)
         kinds.append(ACTIONS)
         if ct is None or not ct.handle or ct.pull_world is None:
