@@ -139,7 +139,8 @@ def test_eig_through_the_discrete_actions_gives_run_episodes_records_in_a_toy_wo
 
 
 def test_with_one_contact_the_discrete_eig_policy_is_run_episodes_eig():
-    options = {**SCENE, "contacts": 1}
+    # One contact and the paper's push alone: one candidate per (object, kind).
+    options = {**SCENE, "contacts": 1, "actions": ("push",)}
     env = make("wall-and-door", max_steps=3, **options)
     _, info = env.reset(seed=1)
     truncated = False

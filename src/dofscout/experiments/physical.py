@@ -169,8 +169,13 @@ def blocked_at_limit(
 HANDLE_SIDE_PULL_DEG = 30.0
 
 
-def with_handle_pulls(contacts: list[Any]) -> tuple[list[Any], list[tuple[str, ...]]]:
-    """The contacts with pushes into the surface, plus a pull along a handle's side normal.
+def with_handle_pulls(
+    contacts: list[Any], *, inward_push: bool = True
+) -> tuple[list[Any], list[tuple[str, ...]]]:
+    """The contacts, plus a push into the surface and a pull along a handle's side normal.
+
+    ``inward_push=False`` keeps the paper's push alone (towards the centre of
+    mass), as ``--actions push`` does to reproduce the paper.
 
     A pull at a handle goes out of the part (the way a drawer opens); a
     person also pulls a handle sideways (a sliding door along its slide,
@@ -186,20 +191,23 @@ def with_handle_pulls(contacts: list[Any]) -> tuple[list[Any], list[tuple[str, .
     out: list[Any] = []
     kinds: list[tuple[str, ...]] = []
     cos_max = float(np.cos(np.radians(HANDLE_SIDE_PULL_DEG)))
-    for sampled in contacts:
-        # A push goes into the surface, along its inward normal: towards the
-        # centre of mass from a point on a thin door's face runs nearly along
-        # the face and turns nothing.
-        ct = (
-            None
-            if sampled is None
-            else replace(sampled, direction_world=-np.asarray(sampled.normal_world, dtype=float))
-        )
+    for ct in contacts:
         out.append(ct)
         kinds.append(ACTIONS)
-        if ct is None or not ct.handle or ct.pull_world is None:
+        if ct is None:
             continue
-        if float(np.dot(ct.normal_world, ct.pull_direction_world)) < cos_max:
+        # The paper's push runs towards the centre of mass; from a point on a
+        # thin door's face that is nearly along the face and turns nothing,
+        # so a push into the surface (its inward normal) is a candidate too.
+        inward = -np.asarray(ct.normal_world, dtype=float)
+        if inward_push and float(np.dot(inward, ct.direction_world)) < cos_max:
+            out.append(replace(ct, direction_world=inward))
+            kinds.append(("push",))
+        if (
+            ct.handle
+            and ct.pull_world is not None
+            and (float(np.dot(ct.normal_world, ct.pull_direction_world)) < cos_max)
+        ):
             out.append(replace(ct, pull_world=None))
             kinds.append(("pull",))
     return out, kinds
@@ -322,7 +330,9 @@ class SceneEnvironment:
             self.unreachable[i] = True
             self.reasons[self.names[i]] = str(exc)
             contacts = []
-        contacts, kinds = with_handle_pulls(contacts)
+        contacts, kinds = with_handle_pulls(
+            contacts, inward_push=tuple(self.config.actions) != ("push",)
+        )
         self._contacts[i] = contacts
         self._contact_kinds[i] = kinds
         return contacts
