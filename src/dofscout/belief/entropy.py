@@ -46,9 +46,14 @@ from dofscout.belief.categorical import categorical_entropy
 
 __all__ = [
     "ENTROPY_MEASURES",
+    "MIXTURE_N_RHO",
+    "MIXTURE_N_W",
+    "MIXTURE_RHO_MAX",
+    "MIXTURE_RHO_MIN",
     "EntropyMeasure",
     "entropy_terms",
     "hybrid_entropy",
+    "mixture_table",
     "nil_mixture_entropy",
     "quantized_gaussian_entropy",
 ]
@@ -61,13 +66,13 @@ _HALF_LOG_2PI_E = 0.5 * float(np.log(2.0 * np.pi * np.e))
 
 # Grid of the tabulated mixture entropy g(w, ρ): w on a cosine grid (dense
 # near 0 and 1, where g has infinite slope), ρ = log(σ/σ_nil) uniform.
-_N_W = 129
-_RHO_MIN, _RHO_MAX, _N_RHO = -10.0, 10.0, 201
+MIXTURE_N_W = 129
+MIXTURE_RHO_MIN, MIXTURE_RHO_MAX, MIXTURE_N_RHO = -10.0, 10.0, 201
 _N_T = 160
 
 
 @cache
-def _mixture_table() -> tuple[FloatArray, FloatArray]:
+def mixture_table() -> tuple[FloatArray, FloatArray]:
     """g(w, ρ) on the grid, and the ρ grid; built once per process (~0.3 s).
 
     g(w, ρ) = −∫ m log m dx for m = w·N(0, e^{2ρ}) + (1 − w)·N(0, 1), by the
@@ -76,9 +81,9 @@ def _mixture_table() -> tuple[FloatArray, FloatArray]:
     scales differ by orders of magnitude (Gauss–Hermite at either scale
     would miss the other component's spike).
     """
-    u = np.linspace(0.0, 1.0, _N_W)
+    u = np.linspace(0.0, 1.0, MIXTURE_N_W)
     w = 0.5 * (1.0 - np.cos(np.pi * u))[:, None, None]
-    rho = np.linspace(_RHO_MIN, _RHO_MAX, _N_RHO)
+    rho = np.linspace(MIXTURE_RHO_MIN, MIXTURE_RHO_MAX, MIXTURE_N_RHO)
     lo = np.minimum(rho, 0.0) - 9.0
     hi = np.maximum(rho, 0.0) + 3.5
     t = lo[:, None] + (hi - lo)[:, None] * np.linspace(0.0, 1.0, _N_T)[None, :]
@@ -108,15 +113,15 @@ def nil_mixture_entropy(w: FloatArray, sigma: FloatArray, sigma_nil: float) -> F
     Returns:
         shape (...), broadcast of ``w`` and ``sigma``.
     """
-    table, rho_grid = _mixture_table()
+    table, rho_grid = mixture_table()
     w, sigma = np.broadcast_arrays(np.asarray(w, dtype=float), np.asarray(sigma, dtype=float))
     rho = np.log(sigma / sigma_nil)
-    rho_c = np.clip(rho, _RHO_MIN, _RHO_MAX)
-    u = np.arccos(np.clip(1.0 - 2.0 * w, -1.0, 1.0)) / np.pi * (_N_W - 1)
-    i = np.clip(np.floor(u).astype(np.intp), 0, _N_W - 2)
+    rho_c = np.clip(rho, MIXTURE_RHO_MIN, MIXTURE_RHO_MAX)
+    u = np.arccos(np.clip(1.0 - 2.0 * w, -1.0, 1.0)) / np.pi * (MIXTURE_N_W - 1)
+    i = np.clip(np.floor(u).astype(np.intp), 0, MIXTURE_N_W - 2)
     fu = u - i
-    r = (rho_c - _RHO_MIN) / (rho_grid[1] - rho_grid[0])
-    j = np.clip(np.floor(r).astype(np.intp), 0, _N_RHO - 2)
+    r = (rho_c - MIXTURE_RHO_MIN) / (rho_grid[1] - rho_grid[0])
+    j = np.clip(np.floor(r).astype(np.intp), 0, MIXTURE_N_RHO - 2)
     fr = r - j
     g = (
         (1 - fu) * (1 - fr) * table[i, j]

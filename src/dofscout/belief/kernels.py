@@ -13,14 +13,20 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.belief.entropy import _N_RHO, _N_W, _RHO_MAX, _RHO_MIN, _mixture_table
+from dofscout.belief.entropy import (
+    MIXTURE_N_RHO,
+    MIXTURE_N_W,
+    MIXTURE_RHO_MAX,
+    MIXTURE_RHO_MIN,
+    mixture_table,
+)
 
 __all__ = ["MEASURE_CODES", "eig_kernel", "entropy_kernel"]
 
 FloatArray = NDArray[np.float64]
 MEASURE_CODES = {"paper": 0, "chain": 1}
 _HALF_LOG_2PI_E = 0.5 * np.log(2.0 * np.pi * np.e)
-_DRHO = (_RHO_MAX - _RHO_MIN) / (_N_RHO - 1)
+_DRHO = (MIXTURE_RHO_MAX - MIXTURE_RHO_MIN) / (MIXTURE_N_RHO - 1)
 
 _jit: Any = numba.njit(cache=True, fastmath=False, nogil=True)
 
@@ -33,12 +39,12 @@ def _xlogx(p: float) -> float:
 @_jit
 def _nil_mix(w: float, sigma: float, sigma_nil: float, table: FloatArray) -> float:
     rho = np.log(sigma / sigma_nil)
-    rho_c = min(max(rho, _RHO_MIN), _RHO_MAX)
-    u = np.arccos(min(max(1.0 - 2.0 * w, -1.0), 1.0)) / np.pi * (_N_W - 1)
-    i = min(max(int(np.floor(u)), 0), _N_W - 2)
+    rho_c = min(max(rho, MIXTURE_RHO_MIN), MIXTURE_RHO_MAX)
+    u = np.arccos(min(max(1.0 - 2.0 * w, -1.0), 1.0)) / np.pi * (MIXTURE_N_W - 1)
+    i = min(max(int(np.floor(u)), 0), MIXTURE_N_W - 2)
     fu = u - i
-    r = (rho_c - _RHO_MIN) / _DRHO
-    j = min(max(int(np.floor(r)), 0), _N_RHO - 2)
+    r = (rho_c - MIXTURE_RHO_MIN) / _DRHO
+    j = min(max(int(np.floor(r)), 0), MIXTURE_N_RHO - 2)
     fr = r - j
     g = (
         (1 - fu) * (1 - fr) * table[i, j]
@@ -142,17 +148,17 @@ def _discrete(ps: float, pr: float, measure: int) -> tuple[float, float, float]:
 
 @_jit
 def _w_coord(w: float) -> tuple[int, float]:
-    u = np.arccos(min(max(1.0 - 2.0 * w, -1.0), 1.0)) / np.pi * (_N_W - 1)
-    i = min(max(int(np.floor(u)), 0), _N_W - 2)
+    u = np.arccos(min(max(1.0 - 2.0 * w, -1.0), 1.0)) / np.pi * (MIXTURE_N_W - 1)
+    i = min(max(int(np.floor(u)), 0), MIXTURE_N_W - 2)
     return i, u - i
 
 
 @_jit
 def _rho_coord(sigma: float, sigma_nil: float) -> tuple[int, float, float]:
     rho = np.log(sigma / sigma_nil)
-    rho_c = min(max(rho, _RHO_MIN), _RHO_MAX)
-    r = (rho_c - _RHO_MIN) / _DRHO
-    j = min(max(int(np.floor(r)), 0), _N_RHO - 2)
+    rho_c = min(max(rho, MIXTURE_RHO_MIN), MIXTURE_RHO_MAX)
+    r = (rho_c - MIXTURE_RHO_MIN) / _DRHO
+    j = min(max(int(np.floor(r)), 0), MIXTURE_N_RHO - 2)
     return j, r - j, rho - rho_c
 
 
@@ -273,7 +279,7 @@ def entropy_kernel(
     delta: FloatArray,
 ) -> FloatArray:
     """Shape (n,), the totals of :func:`dofscout.belief.entropy.hybrid_entropy`."""
-    table, _ = _mixture_table()
+    table, _ = mixture_table()
     result: FloatArray = _entropies(
         object_counts, joint_counts, theta_sd, MEASURE_CODES[measure], sigma_nil, delta, table
     )
@@ -292,7 +298,7 @@ def eig_kernel(
     delta: FloatArray,
 ) -> FloatArray:
     """Shape (n,), Eq. 8 per object, as :func:`expected_change_of_entropy` defines it."""
-    table, _ = _mixture_table()
+    table, _ = mixture_table()
     args = (
         object_counts, joint_counts, theta_cov, meas_cov, noise, MEASURE_CODES[measure],
         sigma_nil, delta, table,

@@ -14,9 +14,9 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.dynamics.model import _advance
+from dofscout.dynamics.model import advance_step
 
-__all__ = ["gaps_from_limits", "limits_from_gaps"]
+__all__ = ["gaps_from_limits", "limits_from_gaps", "reference_extremes"]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -29,14 +29,14 @@ def _free_extreme(  # noqa: PLR0917  # a compiled kernel takes flat arguments
     """(min, max) over the samples of one path."""
     p_min, p_max = p, p
     for _ in range(n - 1):
-        p, v = _advance(p, v, f, lo, hi, tau, substeps)
+        p, v = advance_step(p, v, f, lo, hi, tau, substeps)
         p_min = min(p_min, p)
         p_max = max(p_max, p)
     return p_min, p_max
 
 
 @nb.njit(cache=True)
-def _reference_extremes(  # noqa: PLR0917  # a compiled kernel takes flat arguments
+def reference_extremes(  # noqa: PLR0917  # a compiled kernel takes flat arguments
     lo: float,
     hi: float,
     f: float,
@@ -96,7 +96,7 @@ def _rows(  # noqa: PLR0917  # a compiled kernel takes flat arguments
     from_gaps: bool,
 ) -> None:
     for i in range(x.shape[0]):
-        lo, hi, g_lo, g_up = _reference_extremes(
+        lo, hi, g_lo, g_up = reference_extremes(
             x[i, 0], x[i, 1], x[i, 2], x[i, 3], x[i, 4], hit_lo[i], hit_up[i],
             gap_lo[i], gap_up[i], n, tau, substeps, from_gaps,
         )  # fmt: skip

@@ -11,11 +11,11 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.dynamics.model import _step_flagged
+from dofscout.dynamics.model import step_flagged
 from dofscout.dynamics.priors import GaussianPrior, ThetaPrior
 from dofscout.errors import ConfigError
 
-__all__ = ["LogPosterior"]
+__all__ = ["LogPosterior", "log_posterior_kernel"]
 
 FloatArray = NDArray[np.float64]
 
@@ -26,7 +26,7 @@ _GAUSSIAN = 1
 
 
 @nb.njit(cache=True)
-def _log_posterior(  # noqa: PLR0917  # a compiled kernel: flat arguments
+def log_posterior_kernel(  # noqa: PLR0917  # a compiled kernel: flat arguments
     x: FloatArray,
     obs: FloatArray,
     dt: float,
@@ -37,6 +37,7 @@ def _log_posterior(  # noqa: PLR0917  # a compiled kernel: flat arguments
     hyper: FloatArray,
     bounce_kind: int,
 ) -> FloatArray:
+    """Shape (m,), the log posterior of m parameter rows ``x`` (the compiled kernel)."""
     out = np.empty(x.shape[0])
     kinds = np.empty(x.shape[0], dtype=np.intp)
     _fill(x, obs, dt, substeps, kind, vec, mat, hyper, bounce_kind, out, kinds)
@@ -130,7 +131,7 @@ def _fill(  # noqa: PLR0912, PLR0913, PLR0915, PLR0917  # a compiled kernel: fla
                 for _ in range(substeps):
                     for b in range(lanes):
                         i = rows[b]
-                        p_b, v_b, bounced = _step_flagged(
+                        p_b, v_b, bounced = step_flagged(
                             p_l[b], v_l[b], x[i, 2], x[i, 0], x[i, 1], tau
                         )
                         p_l[b] = p_b
@@ -217,7 +218,7 @@ class LogPosterior:
     def __call__(self, x: FloatArray) -> FloatArray:
         """Shape (W, 6) -> (W,) [nats]; −inf outside the support."""
         args = getattr(self, "_args")  # noqa: B009  # set in __post_init__ of a frozen class
-        return np.asarray(_log_posterior(np.ascontiguousarray(x, dtype=np.float64), *args))
+        return np.asarray(log_posterior_kernel(np.ascontiguousarray(x, dtype=np.float64), *args))
 
     def with_kinds(self, x: FloatArray) -> tuple[FloatArray, NDArray[np.intp]]:
         """The log posterior of rows shape (W, 6) and each row's kind of bounce, in one pass.

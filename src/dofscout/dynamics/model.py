@@ -32,7 +32,16 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["BOUNCE_KINDS", "bounce_kinds", "log_likelihood", "simulate", "simulate_one"]
+__all__ = [
+    "BOUNCE_KINDS",
+    "advance_step",
+    "bounce_kinds",
+    "log_likelihood",
+    "simulate",
+    "simulate_one",
+    "sse_kernel",
+    "step_flagged",
+]
 
 #: Names of the kinds of bounce, indexed by :func:`bounce_kinds`' code.
 BOUNCE_KINDS: tuple[str, ...] = ("none", "lower", "upper", "both")
@@ -41,7 +50,7 @@ FloatArray = NDArray[np.float64]
 
 
 @nb.njit(cache=True, inline="always")
-def _step_flagged(  # noqa: PLR0917  # a compiled kernel: scalars are cheaper than a packed tuple
+def step_flagged(  # noqa: PLR0917  # a compiled kernel: scalars are cheaper than a packed tuple
     p: float, v: float, f: float, lo: float, hi: float, dt: float
 ) -> tuple[float, float, int]:
     """One Euler step with Coulomb friction and elastic reflection at the limits.
@@ -72,16 +81,16 @@ def _step_flagged(  # noqa: PLR0917  # a compiled kernel: scalars are cheaper th
 
 
 @nb.njit(cache=True, inline="always")
-def _step(  # noqa: PLR0917  # see _step_flagged
+def _step(  # noqa: PLR0917  # see step_flagged
     p: float, v: float, f: float, lo: float, hi: float, dt: float
 ) -> tuple[float, float]:
     """One Euler step with Coulomb friction and elastic reflection at the limits."""
-    p_new, v_new, _ = _step_flagged(p, v, f, lo, hi, dt)
+    p_new, v_new, _ = step_flagged(p, v, f, lo, hi, dt)
     return p_new, v_new
 
 
 @nb.njit(cache=True, inline="always")
-def _advance(  # noqa: PLR0917  # see _step
+def advance_step(  # noqa: PLR0917  # see _step
     p: float, v: float, f: float, lo: float, hi: float, tau: float, substeps: int
 ) -> tuple[float, float]:
     """``substeps`` steps of length ``tau``: from one sample to the next."""
@@ -112,13 +121,13 @@ def _sse_kind(  # noqa: PLR0917  # see _step
             count += 1
         if t < n - 1:
             for _ in range(substeps):
-                p, v, bounced = _step_flagged(p, v, f, lo, hi, tau)
+                p, v, bounced = step_flagged(p, v, f, lo, hi, tau)
                 kind |= bounced
     return sse, count, kind
 
 
 @nb.njit(cache=True, inline="always")
-def _sse(  # noqa: PLR0917  # see _step
+def sse_kernel(  # noqa: PLR0917  # see _step
     obs: FloatArray, p: float, v: float, f: float, lo: float, hi: float, tau: float, substeps: int
 ) -> tuple[float, int]:
     """Squared residuals of the observed samples along one simulated path, and their count."""
@@ -135,7 +144,7 @@ def _bounce_kinds(params: FloatArray, n: int, dt: float, substeps: int) -> NDArr
         p, v = params[i, 3], params[i, 4]
         kind = 0
         for _ in range((n - 1) * substeps):
-            p, v, bounced = _step_flagged(p, v, params[i, 2], params[i, 0], params[i, 1], tau)
+            p, v, bounced = step_flagged(p, v, params[i, 2], params[i, 0], params[i, 1], tau)
             kind |= bounced
         out[i] = kind
     return out
@@ -154,7 +163,7 @@ def _simulate(params: FloatArray, n: int, dt: float, substeps: int) -> FloatArra
         v = params[i, 4]
         for t in range(n):
             out[i, t] = p
-            p, v = _advance(p, v, f, lo, hi, tau, substeps)
+            p, v = advance_step(p, v, f, lo, hi, tau, substeps)
     return out
 
 
@@ -171,7 +180,7 @@ def _log_likelihood(params: FloatArray, obs: FloatArray, dt: float, substeps: in
         p = params[i, 3]
         v = params[i, 4]
         sigma = params[i, 5]
-        sse, count = _sse(obs, p, v, f, lo, hi, tau, substeps)
+        sse, count = sse_kernel(obs, p, v, f, lo, hi, tau, substeps)
         out[i] = -0.5 * sse / (sigma * sigma) - count * (np.log(sigma) + half_log_2pi)
     return out
 

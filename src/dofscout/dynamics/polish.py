@@ -18,9 +18,9 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.dynamics.gaps import _reference_extremes
-from dofscout.dynamics.logpost import LogPosterior, _log_posterior
-from dofscout.dynamics.model import _sse
+from dofscout.dynamics.gaps import reference_extremes
+from dofscout.dynamics.logpost import LogPosterior, log_posterior_kernel
+from dofscout.dynamics.model import sse_kernel
 
 __all__ = ["class_row", "polish_in_class", "polish_row"]
 
@@ -50,11 +50,11 @@ def _class_row(  # noqa: PLR0917  # a compiled kernel takes flat arguments
     n = obs.shape[0]
     tau = dt / substeps
     f, p0, v0 = abs(z[2]), z[3], z[4]
-    lo, hi, _, _ = _reference_extremes(
+    lo, hi, _, _ = reference_extremes(
         -np.inf if hit_lo else z[0], np.inf if hit_up else z[1], f, p0, v0, hit_lo, hit_up,
         np.exp(z[0]), np.exp(z[1]), n, tau, substeps, True,
     )  # fmt: skip
-    sse, count = _sse(obs, p0, v0, f, lo, hi, tau, substeps)  # σ profiled: its best value
+    sse, count = sse_kernel(obs, p0, v0, f, lo, hi, tau, substeps)  # σ profiled: its best value
     sigma = min(max(np.sqrt(sse / max(count, 1)), noise_lo), noise_hi)
     return np.array([lo, hi, f, p0, v0, sigma])
 
@@ -74,7 +74,7 @@ def _objective(  # noqa: PLR0913, PLR0917  # a compiled kernel takes flat argume
         row = _class_row(z, hit_lo, hit_up, obs, dt, substeps, noise[0], noise[1])
     else:
         row = z.copy()
-    value = _log_posterior(
+    value = log_posterior_kernel(
         row.reshape(1, 6),
         obs,
         dt,

@@ -12,8 +12,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dofscout.errors import ConfigError, DofscoutError
-from dofscout.worlds import _mj
-from dofscout.worlds._mj import mujoco
+from dofscout.worlds._mj import GL_ERROR, mujoco
 from dofscout.worlds.world import World
 
 __all__ = ["RenderError", "default_camera", "make_renderer", "render_frame"]
@@ -44,8 +43,8 @@ def make_renderer(world: World, width: int = 640, height: int = 480) -> "mujoco.
         "use MUJOCO_GL=egl (needs libEGL: apt-get install libegl1) "
         "or MUJOCO_GL=osmesa (apt-get install libosmesa6)"
     )
-    if _mj.GL_ERROR is not None:
-        raise RenderError(f"offscreen rendering unavailable ({_mj.GL_ERROR}); {hint}")
+    if GL_ERROR is not None:
+        raise RenderError(f"offscreen rendering unavailable ({GL_ERROR}); {hint}")
     m = world.model
     # The offscreen buffer bounds the image size; grow it before the first context.
     m.vis.global_.offwidth = max(int(m.vis.global_.offwidth), width)
