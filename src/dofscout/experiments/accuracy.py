@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from dofscout.belief import SceneBelief
+from dofscout.experiments.environment import IDENTIFY_FRACTION
 from dofscout.experiments.interpret import ObjectTrack
 from dofscout.observation import JOINT_TYPES, MOTION_TYPES
 from dofscout.worlds.truth import GroundTruth
@@ -22,8 +23,6 @@ __all__ = ["evaluate"]
 TYPE_NAMES = ("static", *MOTION_TYPES)
 #: A limit counts as reached when the true path came this close (fraction of range).
 REACHED_FRACTION = 0.03
-#: A learned limit counts as identified within this fraction of the true range.
-IDENTIFY_FRACTION = 0.05
 
 
 def _angle_between_lines(a: np.ndarray, b: np.ndarray) -> float:

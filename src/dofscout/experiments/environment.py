@@ -19,7 +19,17 @@ from dofscout.experiments.config import SceneWorldConfig, ToyWorldConfig, WorldC
 from dofscout.observation import Observation
 from dofscout.strategies import ActionSet, MeasurementModel
 
-__all__ = ["Environment", "Outcome", "Score", "make_environment", "object_names"]
+__all__ = [
+    "IDENTIFY_FRACTION",
+    "Environment",
+    "Outcome",
+    "Score",
+    "make_environment",
+    "object_names",
+]
+
+#: A learned limit counts as identified within this fraction of the true range.
+IDENTIFY_FRACTION = 0.05
 
 
 @dataclass(frozen=True)

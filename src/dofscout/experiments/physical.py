@@ -368,11 +368,13 @@ class SceneEnvironment:
 
         self._ensure_contraction(belief)
         obj, kind, contact, direction, joint, seconds = [], [], [], [], [], []
+        record, stuck = [], []
         best_joint = np.argmax(belief.joint_counts[:, :2], axis=1)
         for i in range(len(self.names)):
             if self.unreachable[i]:
                 continue
             track = self.tracks[i]
+            stuck_tries = [(n_j, k_j, False) for n_j, k_j in track.stuck]
             contacts = self._object_contacts(i)
             allowed = self._contact_kinds.get(i, [ACTIONS] * len(contacts))
             for c, ct in enumerate(contacts):
@@ -381,56 +383,42 @@ class SceneEnvironment:
                     if ct is None
                     else estimate_action_seconds(self.world, self.ball, ct, self.push_config)
                 )
-                for k in self.config.actions:
-                    if k not in allowed[c]:
+                for name in self.config.actions:
+                    if name not in allowed[c]:
                         continue
+                    k = ACTION_KINDS.index(name)
+                    f = action_force(ct, name)
                     obj.append(i)
-                    kind.append(ACTION_KINDS.index(k))
+                    kind.append(k)
                     contact.append(c)
                     joint.append(int(best_joint[i]))
                     seconds.append(est)
-                    if ct is None or track.last_fit is None:
-                        direction.append(0.0)
-                        continue
-                    f = action_force(ct, k)
+                    handle_bonus = ct is not None and ct.handle and name == "pull"
+                    record.append(
+                        contact_record(track.tried, f, k)
+                        + (HANDLE_PULL_RECORD if handle_bonus else 0.0)
+                    )
+                    stuck.append(contact_record(stuck_tries, f, k)[1])
+                    known = ct is not None and track.last_fit is not None
                     direction.append(
                         contact_direction(
                             track.last_fit, JOINT_TYPES[best_joint[i]], ct.point_world, f
                         )
+                        if known
+                        else 0.0
                     )
         objects = np.asarray(obj, dtype=np.intp)
         kinds = np.asarray(kind, dtype=np.intp)
         if objects.size == 0:
             empty = np.zeros(0)
             return ActionSet(objects, kinds, empty, empty, empty)
-        normals = [
-            action_force(self._object_contacts(i)[c], ACTION_KINDS[k])
-            for i, c, k in zip(obj, contact, kind, strict=True)
-        ]
-        handles = [
-            ct is not None and bool(ct.handle)
-            for ct in (self._object_contacts(i)[c] for i, c in zip(obj, contact, strict=True))
-        ]
-        record = np.array(
-            [
-                contact_record(self.tracks[i].tried, n, k)
-                + (HANDLE_PULL_RECORD if h and ACTION_KINDS[k] == "pull" else 0.0)
-                for i, n, k, h in zip(obj, normals, kind, handles, strict=True)
-            ]
-        ).reshape(-1, 2)
         p_move = motion_probability(
             belief, objects, kinds, np.asarray(direction), np.asarray(joint, dtype=np.intp),
-            outcomes=record,
+            outcomes=np.asarray(record).reshape(-1, 2),
         )  # fmt: skip
         # Where the object rests now, actions like those that just failed fail:
         # each similar failure since its last motion divides the odds.
-        stuck = np.array(
-            [
-                contact_record([(n_j, k_j, False) for n_j, k_j in self.tracks[i].stuck], n, k)[1]
-                for i, n, k in zip(obj, normals, kind, strict=True)
-            ]
-        )
-        p_move = p_move / (1.0 + stuck)
+        p_move = p_move / (1.0 + np.asarray(stuck))
         seen_moving = np.array([bool(self.tracks[i].moving) for i in objects])
         if self.config.no_motion == "count":
             p_move = np.ones_like(p_move)

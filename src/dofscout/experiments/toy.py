@@ -12,13 +12,12 @@ import numpy as np
 
 from dofscout.belief import BeliefConfig, SceneBelief
 from dofscout.experiments.config import ToyWorldConfig
-from dofscout.experiments.environment import Outcome, Score
+from dofscout.experiments.environment import IDENTIFY_FRACTION, Outcome, Score
 from dofscout.observation import Observation
 from dofscout.strategies import ActionSet, MeasurementModel
 from dofscout.worlds.toy import make_toy_world
 
 __all__ = [
-    "IDENTIFY_FRACTION",
     "PAPER_STRATEGIES",
     "ToyEnvironment",
     "FIG6_TOP_K",
@@ -31,8 +30,6 @@ __all__ = [
 
 PAPER_STRATEGIES: tuple[str, ...] = ("random", "round-robin", "max-entropy", "eig")
 TYPE_NAMES = ("static", "revolute", "prismatic")
-#: A learned limit counts as identified within this fraction of the true range.
-IDENTIFY_FRACTION = 0.05
 #: Fig. 6 keeps one value per object up to this many; beyond, the objects of
 #: highest entropy and histograms over all.
 FIG6_TOP_K = 20
