@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from dofscout.dynamics import log_likelihood, simulate, simulate_one, synthetic_series
-from dofscout.dynamics.model import BOUNCE_KINDS, bounce_kinds
+from dofscout.dynamics.model import BOUNCE_KINDS, bounce_kinds, step_flagged
 from dofscout.errors import ConfigError
 
 DT = 1.0 / 30.0
@@ -53,6 +53,50 @@ def test_rows_are_independent_and_match_simulate_one():
     for row, path in zip(rows, paths, strict=True):
         one = simulate_one(*row[:3], p0=row[3], v0=row[4], n=40, dt=DT, substeps=3)
         np.testing.assert_array_equal(path, one)
+
+
+def _scalar_paths(rows, n, substeps):
+    """Each row's samples and kind by the one-path step, row by row (the reference)."""
+    tau = DT / substeps
+    paths, kinds = np.empty((rows.shape[0], n)), np.zeros(rows.shape[0], dtype=np.intp)
+    for i, (lo, hi, f, p0, v0) in enumerate(rows[:, :5]):
+        p, v = p0, v0
+        for t in range(n):
+            paths[i, t] = p
+            if t < n - 1:
+                for _ in range(substeps):
+                    p, v, bounced = step_flagged(p, v, f, lo, hi, tau)
+                    kinds[i] |= bounced
+    return paths, kinds
+
+
+def test_lane_kernels_match_the_one_path_step_to_the_last_bit():
+    # 70 rows: two full blocks of lanes and a part; some steps are longer than
+    # twice the range (a narrow range, a huge speed), which the lanes hand
+    # back to the one-path step.
+    rng = np.random.default_rng(5)
+    m = 70
+    lower = rng.uniform(-1.0, 0.0, m)
+    upper = lower + np.where(rng.random(m) < 0.2, 1e-3, rng.uniform(0.05, 1.5, m))
+    p0 = lower + rng.random(m) * (upper - lower)
+    rows = np.column_stack(
+        [lower, upper, rng.uniform(0.0, 5.0, m), p0, rng.uniform(-40.0, 40.0, m),
+         rng.uniform(1e-3, 1e-2, m)]
+    )  # fmt: skip
+    obs = rng.normal(0.0, 0.3, 30)
+    obs[[4, 17]] = np.nan
+    for substeps in (1, 3):
+        paths, kinds = _scalar_paths(rows, 30, substeps)
+        np.testing.assert_array_equal(simulate(rows, 30, DT, substeps=substeps), paths)
+        np.testing.assert_array_equal(bounce_kinds(rows, 30, DT, substeps=substeps), kinds)
+        ok = ~np.isnan(obs)
+        sse = np.sum((obs[ok] - paths[:, ok]) ** 2, axis=1)
+        sigma = rows[:, 5]
+        expected = -0.5 * sse / sigma**2 - ok.sum() * (np.log(sigma) + 0.5 * np.log(2 * np.pi))
+        np.testing.assert_allclose(
+            log_likelihood(rows, obs, DT, substeps=substeps), expected, rtol=1e-12
+        )
+    assert np.any(kinds == 3)
 
 
 def test_log_likelihood_matches_gaussian_and_skips_nan():

@@ -11,7 +11,7 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.dynamics.model import step_flagged
+from dofscout.dynamics.model import LANES, load_lanes, step_lanes
 from dofscout.dynamics.priors import GaussianPrior, ThetaPrior
 from dofscout.errors import ConfigError
 
@@ -20,8 +20,6 @@ __all__ = ["LogPosterior", "log_posterior_kernel"]
 FloatArray = NDArray[np.float64]
 
 _UNIFORM = 0
-# Rows whose paths one kernel pass advances side by side.
-_LANES = 8
 _GAUSSIAN = 1
 
 
@@ -100,43 +98,35 @@ def _fill(  # noqa: PLR0912, PLR0913, PLR0915, PLR0917  # a compiled kernel: fla
         out[i] = lp
         valid[n_valid] = i
         n_valid += 1
-    # The paths of _LANES rows advance together: one path is a chain of
-    # dependent steps whose latency, not arithmetic, bounds it, and
-    # independent chains side by side fill the pipeline.
+    # The paths of LANES rows advance together (model.step_lanes); a block
+    # short of LANES repeats its first row.
     n = obs.shape[0]
-    p_l = np.empty(_LANES)
-    v_l = np.empty(_LANES)
-    sse_l = np.empty(_LANES)
-    kind_l = np.empty(_LANES, dtype=np.intp)
-    rows = np.empty(_LANES, dtype=np.intp)
-    for start in range(0, n_valid, _LANES):
-        lanes = min(_LANES, n_valid - start)
-        for b in range(lanes):
-            i = valid[start + b]
-            rows[b] = i
-            p_l[b] = x[i, 3]
-            v_l[b] = x[i, 4]
-            sse_l[b] = 0.0
-            kind_l[b] = 0
-        count = 0
+    p_l, v_l, f_l = np.empty(LANES), np.empty(LANES), np.empty(LANES)
+    lo_l, hi_l = np.empty(LANES), np.empty(LANES)
+    p_old, v_old = np.empty(LANES), np.empty(LANES)
+    sse_l = np.empty(LANES)
+    kind_l = np.empty(LANES, dtype=np.intp)
+    rows = np.empty(LANES, dtype=np.intp)
+    count = 0
+    for t in range(n):
+        if not np.isnan(obs[t]):
+            count += 1
+    for start in range(0, n_valid, LANES):
+        lanes = min(LANES, n_valid - start)
+        for b in range(LANES):
+            rows[b] = valid[start + b] if b < lanes else valid[start]
+        load_lanes(x, rows, p_l, v_l, f_l, lo_l, hi_l, kind_l)
+        sse_l[:] = 0.0
         for t in range(n):
             o = obs[t]
             # NaN marks a missing sample; the path is still simulated through it.
             if not np.isnan(o):
-                count += 1
-                for b in range(lanes):
+                for b in range(LANES):
                     r = o - p_l[b]
                     sse_l[b] += r * r
             if t < n - 1:
                 for _ in range(substeps):
-                    for b in range(lanes):
-                        i = rows[b]
-                        p_b, v_b, bounced = step_flagged(
-                            p_l[b], v_l[b], x[i, 2], x[i, 0], x[i, 1], tau
-                        )
-                        p_l[b] = p_b
-                        v_l[b] = v_b
-                        kind_l[b] |= bounced
+                    step_lanes(p_l, v_l, f_l, lo_l, hi_l, kind_l, p_old, v_old, tau)
         for b in range(lanes):
             i = rows[b]
             kinds[i] = kind_l[b]

@@ -34,19 +34,26 @@ from numpy.typing import NDArray
 
 __all__ = [
     "BOUNCE_KINDS",
+    "LANES",
     "advance_step",
     "bounce_kinds",
+    "load_lanes",
     "log_likelihood",
     "simulate",
     "simulate_one",
     "sse_kernel",
     "step_flagged",
+    "step_lanes",
 ]
 
 #: Names of the kinds of bounce, indexed by :func:`bounce_kinds`' code.
 BOUNCE_KINDS: tuple[str, ...] = ("none", "lower", "upper", "both")
 
+#: Paths a compiled kernel advances side by side (:func:`step_lanes`).
+LANES = 32
+
 FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.intp]
 
 
 @nb.njit(cache=True, inline="always")
@@ -78,6 +85,49 @@ def step_flagged(  # noqa: PLR0917  # a compiled kernel: scalars are cheaper tha
             break
     p_new = min(max(p_new, lo), hi)
     return p_new, direction * speed, bounced
+
+
+@nb.njit(cache=True, inline="always")
+def step_lanes(  # noqa: PLR0913, PLR0917  # a compiled kernel: one array per lane field
+    p: FloatArray,
+    v: FloatArray,
+    f: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+    kind: IntArray,
+    p_old: FloatArray,
+    v_old: FloatArray,
+    tau: float,
+) -> None:
+    """:func:`step_flagged` on every lane of ``p, v`` (shape (LANES,)) in place; bits into ``kind``.
+
+    One path is a chain of dependent steps whose latency bounds it; written
+    without branches, the lanes' steps become SIMD instructions, which is
+    several times faster. The branch-free pass folds a path back once; the
+    rare step that leaves the range even then (longer than twice the range)
+    sends every lane through :func:`step_flagged` again from ``p_old,
+    v_old``, so the results are the scalar kernel's to the last bit.
+    """
+    redo = False
+    for b in range(p.shape[0]):
+        pb, vb, low, high = p[b], v[b], lo[b], hi[b]
+        p_new = pb + vb * tau
+        speed2 = vb * vb - 2.0 * f[b] * abs(vb) * tau
+        speed = np.sqrt(speed2) if speed2 > 0.0 else 0.0
+        up = p_new > high
+        p_new = 2.0 * high - p_new if up else p_new
+        down = (not up) and p_new < low
+        p_new = 2.0 * low - p_new if down else p_new
+        direction = -1.0 if up else (1.0 if down else (1.0 if vb >= 0.0 else -1.0))
+        kind[b] |= (2 if up else 0) | (1 if down else 0)
+        redo |= (p_new > high) | (p_new < low)
+        p_old[b], v_old[b] = pb, vb
+        p[b] = min(max(p_new, low), high)
+        v[b] = direction * speed
+    if redo:
+        for b in range(p.shape[0]):
+            p[b], v[b], bounced = step_flagged(p_old[b], v_old[b], f[b], lo[b], hi[b], tau)
+            kind[b] |= bounced
 
 
 @nb.njit(cache=True, inline="always")
@@ -135,53 +185,89 @@ def sse_kernel(  # noqa: PLR0917  # see _step
     return sse, count
 
 
-@nb.njit(cache=True)
-def _bounce_kinds(params: FloatArray, n: int, dt: float, substeps: int) -> NDArray[np.intp]:
-    m = params.shape[0]
-    tau = dt / substeps
-    out = np.zeros(m, dtype=np.intp)
-    for i in range(m):
-        p, v = params[i, 3], params[i, 4]
-        kind = 0
-        for _ in range((n - 1) * substeps):
-            p, v, bounced = step_flagged(p, v, params[i, 2], params[i, 0], params[i, 1], tau)
-            kind |= bounced
-        out[i] = kind
-    return out
+@nb.njit(cache=True, inline="always")
+def load_lanes(  # noqa: PLR0913, PLR0917  # a compiled kernel: one array per lane field
+    params: FloatArray,
+    rows: IntArray,
+    p: FloatArray,
+    v: FloatArray,
+    f: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+    kind: IntArray,
+) -> None:
+    """Start lane ``b`` at row ``rows[b]`` of ``params`` (L, U, F, p0, v0, ...); kinds cleared."""
+    for b in range(rows.shape[0]):
+        i = rows[b]
+        lo[b], hi[b], f[b], p[b], v[b] = (
+            params[i, 0], params[i, 1], params[i, 2], params[i, 3], params[i, 4]
+        )  # fmt: skip
+        kind[b] = 0
+
+
+@nb.njit(cache=True, inline="always")
+def _block_rows(start: int, m: int, rows: IntArray) -> int:
+    """Rows ``start, start + 1, …`` of ``m`` into ``rows``, the last repeated; how many are real."""
+    for b in range(rows.shape[0]):
+        rows[b] = min(start + b, m - 1)
+    return int(min(rows.shape[0], m - start))
 
 
 @nb.njit(cache=True)
-def _simulate(params: FloatArray, n: int, dt: float, substeps: int) -> FloatArray:
+def _lane_paths(  # noqa: PLR0917  # a compiled kernel: flat arguments
+    params: FloatArray, obs: FloatArray, n: int, tau: float, substeps: int, what: int
+) -> tuple[FloatArray, FloatArray, IntArray]:
+    """Every row's path ``what``: 0 its samples (m, n), 1 its SSE against ``obs``, 2 its kind."""
     m = params.shape[0]
-    tau = dt / substeps
-    out = np.empty((m, n))
-    for i in range(m):
-        lo = params[i, 0]
-        hi = params[i, 1]
-        f = params[i, 2]
-        p = params[i, 3]
-        v = params[i, 4]
+    path = np.empty((m, n) if what == 0 else (0, n))
+    # A block's samples go to a (n, LANES) buffer first: contiguous stores.
+    block = np.empty((n if what == 0 else 0, LANES))
+    sse = np.zeros(m)
+    kinds = np.zeros(m, dtype=np.intp)
+    p, v, f = np.empty(LANES), np.empty(LANES), np.empty(LANES)
+    lo, hi = np.empty(LANES), np.empty(LANES)
+    p_old, v_old = np.empty(LANES), np.empty(LANES)
+    acc = np.empty(LANES)
+    kind = np.empty(LANES, dtype=np.intp)
+    rows = np.empty(LANES, dtype=np.intp)
+    for start in range(0, m, LANES):
+        real = _block_rows(start, m, rows)
+        load_lanes(params, rows, p, v, f, lo, hi, kind)
+        acc[:] = 0.0
         for t in range(n):
-            out[i, t] = p
-            p, v = advance_step(p, v, f, lo, hi, tau, substeps)
-    return out
+            if what == 0:
+                block[t] = p
+            elif what == 1:
+                o = obs[t]
+                # NaN marks a missing sample; the path is still simulated through it.
+                if not np.isnan(o):
+                    for b in range(LANES):
+                        r = o - p[b]
+                        acc[b] += r * r
+            if t < n - 1:
+                for _ in range(substeps):
+                    step_lanes(p, v, f, lo, hi, kind, p_old, v_old, tau)
+        for b in range(real):
+            sse[start + b] = acc[b]
+            kinds[start + b] = kind[b]
+            if what == 0:
+                path[start + b] = block[:, b]
+    return path, sse, kinds
 
 
 @nb.njit(cache=True)
 def _log_likelihood(params: FloatArray, obs: FloatArray, dt: float, substeps: int) -> FloatArray:
-    m = params.shape[0]
     tau = dt / substeps
-    out = np.empty(m)
+    _, sse, _ = _lane_paths(params, obs, obs.shape[0], tau, substeps, 1)
+    count = 0
+    for t in range(obs.shape[0]):
+        if not np.isnan(obs[t]):
+            count += 1
     half_log_2pi = 0.5 * np.log(2.0 * np.pi)
-    for i in range(m):
-        lo = params[i, 0]
-        hi = params[i, 1]
-        f = params[i, 2]
-        p = params[i, 3]
-        v = params[i, 4]
+    out = np.empty(params.shape[0])
+    for i in range(params.shape[0]):
         sigma = params[i, 5]
-        sse, count = sse_kernel(obs, p, v, f, lo, hi, tau, substeps)
-        out[i] = -0.5 * sse / (sigma * sigma) - count * (np.log(sigma) + half_log_2pi)
+        out[i] = -0.5 * sse[i] / (sigma * sigma) - count * (np.log(sigma) + half_log_2pi)
     return out
 
 
@@ -201,7 +287,8 @@ def simulate(params: FloatArray, n: int, dt: float, *, substeps: int = 1) -> Flo
         shape (m, n), positions at ``t = 0, dt, …, (n−1)·dt`` [rad or m].
     """
     arr = np.ascontiguousarray(params, dtype=np.float64)
-    return np.asarray(_simulate(arr, int(n), float(dt), max(int(substeps), 1)))
+    k = max(int(substeps), 1)
+    return np.asarray(_lane_paths(arr, np.empty(0), int(n), float(dt) / k, k, 0)[0])
 
 
 def simulate_one(
@@ -258,4 +345,5 @@ def bounce_kinds(params: FloatArray, n: int, dt: float, *, substeps: int = 1) ->
         the same path without ``U`` would pass it (the two agree until then).
     """
     arr = np.ascontiguousarray(params, dtype=np.float64)
-    return np.asarray(_bounce_kinds(arr, int(n), float(dt), max(int(substeps), 1)))
+    k = max(int(substeps), 1)
+    return np.asarray(_lane_paths(arr, np.empty(0), int(n), float(dt) / k, k, 2)[2])
