@@ -4,12 +4,16 @@
 :mod:`dofscout.perception.circle_system` accumulates the same rows, compiled,
 without building the Jacobian; the tests check the two agree and check this
 Jacobian against finite differences. :func:`revolute_errors_numpy` is the
-reference of :func:`dofscout.perception.models.revolute_errors`. The
-docstrings here derive the rows.
+reference of :func:`dofscout.perception.models.revolute_errors`.
+:func:`along_track_dense` is the reference of
+:func:`dofscout.perception.kernels.along_track_kalman`: the same Gaussian
+likelihood by a dense Cholesky factor of its covariance. The docstrings here
+derive the rows.
 """
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.linalg import solve_triangular
 
 from dofscout.perception.hypotheses import perpendicular
 from dofscout.perception.models import wrap_angle
@@ -22,7 +26,7 @@ from dofscout.perception.rotations import (
     quat_twist_angle,
 )
 
-__all__ = ["revolute_errors_numpy", "revolute_system", "twist_rows"]
+__all__ = ["along_track_dense", "revolute_errors_numpy", "revolute_system", "twist_rows"]
 
 FloatArray = NDArray[np.float64]
 Errors = tuple[FloatArray, FloatArray | None, FloatArray]
@@ -214,3 +218,33 @@ def revolute_errors_numpy(  # noqa: PLR0917 - mirrors the model's fields, in ord
         # error of Rot(axis, q)·r0 against the observation = angle of rel·twist⁻¹
         e_o = quat_angle(quat_multiply(rot_rel, quat_conjugate(twist)))
     return e_p, e_o, q
+
+
+def along_track_dense(  # noqa: PLR0913 - the kernel's arguments
+    a: FloatArray,
+    tau: FloatArray,
+    ramp: FloatArray,
+    *,
+    sigma: float,
+    rho: float,
+    s_grid: FloatArray,
+    drift_scale: float,
+    n_fixed: int,
+) -> FloatArray:
+    """Log-likelihood at each step scale from the dense covariance, shape (S,)."""
+    n = a.size
+    lag = np.abs(tau[:, None] - tau[None, :])
+    noise = sigma**2 * np.minimum(rho**lag, 1.0) if rho > 0 else sigma**2 * np.eye(n)
+    noise = noise + 1e-9 * sigma**2 * np.eye(n) + drift_scale**2 * np.outer(ramp, ramp)
+    brown = np.minimum(tau[:, None], tau[None, :])
+    cov = noise[None] + (s_grid**2)[:, None, None] * brown[None]  # (S, n, n)
+    chol = np.linalg.cholesky(cov)
+    fixed = np.column_stack([np.ones(n), tau / max(tau[-1], 1.0)])[:, :n_fixed]
+    rhs = np.concatenate([a[:, None], fixed], axis=1)  # (n, 1 + kf)
+    z = np.stack([solve_triangular(c, rhs, lower=True) for c in chol])  # L⁻¹ [a, F]
+    zy, zf = z[:, :, 0], z[:, :, 1:]
+    beta = np.linalg.solve(np.swapaxes(zf, 1, 2) @ zf, np.swapaxes(zf, 1, 2) @ zy[..., None])
+    res = zy - (zf @ beta)[..., 0]
+    logdet = 2.0 * np.log(np.diagonal(chol, axis1=1, axis2=2)).sum(axis=1)
+    out: FloatArray = -0.5 * (n * np.log(2.0 * np.pi) + logdet + np.sum(res * res, axis=1))
+    return out

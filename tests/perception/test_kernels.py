@@ -1,10 +1,10 @@
 import numpy as np
 import pytest
-from perception_reference import revolute_errors_numpy, revolute_system
+from perception_reference import along_track_dense, revolute_errors_numpy, revolute_system
 
 from dofscout.perception.circle_lm import revolute_lm
 from dofscout.perception.circle_system import system_jit
-from dofscout.perception.kernels import em_outlier_ratio
+from dofscout.perception.kernels import along_track_kalman, em_outlier_ratio
 from dofscout.perception.likelihood import (
     CHI2_95,
     density_ratio,
@@ -105,3 +105,22 @@ def test_compiled_lm_flattens_a_circle_through_a_straight_track():
     _, _, r, _, cost = revolute_lm(tr.p_world, tr.quat_world, np.ones(150), **kw, max_steps=10)
     assert abs(r) > 10.0
     assert cost < 1.01 * cost_long
+
+
+@pytest.mark.parametrize("rho", [0.0, 0.6, 0.95])
+@pytest.mark.parametrize("n_fixed", [1, 2])
+@pytest.mark.parametrize("drift", [0.0, 0.004])
+def test_along_track_filter_matches_the_dense_gaussian(rho, n_fixed, drift):
+    # jittered times, a gap and a near-repeated time stamp: the filter's steps are uneven
+    rng = np.random.default_rng(7)
+    tau = np.cumsum(rng.uniform(0.5, 1.5, 70))
+    tau[30:] += 8.0
+    tau[12] = tau[11] + 0.01
+    tau -= tau[0]
+    ramp = 2.0 * tau / tau[-1] - 1.0
+    a = 0.002 * tau + np.cumsum(rng.normal(scale=0.001, size=70)) + rng.normal(scale=0.003, size=70)
+    s_grid = np.geomspace(1e-5, 0.01, 5)
+    kw = dict(sigma=0.003, rho=rho, s_grid=s_grid, drift_scale=drift, n_fixed=n_fixed)
+    got = along_track_kalman(a, tau, ramp, **kw)
+    want = along_track_dense(a, tau, ramp, **kw)
+    np.testing.assert_allclose(got, want, rtol=1e-7, atol=1e-6)

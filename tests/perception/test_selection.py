@@ -111,6 +111,25 @@ def test_correlated_loglik_is_the_gaussian_marginal():
     assert got.sigma == sigma and got.rho == rho
 
 
+def test_correlated_loglik_profiles_the_fixed_basis_out_by_generalised_least_squares():
+    rng = np.random.default_rng(4)
+    n, sigma, rho = 50, 0.002, 0.9
+    t = np.cumsum(rng.uniform(0.5, 1.5, n))
+    lag = np.abs(t[:, None] - t[None, :]) / np.median(np.diff(t))
+    cov = sigma**2 * rho**lag
+    fixed = legendre(unit_interval(t), 2)
+    r = rng.multivariate_normal(np.zeros(n), cov, size=3).T + fixed @ rng.normal(size=(2, 3))
+    got = correlated_loglik(r, t, drift=None, tau=0.0, fixed=fixed, sigma=sigma,
+                            rho_grid=np.array([rho]))  # fmt: skip
+    ci = np.linalg.inv(cov)
+    beta = np.linalg.solve(fixed.T @ ci @ fixed, fixed.T @ ci @ r)
+    want = multivariate_normal(np.zeros(n), cov).logpdf((r - fixed @ beta).T).sum()
+    assert got.loglik == pytest.approx(want, abs=1e-6)
+    # σ free: the grid's best lies near the true σ, within a grid step of its likelihood
+    free = correlated_loglik(r, t, drift=None, tau=0.0, fixed=fixed, rho_grid=np.array([rho]))
+    assert free.loglik >= want - 1.0 and free.sigma == pytest.approx(sigma, rel=0.3)
+
+
 def test_sigma_auto_fixed_and_bad():
     t, p, _ = _drawer(0)
     rng = np.random.default_rng(0)

@@ -1,4 +1,4 @@
-"""Compiled kernels of the estimator's hot loops: the mixture EM and the revolute errors.
+"""Compiled kernels of the estimator's hot loops: EM, revolute errors, the selection's likelihoods.
 
 The NumPy functions in :mod:`dofscout.perception.likelihood` and the batched
 errors in :mod:`dofscout.perception.models` stay the reference; these numba
@@ -7,7 +7,12 @@ temporaries: the EM over the outlier ratio of every sample-consensus
 hypothesis and the revolute errors of every hypothesis. The small vector
 helpers here are shared with the revolute refit
 (:mod:`dofscout.perception.circle_system`, :mod:`dofscout.perception.circle_lm`).
-Tests check both paths agree.
+The correlated-noise likelihood of
+:func:`~dofscout.perception.selection.correlated_loglik` is evaluated over
+its (ρ, σ) grid here, and the along-track likelihood of
+:func:`~dofscout.perception.selection.along_track_loglik` is a Kalman filter
+(O(n) a grid point); its dense-covariance NumPy reference lives with the
+tests. Tests check both paths agree.
 """
 
 import math
@@ -18,6 +23,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 __all__ = [
+    "along_track_kalman",
+    "correlated_grid",
     "cross3_jit",
     "dot3_jit",
     "em_outlier_ratio",
@@ -152,40 +159,54 @@ def _rev_errors(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes plain
     e_o = np.zeros((h_count, n))
     q_out = np.empty((h_count, n))
     for k in range(h_count):
-        a, u, c, rad = axis[k], u0[k], center[k], radius[k]
-        v = cross3_jit(a, u)
+        a0, a1, a2 = axis[k, 0], axis[k, 1], axis[k, 2]
+        u_0, u_1, u_2 = u0[k, 0], u0[k, 1], u0[k, 2]
+        # v = axis × u0
+        v_0 = a1 * u_2 - a2 * u_1
+        v_1 = a2 * u_0 - a0 * u_2
+        v_2 = a0 * u_1 - a1 * u_0
+        rad = radius[k]
         frac = 0.0
-        r0c = np.zeros(4)
+        bx = by = bz = bw = 0.0
         if with_ori:
             w_p = (rad / sp) ** 2
             w_o = 1.0 / so**2
             frac = w_o / (w_p + w_o)
-            r0c[0], r0c[1], r0c[2], r0c[3] = -r0[k, 0], -r0[k, 1], -r0[k, 2], r0[k, 3]
+            bx, by, bz, bw = -r0[k, 0], -r0[k, 1], -r0[k, 2], r0[k, 3]  # conj(r0)
         for i in range(n):
-            rel = p[i] - c
-            q = math.atan2(dot3_jit(rel, v), dot3_jit(rel, u))
-            rr = np.zeros(4)
+            rx = p[i, 0] - center[k, 0]
+            ry = p[i, 1] - center[k, 1]
+            rz = p[i, 2] - center[k, 2]
+            q = math.atan2(rx * v_0 + ry * v_1 + rz * v_2, rx * u_0 + ry * u_1 + rz * u_2)
+            mx = my = mz = mw = 0.0
             if with_ori:
-                rr = qmul_jit(quat[i], r0c)
-                psi = 2.0 * math.atan2(rr[0] * a[0] + rr[1] * a[1] + rr[2] * a[2], rr[3])
+                # rr = quat[i] · conj(r0), Hamilton product, scalar last
+                ax, ay, az, aw = quat[i, 0], quat[i, 1], quat[i, 2], quat[i, 3]
+                mx = aw * bx + ax * bw + ay * bz - az * by
+                my = aw * by - ax * bz + ay * bw + az * bx
+                mz = aw * bz + ax * by - ay * bx + az * bw
+                mw = aw * bw - ax * bx - ay * by - az * bz
+                psi = 2.0 * math.atan2(mx * a0 + my * a1 + mz * a2, mw)
                 if psi > math.pi:
                     psi -= 2.0 * math.pi
                 elif psi <= -math.pi:
                     psi += 2.0 * math.pi
                 q = wrap_jit(q + frac * wrap_jit(psi - q))
             cq, sq = math.cos(q), math.sin(q)
-            dx = rel[0] - rad * (cq * u[0] + sq * v[0])
-            dy = rel[1] - rad * (cq * u[1] + sq * v[1])
-            dz = rel[2] - rad * (cq * u[2] + sq * v[2])
+            dx = rx - rad * (cq * u_0 + sq * v_0)
+            dy = ry - rad * (cq * u_1 + sq * v_1)
+            dz = rz - rad * (cq * u_2 + sq * v_2)
             e_p[k, i] = math.sqrt(dx * dx + dy * dy + dz * dz)
             q_out[k, i] = q
             if with_ori:
+                # x = rr · conj(twist(q)), twist = (axis·sin(q/2), cos(q/2))
                 sh, ch = math.sin(0.5 * q), math.cos(0.5 * q)
-                tc = np.array([-a[0] * sh, -a[1] * sh, -a[2] * sh, ch])
-                x = qmul_jit(rr, tc)
-                e_o[k, i] = 2.0 * math.atan2(
-                    math.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]), abs(x[3])
-                )
+                cx, cy, cz, cw = -a0 * sh, -a1 * sh, -a2 * sh, ch
+                xx = mw * cx + mx * cw + my * cz - mz * cy
+                xy = mw * cy - mx * cz + my * cw + mz * cx
+                xz = mw * cz + mx * cy - my * cx + mz * cw
+                xw = mw * cw - mx * cx - my * cy - mz * cz
+                e_o[k, i] = 2.0 * math.atan2(math.sqrt(xx * xx + xy * xy + xz * xz), abs(xw))
     return e_p, e_o, q_out
 
 
@@ -221,3 +242,249 @@ def revolute_errors_batch(  # noqa: PLR0913, PLR0917 - the batched model fields 
     )
     e_o_out = np.asarray(e_o, dtype=np.float64) if with_ori else None
     return np.asarray(e_p, dtype=np.float64), e_o_out, np.asarray(q, dtype=np.float64)
+
+
+def _along_kalman(  # noqa: PLR0912, PLR0913, PLR0914, PLR0915, PLR0917 - one compiled filter
+    a: FloatArray,
+    tau: FloatArray,
+    ramp: FloatArray,
+    sigma: float,
+    rho: float,
+    s_grid: FloatArray,
+    drift2: float,
+    n_fixed: int,
+) -> FloatArray:
+    n = a.shape[0]
+    m = 1 + n_fixed
+    tmax = max(tau[n - 1], 1.0)
+    s2 = sigma * sigma
+    h = 1e-9 * s2  # the dense covariance's round-off guard, as measurement noise
+    out = np.empty(s_grid.shape[0])
+    for g in range(s_grid.shape[0]):
+        w2 = s_grid[g] * s_grid[g]
+        # state (q, e, d): the walk's random part (0 at the first sample), the
+        # AR(1) noise and the drift's coefficient; one mean column per response
+        x = np.zeros((3, m))
+        pm = np.zeros((3, 3))
+        pm[1, 1] = s2
+        pm[2, 2] = drift2
+        z = np.empty((n, m))
+        logdet = 0.0
+        for i in range(n):
+            if i > 0:
+                dtau = tau[i] - tau[i - 1]
+                phi = rho**dtau if rho > 0.0 else 0.0
+                phi = min(phi, 1.0)
+                for c in range(m):
+                    x[1, c] *= phi
+                pm[0, 1] *= phi
+                pm[1, 0] *= phi
+                pm[1, 2] *= phi
+                pm[2, 1] *= phi
+                pm[1, 1] = phi * phi * pm[1, 1] + s2 * (1.0 - phi * phi)
+                pm[0, 0] += w2 * dtau
+            r = ramp[i]
+            ph0 = pm[0, 0] + pm[0, 1] + r * pm[0, 2]
+            ph1 = pm[1, 0] + pm[1, 1] + r * pm[1, 2]
+            ph2 = pm[2, 0] + pm[2, 1] + r * pm[2, 2]
+            f = ph0 + ph1 + r * ph2 + h
+            sf = math.sqrt(f)
+            logdet += math.log(f)
+            for c in range(m):
+                if c == 0:
+                    y = a[i]
+                elif c == 1:
+                    y = 1.0
+                else:
+                    y = tau[i] / tmax
+                v = y - (x[0, c] + x[1, c] + r * x[2, c])
+                z[i, c] = v / sf
+                x[0, c] += ph0 * v / f
+                x[1, c] += ph1 * v / f
+                x[2, c] += ph2 * v / f
+            ph = (ph0, ph1, ph2)
+            for j in range(3):
+                for k in range(3):
+                    pm[j, k] -= ph[j] * ph[k] / f
+        # generalised least squares for the start (and speed), profiled out:
+        # the residual sum of squares of z_a on the whitened fixed columns
+        g11 = g12 = g22 = b1 = b2 = yy = 0.0
+        for i in range(n):
+            yy += z[i, 0] * z[i, 0]
+            g11 += z[i, 1] * z[i, 1]
+            b1 += z[i, 1] * z[i, 0]
+            if m > 2:
+                g12 += z[i, 1] * z[i, 2]
+                g22 += z[i, 2] * z[i, 2]
+                b2 += z[i, 2] * z[i, 0]
+        if m > 2:
+            det = g11 * g22 - g12 * g12
+            rss = yy - (g22 * b1 * b1 - 2.0 * g12 * b1 * b2 + g11 * b2 * b2) / det
+        else:
+            rss = yy - b1 * b1 / g11
+        out[g] = -0.5 * (n * math.log(2.0 * math.pi) + logdet + rss)
+    return out
+
+
+_along_kalman_jit = njit_cached(_along_kalman)
+
+
+def along_track_kalman(  # noqa: PLR0913 - the likelihood's inputs
+    a: FloatArray,
+    tau: FloatArray,
+    ramp: FloatArray,
+    *,
+    sigma: float,
+    rho: float,
+    s_grid: FloatArray,
+    drift_scale: float,
+    n_fixed: int,
+) -> FloatArray:
+    """Log-likelihood of ``a`` = walk + AR(1) noise + drift·ramp at each step scale (compiled).
+
+    The covariance is σ²·ρ^|τᵢ−τⱼ| + s²·min(τᵢ, τⱼ) + drift_scale²·ramp·rampᵀ
+    (+ 1e-9·σ² on the diagonal); the first ``n_fixed`` of (1, τ/τ_max) are
+    profiled out by generalised least squares.
+
+    Args:
+        a: shape (n,), the coordinate along the joint.
+        tau: shape (n,), times in median steps from the first sample, non-decreasing.
+        ramp: shape (n,), the drift's shape.
+        sigma: noise standard deviation [units of a].
+        rho: noise lag-1 correlation per step, in [0, 1).
+        s_grid: shape (S,), step scales of the walk [units of a per √step].
+        drift_scale: prior standard deviation of the drift coefficient.
+        n_fixed: 1 (start only) or 2 (start and speed).
+
+    Returns:
+        shape (S,), log-likelihood at each step scale [nats].
+    """
+    out = _along_kalman_jit(
+        np.ascontiguousarray(a, dtype=np.float64),
+        np.ascontiguousarray(tau, dtype=np.float64),
+        np.ascontiguousarray(ramp, dtype=np.float64),
+        float(sigma),
+        float(rho),
+        np.ascontiguousarray(s_grid, dtype=np.float64),
+        float(drift_scale) ** 2,
+        int(n_fixed),
+    )
+    return np.asarray(out, dtype=np.float64)
+
+
+def _whiten_into(a: FloatArray, phi: FloatArray, scale: FloatArray) -> FloatArray:
+    out = np.empty_like(a)
+    out[0] = a[0]
+    for i in range(1, a.shape[0]):
+        out[i] = (a[i] - phi[i - 1] * a[i - 1]) / scale[i - 1]
+    return out
+
+
+_whiten_jit = njit_cached(_whiten_into)
+
+
+def _correlated_grid(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes plain positional arguments
+    r: FloatArray,
+    expo: FloatArray,
+    drift: FloatArray,
+    tau: float,
+    fixed: FloatArray,
+    s2_grid: FloatArray,
+    rho_grid: FloatArray,
+    phi_max: float,
+) -> FloatArray:
+    n, c = r.shape
+    k = drift.shape[1]
+    kf = fixed.shape[1]
+    t2 = tau * tau
+    out = np.empty((rho_grid.shape[0], s2_grid.shape[0]))
+    for ir in range(rho_grid.shape[0]):
+        phi = np.empty(n - 1)
+        scale = np.empty(n - 1)
+        log_jac = 0.0
+        for i in range(n - 1):
+            f = min(rho_grid[ir] ** expo[i], phi_max)
+            phi[i] = f
+            scale[i] = math.sqrt(1.0 - f * f)
+            log_jac -= math.log(scale[i])
+        y = _whiten_jit(r, phi, scale)
+        x = _whiten_jit(drift, phi, scale)
+        if kf > 0:
+            q, _ = np.linalg.qr(_whiten_jit(fixed, phi, scale))
+            q = np.ascontiguousarray(q)
+            qt = np.ascontiguousarray(q.T)
+            y = y - q @ (qt @ y)
+            x = x - q @ (qt @ x)
+        yy = np.zeros(c)
+        for i in range(n):
+            for j in range(c):
+                yy[j] += y[i, j] * y[i, j]
+        lam = np.zeros(0)
+        b2 = np.zeros((0, c))
+        if k > 0:
+            xt = np.ascontiguousarray(x.T)
+            lam, vec = np.linalg.eigh(xt @ x)
+            lam = np.maximum(lam, 0.0)
+            b = np.ascontiguousarray(vec.T) @ (xt @ y)
+            b2 = b * b
+        yy_sum = yy.sum()
+        for js in range(s2_grid.shape[0]):
+            s2 = s2_grid[js]
+            logdet = n * math.log(s2)
+            quad = yy_sum / s2
+            for j in range(lam.shape[0]):
+                logdet += math.log1p(t2 * lam[j] / s2)
+                den = (s2 / t2 + lam[j]) * s2
+                for m in range(c):
+                    quad -= b2[j, m] / den
+            out[ir, js] = -0.5 * (c * (n * math.log(2.0 * math.pi) + logdet) + quad) + c * log_jac
+    return out
+
+
+_correlated_grid_jit = njit_cached(_correlated_grid)
+
+
+def correlated_grid(  # noqa: PLR0913 - the likelihood's inputs
+    r: FloatArray,
+    expo: FloatArray,
+    *,
+    drift: FloatArray | None,
+    tau: float,
+    fixed: FloatArray | None,
+    s2_grid: FloatArray,
+    rho_grid: FloatArray,
+    phi_max: float,
+) -> FloatArray:
+    """Log-likelihood of residual channels over a (ρ, σ²) grid (compiled).
+
+    Each column of ``r`` is B·c + F·β + e with e AR(1) (lag-1 correlation
+    min(ρ^expo, phi_max) between successive rows, variance σ²), c ~ N(0, τ²)
+    integrated out and β profiled out.
+
+    Args:
+        r: shape (n, c), residuals.
+        expo: shape (n − 1,), each step in median steps.
+        drift: shape (n, k), the drift basis B, or ``None``.
+        tau: prior standard deviation of each drift coefficient (> 0 where B is given).
+        fixed: shape (n, kf), the unpenalised basis F, or ``None``.
+        s2_grid: shape (S,), the σ² values.
+        rho_grid: shape (R,), the ρ values, in [0, 1).
+        phi_max: the highest correlation between successive rows.
+
+    Returns:
+        shape (R, S) [nats].
+    """
+    n = r.shape[0]
+    b = np.zeros((n, 0)) if drift is None or tau <= 0.0 else drift
+    f = np.zeros((n, 0)) if fixed is None else fixed
+    out = _correlated_grid_jit(
+        np.ascontiguousarray(r, dtype=np.float64),
+        np.ascontiguousarray(expo, dtype=np.float64),
+        np.ascontiguousarray(b, dtype=np.float64),
+        float(tau),
+        np.ascontiguousarray(f, dtype=np.float64),
+        np.ascontiguousarray(s2_grid, dtype=np.float64),
+        np.ascontiguousarray(rho_grid, dtype=np.float64),
+        float(phi_max),
+    )
+    return np.asarray(out, dtype=np.float64)

@@ -47,7 +47,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.linalg import solve_triangular
+
+from dofscout.perception.kernels import along_track_kalman, correlated_grid
 
 __all__ = [
     "RADIUS_PRIOR_LOG_SD",
@@ -129,14 +130,6 @@ def white_loglik(r: FloatArray, sigma: float | None) -> tuple[float, float]:
     return float(-0.5 * ss / s**2 - m * np.log(s * np.sqrt(2.0 * np.pi))), s
 
 
-def _whiten(a: FloatArray, phi: FloatArray, scale: FloatArray) -> FloatArray:
-    """Innovations of AR(1) series along axis −2: a (n, m) → (R, n, m)."""
-    out = np.empty((phi.shape[0],) + a.shape)
-    out[:, 0] = a[0]
-    out[:, 1:] = (a[None, 1:] - phi[:, :, None] * a[None, :-1]) / scale[:, :, None]
-    return out
-
-
 def correlated_loglik(
     r: FloatArray,
     t: FloatArray,
@@ -147,7 +140,6 @@ def correlated_loglik(
     sigma: float | None = None,
     rho_grid: FloatArray = RHO_GRID,
     sigma_range: tuple[float, float] = (1e-5, 0.3),
-    restricted: bool = False,
 ) -> NoiseFit:
     """Log-likelihood of residual channels under AR(1) noise and a Gaussian drift.
 
@@ -165,54 +157,24 @@ def correlated_loglik(
         sigma: a fixed σ, or ``None`` to maximise over a log grid.
         rho_grid: the correlations tried; ``(0.0,)`` for white noise.
         sigma_range: the grid's bounds for σ.
-        restricted: choose σ and ρ by the restricted (REML) likelihood, which
-            does not read what the unpenalised coefficients absorb as
-            missing noise; the returned log-likelihood is the plain one.
 
     Returns:
         The best (σ, ρ) and the log-likelihood there.
     """
-    n, c = r.shape
     dt = np.diff(t)
     pos = dt[dt > 0]
     step = float(np.median(pos)) if pos.size else 1.0
     expo = np.maximum(dt / step, 1e-3)
-    rho = np.asarray(rho_grid, dtype=np.float64)
-    phi = np.minimum(rho[:, None] ** expo[None], _PHI_MAX)  # (R, n − 1)
-    scale = np.sqrt(1.0 - phi * phi)
-    log_jac = -np.log(scale).sum(axis=1)  # (R,)
-    y = _whiten(r, phi, scale)  # (R, n, c)
-    x = _whiten(drift, phi, scale) if drift is not None and tau > 0.0 else None
-    reml = np.zeros((rho.size, 1))
-    if fixed is not None:
-        fw = _whiten(fixed, phi, scale)
-        if restricted:
-            reml = -0.5 * c * np.linalg.slogdet(np.swapaxes(fw, 1, 2) @ fw)[1][:, None]
-        q, _ = np.linalg.qr(fw)  # (R, n, kf)
-        y = y - q @ (np.swapaxes(q, 1, 2) @ y)
-        if x is not None:
-            x = x - q @ (np.swapaxes(q, 1, 2) @ x)
-    yy = np.sum(y * y, axis=1)  # (R, c)
     s2 = (
         np.array([sigma**2])
         if sigma is not None
         else np.geomspace(sigma_range[0], sigma_range[1], _SIGMA_STEPS) ** 2
     )
-    logdet = n * np.log(s2)[None, :]  # (R, S)
-    quad = yy[:, None, :] / s2[None, :, None]  # (R, S, c)
-    if x is not None:
-        lam, vec = np.linalg.eigh(np.swapaxes(x, 1, 2) @ x)  # (R, k), (R, k, k)
-        lam = np.maximum(lam, 0.0)
-        b = np.swapaxes(vec, 1, 2) @ (np.swapaxes(x, 1, 2) @ y)  # (R, k, c)
-        t2 = tau * tau
-        logdet = logdet + np.log1p(t2 * lam[:, None, :] / s2[None, :, None]).sum(-1)
-        shrink = (b * b)[:, None] / (s2[None, :, None, None] / t2 + lam[:, None, :, None])
-        quad = quad - shrink.sum(axis=2) / s2[None, :, None]
-    ll = -0.5 * (c * (n * np.log(2.0 * np.pi) + logdet) + quad.sum(-1)) + c * log_jac[:, None]
-    score = ll
-    if restricted and fixed is not None:
-        score = ll + reml + 0.5 * c * fixed.shape[1] * np.log(s2)[None, :]
-    i, j = np.unravel_index(int(np.argmax(score)), ll.shape)
+    rho = np.asarray(rho_grid, dtype=np.float64)
+    ll = correlated_grid(
+        r, expo, drift=drift, tau=tau, fixed=fixed, s2_grid=s2, rho_grid=rho, phi_max=_PHI_MAX
+    )
+    i, j = np.unravel_index(int(np.argmax(ll)), ll.shape)
     return NoiseFit(float(ll[i, j]), float(np.sqrt(s2[j])), float(rho[i]))
 
 
@@ -279,7 +241,9 @@ def along_track_loglik(
     drift (an unknown start and speed, profiled out, and a step scale s per
     median time step, maximised over a grid). A body that does not move is
     the case s = 0 with no speed, so a rigid model and a moving one see the
-    same noise and differ only in how they explain the motion.
+    same noise and differ only in how they explain the motion. The
+    likelihood is a Kalman filter over (walk, noise, drift)
+    (:func:`~dofscout.perception.kernels.along_track_kalman`).
 
     Args:
         a: shape (n,), the coordinate [m or rad].
@@ -301,26 +265,14 @@ def along_track_loglik(
     pos = dt[dt > 0]
     step = float(np.median(pos)) if pos.size else 1.0
     tau = (t - t[0]) / step
-    lag = np.abs(tau[:, None] - tau[None, :])
-    noise = sigma**2 * np.minimum(rho**lag, 1.0) if rho > 0 else sigma**2 * np.eye(n)
-    noise = noise + 1e-9 * sigma**2 * np.eye(n)  # round-off guard, relative to σ²
-    brown = np.minimum(tau[:, None], tau[None, :])
-    if drift_scale > 0.0:
-        ramp = legendre(unit_interval(t), 1)[:, 0]
-        noise = noise + drift_scale**2 * np.outer(ramp, ramp)
+    ramp = legendre(unit_interval(t), 1)[:, 0] if drift_scale > 0.0 else np.zeros(n)
     spread = max(float(np.ptp(a)), sigma)
     s_grid = np.geomspace(3e-3, 1.0, steps) * spread / max(tau[-1], 1.0) ** 0.5
     if still:
-        s_grid, steps = np.zeros(1), 1
-    cov = noise[None] + (s_grid**2)[:, None, None] * brown[None]  # (S, n, n)
-    chol = np.linalg.cholesky(cov)
-    fixed = np.column_stack([np.ones(n), tau / max(tau[-1], 1.0)])[:, : 1 if still else 2]
-    rhs = np.concatenate([a[:, None], fixed], axis=1)  # (n, 1 + kf)
-    z = np.stack([solve_triangular(c, rhs, lower=True) for c in chol])  # L⁻¹ [a, F]
-    zy, zf = z[:, :, 0], z[:, :, 1:]
-    beta = np.linalg.solve(np.swapaxes(zf, 1, 2) @ zf, np.swapaxes(zf, 1, 2) @ zy[..., None])
-    res = zy - (zf @ beta)[..., 0]
-    logdet = 2.0 * np.log(np.diagonal(chol, axis1=1, axis2=2)).sum(axis=1)
-    ll = -0.5 * (n * np.log(2.0 * np.pi) + logdet + np.sum(res * res, axis=1))
+        s_grid = np.zeros(1)
+    ll = along_track_kalman(
+        a, tau, ramp, sigma=sigma, rho=rho, s_grid=s_grid, drift_scale=drift_scale,
+        n_fixed=1 if still else 2,
+    )  # fmt: skip
     i = int(np.argmax(ll))
     return float(ll[i]), float(s_grid[i])
