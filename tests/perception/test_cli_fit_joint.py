@@ -77,3 +77,17 @@ def test_fit_joint_warns_in_one_line_on_dropped_rows(tmp_path, capsys):
     assert json.loads(captured.out)["n"] == 39
     assert captured.err.startswith("dofscout: warning: p_world: dropped 1 of 40 poses")
     assert captured.err.count("\n") == 1 and ".py" not in captured.err
+
+
+def test_fit_joint_reads_a_csv_with_a_header_in_millimetres(tmp_path, capsys):
+    tr = synthetic_trajectory("prismatic", rng=np.random.default_rng(3), n=80, noise_pos=0.002,
+                              opening_m=(0.3, 0.3))  # fmt: skip
+    t = np.arange(80) / 30.0
+    f = tmp_path / "drawer.csv"
+    mm = 1e3 * tr.p_world
+    rows = "\n".join(f"{i},{t[i]:.4f},{x:.3f},{y:.3f},{z:.3f}" for i, (x, y, z) in enumerate(mm))
+    f.write_text("frame,time,x_mm,y_mm,z_mm\n" + rows + "\n")
+    assert main(["fit-joint", str(f), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["type"] == "prismatic" and out["n"] == 80
+    assert np.ptp(out["limits"]) == pytest.approx(0.3, abs=0.02)  # metres, not millimetres

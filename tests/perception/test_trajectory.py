@@ -38,6 +38,47 @@ def test_bad_files(tmp_path, text, match):
         load_trajectory(f)
 
 
+@pytest.mark.parametrize(
+    ("header", "data", "t_scale", "quat"),
+    [
+        ("t,x,y,z", lambda t: np.c_[t, P], 1.0, False),
+        ("time;x;y;z", lambda t: np.c_[t, P], 1.0, False),
+        ("x y z", lambda t: P, None, False),
+        ("frame\ttimestamp\tpos_x\tpos_y\tpos_z", lambda t: np.c_[np.arange(3), t, P], 1.0,
+         False),
+        ("time_ms, x [mm], y [mm], z [mm]", lambda t: np.c_[1e3 * t, 1e3 * P], 1e-3, False),
+        ("# frame t(ns) z y x", lambda t: np.c_[np.arange(3), 1e9 * t, P[:, ::-1]], 1e-9,
+         False),
+        ("t x y z qx qy qz qw id", lambda t: np.c_[t, P, Q, np.ones(3)], 1.0, True),
+        ("position.x,position.y,position.z,orientation.x,orientation.y,orientation.z,"
+         "orientation.w", lambda t: np.c_[P, Q], None, True),
+    ],
+)  # fmt: skip
+def test_a_header_names_the_columns(tmp_path, header, data, t_scale, quat):
+    # what a user's recording may look like: a header line naming the columns
+    # in any order, other columns beside them, units in the names
+    t = np.arange(3) * 0.1
+    f = tmp_path / "traj.csv"
+    sep = ";" if ";" in header else "\t" if "\t" in header else ","
+    rows = [sep.join(f"{v:.9g}" for v in row) for row in data(t)]
+    f.write_text("\ufeff" + header + "\n" + "\n".join(rows) + "\n", encoding="utf-8")
+    traj = load_trajectory(f)
+    np.testing.assert_allclose(traj.p_world, P, atol=1e-9)
+    assert (traj.t is None) == (t_scale is None)
+    if traj.t is not None:
+        np.testing.assert_allclose(traj.t, t, atol=1e-9)
+    assert (traj.quat_world is not None) == quat
+
+
+@pytest.mark.parametrize("header", ["a b c", "# a b c"])
+def test_a_header_that_names_no_position_is_skipped(tmp_path, header):
+    f = tmp_path / "traj.txt"
+    f.write_text(header + "\n" + "\n".join(" ".join(map(str, r)) for r in P) + "\n")
+    traj = load_trajectory(f)
+    np.testing.assert_allclose(traj.p_world, P)
+    assert traj.t is None and traj.quat_world is None
+
+
 def test_missing_file(tmp_path):
     with pytest.raises(TrajectoryError, match="cannot read"):
         load_trajectory(tmp_path / "nope.txt")

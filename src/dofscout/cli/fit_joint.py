@@ -19,7 +19,9 @@ def register(subparsers: Any) -> None:
         help="fit rigid / prismatic / revolute / free models to a pose trajectory file",
         description=(
             "Read one pose a line (3: x y z, 4: t x y z, 7: x y z qx qy qz qw, "
-            "8: t x y z qx qy qz qw; '#' lines are comments) and report the joint "
+            "8: t x y z qx qy qz qw; or any columns under a header line naming "
+            "t, x, y, z, qx, qy, qz, qw, units such as 'x [mm]' converted; '#' lines "
+            "are comments) and report the joint "
             "type (rigid, prismatic, revolute or free), its axis and the observed range. "
             "The noise is estimated from the track unless --sigma-pos/--sigma-ori fix it."
         ),

@@ -13,7 +13,16 @@ columns  meaning
 =======  ===========================
 
 Positions in metres, times in seconds, quaternions scalar last — what
-``dofscout push`` writes.
+``dofscout push`` writes. Fields may be separated by spaces, tabs, commas or
+semicolons.
+
+A header line (the first line, all of it non-numeric, or a ``#`` comment line
+right before the data) that names the columns picks them by name, in any
+order, with other columns ignored: ``t``/``time``/``timestamp``, ``x y z``
+(also ``px``, ``pos_x``, ``position.x``, …) and ``qx qy qz qw`` (also
+``quat_x``, ``orientation.x``, …). A unit in the name (``x [mm]``, ``x_cm``,
+``time_ms``, ``t (ns)``) is converted to metres and seconds. A header that
+names no ``x y z`` is skipped and the layout taken from the width.
 """
 
 import re
@@ -33,7 +42,14 @@ BoolArray = NDArray[np.bool_]
 
 _LAYOUTS: dict[int, tuple[bool, bool]] = {3: (False, False), 4: (True, False), 7: (False, True)}
 _LAYOUTS[8] = (True, True)
-_SPLIT = re.compile(r"[,\s]+")
+_SPLIT = re.compile(r"[,;\s]+")
+_BRACKET = re.compile(r"\s*[\[(]\s*([^\])\s]*)\s*[\])]")  # "x [mm]" → "x[mm]": one field
+_UNIT = re.compile(r"^(.*?)[\s_]*(?:[\[(]\s*([a-zµ]+)\s*[\])]|_(m|cm|mm|s|ms|us|ns))$")
+_POSITION = re.compile(r"^(?:p|pos|position|translation|trans)?[_.\- ]?([xyz])$")
+_QUATERNION = re.compile(r"^(?:q|quat|quaternion|orientation|rotation|rot)[_.\- ]?([xyzw])$")
+_TIME = ("t", "time", "timestamp", "stamp", "sec", "secs", "seconds")
+_LENGTH_UNITS = {"m": 1.0, "cm": 1e-2, "mm": 1e-3}
+_TIME_UNITS = {"s": 1.0, "sec": 1.0, "ms": 1e-3, "us": 1e-6, "µs": 1e-6, "ns": 1e-9}
 
 #: The farthest a usable position lies from the origin, per axis [m]: a room, not a number
 #: whose square overflows in the fits.
@@ -79,19 +95,49 @@ def load_trajectory(path: str | Path) -> Trajectory:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise TrajectoryError(f"{path}: cannot read trajectory file ({exc})") from exc
+    rows, width, header = _rows(text, path)
+    data = np.asarray(rows, dtype=np.float64)
+    named = _columns(header, width)
+    if named is None:
+        has_t, has_quat = _LAYOUTS[width]
+        col = 1 if has_t else 0
+        t = data[:, 0].copy() if has_t else None
+        p_world = data[:, col : col + 3].copy()
+        quat_world = data[:, col + 3 : col + 7].copy() if has_quat else None
+        return Trajectory(t=t, p_world=p_world, quat_world=quat_world, source=str(path))
+    (t_col, t_scale), pos, p_scale, quat_cols = named
+    t = None if t_col is None else data[:, t_col] * t_scale
+    quat_world = None if quat_cols is None else data[:, quat_cols].copy()
+    return Trajectory(t=t, p_world=data[:, pos] * p_scale, quat_world=quat_world, source=str(path))
+
+
+def _rows(text: str, path: Path) -> tuple[list[list[float]], int, list[str] | None]:
+    """The numeric rows of a trajectory file, their width and the header naming them, if any."""
     rows: list[list[float]] = []
     width = 0
-    for lineno, raw in enumerate(text.splitlines(), start=1):
+    header: list[str] | None = None
+    comment: list[str] | None = None
+    for lineno, raw in enumerate(text.lstrip("\ufeff").splitlines(), start=1):
         line = raw.strip()
-        if not line or line.startswith("#"):
+        if not line:
+            continue
+        if line.startswith("#"):
+            if not rows:
+                comment = _header_fields(line.lstrip("#"))
             continue
         fields = [f for f in _SPLIT.split(line) if f]
+        if not rows and header is None and fields and not any(map(_numeric, fields)):
+            header = _header_fields(line)
+            continue
         if width == 0:
             width = len(fields)
-            if width not in _LAYOUTS:
+            if header is None and comment is not None and _columns(comment, width) is not None:
+                header = comment
+            if _columns(header, width) is None and width not in _LAYOUTS:
                 raise TrajectoryError(
                     f"{path}:{lineno}: {width} columns; allowed are 3 (x y z), 4 (t x y z), "
-                    "7 (x y z qx qy qz qw) or 8 (t x y z qx qy qz qw)"
+                    "7 (x y z qx qy qz qw) or 8 (t x y z qx qy qz qw), or a header naming "
+                    "the columns (t, x, y, z, qx, qy, qz, qw)"
                 )
         elif len(fields) != width:
             raise TrajectoryError(
@@ -102,14 +148,58 @@ def load_trajectory(path: str | Path) -> Trajectory:
         except ValueError as exc:
             raise TrajectoryError(f"{path}:{lineno}: non-numeric field ({exc})") from exc
     if not rows:
-        raise TrajectoryError(f"{path}: no poses (only comments or blank lines)")
-    data = np.asarray(rows, dtype=np.float64)
-    has_t, has_quat = _LAYOUTS[width]
-    col = 1 if has_t else 0
-    t = data[:, 0].copy() if has_t else None
-    p_world = data[:, col : col + 3].copy()
-    quat_world = data[:, col + 3 : col + 7].copy() if has_quat else None
-    return Trajectory(t=t, p_world=p_world, quat_world=quat_world, source=str(path))
+        raise TrajectoryError(f"{path}: no poses (only comments, a header or blank lines)")
+    return rows, width, header
+
+
+def _header_fields(line: str) -> list[str]:
+    return [f for f in _SPLIT.split(_BRACKET.sub(r"[\1]", line.strip())) if f]
+
+
+def _numeric(field: str) -> bool:
+    try:
+        float(field)
+    except ValueError:
+        return False
+    return True
+
+
+_Columns = tuple[tuple[int | None, float], list[int], float, list[int] | None]
+
+
+def _columns(header: list[str] | None, width: int) -> _Columns | None:
+    """Column indices (and unit scales) a header names, or ``None`` if it names no x y z.
+
+    Returns:
+        ``((time column or None, its scale to s), [x, y, z columns], their
+        scale to m, [qx, qy, qz, qw columns] or None)``.
+    """
+    if header is None or len(header) != width:
+        return None
+    found: dict[str, int] = {}
+    scales: dict[str, float] = {}
+    for i, raw in enumerate(header):
+        name, unit = raw.lower(), ""
+        m = _UNIT.match(name)
+        if m is not None:
+            name, unit = m.group(1), m.group(2) or m.group(3)
+        if (pm := _POSITION.match(name)) is not None and unit in ("", *_LENGTH_UNITS):
+            found.setdefault(pm.group(1), i)
+            scales.setdefault("p", _LENGTH_UNITS.get(unit, 1.0))
+        elif (qm := _QUATERNION.match(name)) is not None and not unit:
+            found.setdefault("q" + qm.group(1), i)
+        elif name in _TIME and unit in ("", *_TIME_UNITS):
+            found.setdefault("t", i)
+            scales.setdefault("t", _TIME_UNITS.get(unit, 1.0))
+    if not {"x", "y", "z"} <= set(found):
+        return None
+    quat = [found[k] for k in ("qx", "qy", "qz", "qw") if k in found]
+    return (
+        (found.get("t"), scales.get("t", 1.0)),
+        [found["x"], found["y"], found["z"]],
+        scales.get("p", 1.0),
+        quat if len(quat) == 4 else None,
+    )
 
 
 def clean_poses(
