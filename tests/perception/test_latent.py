@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from dofscout.perception import FitConfig, RevoluteModel, fit
-from dofscout.perception.likelihood import FREE_COMPLEXITY, latent_occam_factor, model_complexity
+from dofscout.perception.likelihood import latent_occam_factor
+from dofscout.perception.models import JOINT_MODELS
 from dofscout.perception.models.revolute import algebraic_circle
 from dofscout.perception.synthetic import synthetic_trajectory
 
@@ -14,11 +15,11 @@ def test_latent_occam_factor_is_the_laplace_width_ratio():
     assert latent_occam_factor(0.1, 1.0) == 1.0  # a range narrower than the noise
     assert latent_occam_factor(0.0, 0.1) == 1.0
     assert latent_occam_factor(np.inf, 0.1) == 1.0
-    for kind in ("rigid", "prismatic", "revolute"):
+    for model in JOINT_MODELS:
         for ori in (False, True):
-            extra = 0 if kind == "rigid" else 2
-            k = model_complexity(kind, "laplace", with_orientation=ori)
-            assert k == FREE_COMPLEXITY[ori][kind] + extra
+            extra = 0 if model.name == "rigid" else 2
+            k = model.parameter_count("laplace", with_orientation=ori)
+            assert k == model.parameter_count("free", with_orientation=ori) + extra
 
 
 def test_laplace_charges_moving_models_by_their_traversed_range():

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from dofscout.perception.articulation import JOINT_MODEL_TYPES, MODEL_TYPES
-from dofscout.perception.likelihood import COMPLEXITY_SCHEMES, FREE_COMPLEXITY, MODEL_COMPLEXITY
+from dofscout.perception.likelihood import COMPLEXITY_SCHEMES
 from dofscout.perception.models import JOINT_MODELS, FreeModel, JointModel
 from dofscout.perception.synthetic import synthetic_trajectory
 
@@ -27,8 +27,14 @@ def test_parameter_counts_follow_the_schemes(model_type: type[JointModel]):
         counts = {
             s: model_type.parameter_count(s, with_orientation=ori) for s in COMPLEXITY_SCHEMES
         }
-        assert counts["sturm"] == MODEL_COMPLEXITY[model_type.name]
-        assert counts["free"] == counts["bic"] == FREE_COMPLEXITY[ori][model_type.name]
+        # the reference notes' 6 / 8 / 9; free parameters 3 / 4 / 6 from
+        # positions, 6 / 7 / 9 with orientations (derived in each model's file)
+        assert counts["sturm"] == {"rigid": 6, "prismatic": 8, "revolute": 9}[model_type.name]
+        positions, orientations = {"rigid": (3, 6), "prismatic": (4, 7), "revolute": (6, 9)}[
+            model_type.name
+        ]
+        free = orientations if ori else positions
+        assert counts["free"] == counts["bic"] == free
         assert counts["laplace"] == counts["free"] + 2 * model_type.dof
 
 

@@ -3,7 +3,7 @@ import pytest
 
 from dofscout.errors import ConfigError
 from dofscout.perception import FitConfig, PrismaticModel, fit
-from dofscout.perception.likelihood import FREE_COMPLEXITY, MODEL_COMPLEXITY
+from dofscout.perception.models import JOINT_MODELS
 from dofscout.perception.support import traversed_support
 from dofscout.perception.synthetic import synthetic_trajectory
 
@@ -62,8 +62,9 @@ def test_complexity_schemes_change_only_the_penalty(with_ori):
     for kind in ("rigid", "prismatic", "revolute"):
         ll = fits["sturm"].log_likelihood[kind]
         assert fits["free"].log_likelihood[kind] == ll and fits["bic"].log_likelihood[kind] == ll
-        k_free = FREE_COMPLEXITY[with_ori][kind]
-        dk = (k_free - MODEL_COMPLEXITY[kind]) * log_n
+        model = next(m for m in JOINT_MODELS if m.name == kind)
+        k_free = model.parameter_count("free", with_orientation=with_ori)
+        dk = (k_free - model.parameter_count("sturm", with_orientation=with_ori)) * log_n
         assert fits["free"].bic[kind] - fits["sturm"].bic[kind] == pytest.approx(dk)
         latent = 60 * (kind != "rigid") * log_n  # "bic" charges each latent q once, not twice
         assert fits["bic"].bic[kind] == pytest.approx(fits["free"].bic[kind] - latent)

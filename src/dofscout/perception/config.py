@@ -43,7 +43,7 @@ class FitConfig:
             notes' k = rigid 6 / prismatic 8 / revolute 9 and 2·log n for
             each pose's latent q; "free", the models' free parameters — 3 / 4
             / 6 from positions, 6 / 7 / 9 with orientations (derived in
-            :data:`~dofscout.perception.likelihood.FREE_COMPLEXITY`) — and the
+            :attr:`~dofscout.perception.models.JointModel.free_parameters`) — and the
             same latent charge; "bic", those and each latent q charged once
             (:func:`~dofscout.perception.likelihood.latent_weight`);
             "laplace", the free parameters plus the two ends of the

@@ -29,9 +29,6 @@ from numpy.typing import NDArray
 __all__ = [
     "CHI2_95",
     "COMPLEXITY_SCHEMES",
-    "FREE_COMPLEXITY",
-    "MODEL_COMPLEXITY",
-    "MODEL_DOF",
     "bic",
     "bic_probabilities",
     "density_ratio",
@@ -40,7 +37,6 @@ __all__ = [
     "latent_occam_factor",
     "latent_weight",
     "mixture_loglik",
-    "model_complexity",
     "outlier_ratio_em",
     "responsibilities",
 ]
@@ -50,31 +46,15 @@ FloatArray = NDArray[np.float64]
 #: χ²(0.95) quantiles by dimension: 3 (positions) and 6 (positions and
 #: orientations); checked against scipy.stats in the tests.
 CHI2_95: dict[int, float] = {3: 7.814727903251178, 6: 12.591587243743977}
-#: Parameter count k of each model, as in Sturm et al. (reference notes §2).
-MODEL_COMPLEXITY: dict[str, int] = {"rigid": 6, "prismatic": 8, "revolute": 9}
-#: Free parameters of each model, without and with orientations. A rigid
-#: model is a position (3) and an orientation (3). A prismatic model is a line
-#: — a unit direction (2) and the line's offset across it (2) — and a fixed
-#: orientation (3); the origin along the line is not fitted: it only sets
-#: where q = 0, which the reference pose fixes. A revolute model is its axis
-#: line (4), the circle's height along it (1) and radius (1), and the part's
-#: orientation at q = 0 (3); the radial direction at q = 0 again only sets
-#: where q = 0. Sturm et al.'s 6 / 8 / 9 count the gauge and, without
-#: orientations, the unobserved orientation: a circle there costs only one
-#: parameter more than a line although it has two more to bend with.
-FREE_COMPLEXITY: dict[bool, dict[str, int]] = {
-    False: {"rigid": 3, "prismatic": 4, "revolute": 6},
-    True: {"rigid": 6, "prismatic": 7, "revolute": 9},
-}
-#: Parameter-count schemes of :func:`model_complexity` and :func:`latent_weight`:
-#: "sturm" (the reference notes), "free" (:data:`FREE_COMPLEXITY`, latent q
-#: as in the notes), "bic" (:data:`FREE_COMPLEXITY` and each latent q
-#: counted once, like any other parameter: the textbook BIC) and "laplace"
-#: (each latent q integrated out, see :func:`latent_occam_factor`; the
-#: traversed range's two ends counted as parameters instead).
+#: Parameter-count schemes of each joint model's ``parameter_count`` and of
+#: :func:`latent_weight`: "sturm" (the reference notes' counts), "free" (the
+#: model's free parameters, latent q as in the notes), "bic" (the free
+#: parameters and each latent q counted once, like any other parameter: the
+#: textbook BIC) and "laplace" (each latent q integrated out, see
+#: :func:`latent_occam_factor`; the traversed range's two ends counted as
+#: parameters instead). The counts live with each model
+#: (:mod:`dofscout.perception.models`).
 COMPLEXITY_SCHEMES: tuple[str, ...] = ("sturm", "free", "bic", "laplace")
-#: Latent degrees of freedom of each model.
-MODEL_DOF: dict[str, int] = {"rigid": 0, "prismatic": 1, "revolute": 1}
 
 _GAMMA_MIN = 1e-9
 
@@ -183,20 +163,6 @@ def mixture_loglik(
     n = ratio.shape[-1]
     ll: FloatArray = n * log_out + np.log(g[..., None] + (1.0 - g[..., None]) * ratio).sum(-1)
     return ll
-
-
-def model_complexity(kind: str, scheme: str, *, with_orientation: bool) -> int:
-    """Parameter count k of a model under a scheme of :data:`COMPLEXITY_SCHEMES`.
-
-    "sturm" is the reference notes' count; "free" and "bic" the free
-    parameters; "laplace" those and, for a moving model, the two ends of the
-    traversed range that the latent prior of :func:`latent_occam_factor`
-    is fitted to.
-    """
-    if scheme == "sturm":
-        return MODEL_COMPLEXITY[kind]
-    extra = 2 * MODEL_DOF[kind] if scheme == "laplace" else 0
-    return FREE_COMPLEXITY[with_orientation][kind] + extra
 
 
 def latent_weight(scheme: str) -> float:

@@ -17,7 +17,6 @@ from typing import ClassVar, Self
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.perception.likelihood import model_complexity
 from dofscout.perception.rotations import cross, quat_conjugate, quat_multiply, rotvec_from_quat
 
 __all__ = [
@@ -89,21 +88,34 @@ class JointModel(ABC):
         name: the type's key in results ("rigid", "prismatic", "revolute").
         dof: degrees of freedom of the joint (0 or 1).
         periodic: q is an angle, wrapped to (−π, π].
+        sturm_parameters: the reference notes' parameter count.
+        free_parameters: the free parameters (positions only, with orientations).
     """
 
     name: ClassVar[str]
     dof: ClassVar[int]
     periodic: ClassVar[bool] = False
+    #: the reference notes' parameter count k (Sturm et al.)
+    sturm_parameters: ClassVar[int]
+    #: free parameters from positions only and with orientations
+    free_parameters: ClassVar[tuple[int, int]]
 
     @classmethod
     def parameter_count(cls, scheme: str, *, with_orientation: bool) -> int:
         """Parameter count k of the model under a complexity scheme.
 
         ``scheme`` is one of
-        :data:`~dofscout.perception.likelihood.COMPLEXITY_SCHEMES`; the counts
-        are :func:`~dofscout.perception.likelihood.model_complexity`'s.
+        :data:`~dofscout.perception.likelihood.COMPLEXITY_SCHEMES`: "sturm"
+        is :attr:`sturm_parameters`; "free" and "bic" are
+        :attr:`free_parameters`; "laplace" those and, for a moving model, the
+        two ends of the traversed range that the latent prior of
+        :func:`~dofscout.perception.likelihood.latent_occam_factor` is fitted
+        to.
         """
-        return model_complexity(cls.name, scheme, with_orientation=with_orientation)
+        if scheme == "sturm":
+            return cls.sturm_parameters
+        extra = 2 * cls.dof if scheme == "laplace" else 0
+        return cls.free_parameters[int(with_orientation)] + extra
 
     @classmethod
     @abstractmethod

@@ -90,6 +90,11 @@ class PrismaticModel(JointModel):
 
     name: ClassVar[str] = "prismatic"
     dof: ClassVar[int] = 1
+    sturm_parameters: ClassVar[int] = 8
+    #: free parameters: a line — a unit direction (2) and its offset across it (2) — and, with
+    #: orientations, a fixed orientation (3); the origin along the line only sets where q = 0,
+    #: which the reference pose fixes.
+    free_parameters: ClassVar[tuple[int, int]] = (4, 7)
 
     def errors(self, p: FloatArray, quat: FloatArray | None = None) -> Errors:
         """``(e_p, e_o, q)`` of poses p shape (n, 3), quat shape (n, 4); each (n,)."""

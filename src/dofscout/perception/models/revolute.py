@@ -210,6 +210,13 @@ class RevoluteModel(JointModel):
 
     name: ClassVar[str] = "revolute"
     dof: ClassVar[int] = 1
+    sturm_parameters: ClassVar[int] = 9
+    #: free parameters: the axis line (4), the circle's height along it (1) and radius (1)
+    #: and, with orientations, the part's orientation at q = 0 (3); the radial direction at q
+    #: = 0 only sets where q = 0. The notes' 9 counts the gauge and, without orientations, the
+    #: unobserved orientation: a circle there would cost only one parameter more than a line
+    #: although it has two more to bend with.
+    free_parameters: ClassVar[tuple[int, int]] = (6, 9)
     periodic: ClassVar[bool] = True
 
     def errors(self, p: FloatArray, quat: FloatArray | None = None) -> Errors:

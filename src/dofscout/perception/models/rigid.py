@@ -67,6 +67,9 @@ class RigidModel(JointModel):
 
     name: ClassVar[str] = "rigid"
     dof: ClassVar[int] = 0
+    sturm_parameters: ClassVar[int] = 6
+    #: free parameters: a position (3) and, with orientations, an orientation (3).
+    free_parameters: ClassVar[tuple[int, int]] = (3, 6)
 
     def errors(self, p: FloatArray, quat: FloatArray | None = None) -> Errors:
         """``(e_p, e_o, q)`` of poses p shape (n, 3), quat shape (n, 4); each (n,)."""
