@@ -314,3 +314,28 @@ def test_a_lever_tip_inside_its_bar_pulls_along_the_normal():
     (c,) = candidate_contacts(world, "tap_lever", rng, 1, ball=ball)
     assert c.handle and c.geom == tip
     assert act(world, "tap_lever", rng, kind="pull", contact=c, ball=ball).moved
+
+
+def test_an_action_that_makes_the_simulation_unstable_is_undone():
+    from pathlib import Path  # noqa: PLC0415
+
+    from dofscout.agents.push import simulate_action  # noqa: PLC0415
+
+    kitchen = Path(__file__).parents[1] / "worlds" / "fixtures" / "kitchen.xml"
+    world = load_world(kitchen, exclude=["panda0_"])
+    ball = FlyingBall(world, mover=StraightMover())
+    contact = candidate_contacts(world, "hingeleftdoor", np.random.default_rng(0), 1, ball=ball)[0]
+    m, d = world.model, world.data
+    qpos = d.qpos.copy()
+    kettle = m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "kettle_freejoint")]
+    d.qvel[kettle : kettle + 6] = 1e30  # MuJoCo resets the state at the first step
+    speeds = d.qvel.copy()
+    with pytest.raises(SceneError, match="went unstable during a push") as info:
+        simulate_action(
+            world, body=world.object("hingeleftdoor").body, contact=contact, qadr=-1,
+            config=PushConfig(), on_sample=None,
+        )  # fmt: skip
+    assert "\n" not in str(info.value)
+    # Put back as it was before the action, not left at MuJoCo's reset state.
+    np.testing.assert_array_equal(d.qpos, qpos)
+    np.testing.assert_array_equal(d.qvel, speeds)

@@ -184,8 +184,17 @@ def test_a_missing_mesh_names_the_file_link_and_mesh(tmp_path):
 def test_a_joint_without_limits_is_an_error(tmp_path):
     path = _copy_cabinet(tmp_path, {'<limit lower="0" upper="0.35" effort="10" velocity="1"/>': ""})
     _one_line_error(path, r"cabinet\.urdf: joint 'drawer_slide': a prismatic joint needs <limit")
-    path = _copy_cabinet(tmp_path / "c", {'type="revolute"': 'type="continuous"'})
-    _one_line_error(path, "joint 'door_hinge': type 'continuous' has no limits to explore")
+    path = _copy_cabinet(tmp_path / "c", {'type="revolute"': 'type="floating"'})
+    _one_line_error(path, "joint 'door_hinge': type 'floating' has no limits to explore")
+
+
+def test_a_continuous_joint_is_a_revolute_without_limits(tmp_path):
+    path = _copy_cabinet(tmp_path, {'type="revolute"': 'type="continuous"'})
+    with pytest.warns(DofscoutWarning, match="drawer_slide"):
+        gt = load_world(path).truth["door"]
+    assert gt.kind == "revolute"
+    assert gt.lower == -math.inf
+    assert gt.upper == math.inf
 
 
 def test_an_mjcf_hinge_without_range_is_an_error(tmp_path):

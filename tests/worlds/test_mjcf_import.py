@@ -8,6 +8,7 @@ import pytest
 from dofscout.cli import main
 from dofscout.errors import SceneError
 from dofscout.worlds import load_world
+from dofscout.worlds._mj import mujoco
 
 MAIN = """
 <mujoco model="handmade">
@@ -75,11 +76,11 @@ def test_kinds_and_limits_in_radians(scene):
     world = load_world(scene)
     truth = world.truth
     kinds = {name: gt.kind for name, gt in truth.items()}
+    # A body without a joint of its own belongs to its parent's object: the
+    # shelf's top to the shelf, the door's handle to the door.
     assert kinds == {
         "shelf": "static",
-        "shelf_top": "static",
         "door": "revolute",
-        "handle": "revolute",
         "drawer": "prismatic",
         "crate": "free",
         "arm": "compound",
@@ -88,6 +89,9 @@ def test_kinds_and_limits_in_radians(scene):
         "lamp": "static",
     }
     door = truth["door"]
+    handle_body = mujoco.mj_name2id(world.model, mujoco.mjtObj.mjOBJ_BODY, "handle")
+    assert world.object("door").bodies[1:] == (handle_body,)
+    assert int(world.model.body_geomadr[handle_body]) in world.object("door").geoms
     assert (door.lower, door.upper) == pytest.approx((math.radians(-30), math.radians(90)))
     # The body is turned 90 degrees about z: its local hinge offset (0.4, 0, 0) lands at +y.
     np.testing.assert_allclose(door.anchor_world, [1.0, 0.4, 1.0], atol=1e-9)

@@ -46,7 +46,7 @@ class Mover(ABC):
 
 
 def sphere_clearance(world: World, centre: FloatArray, *, cap: float = 1.0) -> float:
-    """Distance from the effector sphere placed at ``centre`` to the nearest geom.
+    """Distance from the effector sphere placed at ``centre`` to the nearest colliding geom.
 
     Args:
         world: the world, whose geoms are at their current poses.
@@ -62,7 +62,8 @@ def sphere_clearance(world: World, centre: FloatArray, *, cap: float = 1.0) -> f
     d.geom_xpos[ball] = centre
     # A cheap bounding-sphere test first: mj_geomDistance only for geoms that may be near.
     gap = np.linalg.norm(d.geom_xpos - centre, axis=1) - m.geom_rbound - world.ball_radius
-    near = np.flatnonzero((gap < cap) | (m.geom_rbound == 0.0))
+    # Visual-only geoms stop nothing: the ball passes through them.
+    near = np.flatnonzero(((gap < cap) | (m.geom_rbound == 0.0)) & world.physical_geoms)
     best = cap
     for g in near:
         if g == ball:

@@ -33,7 +33,7 @@ from dofscout.errors import ConfigError, SceneError
 from dofscout.observation import Interaction
 from dofscout.worlds._mj import mujoco
 from dofscout.worlds.build import EFFECTOR_GRIP
-from dofscout.worlds.world import PerceivedObject, World
+from dofscout.worlds.world import PerceivedObject, World, is_handle_geom
 
 __all__ = [
     "ACTION_KINDS",
@@ -96,6 +96,16 @@ class PushConfig:
             at each geom.
         contact_rays: rays cast per direction, aimed at random points of the
             geom's bounding box.
+        short_approach: the approach tried where the full ``approach`` has no
+            room (a burner under a hood, a knob in a recess) [m].
+        planned_contacts: most contacts whose route :func:`candidate_contacts`
+            plans with the ball's mover when no straight route reaches any
+            point of the object.
+        max_contact_speed: fastest the effector follows the contact point
+            [m/s]: when the point moves faster (a light knob, a kettle spun
+            by a force fixed in its frame), the effector lets go there and
+            the action ends early (:attr:`ActionTrack.push_steps`); ``inf``
+            follows at any speed.
     """
 
     force: float = 150.0
@@ -115,23 +125,30 @@ class PushConfig:
     grip_stiffness: float = 3000.0
     contact_views: int = 16
     contact_rays: int = 6
+    short_approach: float = 0.08
+    planned_contacts: int = 4
+    max_contact_speed: float = 10.0
 
     def __post_init__(self) -> None:
         positive = (
             "force", "duration", "sensor_rate", "timeout", "rest_window", "approach",
-            "max_stretch", "grip_stiffness",
+            "max_stretch", "grip_stiffness", "short_approach",
         )  # fmt: skip
         for name in positive:
             if not 0 < getattr(self, name) < np.inf:
                 raise ConfigError(
                     f"PushConfig.{name}: must be finite and > 0, got {getattr(self, name)}"
                 )
+        if not self.max_contact_speed > 0:
+            raise ConfigError(
+                f"PushConfig.max_contact_speed: must be > 0, got {self.max_contact_speed}"
+            )
         for name in ("position_noise", "orientation_noise", "rest_speed", "rest_angular_speed"):
             if not getattr(self, name) >= 0:
                 raise ConfigError(f"PushConfig.{name}: must be >= 0, got {getattr(self, name)}")
         if not 0 < self.moved_alpha < 1:
             raise ConfigError(f"PushConfig.moved_alpha: must lie in (0, 1), got {self.moved_alpha}")
-        for name in ("max_tries", "contact_views", "contact_rays"):
+        for name in ("max_tries", "contact_views", "contact_rays", "planned_contacts"):
             if getattr(self, name) < 1:
                 raise ConfigError(f"PushConfig.{name}: must be >= 1, got {getattr(self, name)}")
 
@@ -154,6 +171,8 @@ class Contact:
             ``normal_world``. On a handle it is the direction the handle sticks
             out of its part (:func:`pull_direction`), the way a hand pulls a
             handle whatever side of the bar it holds.
+        approach: length of the ball's straight approach along the normal [m];
+            ``None``: :attr:`PushConfig.approach`. The ball withdraws as far.
     """
 
     point_world: FloatArray
@@ -163,6 +182,11 @@ class Contact:
     geom: int = -1
     handle: bool = False
     pull_world: FloatArray | None = None
+    approach: float | None = None
+
+    def approach_length(self, config: "PushConfig") -> float:
+        """The approach of this contact [m]: its own, else ``config.approach``."""
+        return config.approach if self.approach is None else self.approach
 
     @property
     def pull_direction_world(self) -> FloatArray:
@@ -186,8 +210,13 @@ def pull_direction(world: World, geom: int, normal_world: FloatArray) -> FloatAr
         return np.asarray(normal_world, dtype=float)
     m, d = world.model, world.data
     body = int(m.geom_bodyid[geom])
-    start, count = int(m.body_geomadr[body]), int(m.body_geomnum[body])
-    others = [g for g in range(start, start + count) if g != geom and not is_handle(world, g)]
+    group = next((o for o in world.objects if body in o.bodies), None)
+    if group is not None:
+        mates: tuple[int, ...] = group.contact_geoms
+    else:
+        start, count = int(m.body_geomadr[body]), int(m.body_geomnum[body])
+        mates = tuple(range(start, start + count))
+    others = [g for g in mates if g != geom and not is_handle(world, g)]
     if not others:
         return np.asarray(normal_world, dtype=float)
     main = max(others, key=lambda g: float(np.prod(m.geom_aabb[g, 3:])))
@@ -204,9 +233,12 @@ def pull_direction(world: World, geom: int, normal_world: FloatArray) -> FloatAr
 
 
 def is_handle(world: World, geom: int) -> bool:
-    """Whether a geom is a handle: its MuJoCo name contains ``handle`` (any case)."""
-    name = mujoco.mj_id2name(world.model, mujoco.mjtObj.mjOBJ_GEOM, geom)
-    return name is not None and "handle" in name.lower()
+    """Whether a geom is a handle (:func:`~dofscout.worlds.world.is_handle_geom`).
+
+    It is when its name contains ``handle`` (any case), or it has no name and
+    its body's name does.
+    """
+    return is_handle_geom(world.model, geom)
 
 
 def surface_points(
@@ -236,16 +268,23 @@ def surface_points(
     """
     m, d = world.model, world.data
     obj = world.object(name)
-    com = np.array(d.xipos[obj.body])
-    reach = float(np.max(m.geom_rbound[list(obj.geoms)])) * 2.0 + 0.5
+    com = world.centre_of_mass(name)
+    geoms = list(obj.contact_geoms or obj.geoms)
+    reach = float(np.max(m.geom_rbound[geoms])) * 2.0 + 0.5
+    if len(obj.bodies) > 1:
+        # Far enough out to start outside the whole group, wherever its bodies are.
+        offsets = np.linalg.norm(d.geom_xpos[geoms] - com, axis=1)
+        reach += float(np.max(offsets))
+    mine = set(obj.bodies or (obj.body,))
     geomid = np.zeros(1, dtype=np.int32)
     normal = np.zeros(3)
     for _ in range(tries):
         u = rng.normal(size=3)
         u /= np.linalg.norm(u)
         origin = com + reach * u
-        dist = mujoco.mj_ray(m, d, origin, -u, groups, 1, world.effector_body, geomid, normal)
-        if dist < 0 or int(m.geom_bodyid[geomid[0]]) != obj.body:
+        with world.physical_rays(also=obj.contact_geoms):
+            dist = mujoco.mj_ray(m, d, origin, -u, groups, 1, world.effector_body, geomid, normal)
+        if dist < 0 or int(m.geom_bodyid[geomid[0]]) not in mine:
             continue
         n = normal / max(float(np.linalg.norm(normal)), 1e-12)
         yield origin - dist * u, n, -u
@@ -298,48 +337,66 @@ def _geom_hits(
         outward normals, and the geom hit; only rays whose first hit is on
         the object's body.
     """
-    m, d = world.model, world.data
-    views, rays = config.contact_views, config.contact_rays
-    points, normals, hit_geoms = [], [], []
-    out_geom = np.zeros(rays, dtype=np.int32)
-    out_dist = np.zeros(rays)
-    out_normal = np.zeros(3 * rays)
-    for g in obj.geoms:
-        if m.geom_rbound[g] <= 0.0:  # a plane: no centre to aim at
-            continue
-        rot = d.geom_xmat[g].reshape(3, 3)
-        centre_local, half = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
-        centre = d.geom_xpos[g] + rot @ centre_local
-        far = (
-            float(np.linalg.norm(half))
-            + 2.0 * world.ball_radius
-            + config.standoff
-            + config.approach
-        )
-        u = rng.normal(size=(views, 3))
-        u /= np.linalg.norm(u, axis=1, keepdims=True)
-        targets_local = centre_local + half * rng.uniform(-1.0, 1.0, size=(views, rays, 3))
-        targets = d.geom_xpos[g] + targets_local @ rot.T
-        for k in range(views):
-            origin = centre + far * u[k]
-            vec = targets[k] - origin
-            vec /= np.linalg.norm(vec, axis=1, keepdims=True)
-            mujoco.mj_multiRay(
-                m, d, origin, vec.ravel(), groups, 1, world.effector_body,
-                out_geom, out_dist, out_normal, rays, 2.0 * far,
+    points: list[FloatArray] = []
+    normals: list[FloatArray] = []
+    hit_geoms: list[NDArray[np.int32]] = []
+    mine = np.array(sorted(obj.bodies or (obj.body,)))
+    with world.physical_rays(also=obj.contact_geoms):
+        for g in obj.contact_geoms:
+            _hits_on_geom(
+                world, g, mine=mine, rng=rng, config=config, groups=groups, points=points,
+                normals=normals, hit_geoms=hit_geoms,
             )  # fmt: skip
-            ok = (out_geom >= 0) & (out_dist >= 0)
-            ok[ok] = m.geom_bodyid[out_geom[ok]] == obj.body
-            if not ok.any():
-                continue
-            points.append(origin + out_dist[ok, None] * vec[ok])
-            normals.append(out_normal.reshape(rays, 3)[ok])
-            hit_geoms.append(out_geom[ok].copy())
     if not points:
         return np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0, np.int32)
     n = np.concatenate(normals)
     n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
     return np.concatenate(points), n, np.concatenate(hit_geoms)
+
+
+def _hits_on_geom(
+    world: World,
+    g: int,
+    *,
+    mine: NDArray[np.int_],
+    rng: np.random.Generator,
+    config: PushConfig,
+    groups: NDArray[np.uint8] | None,
+    points: list[FloatArray],
+    normals: list[FloatArray],
+    hit_geoms: list[NDArray[np.int32]],
+) -> None:
+    """Append the unoccluded hits on the object's bodies (``mine``) of rays aimed at geom ``g``."""
+    m, d = world.model, world.data
+    views, rays = config.contact_views, config.contact_rays
+    out_geom = np.zeros(rays, dtype=np.int32)
+    out_dist = np.zeros(rays)
+    out_normal = np.zeros(3 * rays)
+    if m.geom_rbound[g] <= 0.0:  # a plane: no centre to aim at
+        return
+    rot = d.geom_xmat[g].reshape(3, 3)
+    centre_local, half = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
+    centre = d.geom_xpos[g] + rot @ centre_local
+    far = float(np.linalg.norm(half)) + 2.0 * world.ball_radius + config.standoff + config.approach
+    u = rng.normal(size=(views, 3))
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    targets_local = centre_local + half * rng.uniform(-1.0, 1.0, size=(views, rays, 3))
+    targets = d.geom_xpos[g] + targets_local @ rot.T
+    for k in range(views):
+        origin = centre + far * u[k]
+        vec = targets[k] - origin
+        vec /= np.linalg.norm(vec, axis=1, keepdims=True)
+        mujoco.mj_multiRay(
+            m, d, origin, vec.ravel(), groups, 1, world.effector_body,
+            out_geom, out_dist, out_normal, rays, 2.0 * far,
+        )  # fmt: skip
+        ok = (out_geom >= 0) & (out_dist >= 0)
+        ok[ok] = np.isin(m.geom_bodyid[out_geom[ok]], mine)
+        if not ok.any():
+            continue
+        points.append(origin + out_dist[ok, None] * vec[ok])
+        normals.append(out_normal.reshape(rays, 3)[ok])
+        hit_geoms.append(out_geom[ok].copy())
 
 
 def candidate_contacts(
@@ -396,7 +453,7 @@ def candidate_contacts(
     if n < 1:
         raise ConfigError(f"candidate_contacts: n must be >= 1, got {n}")
     obj = world.object(name)
-    com = np.asarray(world.data.xipos[obj.body], dtype=float)
+    com = world.centre_of_mass(name)
     points, normals, geoms = _geom_hits(world, obj, rng, config, groups)
     if len(points) == 0:
         raise SceneError(
@@ -439,11 +496,77 @@ def candidate_contacts(
                     chosen.append(contact)
                     break
     if not chosen:
+        chosen = _planned_contacts(
+            world, ball, config, points=points, normals=normals, geoms=geoms, com=com,
+            handle=handle, order=[i for g in keys for i in _by_geom(geoms, order, g)],
+        )  # fmt: skip
+    if not chosen:
         raise SceneError(
             f"object {name!r}: none of {len(points)} visible surface points has room "
-            f"for the ball (radius {world.ball_radius} m) and its approach"
+            f"for the ball (radius {world.ball_radius} m) and its approach "
+            f"({config.approach} or {config.short_approach} m along the normal), "
+            "or a route there"
         )
     return sorted(chosen, key=lambda c: not c.handle)
+
+
+def _by_geom(geoms: NDArray[np.int32], order: NDArray[np.int_], g: int) -> list[int]:
+    """The indices of ``order`` whose point lies on geom ``g``, in that order."""
+    return [int(i) for i in order if int(geoms[i]) == g]
+
+
+def _planned_contacts(
+    world: World,
+    ball: FlyingBall,
+    config: PushConfig,
+    *,
+    points: FloatArray,
+    normals: FloatArray,
+    geoms: NDArray[np.int32],
+    com: FloatArray,
+    handle: dict[int, bool],
+    order: list[int],
+) -> list[Contact]:
+    """Contacts that only a planned route reaches: the fallback of :func:`candidate_contacts`.
+
+    A point whose straight route is blocked (a burner under a hood, a knob
+    behind a lip) is kept when the ball fits at its pre-contact point and at
+    the start of an approach (``approach``, else ``short_approach``) whose
+    straight leg is clear, and the ball's mover plans a route there; at most
+    ``planned_contacts`` plans, one point per geom first.
+    """
+    chosen: list[Contact] = []
+    plans = 0
+    for i in order:
+        if plans >= config.planned_contacts:
+            break
+        point, normal, g = points[i], normals[i], int(geoms[i])
+        goal = _precontact(world, point, normal, config)
+        if sphere_clearance(world, goal, cap=0.05) < _APPROACH_MARGIN:
+            continue
+        for approach in (config.approach, min(config.short_approach, config.approach)):
+            entry = goal + approach * normal
+            if sphere_clearance(world, entry, cap=0.05) < _APPROACH_MARGIN:
+                continue
+            if not _leg_clear(world, entry, goal):
+                continue
+            plans += 1
+            route = ball.route(goal, normal, approach)
+            if route is None:
+                break
+            to_com = com - point
+            length = float(np.linalg.norm(to_com))
+            chosen.append(
+                Contact(
+                    np.array(point), np.array(normal),
+                    to_com / length if length > 1e-12 else -normal, route, geom=g,
+                    handle=handle[g], pull_world=pull_direction(world, g, normal)
+                    if handle[g] else None,
+                    approach=None if approach == config.approach else approach,
+                )
+            )  # fmt: skip
+            break
+    return chosen
 
 
 #: Clearance the ball keeps at the ends of its approach [m] (the straight mover's margin).
@@ -478,10 +601,11 @@ def _leg_clear(world: World, start: FloatArray, end: FloatArray) -> bool:
     n = len(targets)
     geom = np.zeros(n, dtype=np.int32)
     dist = np.zeros(n)
-    mujoco.mj_multiRay(
-        m, d, start, vec.ravel(), None, 1, world.effector_body, geom, dist, None, n,
-        float(reach.max()),
-    )  # fmt: skip
+    with world.physical_rays():
+        mujoco.mj_multiRay(
+            m, d, start, vec.ravel(), None, 1, world.effector_body, geom, dist, None, n,
+            float(reach.max()),
+        )  # fmt: skip
     return not bool(np.any((geom >= 0) & (dist >= 0) & (dist < reach)))
 
 
@@ -697,15 +821,13 @@ class _Grip:
 
 
 def _withdraw(
-    world: World, body: int, point_body: FloatArray, normal_body: FloatArray, config: PushConfig
+    world: World, body: int, point_body: FloatArray, normal_body: FloatArray, approach: float
 ) -> None:
-    """Put the ball ``approach`` out along the contact's normal, where it now is."""
+    """Put the ball ``approach`` out along the contact's normal, where it now is [m]."""
     d = world.data
     rot = d.xmat[body].reshape(3, 3)
     here = d.xpos[body] + rot @ point_body
-    d.mocap_pos[world.effector_mocap] = here + (world.ball_radius + config.approach) * (
-        rot @ normal_body
-    )
+    d.mocap_pos[world.effector_mocap] = here + (world.ball_radius + approach) * (rot @ normal_body)
 
 
 def simulate_action(
@@ -743,6 +865,7 @@ def simulate_action(
     ts, ps, qs, js = [0.0], [d.xpos[body].copy()], [d.xquat[body].copy()], [_q(d, qadr)]
     if on_sample is not None:
         on_sample(world, 0.0)
+    saved = _Snapshot(m, d)
     effector.start()
     # Rest: sample-to-sample motion below these, in the body origin's metres
     # and in the quaternion dot product (cos of half the turned angle).
@@ -759,12 +882,17 @@ def simulate_action(
                     effector.hold()
                 mujoco.mj_step(m, d)
                 step += 1
+                # A point that runs away faster than a hand follows is let go there.
+                push_steps = _ends_early(
+                    m, d, body=body, point_body=point_body, config=config, step=step,
+                    push_steps=push_steps,
+                )  # fmt: skip
                 if step < push_steps:
                     effector.after_step()
                 elif step == push_steps:
                     # The action stops and the ball leaves at once: the object slides free.
                     effector.stop()
-                    _withdraw(world, body, point_body, normal_body, config)
+                    _withdraw(world, body, point_body, normal_body, contact.approach_length(config))
         # mj_step leaves poses at the previous step's state; bring them up to date.
         mujoco.mj_kinematics(m, d)
         ts.append(step * dt)
@@ -779,6 +907,7 @@ def simulate_action(
         if still >= rest_n:
             break
     effector.stop()
+    saved.check(world, f"a {kind} on body {body}")
     mujoco.mj_forward(m, d)
     return ActionTrack(
         t=np.asarray(ts),
@@ -789,6 +918,87 @@ def simulate_action(
         push_steps=push_steps,
         rest_n=rest_n,
     )
+
+
+def _ends_early(
+    m: "mujoco.MjModel",
+    d: "mujoco.MjData",
+    *,
+    body: int,
+    point_body: FloatArray,
+    config: PushConfig,
+    step: int,
+    push_steps: int,
+) -> int:
+    """The action's length in steps: ``step`` if the contact point is too fast to follow now."""
+    if step < push_steps and _point_speed(m, d, body, point_body) > config.max_contact_speed:
+        return step
+    return push_steps
+
+
+def _point_speed(
+    m: "mujoco.MjModel", d: "mujoco.MjData", body: int, point_body: FloatArray
+) -> float:
+    """Speed of a body-fixed point [m/s] (poses and velocities of the last step)."""
+    vel = np.zeros(6)
+    mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_XBODY, body, vel, 0)
+    r = d.xmat[body].reshape(3, 3) @ point_body
+    w, v = vel[:3], vel[3:]
+    v_point = v + np.array(
+        [w[1] * r[2] - w[2] * r[1], w[2] * r[0] - w[0] * r[2], w[0] * r[1] - w[1] * r[0]]
+    )
+    return float(np.sqrt(v_point @ v_point))
+
+
+#: The warnings with which MuJoCo resets a simulation that went unstable.
+_RESET_WARNINGS = (
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_BADQACC,
+)
+
+
+def _resets(d: "mujoco.MjData") -> int:
+    """How often MuJoCo has reset ``d`` for instability."""
+    return sum(int(d.warning[w].number) for w in _RESET_WARNINGS)
+
+
+class _Snapshot:
+    """The state before an action, to put back if MuJoCo resets an unstable simulation."""
+
+    def __init__(self, m: "mujoco.MjModel", d: "mujoco.MjData") -> None:
+        self.qpos, self.qvel = np.array(d.qpos), np.array(d.qvel)
+        self.act, self.ctrl = np.array(d.act), np.array(d.ctrl)
+        self.mocap = np.array(d.mocap_pos)
+        self.time = float(d.time)
+        self.resets = _resets(d)
+
+    def unstable(self, d: "mujoco.MjData") -> bool:
+        """Whether MuJoCo has reset the state since (a bad position, speed or acceleration)."""
+        return _resets(d) != self.resets
+
+    def check(self, world: World, what: str) -> None:
+        """Raise, with the state put back, if MuJoCo reset an unstable simulation since.
+
+        Raises:
+            SceneError: names ``what`` went unstable.
+        """
+        if self.unstable(world.data):
+            self.restore(world.model, world.data)
+            raise SceneError(
+                f"world {world.name!r}: the simulation went unstable during {what} "
+                "(MuJoCo reset its state); the world is put back as before the action"
+            )
+
+    def restore(self, m: "mujoco.MjModel", d: "mujoco.MjData") -> None:
+        """Put the state back, at rest."""
+        d.qpos[:], d.qvel[:] = self.qpos, self.qvel
+        d.act[:], d.ctrl[:] = self.act, self.ctrl
+        d.mocap_pos[:] = self.mocap
+        d.time = self.time
+        d.qacc_warmstart[:] = 0.0
+        d.xfrc_applied[:] = 0.0
+        mujoco.mj_forward(m, d)
 
 
 def _show_travel(
@@ -877,12 +1087,13 @@ def check_action(world: World, name: str, kind: str, contact: Contact | None = N
         raise ConfigError(f"action kind {kind!r} unknown; allowed: {', '.join(ACTION_KINDS)}")
     obj = world.object(name)
     m = world.model
-    if contact is not None and contact.geom >= 0 and int(m.geom_bodyid[contact.geom]) != obj.body:
+    mine = obj.bodies or (obj.body,)
+    if contact is not None and contact.geom >= 0 and int(m.geom_bodyid[contact.geom]) not in mine:
         raise SceneError(
             f"object {name!r}: the contact's geom {contact.geom} belongs to another body"
         )
     if kind == "pull" and not any(
-        int(m.geom_contype[g]) or int(m.geom_conaffinity[g]) for g in obj.geoms
+        int(m.geom_contype[g]) or int(m.geom_conaffinity[g]) for g in obj.contact_geoms or obj.geoms
     ):
         raise SceneError(
             f"object {name!r} cannot be gripped for a pull: none of its geoms collides "
@@ -896,7 +1107,7 @@ def _route_to(world: World, ball: FlyingBall, contact: Contact, config: PushConf
     if route is not None and np.allclose(route[0], ball.position, atol=1e-9):
         return route
     goal = _precontact(world, contact.point_world, contact.normal_world, config)
-    route = ball.route(goal, contact.normal_world, config.approach)
+    route = ball.route(goal, contact.normal_world, contact.approach_length(config))
     if route is None:
         raise SceneError(
             f"contact at {np.round(contact.point_world, 3).tolist()}: the ball's mover "
@@ -1018,7 +1229,8 @@ def estimate_action_seconds(
     """
     config = config if config is not None else PushConfig()
     goal = _precontact(world, contact.point_world, contact.normal_world, config)
-    entry = goal + config.approach * contact.normal_world
+    approach = contact.approach_length(config)
+    entry = goal + approach * contact.normal_world
     here = ball.position
     top = max(ball.altitude, float(here[2]))
     over = max(ball.altitude, float(entry[2]))
@@ -1027,7 +1239,7 @@ def estimate_action_seconds(
         + float(np.linalg.norm(entry[:2] - here[:2]))
         + abs(top - over)
         + (over - float(entry[2]))
-        + config.approach
+        + approach
     )
     observe = config.rest_window if observe_seconds is None else observe_seconds
     return legs / ball.speed + config.duration + observe

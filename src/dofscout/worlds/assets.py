@@ -12,7 +12,8 @@ Before MuJoCo sees a file, :func:`load_asset` checks what it would report
 badly or not at all, each as a one-line :class:`~dofscout.errors.SceneError`
 naming the file and the element: a missing file or mesh, a revolute or
 prismatic joint without limits, a joint kind dofscout cannot explore
-(``continuous``, ``floating``, ``planar``). URDF joints without
+(``floating``, ``planar``). A ``continuous`` joint (a knob, a wheel) is a
+revolute joint without limits: MuJoCo's unlimited hinge. URDF joints without
 ``<dynamics>`` are listed in :attr:`Asset.undamped` for the caller to give
 them defaults (and to warn once).
 """
@@ -31,7 +32,8 @@ __all__ = ["ASSET_SUFFIXES", "Asset", "load_asset"]
 ASSET_SUFFIXES: tuple[str, ...] = (".urdf", ".xml", ".mjcf")
 
 _URDF_LIMITED = ("revolute", "prismatic")
-_URDF_ALLOWED = ("revolute", "prismatic", "fixed")
+_URDF_ALLOWED = ("revolute", "prismatic", "continuous", "fixed")
+_URDF_MOVING = ("revolute", "prismatic", "continuous")
 
 
 @dataclass(frozen=True)
@@ -74,7 +76,11 @@ def _check_urdf(path: Path) -> tuple[str, ...]:
                 f"{path}: joint '{name}': type '{kind}' has no limits to explore; "
                 f"allowed: {', '.join(_URDF_ALLOWED)}"
             )
-        if kind not in _URDF_LIMITED:
+        if kind not in _URDF_MOVING:
+            continue
+        if kind == "continuous":
+            if joint.find("dynamics") is None:
+                undamped.append(name)
             continue
         limit = joint.find("limit")
         if limit is None or limit.get("lower") is None or limit.get("upper") is None:
@@ -88,6 +94,12 @@ def _check_urdf(path: Path) -> tuple[str, ...]:
             )
         if joint.find("dynamics") is None:
             undamped.append(name)
+    _check_urdf_meshes(path, root)
+    return tuple(undamped)
+
+
+def _check_urdf_meshes(path: Path, root: ET.Element) -> None:
+    """Every mesh a URDF's links name is a file next to it (no ``package://``)."""
     for link in root.iter("link"):
         for mesh in link.iter("mesh"):
             filename = mesh.get("filename", "")
@@ -101,7 +113,6 @@ def _check_urdf(path: Path) -> tuple[str, ...]:
                     f"{path}: link '{link.get('name', '?')}': mesh '{filename}' not found "
                     f"(looked in {path.parent})"
                 )
-    return tuple(undamped)
 
 
 def _check_mjcf(path: Path, spec: "mujoco.MjSpec") -> None:

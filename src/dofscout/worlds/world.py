@@ -6,7 +6,8 @@ state and the state persists (a door stays where it was pushed) until
 """
 
 import warnings
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -17,6 +18,7 @@ from numpy.typing import NDArray
 
 from dofscout.errors import SceneError
 from dofscout.worlds._mj import mujoco
+from dofscout.worlds.assets import load_asset
 from dofscout.worlds.build import (
     EFFECTOR_BODY,
     EFFECTOR_PREFIX,
@@ -28,7 +30,16 @@ from dofscout.worlds.build import (
 from dofscout.worlds.spec import IncludeSpec, SceneOptions, SceneSpec, load_scene_spec
 from dofscout.worlds.truth import GroundTruth, ground_truth
 
-__all__ = ["SHIPPED_SCENES", "PerceivedObject", "World", "load_world", "scene_path"]
+__all__ = [
+    "SHIPPED_SCENES",
+    "PerceivedObject",
+    "World",
+    "collides",
+    "is_handle_geom",
+    "load_world",
+    "rigid_groups",
+    "scene_path",
+]
 
 #: Scenes shipped as package data, by name.
 SHIPPED_SCENES: tuple[str, ...] = ("apartment", "home", "wall-and-door")
@@ -48,18 +59,32 @@ _GEOM_NAMES = {
 class PerceivedObject:
     """What a robot could see of one object: no joint information.
 
+    An object is a rigid group of bodies: a body with a joint of its own (or
+    one hanging from the world), and every body below it welded to it without
+    a joint (a door's handle modelled as a body of its own, a free kettle's
+    shell). Its representative body, :attr:`body`, is the group's first body
+    with geoms; forces applied to it at any of the group's points act on the
+    whole rigid group.
+
     Attributes:
-        name: object name (the body's name, or ``body<id>`` if it has none).
-        body: MuJoCo body id.
-        geoms: ids of the body's geoms.
+        name: object name (the representative body's name, or ``body<id>`` if
+            it has none).
+        body: MuJoCo body id of the representative body.
+        geoms: ids of the group's geoms, visual-only ones included.
         shape: primitive type of the largest geom (``box``, ``mesh``, ...).
         size: shape (3,), MuJoCo size of that geom [m].
         p_world: shape (3,), body frame origin at load time [m].
         quat_world: shape (4,), body orientation at load time, (x, y, z, w).
         aabb_world: shape (2, 3), world-aligned bounding box (min, max) of the
             body's geoms at load time [m].
-        handle_geoms: ids of the body's geoms whose name contains ``handle``
-            (any case): what a person would grip; empty when it has none.
+        handle_geoms: ids of the group's colliding geoms that are handles: a
+            name containing ``handle`` (any case), or no name and a body whose
+            name contains it; what a person would grip; empty when it has none.
+        bodies: ids of every body of the group, :attr:`body` first.
+        contact_geoms: where an agent touches it: the group's geoms that
+            collide (``contype`` or ``conaffinity`` non-zero), or all of them
+            when none does (a purely visual body, which can be pushed but not
+            gripped). Visual shells beside collision geoms are not targets.
     """
 
     name: str
@@ -71,6 +96,8 @@ class PerceivedObject:
     quat_world: NDArray[np.float64]
     aabb_world: NDArray[np.float64]
     handle_geoms: tuple[int, ...] = ()
+    bodies: tuple[int, ...] = ()
+    contact_geoms: tuple[int, ...] = ()
 
 
 def scene_path(name: str) -> Path:
@@ -88,18 +115,38 @@ def _geom_aabb_world(model: "mujoco.MjModel", data: "mujoco.MjData", g: int) -> 
     return np.stack([c - h, c + h])
 
 
+def collides(model: "mujoco.MjModel", geom: int) -> bool:
+    """Whether a geom takes part in collisions (``contype`` or ``conaffinity`` non-zero)."""
+    return bool(model.geom_contype[geom] or model.geom_conaffinity[geom])
+
+
+def is_handle_geom(model: "mujoco.MjModel", geom: int) -> bool:
+    """Whether a geom is a handle.
+
+    It is when its name contains ``handle`` (any case), or it has no name and
+    its body's name does (a handle modelled as a body of its own).
+    """
+    name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, geom)
+    if name:
+        return "handle" in name.lower()
+    body = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, int(model.geom_bodyid[geom]))
+    return "handle" in (body or "").lower()
+
+
+def _body_geoms(model: "mujoco.MjModel", body: int) -> range:
+    start = int(model.body_geomadr[body])
+    return range(start, start + int(model.body_geomnum[body])) if start >= 0 else range(0)
+
+
 def _perceive(
-    model: "mujoco.MjModel", data: "mujoco.MjData", body: int, name: str
+    model: "mujoco.MjModel", data: "mujoco.MjData", bodies: Sequence[int], name: str
 ) -> PerceivedObject:
-    start, n = int(model.body_geomadr[body]), int(model.body_geomnum[body])
-    geoms = tuple(range(start, start + n))
-    handles = tuple(
-        g
-        for g in geoms
-        if "handle" in (mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or "").lower()
-    )
+    geoms = tuple(g for b in bodies for g in _body_geoms(model, b))
+    touchable = tuple(g for g in geoms if collides(model, g)) or geoms
+    handles = tuple(g for g in touchable if is_handle_geom(model, g))
     boxes = [_geom_aabb_world(model, data, g) for g in geoms]
     largest = max(geoms, key=lambda g: float(np.prod(model.geom_aabb[g, 3:])))
+    body = bodies[0]
     return PerceivedObject(
         name=name,
         body=body,
@@ -110,7 +157,38 @@ def _perceive(
         quat_world=np.roll(np.array(data.xquat[body], dtype=float), -1),
         aabb_world=np.stack([np.min([b[0] for b in boxes], 0), np.max([b[1] for b in boxes], 0)]),
         handle_geoms=handles,
+        bodies=tuple(bodies),
+        contact_geoms=touchable,
     )
+
+
+def rigid_groups(model: "mujoco.MjModel", dropped: set[int]) -> list[list[int]]:
+    """The model's bodies grouped into rigid objects, each group's bodies in tree order.
+
+    A body starts a group when it has a joint of its own or hangs from the
+    world; a body without a joint joins its parent's group when that group
+    has a joint or geoms of its own at its first body (so that the frame
+    bodies of a kitchen, which carry neither, do not fuse every fixture
+    below them into one object). Bodies in ``dropped`` and their subtrees are
+    left out.
+
+    Returns:
+        The groups, each a list of body ids, in order of their first body.
+    """
+    group_of: dict[int, int] = {}
+    groups: dict[int, list[int]] = {}
+    for body in range(1, model.nbody):
+        parent = int(model.body_parentid[body])
+        if body in dropped:
+            continue
+        root = group_of.get(parent) if parent != 0 and model.body_jntnum[body] == 0 else None
+        if root is not None and (model.body_jntnum[root] > 0 or model.body_geomnum[root] > 0):
+            group_of[body] = root
+            groups[root].append(body)
+        else:
+            group_of[body] = body
+            groups[body] = [body]
+    return list(groups.values())
 
 
 def _check_finite(model: "mujoco.MjModel", source: Path) -> None:
@@ -131,6 +209,35 @@ def _check_finite(model: "mujoco.MjModel", source: Path) -> None:
             label = "geom" if kind == mujoco.mjtObj.mjOBJ_GEOM else "body"
             name = mujoco.mj_id2name(model, kind, i) or f"{label}{i}"
             raise SceneError(f"{source}: {label} '{name}': its {what} is not finite")
+
+
+def _object_table(
+    m: "mujoco.MjModel", data: "mujoco.MjData", prefixes: tuple[str, ...]
+) -> tuple[list[PerceivedObject], dict[str, GroundTruth]]:
+    """The perceived objects and their ground truth.
+
+    Bodies whose name starts with one of ``prefixes`` are dropped with their
+    subtrees (a robot's links hang below its base); the rest are grouped by
+    :func:`rigid_groups`.
+    """
+    dropped: set[int] = set()
+    for body in range(1, m.nbody):
+        bname = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, body) or ""
+        # Excluding a body drops its subtree: a robot's links hang below its base.
+        if bname.startswith(prefixes) or int(m.body_parentid[body]) in dropped:
+            dropped.add(body)
+    objects: list[PerceivedObject] = []
+    truth: dict[str, GroundTruth] = {}
+    for group in rigid_groups(m, dropped):
+        with_geoms = [b for b in group if m.body_geomnum[b] > 0]
+        if not with_geoms:
+            continue
+        # The first body with geoms names the object and carries its pose.
+        bodies = [with_geoms[0], *(b for b in group if b != with_geoms[0])]
+        bname = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, bodies[0]) or f"body{bodies[0]}"
+        objects.append(_perceive(m, data, bodies, bname))
+        truth[bname] = ground_truth(m, data, bodies[0], bname)
+    return objects, truth
 
 
 class World:
@@ -181,34 +288,26 @@ class World:
         self.ball_radius = ball_radius
         self._set_initial(source, initial)
         mujoco.mj_forward(m, self.data)
-        prefixes = (EFFECTOR_PREFIX, *exclude)
-        dropped: set[int] = set()
-        objects: list[PerceivedObject] = []
-        truth: dict[str, GroundTruth] = {}
-        for body in range(1, m.nbody):
-            bname = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, body) or f"body{body}"
-            # Excluding a body drops its subtree: a robot's links hang below its base.
-            if bname.startswith(prefixes) or int(m.body_parentid[body]) in dropped:
-                dropped.add(body)
-                continue
-            if m.body_geomnum[body] == 0:
-                continue
-            objects.append(_perceive(m, self.data, body, bname))
-            truth[bname] = ground_truth(m, self.data, body, bname)
+        objects, truth = _object_table(m, self.data, (EFFECTOR_PREFIX, *exclude))
         self.objects: tuple[PerceivedObject, ...] = tuple(objects)
         self.truth: Mapping[str, GroundTruth] = MappingProxyType(truth)
+        self._physical = np.array([collides(m, g) for g in range(m.ngeom)], dtype=bool)
+        self._ray_depth = 0
         if ball_home is None:
             top = max((float(o.aabb_world[1, 2]) for o in objects), default=1.0)
             centre = np.asarray(m.stat.center, dtype=float)
             ball_home = (float(centre[0]), float(centre[1]), top + 0.5)
         self.ball_home = np.asarray(ball_home, dtype=float)
         self._qpos0 = np.array(self.data.qpos)
+        self._ctrl0 = np.array(self.data.ctrl)
         self.reset()
 
     def _set_initial(self, source: Path, initial: Mapping[str, float] | None) -> None:
         """Initial joint state, from qpos0.
 
-        Without ``initial`` (an MJCF scene): its first keyframe, if any. With
+        Without ``initial`` (an MJCF scene): its first keyframe, if any, with
+        its controls (the actuators that hold a robot standing in the scene
+        keep it where the keyframe puts it). With
         it (a built scene): each included asset's keyframe where it differs
         from qpos0 (MuJoCo fills the rest of an attached keyframe with
         qpos0), then ``initial``, joint name to coordinate [rad or m].
@@ -216,6 +315,7 @@ class World:
         m = self.model
         if initial is None and m.nkey > 0:
             self.data.qpos[:] = m.key_qpos[0]
+            self.data.ctrl[:] = m.key_ctrl[0]
         for k in range(m.nkey if initial is not None else 0):
             name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_KEY, k) or ""
             if INCLUDE_KEYFRAME in name:
@@ -245,10 +345,63 @@ class World:
             f"scene {self.name!r}: unknown object {name!r}; objects: {', '.join(self.names)}"
         )
 
+    @contextmanager
+    def physical_rays(self, also: Sequence[int] = ()) -> Iterator[None]:
+        """Within it, MuJoCo's rays (``mj_ray``, ``mj_multiRay``) see just the geoms that collide.
+
+        A visual-only geom (``contype = conaffinity = 0``: a mesh shell, a
+        bezel, a glow) is no surface an agent can touch nor one that stops
+        it, and a collision geom drawn invisible (alpha 0, which rays skip)
+        is. MuJoCo's rays skip a geom whose colour (or material's) has alpha
+        0, so for the duration every colliding geom is made opaque and every
+        other geom transparent, without a material; both are restored after.
+        Nested uses are cheap (and keep the outer use's view).
+
+        Args:
+            also: ids of visual-only geoms the rays see as well (a purely
+                visual object's own geoms, to touch it).
+        """
+        if self._ray_depth > 0:
+            self._ray_depth += 1
+            try:
+                yield
+            finally:
+                self._ray_depth -= 1
+            return
+        m = self.model
+        alpha = np.array(m.geom_rgba[:, 3])
+        matid = np.array(m.geom_matid)
+        m.geom_rgba[:, 3] = self._physical
+        m.geom_rgba[list(also), 3] = 1.0
+        m.geom_matid[:] = -1
+        self._ray_depth = 1
+        try:
+            yield
+        finally:
+            self._ray_depth = 0
+            m.geom_rgba[:, 3] = alpha
+            m.geom_matid[:] = matid
+
+    @property
+    def physical_geoms(self) -> NDArray[np.bool_]:
+        """Shape (ngeom,), which geoms collide (the ball's geom never does)."""
+        return self._physical
+
+    def centre_of_mass(self, name: str) -> NDArray[np.float64]:
+        """Shape (3,), the current centre of mass of an object's rigid group of bodies [m]."""
+        bodies = list(self.object(name).bodies)
+        mass = self.model.body_mass[bodies]
+        xipos = self.data.xipos[bodies]
+        total = float(mass.sum())
+        if total <= 0.0:
+            return np.array(xipos[0], dtype=float)
+        return np.asarray(mass @ xipos / total, dtype=float)
+
     def reset(self) -> None:
         """Return to the initial state: every joint at its load value, all at rest."""
         mujoco.mj_resetData(self.model, self.data)
         self.data.qpos[:] = self._qpos0
+        self.data.ctrl[:] = self._ctrl0
         self.data.mocap_pos[self.effector_mocap] = self.ball_home
         mujoco.mj_forward(self.model, self.data)
 
@@ -272,6 +425,23 @@ class World:
         return float(self.data.qpos[self.model.jnt_qposadr[gt.joint]])
 
 
+def _floor_lift(path: Path) -> float:
+    """How far to raise a lone URDF so that its lowest geom rests on the floor [m].
+
+    Part datasets (PartNet-Mobility and others) centre each object on its
+    origin, so placed as it is half of it would sink into the floor.
+    """
+    asset = load_asset(path)
+    try:
+        model = asset.spec.compile()
+    except ValueError as exc:
+        raise SceneError(f"{path}: MuJoCo cannot compile it: {str(exc).splitlines()[0]}") from None
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    lows = [float(_geom_aabb_world(model, data, g)[0, 2]) for g in range(model.ngeom)]
+    return -min(lows) if lows else 0.0
+
+
 def load_world(
     source: str | Path,
     *,
@@ -284,7 +454,8 @@ def load_world(
     Args:
         source: a shipped scene's name (:data:`SHIPPED_SCENES`), or a path
             ending in ``.toml`` (a dofscout scene), ``.urdf`` (placed on a
-            floor as a scene's one include, with the default joint dynamics
+            floor as a scene's one include, raised until its lowest geom
+            rests on it, with the default joint dynamics
             of :class:`~dofscout.worlds.spec.SceneOptions`) or ``.xml`` /
             ``.mjcf`` (MJCF, with includes, meshes and nested bodies; degrees
             converted on compile).
@@ -318,7 +489,10 @@ def load_world(
         scene = (
             load_scene_spec(path)
             if suffix == ".toml"
-            else SceneSpec(scene=SceneOptions(name=path.stem), include=(IncludeSpec(path=text),))
+            else SceneSpec(
+                scene=SceneOptions(name=path.stem),
+                include=(IncludeSpec(path=text, pos=(0.0, 0.0, _floor_lift(path))),),
+            )
         )
         home = scene.scene.ball_start
         built = mjspec_from_scene(scene)
