@@ -19,7 +19,7 @@ def test_export_writes_a_twin_mujoco_compiles(tmp_path, apartment_run, capsys):
 
 def test_scene_check_reads_the_exported_joint(tmp_path, door_run, capsys):
     out = tmp_path / "twin.xml"
-    assert main(["export", str(door_run), "--out", str(out)]) == 0
+    assert main(["export", str(door_run), "--out", str(out), "--correction", "none"]) == 0
     assert "1 unidentified: door" in capsys.readouterr().out
     assert main(["scene", "check", str(out), "--json"]) == 0
     rows = {r["name"]: r for r in json.loads(capsys.readouterr().out)["objects"]}
@@ -37,6 +37,13 @@ def test_twin_check_json(door_run, capsys):
     assert all(r["pushes"] == 2 for r in report["objects"])
 
 
+def test_the_cli_knows_the_twin_corrections():
+    from dofscout.cli.export import _CORRECTIONS  # noqa: PLC0415 - the CLI's own copy
+    from dofscout.export.calibrate import CORRECTIONS  # noqa: PLC0415
+
+    assert CORRECTIONS == _CORRECTIONS
+
+
 def test_twin_check_table_lists_the_unidentified(door_run, capsys):
     assert main(["twin-check", str(door_run), "--pushes", "1"]) == 0
     out = capsys.readouterr().out
@@ -52,6 +59,8 @@ def test_twin_check_table_lists_the_unidentified(door_run, capsys):
         (["export", "{run}", "--format", "urdf", "--out", "{tmp}/t.xml"], "allowed: .urdf"),
         (["twin-check", "{empty}"], "missing model.json"),
         (["twin-check", "{run}", "--pushes", "0"], "--pushes must be ≥ 1"),
+        (["twin-check", "{run}", "--correction", "magic"], "allowed: none, bias, refit"),
+        (["export", "{run}", "--out", "{tmp}/t.xml", "--correction", "x"], "--correction: unknown"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(tmp_path, door_run, capsys, argv, message):

@@ -108,3 +108,40 @@ def test_a_body_believed_free_is_exported_free(tmp_path):
     write_json_atomic(model, tmp_path / "model.json")
     write_twin(tmp_path, "mjcf", tmp_path / "twin.xml")
     assert load_world(tmp_path / "twin.xml").truth["door"].kind == "free"
+
+
+def test_the_series_of_each_moving_push_are_kept_in_the_joint_coordinate(apartment_episode):
+    model = learned_model(apartment_episode, scene="apartment")
+    for o, track in zip(model["objects"], apartment_episode.tracks, strict=True):
+        if o["joint_type"] not in ("revolute", "prismatic"):
+            assert o["series"] is None
+            continue
+        assert o["series"]["dt"] == pytest.approx(1 / 30)
+        (q,) = o["series"]["q"]  # one moving push, from the end of its force
+        inter = track.moving[0]
+        assert len(q) == int(np.sum(inter.t >= inter.push_duration - 1e-9))
+        # the fit's own coordinate: the first pose is q = 0, the series starts after the push
+        fit = track.last_fit
+        expected = fit.project(inter.p_world, inter.quat_world, joint_type=o["joint_type"])
+        np.testing.assert_allclose(q, expected[-len(q) :], atol=1e-12)
+
+
+def test_export_and_twin_check_identify_as_the_loop_scored(tmp_path, apartment_run):
+    from dofscout.export.run import load_run  # noqa: PLC0415
+
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "model.json").write_text((apartment_run / "model.json").read_text())
+    names = [o["name"] for o in json.loads((run / "model.json").read_text())["objects"]]
+    # the loop scored door_left not identified (a limit off by more than 5 %) and did
+    # not score the box (as for a type its belief does not hold)
+    rows = [{"name": n, "identified": n != "door_left"} for n in names if n != "box"]
+    (run / "summary.json").write_text(json.dumps({"accuracy": rows}))
+    _, learned = load_run(run)
+    door, box, drawer = (learned.object(n) for n in ("door_left", "box", "drawer_low"))
+    assert (door.identified, door.identified_by) == (False, "loop")
+    assert (drawer.identified, drawer.identified_by) == (True, "loop")
+    assert box.identified_by == "belief"
+    (run / "summary.json").write_text(json.dumps({"accuracy": [{"name": "box"}]}))
+    with pytest.raises(ConfigError, match="accuracy: must be a list"):
+        load_run(run)

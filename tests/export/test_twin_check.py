@@ -66,9 +66,12 @@ def test_the_same_seed_gives_the_same_report_and_another_seed_other_pushes(apart
     world = load_world("apartment")
     learned = load_learned_model(apartment_run / "model.json")
     cfg = TwinCheckConfig(pushes=2, horizon=1.0)
-    a = twin_check_world(world, learned, cfg)
-    b = twin_check_world(world, learned, cfg)
-    c = twin_check_world(world, learned, TwinCheckConfig(pushes=2, horizon=1.0, seed=1))
+    # the synthetic explorer's θ is the truth, not a point-mass fit: nothing to correct
+    a = twin_check_world(world, learned, cfg, correction="none")
+    b = twin_check_world(world, learned, cfg, correction="none")
+    c = twin_check_world(
+        world, learned, TwinCheckConfig(pushes=2, horizon=1.0, seed=1), correction="none"
+    )
     assert a == b
     assert a["objects"] != c["objects"]
     # the synthetic explorer's twin has the true θ and a fitted pose: close to the world

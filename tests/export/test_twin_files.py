@@ -32,7 +32,7 @@ def _assert_reads_back(truth, learned) -> None:
 
 def test_mjcf_twin_compiles_and_scene_check_reads_back_the_learned_model(tmp_path, apartment_run):
     out = tmp_path / "twin.xml"
-    write_twin(apartment_run, "mjcf", out)
+    write_twin(apartment_run, "mjcf", out, correction="none")
     learned = load_learned_model(apartment_run / "model.json")
     twin = load_world(out)  # what `dofscout scene check` reads
     true = load_world("apartment")
@@ -51,7 +51,7 @@ def test_mjcf_twin_compiles_and_scene_check_reads_back_the_learned_model(tmp_pat
 
 def test_urdf_twin_is_read_by_mujocos_importer_with_the_learned_model(tmp_path, apartment_run):
     out = tmp_path / "twin.urdf"
-    write_twin(apartment_run, "urdf", out)
+    write_twin(apartment_run, "urdf", out, correction="none")
     learned = load_learned_model(apartment_run / "model.json")
     model = mujoco.MjModel.from_xml_path(str(out))
     data = mujoco.MjData(model)
@@ -68,7 +68,7 @@ def test_urdf_twin_is_read_by_mujocos_importer_with_the_learned_model(tmp_path, 
 
 def test_scene_check_reads_the_urdf_twin_back(tmp_path, apartment_run):
     out = tmp_path / "twin.urdf"
-    write_twin(apartment_run, "urdf", out)
+    write_twin(apartment_run, "urdf", out, correction="none")
     learned = load_learned_model(apartment_run / "model.json")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # MuJoCo's note that both time steps agree
@@ -84,7 +84,9 @@ def test_an_unidentified_object_is_marked_with_its_probabilities(tmp_path, door_
     write_twin(door_run, fmt, out)
     text = out.read_text()
     assert re.search(
-        r"<!-- door: NOT identified as prismatic, exported prismatic; p_static=0\.333", text
+        r"<!-- door: NOT identified \(the belief's thresholds\) as prismatic, exported prismatic; "
+        r"p_static=0\.333",
+        text,
     )
     assert "wall: NOT" not in text
     if fmt == "mjcf":

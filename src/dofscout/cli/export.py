@@ -10,6 +10,14 @@ from typing import Any
 __all__ = ["register"]
 
 _FORMATS = ("mjcf", "urdf")
+# Kept here so that --help needs no MuJoCo; a test checks them against dofscout.export.
+_CORRECTIONS = ("none", "bias", "refit", "refit-damping")
+_CORRECTION_HELP = (
+    "how learned θ becomes each joint's range, friction loss and damping: none (as learned), "
+    "bias (less the soft limit's predicted shift and restitution), refit (that range, the "
+    "friction refitted to the run's motions in the twin's physics; the default) or "
+    "refit-damping (friction and damping refitted)"
+)
 _SUFFIXES = {"mjcf": (".xml", ".mjcf"), "urdf": (".urdf",)}
 
 
@@ -26,6 +34,7 @@ def register(sub: Any) -> None:
     p.add_argument("run_dir", type=Path, metavar="RUN_DIR")
     p.add_argument("--format", default="mjcf", help=f"one of {', '.join(_FORMATS)}")
     p.add_argument("--out", type=Path, required=True, metavar="FILE")
+    p.add_argument("--correction", default="refit", help=_CORRECTION_HELP)
     p.set_defaults(func=_export)
 
     c = sub.add_parser(
@@ -40,6 +49,7 @@ def register(sub: Any) -> None:
     c.add_argument("--pushes", type=int, default=20, metavar="N", help="pushes per object")
     c.add_argument("--seed", type=int, default=0, metavar="S")
     c.add_argument("--horizon", type=float, default=4.0, help="seconds observed per push")
+    c.add_argument("--correction", default="refit", help=_CORRECTION_HELP)
     c.add_argument("--json", action="store_true", help="print JSON instead of a table")
     c.set_defaults(func=_twin_check)
 
@@ -52,10 +62,11 @@ def _export(args: argparse.Namespace) -> int:
         raise ConfigError(
             f"--format: unknown format {args.format!r}; allowed: {', '.join(_FORMATS)}"
         )
+    _check_correction(args.correction)
     check_output_file(args.out, "--out", suffixes=_SUFFIXES[args.format])
     from dofscout.export import write_twin  # noqa: PLC0415
 
-    twin = write_twin(args.run_dir, args.format, args.out)
+    twin = write_twin(args.run_dir, args.format, args.out, correction=args.correction)
     marked = [b.name for b in twin.bodies if not b.learned.identified]
     joints = sum(b.joint in ("revolute", "prismatic") for b in twin.bodies)
     print(
@@ -65,6 +76,15 @@ def _export(args: argparse.Namespace) -> int:
     return 0
 
 
+def _check_correction(correction: str) -> None:
+    from dofscout.errors import ConfigError  # noqa: PLC0415
+
+    if correction not in _CORRECTIONS:
+        raise ConfigError(
+            f"--correction: unknown {correction!r}; allowed: {', '.join(_CORRECTIONS)}"
+        )
+
+
 def _cell(v: float | None, fmt: str) -> str:
     return "-" if v is None else format(v, fmt)
 
@@ -72,22 +92,27 @@ def _cell(v: float | None, fmt: str) -> str:
 def _twin_check(args: argparse.Namespace) -> int:
     from dofscout.export import TwinCheckConfig, twin_check  # noqa: PLC0415
 
+    _check_correction(args.correction)
     config = TwinCheckConfig(pushes=args.pushes, seed=args.seed, horizon=args.horizon)
-    report = twin_check(args.run_dir, config)
+    report = twin_check(args.run_dir, config, correction=args.correction)
     if args.json:
         print(json.dumps(report, indent=2))
         return 0
     cfg = report["config"]
     print(
         f"twin-check {report['scene']}: {cfg['pushes']} pushes per object, seed {cfg['seed']}, "
-        f"within {100 * cfg['position_tol_m']:g} cm and {cfg['angle_tol_deg']:g}°"
+        f"within {100 * cfg['position_tol_m']:g} cm and {cfg['angle_tol_deg']:g}°, "
+        f"correction {cfg['correction']}"
     )
-    print(f"{'name':20s} {'truth':9s} {'twin':9s} {'ident':5s} {'rms [cm]':>8s} {'within':>6s}")
+    print(
+        f"{'name':20s} {'truth':9s} {'twin':9s} {'ident':5s} {'by':6s} {'rms [cm]':>8s} "
+        f"{'within':>6s}"
+    )
     for r in report["objects"]:
         rms = None if r["rms_m"] is None else 100 * r["rms_m"]
         print(
             f"{r['name'][:20]:20s} {r['truth']:9s} {r['twin_joint']:9s} "
-            f"{'yes' if r['identified'] else 'NO':5s} {_cell(rms, '8.2f')} "
+            f"{'yes' if r['identified'] else 'NO':5s} {r['identified_by']:6s} {_cell(rms, '8.2f')} "
             f"{_cell(r['within_share'], '6.2f')}"
         )
     med = report["median_rms_m"]

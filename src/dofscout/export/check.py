@@ -35,7 +35,7 @@ from scipy.spatial.transform import Rotation
 
 from dofscout.errors import ConfigError
 from dofscout.export.model import ONE_DOF, LearnedScene
-from dofscout.export.twin import TwinScene, twin_scene
+from dofscout.export.twin import DEFAULT_CORRECTION, TwinBody, TwinScene, twin_scene
 from dofscout.worlds._mj import mujoco
 
 __all__ = ["PushTrack", "TwinCheckConfig", "simulate_push", "twin_check", "twin_check_world"]
@@ -186,6 +186,19 @@ def _twin_start(
     return qs
 
 
+def _joint_params(body: TwinBody) -> dict[str, Any] | None:
+    """A twin body's joint as the check reports it (one-DOF joints only)."""
+    if body.joint not in ONE_DOF:
+        return None
+    return {
+        "lower": body.lower,
+        "upper": body.upper,
+        "frictionloss": body.frictionloss,
+        "damping": body.damping,
+        "note": body.joint_note,
+    }
+
+
 def _angles_deg(a: FloatArray, b: FloatArray) -> FloatArray:
     """Shape (n,), angle of a_i·b_iᵀ [deg] for rotations a, b of shape (n, 3, 3)."""
     tr = np.einsum("nij,nij->n", a, b)
@@ -199,6 +212,7 @@ def twin_check_world(
     config: TwinCheckConfig | None = None,
     *,
     twin: TwinScene | None = None,
+    correction: str = DEFAULT_CORRECTION,
 ) -> dict[str, Any]:
     """Score the twin of ``learned`` against ``world`` (see the module docstring).
 
@@ -208,6 +222,8 @@ def twin_check_world(
         learned: its learned model.
         config: the check's settings.
         twin: the twin to check; default :func:`twin_scene`'s of ``learned``.
+        correction: how the default twin turns learned θ into its joints
+            (:func:`dofscout.export.twin.twin_joint`); ignored with ``twin``.
 
     Returns:
         ``objects`` (per object: name, truth, twin joint, identified, pushes,
@@ -217,7 +233,8 @@ def twin_check_world(
         their names (``identified_one_dof``), the true doors and drawers left
         out of that median (``one_dof_not_scored``: unidentified, or believed
         static), every ``unidentified`` object with its scores, and the
-        settings.
+        settings. Each object's row says which rule identified it
+        (``identified_by``) and the twin joint's parameters (``twin_params``).
     """
     from dofscout.agents.push import PushConfig, surface_points  # noqa: PLC0415
     from dofscout.export.mjcf import to_mjcf  # noqa: PLC0415
@@ -225,7 +242,8 @@ def twin_check_world(
     cfg = config if config is not None else TwinCheckConfig()
     push = PushConfig()
     if twin is None:
-        twin = twin_scene(world.model, learned, name=f"{world.name}_twin")
+        twin = twin_scene(world.model, learned, name=f"{world.name}_twin", correction=correction)
+    tbodies = {b.name: b for b in twin.bodies}
     tm = mujoco.MjModel.from_xml_string(to_mjcf(twin))
     td = mujoco.MjData(tm)
     period = 1.0 / push.sensor_rate
@@ -272,11 +290,13 @@ def twin_check_world(
                 "twin_joint": lo.joint_type,
                 "best_type": lo.best_type,
                 "identified": lo.identified,
+                "identified_by": lo.identified_by,
                 "pushes": k,
                 "rms_m": math.sqrt(sq / n_sq) if n_sq else None,
                 "max_error_m": worst if k else None,
                 "within_share": within / k if k else None,
                 "end_within_share": end_within / k if k else None,
+                "twin_params": _joint_params(tbodies[lo.name]),
             }
         )
     world.reset()
@@ -294,6 +314,7 @@ def twin_check_world(
             "force_n": push.force,
             "duration_s": push.duration,
             "sample_rate_hz": push.sensor_rate,
+            "correction": twin.correction,
         },  # fmt: skip
         "median_rms_m": float(np.median([r["rms_m"] for r in scored])) if scored else None,
         "median_within_share": (
@@ -306,8 +327,13 @@ def twin_check_world(
     }
 
 
-def twin_check(run_dir: Path, config: TwinCheckConfig | None = None) -> dict[str, Any]:
+def twin_check(
+    run_dir: Path, config: TwinCheckConfig | None = None, *, correction: str = DEFAULT_CORRECTION
+) -> dict[str, Any]:
     """:func:`twin_check_world` on a run directory's scene and ``model.json``.
+
+    Objects are identified as :func:`dofscout.export.run.load_run` says: by
+    the loop's own score where the run has one.
 
     Raises:
         ConfigError: missing or malformed run files, bad settings.
@@ -316,4 +342,4 @@ def twin_check(run_dir: Path, config: TwinCheckConfig | None = None) -> dict[str
     from dofscout.export.run import load_run  # noqa: PLC0415
 
     world, learned = load_run(run_dir)
-    return twin_check_world(world, learned, config)
+    return twin_check_world(world, learned, config, correction=correction)

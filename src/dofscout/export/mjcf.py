@@ -31,7 +31,8 @@ def probability_note(body: TwinBody) -> str:
     lo = body.learned
     probs = ", ".join(f"p_{k}={v:.3f}" for k, v in lo.probabilities.items())
     state = "identified" if lo.identified else "NOT identified"
-    return f" {lo.name}: {state} as {lo.best_type}, exported {body.joint}; {probs} "
+    rule = "the loop's score" if lo.identified_by == "loop" else "the belief's thresholds"
+    return f" {lo.name}: {state} ({rule}) as {lo.best_type}, exported {body.joint}; {probs} "
 
 
 def _geom(parent: ET.Element, g: TwinGeom, assets: ET.Element) -> None:
@@ -63,6 +64,8 @@ def _body(world: ET.Element, b: TwinBody, assets: ET.Element, twin: TwinScene) -
     if not b.learned.identified:
         world.append(ET.Comment(probability_note(b)))
     body = ET.SubElement(world, "body", name=b.name, pos=_v(b.p_world), quat=_v(b.quat_world))
+    if b.gravcomp:
+        body.set("gravcomp", _f(b.gravcomp))
     if b.mass > 0:
         ET.SubElement(
             body, "inertial", pos=_v(b.ipos), quat=_v(b.iquat), mass=_f(b.mass),
@@ -72,8 +75,9 @@ def _body(world: ET.Element, b: TwinBody, assets: ET.Element, twin: TwinScene) -
         ET.SubElement(
             body, "joint", name=b.name, type="hinge" if b.joint == "revolute" else "slide",
             pos=_v(b.anchor_body), axis=_v(b.axis_body), limited="true",
-            range=_v((b.lower, b.upper)), frictionloss=_f(b.frictionloss), damping="0",
+            range=_v((b.lower, b.upper)), frictionloss=_f(b.frictionloss), damping=_f(b.damping),
             armature="0", solreflimit=_v(twin.limit_solref), solimplimit=_v(twin.limit_solimp),
+            margin=_f(twin.limit_margin),
         )  # fmt: skip
     elif b.joint == "free":
         ET.SubElement(body, "freejoint", name=b.name)

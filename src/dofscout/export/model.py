@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.errors import ConfigError
+from dofscout.errors import ConfigError, DofscoutError
 from dofscout.observation import JOINT_TYPES, MOTION_TYPES
 
 __all__ = [
@@ -100,6 +100,15 @@ class LearnedObject:
             exported one-DOF joint, else ``None``.
         theta_sd: their sds, else ``None``.
         zero: how the zero pose was found, for the reader.
+        series: per moving action, its free motion (from the end of the
+            force) as the joint coordinate of the exported joint, each shape
+            (n,) [rad or m], NaN where a pose was missing: what θ was learned
+            from, for a twin that refits θ in its own physics.
+        series_dt: the sample period of ``series`` [s], ``None`` without series.
+        identified_by: which rule set ``identified``: ``belief`` (the
+            thresholds of :class:`IdentifyConfig`, no ground truth) or
+            ``loop`` (the exploration loop's own score, see
+            :func:`dofscout.export.run.with_loop_identification`).
     """
 
     name: str
@@ -115,6 +124,9 @@ class LearnedObject:
     theta_mean: FloatArray | None = None
     theta_sd: FloatArray | None = None
     zero: str = ""
+    series: tuple[FloatArray, ...] = ()
+    series_dt: float | None = None
+    identified_by: str = "belief"
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-able form (lists for arrays, ``None`` where absent)."""
@@ -128,12 +140,19 @@ class LearnedObject:
             "probabilities": dict(self.probabilities),
             "best_type": self.best_type,
             "identified": self.identified,
+            "identified_by": self.identified_by,
             "joint_type": self.joint_type,
             "axis_world": vec(self.axis_world),
             "anchor_world": vec(self.anchor_world),
             "p_world": vec(self.p_world),
             "quat_world": vec(self.quat_world),
             "zero": self.zero,
+            "series": None
+            if not self.series
+            else {
+                "dt": self.series_dt,
+                "q": [[None if not np.isfinite(x) else float(x) for x in q] for q in self.series],
+            },
         }
         names = ("lower", "upper", "friction")
         for key, arr in (("mean", self.theta_mean), ("sd", self.theta_sd)):
@@ -171,8 +190,24 @@ class LearnedObject:
                     f"{source}: object {name!r}: {key} needs lower, upper and friction"
                 ) from None
 
+        def series() -> tuple[tuple[FloatArray, ...], float | None]:
+            v = d.get("series")
+            if v is None:
+                return (), None
+            try:
+                dt = float(v["dt"])
+                qs = tuple(np.array([np.nan if x is None else float(x) for x in q]) for q in v["q"])
+            except (KeyError, TypeError, ValueError):
+                raise ConfigError(
+                    f"{source}: object {name!r}: series needs dt and q, lists of numbers"
+                ) from None
+            if not (np.isfinite(dt) and dt > 0) or any(q.ndim != 1 for q in qs):
+                raise ConfigError(f"{source}: object {name!r}: series: dt > 0, q lists")
+            return qs, dt
+
         try:
             joint = str(d["joint_type"])
+            qs, dt = series()
             obj = cls(
                 name=str(d["name"]),
                 body=int(d["body"]),
@@ -187,6 +222,9 @@ class LearnedObject:
                 theta_mean=theta("theta_mean"),
                 theta_sd=theta("theta_sd"),
                 zero=str(d.get("zero", "")),
+                series=qs,
+                series_dt=dt,
+                identified_by=str(d.get("identified_by", "belief")),
             )
         except (KeyError, TypeError, ValueError, AttributeError) as exc:
             if isinstance(exc, ConfigError):
@@ -305,6 +343,7 @@ def _learned_object(
         zero += "; orientation as first observed"
     lower, upper = sorted((float(mean[0]), float(mean[1])))
     mean[0], mean[1] = lower, upper
+    series, dt = _free_series(fit, best, track)
     return LearnedObject(
         **{**base, "p_world": np.asarray(p0, dtype=float), "quat_world": _unit_quat(quat0)},
         identified=sure and measured,
@@ -314,7 +353,30 @@ def _learned_object(
         theta_mean=mean,
         theta_sd=sd,
         zero=zero,
+        series=series,
+        series_dt=dt,
     )
+
+
+def _free_series(fit: Any, joint: str, track: Any) -> tuple[tuple[FloatArray, ...], float | None]:
+    """Each moving action's free motion in the final fit's coordinate, and the sample period.
+
+    The same projection as the loop's (:func:`dofscout.experiments.interpret.interpret`)
+    but under the last fit, so that every series is in the exported joint's coordinate.
+    """
+    out: list[FloatArray] = []
+    periods: list[float] = []
+    for inter in track.moving:
+        after = np.asarray(inter.t) >= float(inter.push_duration) - 1e-9
+        if int(after.sum()) < 2:
+            continue
+        try:
+            q = fit.project(inter.p_world[after], inter.quat_world[after], joint_type=joint)
+        except DofscoutError:
+            continue
+        out.append(np.asarray(q, dtype=float))
+        periods.append(float(np.median(np.diff(np.asarray(inter.t)[after]))))
+    return tuple(out), (float(np.median(periods)) if periods else None)
 
 
 def learned_model(

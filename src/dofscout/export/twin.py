@@ -22,13 +22,27 @@ along a slide). Hence ``f = F · M_qq`` with ::
 (the parallel-axis theorem; ``a`` the unit axis, ``I_com`` the body's inertia
 at its centre of mass, no armature), which is exactly what MuJoCo computes for
 a body hung from the world by that one joint, so ``scene check`` reads back
-``frictionloss / inertia = F``. The learned ``F`` also absorbs whatever else
-slowed the joint (damping, imperfect limits), so the twin has no damping.
+``frictionloss / inertia = F``; a damping rate ``b`` [1/s] becomes
+``damping = b · M_qq`` likewise.
 
-Limits are the learned (lower, upper) in the twin joint's own coordinate,
-which is the loop's shared one: the body sits at the learned zero pose at
-q = 0. They bounce with the scene builder's stiff, nearly elastic limit
-(:data:`dofscout.worlds.build.LIMIT_SOLREF`), as the point-mass model assumes.
+Limits are in the twin joint's own coordinate, which is the loop's shared
+one: the body sits at the learned zero pose at q = 0. They bounce as the
+explored scene's do: with the limit constants the scene gives all its joints
+(:func:`scene_limit_constants`; a built scene's are
+:data:`dofscout.worlds.build.LIMIT_SOLREF` / ``LIMIT_SOLIMP``).
+
+θ to joint (:func:`twin_joint`, ``correction``). The point-mass model's θ
+has two biases against such a joint (:mod:`dofscout.export.calibrate`): its
+limits lie a shift ``c·|v|`` beyond the soft ones and its friction has taken
+the bounces' losses. ``none`` writes θ as learned; ``bias`` takes the
+predicted shift off each limit and the restitution's share off the friction;
+``refit`` keeps that range and fits the friction again in the twin's own
+physics to the object's observed free motions; ``refit-damping`` fits a
+damping rate as well (the point-mass model has none).
+
+The learned model has no gravity term, so a one-DOF body of the twin is
+gravity-compensated (``gravcomp = 1``): a learned axis a fraction of a degree
+off the vertical must not make gravity turn the twin's door.
 """
 
 from __future__ import annotations
@@ -40,20 +54,32 @@ from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
 from dofscout.errors import SceneError
+from dofscout.export.calibrate import (
+    CORRECTIONS,
+    JointParameters,
+    corrected_joint,
+    limit_law,
+    refit_joint,
+)
 from dofscout.export.model import ONE_DOF, LearnedObject, LearnedScene
 from dofscout.worlds._mj import mujoco
 from dofscout.worlds.build import LIMIT_SOLIMP, LIMIT_SOLREF
 
 __all__ = [
+    "DEFAULT_CORRECTION",
     "GEOM_TYPES",
     "TwinBody",
     "TwinGeom",
     "TwinScene",
     "axis_inertia",
+    "scene_limit_constants",
+    "twin_joint",
     "twin_scene",
 ]
 
 FloatArray = NDArray[np.float64]
+#: How a twin turns learned θ into its joints unless told otherwise (see :func:`twin_joint`).
+DEFAULT_CORRECTION = "refit"
 
 #: MuJoCo geom type → MJCF name, for the types a twin copies.
 GEOM_TYPES: dict[int, str] = {
@@ -114,6 +140,9 @@ class TwinBody:
         lower: lower limit [rad or m] (one-DOF, else NaN).
         upper: upper limit [rad or m] (one-DOF, else NaN).
         frictionloss: MuJoCo friction loss [N m or N] (one-DOF, else 0).
+        damping: MuJoCo viscous damping [N m s/rad or N s/m] (one-DOF, else 0).
+        gravcomp: MuJoCo gravity compensation of the body (1: none acts on it).
+        joint_note: how the joint's range, friction and damping were found.
         mass: [kg].
         ipos: shape (3,), centre of mass in the body frame [m].
         iquat: shape (4,), principal axes of inertia in the body frame, (w, x, y, z).
@@ -135,6 +164,9 @@ class TwinBody:
     iquat: FloatArray
     inertia: FloatArray
     geoms: tuple[TwinGeom, ...]
+    damping: float = 0.0
+    gravcomp: float = 0.0
+    joint_note: str = ""
 
     @property
     def name(self) -> str:
@@ -154,6 +186,8 @@ class TwinScene:
         bodies: one per learned object, in the learned model's order.
         limit_solref: MuJoCo ``solreflimit`` of every one-DOF joint.
         limit_solimp: MuJoCo ``solimplimit`` of every one-DOF joint.
+        limit_margin: MuJoCo ``margin`` of every one-DOF joint [rad or m].
+        correction: how learned θ became the joints' parameters.
     """
 
     name: str
@@ -163,6 +197,8 @@ class TwinScene:
     bodies: tuple[TwinBody, ...]
     limit_solref: tuple[float, float] = LIMIT_SOLREF
     limit_solimp: tuple[float, float, float, float, float] = LIMIT_SOLIMP
+    limit_margin: float = 0.0
+    correction: str = "none"
 
 
 def axis_inertia(
@@ -235,7 +271,89 @@ def _geoms(model: mujoco.MjModel, body: int, prefix: str) -> tuple[TwinGeom, ...
     return tuple(out)
 
 
-def _body(model: mujoco.MjModel, learned: LearnedObject) -> TwinBody:
+def scene_limit_constants(
+    model: mujoco.MjModel,
+) -> tuple[tuple[float, float], tuple[float, float, float, float, float], float]:
+    """The limit constants the explored scene gives its joints: (solref, solimp, margin).
+
+    A built scene gives every joint :data:`~dofscout.worlds.build.LIMIT_SOLREF`
+    and :data:`~dofscout.worlds.build.LIMIT_SOLIMP`; an MJCF scene whatever its
+    defaults declare. These are the scene's, not one joint's: if the scene's
+    hinge and slide joints do not all share one set, the scene builder's
+    constants are used.
+    """
+    one_dof = [
+        j
+        for j in range(model.njnt)
+        if int(model.jnt_type[j])
+        in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
+    ]
+    sets = {
+        (
+            tuple(float(x) for x in model.jnt_solref[j]),
+            tuple(float(x) for x in model.jnt_solimp[j]),
+            float(model.jnt_margin[j]),
+        )
+        for j in one_dof
+    }
+    if len(sets) == 1:
+        solref, solimp, margin = sets.pop()
+        return (
+            (solref[0], solref[1]),
+            (solimp[0], solimp[1], solimp[2], solimp[3], solimp[4]),
+            margin,
+        )
+    return LIMIT_SOLREF, LIMIT_SOLIMP, 0.0
+
+
+def twin_joint(
+    learned: LearnedObject,
+    *,
+    correction: str,
+    timestep: float,
+    solref: tuple[float, float] = LIMIT_SOLREF,
+    solimp: tuple[float, float, float, float, float] = LIMIT_SOLIMP,
+) -> JointParameters:
+    """The twin joint's range, deceleration and damping rate from a learned one-DOF object.
+
+    Args:
+        learned: a revolute or prismatic learned object.
+        correction: one of :data:`~dofscout.export.calibrate.CORRECTIONS`:
+            ``none`` (θ as learned), ``bias`` (θ less the soft limit's
+            predicted biases) or ``refit`` (refitted in the twin's physics).
+        timestep: the twin's physics step [s].
+        solref: the twin's limit reference.
+        solimp: the twin's limit impedance.
+
+    Raises:
+        SceneError: an unknown correction.
+    """
+    assert learned.theta_mean is not None
+    theta = np.asarray(learned.theta_mean, dtype=float)
+    joint = JointParameters(float(theta[0]), float(theta[1]), max(float(theta[2]), 0.0))
+    if correction not in CORRECTIONS:
+        raise SceneError(f"correction: unknown {correction!r}; allowed: {', '.join(CORRECTIONS)}")
+    if correction == "none" or not learned.series or learned.series_dt is None:
+        return joint
+    law = limit_law(timestep, solref, solimp)
+    joint = corrected_joint(learned.series, learned.series_dt, theta, law)
+    if correction.startswith("refit"):
+        joint = refit_joint(
+            learned.joint_type, learned.series, learned.series_dt, joint, timestep=timestep,
+            damping=correction == "refit-damping", solref=solref, solimp=solimp,
+        )  # fmt: skip
+    return joint
+
+
+def _body(
+    model: mujoco.MjModel,
+    learned: LearnedObject,
+    *,
+    correction: str,
+    solref: tuple[float, float],
+    solimp: tuple[float, float, float, float, float],
+    timestep: float,
+) -> TwinBody:
     # By name: an agent added to the scene may shift body ids, never names.
     b = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, learned.name)
     if b < 0 and 0 < learned.body < model.nbody:
@@ -254,23 +372,27 @@ def _body(model: mujoco.MjModel, learned: LearnedObject) -> TwinBody:
     nan = float("nan")
     axis_body = anchor_body = np.zeros(3)
     lower = upper = nan
-    frictionloss = 0.0
+    frictionloss = damping = gravcomp = 0.0
+    note = ""
     joint = learned.joint_type
     if joint in ONE_DOF:
         assert learned.axis_world is not None and learned.anchor_world is not None
-        assert learned.theta_mean is not None
         rot = Rotation.from_quat(learned.quat_world).as_matrix()  # body → world
         axis_body = rot.T @ learned.axis_world
         axis_body = axis_body / np.linalg.norm(axis_body)
         anchor_body = (
             rot.T @ (learned.anchor_world - learned.p_world) if joint == "revolute" else np.zeros(3)
         )
-        lower, upper = float(learned.theta_mean[0]), float(learned.theta_mean[1])
-        decel = max(float(learned.theta_mean[2]), 0.0)
+        params = twin_joint(
+            learned, correction=correction, timestep=timestep, solref=solref, solimp=solimp
+        )
+        lower, upper, note = params.lower, params.upper, params.note
         m_qq = axis_inertia(
             mass, ipos, iquat, inertia, axis=axis_body, anchor=anchor_body, joint=joint
         )
-        frictionloss = decel * m_qq
+        frictionloss = params.decel * m_qq
+        damping = params.damping_rate * m_qq
+        gravcomp = 1.0  # see the module docstring
     return TwinBody(
         learned=learned,
         p_world=np.asarray(learned.p_world, dtype=float),
@@ -286,6 +408,9 @@ def _body(model: mujoco.MjModel, learned: LearnedObject) -> TwinBody:
         iquat=iquat,
         inertia=inertia,
         geoms=_geoms(model, b, learned.name),
+        damping=damping,
+        gravcomp=gravcomp,
+        joint_note=note,
     )
 
 
@@ -294,8 +419,7 @@ def twin_scene(
     learned: LearnedScene,
     *,
     name: str = "twin",
-    substeps: int = 1,
-    limit_solref: tuple[float, float] = LIMIT_SOLREF,
+    correction: str = DEFAULT_CORRECTION,
 ) -> TwinScene:
     """The twin of a learned scene, with the shapes and inertia of the explored scene's model.
 
@@ -303,18 +427,26 @@ def twin_scene(
         model: the explored scene's compiled model (the world's).
         learned: the learned model of that scene.
         name: the twin's model name.
-        substeps: physics steps of the twin per step of the scene.
-        limit_solref: the joints' limit reference (MuJoCo's direct form).
+        correction: how learned θ becomes each joint's parameters (see :func:`twin_joint`).
 
     Raises:
         SceneError: a learned object whose body is not the scene's body of
-            that name, or a geom type no twin format can hold.
+            that name, a geom type no twin format can hold, or an unknown
+            correction.
     """
+    solref, solimp, margin = scene_limit_constants(model)
+    timestep = float(model.opt.timestep)
     return TwinScene(
         name=name,
-        timestep=float(model.opt.timestep) / substeps,
+        timestep=timestep,
         gravity=np.array(model.opt.gravity, dtype=float),
         world_geoms=_geoms(model, 0, "world"),
-        bodies=tuple(_body(model, o) for o in learned.objects),
-        limit_solref=limit_solref,
+        bodies=tuple(
+            _body(model, o, correction=correction, solref=solref, solimp=solimp, timestep=timestep)
+            for o in learned.objects
+        ),
+        limit_solref=solref,
+        limit_solimp=solimp,
+        limit_margin=margin,
+        correction=correction,
     )

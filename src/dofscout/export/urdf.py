@@ -5,11 +5,13 @@ sits on the hinge (its geoms and inertia shifted by the hinge's offset in the
 body frame) while every other link's frame is the object's body frame. Static
 objects hang on ``fixed`` joints, free ones on ``floating`` joints.
 
-What URDF cannot say, and how it is written instead: a plane becomes a large
-thin box under it; a capsule becomes the cylinder of its straight part plus
+What URDF cannot say, and how it is written instead: a plane of the world is
+left out (the simulator's ground stands in for it), a plane of an object
+becomes a large thin box under it; a capsule becomes the cylinder of its straight part plus
 its caps' length, an ellipsoid the box around it (noted in a comment); meshes
 are written as OBJ files next to the URDF; per-geom contact bits, friction
-and colours, and the stiff limit, are MuJoCo's and stay in the MJCF twin.
+and colours, the stiff limit and the gravity compensation of the learned joints
+are MuJoCo's and stay in the MJCF twin.
 A ``<mujoco>`` element keeps MuJoCo's importer from fusing the static links
 into the world (their names stay objects) and sets the scene's time step.
 Each link carries ``dofscout_identified`` and ``dofscout_p_<type>``
@@ -127,7 +129,7 @@ def _joint(robot: ET.Element, b: TwinBody) -> None:
         ET.SubElement(
             joint, "limit", lower=_f(b.lower), upper=_f(b.upper), effort="1e6", velocity="1e3"
         )
-        ET.SubElement(joint, "dynamics", damping="0", friction=_f(b.frictionloss))
+        ET.SubElement(joint, "dynamics", damping=_f(b.damping), friction=_f(b.frictionloss))
 
 
 def to_urdf(twin: TwinScene, *, mesh_dir: str = "meshes") -> tuple[str, dict[str, str]]:
@@ -154,6 +156,12 @@ def to_urdf(twin: TwinScene, *, mesh_dir: str = "meshes") -> tuple[str, dict[str
     ET.SubElement(mj, "option", timestep=_f(twin.timestep), gravity=_v(twin.gravity))
     world = ET.SubElement(robot, "link", name="world")
     for g in twin.world_geoms:
+        if g.type == "plane":
+            # The ground is the reader's: a scene that places this URDF has its own floor,
+            # and a box standing in for it would be the lowest geom, on which dofscout's
+            # loader rests a lone URDF (lifting the whole twin by the box's thickness).
+            world.append(ET.Comment(f" {g.name}: a plane, left to the simulator's own ground "))
+            continue
         # prefixed: a scene that places this URDF adds a floor of its own, named "floor"
         g_world = dataclasses.replace(g, name=f"twin_{g.name}")
         _geometry(world, g_world, np.zeros(3), meshes, mesh_dir)

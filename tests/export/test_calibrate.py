@@ -1,0 +1,95 @@
+"""The twin joint's physics: the limit law, and θ corrected or refitted for it.
+
+The series here are simulated in the twin's own physics (a one-joint MuJoCo
+model with the scene builder's limit constants and time step), and θ is
+learned from them by the loop's own dynamics inference, so the learned θ has
+the biases the module corrects: limits a shift wide, friction that took the
+bounces' losses.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from dofscout.dynamics import infer
+from dofscout.export.calibrate import (
+    corrected_joint,
+    joint_model,
+    limit_law,
+    refit_joint,
+    rollout,
+)
+
+TIMESTEP = 1.0 / 300.0
+DT = 1.0 / 30.0
+#: A drawer like the apartment's drawer_low: range 0.38 m, 0.8 m/s² of friction.
+LOWER, UPPER, DECEL = -0.08, 0.30, 0.8
+
+
+def _series(v0: float, *, samples: int, seed: int) -> np.ndarray:
+    model = joint_model(
+        "prismatic", lower=LOWER, upper=UPPER, decel=DECEL, damping_rate=0.0, timestep=TIMESTEP
+    )
+    path = rollout(model, np.array([0.0]), np.array([v0]), samples=samples, sample_steps=10)[0]
+    return path + np.random.default_rng(seed).normal(scale=1e-3, size=samples)
+
+
+@pytest.fixture(scope="module")
+def drawer():
+    """Two free motions of a bouncing drawer and the point-mass θ learned from them."""
+    series = (_series(1.5, samples=60, seed=0), _series(-1.2, samples=60, seed=1))
+    post = infer(series[0], DT, rng=np.random.default_rng(0))
+    post = infer(series[1], DT, prior=post.as_prior(), rng=np.random.default_rng(1))
+    return series, np.asarray(post.mean, dtype=float)
+
+
+def test_the_limit_law_is_the_stiff_nearly_elastic_bounce_of_the_scene_builder():
+    law = limit_law(TIMESTEP)
+    # a 300 rad/s spring: the bounce lasts π/ω ≈ 10.5 ms and reflects half of it later
+    assert 0.004 < law.shift_per_speed < 0.0055
+    assert 0.95 < law.restitution < 0.99
+    stiffer = limit_law(TIMESTEP / 4, (-1.44e6, -24.0))
+    assert stiffer.shift_per_speed < 0.5 * law.shift_per_speed
+
+
+def test_one_joint_paths_are_those_of_a_plain_simulation():
+    model = joint_model(
+        "revolute", lower=-0.5, upper=1.5, decel=0.4, damping_rate=0.1, timestep=TIMESTEP
+    )
+    paths = rollout(model, np.array([0.0, 0.2]), np.array([2.0, -1.0]), samples=50, sample_steps=10)
+    import mujoco  # noqa: PLC0415
+
+    data = mujoco.MjData(model)
+    data.qpos[0], data.qvel[0] = 0.2, -1.0
+    for j in range(1, 50):
+        mujoco.mj_step(model, data, 10)
+        assert paths[1, j] == pytest.approx(float(data.qpos[0]), abs=1e-12)
+    assert paths[0].max() <= 1.5 + 0.02  # the limit holds, softly
+
+
+def test_the_point_mass_learns_a_wide_range_and_the_correction_takes_the_shift_off(drawer):
+    series, theta = drawer
+    # what the module corrects: the learned range is wider than the true one
+    assert theta[0] < LOWER - 1e-3 and theta[1] > UPPER + 1e-3
+    joint = corrected_joint(series, DT, theta, limit_law(TIMESTEP))
+    before = abs(theta[0] - LOWER) + abs(theta[1] - UPPER)
+    after = abs(joint.lower - LOWER) + abs(joint.upper - UPPER)
+    assert after < 0.4 * before, (theta, joint)
+    assert joint.decel < theta[2]  # the restitution's share is taken off the friction
+
+
+def test_the_refit_recovers_the_friction_of_the_twin_physics(drawer):
+    series, theta = drawer
+    start = corrected_joint(series, DT, theta, limit_law(TIMESTEP))
+    joint = refit_joint("prismatic", series, DT, start, timestep=TIMESTEP, damping=False)
+    assert joint.decel == pytest.approx(DECEL, rel=0.03), joint
+    assert abs(joint.decel - DECEL) < abs(theta[2] - DECEL)
+    assert (joint.lower, joint.upper) == (start.lower, start.upper)
+    assert joint.damping_rate == 0.0
+
+
+def test_without_series_the_learned_theta_stands():
+    theta = np.array([LOWER, UPPER, DECEL])
+    joint = corrected_joint((), DT, theta, limit_law(TIMESTEP))
+    assert (joint.lower, joint.upper, joint.decel) == (LOWER, UPPER, DECEL)
