@@ -339,3 +339,9 @@ def test_an_action_that_makes_the_simulation_unstable_is_undone():
     # Put back as it was before the action, not left at MuJoCo's reset state.
     np.testing.assert_array_equal(d.qpos, qpos)
     np.testing.assert_array_equal(d.qvel, speeds)
+
+
+@pytest.mark.parametrize("field", ["max_contact_speed", "short_approach", "planned_contacts"])
+def test_new_push_settings_are_checked(field):
+    with pytest.raises(ConfigError, match=f"PushConfig.{field}"):
+        PushConfig(**{field: 0})

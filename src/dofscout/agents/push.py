@@ -498,7 +498,7 @@ def candidate_contacts(
     if not chosen:
         chosen = _planned_contacts(
             world, ball, config, points=points, normals=normals, geoms=geoms, com=com,
-            handle=handle, order=[i for g in keys for i in _by_geom(geoms, order, g)],
+            handle=handle, order=_round_robin([_by_geom(geoms, order, g) for g in keys]),
         )  # fmt: skip
     if not chosen:
         raise SceneError(
@@ -508,6 +508,12 @@ def candidate_contacts(
             "or a route there"
         )
     return sorted(chosen, key=lambda c: not c.handle)
+
+
+def _round_robin(queues: list[list[int]]) -> list[int]:
+    """The queues' items taken one from each in turn: every queue's first, then seconds, ..."""
+    longest = max((len(q) for q in queues), default=0)
+    return [q[k] for k in range(longest) for q in queues if k < len(q)]
 
 
 def _by_geom(geoms: NDArray[np.int32], order: NDArray[np.int_], g: int) -> list[int]:
