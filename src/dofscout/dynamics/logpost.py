@@ -15,12 +15,71 @@ from dofscout.dynamics.model import LANES, load_lanes, step_lanes
 from dofscout.dynamics.priors import GaussianPrior, ThetaPrior
 from dofscout.errors import ConfigError
 
-__all__ = ["LogPosterior", "log_posterior_kernel"]
+__all__ = ["LogPosterior", "log_posterior_from_sse", "log_posterior_kernel", "row_log_prior"]
 
 FloatArray = NDArray[np.float64]
 
 _UNIFORM = 0
 _GAUSSIAN = 1
+
+
+@nb.njit(cache=True, inline="always")
+def row_log_prior(  # noqa: PLR0917  # a compiled kernel: flat arguments
+    x: FloatArray, i: int, kind: int, vec: FloatArray, mat: FloatArray, hyper: FloatArray
+) -> float:
+    """Log prior of row ``i`` of ``x`` (L, U, F, p0, v0, σ), −inf outside the support [nats]."""
+    p0_mean, p0_sd, v0_mean, v0_sd, noise_lo, noise_hi = (
+        hyper[0], hyper[1], hyper[2], hyper[3], hyper[4], hyper[5]
+    )  # fmt: skip
+    lo, hi, f, p, v, sigma = x[i, 0], x[i, 1], x[i, 2], x[i, 3], x[i, 4], x[i, 5]
+    if not (f >= 0.0 and lo < hi and lo <= p <= hi and noise_lo <= sigma <= noise_hi):
+        return -np.inf
+    if kind == _UNIFORM:
+        for j in range(3):
+            if not vec[j] <= x[i, j] <= mat[0, j]:
+                return -np.inf
+        lp = 0.0
+    else:
+        quad = 0.0
+        for j in range(3):
+            for k in range(3):
+                quad += (x[i, j] - vec[j]) * mat[j, k] * (x[i, k] - vec[k])
+        lp = -0.5 * quad
+    lp -= 0.5 * ((p - p0_mean) / p0_sd) ** 2 + 0.5 * ((v - v0_mean) / v0_sd) ** 2
+    return float(lp)
+
+
+@nb.njit(cache=True)
+def log_posterior_from_sse(  # noqa: PLR0913, PLR0917  # a compiled kernel: flat arguments
+    x: FloatArray,
+    sse: FloatArray,
+    path_kinds: NDArray[np.intp],
+    obs: FloatArray,
+    kind: int,
+    vec: FloatArray,
+    mat: FloatArray,
+    hyper: FloatArray,
+    bounce_kind: int,
+) -> FloatArray:
+    """:func:`log_posterior_kernel` of rows ``x`` whose paths' SSE and kinds are known.
+
+    Returns:
+        shape (m,) [nats], −inf outside the support or the kind ``bounce_kind``.
+    """
+    count = 0
+    for t in range(obs.shape[0]):
+        if not np.isnan(obs[t]):
+            count += 1
+    half_log_2pi = 0.5 * np.log(2.0 * np.pi)
+    out = np.empty(x.shape[0])
+    for i in range(x.shape[0]):
+        lp = row_log_prior(x, i, kind, vec, mat, hyper)
+        if lp == -np.inf or (bounce_kind >= 0 and path_kinds[i] != bounce_kind):
+            out[i] = -np.inf
+            continue
+        sigma = x[i, 5]
+        out[i] = lp - 0.5 * sse[i] / (sigma * sigma) - count * (np.log(sigma) + half_log_2pi)
+    return out
 
 
 @nb.njit(cache=True)
@@ -59,45 +118,15 @@ def _fill(  # noqa: PLR0912, PLR0913, PLR0915, PLR0917  # a compiled kernel: fla
     """Log posterior of every row into ``out``, its kind of bounce into ``kinds`` (−1 outside)."""
     m = x.shape[0]
     tau = dt / substeps
-    p0_mean, p0_sd, v0_mean, v0_sd, noise_lo, noise_hi = (
-        hyper[0],
-        hyper[1],
-        hyper[2],
-        hyper[3],
-        hyper[4],
-        hyper[5],
-    )
     half_log_2pi = 0.5 * np.log(2.0 * np.pi)
-    d = np.empty(3)
     valid = np.empty(m, dtype=np.intp)
     n_valid = 0
     for i in range(m):
         kinds[i] = -1
-        lo, hi, f, p, v, sigma = x[i, 0], x[i, 1], x[i, 2], x[i, 3], x[i, 4], x[i, 5]
-        if not (f >= 0.0 and lo < hi and lo <= p <= hi and noise_lo <= sigma <= noise_hi):
-            out[i] = -np.inf
-            continue
-        if kind == _UNIFORM:
-            inside = True
-            for j in range(3):
-                if not vec[j] <= x[i, j] <= mat[0, j]:
-                    inside = False
-            if not inside:
-                out[i] = -np.inf
-                continue
-            lp = 0.0
-        else:
-            for j in range(3):
-                d[j] = x[i, j] - vec[j]
-            quad = 0.0
-            for j in range(3):
-                for k in range(3):
-                    quad += d[j] * mat[j, k] * d[k]
-            lp = -0.5 * quad
-        lp -= 0.5 * ((p - p0_mean) / p0_sd) ** 2 + 0.5 * ((v - v0_mean) / v0_sd) ** 2
-        out[i] = lp
-        valid[n_valid] = i
-        n_valid += 1
+        out[i] = row_log_prior(x, i, kind, vec, mat, hyper)
+        if out[i] != -np.inf:
+            valid[n_valid] = i
+            n_valid += 1
     # The paths of LANES rows advance together (model.step_lanes); a block
     # short of LANES repeats its first row.
     n = obs.shape[0]

@@ -37,6 +37,7 @@ __all__ = [
     "LANES",
     "advance_step",
     "bounce_kinds",
+    "lane_paths",
     "load_lanes",
     "log_likelihood",
     "simulate",
@@ -214,16 +215,24 @@ def _block_rows(start: int, m: int, rows: IntArray) -> int:
 
 
 @nb.njit(cache=True)
-def _lane_paths(  # noqa: PLR0917  # a compiled kernel: flat arguments
+def lane_paths(  # noqa: PLR0912, PLR0917  # a compiled kernel: flat arguments, one loop
     params: FloatArray, obs: FloatArray, n: int, tau: float, substeps: int, what: int
 ) -> tuple[FloatArray, FloatArray, IntArray]:
-    """Every row's path ``what``: 0 its samples (m, n), 1 its SSE against ``obs``, 2 its kind."""
+    """Every row's path, its kind of bounce and, by ``what``, more of it.
+
+    Returns:
+        ``(samples, values, kinds)``: ``samples`` shape (m, n) for ``what``
+        0 (else (0, n)); ``values`` shape (m, 2): for ``what`` 1 the SSE
+        against ``obs`` in column 0, for 3 the (min, max) over the samples;
+        ``kinds`` shape (m,), the codes of :func:`bounce_kinds`.
+    """
     m = params.shape[0]
     path = np.empty((m, n) if what == 0 else (0, n))
     # A block's samples go to a (n, LANES) buffer first: contiguous stores.
     block = np.empty((n if what == 0 else 0, LANES))
-    sse = np.zeros(m)
+    values = np.zeros((m, 2))
     kinds = np.zeros(m, dtype=np.intp)
+    low, high = np.empty(LANES), np.empty(LANES)
     p, v, f = np.empty(LANES), np.empty(LANES), np.empty(LANES)
     lo, hi = np.empty(LANES), np.empty(LANES)
     p_old, v_old = np.empty(LANES), np.empty(LANES)
@@ -234,9 +243,15 @@ def _lane_paths(  # noqa: PLR0917  # a compiled kernel: flat arguments
         real = _block_rows(start, m, rows)
         load_lanes(params, rows, p, v, f, lo, hi, kind)
         acc[:] = 0.0
+        low[:] = p
+        high[:] = p
         for t in range(n):
             if what == 0:
                 block[t] = p
+            elif what == 3:
+                for b in range(LANES):
+                    low[b] = min(low[b], p[b])
+                    high[b] = max(high[b], p[b])
             elif what == 1:
                 o = obs[t]
                 # NaN marks a missing sample; the path is still simulated through it.
@@ -248,17 +263,20 @@ def _lane_paths(  # noqa: PLR0917  # a compiled kernel: flat arguments
                 for _ in range(substeps):
                     step_lanes(p, v, f, lo, hi, kind, p_old, v_old, tau)
         for b in range(real):
-            sse[start + b] = acc[b]
             kinds[start + b] = kind[b]
             if what == 0:
                 path[start + b] = block[:, b]
-    return path, sse, kinds
+            elif what == 1:
+                values[start + b, 0] = acc[b]
+            elif what == 3:
+                values[start + b, 0], values[start + b, 1] = low[b], high[b]
+    return path, values, kinds
 
 
 @nb.njit(cache=True)
 def _log_likelihood(params: FloatArray, obs: FloatArray, dt: float, substeps: int) -> FloatArray:
     tau = dt / substeps
-    _, sse, _ = _lane_paths(params, obs, obs.shape[0], tau, substeps, 1)
+    sse = lane_paths(params, obs, obs.shape[0], tau, substeps, 1)[1][:, 0]
     count = 0
     for t in range(obs.shape[0]):
         if not np.isnan(obs[t]):
@@ -288,7 +306,7 @@ def simulate(params: FloatArray, n: int, dt: float, *, substeps: int = 1) -> Flo
     """
     arr = np.ascontiguousarray(params, dtype=np.float64)
     k = max(int(substeps), 1)
-    return np.asarray(_lane_paths(arr, np.empty(0), int(n), float(dt) / k, k, 0)[0])
+    return np.asarray(lane_paths(arr, np.empty(0), int(n), float(dt) / k, k, 0)[0])
 
 
 def simulate_one(
@@ -346,4 +364,4 @@ def bounce_kinds(params: FloatArray, n: int, dt: float, *, substeps: int = 1) ->
     """
     arr = np.ascontiguousarray(params, dtype=np.float64)
     k = max(int(substeps), 1)
-    return np.asarray(_lane_paths(arr, np.empty(0), int(n), float(dt) / k, k, 2)[2])
+    return np.asarray(lane_paths(arr, np.empty(0), int(n), float(dt) / k, k, 2)[2])

@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 from dofscout.dynamics.config import InferenceConfig
 from dofscout.dynamics.logpost import LogPosterior
 from dofscout.dynamics.model import bounce_kinds
-from dofscout.dynamics.polish import polish_in_class, polish_row
+from dofscout.dynamics.polish import polish_in_class_many, polish_row
 from dofscout.dynamics.population import (
     Population,
     children,
@@ -54,11 +54,12 @@ _MODE_WINDOW = 50.0
 _STARTS_PER_GROUP = 3
 
 
-def _polish_class(post: LogPosterior, pop: Population, i: int, maxfev: int) -> FloatArray:
-    """Nelder–Mead on one candidate in its bounce kind's coordinates.
+def _class_start(
+    post: LogPosterior, pop: Population, i: int
+) -> tuple[FloatArray, FloatArray, bool, bool]:
+    """Start, simplex steps and flags of candidate ``i``'s Nelder–Mead in class coordinates.
 
-    Reached limits are described by log gaps and σ is profiled; returns the
-    row (L, U, F, p0, v0, σ).
+    Reached limits are described by log gaps (σ is profiled in the polish).
     """
     hit_lo, hit_up = bool(pop.hit_lo[i]), bool(pop.hit_up[i])
     z0 = pop.x[i, :5].copy()
@@ -76,7 +77,16 @@ def _polish_class(post: LogPosterior, pop: Population, i: int, maxfev: int) -> F
             2 * s / post.dt,
         ]
     )
-    return polish_in_class(post, z0, steps, hit_lo=hit_lo, hit_up=hit_up, maxfev=maxfev)
+    return z0, steps, hit_lo, hit_up
+
+
+def _polish_classes(post: LogPosterior, starts: list[tuple[FloatArray, FloatArray, bool, bool]],
+                    maxfev: int) -> FloatArray:  # fmt: skip
+    """Nelder–Mead from every start of :func:`_class_start`, all at once; rows shape (k, 6)."""
+    if not starts:
+        return np.empty((0, 6))
+    z0, steps, hit_lo, hit_up = (np.array(col) for col in zip(*starts, strict=True))
+    return polish_in_class_many(post, z0, steps, hit_lo=hit_lo, hit_up=hit_up, maxfev=maxfev)
 
 
 def find_modes(
@@ -159,10 +169,11 @@ def find_modes(
     ]
     # A direct candidate that reaches a limit is polished twice: by value (it
     # may move to a better number of bounces) and by gap (it keeps its bounce).
-    by_value = [_polish_class(post, pop, i, cfg.n_polish) for i in starts]
+    by_value = [_class_start(post, pop, i) for i in starts]
     reaching = [i for i in starts if pop.direct[i] and group[i] > 4]
     describe_by_gaps(post, pop, np.asarray(reaching, dtype=np.intp))
-    rows = np.asarray(by_value + [_polish_class(post, pop, i, cfg.n_polish) for i in reaching])
+    by_gap = [_class_start(post, pop, i) for i in reaching]
+    rows = _polish_classes(post, by_value + by_gap, cfg.n_polish)
     lp_rows = profiled(full, rows)
     # Breeding groups are not kinds of bounce (a "direct" candidate may reach
     # either limit): sort the polished rows by the limits they reflect off.
