@@ -58,3 +58,11 @@ def test_paper_belief_refuses_free_evidence_and_pads_two_weights():
     np.testing.assert_allclose(b3.joint_counts[0], [2.0, 1.0, 1.0])
     with pytest.raises(ConfigError, match="free_count"):
         BeliefConfig(free_count=0.0)
+
+
+def test_one_free_motion_decides_free_though_static_keeps_a_third():
+    b = SceneBelief(["kettle", "box"], BeliefConfig(free_count=0.5, measure="chain"))
+    b.update(Observation(object=0, moved=True, joint_evidence=np.array([0.0, 0.0, 1.0])))
+    pj = b.p_joint()[0]
+    assert pj[0] > pj[3]  # the marginal's argmax would say static ...
+    assert b.most_probable_type().tolist() == [3, 0]  # ... the belief's decision says free

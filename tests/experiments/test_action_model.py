@@ -1,9 +1,17 @@
 """The physical world's model of its actions: contact records, no-motion weight, θ direction."""
 
 import numpy as np
+import pytest
 
+from dofscout.agents.push import Contact
 from dofscout.belief import SceneBelief
-from dofscout.experiments.physical import contact_record, no_motion_weight
+from dofscout.experiments.measurement import ContractionModel
+from dofscout.experiments.physical import (
+    contact_record,
+    drag_directions,
+    no_motion_weight,
+    with_handle_pulls,
+)
 
 
 def test_contact_record_and_no_motion_weight():
@@ -21,3 +29,56 @@ def test_contact_record_and_no_motion_weight():
     after_move, after_none = 2 / 3, 1 / (2 + wn)
     expected = pi * (1 - ps) * after_move + (1 - pi * (1 - ps)) * after_none
     assert abs(expected - 0.5) < 0.02
+
+
+def test_a_try_the_opposite_way_counts_half():
+    face = np.array([0.0, -1.0, 0.0])
+    tried = [(face, 1, False)]
+    # Pressed into a stop, or across a slide: an even bet for the other way.
+    np.testing.assert_allclose(contact_record(tried, -face, 1), [0.0, 0.5])
+    np.testing.assert_allclose(contact_record(tried, -face, 0), [0.0, 0.25])
+
+
+def test_drags_run_both_ways_along_an_upright_face_and_not_along_a_top():
+    n = np.array([1.0, 0.0, 0.0])
+    drags = drag_directions(n)
+    assert len(drags) == 2
+    for t in drags:
+        assert abs(float(t @ n)) < 1e-12 and abs(t[2]) < 1e-12
+        assert np.linalg.norm(t) == pytest.approx(1.0)
+    np.testing.assert_allclose(drags[0], -drags[1])
+    assert drag_directions(np.array([0.0, 0.1, 0.995])) == []
+
+
+def test_with_pull_every_upright_contact_is_dragged_and_tagged():
+    ct = Contact(
+        point_world=np.zeros(3), normal_world=np.array([0.0, 1.0, 0.0]),
+        direction_world=np.array([0.0, -1.0, 0.0]), route=None,
+    )  # fmt: skip
+    contacts, kinds, drags = with_handle_pulls([ct])
+    assert drags == [False, True, True]
+    assert kinds[1] == kinds[2] == ("pull",)
+    for c in contacts[1:]:
+        assert abs(float(c.pull_direction_world @ ct.normal_world)) < 1e-12
+    # The paper's push alone: no drags.
+    assert with_handle_pulls([ct], inward_push=False)[2] == [False]
+
+
+def test_an_object_whose_motion_told_nothing_keeps_half_its_types_gain():
+    prior = np.eye(3)
+    m = ContractionModel(prior, n_objects=2)
+    # Object 0's first motion narrowed nothing (say, its inference missed the limits).
+    m.observe(1, prior, prior * 0.999, obj=0)
+    # Object 1 of the same type is then measured well.
+    m.observe(1, prior, prior * 1e-4, obj=1)
+    r = m.model().theta_cov
+    type_info = np.linalg.inv(m.measurement_covariance()[1])
+    np.testing.assert_allclose(np.linalg.inv(r[0, 1]), 0.5 * type_info, rtol=1e-4)
+    # Pushes that keep telling nothing: the prediction decays towards nothing.
+    for _ in range(6):
+        m.observe(1, prior * 1e-4, prior * 1e-4, obj=1)
+    assert np.all(np.diag(np.linalg.inv(m.model().theta_cov[1, 1])) < 0.02 * np.diag(type_info))
+    # An untouched object gets its type's mean.
+    assert np.allclose(
+        np.linalg.inv(m.model().theta_cov[1, 0]), np.linalg.inv(m.measurement_covariance()[0])
+    )

@@ -166,6 +166,21 @@ class SceneBelief:
         ps = self.p_static()
         return np.concatenate([ps[:, None], (1.0 - ps)[:, None] * self.p_joint_given_movable()], 1)
 
+    def most_probable_type(self) -> NDArray[np.intp]:
+        """Shape (n,), each object's decided type: an index into (nil, *motion_types).
+
+        The decision follows the belief's own hierarchy: static when
+        P(static) ≥ ½ (an untouched object, as the prior has it), else the
+        most probable J given movable. The argmax of the marginal
+        :meth:`p_joint` would call an object static that has been seen moving
+        once but whose motion type is split (P(static) = ⅓ after one motion
+        of the paper's counts, against ⅓ · 2 / 2 = 0.29 for a free body on
+        its free-type prior of ½), which no one reading the belief would.
+        """
+        k = 1 + np.argmax(self.p_joint_given_movable(), axis=1)
+        out: NDArray[np.intp] = np.where(self.p_static() >= 0.5, 0, k).astype(np.intp)
+        return out
+
     def theta_sd(self) -> FloatArray:
         """Shape (n, 2, 3), marginal sds of (lower, upper, friction) per joint."""
         sd: FloatArray = np.sqrt(np.diagonal(self.theta_cov, axis1=-2, axis2=-1))

@@ -33,12 +33,12 @@ def _angle_between_lines(a: np.ndarray, b: np.ndarray) -> float:
 def _object_accuracy(
     i: int, belief: SceneBelief, gt: GroundTruth, track: ObjectTrack
 ) -> dict[str, Any]:
-    p = belief.p_joint()[i]
-    best = TYPE_NAMES[int(np.argmax(p))]
+    best = TYPE_NAMES[int(belief.most_probable_type()[i])]
     out: dict[str, Any] = {"name": gt.name, "truth": gt.kind, "believed": best}
     out["type_right"] = best == gt.kind
-    # Static (and free) objects are identified by their type alone: the most
-    # probable one, so an untouched object counts as static (the prior's).
+    # Static (and free) objects are identified by their type alone: the
+    # decided one (SceneBelief.most_probable_type), so an untouched object
+    # counts as static (the prior's).
     out["identified"] = bool(out["type_right"] and gt.kind not in JOINT_TYPES)
     if gt.kind not in JOINT_TYPES or not out["type_right"] or track.last_fit is None:
         return out

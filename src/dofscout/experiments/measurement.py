@@ -7,19 +7,26 @@ time the belief's θ_k (prior Σ₀) is replaced by a posterior Σ₁, the
 information the push added is Σ₁⁻¹ − Σ₀⁻¹; a conjugate update with a
 measurement covariance R adds exactly R⁻¹. So R_k is the inverse of the
 mean observed information gain of joint type k. Before the first push of a
-type, one pseudo-observation of information Σ_prior⁻¹ (one push as
-informative as the prior) stands in; it is averaged with the real gains and
-soon outweighed.
+type, one pseudo-observation stands in: a motion that narrows each sd of θ
+to :data:`PSEUDO_SD_FRACTION` of the prior's. It is averaged with the real
+gains and soon outweighed. It is optimistic against the prior (one push as
+informative as the prior, the former stand-in, let a first motion whose
+inference learned nothing make every later motion of its type look
+worthless: a drawer whose bounces the first inference missed was left for
+ten steps) and still pessimistic against what a push delivers (the sd of a
+limit falls from about 1.1 to a few mm).
 
 Objects differ: a small lever's track is noisy and its limits hard to pin
-down, a door's one push may reveal both. So each object has its own R_ik:
-an exponentially weighted mean of its own gains (weight
-:data:`OBJECT_GAIN_WEIGHT` on the newest), starting from the type's mean
-gain. Real posteriors are not conjugate fusions — once systematic errors
-dominate, another push adds little — so the recent gains, not the first
-(measured against the broad prior), predict the next: a push that keeps
-failing to narrow an object's θ soon stops being predicted to narrow it
-(down to :data:`TYPE_SHARE` of the type's mean).
+down, a door's one push may reveal both. So each object has its own
+efficiency per component of θ: an exponentially weighted mean (weight
+:data:`OBJECT_GAIN_WEIGHT` on the newest, starting at 1) of the share of
+its type's mean gain that each of its pushes delivered, and its R_ik is that
+share of the type's current mean gain. Real posteriors are not conjugate
+fusions — once systematic errors dominate, another push adds little — so a
+push that keeps failing to narrow an object's θ soon stops being predicted
+to narrow it (down to :data:`TYPE_SHARE` of the type's mean), while an
+object whose one motion told little (its inference missed the limits) keeps
+half of what its type now delivers, as its type learns.
 """
 
 from __future__ import annotations
@@ -29,13 +36,16 @@ from numpy.typing import NDArray
 
 from dofscout.strategies import MeasurementModel
 
-__all__ = ["OBJECT_GAIN_WEIGHT", "TYPE_SHARE", "ContractionModel"]
+__all__ = ["OBJECT_GAIN_WEIGHT", "PSEUDO_SD_FRACTION", "TYPE_SHARE", "ContractionModel"]
 
+#: The stand-in of a joint type's first motion narrows θ's sds to this share of the prior's.
+PSEUDO_SD_FRACTION = 0.1
 #: Weight of an object's newest information gain in its running estimate.
 OBJECT_GAIN_WEIGHT = 0.5
 #: Share of the type's mean gain kept in every object's prediction once it
 #: has its own (0: a lever whose pushes stopped narrowing its friction is not
-#: kept attractive by the doors' gains).
+#: kept attractive by the doors' gains: a quarter of them, measured on
+#: `home`, drew 36 of 60 pushes to the tap lever).
 TYPE_SHARE = 0.0
 
 FloatArray = NDArray[np.float64]
@@ -59,10 +69,10 @@ class ContractionModel:
 
     def __init__(self, prior_cov: FloatArray, noise: float = 0.0, n_objects: int = 0) -> None:
         info0 = np.linalg.inv(prior_cov)
-        self._sum = np.stack([info0, info0])  # one pseudo-observation per type
+        pseudo = info0 / PSEUDO_SD_FRACTION**2
+        self._sum = np.stack([pseudo, pseudo])  # one pseudo-observation per type
         self._count = np.ones(2)
-        self._obj_info = np.zeros((n_objects, 2, 3, 3))
-        self._obj_seen = np.zeros((n_objects, 2), dtype=bool)
+        self._obj_eff = np.ones((n_objects, 2, 3))
         self.noise = noise
         self._floor = 1e-6 * float(np.min(np.diag(info0)))
 
@@ -71,17 +81,13 @@ class ContractionModel:
     ) -> None:
         """Record one replacement of θ_joint's covariance ``prior_cov`` by ``post_cov``."""
         gain = _psd_floor(np.linalg.inv(post_cov) - np.linalg.inv(prior_cov), self._floor)
+        typical = np.diag(self._sum[joint]) / self._count[joint]
         self._sum[joint] += gain
         self._count[joint] += 1.0
-        if obj is not None and self._obj_info.shape[0]:
-            before = (
-                self._obj_info[obj, joint]
-                if self._obj_seen[obj, joint]
-                else self._sum[joint] / self._count[joint]
-            )
+        if obj is not None and self._obj_eff.shape[0]:
+            ratio = np.clip(np.diag(gain) / np.maximum(typical, self._floor), 0.0, 1.0)
             w = OBJECT_GAIN_WEIGHT
-            self._obj_info[obj, joint] = (1.0 - w) * before + w * gain
-            self._obj_seen[obj, joint] = True
+            self._obj_eff[obj, joint] = (1.0 - w) * self._obj_eff[obj, joint] + w * ratio
 
     def measurement_covariance(self) -> FloatArray:
         """Shape (2, 3, 3), the effective R of each joint type."""
@@ -90,15 +96,15 @@ class ContractionModel:
         return cov
 
     def object_covariance(self) -> FloatArray:
-        """Shape (n, 2, 3, 3), each object's effective R (its recent gains; the type's before)."""
+        """Shape (n, 2, 3, 3), each object's effective R: its efficiency × the type's mean gain."""
         type_mean = self._sum / self._count[:, None, None]
-        own = (1.0 - TYPE_SHARE) * self._obj_info + TYPE_SHARE * type_mean[None]
-        info = np.where(self._obj_seen[..., None, None], own, type_mean[None])
+        root = np.sqrt(np.maximum(self._obj_eff, TYPE_SHARE))  # (n, 2, 3)
+        info = root[..., :, None] * type_mean[None] * root[..., None, :]
         flat = info.reshape(-1, 3, 3)
         cov: FloatArray = np.linalg.inv(np.stack([_psd_floor(m, self._floor) for m in flat]))
         return cov.reshape(info.shape)
 
     def model(self) -> MeasurementModel:
         """The strategies' measurement model as learned so far (per object where it has objects)."""
-        cov = self.object_covariance() if self._obj_info.shape[0] else self.measurement_covariance()
+        cov = self.object_covariance() if self._obj_eff.shape[0] else self.measurement_covariance()
         return MeasurementModel(noise=self.noise, theta_cov=cov)

@@ -43,6 +43,7 @@ __all__ = [
     "action_force",
     "blocked_at_limit",
     "contact_direction",
+    "drag_directions",
     "no_motion_weight",
     "with_handle_pulls",
 ]
@@ -99,11 +100,21 @@ def contact_direction(fit: Any, joint: str, point: FloatArray, force_dir: FloatA
 #: A pull at a handle starts with this extra (moved, did not move) record:
 #: handles are where a person opens a door or a drawer.
 HANDLE_PULL_RECORD = np.array([1.0, 0.0])
+#: A drag along a face starts with this extra record: most parts that move
+#: (doors, drawers) do not move along their face, sliding ones do, so a drag
+#: is a priori an even bet (the pull's Beta(2, 0.5) becomes Beta(2, 2)) and
+#: is tried after the pulls out of the face have failed.
+DRAG_RECORD = np.array([0.0, 1.5])
 #: Sharpness of the similarity of two force directions, (f·f')^p for f·f' > 0.
 FORCE_SIMILARITY_POWER = 4
 #: Weight of a try of the other kind along a similar force (a push and a
 #: pull along one line differ only in how the agent holds the part).
 OTHER_KIND_WEIGHT = 0.5
+#: Weight of a try along the opposite force: a part that did not move under
+#: a force may move along the line's other way (it pressed into a stop: a
+#: closed sliding door pulled shut opens when pushed open) or not at all (the
+#: line is across its slide): an even bet.
+OPPOSITE_WEIGHT = 0.5
 
 
 def action_force(contact: Any, kind: str) -> FloatArray:
@@ -120,17 +131,16 @@ def contact_record(
     """Shape (2,): the (moved, did not move) record of earlier tries that bears on an action.
 
     Each earlier try counts by the similarity of its force direction to this
-    one's, (f·f')^p where positive, halved for the other kind: a sliding
-    door pulled out of its face does not move, and neither will it be pulled
-    or pushed along that line again, while a push along its slide is untried.
+    one's, |f·f'|^p, halved for the other kind and halved again for a force
+    the opposite way (:data:`OPPOSITE_WEIGHT`): a sliding door pulled out of
+    its face does not move, and is less likely to move when pulled out of its
+    other face, while a drag along its slide is untried.
     """
     out = np.zeros(2)
     for n_j, k_j, moved in tried:
         c = float(np.dot(n_j, force))
-        if c <= 0.0:
-            continue
-        w = c**FORCE_SIMILARITY_POWER * (1.0 if k_j == kind else OTHER_KIND_WEIGHT)
-        out[0 if moved else 1] += w
+        w = abs(c) ** FORCE_SIMILARITY_POWER * (1.0 if k_j == kind else OTHER_KIND_WEIGHT)
+        out[0 if moved else 1] += w if c > 0.0 else OPPOSITE_WEIGHT * w
     return out
 
 
@@ -171,8 +181,8 @@ HANDLE_SIDE_PULL_DEG = 30.0
 
 def with_handle_pulls(
     contacts: list[Any], *, inward_push: bool = True
-) -> tuple[list[Any], list[tuple[str, ...]]]:
-    """The contacts, plus a push into the surface and a pull along a handle's side normal.
+) -> tuple[list[Any], list[tuple[str, ...]], list[bool]]:
+    """The contacts, plus a push into the surface, a pull along a handle's side normal, drags.
 
     ``inward_push=False`` keeps the paper's push alone (towards the centre of
     mass), as ``--actions push`` does to reproduce the paper.
@@ -181,19 +191,23 @@ def with_handle_pulls(
     person also pulls a handle sideways (a sliding door along its slide,
     from the side of its grab bar). At a contact on a handle's side face,
     that is a pull along the face's normal: it is added as a pull-only
-    candidate.
+    candidate. With pull enabled, every contact on an upright face is also
+    dragged both ways along the face (:func:`drag_directions`), pull-only.
 
     Returns:
-        The contacts and, per contact, the kinds of action it offers.
+        The contacts and, per contact, the kinds of action it offers and
+        whether it is a drag.
     """
     from dataclasses import replace  # noqa: PLC0415
 
     out: list[Any] = []
     kinds: list[tuple[str, ...]] = []
+    drags: list[bool] = []
     cos_max = float(np.cos(np.radians(HANDLE_SIDE_PULL_DEG)))
     for ct in contacts:
         out.append(ct)
         kinds.append(ACTIONS)
+        drags.append(False)
         if ct is None:
             continue
         # The paper's push runs towards the centre of mass; from a point on a
@@ -203,6 +217,7 @@ def with_handle_pulls(
         if inward_push and float(np.dot(inward, ct.direction_world)) < cos_max:
             out.append(replace(ct, direction_world=inward))
             kinds.append(("push",))
+            drags.append(False)
         if (
             ct.handle
             and ct.pull_world is not None
@@ -210,7 +225,34 @@ def with_handle_pulls(
         ):
             out.append(replace(ct, pull_world=None))
             kinds.append(("pull",))
-    return out, kinds
+            drags.append(False)
+        if inward_push:
+            for t in drag_directions(np.asarray(ct.normal_world, dtype=float)):
+                out.append(replace(ct, pull_world=t))
+                kinds.append(("pull",))
+                drags.append(True)
+    return out, kinds, drags
+
+
+#: A face whose normal is closer than this to the vertical is not dragged
+#: (its tangent plane has no one horizontal direction).
+DRAG_MAX_NORMAL_Z = 0.7
+
+
+def drag_directions(normal: FloatArray) -> list[FloatArray]:
+    """The two horizontal directions along a face: where a gripped face is dragged.
+
+    A sliding door or panel moves along its face, so neither a push into it
+    nor a pull out of it moves it; a hand (or a suction cup) drags it
+    sideways. Measured on ``apartment``'s sliding door: pulls along the
+    normal moved it 0 of 5 times, drags along the face 10 of 10. None for a
+    face that looks up or down (``|n_z| > DRAG_MAX_NORMAL_Z``).
+    """
+    if abs(float(normal[2])) > DRAG_MAX_NORMAL_Z:
+        return []
+    t = np.cross(np.array([0.0, 0.0, 1.0]), normal)
+    t /= max(float(np.linalg.norm(t)), 1e-12)
+    return [t, -t]
 
 
 def no_motion_weight(
@@ -265,6 +307,7 @@ class SceneEnvironment:
         self.reasons: dict[str, str] = {}
         self._contacts: dict[int, list[Any]] = {}
         self._contact_kinds: dict[int, list[tuple[str, ...]]] = {}
+        self._contact_drags: dict[int, list[bool]] = {}
         self._samplings = np.zeros(n, dtype=np.int64)
         self._failures = np.zeros(n, dtype=np.int64)
         self.contraction: ContractionModel | None = None
@@ -320,6 +363,7 @@ class SceneEnvironment:
         if self.ball is None:  # the robot samples its own contact per action
             self._contacts[i] = [None]
             self._contact_kinds[i] = [ACTIONS]
+            self._contact_drags[i] = [False]
             return self._contacts[i]
 
         rng = _stream(self.seed, self.run, i, 2**22 + int(self._samplings[i]))
@@ -330,11 +374,12 @@ class SceneEnvironment:
             self.unreachable[i] = True
             self.reasons[self.names[i]] = str(exc)
             contacts = []
-        contacts, kinds = with_handle_pulls(
+        contacts, kinds, drags = with_handle_pulls(
             contacts, inward_push=tuple(self.config.actions) != ("push",)
         )
         self._contacts[i] = contacts
         self._contact_kinds[i] = kinds
+        self._contact_drags[i] = drags
         return contacts
 
     def _candidate_contacts_from_anywhere(self, i: int, rng: np.random.Generator) -> list[Any]:
@@ -377,6 +422,7 @@ class SceneEnvironment:
             stuck_tries = [(n_j, k_j, False) for n_j, k_j in track.stuck]
             contacts = self._object_contacts(i)
             allowed = self._contact_kinds.get(i, [ACTIONS] * len(contacts))
+            drags = self._contact_drags.get(i, [False] * len(contacts))
             for c, ct in enumerate(contacts):
                 est = (
                     1.0
@@ -396,7 +442,8 @@ class SceneEnvironment:
                     handle_bonus = ct is not None and ct.handle and name == "pull"
                     record.append(
                         contact_record(track.tried, f, k)
-                        + (HANDLE_PULL_RECORD if handle_bonus else 0.0)
+                        + (DRAG_RECORD if drags[c] else 0.0)
+                        + (HANDLE_PULL_RECORD if handle_bonus and not drags[c] else 0.0)
                     )
                     stuck.append(contact_record(stuck_tries, f, k)[1])
                     known = ct is not None and track.last_fit is not None

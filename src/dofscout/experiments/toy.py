@@ -46,7 +46,7 @@ def toy_measurement_model(noise: float, theta_sd: float) -> MeasurementModel:
 
 def true_type_accuracy(belief: SceneBelief, true_types: tuple[str, ...]) -> float:
     """Fraction of objects whose most probable type (static/revolute/prismatic) is right."""
-    best = np.argmax(belief.p_joint(), axis=1)
+    best = belief.most_probable_type()
     truth = np.array([TYPE_NAMES.index(t) for t in true_types])
     return float(np.mean(best == truth))
 
@@ -100,8 +100,7 @@ class ToyEnvironment:
 
     def score(self, belief: SceneBelief) -> Score:
         """Type accuracy, and objects identified (type right; limits within 5 % of the range)."""
-        pj = belief.p_joint()
-        best = np.argmax(pj, axis=1)
+        best = belief.most_probable_type()
         right = best == self._truth
         movable = self._truth > 0
         k = np.clip(self._truth - 1, 0, 1)
