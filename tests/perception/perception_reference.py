@@ -230,13 +230,15 @@ def along_track_dense(  # noqa: PLR0913 - the kernel's arguments
     s_grid: FloatArray,
     drift_scale: float,
     n_fixed: int,
+    smooth: bool = False,
 ) -> FloatArray:
     """Log-likelihood at each step scale from the dense covariance, shape (S,)."""
     n = a.size
     lag = np.abs(tau[:, None] - tau[None, :])
     noise = sigma**2 * np.minimum(rho**lag, 1.0) if rho > 0 else sigma**2 * np.eye(n)
     noise = noise + 1e-9 * sigma**2 * np.eye(n) + drift_scale**2 * np.outer(ramp, ramp)
-    brown = np.minimum(tau[:, None], tau[None, :])
+    lo, hi = np.minimum(tau[:, None], tau[None, :]), np.maximum(tau[:, None], tau[None, :])
+    brown = lo * lo * (3.0 * hi - lo) / 6.0 if smooth else lo
     cov = noise[None] + (s_grid**2)[:, None, None] * brown[None]  # (S, n, n)
     chol = np.linalg.cholesky(cov)
     fixed = np.column_stack([np.ones(n), tau / max(tau[-1], 1.0)])[:, :n_fixed]

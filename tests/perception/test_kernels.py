@@ -110,7 +110,8 @@ def test_compiled_lm_flattens_a_circle_through_a_straight_track():
 @pytest.mark.parametrize("rho", [0.0, 0.6, 0.95])
 @pytest.mark.parametrize("n_fixed", [1, 2])
 @pytest.mark.parametrize("drift", [0.0, 0.004])
-def test_along_track_filter_matches_the_dense_gaussian(rho, n_fixed, drift):
+@pytest.mark.parametrize("smooth", [False, True])
+def test_along_track_filter_matches_the_dense_gaussian(rho, n_fixed, drift, smooth):
     # jittered times, a gap and a near-repeated time stamp: the filter's steps are uneven
     rng = np.random.default_rng(7)
     tau = np.cumsum(rng.uniform(0.5, 1.5, 70))
@@ -120,7 +121,8 @@ def test_along_track_filter_matches_the_dense_gaussian(rho, n_fixed, drift):
     ramp = 2.0 * tau / tau[-1] - 1.0
     a = 0.002 * tau + np.cumsum(rng.normal(scale=0.001, size=70)) + rng.normal(scale=0.003, size=70)
     s_grid = np.geomspace(1e-5, 0.01, 5)
-    kw = dict(sigma=0.003, rho=rho, s_grid=s_grid, drift_scale=drift, n_fixed=n_fixed)
+    kw = dict(sigma=0.003, rho=rho, s_grid=s_grid, drift_scale=drift, n_fixed=n_fixed,
+              smooth=smooth)  # fmt: skip
     got = along_track_kalman(a, tau, ramp, **kw)
     want = along_track_dense(a, tau, ramp, **kw)
     np.testing.assert_allclose(got, want, rtol=1e-7, atol=1e-6)

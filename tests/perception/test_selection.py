@@ -8,7 +8,7 @@ from scipy.stats import multivariate_normal
 
 from dofscout.cli import main
 from dofscout.errors import ConfigError
-from dofscout.perception import fit
+from dofscout.perception import FreeModel, fit
 from dofscout.perception.selection import correlated_loglik, legendre, unit_interval
 from dofscout.perception.synthetic import RealisticErrors, realistic_track, synthetic_trajectory
 
@@ -65,16 +65,20 @@ def test_the_white_bic_at_the_old_default_sigma_reads_the_bowed_drawer_as_a_door
     assert wrong >= 2
 
 
-def test_free_motion_from_positions_is_mostly_free_and_realistic_joints_are_not():
-    # measured: 6 of these 10 S-shaped slides are typed free, the others a
-    # small-radius door (benchmarks/RESULTS.md); the target is all of them
+@pytest.mark.parametrize(
+    ("opening", "warp", "seed0"), [((0.05, 0.5), 0.0, 100), ((0.05, 0.10), 0.003, 200)]
+)
+def test_free_motion_from_positions_is_free_and_realistic_joints_are_not(opening, warp, seed0):
+    # S-shaped slides, also short ones (5-10 cm) whose swerve is as wide as
+    # the slide: the free path follows the distance travelled, not the line
     hits = 0
     for seed in range(10):
-        rng = np.random.default_rng(100 + seed)
-        tr = synthetic_trajectory("free", rng=rng, n=100, noise_pos=0.0)
-        t, p, _ = realistic_track(tr, RealisticErrors(ar_sigma=0.0025, ar_rho=0.9), rng=rng)
+        rng = np.random.default_rng(seed0 + seed)
+        tr = synthetic_trajectory("free", rng=rng, n=100, noise_pos=0.0, opening_m=opening)
+        errors = RealisticErrors(ar_sigma=0.0025, ar_rho=0.9, warp=warp)
+        t, p, _ = realistic_track(tr, errors, rng=rng)
         hits += fit(p, t=t, rng=rng).joint_type == "free"
-    assert hits >= 6
+    assert hits >= 9
     for seed in range(4):
         for make in (_drawer, _door):
             t, p, quat = make(seed)
@@ -82,6 +86,19 @@ def test_free_motion_from_positions_is_mostly_free_and_realistic_joints_are_not(
                 f = fit(p, q, t=t, rng=np.random.default_rng(seed))
                 assert f.probabilities["free"] < 0.2
                 assert f.joint_type != "free"
+
+
+def test_the_free_path_length_is_the_distance_travelled():
+    t = np.linspace(0.0, 2.0, 90)
+    s = 0.3 * (0.5 - 0.5 * np.cos(np.pi * t / 2.0))
+    line = np.c_[s, 2.0 * s, np.zeros(90)]
+    length = FreeModel.path_length(line, t)
+    assert length[0] == 0.0 and np.all(np.diff(length) >= 0.0)
+    assert length[-1] == pytest.approx(0.3 * np.sqrt(5.0), rel=1e-3)
+    # out and back: the distance keeps growing where the position does not
+    back = np.r_[s, s[::-1]][:, None] * np.array([1.0, 0.0, 0.0])
+    tb = np.linspace(0.0, 4.0, 180)
+    assert FreeModel.path_length(back, tb)[-1] == pytest.approx(0.6, rel=0.05)
 
 
 def test_a_free_fit_has_no_axis_and_no_joint_coordinate():

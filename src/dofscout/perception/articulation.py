@@ -339,7 +339,7 @@ def _channel_loglik(
         tau_t = config.drift_scale_ori if ch.twist else config.drift_scale_time
         ll += along_track_loglik(
             ch.along, tk, sigma=noise_along.sigma, rho=noise_along.rho, still=ch.still,
-            drift_scale=tau_t if ch.drift is not None else 0.0,
+            drift_scale=tau_t if ch.drift is not None else 0.0, smooth=config.smooth_motion,
         )[0]  # fmt: skip
     return ll, pos, ori
 
@@ -409,12 +409,14 @@ def _correlated_scores(  # noqa: PLR0912, PLR0914, PLR0915 - one pass over the m
     free_fit = _unfitted_free(n_all)
     if "prismatic" in channels and degree > 0 and n > 3 * degree + 6:
         # the free body's path about the track's principal line: smooth as a
-        # function of where the body is along the line (in time, a smooth path
-        # would also smooth the noise of q that a joint model pays per pose)
+        # function of how far the body has travelled along its path (in time,
+        # a smooth path would also smooth the noise of q that a joint model
+        # pays per pose; along the line, a path that bends across it, as a
+        # short slide with a wide swerve does, is no function of q)
         f_pos, f_ori, f_q = FreeModel.line_residuals(pk, qk, r_mean)
         drift = np.column_stack([legendre(unit_interval(f_q), 3), time_drift])
         k = FreeModel.parameter_count(degree, with_orientation=with_ori)
-        path = legendre(unit_interval(f_q), degree)
+        path = legendre(unit_interval(FreeModel.path_length(pk, tk)), degree)
         channels["free"] = _Channels(f_pos, f_ori, drift, path, k, 0.0, float(np.ptp(f_q)), f_q)
         free_fit = _free_fit(p, times, keep, degree, fits["prismatic"])
     # each model's noise (σ and ρ per channel group) is its own maximum-

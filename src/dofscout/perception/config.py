@@ -78,8 +78,11 @@ class FitConfig:
             (length / span)² (positions) and length / span (orientations).
         radius_prior: charge a revolute model the log-normal prior of its
             radius.
-        free_degree: Legendre degree in time of the free model's path; 0
-            leaves the free model out.
+        free_degree: Legendre degree of the free model's path (in the
+            distance travelled along the track); 0 leaves the free model out.
+        smooth_motion: the "correlated" selection reads the motion along
+            the joint as an integrated random walk (its speed a random walk:
+            smooth), not a random walk.
     """
 
     sac_iterations: int = 100
@@ -100,6 +103,7 @@ class FitConfig:
     warp_span: float = 0.5
     radius_prior: bool = True
     free_degree: int = 5
+    smooth_motion: bool = False
 
     def __post_init__(self) -> None:  # noqa: PLR0912 - one check a field
         for name in (
@@ -141,6 +145,10 @@ class FitConfig:
         if not isinstance(self.free_degree, int) or not 0 <= self.free_degree <= 12:
             raise ConfigError(
                 f"FitConfig.free_degree: {self.free_degree!r}; must be an integer in 0..12"
+            )
+        if not isinstance(self.smooth_motion, bool):
+            raise ConfigError(
+                f"FitConfig.smooth_motion: {self.smooth_motion!r}; must be true or false"
             )
         if not isinstance(self.radius_prior, bool):
             raise ConfigError(

@@ -253,6 +253,7 @@ def _along_kalman(  # noqa: PLR0912, PLR0913, PLR0914, PLR0915, PLR0917 - one co
     s_grid: FloatArray,
     drift2: float,
     n_fixed: int,
+    smooth: bool,
 ) -> FloatArray:
     n = a.shape[0]
     m = 1 + n_fixed
@@ -260,34 +261,40 @@ def _along_kalman(  # noqa: PLR0912, PLR0913, PLR0914, PLR0915, PLR0917 - one co
     s2 = sigma * sigma
     h = 1e-9 * s2  # the dense covariance's round-off guard, as measurement noise
     out = np.empty(s_grid.shape[0])
+    tr = np.eye(4)
+    qn = np.zeros((4, 4))
     for g in range(s_grid.shape[0]):
         w2 = s_grid[g] * s_grid[g]
-        # state (q, e, d): the walk's random part (0 at the first sample), the
-        # AR(1) noise and the drift's coefficient; one mean column per response
-        x = np.zeros((3, m))
-        pm = np.zeros((3, 3))
-        pm[1, 1] = s2
-        pm[2, 2] = drift2
+        # state (q, v, e, d): the motion's random part and its speed's (both 0
+        # at the first sample), the AR(1) noise and the drift's coefficient;
+        # one mean column per response
+        x = np.zeros((4, m))
+        pm = np.zeros((4, 4))
+        pm[2, 2] = s2
+        pm[3, 3] = drift2
         z = np.empty((n, m))
         logdet = 0.0
         for i in range(n):
             if i > 0:
                 dtau = tau[i] - tau[i - 1]
-                phi = rho**dtau if rho > 0.0 else 0.0
-                phi = min(phi, 1.0)
-                for c in range(m):
-                    x[1, c] *= phi
-                pm[0, 1] *= phi
-                pm[1, 0] *= phi
-                pm[1, 2] *= phi
-                pm[2, 1] *= phi
-                pm[1, 1] = phi * phi * pm[1, 1] + s2 * (1.0 - phi * phi)
-                pm[0, 0] += w2 * dtau
+                phi = min(rho**dtau, 1.0) if rho > 0.0 else 0.0
+                tr[0, 1] = dtau if smooth else 0.0
+                tr[2, 2] = phi
+                qn[:, :] = 0.0
+                if smooth:  # integrated random walk: a smooth motion
+                    qn[0, 0] = w2 * dtau**3 / 3.0
+                    qn[0, 1] = qn[1, 0] = w2 * dtau**2 / 2.0
+                    qn[1, 1] = w2 * dtau
+                else:  # random walk
+                    qn[0, 0] = w2 * dtau
+                qn[2, 2] = s2 * (1.0 - phi * phi)
+                x = tr @ x
+                pm = tr @ pm @ tr.T + qn
             r = ramp[i]
-            ph0 = pm[0, 0] + pm[0, 1] + r * pm[0, 2]
-            ph1 = pm[1, 0] + pm[1, 1] + r * pm[1, 2]
-            ph2 = pm[2, 0] + pm[2, 1] + r * pm[2, 2]
-            f = ph0 + ph1 + r * ph2 + h
+            ph = np.empty(4)
+            for j in range(4):
+                ph[j] = pm[j, 0] + pm[j, 2] + r * pm[j, 3]
+            f = ph[0] + ph[2] + r * ph[3] + h
             sf = math.sqrt(f)
             logdet += math.log(f)
             for c in range(m):
@@ -297,14 +304,12 @@ def _along_kalman(  # noqa: PLR0912, PLR0913, PLR0914, PLR0915, PLR0917 - one co
                     y = 1.0
                 else:
                     y = tau[i] / tmax
-                v = y - (x[0, c] + x[1, c] + r * x[2, c])
+                v = y - (x[0, c] + x[2, c] + r * x[3, c])
                 z[i, c] = v / sf
-                x[0, c] += ph0 * v / f
-                x[1, c] += ph1 * v / f
-                x[2, c] += ph2 * v / f
-            ph = (ph0, ph1, ph2)
-            for j in range(3):
-                for k in range(3):
+                for j in range(4):
+                    x[j, c] += ph[j] * v / f
+            for j in range(4):
+                for k in range(4):
                     pm[j, k] -= ph[j] * ph[k] / f
         # generalised least squares for the start (and speed), profiled out:
         # the residual sum of squares of z_a on the whitened fixed columns
@@ -339,12 +344,15 @@ def along_track_kalman(  # noqa: PLR0913 - the likelihood's inputs
     s_grid: FloatArray,
     drift_scale: float,
     n_fixed: int,
+    smooth: bool = False,
 ) -> FloatArray:
     """Log-likelihood of ``a`` = walk + AR(1) noise + drift·ramp at each step scale (compiled).
 
-    The covariance is σ²·ρ^|τᵢ−τⱼ| + s²·min(τᵢ, τⱼ) + drift_scale²·ramp·rampᵀ
-    (+ 1e-9·σ² on the diagonal); the first ``n_fixed`` of (1, τ/τ_max) are
-    profiled out by generalised least squares.
+    The covariance is σ²·ρ^|τᵢ−τⱼ| + s²·W(τᵢ, τⱼ) + drift_scale²·ramp·rampᵀ
+    (+ 1e-9·σ² on the diagonal), W the random walk's min(τᵢ, τⱼ) or, with
+    ``smooth``, the integrated random walk's (a motion whose speed is the
+    random walk) min²·(3·max − min)/6; the first ``n_fixed`` of
+    (1, τ/τ_max) are profiled out by generalised least squares.
 
     Args:
         a: shape (n,), the coordinate along the joint.
@@ -355,6 +363,7 @@ def along_track_kalman(  # noqa: PLR0913 - the likelihood's inputs
         s_grid: shape (S,), step scales of the walk [units of a per √step].
         drift_scale: prior standard deviation of the drift coefficient.
         n_fixed: 1 (start only) or 2 (start and speed).
+        smooth: the motion is an integrated random walk, not a random walk.
 
     Returns:
         shape (S,), log-likelihood at each step scale [nats].
@@ -368,6 +377,7 @@ def along_track_kalman(  # noqa: PLR0913 - the likelihood's inputs
         np.ascontiguousarray(s_grid, dtype=np.float64),
         float(drift_scale) ** 2,
         int(n_fixed),
+        bool(smooth),
     )
     return np.asarray(out, dtype=np.float64)
 

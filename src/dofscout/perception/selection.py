@@ -35,9 +35,10 @@ coordinate along it, and the rotation vector of the orientation error.
   stroke is an implausible mechanism, and the prior says how implausible.
 - **Free bodies.** The free model is the track's principal line plus an
   unpenalised smooth path (Legendre degree ``free_degree`` per channel) as
-  a function of where the body is along that line, with the same drift and
-  noise. It pays ½·log n per coefficient (BIC), so it wins only where the
-  path bends or turns by far more than the drift prior allows.
+  a function of the distance travelled along the track's smooth path, with
+  the same drift and noise. It pays ½·log n per coefficient (BIC), so it
+  wins only where the path bends or turns by far more than the drift prior
+  allows.
 
 Each model adds ½·log n per geometric parameter; the probabilities are
 ∝ exp(score) with equal priors.
@@ -233,6 +234,7 @@ def along_track_loglik(
     steps: int = 6,
     still: bool = False,
     drift_scale: float = 0.0,
+    smooth: bool = False,
 ) -> tuple[float, float]:
     """Log-likelihood of a track's coordinate along its joint, q latent and smooth.
 
@@ -254,6 +256,8 @@ def along_track_loglik(
         still: the body does not move: s = 0 and no speed (the rigid case).
         drift_scale: prior standard deviation of a sensor drift linear in
             time [units of a], as the other channels carry it.
+        smooth: the motion's speed, not the coordinate, is the random walk
+            (an integrated random walk: a smooth motion).
 
     Returns:
         ``(loglik, s)``.
@@ -267,12 +271,15 @@ def along_track_loglik(
     tau = (t - t[0]) / step
     ramp = legendre(unit_interval(t), 1)[:, 0] if drift_scale > 0.0 else np.zeros(n)
     spread = max(float(np.ptp(a)), sigma)
-    s_grid = np.geomspace(3e-3, 1.0, steps) * spread / max(tau[-1], 1.0) ** 0.5
+    if smooth:  # an integrated walk drifts from its start and speed by ~ s·τ^1.5
+        s_grid = np.geomspace(1e-3, 3.0, steps + 2) * spread / max(tau[-1], 1.0) ** 1.5
+    else:
+        s_grid = np.geomspace(3e-3, 1.0, steps) * spread / max(tau[-1], 1.0) ** 0.5
     if still:
         s_grid = np.zeros(1)
     ll = along_track_kalman(
         a, tau, ramp, sigma=sigma, rho=rho, s_grid=s_grid, drift_scale=drift_scale,
-        n_fixed=1 if still else 2,
+        n_fixed=1 if still else 2, smooth=smooth,
     )  # fmt: skip
     i = int(np.argmax(ll))
     return float(ll[i]), float(s_grid[i])

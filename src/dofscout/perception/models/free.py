@@ -7,6 +7,7 @@ from numpy.typing import NDArray
 
 from dofscout.perception.models.base import Channels, Errors
 from dofscout.perception.models.prismatic import PrismaticModel
+from dofscout.perception.selection import legendre, unit_interval
 
 __all__ = ["FreeModel"]
 
@@ -55,6 +56,22 @@ class FreeModel:
         centre = p.mean(axis=0)
         axis = np.linalg.svd(p - centre, full_matrices=False)[2][0]
         return PrismaticModel(centre, axis, orientation).residuals(p, quat)
+
+    @staticmethod
+    def path_length(p: FloatArray, t: FloatArray, degree: int = 6) -> FloatArray:
+        """Distance travelled along the track's smooth path in time, shape (n,) [m].
+
+        The path is a Legendre polynomial of ``degree`` in time through the
+        positions p shape (n, 3) at times t shape (n,) (least squares); the
+        result is its arc length from the first pose, non-decreasing, so a
+        path that swerves across its principal line is still a function of it.
+        """
+        n = p.shape[0]
+        basis = np.column_stack([np.ones(n), legendre(unit_interval(t), min(degree, n - 1))])
+        coef, *_ = np.linalg.lstsq(basis, p, rcond=None)
+        step = np.linalg.norm(np.diff(basis @ coef, axis=0), axis=1)
+        out: FloatArray = np.concatenate([[0.0], np.cumsum(step)])
+        return out
 
     @staticmethod
     def parameter_count(degree: int, *, with_orientation: bool) -> int:
