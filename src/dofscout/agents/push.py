@@ -44,6 +44,7 @@ __all__ = [
     "candidate_contacts",
     "check_action",
     "estimate_action_seconds",
+    "geom_surface_points",
     "is_handle",
     "pull_direction",
     "observe_interaction",
@@ -352,6 +353,33 @@ def _geom_hits(
     n = np.concatenate(normals)
     n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
     return np.concatenate(points), n, np.concatenate(hit_geoms)
+
+
+def geom_surface_points(
+    world: World,
+    name: str,
+    rng: np.random.Generator,
+    config: PushConfig | None = None,
+    groups: NDArray[np.uint8] | None = None,
+) -> tuple[FloatArray, FloatArray, NDArray[np.int32]]:
+    """Visible points on an object's own colliding geoms, each geom as often as the others.
+
+    What :func:`candidate_contacts` samples from (before the ball's checks),
+    for agents that filter the points their own way (the robot's reach):
+    ``contact_views`` directions per geom, ``contact_rays`` rays each, aimed
+    at the geom's bounding box, so a 2 cm knob is hit as often as a door.
+
+    Returns:
+        ``(points, normals, geoms)``: shape (k, 3) hits [m], shape (k, 3)
+        unit outward normals, shape (k,) the geom hit, ordered round robin
+        over the geoms (handles first) in a random order within each.
+    """
+    config = config if config is not None else PushConfig()
+    points, normals, geoms = _geom_hits(world, world.object(name), rng, config, groups)
+    order = rng.permutation(len(points))
+    keys = sorted({int(g) for g in geoms}, key=lambda g: (not is_handle(world, g), g))
+    index = np.asarray(_round_robin([_by_geom(geoms, order, g) for g in keys]), dtype=np.intp)
+    return points[index], normals[index], geoms[index]
 
 
 def _hits_on_geom(

@@ -27,8 +27,9 @@ world of the same scene whose object joints are copied from the pushed world
 before every plan: physics and observation are those of the given world.
 """
 
+import itertools
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -38,6 +39,7 @@ from dofscout.agents.push import (
     Contact,
     PushConfig,
     check_action,
+    geom_surface_points,
     observe_interaction,
     simulate_action,
     surface_points,
@@ -191,17 +193,32 @@ class RobotPusherAgent:
         groups[ROBOT_GROUP] = 0  # rays see the scene through the robot
         checker = self.robot.checker(margin=self.config.margin)
         low, high = self.config.heights
-        hits = surface_points(self.robot.world, name, rng, self.config.max_tries, groups)
-        for point, n, direction in hits:
+        world = self.robot.world
+        # The paper's points first (uniform directions at the centre of mass),
+        # then points on each geom in turn: a small dial or switch that few
+        # uniform rays hit is still tried.
+        seen, in_reach = 0, 0
+        for point, n, direction in itertools.chain(
+            surface_points(world, name, rng, self.config.max_tries, groups),
+            self._per_geom_points(name, rng, groups),
+        ):
+            seen += 1
             if not low <= point[2] <= high:
                 continue
+            in_reach += 1
             found = self._configurations(point, n, direction, checker, rng)
             if found is not None:
                 return found
-        raise SceneError(
-            f"object {name!r}: no surface point the robot can reach "
-            f"in {self.config.max_tries} tries"
-        )
+        if seen == 0:
+            why = "no ray reaches its surface unoccluded"
+        elif in_reach == 0:
+            why = (
+                f"none of {seen} visible surface points lies within its heights "
+                f"({low:g} to {high:g} m)"
+            )
+        else:
+            why = f"no collision-free arm configuration at {in_reach} points within its heights"
+        raise SceneError(f"object {name!r}: no surface point the robot can reach: {why}")
 
     def _configurations(
         self,
@@ -223,6 +240,16 @@ class RobotPusherAgent:
         if float(np.max(np.abs(q_contact - q_pre))) > 0.5:
             return None
         return RobotContact(point, n, direction, q_pre, q_contact)
+
+    def _per_geom_points(
+        self, name: str, rng: np.random.Generator, groups: NDArray[np.uint8]
+    ) -> Iterator[tuple[FloatArray, FloatArray, FloatArray]]:
+        """Up to ``max_tries`` points on the object's geoms in turn, drawn when first asked."""
+        world = self.robot.world
+        points, normals, _ = geom_surface_points(world, name, rng, groups=groups)
+        com = world.centre_of_mass(name)
+        for point, n in zip(points[: self.config.max_tries], normals, strict=False):
+            yield point, n, _towards(com, point, n)
 
     def contact_at(self, contact: Contact, rng: np.random.Generator) -> RobotContact:
         """The robot's configurations for a given contact (e.g. from ``candidate_contacts``).
@@ -356,6 +383,13 @@ class RobotPusherAgent:
     def withdraw_trajectory(self, contact: RobotContact) -> Trajectory:
         """The straight move from the contact back to the pre-contact pose."""
         return self._straight(contact.q_contact, contact.q_pre)
+
+
+def _towards(com: FloatArray, point: FloatArray, normal: FloatArray) -> FloatArray:
+    """Unit direction from ``point`` to ``com``; into the surface when they coincide."""
+    to_com = com - point
+    length = float(np.linalg.norm(to_com))
+    return to_com / length if length > 1e-12 else -np.asarray(normal, dtype=float)
 
 
 def _joint_map(world: World, other: World) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
