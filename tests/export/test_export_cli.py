@@ -59,7 +59,7 @@ def test_twin_check_table_lists_the_unidentified(door_run, capsys):
         (["export", "{run}", "--format", "urdf", "--out", "{tmp}/t.xml"], "allowed: .urdf"),
         (["twin-check", "{empty}"], "missing model.json"),
         (["twin-check", "{run}", "--pushes", "0"], "--pushes must be ≥ 1"),
-        (["twin-check", "{run}", "--correction", "magic"], "allowed: none, bias, refit"),
+        (["twin-check", "{run}", "--correction", "x"], "none, bias, refit-friction, refit"),
         (["export", "{run}", "--out", "{tmp}/t.xml", "--correction", "x"], "--correction: unknown"),
     ],
 )

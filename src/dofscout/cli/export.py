@@ -11,12 +11,12 @@ __all__ = ["register"]
 
 _FORMATS = ("mjcf", "urdf")
 # Kept here so that --help needs no MuJoCo; a test checks them against dofscout.export.
-_CORRECTIONS = ("none", "bias", "refit", "refit-damping")
+_CORRECTIONS = ("none", "bias", "refit-friction", "refit")
 _CORRECTION_HELP = (
     "how learned θ becomes each joint's range, friction loss and damping: none (as learned), "
-    "bias (less the soft limit's predicted shift and restitution), refit (that range, the "
-    "friction refitted to the run's motions in the twin's physics; the default) or "
-    "refit-damping (friction and damping refitted)"
+    "bias (less the soft limit's predicted shift and restitution), refit-friction (that "
+    "range, the friction refitted to the run's motions in the twin's physics) or refit "
+    "(friction and damping refitted; the default)"
 )
 _SUFFIXES = {"mjcf": (".xml", ".mjcf"), "urdf": (".urdf",)}
 

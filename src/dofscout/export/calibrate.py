@@ -23,9 +23,11 @@ turn the learned θ into the twin joint's range, friction loss and damping:
   by ``c`` times the mean speed at which the replays hit it, and the friction
   drops by the energy the twin's restitution takes per unit of travel,
   ``(1 − e²)·Σ v_b²/2 / Σ |Δq|`` over the replays' bounces.
-* :func:`refit_joint`: θ fitted again in the twin's physics: least squares of
-  the one-joint MuJoCo model (range, friction loss, damping, and each
-  series' start) against the same series, started from the corrected θ.
+* :func:`refit_joint`: the corrected range kept, the friction (and, if
+  asked, a viscous damping rate, which the point-mass model lacks) fitted
+  again in the twin's physics: least squares of the one-joint MuJoCo model's
+  paths, each from its series' first sample and fitted start speed, against
+  the same series.
 
 Neither reads the ground truth: only the learned model, the observed motion,
 the scene's declared limit constants, its time step and the body's inertia.
@@ -36,6 +38,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cache
+from typing import Any
 
 import numpy as np
 from mujoco import rollout as _rollout
@@ -59,7 +62,7 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 #: How the learned θ becomes the twin joint's parameters, by name.
-CORRECTIONS: tuple[str, ...] = ("none", "bias", "refit", "refit-damping")
+CORRECTIONS: tuple[str, ...] = ("none", "bias", "refit-friction", "refit")
 #: Model steps per sample of the point-mass replays.
 REPLAY_SUBSTEPS = 10
 #: Samples of a series that fix its start speed before the refit.
@@ -330,6 +333,29 @@ def _start_speeds(
     return speeds
 
 
+def _grid_then_golden(cost: Any, grid: FloatArray) -> tuple[float, float]:
+    """The least ``cost`` on ``grid``, then by golden section between its neighbours."""
+    costs = [cost(float(x)) for x in grid]
+    k = int(np.argmin(costs))
+    lo, hi = float(grid[max(k - 1, 0)]), float(grid[min(k + 1, grid.size - 1)])
+    golden = (math.sqrt(5.0) - 1.0) / 2.0
+    a, b = hi - golden * (hi - lo), lo + golden * (hi - lo)
+    ca, cb = cost(a), cost(b)
+    for _ in range(GOLDEN_STEPS):
+        if ca < cb:
+            hi, b, cb = b, a, ca
+            a = hi - golden * (hi - lo)
+            ca = cost(a)
+        else:
+            lo, a, ca = a, b, cb
+            b = lo + golden * (hi - lo)
+            cb = cost(b)
+    x, c = (a, ca) if ca < cb else (b, cb)
+    if costs[k] <= c:
+        x, c = float(grid[k]), costs[k]
+    return float(x), float(c)
+
+
 def refit_joint(  # noqa: PLR0913 - the joint and its data
     kind: str,
     series: tuple[FloatArray, ...],
@@ -384,26 +410,7 @@ def refit_joint(  # noqa: PLR0913 - the joint and its data
     def cost(decel: float) -> float:
         return float(_series_sse(model_of(decel), qs, v0, sample_steps).sum())
 
-    centre = max(start.decel, 1e-6)
-    grid = centre * np.linspace(0.7, 1.3, 13)
-    costs = [cost(f) for f in grid]
-    k = int(np.argmin(costs))
-    lo, hi = grid[max(k - 1, 0)], grid[min(k + 1, grid.size - 1)]
-    golden = (math.sqrt(5.0) - 1.0) / 2.0
-    a, b = hi - golden * (hi - lo), lo + golden * (hi - lo)
-    ca, cb = cost(a), cost(b)
-    for _ in range(GOLDEN_STEPS):
-        if ca < cb:
-            hi, b, cb = b, a, ca
-            a = hi - golden * (hi - lo)
-            ca = cost(a)
-        else:
-            lo, a, ca = a, b, cb
-            b = lo + golden * (hi - lo)
-            cb = cost(b)
-    decel, best = (a, ca) if ca < cb else (b, cb)
-    if costs[k] < best:
-        decel, best = float(grid[k]), costs[k]
+    decel, best = _grid_then_golden(cost, max(start.decel, 1e-6) * np.linspace(0.7, 1.3, 13))
     rate = 0.0
     if damping:
         # Damping besides friction: a simplex over (deceleration, rate) from the

@@ -229,7 +229,8 @@ def twin_check_world(
         ``objects`` (per object: name, truth, twin joint, identified, pushes,
         ``rms_m``, ``max_error_m``, ``within_share``, ``end_within_share``),
         ``median_rms_m`` and ``median_within_share`` over the identified
-        objects the twin has as revolute or prismatic (``None`` if none),
+        objects the twin has as revolute or prismatic, and
+        ``pooled_within_share`` over all their pushes (each ``None`` if none),
         their names (``identified_one_dof``), the true doors and drawers left
         out of that median (``one_dof_not_scored``: unidentified, or believed
         static), every ``unidentified`` object with its scores, and the
@@ -319,6 +320,11 @@ def twin_check_world(
         "median_rms_m": float(np.median([r["rms_m"] for r in scored])) if scored else None,
         "median_within_share": (
             float(np.median([r["within_share"] for r in scored])) if scored else None
+        ),
+        "pooled_within_share": (
+            sum(r["within_share"] * r["pushes"] for r in scored) / sum(r["pushes"] for r in scored)
+            if scored
+            else None
         ),
         "identified_one_dof": [r["name"] for r in scored],
         "one_dof_not_scored": [r["name"] for r in not_scored],

@@ -36,9 +36,9 @@ has two biases against such a joint (:mod:`dofscout.export.calibrate`): its
 limits lie a shift ``c·|v|`` beyond the soft ones and its friction has taken
 the bounces' losses. ``none`` writes θ as learned; ``bias`` takes the
 predicted shift off each limit and the restitution's share off the friction;
-``refit`` keeps that range and fits the friction again in the twin's own
-physics to the object's observed free motions; ``refit-damping`` fits a
-damping rate as well (the point-mass model has none).
+``refit-friction`` keeps that range and fits the friction again in the
+twin's own physics to the object's observed free motions; ``refit`` (the
+default) fits a damping rate as well (the point-mass model has none).
 
 The learned model has no gravity term, so a one-DOF body of the twin is
 gravity-compensated (``gravcomp = 1``): a learned axis a fraction of a degree
@@ -320,7 +320,9 @@ def twin_joint(
         learned: a revolute or prismatic learned object.
         correction: one of :data:`~dofscout.export.calibrate.CORRECTIONS`:
             ``none`` (θ as learned), ``bias`` (θ less the soft limit's
-            predicted biases) or ``refit`` (refitted in the twin's physics).
+            predicted biases), ``refit-friction`` (that range, the friction
+            refitted in the twin's physics) or ``refit`` (friction and damping
+            refitted).
         timestep: the twin's physics step [s].
         solref: the twin's limit reference.
         solimp: the twin's limit impedance.
@@ -340,7 +342,7 @@ def twin_joint(
     if correction.startswith("refit"):
         joint = refit_joint(
             learned.joint_type, learned.series, learned.series_dt, joint, timestep=timestep,
-            damping=correction == "refit-damping", solref=solref, solimp=solimp,
+            damping=correction == "refit", solref=solref, solimp=solimp,
         )  # fmt: skip
     return joint
 
