@@ -312,7 +312,8 @@ def _channel_loglik(
     drift_pos = drift_ori = None
     if ch.drift is not None:
         # the last column is slow drift in time, whose prior is tighter than
-        # a warp's (a push at constant speed is not drift); the others are a
+        # a warp's (a push at constant speed is not drift, nor is a door's
+        # steady turn a drift of the sensor's orientation); the others are a
         # warp along the track, which bows a track by ∝ its length² and turns
         # its orientation by ∝ its length
         span = min(1.0, ch.extent / config.warp_span)
@@ -320,7 +321,7 @@ def _channel_loglik(
         scale[-1] = config.drift_scale_time / max(config.drift_scale_pos, 1e-12)
         drift_pos = ch.drift * scale
         scale_o = np.full(ch.drift.shape[1], span)
-        scale_o[-1] = 1.0
+        scale_o[-1] = config.drift_scale_time_ori / max(config.drift_scale_ori, 1e-12)
         drift_ori = ch.drift * scale_o
     pos = correlated_loglik(
         ch.pos, tk, drift=drift_pos, tau=config.drift_scale_pos, fixed=ch.fixed,

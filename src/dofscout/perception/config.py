@@ -73,6 +73,9 @@ class FitConfig:
         drift_scale_time: the same for the slow drift in time [m]; tighter,
             since a push at constant speed is also linear in time.
         drift_scale_ori: the same for orientations [rad].
+        drift_scale_time_ori: the slow drift in time of orientations [rad];
+            tighter than a warp's, since a door turning at a steady rate is
+            also linear in time.
         warp_span: the track length [m] over which a warp reaches its full
             prior scale; a shorter track's warp coefficients are scaled by
             (length / span)² (positions) and length / span (orientations).
@@ -100,6 +103,7 @@ class FitConfig:
     drift_scale_pos: float = 0.005
     drift_scale_time: float = 0.0015
     drift_scale_ori: float = 0.03
+    drift_scale_time_ori: float = 0.01
     warp_span: float = 0.5
     radius_prior: bool = True
     free_degree: int = 5
@@ -136,7 +140,9 @@ class FitConfig:
             raise ConfigError(
                 f"FitConfig.max_correlation: {self.max_correlation!r}; must be in [0, 1)"
             )
-        for name in ("drift_scale_pos", "drift_scale_time", "drift_scale_ori"):
+        for name in (
+            "drift_scale_pos", "drift_scale_time", "drift_scale_ori", "drift_scale_time_ori",
+        ):  # fmt: skip
             value = getattr(self, name)
             if not (np.isfinite(value) and value >= 0.0):
                 raise ConfigError(f"FitConfig.{name}: {value!r}; must be finite and ≥ 0")
