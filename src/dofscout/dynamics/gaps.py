@@ -14,9 +14,14 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.dynamics.model import advance_step
+from dofscout.dynamics.model import advance_step, lane_paths
 
-__all__ = ["gaps_from_limits", "limits_from_gaps", "reference_extremes"]
+__all__ = [
+    "gaps_from_limits",
+    "limits_from_gaps",
+    "place_limits_kernel",
+    "reference_extremes",
+]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -84,6 +89,46 @@ def reference_extremes(  # noqa: PLR0917  # a compiled kernel takes flat argumen
 
 
 @nb.njit(cache=True)
+def place_limits_kernel(  # noqa: PLR0917  # a compiled kernel takes flat arguments
+    rows: FloatArray,
+    hit_lo: BoolArray,
+    hit_up: BoolArray,
+    gap_lo: FloatArray,
+    gap_up: FloatArray,
+    n: int,
+    tau: float,
+    substeps: int,
+) -> None:
+    """Set the reached limits of ``rows`` (m, >= 5) from their gaps, in place; paths in lanes.
+
+    Two passes over all rows at once: the free paths (for the limit each
+    meets first), then the paths off that limit (for the other); the
+    arithmetic of :func:`reference_extremes`, so the same limits.
+    """
+    m = rows.shape[0]
+    first = np.empty((m, 5))
+    up_first = np.empty(m, dtype=np.bool_)
+    for i in range(m):
+        first[i, 0], first[i, 1] = -np.inf, np.inf
+        first[i, 2:] = rows[i, 2:5]
+        up_first[i] = rows[i, 4] >= 0
+    for second in (False, True):
+        need = np.flatnonzero(
+            (up_first & hit_lo) | (~up_first & hit_up)
+            if second
+            else (up_first & hit_up) | (~up_first & hit_lo)
+        )
+        ext = lane_paths(first[need], np.empty(0), n, tau, substeps, 3)[1]
+        for a, j in enumerate(need):
+            if up_first[j] != second:
+                rows[j, 1] = ext[a, 1] - gap_up[j]
+                first[j, 1] = rows[j, 1]
+            else:
+                rows[j, 0] = ext[a, 0] + gap_lo[j]
+                first[j, 0] = rows[j, 0]
+
+
+@nb.njit(cache=True)
 def _rows(  # noqa: PLR0917  # a compiled kernel takes flat arguments
     x: FloatArray,
     hit_lo: BoolArray,
@@ -145,7 +190,13 @@ def limits_from_gaps(  # noqa: PLR0913  # the candidates' fields and the series'
         dt: sample interval [s].
         substeps: model steps per sample.
     """
-    rows, _, _ = _convert(x, hit_lo, hit_up, gap_lo, gap_up, n, dt, substeps, from_gaps=True)
+    rows = np.array(x[:, :5], dtype=np.float64)
+    k = max(int(substeps), 1)
+    place_limits_kernel(
+        rows, np.asarray(hit_lo, dtype=np.bool_), np.asarray(hit_up, dtype=np.bool_),
+        np.asarray(gap_lo, dtype=np.float64), np.asarray(gap_up, dtype=np.float64),
+        int(n), float(dt) / k, k,
+    )  # fmt: skip
     x[:, :2] = rows[:, :2]
 
 

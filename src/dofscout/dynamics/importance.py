@@ -49,6 +49,7 @@ effective size: it flags weights that one batch's few heavy draws dominate.
 
 from dataclasses import dataclass, replace
 
+import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 from scipy.special import gammaln, ndtr
@@ -341,11 +342,27 @@ def _t_draws(
     return np.asarray(centre + z * np.sqrt(df / rng.chisquare(df, size=n))[:, None])
 
 
+@nb.njit(cache=True)
+def _t_quad(x: FloatArray, centre: FloatArray, chol: FloatArray) -> FloatArray:
+    """Squared Mahalanobis lengths of rows ``x`` (m, k): forward substitution in ``chol``."""
+    m, k = x.shape
+    out = np.empty(m)
+    r = np.empty(k)
+    for i in range(m):
+        quad = 0.0
+        for a in range(k):
+            acc = x[i, a] - centre[a]
+            for b in range(a):
+                acc -= chol[a, b] * r[b]
+            r[a] = acc / chol[a, a]
+            quad += r[a] * r[a]
+        out[i] = quad
+    return out
+
+
 def _t_logpdf(x: FloatArray, centre: FloatArray, chol: FloatArray, df: float) -> FloatArray:
     d = centre.size
-    # einsum, not a BLAS solve: BLAS starts threads that cost more than the sum.
-    r = np.einsum("jk,nk->nj", np.linalg.inv(chol), x - centre)
-    quad = np.sum(r * r, axis=1)
+    quad = _t_quad(np.ascontiguousarray(x), centre, np.ascontiguousarray(chol))
     log_norm = (
         gammaln(0.5 * (df + d)) - gammaln(0.5 * df) - 0.5 * d * np.log(df * np.pi)
         - float(np.sum(np.log(np.diag(chol))))

@@ -21,6 +21,7 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
+from dofscout.dynamics.gaps import place_limits_kernel
 from dofscout.dynamics.logpost import LogPosterior, log_posterior_from_sse, log_posterior_kernel
 from dofscout.dynamics.model import lane_paths
 
@@ -42,15 +43,6 @@ _INIT, _REFLECT, _EXPAND, _OUTSIDE_CONTRACT, _INSIDE_CONTRACT, _SHRINK, _DONE = 
 
 
 @nb.njit(cache=True)
-def _extremes(
-    params: FloatArray, n: int, tau: float, substeps: int
-) -> tuple[FloatArray, FloatArray]:
-    """(min, max) over the samples of each row's path, all rows in lanes."""
-    ext = lane_paths(params, np.empty(0), n, tau, substeps, 3)[1]
-    return ext[:, 0].copy(), ext[:, 1].copy()
-
-
-@nb.njit(cache=True)
 def _class_rows(  # noqa: PLR0917  # a compiled kernel takes flat arguments
     z: FloatArray,
     hit_lo: BoolArray,
@@ -61,11 +53,11 @@ def _class_rows(  # noqa: PLR0917  # a compiled kernel takes flat arguments
     noise_lo: float,
     noise_hi: float,
 ) -> tuple[FloatArray, FloatArray, NDArray[np.intp]]:
-    """:func:`_class_row` of every row of ``z`` (shape (m, 5)), its paths in lanes.
+    """The rows of class coordinates ``z`` (shape (m, 5)), σ profiled; paths in lanes.
 
-    Three passes: the free path (for the limit met first), the path off that
-    limit (for the other), and the residuals; the same arithmetic as
-    :func:`~dofscout.dynamics.gaps.reference_extremes`, so the same rows as the population's.
+    The reached limits are placed as the population places them
+    (:func:`~dofscout.dynamics.gaps.place_limits_kernel`); a third pass
+    takes the residuals.
 
     Returns:
         ``(rows, sse, kinds)``: shape (m, 6), (m,) and (m,), the rows, their
@@ -75,32 +67,11 @@ def _class_rows(  # noqa: PLR0917  # a compiled kernel takes flat arguments
     n = obs.shape[0]
     tau = dt / substeps
     rows = np.empty((m, 6))
-    first = np.empty((m, 5))
+    gap_lo, gap_up = np.exp(z[:, 0]), np.exp(z[:, 1])
     for i in range(m):
-        rows[i, 0] = -np.inf if hit_lo[i] else z[i, 0]
-        rows[i, 1] = np.inf if hit_up[i] else z[i, 1]
+        rows[i, 0], rows[i, 1] = z[i, 0], z[i, 1]
         rows[i, 2], rows[i, 3], rows[i, 4] = abs(z[i, 2]), z[i, 3], z[i, 4]
-        first[i, 0], first[i, 1] = -np.inf, np.inf
-        first[i, 2:] = rows[i, 2:5]
-    up_first = rows[:, 4] >= 0
-    # The limit met first: its gap is below the free path's extreme.
-    need = np.flatnonzero((up_first & hit_up) | (~up_first & hit_lo))
-    low, high = _extremes(first[need], n, tau, substeps)
-    for a, j in enumerate(need):
-        if up_first[j]:
-            rows[j, 1] = high[a] - np.exp(z[j, 1])
-            first[j, 1] = rows[j, 1]
-        else:
-            rows[j, 0] = low[a] + np.exp(z[j, 0])
-            first[j, 0] = rows[j, 0]
-    # The other: below the extreme of the path off the first (or the free path).
-    need = np.flatnonzero((up_first & hit_lo) | (~up_first & hit_up))
-    low, high = _extremes(first[need], n, tau, substeps)
-    for a, j in enumerate(need):
-        if up_first[j]:
-            rows[j, 0] = low[a] + np.exp(z[j, 0])
-        else:
-            rows[j, 1] = high[a] - np.exp(z[j, 1])
+    place_limits_kernel(rows, hit_lo, hit_up, gap_lo, gap_up, n, tau, substeps)
     # A row outside the model's support (L >= U, p0 outside) is not simulated.
     ok = np.flatnonzero(
         (rows[:, 0] < rows[:, 1]) & (rows[:, 0] <= rows[:, 3]) & (rows[:, 3] <= rows[:, 1])

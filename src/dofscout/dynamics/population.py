@@ -125,7 +125,8 @@ def initial_population(post: LogPosterior, rng: np.random.Generator, n: int) -> 
     p0 = post.p0_mean + s * rng.standard_normal(n)
     v0 = post.v0_mean + np.sqrt(2.0) * s / post.dt * rng.standard_normal(n)
     x = np.column_stack([lower, upper, friction, p0, v0, np.full(n, s)])
-    x = np.where(np.isnan(x), np.nanmedian(x, axis=0), x)
+    if np.isnan(x).any():
+        x = np.where(np.isnan(x), np.nanmedian(x, axis=0), x)
     seed_from_speed_line(post, x, rng)
     diffs = np.abs(np.diff(obs))
     diffs = diffs[np.isfinite(diffs)]
