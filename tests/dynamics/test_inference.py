@@ -121,6 +121,19 @@ def test_no_motion_keeps_the_prior_for_limits_and_friction_honest():
     assert post.sd[2] > 1.5 and post.quantiles[-1, 2] - post.quantiles[0, 2] > 5.0
 
 
+def test_motion_that_reaches_no_limit_leaves_both_wide_and_reads_the_friction():
+    # A door swung from 0 that stops 0.21 rad on, far from L = -1 and U = 1.
+    obs, truth = series(-1.0, 1.0, 1.5, p0=0.0, v0=0.8, n=90, seed=4)
+    post = infer(obs, DT, rng=np.random.default_rng(10))
+    assert np.all(post.limit_hit_prob < 0.05)
+    # Each limit: its prior truncated at the path, so sd near that of the
+    # uniform beyond the path ((1.5 − 0)/√12 ≈ 0.43, (2 − 0.21)/√12 ≈ 0.52).
+    assert post.sd[0] == pytest.approx(1.5 / np.sqrt(12), rel=0.2)
+    assert post.sd[1] == pytest.approx((2.0 - truth.max()) / np.sqrt(12), rel=0.2)
+    assert post.quantiles[-1, 0] < truth.min() and post.quantiles[0, 1] > truth.max()
+    assert post.mean[2] == pytest.approx(1.5, rel=0.03)
+
+
 def test_nan_samples_are_missing_not_fatal(both_limits):
     obs, truth = both_limits
     holed = obs.copy()
