@@ -19,7 +19,9 @@ def test_contact_record_and_no_motion_weight():
     tried = [(face, 2, False), (face, 2, False)]
     np.testing.assert_allclose(contact_record(tried, face, 2), [0.0, 2.0])
     np.testing.assert_allclose(contact_record(tried, face, 1), [0.0, 1.0])  # the other kind, half
-    np.testing.assert_allclose(contact_record(tried, edge, 2), [0.0, 0.0])  # untried face
+    # Across both failed pulls: likelier to move (it moves across them, if at all).
+    np.testing.assert_allclose(contact_record(tried, edge, 2), [3.0, 0.0])
+    np.testing.assert_allclose(contact_record(tried, edge, 1), [1.5, 0.0])
     b = SceneBelief(["a", "b"])
     w = no_motion_weight(b, np.array([0, 1]), np.array([1.0, 0.0]))
     np.testing.assert_allclose(w, [1.0, 0.0])  # the paper's count; nothing from a sure block

@@ -102,9 +102,10 @@ def contact_direction(fit: Any, joint: str, point: FloatArray, force_dir: FloatA
 HANDLE_PULL_RECORD = np.array([1.0, 0.0])
 #: A drag along a face starts with this extra record: most parts that move
 #: (doors, drawers) do not move along their face, sliding ones do, so a drag
-#: is a priori an even bet (the pull's Beta(2, 0.5) becomes Beta(2, 2)) and
-#: is tried after the pulls out of the face have failed.
-DRAG_RECORD = np.array([0.0, 1.5])
+#: is a priori near an even bet (the pull's Beta(2, 0.5) becomes Beta(2,
+#: 1.5)), below a pull out of the face; once such a pull failed, the drag
+#: across it is the likeliest action (:data:`ACROSS_GAIN`).
+DRAG_RECORD = np.array([0.0, 1.0])
 #: Sharpness of the similarity of two force directions, (f·f')^p for f·f' > 0.
 FORCE_SIMILARITY_POWER = 4
 #: Weight of a try of the other kind along a similar force (a push and a
@@ -115,6 +116,15 @@ OTHER_KIND_WEIGHT = 0.5
 #: closed sliding door pulled shut opens when pushed open) or not at all (the
 #: line is across its slide): an even bet.
 OPPOSITE_WEIGHT = 0.5
+#: What a failed try says of forces across it: if the part can move, it moves
+#: across the line that failed, so a force across it is likelier to move it
+#: (explaining away: a sliding door that a pull out of its face did not move
+#: is likelier to move under a drag along its face). Moved pseudo-counts per
+#: failure, times (1 − (f·f')²)² and (1 − f_z²): the mechanisms of a room
+#: mostly move in the horizontal plane (doors on vertical hinges, drawers,
+#: sliding panels), so a pull up a door's top edge gains nothing; a lid or a
+#: sash window keeps its kind's prior.
+ACROSS_GAIN = 1.5
 
 
 def action_force(contact: Any, kind: str) -> FloatArray:
@@ -134,13 +144,17 @@ def contact_record(
     one's, |f·f'|^p, halved for the other kind and halved again for a force
     the opposite way (:data:`OPPOSITE_WEIGHT`): a sliding door pulled out of
     its face does not move, and is less likely to move when pulled out of its
-    other face, while a drag along its slide is untried.
+    other face, while a drag along its slide, across the failed line,
+    becomes likelier to move it (:data:`ACROSS_GAIN`).
     """
     out = np.zeros(2)
     for n_j, k_j, moved in tried:
         c = float(np.dot(n_j, force))
-        w = abs(c) ** FORCE_SIMILARITY_POWER * (1.0 if k_j == kind else OTHER_KIND_WEIGHT)
+        kind_w = 1.0 if k_j == kind else OTHER_KIND_WEIGHT
+        w = abs(c) ** FORCE_SIMILARITY_POWER * kind_w
         out[0 if moved else 1] += w if c > 0.0 else OPPOSITE_WEIGHT * w
+        if not moved:
+            out[0] += ACROSS_GAIN * (1.0 - c * c) ** 2 * (1.0 - force[2] ** 2) * kind_w
     return out
 
 
