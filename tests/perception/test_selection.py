@@ -99,6 +99,14 @@ def test_the_free_path_length_is_the_distance_travelled():
     back = np.r_[s, s[::-1]][:, None] * np.array([1.0, 0.0, 0.0])
     tb = np.linspace(0.0, 4.0, 180)
     assert FreeModel.path_length(back, tb)[-1] == pytest.approx(0.6, rel=0.05)
+    # the free path follows the line's coordinate where the track runs one way
+    # along it, the distance travelled where it turns back
+    q = line @ np.array([1.0, 2.0, 0.0]) / np.sqrt(5.0)
+    np.testing.assert_array_equal(FreeModel.path_coordinate(line, t, q), q)
+    qb = back[:, 0]
+    np.testing.assert_allclose(
+        FreeModel.path_coordinate(back, tb, qb), FreeModel.path_length(back, tb)
+    )
 
 
 def test_a_free_fit_has_no_axis_and_no_joint_coordinate():

@@ -410,14 +410,14 @@ def _correlated_scores(  # noqa: PLR0912, PLR0914, PLR0915 - one pass over the m
     free_fit = _unfitted_free(n_all)
     if "prismatic" in channels and degree > 0 and n > 3 * degree + 6:
         # the free body's path about the track's principal line: smooth as a
-        # function of how far the body has travelled along its path (in time,
-        # a smooth path would also smooth the noise of q that a joint model
-        # pays per pose; along the line, a path that bends across it, as a
-        # short slide with a wide swerve does, is no function of q)
+        # function of where the body is along the line or, where its smooth
+        # path turns back along the line (a slide that swerves as wide as it
+        # is long), of how far it has travelled; in time, a smooth path would
+        # also smooth the noise of q that a joint model pays per pose
         f_pos, f_ori, f_q = FreeModel.line_residuals(pk, qk, r_mean)
         drift = np.column_stack([legendre(unit_interval(f_q), 3), time_drift])
         k = FreeModel.parameter_count(degree, with_orientation=with_ori)
-        path = legendre(unit_interval(FreeModel.path_length(pk, tk)), degree)
+        path = legendre(unit_interval(FreeModel.path_coordinate(pk, tk, f_q)), degree)
         channels["free"] = _Channels(f_pos, f_ori, drift, path, k, 0.0, float(np.ptp(f_q)), f_q)
         free_fit = _free_fit(p, times, keep, degree, fits["prismatic"])
     # each model's noise (σ and ρ per channel group) is its own maximum-

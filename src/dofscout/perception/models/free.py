@@ -9,9 +9,12 @@ from dofscout.perception.models.base import Channels, Errors
 from dofscout.perception.models.prismatic import PrismaticModel
 from dofscout.perception.selection import legendre, unit_interval
 
-__all__ = ["FreeModel"]
+__all__ = ["MONOTONE_ADVANCE", "FreeModel"]
 
 FloatArray = NDArray[np.float64]
+#: A smooth path runs one way along a line when its net advance along it is
+#: at least this share of its travel along it.
+MONOTONE_ADVANCE = 0.9
 
 
 @dataclass(frozen=True)
@@ -72,6 +75,27 @@ class FreeModel:
         step = np.linalg.norm(np.diff(basis @ coef, axis=0), axis=1)
         out: FloatArray = np.concatenate([[0.0], np.cumsum(step)])
         return out
+
+    @staticmethod
+    def path_coordinate(p: FloatArray, t: FloatArray, q: FloatArray, degree: int = 6) -> FloatArray:
+        """The coordinate the free path is a function of, shape (n,) [m].
+
+        ``q`` (the position along the track's principal line, shape (n,))
+        where the track's smooth path in time (as in :meth:`path_length`)
+        runs one way along the line — its net advance at least
+        :data:`MONOTONE_ADVANCE` of its travel along it — else the
+        distance travelled (:meth:`path_length`).
+        """
+        n = p.shape[0]
+        basis = np.column_stack([np.ones(n), legendre(unit_interval(t), min(degree, n - 1))])
+        coef, *_ = np.linalg.lstsq(basis, p, rcond=None)
+        smooth = basis @ coef
+        centred = p - p.mean(axis=0)
+        along = (smooth - p.mean(axis=0)) @ np.linalg.svd(centred, full_matrices=False)[2][0]
+        travel = float(np.sum(np.abs(np.diff(along))))
+        if abs(float(along[-1] - along[0])) >= MONOTONE_ADVANCE * travel:
+            return q
+        return FreeModel.path_length(p, t, degree)
 
     @staticmethod
     def parameter_count(degree: int, *, with_orientation: bool) -> int:
