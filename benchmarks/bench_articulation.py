@@ -37,6 +37,19 @@ the warp plus the noise, a drawer's stroke against drift, warp and noise
 and, against a door, the circle through its bowed track (sagitta warp + 2σ)
 implausible (radius over 2 m) or, with orientations, turning by more than
 three times wobble plus noise; fixed parts and free bodies always.
+
+``--real-like`` (off by default) runs the issue's two ``fit-joint`` checks —
+a drawer of 30–45 cm bowed 5 mm by a warp of the sensor's space, a door of
+45–110° and radius 0.25–0.6 m, 80–110 poses, AR(1) noise of 2.5 mm (ρ 0.9),
+positions only as the real recordings are, at default settings — under
+variants of the errors: ρ 0.8 / 0.96, σ 1.5 / 4 mm, warps of 3 and 10 mm and
+of other shapes (asymmetric, S-shaped, a lens's radial distortion, a random
+quadratic field), pauses before and after the push, a push out and back, a
+jerky push, a marker off the body with wobble, gaps with jittered times,
+white noise on top, and all at once. Each line gives ``type_accuracy``, the
+identifiable trials' (the rule above: a drawer's circle through its bow must
+have a radius over 2 m; a door's sagitta must exceed 3·(warp + σ)) and the
+mean and least probability of the true type.
 """
 
 import argparse
@@ -50,8 +63,15 @@ import numpy as np  # noqa: E402 - after the thread setting
 
 from dofscout.perception import MODEL_TYPES, FitConfig, fit  # noqa: E402
 from dofscout.perception.likelihood import COMPLEXITY_SCHEMES  # noqa: E402
+from dofscout.perception.rotations import (  # noqa: E402
+    cross,
+    quat_from_axis_angle,
+    quat_multiply,
+    quat_normalize,
+)
 from dofscout.perception.synthetic import (  # noqa: E402
     RealisticErrors,
+    random_unit,
     realistic_track,
     synthetic_trajectory,
 )
@@ -140,6 +160,10 @@ def main() -> None:
     ap.add_argument("--no-white", action="store_true", help="skip the white-noise conditions")
     ap.add_argument("--no-realistic", action="store_true", help="skip the realistic conditions")
     ap.add_argument(
+        "--real-like", action="store_true",
+        help="also run the fit-joint checks under variants of a real recording's errors",
+    )  # fmt: skip
+    ap.add_argument(
         "--arm", action="append", choices=sorted(ARMS),
         help="realistic conditions: selection arms to run (repeat; default all)",
     )  # fmt: skip
@@ -154,6 +178,9 @@ def main() -> None:
         for arm in args.arm or list(ARMS):
             for row in run_realistic(arm, trials=args.trials, seed=args.seed):
                 print(json.dumps(row) if args.json else _text(row), flush=True)
+    if args.real_like:
+        for row in run_real_like(trials=min(args.trials, 20), seed=args.seed):
+            print(json.dumps(row), flush=True)
 
 
 #: Selection arms of the realistic conditions: what each part of the
@@ -295,6 +322,159 @@ def run_scheme(args, config):
                             f"axis {row['axis_err_deg_median']} ms {row['ms_per_fit']:.1f}",
                             flush=True,
                         )
+
+
+def _ar1_times(rng, t, sigma, rho):
+    """AR(1) noise shape (n, 3) at times t, correlation rho per median step."""
+    n = t.size
+    e = np.empty((n, 3))
+    e[0] = rng.normal(scale=sigma, size=3)
+    dt = np.diff(t)
+    for i in range(1, n):  # a recursion: n ≤ a few hundred
+        r = rho ** (dt[i - 1] / np.median(dt))
+        e[i] = r * e[i - 1] + rng.normal(scale=sigma * np.sqrt(1 - r * r), size=3)
+    return e
+
+
+def _profile(rng, n, kind):
+    """The push's progress in [0, 1] at n samples: eased, with pauses, out and back, jerky."""
+    s = np.linspace(0, 1, n)
+    if kind == "pauses":
+        a, b = rng.uniform(0.05, 0.25), rng.uniform(0.75, 0.95)
+        return 0.5 - 0.5 * np.cos(np.pi * np.clip((s - a) / (b - a), 0, 1))
+    if kind == "outback":
+        back = rng.uniform(0.3, 0.8)
+        ease = lambda x: 0.5 - 0.5 * np.cos(np.pi * x)  # noqa: E731
+        return np.where(s < 0.6, ease(s / 0.6), 1 - back * ease((s - 0.6) / 0.4))
+    if kind == "jerky":
+        k = int(rng.integers(2, 5))
+        edges = np.r_[0, np.sort(rng.uniform(0, 1, k - 1)), 1]
+        levels = np.r_[0, np.sort(rng.uniform(0, 1, k - 1)), 1]
+        x = np.zeros(n)
+        for j in range(k):
+            m = (s >= edges[j]) & (s <= edges[j + 1])
+            loc = (s[m] - edges[j]) / max(edges[j + 1] - edges[j], 1e-9)
+            x[m] = levels[j] + (levels[j + 1] - levels[j]) * np.clip(1.5 * loc, 0, 1)
+        return x
+    return 0.5 - 0.5 * np.cos(np.pi * s)
+
+
+def _max_bow(q):
+    """Largest distance of points q shape (m, 3) from their principal line [m]."""
+    c = q - q.mean(0)
+    d = np.linalg.svd(c, full_matrices=False)[2][0]
+    return float(np.max(np.linalg.norm(c - (c @ d)[:, None] * d, axis=1)))
+
+
+def _warp(rng, p, ref_len, mag, shape):
+    """A smooth warp of space that bows a straight track of ref_len through p by mag."""
+    c = p.mean(0)
+    along = np.linalg.svd(p - c, full_matrices=False)[2][0]
+    line = c + np.linspace(-0.5, 0.5, 50)[:, None] * ref_len * along
+    if shape in ("bow", "asym", "s"):
+        u = ((p - c) @ along) / (0.5 * ref_len)
+        f = {"bow": 1 - u * u, "asym": (1 - u * u) * (1 + 0.6 * u) / 1.13,
+             "s": 2.6 * u * (1 - u * u)}[shape]  # fmt: skip
+        normal = cross(along, random_unit(rng))
+        return p + mag * f[:, None] * (normal / np.linalg.norm(normal))
+    if shape == "radial":  # a lens's distortion about a sensor 1-2 m away
+        centre = c + rng.uniform(1.0, 2.0) * random_unit(rng)
+        field = lambda x, k: centre + (x - centre) * (1 + k * np.sum((x - centre) ** 2, 1))[:, None]  # noqa: E731
+        return field(p, 1e-4 * mag / max(_max_bow(field(line, 1e-4)), 1e-15))
+    a = rng.normal(size=(3, 3, 3))  # "field": a random quadratic field
+    field = lambda x: np.einsum("ijk,nj,nk->ni", a, x - c, x - c)  # noqa: E731
+    return p + mag / max(_max_bow(line + field(line)), 1e-12) * field(p)
+
+
+#: name → changes to the issue's errors, for --real-like
+REAL_LIKE = {
+    "issue": {}, "rho_0.8": {"rho": 0.8}, "rho_0.96": {"rho": 0.96},
+    "sigma_1.5mm": {"sigma": 0.0015}, "sigma_4mm": {"sigma": 0.004},
+    "warp_3mm": {"warp": 0.003}, "warp_10mm": {"warp": 0.010},
+    "warp_asymmetric": {"shape": "asym"}, "warp_s": {"shape": "s"},
+    "warp_radial": {"shape": "radial"}, "warp_field": {"shape": "field"},
+    "pauses": {"profile": "pauses"}, "out_and_back": {"profile": "outback"},
+    "jerky": {"profile": "jerky"},
+    "offset_wobble": {"offset": 0.04, "wobble": np.deg2rad(1.5)},
+    "gaps_jitter": {"gaps": 2, "jitter": 0.5}, "white_on_ar": {"white": 0.001},
+    "all": {"rho": 0.95, "shape": "field", "profile": "pauses", "offset": 0.03,
+            "wobble": np.deg2rad(1.0), "gaps": 1, "jitter": 0.3},
+}  # fmt: skip
+
+
+def _real_like_track(rng, kind, v):  # noqa: PLR0914 - one track, read top to bottom
+    """One positions-only track of the --real-like checks: (t, p, stroke, radius)."""
+    n = int(rng.integers(80, 111))
+    if kind == "prismatic":
+        stroke, radius = float(rng.uniform(0.3, 0.45)), 0.4
+    else:
+        stroke = float(rng.uniform(np.deg2rad(45), np.deg2rad(110)))
+        radius = float(rng.uniform(0.25, 0.6))
+    q = rng.choice([-1.0, 1.0]) * stroke * _profile(rng, n, v.get("profile", "ease"))
+    axis, point = random_unit(rng), rng.uniform(-1, 1, 3)
+    quat = np.broadcast_to(quat_normalize(rng.normal(size=4)), (n, 4))
+    if kind == "prismatic":
+        p, ref_len = point + q[:, None] * axis, stroke
+    else:
+        u = cross(axis, random_unit(rng))
+        u /= np.linalg.norm(u)
+        p = point + radius * (np.cos(q)[:, None] * u + np.sin(q)[:, None] * cross(axis, u))
+        quat = quat_multiply(quat_from_axis_angle(np.broadcast_to(axis, (n, 3)), q), quat)
+        ref_len = 2 * radius * np.sin(stroke / 2)
+    if v.get("offset", 0.0) > 0:  # a marker off the body, the body wobbling
+        w = v["wobble"] * np.sin(2 * np.pi * rng.uniform(1, 3) * np.linspace(0, 1, n))
+        quat = quat_multiply(
+            quat_from_axis_angle(np.broadcast_to(random_unit(rng), (n, 3)), w), quat
+        )
+        off = np.concatenate([v["offset"] * random_unit(rng), [0.0]])
+        conj = np.array([-1.0, -1.0, -1.0, 1.0])
+        moved = quat_multiply(quat_multiply(quat, np.broadcast_to(off, (n, 4))), quat * conj)[:, :3]
+        p = p + moved - moved[0]
+    p = _warp(rng, p, max(ref_len, 0.05), v.get("warp", 0.005), v.get("shape", "bow"))
+    t = np.arange(n) / 30.0
+    if v.get("jitter", 0.0) > 0:
+        t = np.maximum.accumulate(t + rng.uniform(-0.5, 0.5, n) * v["jitter"] / 30.0)
+    p = p + _ar1_times(rng, t, v.get("sigma", 0.0025), v.get("rho", 0.9))
+    p = p + rng.normal(scale=v.get("white", 0.0) + 1e-12, size=p.shape)
+    keep = np.ones(n, dtype=bool)
+    for _ in range(v.get("gaps", 0)):
+        start = int(rng.integers(1, n - n // 10 - 1))
+        keep[start : start + n // 10] = False
+    return t[keep], p[keep], stroke, radius
+
+
+def run_real_like(*, trials, seed):
+    """The issue's fit-joint checks under variants of the errors (see the docstring)."""
+    rows = []
+    for name, v in REAL_LIKE.items():
+        for kind in ("prismatic", "revolute"):
+            rng = np.random.default_rng(seed)
+            hits = ident = ident_hits = 0
+            p_true, cpu, poses = [], 0.0, 0
+            for _ in range(trials):
+                t, p, stroke, radius = _real_like_track(rng, kind, v)
+                t0 = time.process_time()
+                f = fit(p, t=t, rng=np.random.default_rng(0))  # fit-joint's defaults
+                cpu += time.process_time() - t0
+                poses += p.shape[0]
+                hit = f.joint_type == kind
+                hits += hit
+                p_true.append(f.probabilities[kind])
+                bow, sigma = v.get("warp", 0.005), v.get("sigma", 0.0025)
+                if kind == "prismatic":
+                    ok = stroke**2 / (8.0 * (bow + 2.0 * sigma)) > 2.0
+                else:
+                    ok = radius * (1.0 - np.cos(0.5 * stroke)) > 3.0 * (bow + sigma)
+                ident += ok
+                ident_hits += ok and hit
+            rows.append({
+                "real_like": name, "kind": kind, "trials": trials, "type_accuracy": hits / trials,
+                "identifiable_share": ident / trials,
+                "type_accuracy_identifiable": ident_hits / ident if ident else None,
+                "p_true_mean": float(np.mean(p_true)), "p_true_min": float(np.min(p_true)),
+                "ms_per_fit": 1e3 * cpu / poses * 100,
+            })  # fmt: skip
+    return rows
 
 
 if __name__ == "__main__":
