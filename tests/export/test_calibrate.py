@@ -37,8 +37,8 @@ def _series(v0: float, *, samples: int, seed: int) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def drawer():
-    """Two free motions of a bouncing drawer and the point-mass θ learned from them."""
-    series = (_series(1.5, samples=60, seed=0), _series(-1.2, samples=60, seed=1))
+    """Two free motions of a drawer bouncing 3–4 times and the point-mass θ learned from them."""
+    series = (_series(2.5, samples=90, seed=0), _series(-2.0, samples=90, seed=1))
     post = infer(series[0], DT, rng=np.random.default_rng(0))
     post = infer(series[1], DT, prior=post.as_prior(), rng=np.random.default_rng(1))
     return series, np.asarray(post.mean, dtype=float)
@@ -93,3 +93,19 @@ def test_without_series_the_learned_theta_stands():
     theta = np.array([LOWER, UPPER, DECEL])
     joint = corrected_joint((), DT, theta, limit_law(TIMESTEP))
     assert (joint.lower, joint.upper, joint.decel) == (LOWER, UPPER, DECEL)
+
+
+def test_the_refit_finds_the_damping_the_point_mass_model_folds_into_friction():
+    # door_side of the apartment: friction 0.27 rad/s² and damping 0.068 /s per unit inertia
+    lower, upper, decel, rate = -0.4, 1.2, 0.27, 0.068
+    model = joint_model(
+        "revolute", lower=lower, upper=upper, decel=decel, damping_rate=rate, timestep=TIMESTEP
+    )
+    path = rollout(model, np.array([0.0]), np.array([2.0]), samples=150, sample_steps=10)[0]
+    q = path + np.random.default_rng(2).normal(scale=2e-3, size=path.size)
+    theta = np.asarray(infer(q, DT, rng=np.random.default_rng(0)).mean, dtype=float)
+    assert theta[2] > 1.1 * decel  # the damping taken as friction
+    start = corrected_joint((q,), DT, theta, limit_law(TIMESTEP))
+    joint = refit_joint("revolute", (q,), DT, start, timestep=TIMESTEP, damping=True)
+    assert joint.damping_rate == pytest.approx(rate, rel=0.5), joint
+    assert joint.decel == pytest.approx(decel, rel=0.15), joint

@@ -34,7 +34,15 @@ def test_twin_check_json(door_run, capsys):
     assert report["config"]["pushes"] == 2 and report["config"]["seed"] == 3
     assert [r["name"] for r in report["unidentified"]] == ["door"]
     assert report["median_rms_m"] is None  # no identified door or drawer
+    assert report["pooled_within_share"] is None
     assert all(r["pushes"] == 2 for r in report["objects"])
+    # no summary.json in this run: the belief's rule applies, and says so
+    assert {r["identified_by"] for r in report["objects"]} == {"belief"}
+    rows = {r["name"]: r for r in report["objects"]}
+    assert rows["wall"]["twin_params"] is None
+    door = rows["door"]["twin_params"]
+    assert door["lower"] < door["upper"] and door["frictionloss"] >= 0 and door["damping"] >= 0
+    assert "refitted in the twin's physics" in door["note"]
 
 
 def test_the_cli_knows_the_twin_corrections():
