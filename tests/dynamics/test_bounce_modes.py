@@ -70,3 +70,18 @@ def test_two_plausible_kinds_are_both_in_the_posterior():
         np.testing.assert_allclose(band, theta[0], atol=5e-3)
     # The kinds' weights are estimated, not drawn: two seeds agree.
     assert a.limit_hit_prob[0] == pytest.approx(b.limit_hit_prob[0], abs=0.1)
+
+
+def test_a_search_that_ends_a_bounce_short_is_run_again():
+    # A drawer bouncing U, L, U within 28 cm (the calibration's series 71):
+    # a third of single searches end on the two-bounce path, 33–44 nats
+    # worse, whose noise sd is 1.2–1.3 times the data's robust estimate;
+    # the sampler then searches again. Each of these seeds ended there with
+    # one search.
+    theta = np.array([-0.073, 0.204, 0.413])
+    obs = drawer(theta, 0.132, 0.723, 120, 4)
+    for seed in (7, 9, 10, 11):
+        post = infer(obs, DT, rng=np.random.default_rng(seed))
+        assert np.all(post.limit_hit_prob > 0.9)
+        assert np.all(inside_band(post, theta)), seed
+        assert np.all(np.abs(post.mean - theta) < [2e-3, 2e-3, 0.02]), seed

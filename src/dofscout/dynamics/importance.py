@@ -13,7 +13,7 @@ optional ones off for the benchmark's ablations):
 
 1. :func:`search_modes`: the best point of each plausible kind, found on a
    coarse model step (:func:`~dofscout.dynamics.search.find_modes`), and
-   searched again when the best one fits the series badly;
+   searched again when the best one, refined, fits the series badly;
 2. :func:`refine_mode` (optional): Newton steps with a finite-difference
    gradient and Hessian on the full model, from the coarse optimum;
 3. :func:`laplace_component`: a Student-t over the curved coordinates with
@@ -100,10 +100,10 @@ _GOOD_ESS = 300.0
 _MAX_ROUNDS = 6
 # A freed mode further below the best than this is not added [nats].
 _FREE_WINDOW = 60.0
-# A best mode whose noise sd exceeds the data's robust estimate by this factor
-# fits the series badly (a bounce too many or too few): search again, up to
-# this many searches in all.
-_MISFIT = 1.5
+# A refined best mode whose noise sd exceeds the data's robust estimate by
+# this factor fits the series badly (a bounce too many or too few): search
+# again, up to this many searches in all.
+_MISFIT = 1.15
 _SEARCHES = 3
 # Batches of the R-hat over weighted draws.
 _BATCHES = 4
@@ -290,24 +290,34 @@ def with_free_mode(post: LogPosterior, modes: FloatArray) -> FloatArray:
 
 
 def search_modes(
-    post: LogPosterior, *, rng: np.random.Generator, config: InferenceConfig, polish_full: bool
+    post: LogPosterior,
+    *,
+    rng: np.random.Generator,
+    config: InferenceConfig,
+    polish_full: bool,
+    refine: bool,
 ) -> FloatArray:
     """:func:`~dofscout.dynamics.search.find_modes`, run again if its best mode misfits.
 
     A search that ends a bounce off the path (a drawer bouncing several
-    times, the best mode one bounce short) leaves residuals far above the
-    noise: its σ exceeds the robust estimate ``σ̂`` by half or more, which a
-    good fit rarely does. Another search from a fresh population then runs
-    (up to three in all) and the best is kept.
+    times, the best mode one bounce short or over) leaves residuals above
+    the noise: at the best mode, Newton-refined on the full model
+    (``refine``, :func:`refine_mode`), σ exceeds the robust estimate ``σ̂``
+    by 15 % or more, which a good fit seldom does. Another search from a
+    fresh population then runs (up to three in all) and the best is kept.
+    Rows as :func:`~dofscout.dynamics.search.find_modes`' (the first refined).
     """
-    modes = find_modes(post, rng=rng, config=config, polish_full=polish_full)
-    for _ in range(_SEARCHES - 1):
-        if not modes[0, 5] > _MISFIT * post.sigma_hat:
+    best: FloatArray | None = None
+    for _ in range(_SEARCHES):
+        modes = find_modes(post, rng=rng, config=config, polish_full=polish_full)
+        if refine:
+            modes[0] = refine_mode(post, modes[0])
+        if best is None or post(modes[:1])[0] > post(best[:1])[0]:
+            best = modes
+        if not best[0, 5] > _MISFIT * post.sigma_hat:
             break
-        again = find_modes(post, rng=rng, config=config, polish_full=polish_full)
-        if post(again[:1])[0] > post(modes[:1])[0]:
-            modes = again
-    return modes
+    assert best is not None  # noqa: S101  # _SEARCHES >= 1
+    return best
 
 
 def refine_mode(post: LogPosterior, x_mode: FloatArray, *, newton: int = 4) -> FloatArray:
@@ -716,7 +726,9 @@ class LaplaceImportanceSampler:
         self, post: LogPosterior, *, rng: np.random.Generator, config: InferenceConfig
     ) -> DynamicsPosterior:
         """Posterior draws of one series' log posterior (see the module)."""
-        modes = search_modes(post, rng=rng, config=config, polish_full=not self.refine)
+        modes = search_modes(
+            post, rng=rng, config=config, polish_full=not self.refine, refine=self.refine
+        )
         modes = with_free_mode(post, modes)
         main = tuple(
             c for m in modes for c in laplace_component(post, m, newton=8 if self.refine else 0)
