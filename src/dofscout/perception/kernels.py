@@ -261,8 +261,7 @@ def _along_kalman(  # noqa: PLR0912, PLR0913, PLR0914, PLR0915, PLR0917 - one co
     s2 = sigma * sigma
     h = 1e-9 * s2  # the dense covariance's round-off guard, as measurement noise
     out = np.empty(s_grid.shape[0])
-    tr = np.eye(4)
-    qn = np.zeros((4, 4))
+    ph = np.empty(4)
     for g in range(s_grid.shape[0]):
         w2 = s_grid[g] * s_grid[g]
         # state (q, v, e, d): the motion's random part and its speed's (both 0
@@ -278,20 +277,28 @@ def _along_kalman(  # noqa: PLR0912, PLR0913, PLR0914, PLR0915, PLR0917 - one co
             if i > 0:
                 dtau = tau[i] - tau[i - 1]
                 phi = min(rho**dtau, 1.0) if rho > 0.0 else 0.0
-                tr[0, 1] = dtau if smooth else 0.0
-                tr[2, 2] = phi
-                qn[:, :] = 0.0
+                # predict: x ← F x, P ← F P Fᵀ + Q with F = I but for
+                # F[0, 1] = Δτ (the speed moves q, smooth motion only) and
+                # F[2, 2] = φ (the noise's correlation)
+                lag = dtau if smooth else 0.0
+                for c in range(m):
+                    x[0, c] += lag * x[1, c]
+                    x[2, c] *= phi
+                for k in range(4):
+                    pm[0, k] += lag * pm[1, k]
+                    pm[2, k] *= phi
+                for k in range(4):
+                    pm[k, 0] += lag * pm[k, 1]
+                    pm[k, 2] *= phi
                 if smooth:  # integrated random walk: a smooth motion
-                    qn[0, 0] = w2 * dtau**3 / 3.0
-                    qn[0, 1] = qn[1, 0] = w2 * dtau**2 / 2.0
-                    qn[1, 1] = w2 * dtau
+                    pm[0, 0] += w2 * dtau**3 / 3.0
+                    pm[0, 1] += w2 * dtau**2 / 2.0
+                    pm[1, 0] += w2 * dtau**2 / 2.0
+                    pm[1, 1] += w2 * dtau
                 else:  # random walk
-                    qn[0, 0] = w2 * dtau
-                qn[2, 2] = s2 * (1.0 - phi * phi)
-                x = tr @ x
-                pm = tr @ pm @ tr.T + qn
+                    pm[0, 0] += w2 * dtau
+                pm[2, 2] += s2 * (1.0 - phi * phi)
             r = ramp[i]
-            ph = np.empty(4)
             for j in range(4):
                 ph[j] = pm[j, 0] + pm[j, 2] + r * pm[j, 3]
             f = ph[0] + ph[2] + r * ph[3] + h
