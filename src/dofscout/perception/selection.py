@@ -35,8 +35,11 @@ coordinate along it, and the rotation vector of the orientation error.
   stroke is an implausible mechanism, and the prior says how implausible.
 - **Free bodies.** The free model is the track's principal line plus an
   unpenalised smooth path (Legendre degree ``free_degree`` per channel) as
-  a function of the distance travelled along the track's smooth path, with
-  the same drift and noise. It pays ½·log n per coefficient (BIC), so it
+  a function of where the body is along that line or, where the track's
+  smooth path turns back along the line (a slide that swerves as wide as it
+  is long), of the distance travelled
+  (:meth:`~dofscout.perception.models.FreeModel.path_coordinate`), with the
+  same drift and noise. It pays ½·log n per coefficient (BIC), so it
   wins only where the path bends or turns by far more than the drift prior
   allows.
 
