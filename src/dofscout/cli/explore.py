@@ -71,12 +71,13 @@ def _run(args: argparse.Namespace) -> int:
         raise ConfigError(f"scene {args.scene!r}: no objects to explore")
     s = run_explore_job(config, args.out, quiet=args.quiet, video=args.video, loaded=loaded)
     if not args.quiet:
-        speed = s["speed"]
+        median = s["speed"]["seconds_per_step_median"]
+        step = "no step succeeded" if median is None else f"median step {median:.2f} s"
         print(
             f"{args.scene}: {args.steps} steps of {args.strategy}: final entropy "
             f"{s['final_entropy']:.2f}, type accuracy {s['final_type_accuracy']:.2f}, "
             f"identified {s['final_dof_identified']} of {s['dof_total']} (from step "
             f"{s['pushes_to_identify']}), "
-            f"median step {speed['seconds_per_step_median']:.2f} s -> {args.out}/"
+            f"{step} -> {args.out}/"
         )
     return 0

@@ -48,6 +48,12 @@ def _object_accuracy(
         return out
     out["axis_error_deg"] = _angle_between_lines(np.asarray(axis_fit), gt.axis_world)
     s = 1.0 if float(np.dot(axis_fit, gt.axis_world)) >= 0 else -1.0
+    if not (np.isfinite(gt.lower) and np.isfinite(gt.upper)):
+        # An unlimited joint (a URDF "continuous" dial): no limits to learn,
+        # so its type and axis are all there is to identify. The belief itself
+        # has no "unlimited" value: it keeps learning limits that are not there.
+        out.update(limits="none (unlimited joint)", identified=True)
+        return out
     lo, hi = sorted((s * (gt.lower - track.q_true_ref), s * (gt.upper - track.q_true_ref)))
     k = JOINT_TYPES.index(gt.kind)
     learned = belief.theta_mean[i, k, :2]

@@ -57,6 +57,15 @@ def _stream(seed: int, run: int, i: int, k: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(run, i, k)))
 
 
+def _can(check: Any, world: Any, name: str) -> bool:
+    """Whether ``check(world, name, "pull")`` accepts a pull on ``name``."""
+    try:
+        check(world, name, "pull")
+    except DofscoutError:
+        return False
+    return True
+
+
 class _TimedMover:
     """Wraps a mover to add up the wall time spent planning."""
 
@@ -325,6 +334,8 @@ class SceneEnvironment:
         self._samplings = np.zeros(n, dtype=np.int64)
         self._failures = np.zeros(n, dtype=np.int64)
         self.contraction: ContractionModel | None = None
+        #: Per object, whether a pull can grip it (a purely visual body cannot).
+        self._grippable: NDArray[np.bool_] | None = None
 
     # -- the agent ---------------------------------------------------------
     def _make_agent(self, plan_rng: np.random.Generator) -> None:
@@ -423,9 +434,11 @@ class SceneEnvironment:
 
     def candidate_actions(self, belief: SceneBelief) -> ActionSet:
         """Every reachable object's contacts × the configured kinds, with predictions."""
-        from dofscout.agents.push import estimate_action_seconds  # noqa: PLC0415
+        from dofscout.agents.push import check_action, estimate_action_seconds  # noqa: PLC0415
 
         self._ensure_contraction(belief)
+        if self._grippable is None:
+            self._grippable = np.array([_can(check_action, self.world, n) for n in self.names])
         obj, kind, contact, direction, joint, seconds = [], [], [], [], [], []
         record, stuck = [], []
         best_joint = np.argmax(belief.joint_counts[:, :2], axis=1)
@@ -444,7 +457,7 @@ class SceneEnvironment:
                     else estimate_action_seconds(self.world, self.ball, ct, self.push_config)
                 )
                 for name in self.config.actions:
-                    if name not in allowed[c]:
+                    if name not in allowed[c] or (name == "pull" and not self._grippable[i]):
                         continue
                     k = ACTION_KINDS.index(name)
                     f = action_force(ct, name)

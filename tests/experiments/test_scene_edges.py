@@ -1,0 +1,67 @@
+"""The loop on scenes nobody here wrote: visual-only bodies, unlimited joints."""
+
+import json
+import math
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+
+from dofscout.belief import SceneBelief
+from dofscout.experiments.config import EpisodeConfig, SceneWorldConfig
+from dofscout.experiments.environment import make_environment
+from dofscout.observation import ACTION_KINDS
+
+FIXTURES = Path(__file__).resolve().parents[1] / "worlds" / "fixtures"
+
+
+def test_a_body_that_cannot_be_gripped_is_offered_pushes_only(tmp_path):
+    scene = tmp_path / "lamp.xml"
+    scene.write_text(
+        textwrap.dedent(
+            """\
+            <mujoco>
+              <worldbody>
+                <geom name="floor" type="plane" size="3 3 0.1"/>
+                <body name="crate" pos="0 0 0.3"><geom type="box" size="0.3 0.3 0.3"/></body>
+                <body name="lamp" pos="1 0 0.3">
+                  <joint type="slide" axis="1 0 0" range="-0.1 0.1"/>
+                  <geom type="box" size="0.1 0.1 0.1" contype="0" conaffinity="0"/>
+                </body>
+              </worldbody>
+            </mujoco>
+            """
+        )
+    )
+    world = SceneWorldConfig(scene=str(scene), planner="straight")
+    env = make_environment(world, seed=0, run=0)
+    belief = SceneBelief(env.names, EpisodeConfig(world=world).belief_config())
+    actions = env.candidate_actions(belief)
+    lamp, crate = env.names.index("lamp"), env.names.index("crate")
+    kinds_of = {
+        i: {ACTION_KINDS[k] for k in actions.kind[actions.object == i]} for i in (lamp, crate)
+    }
+    assert kinds_of[crate] == {"push", "pull"}
+    assert kinds_of[lamp] == {"push"}  # a pull would be refused: it cannot be gripped
+
+
+def test_an_unlimited_joint_is_scored_without_limits_and_summary_is_strict_json(tmp_path):
+    out = tmp_path / "run"
+    proc = subprocess.run(
+        [sys.executable, "-m", "dofscout", "explore", str(FIXTURES / "partnet" / "microwave.urdf"),
+         "--strategy", "eig", "--steps", "6", "--planner", "straight", "--quiet",
+         "--out", str(out)],
+        capture_output=True, text=True, check=False,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    text = (out / "summary.json").read_text()
+    summary = json.loads(text, parse_constant=lambda c: math.nan if c else None)
+    assert "NaN" not in text and "Infinity" not in text
+    for row in summary["accuracy"]:
+        for v in row.values():
+            assert not (isinstance(v, float) and not np.isfinite(v)), row
+    # The continuous timer dial (link_1) moved, and is scored on its type alone.
+    dial = next(r for r in summary["accuracy"] if r["name"] == "link_1")
+    assert dial["type_right"] and dial["limits"] == "none (unlimited joint)"
