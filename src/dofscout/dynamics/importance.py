@@ -105,6 +105,9 @@ _FREE_WINDOW = 60.0
 # again, up to this many searches in all.
 _MISFIT = 1.15
 _SEARCHES = 3
+# Another search's modes join only if its best is better by this much [nats]:
+# a different path, not the same one polished a little further.
+_BETTER = 5.0
 # Batches of the R-hat over weighted draws.
 _BATCHES = 4
 # Smallest friction the log-F coordinate represents [rad/s² or m/s²].
@@ -304,19 +307,26 @@ def search_modes(
     the noise: at the best mode, Newton-refined on the full model
     (``refine``, :func:`refine_mode`), σ exceeds the robust estimate ``σ̂``
     by 15 % or more, which a good fit seldom does. Another search from a
-    fresh population then runs (up to three in all) and the best is kept.
+    fresh population then runs (up to three in all); one whose best mode is
+    5 nats better puts its modes first, before the earlier ones.
     Rows as :func:`~dofscout.dynamics.search.find_modes`' (the first refined).
     """
-    best: FloatArray | None = None
-    for _ in range(_SEARCHES):
-        modes = find_modes(post, rng=rng, config=config, polish_full=polish_full)
-        if refine:
-            modes[0] = refine_mode(post, modes[0])
-        if best is None or post(modes[:1])[0] > post(best[:1])[0]:
-            best = modes
+    best = find_modes(post, rng=rng, config=config, polish_full=polish_full)
+    if refine:
+        best[0] = refine_mode(post, best[0])
+    # Searches past the first draw from a generator seeded by the first's
+    # result, so that the sampler's own stream is the same whether or not
+    # they run.
+    extra = np.random.default_rng(np.frombuffer(best.tobytes(), dtype=np.uint32))
+    for _ in range(_SEARCHES - 1):
         if not best[0, 5] > _MISFIT * post.sigma_hat:
             break
-    assert best is not None  # noqa: S101  # _SEARCHES >= 1
+        modes = find_modes(post, rng=extra, config=config, polish_full=polish_full)
+        if refine:
+            modes[0] = refine_mode(post, modes[0])
+        if post(modes[:1])[0] > post(best[:1])[0] + _BETTER:
+            # The earlier modes stay as components too: the weights decide.
+            best = np.vstack([modes, best])
     return best
 
 
