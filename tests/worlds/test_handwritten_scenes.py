@@ -201,3 +201,21 @@ def test_a_lone_partnet_urdf_rests_on_the_floor(name):
     low = min(float(o.aabb_world[0, 2]) for o in world.objects)
     assert low == pytest.approx(0.0, abs=1e-6)
     assert sum(gt.kind in ("revolute", "prismatic") for gt in world.truth.values()) == 2
+
+
+def test_scene_check_lists_the_kitchen(capsys):
+    import json  # noqa: PLC0415
+
+    from dofscout.cli import main  # noqa: PLC0415
+
+    assert main(["scene", "check", str(KITCHEN), "--exclude", "panda0_", "--json"]) == 0
+    rows = {r["name"]: r for r in json.loads(capsys.readouterr().out)["objects"]}
+    assert len(rows) == 21
+    assert (rows["knob 1"]["lower"], rows["knob 1"]["upper"], rows["knob 1"]["q0"]) == (
+        pytest.approx(-1.57),
+        pytest.approx(0.0),
+        pytest.approx(0.0),
+    )
+    assert rows["lightswitchroot"]["q0"] == pytest.approx(-0.7)
+    assert rows["kettleroot"]["kind"] == "free"
+    assert "rightdoorhandle" not in rows and "panda0_link0" not in rows
