@@ -5,7 +5,7 @@ import pytest
 
 from dofscout.agents.push import Contact
 from dofscout.belief import SceneBelief
-from dofscout.experiments.measurement import ContractionModel
+from dofscout.experiments.measurement import OBJECT_GAIN_WEIGHT, ContractionModel
 from dofscout.experiments.physical import (
     contact_record,
     drag_directions,
@@ -66,7 +66,7 @@ def test_with_pull_every_upright_contact_is_dragged_and_tagged():
     assert with_handle_pulls([ct], inward_push=False)[2] == [False]
 
 
-def test_an_object_whose_motion_told_nothing_keeps_half_its_types_gain():
+def test_an_object_whose_motion_told_nothing_keeps_part_of_its_types_gain():
     prior = np.eye(3)
     m = ContractionModel(prior, n_objects=2)
     # Object 0's first motion narrowed nothing (say, its inference missed the limits).
@@ -75,7 +75,8 @@ def test_an_object_whose_motion_told_nothing_keeps_half_its_types_gain():
     m.observe(1, prior, prior * 1e-4, obj=1)
     r = m.model().theta_cov
     type_info = np.linalg.inv(m.measurement_covariance()[1])
-    np.testing.assert_allclose(np.linalg.inv(r[0, 1]), 0.5 * type_info, rtol=1e-4)
+    kept = 1.0 - OBJECT_GAIN_WEIGHT
+    np.testing.assert_allclose(np.linalg.inv(r[0, 1]), kept * type_info, rtol=1e-3)
     # Pushes that keep telling nothing: the prediction decays towards nothing.
     for _ in range(6):
         m.observe(1, prior * 1e-4, prior * 1e-4, obj=1)

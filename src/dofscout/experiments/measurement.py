@@ -26,7 +26,10 @@ fusions — once systematic errors dominate, another push adds little — so a
 push that keeps failing to narrow an object's θ soon stops being predicted
 to narrow it (down to :data:`TYPE_SHARE` of the type's mean), while an
 object whose one motion told little (its inference missed the limits) keeps
-half of what its type now delivers, as its type learns.
+a quarter of what its type now delivers, as its type learns. The weight is
+steep (¾ on the newest) because the type's mean gain is that of first
+motions against the broad prior, large against any later push: at ½ a
+lever whose friction stopped narrowing still drew 8 to 11 of 60 pushes.
 """
 
 from __future__ import annotations
@@ -41,7 +44,7 @@ __all__ = ["OBJECT_GAIN_WEIGHT", "PSEUDO_SD_FRACTION", "TYPE_SHARE", "Contractio
 #: The stand-in of a joint type's first motion narrows θ's sds to this share of the prior's.
 PSEUDO_SD_FRACTION = 0.1
 #: Weight of an object's newest information gain in its running estimate.
-OBJECT_GAIN_WEIGHT = 0.5
+OBJECT_GAIN_WEIGHT = 0.75
 #: Share of the type's mean gain kept in every object's prediction once it
 #: has its own (0: a lever whose pushes stopped narrowing its friction is not
 #: kept attractive by the doors' gains: a quarter of them, measured on
