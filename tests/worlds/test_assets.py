@@ -203,6 +203,15 @@ def test_an_mjcf_hinge_without_range_is_an_error(tmp_path):
     _one_line_error(_scene(tmp_path, [(path.name, "t_")]), r"lid\.xml: joint 'hinge': a hinge")
 
 
+def test_an_mjcf_hinge_limited_false_turns_without_end(tmp_path):
+    path = tmp_path / "lid.xml"
+    text = (ASSETS / "lidbox.xml").read_text()
+    path.write_text(text.replace(' range="0 90"', ' limited="false"'))
+    gt = load_world(_scene(tmp_path, [(path.name, "t_")])).truth["t_lid"]
+    assert gt.kind == "revolute"
+    assert (gt.lower, gt.upper) == (-math.inf, math.inf)
+
+
 def test_a_name_clash_between_includes_is_an_error(tmp_path):
     shutil.copy(CABINET, tmp_path / "cabinet.urdf")
     shutil.copytree(ASSETS / "meshes", tmp_path / "meshes")

@@ -12,8 +12,8 @@ Before MuJoCo sees a file, :func:`load_asset` checks what it would report
 badly or not at all, each as a one-line :class:`~dofscout.errors.SceneError`
 naming the file and the element: a missing file or mesh, a revolute or
 prismatic joint without limits, a joint kind dofscout cannot explore
-(``floating``, ``planar``). A ``continuous`` joint (a knob, a wheel) is a
-revolute joint without limits: MuJoCo's unlimited hinge. URDF joints without
+(``floating``, ``planar``). A URDF ``continuous`` joint (a knob, a wheel),
+or an MJCF hinge with ``limited="false"``, is a revolute joint without limits. URDF joints without
 ``<dynamics>`` are listed in :attr:`Asset.undamped` for the caller to give
 them defaults (and to warn once).
 """
@@ -116,7 +116,7 @@ def _check_urdf_meshes(path: Path, root: ET.Element) -> None:
 
 
 def _check_mjcf(path: Path, spec: "mujoco.MjSpec") -> None:
-    """Every hinge and slide limited; every mesh file present."""
+    """Every slide limited, every hinge limited or explicitly not; every mesh file present."""
     one_dof = (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)
     for joint in spec.joints:
         if joint.type not in one_dof:
@@ -126,10 +126,16 @@ def _check_mjcf(path: Path, spec: "mujoco.MjSpec") -> None:
             and spec.compiler.autolimits
             and joint.range[0] < joint.range[1]
         )
-        if not limited:
+        # limited="false" on a hinge says it turns without end (MJCF's
+        # `continuous`: a dial, a wheel); a range merely left out is an error.
+        endless = (
+            joint.type == mujoco.mjtJoint.mjJNT_HINGE
+            and joint.limited == mujoco.mjtLimited.mjLIMITED_FALSE
+        )
+        if not (limited or endless):
             raise SceneError(
                 f"{path}: joint '{joint.name or '?'}': a hinge or slide joint needs a range "
-                '(range="lower upper")'
+                '(range="lower upper"; limited="false" for a hinge that turns without end)'
             )
     meshdir = path.parent / (spec.meshdir or "")
     for mesh in spec.meshes:
