@@ -46,10 +46,10 @@ def test_twin_check_json(door_run, capsys):
 
 
 def test_the_cli_knows_the_twin_corrections():
-    from dofscout.cli.export import _CORRECTIONS  # noqa: PLC0415 - the CLI's own copy
+    from dofscout.cli import export as cli_export  # noqa: PLC0415 - the CLI's own copy
     from dofscout.export.calibrate import CORRECTIONS  # noqa: PLC0415
 
-    assert CORRECTIONS == _CORRECTIONS
+    assert cli_export.CORRECTIONS == CORRECTIONS
 
 
 def test_twin_check_table_lists_the_unidentified(door_run, capsys):

@@ -7,11 +7,12 @@ import json
 from pathlib import Path
 from typing import Any
 
-__all__ = ["register"]
+__all__ = ["CORRECTIONS", "register"]
 
 _FORMATS = ("mjcf", "urdf")
-# Kept here so that --help needs no MuJoCo; a test checks them against dofscout.export.
-_CORRECTIONS = ("none", "bias", "refit-friction", "refit")
+#: The twin corrections, kept here so that --help needs no MuJoCo (a test checks them
+#: against :data:`dofscout.export.calibrate.CORRECTIONS`).
+CORRECTIONS = ("none", "bias", "refit-friction", "refit")
 _CORRECTION_HELP = (
     "how learned θ becomes each joint's range, friction loss and damping: none (as learned), "
     "bias (less the soft limit's predicted shift and restitution), refit-friction (that "
@@ -79,9 +80,9 @@ def _export(args: argparse.Namespace) -> int:
 def _check_correction(correction: str) -> None:
     from dofscout.errors import ConfigError  # noqa: PLC0415
 
-    if correction not in _CORRECTIONS:
+    if correction not in CORRECTIONS:
         raise ConfigError(
-            f"--correction: unknown {correction!r}; allowed: {', '.join(_CORRECTIONS)}"
+            f"--correction: unknown {correction!r}; allowed: {', '.join(CORRECTIONS)}"
         )
 
 
