@@ -33,7 +33,8 @@ from ``make bench-env``; ``--pymc-series N`` runs its two arms on the first N
 series only (its timings are then compared with dofscout's on those).
 
 Output, one JSON line each: the simulator's speed (10,000 parameter sets ×
-200 steps); per method ``seconds`` (median, p90, p95, max a series),
+200 steps); per method ``seconds`` (wall time: median, p90, p95, max a
+series; for dofscout's arms also ``cpu_seconds``, this process's CPU time),
 ``rmse``, ``coverage90``, ``ess_min`` (median) and R-hat where it applies;
 then ``speedup_vs_pymc`` (Metropolis) and ``speedup_vs_pymc_smc``.
 
@@ -147,6 +148,13 @@ def score(method: str, results: list[dict], cases: list[Case]) -> dict:
         "method": method,
         "seconds_per_series": float(np.median([r["seconds"] for r in results])),
         "seconds": _seconds(results),
+        # CPU time of this process: on a shared machine, what the wall time
+        # would be without the other jobs (the inference is single-threaded).
+        **(
+            {"cpu_seconds": _seconds([{"seconds": r["cpu_seconds"]} for r in results])}
+            if all("cpu_seconds" in r for r in results)
+            else {}
+        ),
         "rmse": {k: float(np.sqrt(np.mean(np.square(v)))) if v else None for k, v in err.items()},
         "coverage90": float(np.mean(covered)),
         "coverage90_all": float(np.mean(covered_all)),
@@ -171,6 +179,7 @@ def run_dofscout(
     infer(cases[0].obs, DT, rng=np.random.default_rng(0), config=config)  # compile / warm caches
     out = []
     for case in cases:
+        cpu = time.process_time()
         post = infer(case.obs, DT, rng=rng, config=config)
         out.append(
             {
@@ -178,6 +187,7 @@ def run_dofscout(
                 "q05": post.quantiles[0],
                 "q95": post.quantiles[-1],
                 "seconds": post.seconds,
+                "cpu_seconds": time.process_time() - cpu,
                 "ess_min": post.ess_min,
                 "r_hat": post.r_hat,
                 "sampler": post.sampler,
