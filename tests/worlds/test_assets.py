@@ -233,3 +233,27 @@ def test_a_bad_include_table_fails_on_one_line(tmp_path):
     _one_line_error(path, r"include #1: field 'path': unknown asset format '\.obj'")
     path.write_text('[scene]\nname = "empty"\n')
     _one_line_error(path, "a scene needs at least one object or include")
+
+
+def test_a_flat_mesh_becomes_a_thin_box(tmp_path):
+    (tmp_path / "pane.obj").write_text(
+        "v 0 0 0\nv 0.3 0 0\nv 0.3 0 0.4\nv 0 0 0.4\nf 1 2 3\nf 1 3 4\n"
+    )
+    (tmp_path / "window.urdf").write_text(
+        '<robot name="window"><link name="frame"><collision><geometry>'
+        '<box size="0.5 0.5 0.1"/></geometry></collision></link>'
+        '<link name="pane"><collision><origin xyz="0 0 0.1"/><geometry>'
+        '<mesh filename="pane.obj"/></geometry></collision></link>'
+        '<joint name="j" type="revolute"><parent link="frame"/><child link="pane"/>'
+        '<axis xyz="1 0 0"/><limit lower="0" upper="1"/><dynamics friction="1"/></joint>'
+        "</robot>"
+    )
+    with pytest.warns(DofscoutWarning, match="one plane.*2 mm thick: pane"):
+        world = load_world(tmp_path / "window.urdf")
+    (g,) = world.object("pane").geoms
+    assert world.model.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX
+    np.testing.assert_allclose(np.sort(world.model.geom_size[g]), [0.001, 0.15, 0.2])
+    # The lone URDF rests on the floor: the frame's box is 0.1 m tall, centred on the origin.
+    np.testing.assert_allclose(
+        world.object("pane").aabb_world, [[0, -0.001, 0.15], [0.3, 0.001, 0.55]], atol=1e-9
+    )

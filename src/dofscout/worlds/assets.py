@@ -19,11 +19,16 @@ them defaults (and to warn once).
 """
 
 import math
+import warnings
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
-from dofscout.errors import SceneError
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation
+
+from dofscout.errors import DofscoutWarning, SceneError
 from dofscout.worlds._mj import mujoco
 
 __all__ = ["ASSET_SUFFIXES", "Asset", "load_asset"]
@@ -177,6 +182,91 @@ def load_asset(path: str | Path) -> Asset:
     if suffix == ".urdf":
         spec.compiler.fusestatic = False
         spec.compiler.discardvisual = True
+        meshdir = path.parent
     else:
         _check_mjcf(path, spec)
+        meshdir = path.parent / (spec.meshdir or "")
+    flat = flatten_planar_meshes(spec, meshdir)
+    if flat:
+        warnings.warn(
+            f"{path}: meshes whose vertices lie in one plane (MuJoCo cannot make a convex hull "
+            f"of them) are boxes {2 * _FLAT_HALF_THICKNESS * 1000:g} mm thick: {', '.join(flat)}",
+            DofscoutWarning,
+            stacklevel=2,
+        )
     return Asset(path=path, spec=spec, undamped=undamped)
+
+
+#: Half the thickness of the box that stands in for a flat mesh [m].
+_FLAT_HALF_THICKNESS = 0.001
+
+
+def _mesh_vertices(file: Path) -> NDArray[np.float64] | None:
+    """The vertices of an ``.obj`` or ``.stl`` file, shape (n, 3); ``None`` for other formats."""
+    suffix = file.suffix.lower()
+    if suffix == ".obj":
+        rows = [
+            line.split()[1:4]
+            for line in file.read_text(errors="replace").splitlines()
+            if line.startswith("v ")
+        ]
+        return np.array(rows, dtype=float).reshape(-1, 3)
+    if suffix == ".stl":
+        data = file.read_bytes()
+        count = int.from_bytes(data[80:84], "little") if len(data) >= 84 else -1
+        if len(data) == 84 + 50 * count:  # binary: 50 bytes a triangle
+            tri = np.frombuffer(data[84:], dtype=np.dtype([("n", "<f4", 3), ("v", "<f4", (3, 3)),
+                                                              ("a", "<u2")]))  # fmt: skip
+            return np.asarray(tri["v"], dtype=float).reshape(-1, 3)
+        rows = [ln.split()[1:4] for ln in data.decode(errors="replace").splitlines()
+                if ln.strip().startswith("vertex")]  # fmt: skip
+        return np.array(rows, dtype=float).reshape(-1, 3)
+    return None
+
+
+def flatten_planar_meshes(spec: "mujoco.MjSpec", meshdir: Path) -> list[str]:
+    """Replace every geom of a mesh whose vertices lie in one plane by a thin box.
+
+    MuJoCo refuses to compile such a mesh (it cannot make its convex hull);
+    part datasets have them (a window's pane, a label). The box spans the
+    vertices in their plane and is ``2 mm`` thick, in the geom's frame.
+
+    Returns:
+        The names (or files) of the meshes replaced.
+    """
+    flat: dict[str, tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]] = {}
+    names: list[str] = []
+    for mesh in spec.meshes:
+        file = meshdir / mesh.file if mesh.file else None
+        if file is None or not file.is_file():
+            continue
+        verts = _mesh_vertices(file)
+        if verts is None or len(verts) == 0:
+            continue
+        verts = verts * np.asarray(mesh.scale, dtype=float)
+        centre = 0.5 * (verts.min(axis=0) + verts.max(axis=0))
+        _, sv, vt = np.linalg.svd(verts - verts.mean(axis=0), full_matrices=True)
+        extent = float(np.max(np.ptp(verts, axis=0)))
+        if len(verts) >= 4 and sv.size == 3 and sv[2] > 1e-9 * max(extent, 1e-12) * len(verts):
+            continue
+        rot = vt.T if np.linalg.det(vt) > 0 else vt.T * np.array([1.0, 1.0, -1.0])
+        local = (verts - centre) @ rot
+        half = np.maximum(0.5 * np.ptp(local, axis=0), _FLAT_HALF_THICKNESS)
+        flat[mesh.name] = (centre, rot, half)
+        names.append(mesh.name or mesh.file)
+    if not flat:
+        return []
+    for geom in spec.geoms:
+        if geom.type != mujoco.mjtGeom.mjGEOM_MESH or geom.meshname not in flat:
+            continue
+        centre, rot, half = flat[geom.meshname]
+        r_geom = Rotation.from_quat(np.roll(np.asarray(geom.quat, dtype=float), -1))
+        geom.type = mujoco.mjtGeom.mjGEOM_BOX
+        geom.size = half
+        geom.pos = np.asarray(geom.pos, dtype=float) + r_geom.apply(centre)
+        geom.quat = np.roll((r_geom * Rotation.from_matrix(rot)).as_quat(), 1)
+        geom.meshname = ""
+    for mesh in list(spec.meshes):
+        if mesh.name in flat:
+            spec.delete(mesh)
+    return names

@@ -16,7 +16,7 @@ from types import MappingProxyType
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.errors import SceneError
+from dofscout.errors import DofscoutWarning, SceneError
 from dofscout.worlds._mj import mujoco
 from dofscout.worlds.assets import load_asset
 from dofscout.worlds.build import (
@@ -431,7 +431,10 @@ def _floor_lift(path: Path) -> float:
     Part datasets (PartNet-Mobility and others) centre each object on its
     origin, so placed as it is half of it would sink into the floor.
     """
-    asset = load_asset(path)
+    with warnings.catch_warnings():
+        # The scene's own load of the asset says the same again.
+        warnings.simplefilter("ignore", DofscoutWarning)
+        asset = load_asset(path)
     try:
         model = asset.spec.compile()
     except ValueError as exc:
