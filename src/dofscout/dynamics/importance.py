@@ -105,6 +105,9 @@ _FREE_WINDOW = 60.0
 # again, up to this many searches in all.
 _MISFIT = 1.15
 _SEARCHES = 3
+# Beyond this factor the model does not follow the series at all (a tracking
+# fault, a joint the model cannot describe): no search helps.
+_UNFIT = 5.0
 # Another search's modes join only if its best is better by this much [nats]:
 # a different path, not the same one polished a little further.
 _BETTER = 5.0
@@ -308,7 +311,9 @@ def search_modes(
     (``refine``, :func:`refine_mode`), σ exceeds the robust estimate ``σ̂``
     by 15 % or more, which a good fit seldom does. Another search from a
     fresh population then runs (up to three in all); one whose best mode is
-    5 nats better puts its modes first, before the earlier ones.
+    5 nats better puts its modes first, before the earlier ones. Beyond five
+    times ``σ̂`` the model does not follow the series whatever the search,
+    and none runs.
     Rows as :func:`~dofscout.dynamics.search.find_modes`' (the first refined).
     """
     best = find_modes(post, rng=rng, config=config, polish_full=polish_full)
@@ -319,7 +324,7 @@ def search_modes(
     # they run.
     extra = np.random.default_rng(np.frombuffer(best.tobytes(), dtype=np.uint32))
     for _ in range(_SEARCHES - 1):
-        if not best[0, 5] > _MISFIT * post.sigma_hat:
+        if not _MISFIT * post.sigma_hat < best[0, 5] < _UNFIT * post.sigma_hat:
             break
         modes = find_modes(post, rng=extra, config=config, polish_full=polish_full)
         if refine:
