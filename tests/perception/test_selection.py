@@ -163,3 +163,29 @@ def test_sigma_auto_fixed_and_bad():
         fit(p, sigma_pos="guess", rng=rng)
     with pytest.raises(ConfigError, match="sigma_ori"):
         fit(p, sigma_ori=-1.0, rng=rng)
+
+
+def test_an_arc_too_short_to_resolve_is_about_as_likely_a_door_as_a_drawer():
+    # 10 degrees of a 0.4 m door and a 7 cm drawer bowed 3 mm, positions only,
+    # under AR(1) 2.5 mm: no rule can tell them apart, so neither is confident
+    err = RealisticErrors(ar_sigma=0.0025, ar_rho=0.9, warp=0.003)
+    p_door, p_drawer = [], []
+    for seed in range(8):
+        rng = np.random.default_rng(300 + seed)
+        door = synthetic_trajectory("revolute", rng=rng, n=100, noise_pos=0.0, radius=(0.4, 0.4),
+                                    opening_rad=(np.deg2rad(10), np.deg2rad(10)))  # fmt: skip
+        t, p, _ = realistic_track(door, err, rng=rng)
+        p_door.append(fit(p, t=t, rng=np.random.default_rng(0)).probabilities["revolute"])
+        drawer = synthetic_trajectory("prismatic", rng=rng, n=100, noise_pos=0.0,
+                                      opening_m=(0.07, 0.07))  # fmt: skip
+        t, p, _ = realistic_track(drawer, err, rng=rng)
+        p_drawer.append(fit(p, t=t, rng=np.random.default_rng(0)).probabilities["revolute"])
+    assert 0.2 < np.mean(p_door) < 0.7 and 0.2 < np.mean(p_drawer) < 0.7
+
+
+def test_the_flat_circles_prior_mass_falls_with_the_track_length():
+    from dofscout.perception.models import RevoluteModel  # noqa: PLC0415
+
+    masses = [RevoluteModel.flat_log_mass(length, 0.004) for length in (0.02, 0.1, 0.45, 2.0)]
+    assert all(m <= 0.0 for m in masses) and np.all(np.diff(masses) < 0.0)
+    assert masses[0] > np.log(0.9) and masses[-1] < np.log(1e-6)

@@ -44,7 +44,13 @@ coordinate along it, and the rotation vector of the orientation error.
   allows.
 
 Each model adds ½·log n per geometric parameter; the probabilities are
-∝ exp(score) with equal priors.
+∝ exp(score) with equal priors. A family that holds a simpler model as its
+flat limit (circles as flat as one likes hold the line) scores at least
+that model's score plus the log prior mass of its members the data cannot
+tell from it (radii whose bow over the track is under the resolved bend):
+an arc too short to resolve is then about as likely a door as a drawer,
+where the fitted circle alone would pay its full parameter count. The most
+probable type never changes by it.
 """
 
 from dataclasses import dataclass

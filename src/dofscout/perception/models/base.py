@@ -207,6 +207,19 @@ class JointModel(ABC):
         """
         return self.residuals(p, quat)
 
+    #: the simpler joint type this family holds as its flat limit, or ``None``
+    flat_limit: ClassVar[str | None] = None
+
+    @classmethod
+    def flat_log_mass(cls, extent: float, resolution: float) -> float:
+        """Log prior mass of the members the data cannot tell from :attr:`flat_limit`.
+
+        Args:
+            extent: length of the track [m].
+            resolution: the smallest bend of the track the data resolve [m].
+        """
+        return -np.inf
+
     @property
     def track_scale(self) -> float:
         """Length of the track per unit of q [m per m or m per rad]."""

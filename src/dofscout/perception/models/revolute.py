@@ -5,6 +5,7 @@ from typing import ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.special import log_ndtr
 
 from dofscout.perception.circle_lm import revolute_lm
 from dofscout.perception.hypotheses import distinct_samples, perpendicular
@@ -29,7 +30,11 @@ from dofscout.perception.rotations import (
     quat_normalize,
     quat_twist_angle,
 )
-from dofscout.perception.selection import radius_log_prior
+from dofscout.perception.selection import (
+    RADIUS_PRIOR_LOG_SD,
+    RADIUS_PRIOR_MEDIAN,
+    radius_log_prior,
+)
 
 __all__ = [
     "RevoluteModel",
@@ -375,6 +380,22 @@ class RevoluteModel(JointModel):
     ) -> Channels:
         """:meth:`residuals` read by position or twist."""
         return self.residuals(p, quat, by_twist=by_twist)
+
+    flat_limit: ClassVar[str | None] = "prismatic"
+
+    @classmethod
+    def flat_log_mass(cls, extent: float, resolution: float) -> float:
+        """Log prior mass of radii whose bend over ``extent`` is under ``resolution``.
+
+        A circle through a track of length L bows it by L²/(8·r): radii over
+        L²/(8·resolution) are straight lines to the data. The mass is that of
+        the radius prior (:func:`~dofscout.perception.selection.radius_log_prior`).
+        """
+        if not (extent > 0.0 and resolution > 0.0):
+            return 0.0
+        r_min = extent**2 / (8.0 * resolution)
+        z = np.log(r_min / RADIUS_PRIOR_MEDIAN) / RADIUS_PRIOR_LOG_SD
+        return float(log_ndtr(-z))
 
     @property
     def track_scale(self) -> float:
