@@ -97,6 +97,9 @@ class SceneWorldConfig:
         free_objects: whether the belief holds the ``free`` type (a body
             that moves but no one-DOF joint explains); the paper's belief
             has no such type.
+        handle_prior: movable pseudo-counts an object with a handle starts
+            with (a handle is made for moving the part it is on); 0 keeps
+            the paper's uniform prior.
         inference: dynamics sampler settings.
     """
 
@@ -108,6 +111,7 @@ class SceneWorldConfig:
     contacts: int = 6
     no_motion: str = "weighted"
     free_objects: bool = True
+    handle_prior: float = 1.0
     inference: InferenceConfig = field(default_factory=InferenceConfig)
 
     def __post_init__(self) -> None:
@@ -124,6 +128,8 @@ class SceneWorldConfig:
             raise ConfigError(f"--actions lists a kind twice: {','.join(self.actions)}")
         if self.contacts < 1:
             raise ConfigError(f"--contacts must be ≥ 1, got {self.contacts}")
+        if not (self.handle_prior >= 0.0 and self.handle_prior < float("inf")):
+            raise ConfigError(f"handle_prior must be a finite count ≥ 0, got {self.handle_prior}")
         if self.no_motion not in NO_MOTION_EVIDENCE:
             raise ConfigError(
                 f"unknown no-motion evidence {self.no_motion!r}; "
@@ -166,6 +172,7 @@ def world_config(target: str, **options: Any) -> WorldConfig:
             "contacts",
             "no_motion",
             "free_objects",
+            "handle_prior",
             "inference",
         }
     )

@@ -83,6 +83,9 @@ class Environment(Protocol):
     def names(self) -> tuple[str, ...]:
         """The perceived objects, in index order (the belief's objects)."""
 
+    def perceive(self, belief: SceneBelief) -> None:
+        """What the agent sees before it acts, added to the belief's prior (in place)."""
+
     def candidate_actions(self, belief: SceneBelief) -> ActionSet:
         """The actions available now, with what the world predicts of each."""
 

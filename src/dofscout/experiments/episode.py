@@ -136,6 +136,7 @@ class Exploration:
         if tuple(belief.names) != tuple(env.names):
             raise ConfigError("the belief's objects are not the environment's")
         self.env, self.belief = env, belief
+        env.perceive(belief)
         self.step_index = 0
         self.records: list[StepRecord] = [self._record(None, None, {})]
         self.actions: ActionSet = env.candidate_actions(belief)

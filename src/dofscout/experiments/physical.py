@@ -432,6 +432,22 @@ class SceneEnvironment:
             finally:
                 self.ball.place(here)
 
+    def perceive(self, belief: SceneBelief) -> None:
+        """Objects with a handle start likelier movable (``handle_prior`` movable counts).
+
+        A handle is made for moving the part it is on, and it can be seen
+        before any action. Measured on ``home`` (10 runs × 60 steps of
+        ``eig``): without it the sliding patio door, whose first pulls press
+        it into its stop or across its slide, looked static after two
+        failures and was not tried a third time in 7 of 10 runs.
+        """
+        c = self.config.handle_prior
+        if c <= 0.0:
+            return
+        for i, name in enumerate(self.names):
+            if self.world.object(name).handle_geoms:
+                belief.object_counts[i, 1] += c
+
     def candidate_actions(self, belief: SceneBelief) -> ActionSet:
         """Every reachable object's contacts × the configured kinds, with predictions."""
         from dofscout.agents.push import check_action, estimate_action_seconds  # noqa: PLC0415

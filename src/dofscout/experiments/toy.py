@@ -113,6 +113,9 @@ class ToyEnvironment:
             dof_total=len(right),
         )  # fmt: skip
 
+    def perceive(self, belief: SceneBelief) -> None:
+        """Nothing: the toy world's objects look alike."""
+
     def close(self) -> None:
         """Nothing to release."""
 
