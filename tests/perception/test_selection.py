@@ -186,6 +186,11 @@ def test_an_arc_too_short_to_resolve_is_about_as_likely_a_door_as_a_drawer():
 def test_the_flat_circles_prior_mass_falls_with_the_track_length():
     from dofscout.perception.models import RevoluteModel  # noqa: PLC0415
 
-    masses = [RevoluteModel.flat_log_mass(length, 0.004) for length in (0.02, 0.1, 0.45, 2.0)]
+    lengths = (0.02, 0.1, 0.45, 2.0)
+    masses = [RevoluteModel.flat_log_mass(length, 0.004, None) for length in lengths]
     assert all(m <= 0.0 for m in masses) and np.all(np.diff(masses) < 0.0)
     assert masses[0] > np.log(0.9) and masses[-1] < np.log(1e-6)
+    # orientations resolve a turn of 0.02 rad: a 10 cm track's flat circles
+    # must then be over 5 m, not 0.3 m
+    turned = RevoluteModel.flat_log_mass(0.1, 0.004, 0.02)
+    assert turned < masses[1] and turned < np.log(0.01)

@@ -427,37 +427,45 @@ def _correlated_scores(  # noqa: PLR0912, PLR0914, PLR0915 - one pass over the m
     noise, shared = (fixed_pos, fixed_ori), rho
     lls = {k: -np.inf for k in MODEL_TYPES}
     scores = {k: -np.inf for k in MODEL_TYPES}
-    position_noise: dict[str, NoiseFit] = {}
+    noise_fits: dict[str, tuple[NoiseFit, NoiseFit | None]] = {}
     for name, ch in channels.items():
         # a revolute model is read both ways with orientations (its angle
         # from the position or from the twist): the better reading counts
         kind = name.split("/")[0]
-        ll, pos_noise, _ = _channel_loglik(ch, tk, config, noise, shared)
+        ll, pos_noise, ori_noise = _channel_loglik(ch, tk, config, noise, shared)
         if ll > lls[kind]:
             lls[kind] = ll
             scores[kind] = ll - 0.5 * ch.k * log_n
-            position_noise[kind] = pos_noise
+            noise_fits[kind] = (pos_noise, ori_noise)
     for kind, model in joints.items():
         # a family that holds the simpler model as its flat limit (circles as
         # flat as one likes hold the line) explains the track at least as well
         # as that model, weighted by the prior mass of the members the data
         # cannot tell from it; the fitted member alone would charge the family
         # its full parameter count where its curvature is not resolved
-        # (the bend resolved: twice the standard error of a bow under the
-        # line's own AR(1) noise, or what the warp prior would absorb)
+        # (the bend and turn resolved: twice the standard error of a bow or
+        # a turn under the simpler model's own AR(1) noise, or what its warp
+        # and drift priors would absorb)
         limit = model.flat_limit
-        if limit is None or limit not in position_noise or not config.radius_prior:
+        if limit is None or limit not in noise_fits or not config.radius_prior:
             continue
-        ch, fit_noise = channels[limit], position_noise[limit]
-        n_eff = max(n * (1.0 - fit_noise.rho) / (1.0 + fit_noise.rho), 1.0)
+        ch, (pos_noise, ori_noise) = channels[limit], noise_fits[limit]
         span = min(1.0, ch.extent / config.warp_span)
-        resolution = float(
-            np.hypot(2.0 * fit_noise.sigma / np.sqrt(n_eff), config.drift_scale_pos * span**2)
-        )
-        flat = scores[limit] + model.flat_log_mass(ch.extent, resolution)
+        bend = float(np.hypot(_resolved(pos_noise, n), config.drift_scale_pos * span**2))
+        turn = None
+        if ori_noise is not None:
+            absorbed = float(np.hypot(config.drift_scale_ori * span, config.drift_scale_time_ori))
+            turn = float(np.hypot(_resolved(ori_noise, n), absorbed))
+        flat = scores[limit] + model.flat_log_mass(ch.extent, bend, turn)
         scores[kind] = max(scores[kind], flat)
     out = np.array([-2.0 * scores[k] for k in MODEL_TYPES])
     return out, lls, free_fit
+
+
+def _resolved(noise: NoiseFit, n: int) -> float:
+    """Twice the standard error of a smooth offset under AR(1) noise over n samples."""
+    n_eff = max(n * (1.0 - noise.rho) / (1.0 + noise.rho), 1.0)
+    return 2.0 * noise.sigma / float(np.sqrt(n_eff))
 
 
 def _free_fit(

@@ -211,12 +211,14 @@ class JointModel(ABC):
     flat_limit: ClassVar[str | None] = None
 
     @classmethod
-    def flat_log_mass(cls, extent: float, resolution: float) -> float:
+    def flat_log_mass(cls, extent: float, bend: float, turn: float | None) -> float:
         """Log prior mass of the members the data cannot tell from :attr:`flat_limit`.
 
         Args:
             extent: length of the track [m].
-            resolution: the smallest bend of the track the data resolve [m].
+            bend: the smallest bow of the track the data resolve [m].
+            turn: the smallest turn of the orientation they resolve [rad], or
+                ``None`` without orientations.
         """
         return -np.inf
 

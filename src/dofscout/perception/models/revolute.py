@@ -384,16 +384,19 @@ class RevoluteModel(JointModel):
     flat_limit: ClassVar[str | None] = "prismatic"
 
     @classmethod
-    def flat_log_mass(cls, extent: float, resolution: float) -> float:
-        """Log prior mass of radii whose bend over ``extent`` is under ``resolution``.
+    def flat_log_mass(cls, extent: float, bend: float, turn: float | None) -> float:
+        """Log prior mass of radii that neither bow nor turn the track resolvably.
 
-        A circle through a track of length L bows it by L²/(8·r): radii over
-        L²/(8·resolution) are straight lines to the data. The mass is that of
-        the radius prior (:func:`~dofscout.perception.selection.radius_log_prior`).
+        A circle through a track of length L bows it by L²/(8·r) and turns
+        the part by L/r: radii over L²/(8·bend) and L/turn are a straight
+        line to the data. The mass is that of the radius prior
+        (:func:`~dofscout.perception.selection.radius_log_prior`).
         """
-        if not (extent > 0.0 and resolution > 0.0):
+        if not (extent > 0.0 and bend > 0.0):
             return 0.0
-        r_min = extent**2 / (8.0 * resolution)
+        r_min = extent**2 / (8.0 * bend)
+        if turn is not None and turn > 0.0:
+            r_min = max(r_min, extent / turn)
         z = np.log(r_min / RADIUS_PRIOR_MEDIAN) / RADIUS_PRIOR_LOG_SD
         return float(log_ndtr(-z))
 
