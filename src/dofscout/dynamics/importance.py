@@ -108,6 +108,9 @@ _SEARCHES = 3
 # Beyond this factor the model does not follow the series at all (a tracking
 # fault, a joint the model cannot describe): no search helps.
 _UNFIT = 5.0
+# A search that found nothing better is followed by another only below this
+# factor: above it the misfit is mostly the model's (real joints: 2.5-4).
+_CLOSE = 2.0
 # Another search's modes join only if its best is better by this much [nats]:
 # a different path, not the same one polished a little further.
 _BETTER = 5.0
@@ -310,8 +313,10 @@ def search_modes(
     the noise: at the best mode, Newton-refined on the full model
     (``refine``, :func:`refine_mode`), σ exceeds the robust estimate ``σ̂``
     by 15 % or more, which a good fit seldom does. Another search from a
-    fresh population then runs (up to three in all); one whose best mode is
-    5 nats better puts its modes first, before the earlier ones. Beyond five
+    fresh population then runs (three searches in all); one whose best mode
+    is 5 nats better puts its modes first, before the earlier ones. After
+    one that finds nothing better, another runs only while σ < 2 σ̂ (a real
+    joint's series, which the model follows less well, stops there). Beyond five
     times ``σ̂`` the model does not follow the series whatever the search,
     and none runs.
     Rows as :func:`~dofscout.dynamics.search.find_modes`' (the first refined).
@@ -323,13 +328,16 @@ def search_modes(
     # result, so that the sampler's own stream is the same whether or not
     # they run.
     extra = np.random.default_rng(np.frombuffer(best.tobytes(), dtype=np.uint32))
+    stalled = False
     for _ in range(_SEARCHES - 1):
-        if not _MISFIT * post.sigma_hat < best[0, 5] < _UNFIT * post.sigma_hat:
+        ratio = best[0, 5] / post.sigma_hat
+        if not _MISFIT < ratio < _UNFIT or (stalled and ratio >= _CLOSE):
             break
         modes = find_modes(post, rng=extra, config=config, polish_full=polish_full)
         if refine:
             modes[0] = refine_mode(post, modes[0])
-        if post(modes[:1])[0] > post(best[:1])[0] + _BETTER:
+        stalled = not post(modes[:1])[0] > post(best[:1])[0] + _BETTER
+        if not stalled:
             # The earlier modes stay as components too: the weights decide.
             best = np.vstack([modes, best])
     return best
