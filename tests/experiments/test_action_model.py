@@ -5,6 +5,7 @@ import pytest
 
 from dofscout.agents.push import Contact
 from dofscout.belief import SceneBelief
+from dofscout.experiments.interpret import constrain_limits
 from dofscout.experiments.measurement import OBJECT_GAIN_WEIGHT, ContractionModel
 from dofscout.experiments.physical import (
     contact_record,
@@ -85,3 +86,22 @@ def test_an_object_whose_motion_told_nothing_keeps_part_of_its_types_gain():
     assert np.allclose(
         np.linalg.inv(m.model().theta_cov[1, 0]), np.linalg.inv(m.measurement_covariance()[0])
     )
+
+
+def test_limits_are_kept_outside_the_range_the_joint_was_seen_in():
+    prior_sd = np.array([1.0, 1.0, 1.0])
+    cov = np.diag([0.03, 0.03, 0.5]) ** 2
+    # A lower limit inferred at 1.335 ± 0.03 for a door seen at 0: no measurement at all.
+    m, c, reset = constrain_limits(np.array([1.335, 1.76, 1.2]), cov, 0.0, 1.55, prior_sd)
+    assert reset and m[0] < 0.0 and np.sqrt(c[0, 0]) > 0.5
+    assert m[1] == pytest.approx(1.76) and c[1, 1] == pytest.approx(0.03**2)  # consistent: kept
+    assert m[2] == 1.2 and c[2, 2] == pytest.approx(0.25)
+    # A limit near its bound is truncated: it moves out and narrows, never crosses.
+    m, c, reset = constrain_limits(np.array([-0.1, 1.56, 1.0]), cov, 0.0, 1.55, prior_sd)
+    assert not reset and m[0] == pytest.approx(-0.1) and 1.55 < m[1] < 1.6
+    assert np.sqrt(c[1, 1]) < 0.03
+    # Every component consistent: unchanged.
+    m0 = np.array([-0.5, 2.0, 1.0])
+    m, c, reset = constrain_limits(m0, cov, 0.0, 1.55, prior_sd)
+    np.testing.assert_allclose(m, m0)
+    np.testing.assert_allclose(c, cov)

@@ -25,11 +25,72 @@ from dofscout.errors import DofscoutError
 from dofscout.observation import JOINT_TYPES, MOTION_TYPES, Interaction, Observation
 from dofscout.perception import ArticulationFit, FitConfig, fit
 
-__all__ = ["Interpretation", "ObjectTrack", "interpret", "motion_evidence"]
+__all__ = ["Interpretation", "ObjectTrack", "constrain_limits", "interpret", "motion_evidence"]
 
 FloatArray = NDArray[np.float64]
 #: Fewest free-motion samples worth a dynamics inference.
 MIN_FREE_SAMPLES = 5
+#: A limit posterior more than this many sds on the wrong side of where the
+#: joint was seen is a contradiction, not a measurement (see :func:`constrain_limits`).
+CONTRADICTION_SDS = 3.0
+
+
+def _noise_sd(q: FloatArray) -> float:
+    """The noise sd of a smooth series, from the MAD of its second differences."""
+    d2 = np.diff(q[np.isfinite(q)], 2)
+    if d2.size < 3:
+        return 0.0
+    return float(1.4826 * np.median(np.abs(d2 - np.median(d2))) / np.sqrt(6.0))
+
+
+def constrain_limits(
+    mean: FloatArray, cov: FloatArray, q_lo: float, q_hi: float, prior_sd: FloatArray
+) -> tuple[FloatArray, FloatArray, bool]:
+    """θ's posterior under what the joint did: lower ≤ q_lo and upper ≥ q_hi.
+
+    The joint was seen at every q in [q_lo, q_hi] (the whole action, grip
+    and free motion, of every push), so its limits lie outside that range.
+    The dynamics inference sees only the free motion after the force, and
+    may put a limit inside (measured: a damped kitchen door pulled open from
+    its closed stop at 0 had its lower limit inferred at 1.335 ± 0.029 rad
+    from the swing near its open stop). Each limit's marginal is truncated
+    to its side of the bound (the moments of a truncated Gaussian, its
+    correlations scaled with its sd); one that lies more than
+    :data:`CONTRADICTION_SDS` sds on the wrong side was not measured at all,
+    and becomes the belief's prior spread on the right side of the bound.
+
+    Returns:
+        The mean (3,), the covariance (3, 3), and whether a limit was reset.
+    """
+    from scipy.stats import norm  # noqa: PLC0415
+
+    mean, cov = mean.copy(), cov.copy()
+    reset = False
+    for k, bound, side in ((0, q_lo, -1.0), (1, q_hi, 1.0)):
+        if not np.isfinite(bound):
+            continue
+        sd = float(np.sqrt(max(cov[k, k], 1e-18)))
+        # z: how far the bound lies inside the allowed side, in sds.
+        z = side * (float(mean[k]) - bound) / sd
+        if z >= CONTRADICTION_SDS:
+            continue
+        if z <= -CONTRADICTION_SDS:
+            s0 = float(prior_sd[k])
+            new_mean, new_sd = bound + side * s0 * np.sqrt(2.0 / np.pi), s0 * np.sqrt(1 - 2 / np.pi)
+            cov[k, :] = 0.0
+            cov[:, k] = 0.0
+            reset = True
+        else:
+            # A Gaussian truncated to side·(x − bound) ≥ 0: a = −z in sds.
+            a = -z
+            lam = float(norm.pdf(a) / max(norm.sf(a), 1e-300))
+            new_mean = float(mean[k]) + side * sd * lam
+            new_sd = sd * float(np.sqrt(max(1.0 + a * lam - lam * lam, 1e-6)))
+            cov[k, :] *= new_sd / sd
+            cov[:, k] *= new_sd / sd
+        mean[k] = new_mean
+        cov[k, k] = new_sd**2
+    return mean, cov, reset
 
 
 def motion_evidence(probabilities: dict[str, float], *, free: bool = True) -> FloatArray:
@@ -178,14 +239,49 @@ def interpret(  # noqa: PLR0911 — one exit per reason θ was not measured
             infer_seconds=time.perf_counter() - start,
         )  # fmt: skip
     infer_seconds = time.perf_counter() - start
+    theta_mean, theta_cov, note = _within_seen_range(
+        art, track, JOINT_TYPES[k], post.mean, post.as_prior().cov,
+        prior_sd=np.sqrt(np.diag(cov[k])),
+    )  # fmt: skip
     obs = Observation(
         object=index,
         moved=True,
         joint_evidence=evidence,
         theta_joint=k,
-        theta_mean=post.mean,
-        theta_cov=post.as_prior().cov,
+        theta_mean=theta_mean,
+        theta_cov=theta_cov,
         theta_is_posterior=True,
         joint_q=q_rest,
     )
-    return Interpretation(obs, art, post, fit_seconds, infer_seconds)
+    return Interpretation(obs, art, post, fit_seconds, infer_seconds, note=note)
+
+
+def _within_seen_range(
+    art: ArticulationFit,
+    track: ObjectTrack,
+    joint: str,
+    mean: FloatArray,
+    cov: FloatArray,
+    *,
+    prior_sd: FloatArray,
+) -> tuple[FloatArray, FloatArray, str]:
+    """:func:`constrain_limits` with the range of every pose of the object's pushes.
+
+    The range is widened by three noise sds of the projected coordinate, so
+    that noise at a limit does not push the limit out.
+    """
+    lo, hi, noise = np.inf, -np.inf, 0.0
+    for it in track.moving:
+        try:
+            q = art.project(it.p_world, it.quat_world, joint_type=joint)
+        except DofscoutError:
+            continue
+        finite = q[np.isfinite(q)]
+        if finite.size:
+            lo, hi = min(lo, float(finite.min())), max(hi, float(finite.max()))
+            noise = max(noise, _noise_sd(q))
+    if not np.isfinite(lo):
+        return mean, cov, ""
+    m, c, reset = constrain_limits(mean, cov, lo + 3 * noise, hi - 3 * noise, prior_sd)
+    note = "a limit inferred inside the range the joint was seen in was reset" if reset else ""
+    return m, c, note

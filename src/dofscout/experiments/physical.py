@@ -66,6 +66,20 @@ def _can(check: Any, world: Any, name: str) -> bool:
     return True
 
 
+def _theta_record(result: Any, joint: int) -> dict[str, Any]:
+    """The step record's θ columns: what the belief reads (the posterior within the seen range)."""
+    post = result.posterior
+    mean = np.asarray(result.observation.theta_mean, dtype=float)
+    sd = np.sqrt(np.diag(np.asarray(result.observation.theta_cov, dtype=float)))
+    return {
+        "inferred_joint": JOINT_TYPES[joint],
+        "lower": float(mean[0]), "lower_sd": float(sd[0]),
+        "upper": float(mean[1]), "upper_sd": float(sd[1]),
+        "friction": float(mean[2]), "friction_sd": float(sd[2]),
+        "mcmc_acceptance": float(post.acceptance), "mcmc_ess_min": float(post.ess_min),
+    }  # fmt: skip
+
+
 class _TimedMover:
     """Wraps a mover to add up the wall time spent planning."""
 
@@ -699,14 +713,7 @@ class SceneEnvironment:
                 fit_axis=None if f.axis is None else [float(x) for x in f.axis],
             )
         if result.posterior is not None and obs.theta_joint is not None:
-            post = result.posterior
-            record.update(
-                inferred_joint=JOINT_TYPES[obs.theta_joint],
-                lower=float(post.mean[0]), lower_sd=float(post.sd[0]),
-                upper=float(post.mean[1]), upper_sd=float(post.sd[1]),
-                friction=float(post.mean[2]), friction_sd=float(post.sd[2]),
-                mcmc_acceptance=float(post.acceptance), mcmc_ess_min=float(post.ess_min),
-            )  # fmt: skip
+            record.update(_theta_record(result, obs.theta_joint))
         return Outcome(obs, record)
 
     def _ensure_contraction(self, belief: SceneBelief) -> ContractionModel:
