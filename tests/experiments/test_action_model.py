@@ -5,6 +5,7 @@ import pytest
 
 from dofscout.agents.push import Contact
 from dofscout.belief import SceneBelief
+from dofscout.experiments.episode import _first_per_object_kind
 from dofscout.experiments.interpret import constrain_limits
 from dofscout.experiments.measurement import OBJECT_GAIN_WEIGHT, ContractionModel
 from dofscout.experiments.physical import (
@@ -13,6 +14,7 @@ from dofscout.experiments.physical import (
     no_motion_weight,
     with_handle_pulls,
 )
+from dofscout.strategies import ActionSet
 
 
 def test_contact_record_and_no_motion_weight():
@@ -105,3 +107,16 @@ def test_limits_are_kept_outside_the_range_the_joint_was_seen_in():
     m, c, reset = constrain_limits(m0, cov, 0.0, 1.55, prior_sd)
     np.testing.assert_allclose(m, m0)
     np.testing.assert_allclose(c, cov)
+
+
+def test_clairvoyant_candidates_are_one_per_object_kind_and_family():
+    obj = np.array([0, 0, 0, 0, 1, 1])
+    kind = np.array([2, 2, 2, 1, 2, 2])
+    family = np.array([0, 1, 1, 0, 0, 0])  # object 0: a pull, two drags, a push
+    ones = np.ones(6)
+    acts = ActionSet(obj, kind, ones, ones, ones, family=family)
+    first, index = _first_per_object_kind(acts)
+    assert index.tolist() == [0, 1, 3, 4]  # the drag is a candidate of its own
+    assert first.family is not None and first.family.tolist() == [0, 1, 0, 0]
+    plain, index = _first_per_object_kind(ActionSet(obj, kind, ones, ones, ones))
+    assert index.tolist() == [0, 3, 4]

@@ -117,8 +117,10 @@ def strategy_rng(seed: int, run: int, strategy: str) -> np.random.Generator:
 
 
 def _first_per_object_kind(actions: ActionSet) -> tuple[ActionSet, np.ndarray]:
-    """The first action of each (object, kind): the clairvoyant references' candidates."""
+    """The first action of each (object, kind, family): the clairvoyant references' candidates."""
     key = actions.object * len(ACTION_KINDS) + actions.kind
+    if actions.family is not None:
+        key = key * (int(actions.family.max(initial=0)) + 1) + actions.family
     _, first = np.unique(key, return_index=True)
     first = np.sort(first)
     return actions.subset(first), first

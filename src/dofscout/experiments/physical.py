@@ -469,7 +469,7 @@ class SceneEnvironment:
         self._ensure_contraction(belief)
         if self._grippable is None:
             self._grippable = np.array([_can(check_action, self.world, n) for n in self.names])
-        obj, kind, contact, direction, joint, seconds = [], [], [], [], [], []
+        obj, kind, contact, direction, joint, seconds, family = [], [], [], [], [], [], []
         record, stuck = [], []
         best_joint = np.argmax(belief.joint_counts[:, :2], axis=1)
         for i in range(len(self.names)):
@@ -493,6 +493,7 @@ class SceneEnvironment:
                     f = action_force(ct, name)
                     obj.append(i)
                     kind.append(k)
+                    family.append(int(drags[c]))
                     contact.append(c)
                     joint.append(int(best_joint[i]))
                     seconds.append(est)
@@ -535,6 +536,7 @@ class SceneEnvironment:
         return ActionSet(
             objects, kinds, p_move, weight, np.asarray(seconds, dtype=float),
             direction=np.asarray(direction, dtype=float),
+            family=np.asarray(family, dtype=np.intp),
         )  # fmt: skip
 
     def _do(self, actions: ActionSet, a: int, rng: np.random.Generator) -> Any:

@@ -83,6 +83,10 @@ class ActionSet:
             A motion measures the limit it moves towards and the friction,
             not the other limit. ``None``: the paper's one measurement of
             all three.
+        family: shape (m,), the environment's label of the kind of contact
+            and direction (in scenes 0: a push or a pull out of the face, 1:
+            a drag along it); the clairvoyant references peek at the first
+            action of each (object, kind, family). ``None``: one family.
     """
 
     object: NDArray[np.intp]
@@ -91,6 +95,7 @@ class ActionSet:
     static_weight: FloatArray
     seconds: FloatArray
     direction: FloatArray | None = None
+    family: NDArray[np.intp] | None = None
 
     def __post_init__(self) -> None:
         m = np.shape(self.object)[0] if np.ndim(self.object) == 1 else -1
@@ -99,6 +104,8 @@ class ActionSet:
                 raise ConfigError(f"ActionSet.{name} must have shape ({m},)")
         if self.direction is not None and np.shape(self.direction) != (m,):
             raise ConfigError(f"ActionSet.direction must have shape ({m},)")
+        if self.family is not None and np.shape(self.family) != (m,):
+            raise ConfigError(f"ActionSet.family must have shape ({m},)")
 
     def __len__(self) -> int:
         return int(self.object.shape[0])
@@ -138,6 +145,7 @@ class ActionSet:
             self.object[index], self.kind[index], self.p_move[index],
             self.static_weight[index], self.seconds[index],
             None if self.direction is None else self.direction[index],
+            None if self.family is None else self.family[index],
         )  # fmt: skip
 
 
