@@ -145,3 +145,19 @@ def test_export_and_twin_check_identify_as_the_loop_scored(tmp_path, apartment_r
     (run / "summary.json").write_text(json.dumps({"accuracy": [{"name": "box"}]}))
     with pytest.raises(ConfigError, match="accuracy: must be a list"):
         load_run(run)
+
+
+def test_a_body_seen_moving_once_as_free_is_exported_free_not_static():
+    from dofscout.belief import BeliefConfig, SceneBelief  # noqa: PLC0415
+    from dofscout.observation import Observation  # noqa: PLC0415
+
+    episode = synthetic_episode("wall-and-door")
+    belief = SceneBelief(episode.world.names, BeliefConfig(free_count=0.5))
+    belief.update(Observation(object=1, moved=True, joint_evidence=np.array([0.0, 0.0, 1.0])))
+    episode.belief = belief
+    door = learned_model(episode, scene="wall-and-door")["objects"][1]
+    # P(static) = 1/3 tops the marginal, yet the loop's decision is free ...
+    assert door["probabilities"]["static"] > door["probabilities"]["free"]
+    assert door["best_type"] == "free" and door["joint_type"] == "free"
+    # ... at probability 0.29: exported as free, marked not identified.
+    assert not door["identified"]

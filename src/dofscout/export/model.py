@@ -15,7 +15,11 @@ at q = 0 (revolute: ``center + radius·reference`` with the fit's reference
 orientation; prismatic: ``origin`` with the fit's orientation), so a twin that
 puts the body there at q = 0 reproduces every learned q, limits included.
 
-An object is *identified* when its most probable type has probability at least
+An object's type is the loop's decision
+(:meth:`dofscout.belief.SceneBelief.most_probable_type`: static while
+P(static) ≥ ½, else the most probable J given movable). Without the loop's
+own verdict (see :mod:`dofscout.export.run`), an object is *identified* when
+that type has probability at least
 :attr:`IdentifyConfig.min_probability` and, for a revolute or prismatic
 object, a model of that type was fitted and both limits' sds have shrunk below
 :attr:`IdentifyConfig.max_limit_sd_ratio` of the prior's.
@@ -304,7 +308,9 @@ def _learned_object(
     pj = belief.p_joint()[i]
     types = ("static", *MOTION_TYPES[: pj.size - 1])  # free only where the belief has it
     probabilities = {t: float(p) for t, p in zip(types, pj, strict=True)}
-    best = types[int(np.argmax(pj))]
+    # The loop's decision (static while P(static) ≥ ½, else the most probable
+    # J given movable): a body seen moving once as free is exported free.
+    best = types[int(belief.most_probable_type()[i])]
     sure = probabilities[best] >= identify.min_probability
     base: dict[str, Any] = {
         "name": name,
