@@ -120,3 +120,17 @@ def test_clairvoyant_candidates_are_one_per_object_kind_and_family():
     assert first.family is not None and first.family.tolist() == [0, 1, 0, 0]
     plain, index = _first_per_object_kind(ActionSet(obj, kind, ones, ones, ones))
     assert index.tolist() == [0, 3, 4]
+
+
+def test_a_push_towards_one_limit_leaves_the_other_limits_efficiency():
+    prior = np.eye(3)
+    m = ContractionModel(prior, n_objects=1)
+    # Towards the upper limit: the upper limit and the friction narrowed, the lower did not.
+    m.observe(0, prior, np.diag([1.0, 1e-4, 1e-4]), obj=0, direction=1.0)
+    info = np.diag(np.linalg.inv(m.model().theta_cov[0, 0]))
+    type_info = np.diag(np.linalg.inv(m.measurement_covariance()[0]))
+    assert info[0] == pytest.approx(type_info[0], rel=1e-6)  # lower: as its type
+    # The same push of unknown direction counts against the lower limit too.
+    m2 = ContractionModel(prior, n_objects=1)
+    m2.observe(0, prior, np.diag([1.0, 1e-4, 1e-4]), obj=0)
+    assert np.diag(np.linalg.inv(m2.model().theta_cov[0, 0]))[0] < 0.5 * type_info[0]

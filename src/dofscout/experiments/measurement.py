@@ -80,16 +80,26 @@ class ContractionModel:
         self._floor = 1e-6 * float(np.min(np.diag(info0)))
 
     def observe(
-        self, joint: int, prior_cov: FloatArray, post_cov: FloatArray, obj: int | None = None
+        self,
+        joint: int,
+        prior_cov: FloatArray,
+        post_cov: FloatArray,
+        obj: int | None = None,
+        direction: float = 0.0,
     ) -> None:
-        """Record one replacement of θ_joint's covariance ``prior_cov`` by ``post_cov``."""
+        """Record one replacement of θ_joint's covariance ``prior_cov`` by ``post_cov``.
+
+        ``direction`` is the action's sign in the joint coordinate (0:
+        unknown): a motion towards the upper limit was not expected to measure
+        the lower one, so that component's efficiency is left as it was.
+        """
         gain = _psd_floor(np.linalg.inv(post_cov) - np.linalg.inv(prior_cov), self._floor)
         typical = np.diag(self._sum[joint]) / self._count[joint]
         self._sum[joint] += gain
         self._count[joint] += 1.0
         if obj is not None and self._obj_eff.shape[0]:
             ratio = np.clip(np.diag(gain) / np.maximum(typical, self._floor), 0.0, 1.0)
-            w = OBJECT_GAIN_WEIGHT
+            w = OBJECT_GAIN_WEIGHT * np.array([direction <= 0.0, direction >= 0.0, True], float)
             self._obj_eff[obj, joint] = (1.0 - w) * self._obj_eff[obj, joint] + w * ratio
 
     def measurement_covariance(self) -> FloatArray:

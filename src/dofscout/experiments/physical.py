@@ -689,7 +689,10 @@ class SceneEnvironment:
                 obs, belief, int(self._joint[a]), float(self._direction[a]), LIMIT_SD_FRACTION
             )
         if obs.theta_joint is not None and obs.theta_cov is not None:
-            contraction.observe(obs.theta_joint, prior_cov[obs.theta_joint], obs.theta_cov, obj=i)
+            contraction.observe(
+                obs.theta_joint, prior_cov[obs.theta_joint], obs.theta_cov, obj=i,
+                direction=float(self._direction[a]),
+            )  # fmt: skip
         agent_s = float(getattr(interaction, "agent_seconds", np.nan))
         if not np.isfinite(agent_s):
             agent_s = float(interaction.sim_seconds)
