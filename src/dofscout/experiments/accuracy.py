@@ -31,9 +31,8 @@ def _angle_between_lines(a: np.ndarray, b: np.ndarray) -> float:
 
 
 def _object_accuracy(
-    i: int, belief: SceneBelief, gt: GroundTruth, track: ObjectTrack
+    i: int, belief: SceneBelief, gt: GroundTruth, track: ObjectTrack, best: str
 ) -> dict[str, Any]:
-    best = TYPE_NAMES[int(belief.most_probable_type()[i])]
     out: dict[str, Any] = {"name": gt.name, "truth": gt.kind, "believed": best}
     out["type_right"] = best == gt.kind
     # Static (and free) objects are identified by their type alone: the
@@ -97,8 +96,9 @@ def evaluate(
     """
     # Free bodies are scored only where the belief can hold the type.
     scored = ("static", *belief.motion_types)
+    decided = belief.most_probable_type()
     rows = [
-        _object_accuracy(i, belief, truth[name], tracks[i])
+        _object_accuracy(i, belief, truth[name], tracks[i], TYPE_NAMES[int(decided[i])])
         for i, name in enumerate(belief.names)
         if truth[name].kind in scored
     ]

@@ -256,6 +256,20 @@ def interpret(  # noqa: PLR0911 — one exit per reason θ was not measured
     return Interpretation(obs, art, post, fit_seconds, infer_seconds, note=note)
 
 
+def _track_coordinates(art: ArticulationFit, track: ObjectTrack, joint: str) -> list[FloatArray]:
+    """Each moving push's coordinate under ``joint``: the fit's own q where it is that type."""
+    sizes = [it.p_world.shape[0] for it in track.moving]
+    if joint == art.joint_type and art.q.shape[0] == sum(sizes):
+        return np.split(art.q, np.cumsum(sizes)[:-1])  # the fit ran on these poses, in order
+    out = []
+    for it in track.moving:
+        try:
+            out.append(art.project(it.p_world, it.quat_world, joint_type=joint))
+        except DofscoutError:
+            continue
+    return out
+
+
 def _within_seen_range(
     art: ArticulationFit,
     track: ObjectTrack,
@@ -271,11 +285,7 @@ def _within_seen_range(
     that noise at a limit does not push the limit out.
     """
     lo, hi, noise = np.inf, -np.inf, 0.0
-    for it in track.moving:
-        try:
-            q = art.project(it.p_world, it.quat_world, joint_type=joint)
-        except DofscoutError:
-            continue
+    for q in _track_coordinates(art, track, joint):
         finite = q[np.isfinite(q)]
         if finite.size:
             lo, hi = min(lo, float(finite.min())), max(hi, float(finite.max()))

@@ -57,10 +57,12 @@ def _stream(seed: int, run: int, i: int, k: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(run, i, k)))
 
 
-def _can(check: Any, world: Any, name: str) -> bool:
-    """Whether ``check(world, name, "pull")`` accepts a pull on ``name``."""
+def _grippable(world: Any, name: str) -> bool:
+    """Whether a pull can grip ``name`` (:func:`dofscout.agents.push.check_action` accepts it)."""
+    from dofscout.agents.push import check_action  # noqa: PLC0415
+
     try:
-        check(world, name, "pull")
+        check_action(world, name, "pull")
     except DofscoutError:
         return False
     return True
@@ -464,11 +466,11 @@ class SceneEnvironment:
 
     def candidate_actions(self, belief: SceneBelief) -> ActionSet:
         """Every reachable object's contacts × the configured kinds, with predictions."""
-        from dofscout.agents.push import check_action, estimate_action_seconds  # noqa: PLC0415
+        from dofscout.agents.push import estimate_action_seconds  # noqa: PLC0415
 
         self._ensure_contraction(belief)
         if self._grippable is None:
-            self._grippable = np.array([_can(check_action, self.world, n) for n in self.names])
+            self._grippable = np.array([_grippable(self.world, n) for n in self.names])
         obj, kind, contact, direction, joint, seconds, family = [], [], [], [], [], [], []
         record, stuck = [], []
         best_joint = np.argmax(belief.joint_counts[:, :2], axis=1)
