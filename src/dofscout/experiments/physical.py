@@ -407,14 +407,22 @@ class SceneEnvironment:
             self._contact_drags[i] = [False]
             return self._contacts[i]
 
-        rng = _stream(self.seed, self.run, i, 2**22 + int(self._samplings[i]))
-        self._samplings[i] += 1
-        try:
-            contacts = self._candidate_contacts_from_anywhere(i, rng)
-        except DofscoutError as exc:
+        # Contact sampling is random: an object counts as unreachable only
+        # after MAX_FAILURES samplings in a row found nothing, as for actions
+        # (one unlucky draw of a few surface points made a drawer unreachable).
+        contacts = []
+        for _ in range(MAX_FAILURES):
+            rng = _stream(self.seed, self.run, i, 2**22 + int(self._samplings[i]))
+            self._samplings[i] += 1
+            try:
+                contacts = self._candidate_contacts_from_anywhere(i, rng)
+                break
+            except DofscoutError as exc:
+                self.reasons[self.names[i]] = str(exc)
+        else:
             self.unreachable[i] = True
-            self.reasons[self.names[i]] = str(exc)
-            contacts = []
+        if contacts:
+            self.reasons.pop(self.names[i], None)
         contacts, kinds, drags = with_handle_pulls(
             contacts, inward_push=tuple(self.config.actions) != ("push",)
         )
