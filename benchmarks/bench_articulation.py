@@ -38,6 +38,10 @@ and, against a door, the circle through its bowed track (sagitta warp + 2σ)
 implausible (radius over 2 m) or, with orientations, turning by more than
 three times wobble plus noise; fixed parts and free bodies always.
 
+Each fit draws from its own generator, seeded from the trajectories' stream:
+the trajectories do not depend on how many random numbers the estimator
+draws, so two versions of it see the same tracks.
+
 ``--real-like`` (off by default) runs the issue's two ``fit-joint`` checks —
 a drawer of 30–45 cm bowed 5 mm by a warp of the sensor's space, a door of
 45–110° and radius 0.25–0.6 m, 80–110 poses, AR(1) noise of 2.5 mm (ρ 0.9),
@@ -105,10 +109,11 @@ def run_condition(kind, noise, outliers, orientation, *, trials, rng, config, fi
         n = int(rng.integers(30, 301))
         tr = synthetic_trajectory(kind, rng=rng, n=n, noise_pos=noise, noise_ori=0.02,
                                   outlier_ratio=outliers)  # fmt: skip
+        fit_rng = np.random.default_rng(int(rng.integers(2**63)))  # own stream: see the docstring
         t0 = time.process_time()
         sig = (noise, 0.02) if fixed else ("auto", "auto")
         f = fit(tr.p_world, tr.quat_world if orientation else None, sigma_pos=sig[0],
-                sigma_ori=sig[1], rng=rng, config=config)  # fmt: skip
+                sigma_ori=sig[1], rng=fit_rng, config=config)  # fmt: skip
         cpu += time.process_time() - t0
         poses += n
         hits += f.joint_type == kind
@@ -268,8 +273,9 @@ def run_realistic(arm, *, trials, seed):
                     warp = float(rng.uniform(*warp_range)) if warp_range else 0.0
                     err = RealisticErrors(**(base.__dict__ | {"warp": warp}))
                     t, p, quat = realistic_track(tr, err, rng=rng)
+                    fit_rng = np.random.default_rng(int(rng.integers(2**63)))
                     t0 = time.process_time()
-                    f = fit(p, quat if orientation else None, t=t, rng=rng, config=config)
+                    f = fit(p, quat if orientation else None, t=t, rng=fit_rng, config=config)
                     cpu += time.process_time() - t0
                     poses += p.shape[0]
                     hit = f.joint_type == kind
