@@ -29,7 +29,7 @@ def test_lane_placement_is_the_one_path_reference_to_the_last_bit():
         for i in range(x.shape[0]):
             lo, hi, _, _ = reference_extremes(
                 *x[i], hit_lo[i], hit_up[i], gap_lo[i], gap_up[i], 90, DT / substeps, substeps,
-                True,
+                True, 1.0,
             )  # fmt: skip
             assert (placed[i, 0], placed[i, 1]) == (lo, hi)
         np.testing.assert_array_equal(placed[:, 2:], x[:, 2:])

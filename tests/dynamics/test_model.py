@@ -65,7 +65,7 @@ def _scalar_paths(rows, n, substeps):
             paths[i, t] = p
             if t < n - 1:
                 for _ in range(substeps):
-                    p, v, bounced = step_flagged(p, v, f, lo, hi, tau)
+                    p, v, bounced = step_flagged(p, v, f, lo, hi, tau, 1.0)
                     kinds[i] |= bounced
     return paths, kinds
 
@@ -160,3 +160,28 @@ def test_bounce_kinds_are_the_limits_the_free_path_would_pass(  # noqa: PLR0917 
     kind = bounce_kinds(row, n, DT, substeps=substeps)[0]
     assert kind == int(passes_lo) + 2 * int(passes_up)
     assert BOUNCE_KINDS[kind] in ("none", "lower", "upper", "both")
+
+
+def test_damping_zero_is_the_undamped_model_to_the_last_bit():
+    rows = np.array([[-0.3, 0.4, 2.0, 0.0, 1.5], [-0.2, 0.1, 0.5, 0.05, -2.0]])
+    np.testing.assert_array_equal(
+        simulate(rows, 60, DT, substeps=8, damping=0.0), simulate(rows, 60, DT, substeps=8)
+    )
+
+
+def test_viscous_damping_follows_the_exponential_solution():
+    # F = 0, no limit reached: x(t) = x0 + v0·(1 − exp(−c·t))/c.
+    c, v0, n = 12.0, 2.0, 30
+    path = simulate_one(-10.0, 10.0, 0.0, p0=0.0, v0=v0, n=n, dt=DT, substeps=400, damping=c)
+    t = np.arange(n) * DT
+    np.testing.assert_allclose(path, v0 * (1 - np.exp(-c * t)) / c, atol=2e-4)
+    # With Coulomb friction as well the joint stops where dv/dt = -F - c·v says:
+    # the distance travelled is v0/c - F/c² · log(1 + c·v0/F).
+    f = 3.0
+    stop = simulate_one(-10.0, 10.0, f, p0=0.0, v0=v0, n=n, dt=DT, substeps=400, damping=c)[-1]
+    assert stop == pytest.approx(v0 / c - f / c**2 * np.log1p(c * v0 / f), abs=5e-4)
+
+
+def test_damping_must_be_a_finite_rate():
+    with pytest.raises(ConfigError, match="damping"):
+        simulate(np.zeros((1, 5)), 3, DT, damping=-1.0)

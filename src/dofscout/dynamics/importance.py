@@ -206,7 +206,11 @@ def _floored_inverse(hess: FloatArray, floor: float) -> FloatArray:
 
 def _curved_mask(post: LogPosterior, x: FloatArray) -> tuple[BoolArray, int]:
     """Coordinates the likelihood bends in at ``x``: reached limits, and the rest; its kind."""
-    kind = int(bounce_kinds(x[None, :], post.obs.shape[0], post.dt, substeps=post.substeps)[0])
+    kind = int(
+        bounce_kinds(
+            x[None, :], post.obs.shape[0], post.dt, substeps=post.substeps, damping=post.damping
+        )[0]
+    )
     return np.array([bool(kind & 1), bool(kind & 2), True, True, True, True]), kind
 
 
@@ -288,7 +292,9 @@ def with_free_mode(post: LogPosterior, modes: FloatArray) -> FloatArray:
     best mode with both limits moved beyond its path stands for that kind,
     unless it is more than 60 nats below the best.
     """
-    kinds = bounce_kinds(modes, post.obs.shape[0], post.dt, substeps=post.substeps)
+    kinds = bounce_kinds(
+        modes, post.obs.shape[0], post.dt, substeps=post.substeps, damping=post.damping
+    )
     if np.any(kinds == 0):
         return modes
     free = _park_flat_limits(post, modes[0], np.zeros(6, dtype=np.bool_))
@@ -460,7 +466,9 @@ def _log_density(comp: Component, prior: ThetaPrior, z: FloatArray) -> FloatArra
 
 
 def _path_bounds(post: LogPosterior, x: FloatArray) -> tuple[float, float]:
-    path = simulate(x[None, :], post.obs.shape[0], post.dt, substeps=post.substeps)[0]
+    path = simulate(
+        x[None, :], post.obs.shape[0], post.dt, substeps=post.substeps, damping=post.damping
+    )[0]
     return float(path.min()), float(path.max())
 
 

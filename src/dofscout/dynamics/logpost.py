@@ -118,6 +118,8 @@ def _fill(  # noqa: PLR0912, PLR0913, PLR0915, PLR0917  # a compiled kernel: fla
     """Log posterior of every row into ``out``, its kind of bounce into ``kinds`` (−1 outside)."""
     m = x.shape[0]
     tau = dt / substeps
+    # hyper[6]: the viscous damping rate [1/s]; a factor of exactly 1 undamped.
+    decay = np.exp(-hyper[6] * tau)
     half_log_2pi = 0.5 * np.log(2.0 * np.pi)
     valid = np.empty(m, dtype=np.intp)
     n_valid = 0
@@ -155,7 +157,7 @@ def _fill(  # noqa: PLR0912, PLR0913, PLR0915, PLR0917  # a compiled kernel: fla
                     sse_l[b] += r * r
             if t < n - 1:
                 for _ in range(substeps):
-                    step_lanes(p_l, v_l, f_l, lo_l, hi_l, kind_l, p_old, v_old, tau)
+                    step_lanes(p_l, v_l, f_l, lo_l, hi_l, kind_l, p_old, v_old, tau, decay)
         for b in range(lanes):
             i = rows[b]
             kinds[i] = kind_l[b]
@@ -189,6 +191,9 @@ class LogPosterior:
             :data:`~dofscout.dynamics.model.BOUNCE_KINDS` (0 none, 1 lower,
             2 upper, 3 both) for the posterior times the indicator that the
             path reflects off just those limits (−inf elsewhere).
+        damping: the model's viscous damping rate [1/s] (see
+            :mod:`~dofscout.dynamics.model`), fixed for this posterior; 0
+            is the paper's undamped model.
     """
 
     obs: FloatArray
@@ -203,6 +208,7 @@ class LogPosterior:
     noise_hi: float
     sigma_hat: float
     bounce_kind: int = -1
+    damping: float = 0.0
 
     def __post_init__(self) -> None:
         if self.bounce_kind not in (-1, 0, 1, 2, 3):
@@ -216,9 +222,14 @@ class LogPosterior:
             kind, vec = _UNIFORM, self.prior.low
             mat = np.zeros((3, 3))
             mat[0] = self.prior.high
+        if not (np.isfinite(self.damping) and self.damping >= 0.0):
+            raise ConfigError(f"LogPosterior.damping: a finite rate >= 0 [1/s], got {self.damping}")
         hyper = np.array(
-            [self.p0_mean, self.p0_sd, self.v0_mean, self.v0_sd, self.noise_lo, self.noise_hi]
-        )
+            [
+                self.p0_mean, self.p0_sd, self.v0_mean, self.v0_sd, self.noise_lo,
+                self.noise_hi, float(self.damping),
+            ]
+        )  # fmt: skip
         object.__setattr__(
             self,
             "_args",

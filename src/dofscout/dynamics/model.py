@@ -23,6 +23,13 @@ velocity pointing inwards (likewise at ``L``), so the path never leaves
 plus an overshoot of up to ``|v|·dt`` (the original code let ``p`` run past
 the limit, which biases the limit estimate by centimetres at 30 Hz).
 
+Optional viscous damping (a joint's ``damping`` over its inertia, a rate
+``c`` in 1/s): after the Coulomb update each step multiplies the speed by
+``exp(−c·τ)``, so that ``dv/dt = −F·sign(v) − c·v`` to first order in ``τ``.
+A damped joint's speed falls geometrically, not linearly; ``c = 0`` (the
+default everywhere) multiplies by exactly 1 and gives the undamped model to
+the last bit.
+
 Everything is compiled with numba and vectorised over parameter sets: a row
 of the parameter array is one hypothesis ``(L, U, F, p0, v0)``, the first three
 in the order of :data:`dofscout.observation.THETA_NAMES`.
@@ -32,11 +39,14 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
+from dofscout.errors import ConfigError
+
 __all__ = [
     "BOUNCE_KINDS",
     "LANES",
     "advance_step",
     "bounce_kinds",
+    "decay_factor",
     "lane_paths",
     "load_lanes",
     "log_likelihood",
@@ -58,17 +68,20 @@ IntArray = NDArray[np.intp]
 
 
 @nb.njit(cache=True, inline="always")
-def step_flagged(  # noqa: PLR0917  # a compiled kernel: scalars are cheaper than a packed tuple
-    p: float, v: float, f: float, lo: float, hi: float, dt: float
+def step_flagged(  # noqa: PLR0913, PLR0917  # a compiled kernel: scalars are cheaper than a packed tuple
+    p: float, v: float, f: float, lo: float, hi: float, dt: float, decay: float
 ) -> tuple[float, float, int]:
-    """One Euler step with Coulomb friction and elastic reflection at the limits.
+    """One Euler step with Coulomb friction, viscous decay and elastic reflection at the limits.
+
+    ``decay`` is the viscous factor of one step, ``exp(−c·dt)`` (1 undamped:
+    then the step is the undamped one to the last bit).
 
     Returns ``(p, v, bounced)``: ``bounced`` has bit 0 set if the step
     reflected off the lower limit, bit 1 if off the upper one.
     """
     p_new = p + v * dt
     speed2 = v * v - 2.0 * f * abs(v) * dt
-    speed = np.sqrt(speed2) if speed2 > 0.0 else 0.0
+    speed = (np.sqrt(speed2) if speed2 > 0.0 else 0.0) * decay
     direction = 1.0 if v >= 0.0 else -1.0
     bounced = 0
     # A path that leaves [lo, hi] is folded back in; the loop covers the rare
@@ -99,6 +112,7 @@ def step_lanes(  # noqa: PLR0913, PLR0917  # a compiled kernel: one array per la
     p_old: FloatArray,
     v_old: FloatArray,
     tau: float,
+    decay: float,
 ) -> None:
     """:func:`step_flagged` on every lane of ``p, v`` (shape (LANES,)) in place; bits into ``kind``.
 
@@ -114,7 +128,7 @@ def step_lanes(  # noqa: PLR0913, PLR0917  # a compiled kernel: one array per la
         pb, vb, low, high = p[b], v[b], lo[b], hi[b]
         p_new = pb + vb * tau
         speed2 = vb * vb - 2.0 * f[b] * abs(vb) * tau
-        speed = np.sqrt(speed2) if speed2 > 0.0 else 0.0
+        speed = (np.sqrt(speed2) if speed2 > 0.0 else 0.0) * decay
         up = p_new > high
         p_new = 2.0 * high - p_new if up else p_new
         down = (not up) and p_new < low
@@ -127,32 +141,40 @@ def step_lanes(  # noqa: PLR0913, PLR0917  # a compiled kernel: one array per la
         v[b] = direction * speed
     if redo:
         for b in range(p.shape[0]):
-            p[b], v[b], bounced = step_flagged(p_old[b], v_old[b], f[b], lo[b], hi[b], tau)
+            p[b], v[b], bounced = step_flagged(p_old[b], v_old[b], f[b], lo[b], hi[b], tau, decay)
             kind[b] |= bounced
 
 
 @nb.njit(cache=True, inline="always")
-def _step(  # noqa: PLR0917  # see step_flagged
-    p: float, v: float, f: float, lo: float, hi: float, dt: float
+def _step(  # noqa: PLR0913, PLR0917  # see step_flagged
+    p: float, v: float, f: float, lo: float, hi: float, dt: float, decay: float
 ) -> tuple[float, float]:
-    """One Euler step with Coulomb friction and elastic reflection at the limits."""
-    p_new, v_new, _ = step_flagged(p, v, f, lo, hi, dt)
+    """One Euler step with Coulomb friction, viscous decay and elastic reflection at the limits."""
+    p_new, v_new, _ = step_flagged(p, v, f, lo, hi, dt, decay)
     return p_new, v_new
 
 
 @nb.njit(cache=True, inline="always")
-def advance_step(  # noqa: PLR0917  # see _step
-    p: float, v: float, f: float, lo: float, hi: float, tau: float, substeps: int
+def advance_step(  # noqa: PLR0913, PLR0917  # see _step
+    p: float, v: float, f: float, lo: float, hi: float, tau: float, substeps: int, decay: float
 ) -> tuple[float, float]:
     """``substeps`` steps of length ``tau``: from one sample to the next."""
     for _ in range(substeps):
-        p, v = _step(p, v, f, lo, hi, tau)
+        p, v = _step(p, v, f, lo, hi, tau, decay)
     return p, v
 
 
 @nb.njit(cache=True, inline="always")
-def _sse_kind(  # noqa: PLR0917  # see _step
-    obs: FloatArray, p: float, v: float, f: float, lo: float, hi: float, tau: float, substeps: int
+def _sse_kind(  # noqa: PLR0913, PLR0917  # see _step
+    obs: FloatArray,
+    p: float,
+    v: float,
+    f: float,
+    lo: float,
+    hi: float,
+    tau: float,
+    substeps: int,
+    decay: float,
 ) -> tuple[float, int, int]:
     """Squared residuals of the observed samples along one path, their count, its kind of bounce.
 
@@ -172,17 +194,25 @@ def _sse_kind(  # noqa: PLR0917  # see _step
             count += 1
         if t < n - 1:
             for _ in range(substeps):
-                p, v, bounced = step_flagged(p, v, f, lo, hi, tau)
+                p, v, bounced = step_flagged(p, v, f, lo, hi, tau, decay)
                 kind |= bounced
     return sse, count, kind
 
 
 @nb.njit(cache=True, inline="always")
-def sse_kernel(  # noqa: PLR0917  # see _step
-    obs: FloatArray, p: float, v: float, f: float, lo: float, hi: float, tau: float, substeps: int
+def sse_kernel(  # noqa: PLR0913, PLR0917  # see _step
+    obs: FloatArray,
+    p: float,
+    v: float,
+    f: float,
+    lo: float,
+    hi: float,
+    tau: float,
+    substeps: int,
+    decay: float,
 ) -> tuple[float, int]:
     """Squared residuals of the observed samples along one simulated path, and their count."""
-    sse, count, _ = _sse_kind(obs, p, v, f, lo, hi, tau, substeps)
+    sse, count, _ = _sse_kind(obs, p, v, f, lo, hi, tau, substeps, decay)
     return sse, count
 
 
@@ -215,10 +245,18 @@ def _block_rows(start: int, m: int, rows: IntArray) -> int:
 
 
 @nb.njit(cache=True)
-def lane_paths(  # noqa: PLR0912, PLR0917  # a compiled kernel: flat arguments, one loop
-    params: FloatArray, obs: FloatArray, n: int, tau: float, substeps: int, what: int
+def lane_paths(  # noqa: PLR0912, PLR0913, PLR0917  # a compiled kernel: flat arguments, one loop
+    params: FloatArray,
+    obs: FloatArray,
+    n: int,
+    tau: float,
+    substeps: int,
+    what: int,
+    decay: float,
 ) -> tuple[FloatArray, FloatArray, IntArray]:
     """Every row's path, its kind of bounce and, by ``what``, more of it.
+
+    ``decay`` is the viscous factor of one model step (see :func:`step_flagged`).
 
     Returns:
         ``(samples, values, kinds)``: ``samples`` shape (m, n) for ``what``
@@ -261,7 +299,7 @@ def lane_paths(  # noqa: PLR0912, PLR0917  # a compiled kernel: flat arguments, 
                         acc[b] += r * r
             if t < n - 1:
                 for _ in range(substeps):
-                    step_lanes(p, v, f, lo, hi, kind, p_old, v_old, tau)
+                    step_lanes(p, v, f, lo, hi, kind, p_old, v_old, tau, decay)
         for b in range(real):
             kinds[start + b] = kind[b]
             if what == 0:
@@ -274,9 +312,11 @@ def lane_paths(  # noqa: PLR0912, PLR0917  # a compiled kernel: flat arguments, 
 
 
 @nb.njit(cache=True)
-def _log_likelihood(params: FloatArray, obs: FloatArray, dt: float, substeps: int) -> FloatArray:
+def _log_likelihood(
+    params: FloatArray, obs: FloatArray, dt: float, substeps: int, damping: float
+) -> FloatArray:
     tau = dt / substeps
-    sse = lane_paths(params, obs, obs.shape[0], tau, substeps, 1)[1][:, 0]
+    sse = lane_paths(params, obs, obs.shape[0], tau, substeps, 1, np.exp(-damping * tau))[1][:, 0]
     count = 0
     for t in range(obs.shape[0]):
         if not np.isnan(obs[t]):
@@ -289,7 +329,20 @@ def _log_likelihood(params: FloatArray, obs: FloatArray, dt: float, substeps: in
     return out
 
 
-def simulate(params: FloatArray, n: int, dt: float, *, substeps: int = 1) -> FloatArray:
+def decay_factor(damping: float, tau: float) -> float:
+    """The viscous factor of one model step ``τ`` [s]: ``exp(−c·τ)`` for a damping rate ``c`` [1/s].
+
+    Exactly 1.0 for ``c = 0``, so an undamped path is the same to the last bit.
+    """
+    c = float(damping)
+    if not (np.isfinite(c) and c >= 0.0):
+        raise ConfigError(f"damping: must be a finite rate >= 0 [1/s], got {damping!r}")
+    return float(np.exp(-c * float(tau)))
+
+
+def simulate(
+    params: FloatArray, n: int, dt: float, *, substeps: int = 1, damping: float = 0.0
+) -> FloatArray:
     """Simulate many parameter sets at once.
 
     Args:
@@ -300,13 +353,19 @@ def simulate(params: FloatArray, n: int, dt: float, *, substeps: int = 1) -> Flo
         n: number of samples, the first being ``p0``.
         dt: sample interval [s].
         substeps: model steps per sample; the step is ``τ = dt / substeps``.
+        damping: viscous damping rate ``c`` [1/s] (damping over inertia):
+            besides the Coulomb deceleration the speed decays as
+            ``exp(−c·t)``; 0, the paper's model, by default.
 
     Returns:
         shape (m, n), positions at ``t = 0, dt, …, (n−1)·dt`` [rad or m].
     """
     arr = np.ascontiguousarray(params, dtype=np.float64)
     k = max(int(substeps), 1)
-    return np.asarray(lane_paths(arr, np.empty(0), int(n), float(dt) / k, k, 0)[0])
+    tau = float(dt) / k
+    return np.asarray(
+        lane_paths(arr, np.empty(0), int(n), tau, k, 0, decay_factor(damping, tau))[0]
+    )
 
 
 def simulate_one(
@@ -319,14 +378,15 @@ def simulate_one(
     n: int,
     dt: float,
     substeps: int = 1,
+    damping: float = 0.0,
 ) -> FloatArray:
     """Simulate one parameter set; shape (n,) [rad or m]. See :func:`simulate`."""
     row = np.array([[lower, upper, friction, p0, v0]], dtype=np.float64)
-    return np.asarray(simulate(row, n, dt, substeps=substeps)[0])
+    return np.asarray(simulate(row, n, dt, substeps=substeps, damping=damping)[0])
 
 
 def log_likelihood(
-    params: FloatArray, obs: FloatArray, dt: float, *, substeps: int = 1
+    params: FloatArray, obs: FloatArray, dt: float, *, substeps: int = 1, damping: float = 0.0
 ) -> FloatArray:
     """Gaussian log-likelihood of a series under many parameter sets (Eq. 10).
 
@@ -338,16 +398,20 @@ def log_likelihood(
             missing samples and add nothing.
         dt: sample interval [s].
         substeps: model steps per sample, as in :func:`simulate`.
+        damping: viscous damping rate [1/s], as in :func:`simulate`.
 
     Returns:
         shape (m,), ``log p(obs | params)`` [nats].
     """
     arr = np.ascontiguousarray(params, dtype=np.float64)
     o = np.ascontiguousarray(obs, dtype=np.float64)
-    return np.asarray(_log_likelihood(arr, o, float(dt), max(int(substeps), 1)))
+    decay_factor(damping, 1.0)  # validates
+    return np.asarray(_log_likelihood(arr, o, float(dt), max(int(substeps), 1), float(damping)))
 
 
-def bounce_kinds(params: FloatArray, n: int, dt: float, *, substeps: int = 1) -> NDArray[np.intp]:
+def bounce_kinds(
+    params: FloatArray, n: int, dt: float, *, substeps: int = 1, damping: float = 0.0
+) -> NDArray[np.intp]:
     """Which limits each path reflects off over its ``n`` samples.
 
     Args:
@@ -356,6 +420,7 @@ def bounce_kinds(params: FloatArray, n: int, dt: float, *, substeps: int = 1) ->
         n: number of samples; the steps after the last one do not count.
         dt: sample interval [s].
         substeps: model steps per sample.
+        damping: viscous damping rate [1/s], as in :func:`simulate`.
 
     Returns:
         shape (m,), codes into :data:`BOUNCE_KINDS`: 0 none, 1 the lower limit
@@ -364,4 +429,7 @@ def bounce_kinds(params: FloatArray, n: int, dt: float, *, substeps: int = 1) ->
     """
     arr = np.ascontiguousarray(params, dtype=np.float64)
     k = max(int(substeps), 1)
-    return np.asarray(lane_paths(arr, np.empty(0), int(n), float(dt) / k, k, 2)[2])
+    tau = float(dt) / k
+    return np.asarray(
+        lane_paths(arr, np.empty(0), int(n), tau, k, 2, decay_factor(damping, tau))[2]
+    )

@@ -52,6 +52,7 @@ def _class_rows(  # noqa: PLR0917  # a compiled kernel takes flat arguments
     substeps: int,
     noise_lo: float,
     noise_hi: float,
+    damping: float,
 ) -> tuple[FloatArray, FloatArray, NDArray[np.intp]]:
     """The rows of class coordinates ``z`` (shape (m, 5)), σ profiled; paths in lanes.
 
@@ -66,17 +67,18 @@ def _class_rows(  # noqa: PLR0917  # a compiled kernel takes flat arguments
     m = z.shape[0]
     n = obs.shape[0]
     tau = dt / substeps
+    decay = np.exp(-damping * tau)
     rows = np.empty((m, 6))
     gap_lo, gap_up = np.exp(z[:, 0]), np.exp(z[:, 1])
     for i in range(m):
         rows[i, 0], rows[i, 1] = z[i, 0], z[i, 1]
         rows[i, 2], rows[i, 3], rows[i, 4] = abs(z[i, 2]), z[i, 3], z[i, 4]
-    place_limits_kernel(rows, hit_lo, hit_up, gap_lo, gap_up, n, tau, substeps)
+    place_limits_kernel(rows, hit_lo, hit_up, gap_lo, gap_up, n, tau, substeps, decay)
     # A row outside the model's support (L >= U, p0 outside) is not simulated.
     ok = np.flatnonzero(
         (rows[:, 0] < rows[:, 1]) & (rows[:, 0] <= rows[:, 3]) & (rows[:, 3] <= rows[:, 1])
     )
-    fit = lane_paths(rows[ok], obs, n, tau, substeps, 1)
+    fit = lane_paths(rows[ok], obs, n, tau, substeps, 1, decay)
     sse = np.full(m, np.inf)
     kinds = np.full(m, -1, dtype=np.intp)
     sse[ok], kinds[ok] = fit[1][:, 0], fit[2]
@@ -105,7 +107,9 @@ def _objective(  # noqa: PLR0913, PLR0917  # a compiled kernel takes flat argume
     """
     obs, dt, substeps = post_args[0], post_args[1], post_args[2]
     if in_class:
-        rows, sse, kinds = _class_rows(z, hit_lo, hit_up, obs, dt, substeps, noise[0], noise[1])
+        rows, sse, kinds = _class_rows(
+            z, hit_lo, hit_up, obs, dt, substeps, noise[0], noise[1], post_args[6][6]
+        )
         value = log_posterior_from_sse(
             rows, sse, kinds, obs, post_args[3], post_args[4], post_args[5], post_args[6],
             post_args[7],
@@ -281,7 +285,7 @@ def class_rows(
         _class_rows(
             np.ascontiguousarray(z, dtype=np.float64), np.asarray(hit_lo, dtype=np.bool_),
             np.asarray(hit_up, dtype=np.bool_), post.obs, post.dt, post.substeps,
-            post.noise_lo, post.noise_hi,
+            post.noise_lo, post.noise_hi, float(post.damping),
         )[0]
     )  # fmt: skip
 

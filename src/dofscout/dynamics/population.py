@@ -71,7 +71,7 @@ def place_limits(post: LogPosterior, pop: Population) -> None:
     """Set every candidate's reached limits from their gaps (in place; see :mod:`.gaps`)."""
     limits_from_gaps(
         pop.x, hit_lo=pop.hit_lo, hit_up=pop.hit_up, gap_lo=pop.gap_lo, gap_up=pop.gap_up,
-        n=post.obs.shape[0], dt=post.dt, substeps=post.substeps,
+        n=post.obs.shape[0], dt=post.dt, substeps=post.substeps, damping=post.damping,
     )  # fmt: skip
 
 
@@ -87,12 +87,12 @@ def describe_by_gaps(post: LogPosterior, pop: Population, idx: NDArray[np.intp])
         return
     x = pop.x[idx]
     n = post.obs.shape[0]
-    kind = bounce_kinds(x, n, post.dt, substeps=post.substeps)
+    kind = bounce_kinds(x, n, post.dt, substeps=post.substeps, damping=post.damping)
     hit_lo, hit_up = kind & 1 > 0, kind & 2 > 0
     gap_lo, gap_up = pop.gap_lo[idx].copy(), pop.gap_up[idx].copy()
     gaps_from_limits(
         x, hit_lo=hit_lo, hit_up=hit_up, gap_lo=gap_lo, gap_up=gap_up, n=n, dt=post.dt,
-        substeps=post.substeps,
+        substeps=post.substeps, damping=post.damping,
     )  # fmt: skip
     pop.hit_lo[idx], pop.hit_up[idx] = hit_lo, hit_up
     pop.gap_lo[idx], pop.gap_up[idx] = gap_lo, gap_up
@@ -173,7 +173,7 @@ def profiled(post: LogPosterior, x: FloatArray) -> FloatArray:
     unit = x.copy()
     unit[:, 5] = 1.0
     count = float(np.isfinite(post.obs).sum())
-    ll = log_likelihood(unit, post.obs, post.dt, substeps=post.substeps)
+    ll = log_likelihood(unit, post.obs, post.dt, substeps=post.substeps, damping=post.damping)
     sse = -2.0 * ll - count * np.log(2.0 * np.pi)
     x[:, 5] = np.clip(np.sqrt(np.maximum(sse, 0.0) / count), post.noise_lo, post.noise_hi)
     return post(x)
@@ -212,5 +212,7 @@ def group_codes(post: LogPosterior, pop: Population) -> NDArray[np.intp]:
     bouncing off the lower only, 15 nats worse, in 4 searches of 10).
     """
     kind = pop.kind
-    reach = bounce_kinds(pop.x, post.obs.shape[0], post.dt, substeps=post.substeps)
+    reach = bounce_kinds(
+        pop.x, post.obs.shape[0], post.dt, substeps=post.substeps, damping=post.damping
+    )
     return np.asarray(np.where(pop.direct, 4 + reach, kind))

@@ -177,7 +177,9 @@ def find_modes(
     lp_rows = profiled(full, rows)
     # Breeding groups are not kinds of bounce (a "direct" candidate may reach
     # either limit): sort the polished rows by the limits they reflect off.
-    kinds = bounce_kinds(rows, full.obs.shape[0], full.dt, substeps=full.substeps)
+    kinds = bounce_kinds(
+        rows, full.obs.shape[0], full.dt, substeps=full.substeps, damping=full.damping
+    )
     order = np.argsort(-lp_rows)
     order = order[
         np.isfinite(lp_rows[order]) & (lp_rows[order] >= lp_rows[order[0]] - _MODE_WINDOW)
@@ -197,7 +199,9 @@ def find_modes(
     else:
         cand = rows[picked]
     lp_cand = full(cand)
-    kinds_cand = bounce_kinds(cand, full.obs.shape[0], full.dt, substeps=full.substeps)
+    kinds_cand = bounce_kinds(
+        cand, full.obs.shape[0], full.dt, substeps=full.substeps, damping=full.damping
+    )
     out = np.asarray(
         [
             cand[np.flatnonzero(kinds_cand == k)[np.argmax(lp_cand[kinds_cand == k])]]
