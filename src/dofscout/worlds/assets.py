@@ -19,8 +19,11 @@ them defaults (and to warn once).
 """
 
 import math
+import os
 import warnings
 import xml.etree.ElementTree as ET
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -31,7 +34,15 @@ from scipy.spatial.transform import Rotation
 from dofscout.errors import DofscoutWarning, SceneError
 from dofscout.worlds._mj import mujoco
 
-__all__ = ["ASSET_SUFFIXES", "Asset", "load_asset"]
+__all__ = [
+    "ASSET_SUFFIXES",
+    "Asset",
+    "check_mjcf_files",
+    "load_asset",
+    "mujoco_message",
+    "prepare_meshes",
+    "quiet_mujoco_warnings",
+]
 
 #: File name endings :func:`load_asset` reads.
 ASSET_SUFFIXES: tuple[str, ...] = (".urdf", ".xml", ".mjcf")
@@ -64,8 +75,14 @@ def _number(text: str | None) -> float:
         return math.nan
 
 
-def _check_urdf(path: Path) -> tuple[str, ...]:
-    """Validate a URDF's joints and meshes; return the joints without ``<dynamics>``."""
+def _check_urdf(path: Path) -> tuple[tuple[str, ...], str | None]:
+    """Validate a URDF's joints and meshes.
+
+    Returns:
+        The joints without ``<dynamics>``, and the URDF's text with every
+        mesh path absolute where one was a ``package://`` or ``file://``
+        path (``None`` where MuJoCo can read the file as it is).
+    """
     try:
         root = ET.parse(path).getroot()
     except ET.ParseError as exc:
@@ -99,25 +116,76 @@ def _check_urdf(path: Path) -> tuple[str, ...]:
             )
         if joint.find("dynamics") is None:
             undamped.append(name)
-    _check_urdf_meshes(path, root)
-    return tuple(undamped)
+    rewritten = _resolve_urdf_meshes(path, root)
+    return tuple(undamped), ET.tostring(root, encoding="unicode") if rewritten else None
 
 
-def _check_urdf_meshes(path: Path, root: ET.Element) -> None:
-    """Every mesh a URDF's links name is a file next to it (no ``package://``)."""
-    for link in root.iter("link"):
-        for mesh in link.iter("mesh"):
-            filename = mesh.get("filename", "")
-            if filename.startswith("package://"):
-                raise SceneError(
-                    f"{path}: link '{link.get('name', '?')}': mesh '{filename}': "
-                    "package:// paths are not resolved; give a path relative to the URDF"
-                )
-            if not (path.parent / filename).is_file():
-                raise SceneError(
-                    f"{path}: link '{link.get('name', '?')}': mesh '{filename}' not found "
-                    f"(looked in {path.parent})"
-                )
+def _package_roots(path: Path, package: str) -> list[Path]:
+    """Where a ``package://PACKAGE/...`` path may point: the folders a ROS-style tree implies.
+
+    The URDF's own folders upwards (a folder called ``PACKAGE``, or one
+    holding a folder of that name: ``safe_description/urdf/safe.urdf``
+    beside ``safe_description/meshes/``), then each entry of
+    ``ROS_PACKAGE_PATH``.
+    """
+    roots: list[Path] = []
+    entries = [p for p in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep) if p]
+    for folder in [*path.resolve().parents, *(Path(p) for p in entries)]:
+        roots += [folder] if folder.name == package else []
+        roots.append(folder / package)
+    return [r for r in roots if r.is_dir()]
+
+
+def _mesh_file(path: Path, link: str, filename: str) -> Path:
+    """The file a URDF mesh's ``filename`` names: relative to the URDF, ``file://`` or ``package://``.
+
+    Raises:
+        SceneError: the file is not there, or the package cannot be found.
+    """
+    where = f"{path}: link '{link}': mesh '{filename}'"
+    if filename.startswith("package://"):
+        package, _, rest = filename.removeprefix("package://").partition("/")
+        roots = _package_roots(path, package)
+        if not roots:
+            raise SceneError(
+                f"{where}: package '{package}' not found (looked for a folder of that name "
+                f"above {path.parent} and in ROS_PACKAGE_PATH)"
+            )
+        found = [root / rest for root in roots if (root / rest).is_file()]
+        if not found:
+            raise SceneError(f"{where} not found (looked in {', '.join(map(str, roots))})")
+        file = found[0]
+    else:
+        file = Path(filename.removeprefix("file://"))
+        file = file if file.is_absolute() else path.parent / file
+        if not file.is_file():
+            raise SceneError(f"{where} not found (looked in {file.parent})")
+    if file.suffix.lower() not in _MESH_SUFFIXES:
+        raise SceneError(
+            f"{where}: MuJoCo reads no {file.suffix or 'suffix-less'} meshes; "
+            f"convert it to one of {', '.join(_MESH_SUFFIXES)}"
+        )
+    return file.resolve()
+
+
+#: Mesh file formats MuJoCo reads.
+_MESH_SUFFIXES = (".stl", ".obj", ".msh")
+
+
+def _resolve_urdf_meshes(path: Path, root: ET.Element) -> bool:
+    """Check every mesh a URDF's links name; give ``package://`` ones their absolute path.
+
+    Returns:
+        Whether a filename was rewritten (every mesh of the tree is then
+        absolute, so that MuJoCo can read the tree from a string).
+    """
+    meshes = [(link.get("name", "?"), m) for link in root.iter("link") for m in link.iter("mesh")]
+    files = [_mesh_file(path, link, m.get("filename", "")) for link, m in meshes]
+    if not any(m.get("filename", "").startswith(("package://", "file://")) for _, m in meshes):
+        return False
+    for (_, mesh), file in zip(meshes, files, strict=True):
+        mesh.set("filename", str(file))
+    return True
 
 
 def _check_mjcf(path: Path, spec: "mujoco.MjSpec") -> None:
@@ -142,13 +210,62 @@ def _check_mjcf(path: Path, spec: "mujoco.MjSpec") -> None:
                 f"{path}: joint '{joint.name or '?'}': a hinge or slide joint needs a range "
                 '(range="lower upper"; limited="false" for a hinge that turns without end)'
             )
-    meshdir = path.parent / (spec.meshdir or "")
-    for mesh in spec.meshes:
-        if mesh.file and not (meshdir / mesh.file).is_file():
-            raise SceneError(
-                f"{path}: mesh '{mesh.name or mesh.file}': file '{mesh.file}' not found "
-                f"(looked in {meshdir})"
-            )
+    check_mjcf_files(path, spec)
+
+
+def check_mjcf_files(path: Path, spec: "mujoco.MjSpec") -> None:
+    """Every mesh and texture file an MJCF names is there.
+
+    MuJoCo's own message for a missing one names a mangled path.
+
+    Raises:
+        SceneError: names the mesh or texture, its file and the folder looked in.
+    """
+    for kind, folder, items in (
+        ("mesh", spec.meshdir, spec.meshes),
+        ("texture", spec.texturedir, spec.textures),
+        ("height field", spec.meshdir, spec.hfields),
+        ("skin", spec.meshdir, spec.skins),
+    ):
+        where = path.parent / (folder or "")
+        for item in items:
+            file = getattr(item, "file", "")
+            if file and not ((where / file).is_file() or (path.parent / file).is_file()):
+                raise SceneError(
+                    f"{path}: {kind} '{item.name or Path(file).name}': file "
+                    f"'{Path(file).name}' not found (looked in {where})"
+                )
+
+
+def mujoco_message(exc: Exception) -> str:
+    """MuJoCo's error as one line: its first line, with the element it names where it does."""
+    lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
+    if not lines:
+        return type(exc).__name__
+    element = next((line for line in lines[1:] if line.startswith("Element name")), "")
+    name = element.split("'")[1] if element.count("'") >= 2 else ""
+    return f"{lines[0]} (element '{name}')" if name else lines[0]
+
+
+@contextmanager
+def quiet_mujoco_warnings(source: Path) -> Iterator[None]:
+    """Within it, MuJoCo's C warnings become :class:`DofscoutWarning` s, not lines on stdout.
+
+    MuJoCo's parser prints e.g. "XML contains a 'NaN'" itself; the finite
+    check of the compiled model names the element instead, so that warning
+    is dropped.
+    """
+    handler = mujoco.get_mju_user_warning()
+
+    def warn(message: str) -> None:
+        if "NaN" not in message:
+            warnings.warn(f"{source}: MuJoCo: {message.strip()}", DofscoutWarning, stacklevel=2)
+
+    mujoco.set_mju_user_warning(warn)
+    try:
+        yield
+    finally:
+        mujoco.set_mju_user_warning(handler)
 
 
 def load_asset(path: str | Path) -> Asset:
@@ -173,12 +290,17 @@ def load_asset(path: str | Path) -> Asset:
         )
     if not path.is_file():
         raise SceneError(f"{path}: no such asset file")
-    undamped = _check_urdf(path) if suffix == ".urdf" else ()
+    undamped, text = _check_urdf(path) if suffix == ".urdf" else ((), None)
     try:
-        spec = mujoco.MjSpec.from_file(str(path))
+        with quiet_mujoco_warnings(path):
+            spec = (
+                mujoco.MjSpec.from_file(str(path))
+                if text is None
+                else mujoco.MjSpec.from_string(text)
+            )
     except ValueError as exc:
         kind = "URDF" if suffix == ".urdf" else "MJCF"
-        raise SceneError(f"{path}: not a valid {kind} file: {str(exc).splitlines()[0]}") from None
+        raise SceneError(f"{path}: not a valid {kind} file: {mujoco_message(exc)}") from None
     if suffix == ".urdf":
         spec.compiler.fusestatic = False
         spec.compiler.discardvisual = True
@@ -186,15 +308,54 @@ def load_asset(path: str | Path) -> Asset:
     else:
         _check_mjcf(path, spec)
         meshdir = path.parent / (spec.meshdir or "")
+    prepare_meshes(spec, meshdir, path)
+    return Asset(path=path, spec=spec, undamped=undamped)
+
+
+def prepare_meshes(spec: "mujoco.MjSpec", meshdir: Path, source: Path) -> None:
+    """Make a spec's meshes ones MuJoCo compiles: ASCII STL read here, flat meshes boxes.
+
+    MuJoCo reads binary STL only; ROS description packages ship ASCII STL
+    too, whose triangles are given to MuJoCo as the mesh's own vertices. A
+    mesh whose vertices lie in one plane becomes a thin box
+    (:func:`flatten_planar_meshes`), with one warning naming them.
+
+    Args:
+        spec: the model specification, changed in place.
+        meshdir: the folder its mesh files are relative to.
+        source: the file it came from, for the warning.
+    """
+    for mesh in spec.meshes:
+        file = meshdir / mesh.file if mesh.file else None
+        if file is None or file.suffix.lower() != ".stl" or not file.is_file():
+            continue
+        verts = _ascii_stl_vertices(file)
+        if verts is None:
+            continue
+        if len(verts) < 3 or len(verts) % 3:
+            raise SceneError(f"{source}: mesh '{mesh.name or mesh.file}': {file} has no triangles")
+        mesh.file = ""
+        mesh.uservert = verts.ravel()
+        mesh.userface = np.arange(len(verts), dtype=np.int32)
+        mesh.usernormal = np.zeros(0)
     flat = flatten_planar_meshes(spec, meshdir)
     if flat:
         warnings.warn(
-            f"{path}: meshes whose vertices lie in one plane (MuJoCo cannot make a convex hull "
+            f"{source}: meshes whose vertices lie in one plane (MuJoCo cannot make a convex hull "
             f"of them) are boxes {2 * _FLAT_HALF_THICKNESS * 1000:g} mm thick: {', '.join(flat)}",
             DofscoutWarning,
-            stacklevel=2,
+            stacklevel=3,
         )
-    return Asset(path=path, spec=spec, undamped=undamped)
+
+
+def _ascii_stl_vertices(file: Path) -> NDArray[np.float64] | None:
+    """The triangle corners of an ASCII STL, shape (3 n, 3); ``None`` for a binary one."""
+    data = file.read_bytes()
+    count = int.from_bytes(data[80:84], "little") if len(data) >= 84 else -1
+    if len(data) == 84 + 50 * count or not data.lstrip().startswith(b"solid"):
+        return None
+    verts = _mesh_vertices(file)
+    return verts if verts is not None and np.all(np.isfinite(verts)) else np.zeros((0, 3))
 
 
 #: Half the thickness of the box that stands in for a flat mesh [m].
@@ -202,7 +363,11 @@ _FLAT_HALF_THICKNESS = 0.001
 
 
 def _mesh_vertices(file: Path) -> NDArray[np.float64] | None:
-    """The vertices of an ``.obj`` or ``.stl`` file, shape (n, 3); ``None`` for other formats."""
+    """The vertices of an ``.obj`` or ``.stl`` file, shape (n, 3); ``None`` for other formats.
+
+    Raises:
+        SceneError: a vertex line that does not hold three numbers.
+    """
     suffix = file.suffix.lower()
     if suffix == ".obj":
         rows = [
@@ -210,8 +375,7 @@ def _mesh_vertices(file: Path) -> NDArray[np.float64] | None:
             for line in file.read_text(errors="replace").splitlines()
             if line.startswith("v ")
         ]
-        return np.array(rows, dtype=float).reshape(-1, 3)
-    if suffix == ".stl":
+    elif suffix == ".stl":
         data = file.read_bytes()
         count = int.from_bytes(data[80:84], "little") if len(data) >= 84 else -1
         if len(data) == 84 + 50 * count:  # binary: 50 bytes a triangle
@@ -220,8 +384,12 @@ def _mesh_vertices(file: Path) -> NDArray[np.float64] | None:
             return np.asarray(tri["v"], dtype=float).reshape(-1, 3)
         rows = [ln.split()[1:4] for ln in data.decode(errors="replace").splitlines()
                 if ln.strip().startswith("vertex")]  # fmt: skip
+    else:
+        return None
+    try:
         return np.array(rows, dtype=float).reshape(-1, 3)
-    return None
+    except ValueError:
+        raise SceneError(f"{file}: a vertex that is not three numbers") from None
 
 
 def flatten_planar_meshes(spec: "mujoco.MjSpec", meshdir: Path) -> list[str]:
@@ -238,9 +406,12 @@ def flatten_planar_meshes(spec: "mujoco.MjSpec", meshdir: Path) -> list[str]:
     names: list[str] = []
     for mesh in spec.meshes:
         file = meshdir / mesh.file if mesh.file else None
-        if file is None or not file.is_file():
+        if file is not None and file.is_file():
+            verts = _mesh_vertices(file)
+        elif file is None and len(mesh.uservert):
+            verts = np.asarray(mesh.uservert, dtype=float).reshape(-1, 3)
+        else:
             continue
-        verts = _mesh_vertices(file)
         if verts is None or len(verts) == 0:
             continue
         verts = verts * np.asarray(mesh.scale, dtype=float)

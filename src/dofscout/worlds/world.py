@@ -18,7 +18,13 @@ from numpy.typing import NDArray
 
 from dofscout.errors import DofscoutWarning, SceneError
 from dofscout.worlds._mj import mujoco
-from dofscout.worlds.assets import load_asset
+from dofscout.worlds.assets import (
+    check_mjcf_files,
+    load_asset,
+    mujoco_message,
+    prepare_meshes,
+    quiet_mujoco_warnings,
+)
 from dofscout.worlds.build import (
     EFFECTOR_BODY,
     EFFECTOR_PREFIX,
@@ -197,16 +203,25 @@ def _check_finite(model: "mujoco.MjModel", source: Path) -> None:
     Raises:
         SceneError: names the first geom or body with a non-finite value.
     """
-    geoms = np.hstack([model.geom_size, model.geom_aabb, model.geom_pos]).reshape(model.ngeom, -1)
-    bodies = np.hstack([model.body_mass[:, None], model.body_inertia, model.body_pos])
+    geoms = np.hstack([model.geom_size, model.geom_aabb, model.geom_pos, model.geom_quat])
+    bodies = np.hstack([model.body_mass[:, None], model.body_inertia, model.body_pos,
+                        model.body_quat, model.body_ipos, model.body_iquat])  # fmt: skip
+    joints = np.hstack([model.jnt_pos, model.jnt_axis])
+    # An unlimited joint's range is unused; a limited one's must be finite.
+    ranges = np.where(model.jnt_limited[:, None] > 0, model.jnt_range, 0.0)
     for kind, values, what in (
-        (mujoco.mjtObj.mjOBJ_GEOM, geoms, "size or position"),
-        (mujoco.mjtObj.mjOBJ_BODY, bodies, "mass, inertia or position"),
+        (mujoco.mjtObj.mjOBJ_GEOM, geoms.reshape(model.ngeom, -1), "size, position or orientation"),
+        (mujoco.mjtObj.mjOBJ_BODY, bodies, "mass, inertia, position or orientation"),
+        (mujoco.mjtObj.mjOBJ_JOINT, np.hstack([joints, ranges]), "position, axis or range"),
+        (mujoco.mjtObj.mjOBJ_KEY, np.hstack([model.key_qpos, model.key_ctrl]), "qpos or ctrl"),
     ):
         bad = np.flatnonzero(~np.all(np.isfinite(values), axis=1))
         if bad.size:
             i = int(bad[0])
-            label = "geom" if kind == mujoco.mjtObj.mjOBJ_GEOM else "body"
+            label = {
+                mujoco.mjtObj.mjOBJ_GEOM: "geom", mujoco.mjtObj.mjOBJ_BODY: "body",
+                mujoco.mjtObj.mjOBJ_JOINT: "joint", mujoco.mjtObj.mjOBJ_KEY: "keyframe",
+            }[kind]  # fmt: skip
             name = mujoco.mj_id2name(model, kind, i) or f"{label}{i}"
             raise SceneError(f"{source}: {label} '{name}': its {what} is not finite")
 
@@ -271,13 +286,11 @@ class World:
             raise SceneError(f"{source}: exclude: an empty prefix drops every body; give a name")
         add_effector(spec, ball_radius)
         try:
-            with warnings.catch_warnings():
+            with warnings.catch_warnings(), quiet_mujoco_warnings(source):
                 warnings.filterwarnings("ignore", message=EMPTY_PREFIX_WARNING)
                 self.model = spec.compile()
         except ValueError as exc:
-            raise SceneError(
-                f"{source}: MuJoCo cannot compile it: {str(exc).splitlines()[0]}"
-            ) from None
+            raise SceneError(f"{source}: MuJoCo cannot compile it: {mujoco_message(exc)}") from None
         _check_finite(self.model, source)
         self.name = name
         self.source = source
@@ -438,7 +451,7 @@ def _floor_lift(path: Path) -> float:
     try:
         model = asset.spec.compile()
     except ValueError as exc:
-        raise SceneError(f"{path}: MuJoCo cannot compile it: {str(exc).splitlines()[0]}") from None
+        raise SceneError(f"{path}: MuJoCo cannot compile it: {mujoco_message(exc)}") from None
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
     lows = [float(_geom_aabb_world(model, data, g)[0, 2]) for g in range(model.ngeom)]
@@ -508,9 +521,12 @@ def load_world(
         )  # fmt: skip
     if suffix in (".xml", ".mjcf"):
         try:
-            spec = mujoco.MjSpec.from_file(str(path))
+            with quiet_mujoco_warnings(path):
+                spec = mujoco.MjSpec.from_file(str(path))
         except ValueError as exc:
-            raise SceneError(f"{path}: not a valid MJCF file: {str(exc).splitlines()[0]}") from None
+            raise SceneError(f"{path}: not a valid MJCF file: {mujoco_message(exc)}") from None
+        check_mjcf_files(path, spec)
+        prepare_meshes(spec, path.parent / (spec.meshdir or ""), path)
         if attach is not None:
             attach(spec)
         return World(spec, name=path.stem, source=path, exclude=exclude, ball_radius=ball_radius)
