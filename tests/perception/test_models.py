@@ -18,7 +18,10 @@ def _score(e_p, e_o):
 def test_registry_names_the_joint_types_in_order():
     assert tuple(m.name for m in JOINT_MODELS) == JOINT_MODEL_TYPES
     assert MODEL_TYPES[: len(JOINT_MODELS)] == JOINT_MODEL_TYPES
-    assert FreeModel(np.zeros(3), 3).joint_axis is None
+    # the free body is one more registered model, the last: it has a path
+    # coordinate but no joint coordinate to report or project
+    assert JOINT_MODELS[-1] is FreeModel and not FreeModel.joint_coordinate
+    assert all(m.joint_coordinate for m in JOINT_MODELS[:-1])
 
 
 @pytest.mark.parametrize("model_type", JOINT_MODELS, ids=lambda m: m.name)
@@ -28,11 +31,14 @@ def test_parameter_counts_follow_the_schemes(model_type: type[JointModel]):
             s: model_type.parameter_count(s, with_orientation=ori) for s in COMPLEXITY_SCHEMES
         }
         # the reference notes' 6 / 8 / 9; free parameters 3 / 4 / 6 from
-        # positions, 6 / 7 / 9 with orientations (derived in each model's file)
-        assert counts["sturm"] == {"rigid": 6, "prismatic": 8, "revolute": 9}[model_type.name]
-        positions, orientations = {"rigid": (3, 6), "prismatic": (4, 7), "revolute": (6, 9)}[
-            model_type.name
-        ]
+        # positions, 6 / 7 / 9 with orientations (derived in each model's file);
+        # the free body's line (4 / 7) and five Legendre coefficients of its
+        # path per channel (2 / 5 channels), which the notes do not count
+        sturm = {"rigid": 6, "prismatic": 8, "revolute": 9, "free": 14}
+        assert counts["sturm"] == sturm[model_type.name]
+        positions, orientations = {
+            "rigid": (3, 6), "prismatic": (4, 7), "revolute": (6, 9), "free": (14, 32)
+        }[model_type.name]  # fmt: skip
         free = orientations if ori else positions
         assert counts["free"] == counts["bic"] == free
         assert counts["laplace"] == counts["free"] + 2 * model_type.dof
@@ -67,7 +73,12 @@ def test_every_model_keeps_the_protocol(model_type: type[JointModel], with_ori: 
     np.testing.assert_allclose(ce_p, refit.errors(p)[0], atol=1e-9)
     assert abs(cq[5]) < 1e-9 and w @ cq >= 0.0
     axis = c.joint_axis
-    assert (axis is None) == (model_type.dof == 0)
+    assert (axis is None) == (model_type.dof == 0 or not model_type.joint_coordinate)
+    # a hint pointing either way changes no error either
+    for hint in (np.array([1.0, 2.0, 3.0]), -np.array([1.0, 2.0, 3.0])):
+        h = refit.canonical(p, None, weights=w, reference=5, hint=hint)
+        np.testing.assert_allclose(h.errors(p)[0], ce_p, atol=1e-9)
+        assert abs(h.errors(p)[2][5]) < 1e-9
     if axis is not None:
         assert np.linalg.norm(axis) == pytest.approx(1.0)
         flipped = refit.canonical(p, None, weights=w, reference=5, hint=-axis)

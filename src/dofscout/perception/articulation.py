@@ -1,12 +1,17 @@
 """Joint type, axis and configuration from a pose trajectory (Sturm et al. 2011).
 
-:func:`fit` fits a rigid, a prismatic and a revolute model to the poses —
-sample consensus over minimal sets, then EM over an inlier/outlier mixture
-whose M-step refits each model weighted by inlier probability — and chooses
-among them and a free body by a likelihood that allows for correlated noise
-and smooth systematic error, the noise levels estimated from the data (see
+:func:`fit` fits every registered model
+(:data:`~dofscout.perception.models.JOINT_MODELS`: rigid, prismatic,
+revolute and a free body) to the poses the same way — sample consensus over
+minimal sets, then EM over an inlier/outlier mixture whose M-step refits
+the model weighted by inlier probability — and chooses among them by a
+likelihood that allows for correlated noise and smooth systematic error,
+the noise levels estimated from the data (see
 :mod:`dofscout.perception.selection`; the white-noise BIC of
 :mod:`dofscout.perception.likelihood` is ``FitConfig(selection="white")``).
+It asks each model only what the protocol
+(:class:`~dofscout.perception.models.JointModel`) offers: no step depends on
+which model it is.
 
 Conventions of the joint coordinate q, shared by every model and by
 :meth:`ArticulationFit.project`, so that q from several pushes of one object
@@ -31,11 +36,7 @@ from dofscout.observation import JOINT_TYPES
 from dofscout.perception.config import FitConfig, default_config
 from dofscout.perception.fitting import ModelFit, fit_model
 from dofscout.perception.likelihood import bic_probabilities
-from dofscout.perception.models import (
-    JOINT_MODELS,
-    FreeModel,
-    JointModel,
-)
+from dofscout.perception.models import JOINT_MODELS, JointModel, Reading
 from dofscout.perception.rotations import (
     quat_conjugate,
     quat_mean,
@@ -58,12 +59,12 @@ __all__ = ["MODEL_TYPES", "ArticulationFit", "FitConfig", "default_config", "fit
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
-Model = JointModel | FreeModel
 
-#: The types compared, in the order of ties (simplest first).
-MODEL_TYPES: tuple[str, ...] = ("rigid", "prismatic", "revolute", "free")
-#: The types fitted as a geometric model by sample consensus and EM.
-JOINT_MODEL_TYPES: tuple[str, ...] = tuple(m.name for m in JOINT_MODELS)
+#: The types compared, in the order of ties (simplest first): the
+#: registered models' names.
+MODEL_TYPES: tuple[str, ...] = tuple(m.name for m in JOINT_MODELS)
+#: The types fitted by sample consensus and EM: all of them.
+JOINT_MODEL_TYPES: tuple[str, ...] = MODEL_TYPES
 
 
 @dataclass(frozen=True)
@@ -78,7 +79,7 @@ class ArticulationFit:
             the "white" selection); ``inf`` where a model could not be fitted.
         log_likelihood: type → log-likelihood (under the "correlated"
             selection: rigid's white, the others' correlated-noise one).
-        model: the chosen model's parameters (a :class:`FreeModel` has no
+        model: the chosen model's parameters (a free body's has no
             axis and no joint coordinate).
         q: shape (n,), the chosen model's joint coordinate of every input
             pose (NaN for dropped rows, and everywhere for a free body)
@@ -95,7 +96,7 @@ class ArticulationFit:
     probabilities: dict[str, float]
     bic: dict[str, float]
     log_likelihood: dict[str, float]
-    model: Model
+    model: JointModel
     q: FloatArray
     q_range: tuple[float, float]
     residual_rms: float
@@ -148,8 +149,6 @@ class ArticulationFit:
         kind = self.joint_type if joint_type is None else joint_type
         if kind not in self.models:
             raise TrajectoryError(f"joint_type: {kind!r}; allowed are {', '.join(MODEL_TYPES)}")
-        if kind == "free":
-            raise TrajectoryError("joint_type: a free body has no joint coordinate to project on")
         mf = self.models[kind]
         if mf.model is None:
             raise TrajectoryError(f"joint_type: no {kind} model could be fitted to these poses")
@@ -206,22 +205,23 @@ def fit(  # noqa: PLR0914 - the estimator's one pipeline, read top to bottom
     ref = int(after[0]) if after.size else rows.size - 1
     sp = fixed_pos if fixed_pos is not None else estimate_noise(p, times)
     so = fixed_ori if fixed_ori is not None else _orientation_noise(quat, times)
-    fits: dict[str, ModelFit] = {}
+    fits = {k: ModelFit.unfitted(k, p.shape[0]) for k in MODEL_TYPES}
     with np.errstate(all="ignore"):
-        for model_type in JOINT_MODELS:
+        for registered in JOINT_MODELS:
+            model_type = registered.configured(cfg)
+            if model_type is None:
+                continue
             fits[model_type.name] = fit_model(
                 model_type, p, quat, rng=rng, sigma_pos=sp, sigma_ori=so, reference=ref,
                 axis_hint=hint, config=cfg,
             )  # fmt: skip
         if cfg.selection == "white":
-            bics = np.array([fits[k].bic for k in JOINT_MODEL_TYPES] + [np.inf])
-            lls = {k: fits[k].log_likelihood for k in JOINT_MODEL_TYPES} | {"free": -np.inf}
+            bics = np.array([fits[k].bic for k in MODEL_TYPES])
+            lls = {k: fits[k].log_likelihood for k in MODEL_TYPES}
         else:
-            bics, lls, fits["free"] = _correlated_scores(
+            bics, lls = _correlated_scores(
                 fits, p, quat, times, fixed_pos=fixed_pos, fixed_ori=fixed_ori, config=cfg
             )
-    if "free" not in fits:
-        fits["free"] = _unfitted_free(p.shape[0])
     probs = bic_probabilities(bics)
     best = MODEL_TYPES[int(np.argmin(bics))]
     chosen = fits[best]
@@ -274,78 +274,51 @@ def _orientation_noise(quat: FloatArray | None, times: FloatArray) -> float:
     return max(estimate_noise(rel, times), 1e-3)
 
 
-def _unfitted_free(n: int) -> ModelFit:
-    return ModelFit(
-        "free", None, -np.inf, np.inf, 1.0, np.full(n, np.nan), (np.nan, np.nan), np.nan,
-        np.zeros(n, dtype=bool),
-    )  # fmt: skip
-
-
-@dataclass(frozen=True)
-class _Channels:
-    """One model's residual channels, its parameter count k and log prior."""
-
-    pos: FloatArray
-    ori: FloatArray | None
-    drift: FloatArray | None
-    fixed: FloatArray | None
-    k: int
-    prior: float
-    #: length of the track [m]: a smooth warp of space bends a short track less
-    extent: float = 0.0
-    #: shape (n,), the coordinate along the joint [m, or rad for ``twist``]
-    along: FloatArray | None = None
-    #: whether ``along`` is the orientation's twist (its noise is σ_ori)
-    twist: bool = False
-    #: the body does not move along ``along`` (the rigid model)
-    still: bool = False
-
-
-def _channel_loglik(
-    ch: _Channels,
+def _reading_loglik(
+    r: Reading,
     tk: FloatArray,
     config: FitConfig,
     noise: tuple[float | None, float | None],
     rho: FloatArray,
 ) -> tuple[float, NoiseFit, NoiseFit | None]:
-    """Correlated-noise log-likelihood of a model's channels, its motion and prior."""
-    drift_pos = drift_ori = None
-    if ch.drift is not None:
-        # the last column is slow drift in time, whose prior is tighter than
-        # a warp's (a push at constant speed is not drift, nor is a door's
-        # steady turn a drift of the sensor's orientation); the others are a
-        # warp along the track, which bows a track by ∝ its length² and turns
-        # its orientation by ∝ its length
-        span = min(1.0, ch.extent / config.warp_span)
-        scale = np.full(ch.drift.shape[1], span**2)
-        scale[-1] = config.drift_scale_time / max(config.drift_scale_pos, 1e-12)
-        drift_pos = ch.drift * scale
-        scale_o = np.full(ch.drift.shape[1], span)
-        scale_o[-1] = config.drift_scale_time_ori / max(config.drift_scale_ori, 1e-12)
-        drift_ori = ch.drift * scale_o
+    """Correlated-noise log-likelihood of a model's reading, its motion and prior."""
+    # the last column of the drift is slow drift in time, whose prior is
+    # tighter than a warp's (a push at constant speed is not drift, nor is a
+    # door's steady turn a drift of the sensor's orientation); the others are
+    # a warp along the track (a function of where the body is), which bows a
+    # track by ∝ its length² and turns its orientation by ∝ its length; a
+    # body that does not move has drift in time only
+    drift = legendre(unit_interval(tk), 1)
+    if r.q is not None:
+        drift = np.column_stack([legendre(unit_interval(r.q), 3), drift])
+    span = min(1.0, r.extent / config.warp_span)
+    scale = np.full(drift.shape[1], span**2)
+    scale[-1] = config.drift_scale_time / max(config.drift_scale_pos, 1e-12)
+    scale_o = np.full(drift.shape[1], span)
+    scale_o[-1] = config.drift_scale_time_ori / max(config.drift_scale_ori, 1e-12)
     pos = correlated_loglik(
-        ch.pos, tk, drift=drift_pos, tau=config.drift_scale_pos, fixed=ch.fixed,
+        r.pos, tk, drift=drift * scale, tau=config.drift_scale_pos, fixed=r.fixed,
         sigma=noise[0], rho_grid=rho,
     )  # fmt: skip
-    ll = pos.loglik + ch.prior
+    ll = pos.loglik + (r.prior if config.radius_prior else 0.0)
     ori = None
-    if ch.ori is not None:
+    if r.ori is not None:
         ori = correlated_loglik(
-            ch.ori, tk, drift=drift_ori, tau=config.drift_scale_ori, fixed=ch.fixed,
+            r.ori, tk, drift=drift * scale_o, tau=config.drift_scale_ori, fixed=r.fixed,
             sigma=noise[1], rho_grid=rho, sigma_range=(1e-5, 1.0),
         )  # fmt: skip
         ll += ori.loglik
-    if ch.along is not None:
-        noise_along = ori if ch.twist and ori is not None else pos
-        tau_t = config.drift_scale_ori if ch.twist else config.drift_scale_time
+    if r.along is not None:
+        noise_along = ori if r.twist and ori is not None else pos
+        tau_t = config.drift_scale_ori if r.twist else config.drift_scale_time
         ll += along_track_loglik(
-            ch.along, tk, sigma=noise_along.sigma, rho=noise_along.rho, still=ch.still,
-            drift_scale=tau_t if ch.drift is not None else 0.0, smooth=config.smooth_motion,
+            r.along, tk, sigma=noise_along.sigma, rho=noise_along.rho, drift_scale=tau_t,
+            smooth=config.smooth_motion,
         )[0]  # fmt: skip
     return ll, pos, ori
 
 
-def _correlated_scores(  # noqa: PLR0912, PLR0914, PLR0915 - one pass over the models
+def _correlated_scores(  # noqa: PLR0914 - one pass over the models
     fits: dict[str, ModelFit],
     p: FloatArray,
     quat: FloatArray | None,
@@ -354,17 +327,17 @@ def _correlated_scores(  # noqa: PLR0912, PLR0914, PLR0915 - one pass over the m
     fixed_pos: float | None,
     fixed_ori: float | None,
     config: FitConfig,
-) -> tuple[FloatArray, dict[str, float], ModelFit]:
-    """The scores of :mod:`~dofscout.perception.selection` as −2·log score."""
+) -> tuple[FloatArray, dict[str, float]]:
+    """The scores of :mod:`~dofscout.perception.selection` as −2·log score, and log-likelihoods."""
     n_all = p.shape[0]
-    joints = {k: m for k, f in fits.items() if isinstance(m := f.model, JointModel)}
-    moving = [k for k, m in joints.items() if m.dof > 0]
+    models = {k: m for k, f in fits.items() if (m := f.model) is not None}
+    joints = [k for k, m in models.items() if m.dof > 0 and m.joint_coordinate]
     # every model is scored on the same poses: all but those that neither the
-    # best one-DOF model nor a smooth path explains, so that a model pays for
+    # best one-DOF joint nor a smooth path explains, so that a model pays for
     # the poses it calls outliers unless they are gross
     keep = ~smooth_path_outliers(p, times)
-    if moving:
-        keep |= fits[min(moving, key=lambda k: fits[k].outlier_ratio)].inlier
+    if joints:
+        keep |= fits[min(joints, key=lambda k: fits[k].outlier_ratio)].inlier
     # a frame the sensor repeated is not a new measurement (and would read
     # as noise correlated at lag one)
     repeat = np.zeros(n_all, dtype=bool)
@@ -378,67 +351,29 @@ def _correlated_scores(  # noqa: PLR0912, PLR0914, PLR0915 - one pass over the m
     pk, qk, tk = p[keep], None if quat is None else quat[keep], times[keep]
     n = pk.shape[0]
     log_n = float(np.log(max(n, 2)))
-    with_ori = qk is not None
     rho = RHO_GRID[config.max_correlation + 1e-12 >= RHO_GRID]
-    time_drift = legendre(unit_interval(tk), 1)
-
     # a fixed orientation (and the rigid position) at their estimates on the
     # scored poses, so that models differ only where their motion does
     r_mean = None if qk is None else quat_mean(qk, np.ones(n))
-    channels: dict[str, _Channels] = {}
-    readings = [(k, t) for k, m in joints.items() for t in m.readings(with_ori)]
-    for kind, by_twist in readings:
-        model = joints[kind]
-        c_pos, c_ori, q = model.selection_residuals(pk, qk, r_mean, by_twist=by_twist)
-        prior = model.log_prior() if config.radius_prior else 0.0
-        if model.dof == 0:  # nothing moves along a joint: drift in time only
-            k = model.parameter_count("free", with_orientation=with_ori)
-            channels[kind] = _Channels(c_pos, c_ori, time_drift, None, k, prior)
-            continue
-        drift = np.column_stack([legendre(unit_interval(q), 3), time_drift])
-        # + the speed and step scale of q
-        k = model.parameter_count("free", with_orientation=with_ori) + 2
-        # the coordinate along the joint in the units of the dimension it
-        # absorbs: along the track [m] (an angle times the radius), or the
-        # twist [rad] for a part turning about its own centre
-        arm = model.track_scale
-        along = q if by_twist else q * arm
-        channels[kind + ("/twist" if by_twist else "")] = _Channels(
-            c_pos, c_ori, drift, None, k, prior, float(np.ptp(q)) * arm, along, by_twist
-        )
-    degree = config.free_degree
-    free_fit = _unfitted_free(n_all)
-    if "prismatic" in channels and degree > 0 and n > 3 * degree + 6:
-        # the free body's path about the track's principal line: smooth as a
-        # function of where the body is along the line or, where its smooth
-        # path turns back along the line (a slide that swerves as wide as it
-        # is long), of how far it has travelled; in time, a smooth path would
-        # also smooth the noise of q that a joint model pays per pose
-        f_pos, f_ori, f_q = FreeModel.line_residuals(pk, qk, r_mean)
-        drift = np.column_stack([legendre(unit_interval(f_q), 3), time_drift])
-        k = FreeModel.parameter_count(degree, with_orientation=with_ori)
-        path = legendre(unit_interval(FreeModel.path_coordinate(pk, tk, f_q)), degree)
-        channels["free"] = _Channels(f_pos, f_ori, drift, path, k, 0.0, float(np.ptp(f_q)), f_q)
-        free_fit = _free_fit(p, times, keep, degree, fits["prismatic"])
     # each model's noise (σ and ρ per channel group) is its own maximum-
     # likelihood estimate (or σ as given): with the motion itself smooth in
     # every moving model (a random walk with drift along the joint), no
-    # model gains by reading structure as noise that another reads as motion
-    noise, shared = (fixed_pos, fixed_ori), rho
+    # model gains by reading structure as noise that another reads as motion;
+    # a model read several ways (a revolute one with orientations: its angle
+    # from the position or from the twist) counts its best reading
+    noise = (fixed_pos, fixed_ori)
     lls = {k: -np.inf for k in MODEL_TYPES}
     scores = {k: -np.inf for k in MODEL_TYPES}
-    noise_fits: dict[str, tuple[NoiseFit, NoiseFit | None]] = {}
-    for name, ch in channels.items():
-        # a revolute model is read both ways with orientations (its angle
-        # from the position or from the twist): the better reading counts
-        kind = name.split("/")[0]
-        ll, pos_noise, ori_noise = _channel_loglik(ch, tk, config, noise, shared)
-        if ll > lls[kind]:
-            lls[kind] = ll
-            scores[kind] = ll - 0.5 * ch.k * log_n
-            noise_fits[kind] = (pos_noise, ori_noise)
-    for kind, model in joints.items():
-        # a family that holds the simpler model as its flat limit (circles as
+    best: dict[str, tuple[Reading, NoiseFit, NoiseFit | None]] = {}
+    for kind, model in models.items():
+        for reading in model.selection_readings(pk, qk, tk, r_mean):
+            ll, pos_noise, ori_noise = _reading_loglik(reading, tk, config, noise, rho)
+            if ll > lls[kind]:
+                lls[kind] = ll
+                scores[kind] = ll - 0.5 * reading.k * log_n
+                best[kind] = (reading, pos_noise, ori_noise)
+    for kind, model in models.items():
+        # a family that holds a simpler model as its flat limit (circles as
         # flat as one likes hold the line) explains the track at least as well
         # as that model, weighted by the prior mass of the members the data
         # cannot tell from it; the fitted member alone would charge the family
@@ -447,46 +382,25 @@ def _correlated_scores(  # noqa: PLR0912, PLR0914, PLR0915 - one pass over the m
         # a turn under the simpler model's own AR(1) noise, or what its warp
         # and drift priors would absorb)
         limit = model.flat_limit
-        if limit is None or limit not in noise_fits or not config.radius_prior:
+        if limit is None or limit not in best or not config.radius_prior:
             continue
-        ch, (pos_noise, ori_noise) = channels[limit], noise_fits[limit]
-        span = min(1.0, ch.extent / config.warp_span)
+        reading, pos_noise, ori_noise = best[limit]
+        span = min(1.0, reading.extent / config.warp_span)
         bend = float(np.hypot(_resolved(pos_noise, n), config.drift_scale_pos * span**2))
         turn = None
         if ori_noise is not None:
             absorbed = float(np.hypot(config.drift_scale_ori * span, config.drift_scale_time_ori))
             turn = float(np.hypot(_resolved(ori_noise, n), absorbed))
-        flat = scores[limit] + model.flat_log_mass(ch.extent, bend, turn)
+        flat = scores[limit] + model.flat_log_mass(reading.extent, bend, turn)
         scores[kind] = max(scores[kind], flat)
     out = np.array([-2.0 * scores[k] for k in MODEL_TYPES])
-    return out, lls, free_fit
+    return out, lls
 
 
 def _resolved(noise: NoiseFit, n: int) -> float:
     """Twice the standard error of a smooth offset under AR(1) noise over n samples."""
     n_eff = max(n * (1.0 - noise.rho) / (1.0 + noise.rho), 1.0)
     return 2.0 * noise.sigma / float(np.sqrt(n_eff))
-
-
-def _free_fit(
-    p: FloatArray, times: FloatArray, keep: BoolArray, degree: int, line: ModelFit
-) -> ModelFit:
-    """The free model's result: its mean position, RMS about its smooth path, no q."""
-    n = p.shape[0]
-    basis = np.column_stack([np.ones(n), legendre(unit_interval(times), degree)])
-    coef, *_ = np.linalg.lstsq(basis[keep], p[keep], rcond=None)
-    res = p[keep] - basis[keep] @ coef
-    return ModelFit(
-        joint_type="free",
-        model=FreeModel(np.mean(p[keep], axis=0), degree),
-        log_likelihood=-np.inf,
-        bic=np.inf,
-        outlier_ratio=line.outlier_ratio,
-        q=np.full(n, np.nan),
-        q_range=(np.nan, np.nan),
-        residual_rms=float(np.sqrt(np.mean(np.sum(res * res, axis=1)))),
-        inlier=keep.copy(),
-    )
 
 
 def _hint(axis_hint: object | None) -> FloatArray | None:

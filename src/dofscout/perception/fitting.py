@@ -21,7 +21,7 @@ from dofscout.perception.likelihood import (
     latent_weight,
     responsibilities,
 )
-from dofscout.perception.models import FreeModel, JointModel
+from dofscout.perception.models import JointModel
 from dofscout.perception.rotations import quat_normalize
 from dofscout.perception.scoring import Evaluation, Scorer
 from dofscout.perception.support import Support, traversed_support
@@ -37,21 +37,22 @@ class ModelFit:
     """One model fitted to the usable poses.
 
     Attributes:
-        joint_type: "rigid", "prismatic" or "revolute".
+        joint_type: the model's name: "rigid", "prismatic", "revolute" or "free".
         model: the parameters, or ``None`` when too few or degenerate poses
             left nothing to fit (then ``bic`` is ``inf``).
         log_likelihood: penalised mixture log-likelihood (each latent q
             integrated out under the "laplace" scheme).
         bic: BIC, lower is better.
         outlier_ratio: EM outlier ratio γ.
-        q: shape (m,), joint coordinate of the usable poses [m or rad].
-        q_range: (lowest, highest) q over the inlier poses.
+        q: shape (m,), joint coordinate of the usable poses [m or rad]
+            (NaN for a model without one, a free body).
+        q_range: (lowest, highest) q over the inlier poses (NaN without q).
         residual_rms: inlier-weighted RMS position error [m].
         inlier: shape (m,), poses more likely inliers than outliers.
     """
 
     joint_type: str
-    model: JointModel | FreeModel | None
+    model: JointModel | None
     log_likelihood: float
     bic: float
     outlier_ratio: float
@@ -60,6 +61,14 @@ class ModelFit:
     residual_rms: float
     inlier: BoolArray
 
+    @classmethod
+    def unfitted(cls, joint_type: str, n: int) -> "ModelFit":
+        """The result for a model the poses left nothing to fit (``n`` of them)."""
+        return cls(
+            joint_type, None, -np.inf, np.inf, 1.0, np.full(n, np.nan), (np.nan, np.nan), np.nan,
+            np.zeros(n, dtype=bool),
+        )  # fmt: skip
+
     def project(self, p_world: object, quat_world: object | None = None) -> FloatArray:
         """Joint coordinate of poses p shape (m, 3), quat shape (m, 4) or ``None``.
 
@@ -67,10 +76,15 @@ class ModelFit:
             shape (m,); NaN for non-finite rows.
 
         Raises:
-            TrajectoryError: bad shapes or no fitted model.
+            TrajectoryError: bad shapes, no fitted model, or a model without
+                a joint coordinate (a free body).
         """
         if self.model is None:
             raise TrajectoryError(f"no {self.joint_type} model could be fitted")
+        if not self.model.joint_coordinate:
+            raise TrajectoryError(
+                f"joint_type: a {self.joint_type} body has no joint coordinate to project on"
+            )
         try:
             p = np.array(p_world, dtype=np.float64)
             quat = None if quat_world is None else np.array(quat_world, dtype=np.float64)
@@ -94,13 +108,6 @@ class ModelFit:
         return out
 
 
-def _unfitted(kind: str, n: int) -> ModelFit:
-    return ModelFit(
-        kind, None, -np.inf, np.inf, 1.0, np.full(n, np.nan), (np.nan, np.nan), np.nan,
-        np.zeros(n, dtype=bool),
-    )  # fmt: skip
-
-
 def fit_model(
     model_type: type[JointModel],
     p: FloatArray,
@@ -116,7 +123,9 @@ def fit_model(
     """Fit one model to usable poses p shape (m, 3), quat shape (m, 4) or ``None``.
 
     Sample consensus (``model_type.best_hypothesis``), then EM with the
-    model's own refit, then its canonical frame.
+    model's own refit, then its canonical frame. A model without a joint
+    coordinate (``joint_coordinate`` false: a free body) reports q and its
+    range as NaN.
     """
     n = p.shape[0]
     with_ori = quat is not None
@@ -134,7 +143,7 @@ def fit_model(
         sigma_ori=sigma_ori,
     )  # fmt: skip
     if model is None:
-        return _unfitted(model_type.name, n)
+        return ModelFit.unfitted(model_type.name, n)
 
     marginal = cfg.complexity == "laplace"
     clamp = cfg.clamp_to_support
@@ -179,7 +188,7 @@ def fit_model(
     w = 1.0 - r
     model = model.canonical(p, quat, weights=w * inlier, reference=reference, hint=axis_hint)
     e_p, _, q = model.errors(p, quat)
-    sel = q[inlier] if np.any(inlier) else q
+    q, q_range = _reported(model_type, q, inlier)
     rms = float(np.sqrt((w @ e_p**2) / w.sum())) if w.sum() > 0 else float(np.sqrt(np.mean(e_p**2)))
     k = model_type.parameter_count(cfg.complexity, with_orientation=with_ori)
     return ModelFit(
@@ -189,10 +198,20 @@ def fit_model(
         bic=bic(ll, n, model_type.dof, k, latent_weight=latent_weight(cfg.complexity)),
         outlier_ratio=gamma,
         q=q,
-        q_range=(float(np.min(sel)), float(np.max(sel))),
+        q_range=q_range,
         residual_rms=rms,
         inlier=inlier,
     )
+
+
+def _reported(
+    model_type: type[JointModel], q: FloatArray, inlier: BoolArray
+) -> tuple[FloatArray, tuple[float, float]]:
+    """The q and range over the inliers the fit reports: NaN without a joint coordinate."""
+    if not model_type.joint_coordinate:
+        return np.full(q.size, np.nan), (np.nan, np.nan)
+    sel = q[inlier] if np.any(inlier) else q
+    return q, (float(np.min(sel)), float(np.max(sel)))
 
 
 def _better_start(

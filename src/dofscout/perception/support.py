@@ -58,7 +58,7 @@ def traversed_support(
     ref = float(np.arctan2(np.mean(np.sin(sel)), np.mean(np.cos(sel)))) if periodic else 0.0
     d = np.sort(wrap_angle(sel - ref) if periodic else sel)
     gaps = np.diff(d)
-    tau = max(_GAP_NOISE * sigma_q, _GAP_SPACING * float(np.median(gaps)))
+    tau = max(_GAP_NOISE * sigma_q, _GAP_SPACING * _median(gaps))
     cuts = np.flatnonzero(gaps > tau)
     starts = np.r_[0, cuts + 1]
     ends = np.r_[cuts, d.size - 1]
@@ -72,3 +72,10 @@ def traversed_support(
     if periodic and half >= np.pi:
         return None
     return ref + 0.5 * (lo + hi), half
+
+
+def _median(x: FloatArray) -> float:
+    """``np.median`` of a short non-empty array, without its overhead (same value)."""
+    srt = np.sort(x)
+    mid = srt.size // 2
+    return float(srt[mid]) if srt.size % 2 else float(0.5 * (srt[mid - 1] + srt[mid]))

@@ -11,7 +11,14 @@ for a revolute one [rad], wrapped to (−π, π], zero at the model's reference
 pose.
 """
 
-from dofscout.perception.models.base import Channels, Errors, JointModel, Score, wrap_angle
+from dofscout.perception.models.base import (
+    Channels,
+    Errors,
+    JointModel,
+    Reading,
+    Score,
+    wrap_angle,
+)
 from dofscout.perception.models.free import FreeModel
 from dofscout.perception.models.prismatic import PrismaticModel, prismatic_errors
 from dofscout.perception.models.revolute import RevoluteModel, revolute_errors
@@ -24,6 +31,7 @@ __all__ = [
     "FreeModel",
     "JointModel",
     "PrismaticModel",
+    "Reading",
     "RevoluteModel",
     "RigidModel",
     "Score",
@@ -33,6 +41,7 @@ __all__ = [
     "wrap_angle",
 ]
 
-#: The joint models sample consensus and EM fit, simplest first (the order
-#: of ties in selection).
-JOINT_MODELS: tuple[type[JointModel], ...] = (RigidModel, PrismaticModel, RevoluteModel)
+#: The models sample consensus, EM and selection run over, simplest first
+#: (the order of ties in selection): the one-DOF joints, the fixed part and
+#: the free body.
+JOINT_MODELS: tuple[type[JointModel], ...] = (RigidModel, PrismaticModel, RevoluteModel, FreeModel)

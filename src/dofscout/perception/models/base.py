@@ -12,17 +12,22 @@ selection once over the registered models
 
 from abc import ABC, abstractmethod
 from collections.abc import Callable
-from typing import ClassVar, Self
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, ClassVar, Self
 
 import numpy as np
 from numpy.typing import NDArray
 
 from dofscout.perception.rotations import cross, quat_conjugate, quat_multiply, rotvec_from_quat
 
+if TYPE_CHECKING:
+    from dofscout.perception.config import FitConfig
+
 __all__ = [
     "Channels",
     "Errors",
     "JointModel",
+    "Reading",
     "Score",
     "orientation_error",
     "orientation_residual",
@@ -41,6 +46,40 @@ Channels = tuple[FloatArray, FloatArray | None, FloatArray]
 Score = Callable[[FloatArray, FloatArray | None], FloatArray]
 #: (centre, half-width) of a traversed range of q [m or rad].
 Support = tuple[float, float]
+
+
+@dataclass(frozen=True)
+class Reading:
+    """One way the correlated selection reads a model's residuals.
+
+    (:mod:`~dofscout.perception.selection` describes the likelihood.)
+
+    Attributes:
+        pos: shape (n, c), the position residual channels [m].
+        ori: shape (n, co), the orientation residual channels [rad], or ``None``.
+        q: shape (n,), where the body is along the joint, the argument of
+            the warp's drift basis [m or rad]; ``None`` for a body that does
+            not move (its drift is in time only).
+        along: shape (n,), the coordinate along the joint in the units of
+            the dimension it absorbs [m, or rad for ``twist``], whose motion
+            the along-track likelihood scores; ``None`` without one.
+        k: free parameters the selection charges ½·log n each.
+        prior: log prior of the model's geometry over plausible mechanisms [nats].
+        extent: length of the track [m]: a smooth warp bends a short track less.
+        twist: ``along`` is the orientation's twist (its noise is σ_ori).
+        fixed: shape (n, kf), a basis of unpenalised coefficients of every
+            channel (a free path), or ``None``.
+    """
+
+    pos: FloatArray
+    ori: FloatArray | None
+    q: FloatArray | None
+    along: FloatArray | None
+    k: int
+    prior: float = 0.0
+    extent: float = 0.0
+    twist: bool = False
+    fixed: FloatArray | None = None
 
 
 def wrap_angle(x: FloatArray) -> FloatArray:
@@ -90,6 +129,8 @@ class JointModel(ABC):
         periodic: q is an angle, wrapped to (−π, π].
         sturm_parameters: the reference notes' parameter count.
         free_parameters: the free parameters (positions only, with orientations).
+        joint_coordinate: q is the configuration of a joint, reported and
+            projected; a free body's q is only where it is along its path.
     """
 
     name: ClassVar[str]
@@ -99,6 +140,13 @@ class JointModel(ABC):
     sturm_parameters: ClassVar[int]
     #: free parameters from positions only and with orientations
     free_parameters: ClassVar[tuple[int, int]]
+    #: q is a joint's configuration (False: a path parameter, not reported)
+    joint_coordinate: ClassVar[bool] = True
+
+    @classmethod
+    def configured(cls, config: "FitConfig") -> "type[JointModel] | None":
+        """The model as the settings ask for it, or ``None`` when they leave it out."""
+        return cls
 
     @classmethod
     def parameter_count(cls, scheme: str, *, with_orientation: bool) -> int:
@@ -206,6 +254,37 @@ class JointModel(ABC):
             by_twist: read q from the orientation's twist (see :meth:`readings`).
         """
         return self.residuals(p, quat)
+
+    def selection_readings(
+        self,
+        p: FloatArray,
+        quat: FloatArray | None,
+        t: FloatArray,
+        orientation: FloatArray | None,
+    ) -> tuple[Reading, ...]:
+        """The readings of the poses the correlated selection scores, one per :meth:`readings`.
+
+        A moving model's coordinate along its joint is ``q`` times
+        :attr:`track_scale` (an angle times the radius, or the twist itself);
+        it charges its free parameters and the speed and step scale of its
+        motion (two per DOF).
+
+        Args:
+            p: shape (n, 3), [m].
+            quat: shape (n, 4), or ``None``.
+            t: shape (n,), sample times.
+            orientation: the track's mean orientation shape (4,), or ``None``.
+        """
+        with_ori = quat is not None
+        k = self.parameter_count("free", with_orientation=with_ori) + 2 * self.dof
+        out = []
+        for by_twist in self.readings(with_ori):
+            pos, ori, q = self.selection_residuals(p, quat, orientation, by_twist=by_twist)
+            arm = self.track_scale
+            along = q if by_twist else q * arm
+            extent = float(np.ptp(q)) * arm
+            out.append(Reading(pos, ori, q, along, k, self.log_prior(), extent, by_twist))
+        return tuple(out)
 
     #: the simpler joint type this family holds as its flat limit, or ``None``
     flat_limit: ClassVar[str | None] = None

@@ -1,13 +1,47 @@
-"""A body on a smooth path that no one-DOF joint explains: the free model."""
+"""A body on a smooth path that no one-DOF joint explains: the free model.
+
+The model is a line (the track's principal line) and a smooth path about it:
+the position across the line and, with orientations, the rotation vector of
+the orientation away from a fixed one are Legendre polynomials of degree
+:attr:`FreeModel.degree` (P1 … P_degree) in where the body is along the line,
+mapped onto [−1, 1] over the stretch the track covers. It is fitted like any
+joint model — lines through drawn pairs of poses, then EM whose M-step is
+the weighted principal line and a weighted least-squares path — and scored
+by the correlated selection about the track's principal line with the same
+noise and drift as the joints, its path unpenalised in the likelihood and
+charged ½·log n a coefficient. The coordinate along the line is only where
+the body is on its path, not a joint's configuration
+(:attr:`~dofscout.perception.models.JointModel.joint_coordinate` is
+``False``): a free fit reports no q and projects none.
+"""
 
 from dataclasses import dataclass
+from functools import cache
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.perception.models.base import Channels, Errors
-from dofscout.perception.models.prismatic import PrismaticModel
+from dofscout.perception.models.base import (
+    Channels,
+    Errors,
+    JointModel,
+    Reading,
+    Score,
+    Support,
+    perp_basis,
+)
+from dofscout.perception.models.prismatic import (
+    PrismaticModel,
+    prismatic_errors,
+    prismatic_hypotheses,
+    refit_prismatic,
+)
+from dofscout.perception.rotations import quat_conjugate, quat_multiply, rotvec_from_quat
 from dofscout.perception.selection import legendre, unit_interval
+
+if TYPE_CHECKING:
+    from dofscout.perception.config import FitConfig
 
 __all__ = ["MONOTONE_ADVANCE", "FreeModel"]
 
@@ -18,29 +52,203 @@ MONOTONE_ADVANCE = 0.9
 
 
 @dataclass(frozen=True)
-class FreeModel:
+class FreeModel(JointModel):
     """A body moving along a smooth path that no one-DOF joint explains.
 
-    It has no axis and no joint coordinate: :meth:`errors` returns the
-    distance from the track's mean position and NaN for q.
+    It has no axis and no joint coordinate.
 
     Attributes:
-        position: shape (3,), mean position of the track [m].
-        degree: Legendre degree in time of the fitted path.
+        origin: shape (3,), a point on the line [m].
+        direction: shape (3,), unit direction of the line.
+        across: shape (2, 3), unit directions ⊥ the line and each other.
+        span: shape (2,), the lowest and highest position along the line
+            [m] the path is defined over (held at its ends beyond them).
+        path: shape (degree, 2), Legendre coefficients of the position
+            across the line [m].
+        orientation: shape (4,), the fixed orientation the path turns away
+            from, or ``None`` without orientations.
+        turn: shape (degree, 3), Legendre coefficients of the rotation
+            vector away from ``orientation`` [rad], or ``None``.
     """
 
-    position: FloatArray
-    degree: int
+    origin: FloatArray
+    direction: FloatArray
+    across: FloatArray
+    span: FloatArray
+    path: FloatArray
+    orientation: FloatArray | None = None
+    turn: FloatArray | None = None
+
+    name: ClassVar[str] = "free"
+    dof: ClassVar[int] = 1
+    joint_coordinate: ClassVar[bool] = False
+    #: Legendre degree of the path (:meth:`configured` from ``FitConfig.free_degree``)
+    degree: ClassVar[int] = 5
+    #: free parameters: the line's (4, and a fixed orientation 3 with orientations) and per
+    #: degree the two position (and three orientation) coefficients of the path
+    free_parameters: ClassVar[tuple[int, int]] = (
+        PrismaticModel.free_parameters[0] + 2 * degree,
+        PrismaticModel.free_parameters[1] + 5 * degree,
+    )
+    #: the notes have no free model: its free parameters from positions
+    sturm_parameters: ClassVar[int] = free_parameters[0]
+
+    @classmethod
+    def configured(cls, config: "FitConfig") -> "type[JointModel] | None":
+        """The model of degree ``config.free_degree``; ``None`` (left out) at degree 0."""
+        if config.free_degree == 0:
+            return None
+        return cls if config.free_degree == cls.degree else _of_degree(config.free_degree)
+
+    def _s(self, q: FloatArray) -> FloatArray:
+        lo, hi = float(self.span[0]), float(self.span[1])
+        if not hi - lo > 1e-12:
+            return np.zeros_like(q)
+        out: FloatArray = np.clip((2.0 * q - (lo + hi)) / (hi - lo), -1.0, 1.0)
+        return out
+
+    def _offsets(
+        self, p: FloatArray, quat: FloatArray | None, q: FloatArray
+    ) -> tuple[FloatArray, FloatArray | None]:
+        """Position across the line (n, 2) and rotation vector (n, 3) off the path at q."""
+        basis = legendre(self._s(q), self.degree)
+        off: FloatArray = (p - self.origin) @ self.across.T - basis @ self.path
+        if quat is None or self.orientation is None or self.turn is None:
+            return off, None
+        rv = rotvec_from_quat(quat_multiply(quat, quat_conjugate(self.orientation)))
+        return off, rv - basis @ self.turn
 
     def errors(self, p: FloatArray, quat: FloatArray | None = None) -> Errors:
-        """``(e_p, None, q)`` of poses p shape (n, 3); q is NaN, each (n,)."""
-        e_p: FloatArray = np.linalg.norm(p - self.position, axis=1)
-        return e_p, None, np.full(p.shape[0], np.nan)
+        """``(e_p, e_o, q)`` of poses p shape (n, 3), quat shape (n, 4); each (n,).
+
+        q is the position along the line [m], the path's argument.
+        """
+        q: FloatArray = (p - self.origin) @ self.direction
+        off, rot = self._offsets(p, quat, q)
+        e_p: FloatArray = np.linalg.norm(off, axis=1)
+        return e_p, None if rot is None else np.linalg.norm(rot, axis=1), q
+
+    def residuals(self, p: FloatArray, quat: FloatArray | None = None) -> Channels:
+        """Residual channels (:data:`Channels`): the 2 components across the path."""
+        q: FloatArray = (p - self.origin) @ self.direction
+        off, rot = self._offsets(p, quat, q)
+        return off, rot, q
+
+    def clamped_errors(
+        self, p: FloatArray, quat: FloatArray | None, q: FloatArray, support: Support
+    ) -> tuple[FloatArray, FloatArray | None]:
+        """Errors ``(e_p, e_o)`` shape (n,) with the path's stretch clamped to ``support``."""
+        mid, half = support
+        qc = np.clip(q, mid - half, mid + half)
+        off, rot = self._offsets(p, quat, qc)
+        e_p: FloatArray = np.sqrt(np.sum(off * off, axis=1) + (q - qc) ** 2)
+        return e_p, None if rot is None else np.linalg.norm(rot, axis=1)
+
+    @classmethod
+    def best_hypothesis(
+        cls,
+        p: FloatArray,
+        quat: FloatArray | None,
+        *,
+        rng: np.random.Generator,
+        h: int,
+        score: Score,
+        sigma_pos: float,
+        sigma_ori: float,
+    ) -> "FreeModel | None":
+        """The best of ``h`` straight paths through drawn pairs of poses (see :class:`JointModel`).
+
+        ``None`` with too few poses to fit the path's coefficients against
+        the noise (at most 3·degree + 6).
+        """
+        if p.shape[0] <= 3 * cls.degree + 6:
+            return None
+        origin, direction, r0, valid = prismatic_hypotheses(p, quat, rng, h)
+        e_p, e_o, q = prismatic_errors(origin, direction, r0, p, quat)
+        ll = np.where(valid, score(e_p, e_o), -np.inf)
+        i = int(np.argmax(ll))
+        d = direction[i]
+        span = np.array([float(np.min(q[i])), float(np.max(q[i]))])
+        flat = np.zeros((cls.degree, 2))
+        turn = None if r0 is None else np.zeros((cls.degree, 3))
+        return cls(origin[i], d, perp_basis(d), span, flat, None if r0 is None else r0[i], turn)
+
+    def refit(
+        self, p: FloatArray, quat: FloatArray | None, w: FloatArray, max_steps: int
+    ) -> "FreeModel":
+        """The weighted principal line, then the weighted least-squares path about it."""
+        prev = PrismaticModel(self.origin, self.direction, self.orientation)
+        line = refit_prismatic(p, quat, w, prev)
+        d = line.direction
+        q = (p - line.origin) @ d
+        inl = w > 0.5
+        sel = q[inl] if np.count_nonzero(inl) >= 2 else q
+        span = np.array([float(np.min(sel)), float(np.max(sel))])
+        shell = type(self)(line.origin, d, perp_basis(d), span, self.path, line.orientation)
+        basis = legendre(shell._s(q), self.degree)
+        gram = (basis * w[:, None]).T @ basis + 1e-12 * np.eye(self.degree)
+        off = (p - line.origin) @ shell.across.T
+        path = np.asarray(np.linalg.solve(gram, (basis * w[:, None]).T @ off), dtype=np.float64)
+        turn: FloatArray | None = None
+        if quat is not None and line.orientation is not None:
+            rv = rotvec_from_quat(quat_multiply(quat, quat_conjugate(line.orientation)))
+            turn = np.asarray(np.linalg.solve(gram, (basis * w[:, None]).T @ rv), dtype=np.float64)
+        return type(self)(line.origin, d, shell.across, span, path, line.orientation, turn)
+
+    def canonical(
+        self,
+        p: FloatArray,
+        quat: FloatArray | None,
+        *,
+        weights: FloatArray,
+        reference: int,
+        hint: FloatArray | None,
+    ) -> "FreeModel":
+        """The origin moved to the reference pose's place along the line, the direction signed.
+
+        Flipping the direction maps s to −s, so the path's coefficient of
+        P_k changes sign with k odd.
+        """
+        q = (p - self.origin) @ self.direction
+        q_ref = float(q[reference])
+        origin = self.origin + q_ref * self.direction
+        span = self.span - q_ref
+        q = q - q_ref
+        flip = (hint @ self.direction < 0.0) if hint is not None else (weights @ q < 0.0)
+        if not flip:
+            return type(self)(
+                origin, self.direction, self.across, span, self.path, self.orientation, self.turn
+            )
+        sign: FloatArray = np.where(np.arange(1, self.degree + 1) % 2 == 1, -1.0, 1.0)[:, None]
+        turn = None if self.turn is None else self.turn * sign
+        return type(self)(
+            origin, -self.direction, self.across, -span[::-1], self.path * sign,
+            self.orientation, turn,
+        )  # fmt: skip
 
     @property
     def joint_axis(self) -> None:
         """``None``: a free body has no joint axis."""
         return None
+
+    def selection_readings(
+        self,
+        p: FloatArray,
+        quat: FloatArray | None,
+        t: FloatArray,
+        orientation: FloatArray | None,
+    ) -> tuple[Reading, ...]:
+        """The path about the scored poses' principal line (:meth:`line_residuals`).
+
+        Its coefficients (Legendre in :meth:`path_coordinate`) are the
+        reading's unpenalised basis; none with at most 3·degree + 6 poses.
+        """
+        if p.shape[0] <= 3 * self.degree + 6:
+            return ()
+        pos, ori, q = self.line_residuals(p, quat, orientation)
+        k = self.parameter_count("free", with_orientation=quat is not None) + 2 * self.dof
+        path = legendre(unit_interval(self.path_coordinate(p, t, q)), self.degree)
+        return (Reading(pos, ori, q, q, k, 0.0, float(np.ptp(q)), fixed=path),)
 
     @staticmethod
     def line_residuals(
@@ -97,12 +305,15 @@ class FreeModel:
             return q
         return FreeModel.path_length(p, t, degree)
 
-    @staticmethod
-    def parameter_count(degree: int, *, with_orientation: bool) -> int:
-        """Free parameters of a path of Legendre ``degree`` about the line.
 
-        The line's own, the speed and step scale of q along it, and per degree
-        the two position (and three orientation) coefficients of the path.
-        """
-        line = PrismaticModel.parameter_count("free", with_orientation=with_orientation)
-        return line + 2 + (2 + (3 if with_orientation else 0)) * degree
+@cache
+def _of_degree(degree: int) -> type[FreeModel]:
+    """The free model with a path of another Legendre degree."""
+    line = PrismaticModel.free_parameters
+    attrs = {
+        "degree": degree,
+        "sturm_parameters": line[0] + 2 * degree,
+        "free_parameters": (line[0] + 2 * degree, line[1] + 5 * degree),
+        "__doc__": f"The free model of degree {degree}.",
+    }
+    return dataclass(frozen=True)(type(f"FreeModel{degree}", (FreeModel,), attrs))

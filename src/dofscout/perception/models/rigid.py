@@ -10,6 +10,7 @@ from dofscout.perception.models.base import (
     Channels,
     Errors,
     JointModel,
+    Reading,
     Score,
     orientation_error,
     orientation_residual,
@@ -116,6 +117,18 @@ class RigidModel(JointModel):
     ) -> Channels:
         """Residual channels about the poses' mean position and ``orientation``."""
         return RigidModel(p.mean(axis=0), orientation).residuals(p, quat)
+
+    def selection_readings(
+        self,
+        p: FloatArray,
+        quat: FloatArray | None,
+        t: FloatArray,
+        orientation: FloatArray | None,
+    ) -> tuple[Reading, ...]:
+        """One reading: the three position channels about the mean, nothing moving along a joint."""
+        pos, ori, _ = self.selection_residuals(p, quat, orientation, by_twist=False)
+        k = self.parameter_count("free", with_orientation=quat is not None)
+        return (Reading(pos, ori, None, None, k, self.log_prior()),)
 
     def canonical(
         self,
