@@ -305,6 +305,7 @@ def load_asset(path: str | Path) -> Asset:
         spec.compiler.fusestatic = False
         spec.compiler.discardvisual = True
         meshdir = path.parent
+        split_mesh_pieces(spec, meshdir)
     else:
         _check_mjcf(path, spec)
         meshdir = path.parent / (spec.meshdir or "")
@@ -356,6 +357,130 @@ def _ascii_stl_vertices(file: Path) -> NDArray[np.float64] | None:
         return None
     verts = _mesh_vertices(file)
     return verts if verts is not None and np.all(np.isfinite(verts)) else np.zeros((0, 3))
+
+
+def _mesh_triangles(file: Path) -> tuple[NDArray[np.float64], NDArray[np.int64]] | None:
+    """Vertices (n, 3) and triangles (k, 3) of an ``.obj`` or ``.stl`` file; ``None`` otherwise.
+
+    An STL's corners are merged where they coincide (it stores each
+    triangle's own), an OBJ's polygons are fanned into triangles.
+    """
+    verts = _mesh_vertices(file)
+    if verts is None or len(verts) == 0:
+        return None
+    if file.suffix.lower() == ".stl":
+        if len(verts) % 3:
+            return None
+        scale = max(float(np.ptp(verts)), 1e-12)
+        _, first, inverse = np.unique(
+            np.round(verts / scale, 9), axis=0, return_index=True, return_inverse=True
+        )
+        return verts[first], inverse.reshape(-1, 3).astype(np.int64)
+    faces: list[list[int]] = []
+    for line in file.read_text(errors="replace").splitlines():
+        if not line.startswith("f "):
+            continue
+        try:
+            idx = [int(tok.split("/")[0]) for tok in line.split()[1:]]
+        except ValueError:
+            raise SceneError(f"{file}: a face that is not vertex indices: {line!r}") from None
+        idx = [i - 1 if i > 0 else len(verts) + i for i in idx]
+        faces += [[idx[0], idx[k], idx[k + 1]] for k in range(1, len(idx) - 1)]
+    tri = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+    if tri.size and (tri.min() < 0 or tri.max() >= len(verts)):
+        raise SceneError(f"{file}: a face names a vertex that is not there")
+    return verts, tri
+
+
+def _connected_pieces(file: Path) -> list[tuple[NDArray[np.float64], NDArray[np.int64]]]:
+    """The pieces of a mesh file that share no vertex: each its vertices and triangles."""
+    from scipy.sparse import coo_matrix  # noqa: PLC0415 — only URDF loads need it
+    from scipy.sparse.csgraph import connected_components  # noqa: PLC0415
+
+    read = _mesh_triangles(file)
+    if read is None or len(read[1]) == 0:
+        return []
+    verts, tri = read
+    edges = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]]])
+    graph = coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), (len(verts),) * 2)
+    _, label = connected_components(graph, directed=False)
+    parts = []
+    for k in np.unique(label[tri[:, 0]]):
+        faces = tri[label[tri[:, 0]] == k]
+        used, local = np.unique(faces, return_inverse=True)
+        parts.append((verts[used], local.reshape(-1, 3)))
+    return parts
+
+
+#: What a piece's geom takes from the geom of the whole mesh.
+_PIECE_COPIED = ("contype", "conaffinity", "condim", "group", "priority", "friction", "solmix",
+                 "solref", "solimp", "margin", "gap", "rgba", "material", "density", "pos",
+                 "quat", "typeinertia")  # fmt: skip
+
+
+def _geom_per_piece(geom: "mujoco.MjsGeom", meshes: list[str], share: NDArray[np.float64]) -> None:
+    """Make ``geom`` the first piece's and add one like it per other piece, mass shared."""
+    body = geom.parent
+    mass = float(geom.mass)
+    geoms = [geom]
+    for k, name in enumerate(meshes[1:], start=1):
+        new = body.add_geom()
+        for attr in _PIECE_COPIED:
+            setattr(new, attr, getattr(geom, attr))
+        new.type = mujoco.mjtGeom.mjGEOM_MESH
+        new.name = f"{geom.name}_{k}" if geom.name else ""
+        new.meshname = name
+        if geom.frame is not None:
+            new.set_frame(geom.frame)
+        geoms.append(new)
+    geom.meshname = meshes[0]
+    if math.isfinite(mass):  # an explicit mass; else each piece's own volume gives its mass
+        for g, part in zip(geoms, share, strict=True):
+            g.mass = mass * float(part)
+
+
+def split_mesh_pieces(spec: "mujoco.MjSpec", meshdir: Path) -> list[str]:
+    """Give each separate piece of a mesh file a geom of its own.
+
+    MuJoCo collides a mesh as its convex hull. A part dataset's mesh file
+    often holds several pieces that do not touch (a sash's four rails, a
+    carcass's panels); their one hull is a solid block that fills the gaps
+    and hides what lies in them (the glass behind a frame, a drawer in its
+    carcass) from a ball that would fit. Each connected piece becomes a mesh
+    of its own (``<mesh>_<k>``), and each geom of the mesh one geom per
+    piece, on the same body with the same settings (an explicit mass shared
+    by the pieces' bounding-box volumes). A connected but non-convex piece
+    stays one hull.
+
+    Returns:
+        The names of the meshes split.
+    """
+    pieces: dict[str, list[tuple[NDArray[np.float64], NDArray[np.int64]]]] = {}
+    for mesh in spec.meshes:
+        file = meshdir / mesh.file if mesh.file else None
+        parts = _connected_pieces(file) if file is not None and file.is_file() else []
+        if len(parts) > 1:
+            pieces[mesh.name] = parts
+    if not pieces:
+        return []
+    for mesh in list(spec.meshes):
+        if mesh.name not in pieces:
+            continue
+        names = []
+        for k, (verts, faces) in enumerate(pieces[mesh.name]):
+            piece = spec.add_mesh(name=f"{mesh.name}_{k}")
+            piece.uservert = verts.ravel()
+            piece.userface = faces.ravel().astype(np.int32)
+            piece.scale = np.array(mesh.scale)
+            names.append(piece.name)
+        volumes = np.array(
+            [np.prod(np.maximum(np.ptp(v, axis=0), 1e-6)) for v, _ in pieces[mesh.name]]
+        )
+        share = volumes / volumes.sum()
+        for geom in [g for g in spec.geoms if g.meshname == mesh.name]:
+            _geom_per_piece(geom, names, share)
+        spec.delete(mesh)
+    return list(pieces)
 
 
 #: Half the thickness of the box that stands in for a flat mesh [m].

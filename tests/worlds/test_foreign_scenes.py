@@ -1,0 +1,243 @@
+"""Scenes written the way other packages ship them: ``fixtures/foreign/``.
+
+PartNet-Mobility-style URDFs (``mobility.urdf`` beside ``textured_objs/``,
+a laptop and a double-hung window with a mimic joint), ROS-package URDFs
+(``package://`` meshes, binary STL in millimetres, an ASCII STL, fixed-joint
+chains, tiny inertials: a faucet and a safe) and an MJCF kitchen (includes,
+nested default classes through ``childclass``, meshdir and texturedir,
+degrees, a joint equality, actuators on joints, free parts of 1-5 g, a robot
+hanging from a mocap body). The meshes are written by ``make_meshes.py``.
+"""
+
+import json
+import math
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dofscout.agents import FlyingBall, candidate_contacts
+from dofscout.cli import main
+from dofscout.errors import DofscoutWarning, SceneError
+from dofscout.worlds import load_world
+from dofscout.worlds._mj import mujoco
+
+FOREIGN = Path(__file__).parent / "fixtures" / "foreign"
+LAPTOP = FOREIGN / "laptop" / "mobility.urdf"
+FAUCET = FOREIGN / "faucet" / "faucet.urdf"
+WINDOW = FOREIGN / "window" / "mobility.urdf"
+SAFE = FOREIGN / "safe_description" / "urdf" / "safe.urdf"
+KITCHEN = FOREIGN / "mjkitchen" / "kitchen.xml"
+
+#: fixture -> (exclude, {object: kind}) of what a person would see.
+EXPECTED = {
+    LAPTOP: ((), {"link_1": "static", "link_0": "revolute"}),
+    FAUCET: ((), {"deck_plate": "static", "spout": "revolute", "lever": "revolute"}),
+    WINDOW: ((), {"frame": "static", "sash_low": "prismatic", "sash_high": "prismatic"}),
+    SAFE: ((), {"safe_base": "static", "door": "revolute", "dial": "compound"}),
+    KITCHEN: (
+        ("robot_",),
+        {
+            "counter": "static", "drawer": "prismatic", "toaster_lever_body": "prismatic",
+            "knob": "revolute", "wardrobe": "static", "wardrobe_door_l": "revolute",
+            "wardrobe_door_r": "revolute", "kettle": "free", "spoon": "free",
+            "bottle_cap": "free",
+        },
+    ),
+}  # fmt: skip
+IDS = [p.parent.name if p.parent.name != "urdf" else "safe" for p in EXPECTED]
+
+
+def _load(path, exclude=()):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DofscoutWarning)
+        return load_world(path, exclude=list(exclude))
+
+
+@pytest.fixture(scope="module", params=list(EXPECTED), ids=IDS)
+def loaded(request):
+    exclude, kinds = EXPECTED[request.param]
+    return request.param, _load(request.param, exclude), kinds
+
+
+def test_objects_are_the_rigid_parts_a_person_sees(loaded):
+    _, world, kinds = loaded
+    assert {name: gt.kind for name, gt in world.truth.items()} == kinds
+
+
+def test_q0_lies_within_the_limits_and_limits_are_radians(loaded):
+    _, world, _ = loaded
+    for name, gt in world.truth.items():
+        if gt.kind not in ("revolute", "prismatic"):
+            continue
+        assert gt.lower <= gt.q0 <= gt.upper, name
+        assert math.isfinite(gt.lower) and math.isfinite(gt.upper), name
+        # Every part but the faucet's spout (it swivels) starts closed, at a limit.
+        assert name == "spout" or min(abs(gt.q0 - gt.lower), abs(gt.q0 - gt.upper)) < 1e-6, name
+        if gt.kind == "revolute":  # no degrees left unconverted
+            assert gt.upper - gt.lower < 2 * math.pi, name
+        assert np.all(np.isfinite(gt.axis_world)) and np.all(np.isfinite(gt.anchor_world))
+
+
+def test_every_articulated_part_is_reachable(loaded):
+    _, world, _ = loaded
+    world.reset()
+    ball = FlyingBall(world)
+    for name, gt in world.truth.items():
+        if gt.kind == "static":
+            continue
+        contacts = candidate_contacts(world, name, np.random.default_rng(0), 4, ball=ball)
+        assert contacts, name
+        assert all(c.geom in world.object(name).contact_geoms for c in contacts), name
+
+
+def test_limits_and_units_as_the_files_give_them():
+    laptop = _load(LAPTOP).truth["link_0"]
+    assert (laptop.lower, laptop.upper, laptop.q0) == pytest.approx((0.0, 1.9198621771937625, 0))
+    # The Y-up part is turned Z-up: the lid's hinge is horizontal, along the base's rear edge.
+    np.testing.assert_allclose(np.abs(laptop.axis_world), [0, 1, 0], atol=1e-9)
+    kitchen = _load(KITCHEN, ("robot_",)).truth
+    # MJCF's default degrees, through a default class and childclass.
+    assert (kitchen["wardrobe_door_l"].lower, kitchen["wardrobe_door_l"].upper) == pytest.approx(
+        (-math.radians(110), 0.0)
+    )
+    assert kitchen["knob"].lower == pytest.approx(-math.pi / 2)
+    assert kitchen["wardrobe_door_l"].damping == pytest.approx(2.0)  # the door class's
+    assert kitchen["drawer"].frictionloss == pytest.approx(0.5)  # the kitchen class's
+    assert (kitchen["drawer"].lower, kitchen["drawer"].upper) == pytest.approx((0.0, 0.35))
+    faucet = _load(FAUCET).truth
+    # A 1.5 g lever with a 1e-9 kg m^2 inertial: MuJoCo keeps what the file says.
+    assert faucet["lever"].inertia < 1e-4
+    assert faucet["spout"].frictionloss == pytest.approx(0.3)
+
+
+def test_package_paths_resolve_from_the_package_folder(monkeypatch, tmp_path):
+    world = _load(SAFE)
+    dial = world.object("dial")
+    assert world.model.geom_type[dial.geoms[0]] == mujoco.mjtGeom.mjGEOM_MESH
+    # The ASCII STL dial was read: 16-sided, 3 cm radius.
+    assert dial.size[0] == pytest.approx(0.03, rel=0.05) or max(dial.size) == pytest.approx(
+        0.03, rel=0.05
+    )
+    # Elsewhere, the package is found through ROS_PACKAGE_PATH.
+    urdf = tmp_path / "elsewhere" / "safe.urdf"
+    urdf.parent.mkdir()
+    urdf.write_text(SAFE.read_text())
+    with pytest.raises(SceneError, match="package 'safe_description' not found"):
+        _load(urdf)
+    monkeypatch.setenv("ROS_PACKAGE_PATH", str(FOREIGN))
+    assert _load(urdf).truth["door"].kind == "revolute"
+
+
+def test_mimic_and_equality_couplings_are_kept():
+    window = _load(WINDOW)
+    m, d = window.model, window.data
+    assert m.neq >= 2  # the mimic, beside the ball's grip
+    low = window.truth["sash_low"]
+    d.qpos[m.jnt_qposadr[low.joint]] = 0.3
+    mujoco.mj_step(m, d, 200)
+    # The upper sash follows the lower one the other way.
+    assert window.joint_q("sash_high") == pytest.approx(-window.joint_q("sash_low"), abs=0.02)
+    window.reset()
+    kitchen = _load(KITCHEN, ("robot_",))
+    names = [mujoco.mj_id2name(kitchen.model, mujoco.mjtObj.mjOBJ_EQUALITY, i)
+             for i in range(kitchen.model.neq)]  # fmt: skip
+    assert "wardrobe_mirror" in names and "robot_hold" in names
+
+
+def test_the_window_sash_rests_closed_under_gravity():
+    window = _load(WINDOW)
+    mujoco.mj_step(window.model, window.data, 500)
+    assert window.joint_q("sash_low") == pytest.approx(0.0, abs=2e-3)
+    window.reset()
+
+
+def test_the_robot_hangs_from_its_mocap_and_is_left_out():
+    kitchen = _load(KITCHEN, ("robot_",))
+    assert not any(n.startswith("robot_") for n in kitchen.names)
+    m, d = kitchen.model, kitchen.data
+    base = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "robot_base")
+    z0 = float(d.xpos[base][2])
+    mujoco.mj_step(m, d, 500)
+    assert float(d.xpos[base][2]) == pytest.approx(z0, abs=0.02)  # the weld holds it
+    kitchen.reset()
+
+
+@pytest.mark.parametrize(
+    ("path", "exclude"),
+    [(LAPTOP, ()), (FAUCET, ()), (WINDOW, ()), (SAFE, ()), (KITCHEN, ("robot_",))],
+    ids=IDS,
+)
+def test_scene_check_and_a_short_explore(path, exclude, tmp_path, capsys):
+    ex = [a for p in exclude for a in ("--exclude", p)]
+    assert main(["scene", "check", str(path), "--json", *ex]) == 0
+    rows = json.loads(capsys.readouterr().out)["objects"]
+    assert {r["name"] for r in rows} == set(EXPECTED[path][1])
+    out = tmp_path / "run"
+    argv = ["explore", str(path), *ex, "--strategy", "eig", "--steps", "2", "--planner",
+            "straight", "--seed", "0", "--out", str(out), "--quiet"]  # fmt: skip
+    assert main(argv) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary
+
+
+# Bad input: one line naming what is wrong, exit 2.
+
+
+def _edited(src: Path, tmp_path: Path, old: str, new: str, name: str | None = None) -> Path:
+    """A copy of a fixture's folder with one text replaced in one file."""
+    import shutil  # noqa: PLC0415
+
+    root = src.parent if src.parent.name != "urdf" else src.parent.parent
+    copy = tmp_path / root.name
+    shutil.copytree(root, copy)
+    target = copy / (name or src.relative_to(root))
+    text = target.read_text()
+    assert old in text
+    target.write_text(text.replace(old, new))
+    return copy / src.relative_to(root)
+
+
+BAD = {
+    "urdf-truncated": (LAPTOP, "</robot>", "", None, "not valid URDF XML"),
+    "urdf-missing-mesh": (LAPTOP, "original-3.obj", "gone.obj", None, "mesh 'textured_objs/gone"),
+    "urdf-lower-above-upper": (
+        LAPTOP, 'lower="0.0" upper="1.9198621771937625"', 'lower="1.9" upper="0.1"', None,
+        "joint 'joint_0'.*lower < upper",
+    ),
+    "urdf-nan-pose": (LAPTOP, 'xyz="0 0.02 -0.11"', 'xyz="nan 0.02 -0.11"', None,
+                      "body 'link_0'.*not finite"),
+    "urdf-inf-rpy": (LAPTOP, 'xyz="0 0.02 -0.11" rpy="0 0 0"', 'xyz="0 0.02 -0.11" rpy="0 inf 0"',
+                     None, "body 'link_0'.*not finite"),
+    "urdf-unknown-package": (SAFE, "package://safe_description/meshes/dial",
+                             "package://safe_parts/meshes/dial", None, "package 'safe_parts'"),
+    "urdf-collada": (SAFE, "meshes/dial.stl", "meshes/door.dae", None, "no .dae meshes"),
+    "mjcf-truncated": (KITCHEN, "</mujoco>", "", None, "not a valid MJCF file"),
+    "mjcf-missing-mesh": (KITCHEN, "cabinet_shell.obj", "gone.obj", "assets/kitchen_assets.xml",
+                          "mesh 'cabinet_shell': file 'gone.obj' not found"),
+    "mjcf-missing-texture": (KITCHEN, "wood.png", "gone.png", "assets/kitchen_assets.xml",
+                             "texture 'wood_tex'"),
+    "mjcf-missing-include": (KITCHEN, "assets/kitchen_chain.xml", "assets/gone.xml", None,
+                             "gone.xml"),
+    "mjcf-lower-above-upper": (KITCHEN, 'range="-110 0"', 'range="10 -110"',
+                               "assets/kitchen_chain.xml", "range.*'wardrobe_left'"),
+    "mjcf-nan-pose": (KITCHEN, 'pos="0 -0.02 0.25"', 'pos="0 nan 0.25"',
+                      "assets/kitchen_chain.xml", "body 'drawer'.*not finite"),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("case", list(BAD))
+def test_bad_input_is_one_line_and_exit_2(case, tmp_path, capsys):
+    src, old, new, name, message = BAD[case]
+    path = _edited(src, tmp_path, old, new, name)
+    if case == "urdf-collada":
+        (path.parent.parent / "meshes" / "door.dae").write_text("<COLLADA/>")
+    assert main(["scene", "check", str(path)]) == 2
+    captured = capsys.readouterr()
+    errors = [ln for ln in (captured.out + captured.err).splitlines() if "warning" not in ln]
+    assert len(errors) == 1, errors
+    assert "Traceback" not in captured.err
+    import re  # noqa: PLC0415
+
+    assert re.search(message, errors[0]), errors[0]
