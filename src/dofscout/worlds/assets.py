@@ -1,7 +1,11 @@
 """URDF and MJCF assets: read one file into a ``mujoco.MjSpec`` ready to place into a scene.
 
 A URDF compiles through MuJoCo's own URDF importer (angles in radians, mesh
-paths relative to the URDF file). Its links stay bodies of their own (MuJoCo
+paths relative to the URDF file; ``package://NAME/...`` found in a folder
+``NAME`` above the URDF or on ``ROS_PACKAGE_PATH``; ``<mimic>`` becomes a
+joint equality). A mesh file's disjoint pieces become a geom each
+(:func:`split_mesh_pieces`), ASCII STL is read here, and a flat mesh is a
+thin box (:func:`prepare_meshes`). Its links stay bodies of their own (MuJoCo
 would otherwise fuse the links fixed to the world into it, and they would
 leave the object table), only collision geometry is kept, and the geom names
 are the ``<collision name=…>`` attributes (so a collision named ``*handle*``
@@ -10,7 +14,8 @@ converted from degrees when it says so (MuJoCo's default).
 
 Before MuJoCo sees a file, :func:`load_asset` checks what it would report
 badly or not at all, each as a one-line :class:`~dofscout.errors.SceneError`
-naming the file and the element: a missing file or mesh, a revolute or
+naming the file and the element: a missing file or mesh, a mesh format
+MuJoCo cannot read (``.dae``), a revolute or
 prismatic joint without limits, a joint kind dofscout cannot explore
 (``floating``, ``planar``). A URDF ``continuous`` joint (a knob, a wheel),
 or an MJCF hinge with ``limited="false"``, is a revolute joint without limits. URDF joints without
@@ -42,6 +47,7 @@ __all__ = [
     "mujoco_message",
     "prepare_meshes",
     "quiet_mujoco_warnings",
+    "split_mesh_pieces",
 ]
 
 #: File name endings :func:`load_asset` reads.
