@@ -18,6 +18,7 @@ __all__ = [
     "SyntheticTrajectory",
     "random_unit",
     "realistic_track",
+    "WARP_MIN_LENGTH",
     "synthetic_trajectory",
 ]
 
@@ -160,6 +161,13 @@ def synthetic_trajectory(  # noqa: PLR0915 - one branch per kind, read top to bo
     )
 
 
+#: The shortest track over which :class:`RealisticErrors` applies its whole
+#: bow [m]: a smooth warp of space that bows a 5 cm track by millimetres
+#: moves the points of a millimetre-long track (a fixed part wobbling) by
+#: about as much as each other, not by the bow.
+WARP_MIN_LENGTH = 0.05
+
+
 @dataclass(frozen=True)
 class RealisticErrors:
     """Errors of a real recording, applied by :func:`realistic_track`.
@@ -169,7 +177,9 @@ class RealisticErrors:
         ar_rho: its lag-1 correlation per sample.
         ori_sigma: the same for orientations (rotation vector) [rad].
         warp: bow of a straight track by a smooth warp of space, at the
-            middle of the track [m].
+            middle of the track [m]; a track shorter than
+            :data:`WARP_MIN_LENGTH` is bowed as its stretch of the bow of a
+            track that long (a smooth field displaces nearby points alike).
         drift: slow drift over the recording, linear in time [m].
         wobble: amplitude of the part's wobble about a random axis [rad].
         marker_offset: distance of the tracked point from the body's origin,
@@ -243,7 +253,7 @@ def realistic_track(
         centred = p - p.mean(axis=0)
         along = np.linalg.svd(centred, full_matrices=False)[2][0]
         xi = centred @ along
-        span = max(float(np.ptp(xi)), 1e-3)
+        span = max(float(np.ptp(xi)), WARP_MIN_LENGTH)
         normal = cross(along, random_unit(rng))
         normal /= np.linalg.norm(normal)
         u = 2.0 * (xi - 0.5 * (xi.max() + xi.min())) / span
