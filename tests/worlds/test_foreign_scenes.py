@@ -29,6 +29,7 @@ FAUCET = FOREIGN / "faucet" / "faucet.urdf"
 WINDOW = FOREIGN / "window" / "mobility.urdf"
 SAFE = FOREIGN / "safe_description" / "urdf" / "safe.urdf"
 KITCHEN = FOREIGN / "mjkitchen" / "kitchen.xml"
+CABINET = FOREIGN / "ros_cabinet.urdf"
 
 #: fixture -> (exclude, {object: kind}) of what a person would see.
 EXPECTED = {
@@ -36,6 +37,8 @@ EXPECTED = {
     FAUCET: ((), {"deck_plate": "static", "spout": "revolute", "lever": "revolute"}),
     WINDOW: ((), {"frame": "static", "sash_low": "prismatic", "sash_high": "prismatic"}),
     SAFE: ((), {"safe_base": "static", "door": "revolute", "dial": "compound"}),
+    # The latch's joint has lower = upper: fixed, part of the carcass.
+    CABINET: ((), {"base_link": "static", "door": "revolute", "lever": "revolute"}),
     KITCHEN: (
         ("robot_",),
         {
@@ -46,7 +49,7 @@ EXPECTED = {
         },
     ),
 }  # fmt: skip
-IDS = [p.parent.name if p.parent.name != "urdf" else "safe" for p in EXPECTED]
+IDS = ["laptop", "faucet", "window", "safe", "ros-cabinet", "mjkitchen"]
 
 
 def _load(path, exclude=()):
@@ -130,6 +133,30 @@ def test_package_paths_resolve_from_the_package_folder(monkeypatch, tmp_path):
     assert _load(urdf).truth["door"].kind == "revolute"
 
 
+def test_what_a_description_package_leaves_out_is_mended():
+    with pytest.warns(DofscoutWarning, match="latch_joint.*lower = upper.*'door' has no <coll"):
+        world = load_world(CABINET)
+    m = world.model
+    latch = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "latch")
+    assert latch in world.object("base_link").bodies
+    # The door's visuals collide; the one named *handle* is its handle.
+    door = world.object("door")
+    assert len(door.contact_geoms) == 2 and len(door.handle_geoms) == 1
+    # The lever's all-zero <inertial> is replaced by its geom's (density 1000).
+    lever = m.body_mass[world.object("lever").body]
+    assert lever == pytest.approx(1000 * 0.08 * 0.02 * 0.02, rel=1e-6)
+
+
+def test_a_xacro_file_is_refused_on_one_line(tmp_path):
+    path = tmp_path / "arm.urdf"
+    path.write_text(
+        '<robot name="a" xmlns:xacro="http://www.ros.org/wiki/xacro">'
+        '<xacro:property name="w" value="0.1"/><link name="l"/></robot>'
+    )
+    with pytest.raises(SceneError, match="xacro file, not URDF: expand it first"):
+        load_world(path)
+
+
 def test_mimic_and_equality_couplings_are_kept():
     window = _load(WINDOW)
     m, d = window.model, window.data
@@ -166,7 +193,7 @@ def test_the_robot_hangs_from_its_mocap_and_is_left_out():
 
 @pytest.mark.parametrize(
     ("path", "exclude"),
-    [(LAPTOP, ()), (FAUCET, ()), (WINDOW, ()), (SAFE, ()), (KITCHEN, ("robot_",))],
+    [(LAPTOP, ()), (FAUCET, ()), (WINDOW, ()), (SAFE, ()), (CABINET, ()), (KITCHEN, ("robot_",))],
     ids=IDS,
 )
 def test_scene_check_and_a_short_explore(path, exclude, tmp_path, capsys):

@@ -81,13 +81,21 @@ def _number(text: str | None) -> float:
         return math.nan
 
 
-def _check_urdf(path: Path) -> tuple[tuple[str, ...], str | None]:
-    """Validate a URDF's joints and meshes.
+def _check_urdf(path: Path) -> tuple[tuple[str, ...], str | None, tuple[str, ...]]:
+    """Validate a URDF's joints and meshes, and mend what a person would not see as wrong.
+
+    Only ``<joint>`` elements of ``<robot>`` itself are joints (a
+    ``<transmission>`` names its joint in a ``<joint>`` of its own). A revolute
+    or prismatic joint whose lower and upper limits are equal cannot move: it
+    becomes ``fixed``. A link with ``<visual>`` but no ``<collision>`` (what
+    some description packages do for small parts) collides as it looks: its
+    visuals are copied as collisions, or it would vanish with the visuals.
 
     Returns:
-        The joints without ``<dynamics>``, and the URDF's text with every
-        mesh path absolute where one was a ``package://`` or ``file://``
-        path (``None`` where MuJoCo can read the file as it is).
+        The joints without ``<dynamics>``; the URDF's text with every mesh
+        path absolute where the tree was changed or a mesh path was a
+        ``package://`` or ``file://`` one (``None`` where MuJoCo can read the
+        file as it is); one note per change made, for a warning.
     """
     try:
         root = ET.parse(path).getroot()
@@ -95,35 +103,67 @@ def _check_urdf(path: Path) -> tuple[tuple[str, ...], str | None]:
         raise SceneError(f"{path}: not valid URDF XML ({exc})") from None
     if root.tag != "robot":
         raise SceneError(f"{path}: not a URDF: the root element is <{root.tag}>, not <robot>")
+    if any(el.tag.startswith("{http://www.ros.org/wiki/xacro}") for el in root.iter()):
+        raise SceneError(f"{path}: a xacro file, not URDF: expand it first (xacro FILE > OUT.urdf)")
     undamped: list[str] = []
-    for joint in root.iter("joint"):
-        name = joint.get("name", "?")
-        kind = joint.get("type", "?")
-        if kind not in _URDF_ALLOWED:
-            raise SceneError(
-                f"{path}: joint '{name}': type '{kind}' has no limits to explore; "
-                f"allowed: {', '.join(_URDF_ALLOWED)}"
-            )
-        if kind not in _URDF_MOVING:
-            continue
-        if kind == "continuous":
-            if joint.find("dynamics") is None:
-                undamped.append(name)
-            continue
-        limit = joint.find("limit")
-        if limit is None or limit.get("lower") is None or limit.get("upper") is None:
-            raise SceneError(
-                f"{path}: joint '{name}': a {kind} joint needs <limit lower=… upper=…>"
-            )
-        lower, upper = _number(limit.get("lower")), _number(limit.get("upper"))
-        if not (math.isfinite(lower) and math.isfinite(upper) and lower < upper):
-            raise SceneError(
-                f"{path}: joint '{name}': <limit> needs finite lower < upper, got {lower}, {upper}"
-            )
-        if joint.find("dynamics") is None:
-            undamped.append(name)
-    rewritten = _resolve_urdf_meshes(path, root)
-    return tuple(undamped), ET.tostring(root, encoding="unicode") if rewritten else None
+    notes: list[str] = []
+    for joint in root.findall("joint"):
+        if _check_urdf_joint(path, joint):
+            notes.append(f"joint '{joint.get('name', '?')}' has lower = upper: fixed")
+        elif joint.get("type") in _URDF_MOVING and joint.find("dynamics") is None:
+            undamped.append(joint.get("name", "?"))
+    moving = {
+        child.get("link")
+        for joint in root.findall("joint")
+        if joint.get("type") in _URDF_MOVING and (child := joint.find("child")) is not None
+    }
+    for link in root.findall("link"):
+        inertial = link.find("inertial")
+        mass = inertial.find("mass") if inertial is not None else None
+        if (
+            inertial is not None
+            and link.get("name") in moving
+            and not (mass is not None and _number(mass.get("value")) > 0)
+        ):
+            link.remove(inertial)
+            notes.append(f"link '{link.get('name')}' moves but has no mass: its geoms give it one")
+        if link.find("collision") is None and link.find("visual") is not None:
+            for visual in link.findall("visual"):
+                collision = ET.SubElement(link, "collision", {"name": visual.get("name", "")})
+                collision.extend(el for el in visual if el.tag in ("origin", "geometry"))
+            notes.append(f"link '{link.get('name', '?')}' has no <collision>: its visuals collide")
+    rewritten = _resolve_urdf_meshes(path, root, always=bool(notes))
+    text = ET.tostring(root, encoding="unicode") if rewritten else None
+    return tuple(undamped), text, tuple(notes)
+
+
+def _check_urdf_joint(path: Path, joint: ET.Element) -> bool:
+    """Check one URDF joint's type and limits; make one that cannot move fixed.
+
+    Returns:
+        Whether it was made fixed (its limits are equal).
+    """
+    name = joint.get("name", "?")
+    kind = joint.get("type", "?")
+    if kind not in _URDF_ALLOWED:
+        raise SceneError(
+            f"{path}: joint '{name}': type '{kind}' has no limits to explore; "
+            f"allowed: {', '.join(_URDF_ALLOWED)}"
+        )
+    if kind not in _URDF_LIMITED:
+        return False
+    limit = joint.find("limit")
+    if limit is None or limit.get("lower") is None or limit.get("upper") is None:
+        raise SceneError(f"{path}: joint '{name}': a {kind} joint needs <limit lower=… upper=…>")
+    lower, upper = _number(limit.get("lower")), _number(limit.get("upper"))
+    if not (math.isfinite(lower) and math.isfinite(upper) and lower <= upper):
+        raise SceneError(
+            f"{path}: joint '{name}': <limit> needs finite lower < upper, got {lower}, {upper}"
+        )
+    if lower == upper:
+        joint.set("type", "fixed")
+        return True
+    return False
 
 
 def _package_roots(path: Path, package: str) -> list[Path]:
@@ -178,16 +218,23 @@ def _mesh_file(path: Path, link: str, filename: str) -> Path:
 _MESH_SUFFIXES = (".stl", ".obj", ".msh")
 
 
-def _resolve_urdf_meshes(path: Path, root: ET.Element) -> bool:
+def _resolve_urdf_meshes(path: Path, root: ET.Element, *, always: bool = False) -> bool:
     """Check every mesh a URDF's links name; give ``package://`` ones their absolute path.
 
+    Args:
+        path: the URDF.
+        root: its tree, changed in place.
+        always: make every path absolute even without a ``package://`` one
+            (the tree was changed and MuJoCo will read it from a string).
+
     Returns:
-        Whether a filename was rewritten (every mesh of the tree is then
+        Whether the filenames were rewritten (every mesh of the tree is then
         absolute, so that MuJoCo can read the tree from a string).
     """
     meshes = [(link.get("name", "?"), m) for link in root.iter("link") for m in link.iter("mesh")]
     files = [_mesh_file(path, link, m.get("filename", "")) for link, m in meshes]
-    if not any(m.get("filename", "").startswith(("package://", "file://")) for _, m in meshes):
+    special = any(m.get("filename", "").startswith(("package://", "file://")) for _, m in meshes)
+    if not (special or always):
         return False
     for (_, mesh), file in zip(meshes, files, strict=True):
         mesh.set("filename", str(file))
@@ -296,7 +343,9 @@ def load_asset(path: str | Path) -> Asset:
         )
     if not path.is_file():
         raise SceneError(f"{path}: no such asset file")
-    undamped, text = _check_urdf(path) if suffix == ".urdf" else ((), None)
+    undamped, text, notes = _check_urdf(path) if suffix == ".urdf" else ((), None, ())
+    if notes:
+        warnings.warn(f"{path}: {'; '.join(notes)}", DofscoutWarning, stacklevel=2)
     try:
         with quiet_mujoco_warnings(path):
             spec = (
