@@ -169,7 +169,10 @@ def score(method: str, results: list[dict], cases: list[Case]) -> dict:
         out["r_hat_median"] = float(np.median(r_hat))
         out["r_hat_over_1.1"] = int(sum(r > 1.1 for r in r_hat))
     if method.startswith("dofscout"):
-        out["fallbacks"] = int(sum(r.get("sampler") == "emcee" for r in results))
+        # Series the default did not sample itself: handed to emcee, or
+        # answered by the range they cover (``seen_range:<reason>``).
+        out["fallbacks"] = int(sum(r.get("sampler") != "laplace_is" for r in results))
+        out["damped"] = int(sum(r.get("damping", 0.0) > 0.0 for r in results))
     return out
 
 
@@ -191,6 +194,7 @@ def run_dofscout(
                 "ess_min": post.ess_min,
                 "r_hat": post.r_hat,
                 "sampler": post.sampler,
+                "damping": post.damping,
             }
         )
     return out

@@ -62,17 +62,24 @@ from dofscout.dynamics.posterior import DynamicsPosterior, from_draws
 from dofscout.dynamics.priors import GaussianPrior, ThetaPrior
 from dofscout.dynamics.reference import EmceeReferenceSampler
 from dofscout.dynamics.search import find_modes
+from dofscout.errors import ConfigError
 
 __all__ = [
+    "DAMPING_GRID",
+    "SEEN_RANGE",
     "Component",
     "LaplaceImportanceSampler",
+    "Weighted",
     "adapt_components",
+    "damped_fits",
     "importance_round",
     "laplace_component",
     "refine_mode",
     "resample",
     "search_modes",
+    "seen_range_posterior",
     "to_z",
+    "weigh",
     "x_from_z",
 ]
 
@@ -116,6 +123,21 @@ _CLOSE = 2.0
 _BETTER = 5.0
 # Batches of the R-hat over weighted draws.
 _BATCHES = 4
+# A best undamped fit whose noise sd exceeds the robust estimate by this
+# factor is weighed against damped models (:func:`damped_fits`).
+_DAMPED_MISFIT = 1.5
+#: Damping rates [1/s] of the coarse search for the best one: a factor of 2
+#: apart, from a slight loss (1.5 /s: a third of the speed in 0.7 s) to a
+#: heavy one (48 /s: gone in a few samples at 30 Hz).
+DAMPING_GRID: tuple[float, ...] = (1.5, 3.0, 6.0, 12.0, 24.0, 48.0)
+# Rates weighed around the best one: this factor apart, two either side.
+_RATE_STEP = 2.0 ** (1.0 / 3.0)
+# Importance rounds of a damped model at most.
+_DAMPED_ROUNDS = 3
+# Width of the running median that finds the range a noisy series covers.
+_MEDIAN_WINDOW = 5
+#: Sampler name (before ``:reason``) of :func:`seen_range_posterior`'s results.
+SEEN_RANGE = "seen_range"
 # Smallest friction the log-F coordinate represents [rad/s² or m/s²].
 F_TINY = 1e-12
 
@@ -735,6 +757,209 @@ def _batch_r_hat(theta: FloatArray, w: FloatArray, rng: np.random.Generator) -> 
 
 
 @dataclass(frozen=True)
+class Weighted:
+    """The importance rounds of one model (one damping rate) and their weights.
+
+    Attributes:
+        post: the log posterior they target.
+        modes: shape (k, 6), the components' centres in x.
+        z: shape (m, 6), all rounds' draws in z.
+        kinds: shape (m,), their kinds of bounce.
+        log_target: shape (m,), the log target at them [nats].
+        w: shape (m,), their normalised weights.
+        ess: Kish's effective sample size of ``w``.
+        log_evidence: log of the mean unnormalised weight, the estimate of
+            the model's evidence up to a constant that every damping rate
+            shares [nats].
+    """
+
+    post: LogPosterior
+    modes: FloatArray
+    z: FloatArray
+    kinds: IntArray
+    log_target: FloatArray
+    w: FloatArray
+    ess: float
+    log_evidence: float
+
+
+def weigh(
+    post: LogPosterior,
+    modes: FloatArray,
+    rng: np.random.Generator,
+    config: InferenceConfig,
+    *,
+    refine: bool,
+    defensive: bool,
+    adapt: bool,
+    max_rounds: int = _MAX_ROUNDS,
+) -> Weighted:
+    """Stages 3–5 at the modes (shape (k, 6)): components, importance rounds, weights.
+
+    ``max_rounds`` caps the rounds (each adaptive round after the second
+    runs only while fewer than 300 draws are effective).
+    """
+    main = tuple(c for m in modes for c in laplace_component(post, m, newton=8 if refine else 0))
+    centres = x_from_z(np.asarray([c.centre for c in main]))
+    share = np.array([1.0 if c.curved[2] else _FLAT_F_SHARE for c in main])
+    share = share / share.sum()
+    comps, shares = with_defensive(post, main, share) if defensive else (main, share)
+    n = config.n_particles
+    rounds = [importance_round(post, comps, shares, n // 2 if adapt else n, rng)]
+    log_w = combined_log_weights(post, rounds)
+    w = _normalised(log_w)
+    ess = _kish(w)
+    # Adapt once, and again (at most twice) while the weights stay uneven.
+    while adapt and (len(rounds) == 1 or (ess < _GOOD_ESS and len(rounds) < max_rounds)):
+        last = rounds[-1]
+        comps, shares = adapt_components(post, last, log_w[-last.z.shape[0] :], defensive=defensive)
+        rounds.append(importance_round(post, comps, shares, n, rng))
+        log_w = combined_log_weights(post, rounds)
+        w = _normalised(log_w)
+        ess = _kish(w)
+    top = float(np.max(log_w))
+    log_z = top + float(np.log(np.mean(np.exp(log_w - top)))) if np.isfinite(top) else -np.inf
+    return Weighted(
+        post=post,
+        modes=centres,
+        z=np.vstack([r.z for r in rounds]),
+        kinds=np.concatenate([r.kinds for r in rounds]),
+        log_target=np.concatenate([r.log_target for r in rounds]),
+        w=w,
+        ess=ess,
+        log_evidence=log_z,
+    )
+
+
+def damped_fits(
+    post: LogPosterior,
+    rng: np.random.Generator,
+    config: InferenceConfig,
+    *,
+    refine: bool,
+    defensive: bool,
+    adapt: bool,
+    min_ess: float,
+) -> list[Weighted]:
+    """The posterior at a few damping rates around the best one, each with its evidence.
+
+    The best rate on a coarse log grid (:data:`DAMPING_GRID`, 1.5–48 /s, a
+    factor of 2 apart) is the one whose searched MAP (a search of a quarter
+    of the population and one generation), Newton-refined, is most
+    probable. At that rate the full search (:func:`search_modes`) runs (the
+    coarse search's modes left a tenth as many draws effective); its modes,
+    Newton-refined at two rates either side (a factor of 2^(1/3) apart,
+    so 0.63–1.59 times the best), start those rates' importance rounds
+    too (three rounds at most each); they run only where the best rate's
+    weights leave ``min_ess`` draws effective.
+    """
+    coarse = replace(config, n_candidates=max(config.n_candidates // 4, 16), n_rounds=1)
+    lp_best, c_best = -np.inf, float(DAMPING_GRID[0])
+    for c in DAMPING_GRID:
+        post_c = replace(post, damping=float(c))
+        modes = find_modes(post_c, rng=rng, config=coarse, polish_full=not refine)
+        if refine:
+            modes[0] = refine_mode(post_c, modes[0])
+        lp = float(post_c(modes[:1])[0])
+        if lp > lp_best:
+            lp_best, c_best = lp, float(c)
+    post_best = replace(post, damping=c_best)
+    found = search_modes(post_best, rng=rng, config=config, polish_full=not refine, refine=refine)
+    stages = {"refine": refine, "defensive": defensive, "adapt": adapt}
+    rounds = _DAMPED_ROUNDS
+    best = weigh(
+        post_best, with_free_mode(post_best, found), rng, config, **stages, max_rounds=rounds
+    )
+    if best.ess < min_ess:
+        # The best rate's weights are too uneven to trust: its neighbours'
+        # would be no better, and the caller falls back.
+        return [best]
+    out = []
+    for c in c_best * _RATE_STEP ** np.array([-2.0, -1.0, 1.0, 2.0]):
+        post_c = replace(post, damping=float(c))
+        # The neighbours start from the best rate's modes, refined at their own.
+        modes = _refined_rows(post_c, found) if refine else found
+        out.append(
+            weigh(post_c, with_free_mode(post_c, modes), rng, config, **stages, max_rounds=rounds)
+        )
+    return [*out[:2], best, *out[2:]]
+
+
+def _refined_rows(post: LogPosterior, modes: FloatArray) -> FloatArray:
+    """Each row of ``modes`` (shape (k, 6)) Newton-refined under ``post``, best first."""
+    rows = np.array([refine_mode(post, m) for m in modes])
+    return np.asarray(rows[np.argsort(-post(rows), kind="stable")])
+
+
+def _seen_range(obs: FloatArray, noise_sd: float) -> tuple[float, float]:
+    """The range a noisy series surely covers: its running median's extremes, pulled in.
+
+    The median of five samples has an sd of about 0.56 noise sds; its
+    extremes over a long series lie up to ~3 of those beyond the path's, so
+    each is pulled in by twice the noise sd (where they cross, the range is
+    the series' median).
+    """
+    q = obs[np.isfinite(obs)]
+    if q.size >= _MEDIAN_WINDOW:
+        q = np.median(np.lib.stride_tricks.sliding_window_view(q, _MEDIAN_WINDOW), axis=1)
+    low, high = float(q.min()) + 2.0 * noise_sd, float(q.max()) - 2.0 * noise_sd
+    if low > high:
+        low = high = float(np.median(q))
+    return low, high
+
+
+def seen_range_posterior(
+    post: LogPosterior, rng: np.random.Generator, size: int, *, reason: str
+) -> DynamicsPosterior:
+    """What a series says when the model cannot be trusted with it: the range it covers.
+
+    θ from the prior's marginals, the lower limit truncated below the range
+    the series covers, the upper above it, F to ``F >= 0`` (a Gaussian
+    prior's correlations dropped): honest, wide, and drawn in microseconds.
+    Used for a series whose scatter the noise prior cannot hold, one the
+    model follows no better than ``_UNFIT`` times the noise, and weights too
+    uneven to trust (``reason`` names which; it becomes the sampler's name).
+    """
+    noise = post.sigma_raw if np.isfinite(post.sigma_raw) else post.sigma_hat
+    low, high = _seen_range(post.obs, max(noise, post.sigma_hat))
+    prior = post.prior
+    lo = prior.marginal_sample(rng, 0, size, below=low)
+    hi = prior.marginal_sample(rng, 1, size, above=high)
+    f = prior.marginal_sample(rng, 2, size, above=0.0)
+    # A prior without mass on the allowed side: the seen extreme is all there is.
+    lo = np.where(np.isfinite(lo), lo, low)
+    hi = np.where(np.isfinite(hi), hi, high)
+    f = np.where(np.isfinite(f), f, 0.0)
+    first = float(post.obs[np.flatnonzero(np.isfinite(post.obs))[0]])
+    draws = np.column_stack(
+        [lo, hi, f, np.full(size, first), np.full(size, post.v0_mean),
+         np.full(size, post.sigma_hat)]
+    )  # fmt: skip
+    return from_draws(
+        draws,
+        ess=np.full(3, float(size)),
+        r_hat=np.array([1.0]),
+        acceptance=1.0,
+        limit_hit_prob=np.zeros(2),
+        map_params=draws[0].copy(),
+        n_obs=int(np.isfinite(post.obs).sum()),
+        dt=post.dt,
+        substeps=post.substeps,
+        seconds=0.0,
+    ).with_sampler(f"{SEEN_RANGE}:{reason}")
+
+
+def _mixture(fits: list[Weighted]) -> tuple[FloatArray, FloatArray]:
+    """Each fit's posterior probability (prior 1/2 undamped, 1/2 over the rates), weights."""
+    log_prior = np.array([np.log(0.5) if f.post.damping == 0.0 else 0.0 for f in fits])
+    n_damped = sum(f.post.damping > 0.0 for f in fits)
+    log_prior[log_prior == 0.0] = np.log(0.5 / max(n_damped, 1))
+    log_p = log_prior + np.array([f.log_evidence for f in fits])
+    prob = _normalised(np.where(np.isfinite(log_p), log_p, -np.inf))
+    return prob, np.concatenate([p * f.w for p, f in zip(prob, fits, strict=True)])
+
+
+@dataclass(frozen=True)
 class LaplaceImportanceSampler:
     """Mode-wise Laplace proposals and two importance rounds (the module's stages).
 
@@ -742,67 +967,87 @@ class LaplaceImportanceSampler:
         refine: Newton-refine the search's modes on the full model.
         defensive: add the wide defensive components.
         adapt: refit the proposal to the first round and draw a second.
+        damped: weigh viscously damped models (:func:`damped_fits`) against
+            the undamped one when the undamped fit misfits.
         fallback_ess: below this many effective draws the weights are not
-            trusted and the plain reference sampler runs instead.
+            trusted and the ``fallback`` runs instead.
+        fallback: ``"seen_range"`` (:func:`seen_range_posterior`, the
+            default) or ``"emcee"`` (the plain reference, seconds a series).
         name: the registry name.
     """
 
     refine: bool = True
     defensive: bool = True
     adapt: bool = True
+    damped: bool = True
     fallback_ess: float = 50.0
+    fallback: str = SEEN_RANGE
     name: str = "laplace_is"
+
+    def __post_init__(self) -> None:
+        if self.fallback not in (SEEN_RANGE, "emcee"):
+            raise ConfigError(
+                f"LaplaceImportanceSampler.fallback: {self.fallback!r}; "
+                f"allowed: {SEEN_RANGE}, emcee"
+            )
+
+    def _fallback(
+        self, post: LogPosterior, rng: np.random.Generator, config: InferenceConfig, reason: str
+    ) -> DynamicsPosterior:
+        if self.fallback == "emcee":
+            return EmceeReferenceSampler().sample(post, rng=rng, config=config)
+        return seen_range_posterior(post, rng, config.n_draws, reason=reason)
 
     def sample(
         self, post: LogPosterior, *, rng: np.random.Generator, config: InferenceConfig
     ) -> DynamicsPosterior:
         """Posterior draws of one series' log posterior (see the module)."""
+        if post.sigma_raw > post.noise_hi:
+            # The scatter exceeds what the noise prior allows: the path would
+            # be bent to explain noise (narrow and wrong).
+            return self._fallback(post, rng, config, "noise")
+        stages = {"refine": self.refine, "defensive": self.defensive, "adapt": self.adapt}
         modes = search_modes(
             post, rng=rng, config=config, polish_full=not self.refine, refine=self.refine
         )
         modes = with_free_mode(post, modes)
-        main = tuple(
-            c for m in modes for c in laplace_component(post, m, newton=8 if self.refine else 0)
-        )
-        modes = x_from_z(np.asarray([c.centre for c in main]))
-        share = np.array([1.0 if c.curved[2] else _FLAT_F_SHARE for c in main])
-        share = share / share.sum()
-        comps, shares = with_defensive(post, main, share) if self.defensive else (main, share)
-        n = config.n_particles
-        rounds = [importance_round(post, comps, shares, n // 2 if self.adapt else n, rng)]
-        log_w = combined_log_weights(post, rounds)
-        w = _normalised(log_w)
+        fits = [weigh(post, modes, rng, config, **stages)]
+        if self.damped and modes[0, 5] / post.sigma_hat > _DAMPED_MISFIT:
+            # From a generator seeded by the undamped result: the sampler's
+            # own stream stays the same whichever model wins.
+            extra = np.random.default_rng(np.frombuffer(modes.tobytes(), dtype=np.uint32))
+            fits += damped_fits(post, extra, config, **stages, min_ess=self.fallback_ess)
+        prob, w = _mixture(fits)
+        lead = fits[int(np.argmax(prob))]
+        if prob[0] >= 1.0 - 1e-12:
+            fits, prob, w = fits[:1], prob[:1], fits[0].w
         ess = _kish(w)
-        # Adapt once, and again (at most twice) while the weights stay uneven.
-        while self.adapt and (len(rounds) == 1 or (ess < _GOOD_ESS and len(rounds) < _MAX_ROUNDS)):
-            last = rounds[-1]
-            comps, shares = adapt_components(
-                post, last, log_w[-last.z.shape[0] :], defensive=self.defensive
-            )
-            rounds.append(importance_round(post, comps, shares, n, rng))
-            log_w = combined_log_weights(post, rounds)
-            w = _normalised(log_w)
-            ess = _kish(w)
+        if lead.modes[0, 5] > _UNFIT * post.sigma_hat:
+            # The model does not follow the series, damped or not.
+            return self._fallback(post, rng, config, "misfit")
         if ess < self.fallback_ess:
             # Weights this uneven mean the proposal missed the posterior's
             # shape (a σ pinned at its bound by a series of two samples, say).
-            return EmceeReferenceSampler().sample(post, rng=rng, config=config)
-        z = np.vstack([r.z for r in rounds])
-        kinds = np.concatenate([r.kinds for r in rounds])
-        lt = np.concatenate([r.log_target for r in rounds])
+            return self._fallback(post, rng, config, "weights")
+        z = np.vstack([f.z for f in fits])
+        kinds = np.concatenate([f.kinds for f in fits])
+        rates = np.concatenate([np.full(f.w.size, f.post.damping) for f in fits])
         pick = resample(w, config.n_draws, rng)
         draws = x_from_z(z[pick])
-        # The MAP in x: the target in z carries the Jacobian F^1.5·σ.
-        lp_x = lt - 1.5 * z[:, 2] - z[:, 5]
-        lp_modes = post(modes)
+        # The MAP in x of the leading model: the target in z carries the
+        # Jacobian F^1.5·σ.
+        own = np.concatenate([np.full(f.w.size, f is lead) for f in fits])
+        lt = np.concatenate([f.log_target for f in fits])
+        lp_x = np.where(own, lt - 1.5 * z[:, 2] - z[:, 5], -np.inf)
+        lp_modes = lead.post(lead.modes)
         if np.max(lp_modes) >= np.max(lp_x):
-            map_params = modes[int(np.argmax(lp_modes))]
+            map_params = lead.modes[int(np.argmax(lp_modes))]
         else:
             map_params = x_from_z(z[int(np.argmax(lp_x))][None, :])[0]
         # From the returned draws, so that the shares agree with the samples.
         drawn = kinds[pick]
         hit = np.array([np.mean((drawn >= 0) & (drawn & 1 > 0)), np.mean(drawn & 2 > 0)])
-        return from_draws(
+        result = from_draws(
             draws,
             ess=np.full(3, min(ess, float(config.n_draws))),
             r_hat=np.array([_batch_r_hat(x_from_z(z[w > 0])[:, :3], w[w > 0], rng)]),
@@ -813,4 +1058,7 @@ class LaplaceImportanceSampler:
             dt=post.dt,
             substeps=post.substeps,
             seconds=0.0,
+        )
+        return replace(
+            result, damping=float(np.mean(rates[pick])), damping_sd=float(np.std(rates[pick]))
         ).with_sampler(self.name)

@@ -69,6 +69,15 @@ def _prepare(q: FloatArray, dt: float) -> FloatArray:
     return np.ascontiguousarray(arr[finite[0] : finite[-1] + 1])
 
 
+def _raw_noise(obs: FloatArray) -> float:
+    """Robust noise sd from second differences (var 6σ² for a smooth path); NaN if too short."""
+    d2 = np.diff(obs, 2)
+    d2 = d2[np.isfinite(d2)]
+    if d2.size < 3:
+        return float("nan")
+    return 1.4826 * float(np.median(np.abs(d2 - np.median(d2)))) / float(np.sqrt(6.0))
+
+
 def _noise_estimate(obs: FloatArray, low: float, high: float) -> float:
     """Robust noise sd from second differences (var 6σ² for a smooth path).
 
@@ -77,11 +86,9 @@ def _noise_estimate(obs: FloatArray, low: float, high: float) -> float:
     noise and the posterior is narrow and wrong (a door seen with 0.3 rad of
     noise under the default U(1e-4, 0.1) read F as 9 ± 1 for a truth of 1.2).
     """
-    d2 = np.diff(obs, 2)
-    d2 = d2[np.isfinite(d2)]
-    if d2.size < 3:
+    raw = _raw_noise(obs)
+    if not np.isfinite(raw):
         return float(np.clip(0.01, low, high))
-    raw = 1.4826 * float(np.median(np.abs(d2 - np.median(d2)))) / np.sqrt(6.0)
     if raw > high:
         warnings.warn(
             DofscoutWarning(
@@ -131,6 +138,7 @@ def build_log_posterior(
         noise_lo=noise_lo,
         noise_hi=noise_hi,
         sigma_hat=sigma_hat,
+        sigma_raw=_raw_noise(obs),
     )
 
 

@@ -194,6 +194,9 @@ class LogPosterior:
         damping: the model's viscous damping rate [1/s] (see
             :mod:`~dofscout.dynamics.model`), fixed for this posterior; 0
             is the paper's undamped model.
+        sigma_raw: the robust noise estimate before it is clipped into the
+            noise prior [rad or m] (NaN: not known); above ``noise_hi`` the
+            prior cannot hold the series' scatter.
     """
 
     obs: FloatArray
@@ -209,6 +212,7 @@ class LogPosterior:
     sigma_hat: float
     bounce_kind: int = -1
     damping: float = 0.0
+    sigma_raw: float = float("nan")
 
     def __post_init__(self) -> None:
         if self.bounce_kind not in (-1, 0, 1, 2, 3):

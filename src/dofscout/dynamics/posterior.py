@@ -51,7 +51,13 @@ class DynamicsPosterior:
         substeps: model steps per sample used in the fit.
         seconds: wall time of the inference [s].
         sampler: the registry name of the sampler that drew the samples
-            (the default hands a series it cannot weigh to ``"emcee"``).
+            (``"seen_range:<reason>"`` where the default could not trust
+            the model with the series, see
+            :func:`~dofscout.dynamics.importance.seen_range_posterior`;
+            ``"emcee"`` where it handed it to the reference).
+        damping: posterior mean of the model's viscous damping rate [1/s]
+            (0: the undamped model; see :mod:`~dofscout.dynamics.model`).
+        damping_sd: its posterior sd [1/s].
     """
 
     samples: FloatArray
@@ -70,6 +76,8 @@ class DynamicsPosterior:
     substeps: int
     seconds: float
     sampler: str = ""
+    damping: float = 0.0
+    damping_sd: float = 0.0
 
     @property
     def sd(self) -> FloatArray:
@@ -105,7 +113,9 @@ class DynamicsPosterior:
             row = np.concatenate([self.mean, self.nuisance_samples.mean(axis=0)])
         else:
             raise ConfigError(f"predict.use: expected 'map' or 'mean', got {use!r}")
-        return np.asarray(simulate(row[None, :], n, self.dt, substeps=self.substeps)[0])
+        return np.asarray(
+            simulate(row[None, :], n, self.dt, substeps=self.substeps, damping=self.damping)[0]
+        )
 
 
 def summarize(

@@ -1,0 +1,85 @@
+"""Viscous damping in the sampler; a cheap honest answer where the model cannot follow."""
+
+import time
+
+import numpy as np
+import pytest
+
+from dofscout.dynamics import (
+    InferenceConfig,
+    LaplaceImportanceSampler,
+    build_log_posterior,
+    infer,
+    simulate_one,
+    synthetic_series,
+)
+from dofscout.errors import ConfigError
+
+DT = 1.0 / 30.0
+
+
+def damped_door(seed: int) -> np.ndarray:
+    """A door swung open under damping 8 /s and Coulomb 1 rad/s², stopping short of U (5 mrad)."""
+    path = simulate_one(-0.2, 1.2, 1.0, p0=0.0, v0=4.0, n=45, dt=DT, substeps=40, damping=8.0)
+    return path + 0.005 * np.random.default_rng(seed).standard_normal(path.size)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_a_damped_door_is_read_with_its_damping(seed):
+    obs = damped_door(seed)
+    post = build_log_posterior(obs, DT)
+    config = InferenceConfig()
+    undamped = LaplaceImportanceSampler(damped=False).sample(
+        post, rng=np.random.default_rng(seed), config=config
+    )
+    damped = infer(obs, DT, rng=np.random.default_rng(seed))
+    # The undamped model bends its path to a geometric slowdown: it misfits,
+    # and reads the damping as a Coulomb friction near its prior's bound.
+    assert undamped.map_params[5] > 1.5 * post.sigma_hat
+    assert undamped.mean[2] > 8.0
+    assert damped.sampler == "laplace_is"
+    assert damped.map_params[5] < 0.6 * undamped.map_params[5]
+    # The rate within a factor of 1.3 of the truth, the friction within 0.6.
+    assert 8.0 / 1.3 < damped.damping < 8.0 * 1.3
+    assert abs(damped.mean[2] - 1.0) < 0.6
+
+
+def test_an_undamped_series_stays_undamped():
+    rng = np.random.default_rng(4)
+    obs, _ = synthetic_series(-0.3, 0.35, 0.6, p0=0.0, v0=1.4, n=150, dt=DT, noise_sd=0.002,
+                              rng=rng)  # fmt: skip
+    post = infer(obs, DT, rng=np.random.default_rng(0))
+    assert post.damping == 0.0 and post.sampler == "laplace_is"
+
+
+def test_noise_beyond_the_prior_gives_the_seen_range_at_once():
+    rng = np.random.default_rng(3)
+    obs, _ = synthetic_series(-0.3, 0.4, 1.2, p0=0.0, v0=0.8, n=150, dt=DT, noise_sd=0.3, rng=rng)
+    start = time.perf_counter()
+    with pytest.warns(Warning):
+        post = infer(obs, DT, rng=np.random.default_rng(0))
+    assert time.perf_counter() - start < 0.5
+    assert post.sampler == "seen_range:noise"
+    # Wide and honest: the truth inside the 90 % intervals, limits as wide as
+    # their prior beyond the range seen.
+    assert np.all(post.quantiles[0] <= [-0.3, 0.4, 1.2])
+    assert np.all(post.quantiles[-1] >= [-0.3, 0.4, 1.2])
+    assert post.sd[0] > 0.2 and post.sd[1] > 0.2 and post.sd[2] > 1.0
+
+
+def test_a_series_the_model_cannot_follow_gives_the_seen_range():
+    # A joint that jumps back and forth: no point mass does that.
+    rng = np.random.default_rng(5)
+    obs = np.where((np.arange(90) // 15) % 2 == 0, 0.0, 0.25) + 0.002 * rng.standard_normal(90)
+    start = time.perf_counter()
+    post = infer(obs, DT, rng=np.random.default_rng(0))
+    assert time.perf_counter() - start < 2.0
+    assert post.sampler.startswith("seen_range:")
+    lo = np.quantile(post.samples[:, 0], 0.99)
+    hi = np.quantile(post.samples[:, 1], 0.01)
+    assert lo <= 0.01 and hi >= 0.24
+
+
+def test_unknown_fallback_raises():
+    with pytest.raises(ConfigError, match="fallback"):
+        LaplaceImportanceSampler(fallback="nuts")
