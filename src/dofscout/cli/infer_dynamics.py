@@ -118,6 +118,10 @@ def _summary(posterior: Any) -> dict[str, Any]:
     out["n_obs"] = posterior.n_obs
     out["samples"] = int(posterior.samples.shape[0])
     out["seconds"] = posterior.seconds
+    # Which sampler answered (``seen_range:<reason>``: the model could not be
+    # trusted with the series) and the viscous damping rate read [1/s].
+    out["sampler"] = posterior.sampler
+    out["damping"] = {"mean": float(posterior.damping), "sd": float(posterior.damping_sd)}
     return out
 
 
@@ -165,8 +169,11 @@ def _run(args: argparse.Namespace) -> int:
             print(f"{key:3} {s['mean']:9.4f} {s['sd']:9.4f} {s['q05']:9.4f} {s['q95']:9.4f}")
         print(
             f"ess_min {summary['ess_min']:.0f}  acceptance {summary['acceptance']:.2f}  "
-            f"r_hat {summary['r_hat']:.3f}  {summary['seconds']:.2f} s"
+            f"r_hat {summary['r_hat']:.3f}  {summary['seconds']:.2f} s  {summary['sampler']}"
         )
+        if summary["damping"]["mean"] > 0.0:
+            d = summary["damping"]
+            print(f"damping {d['mean']:.2f} ± {d['sd']:.2f} /s")
         if args.plot is not None:
             print(f"figure: {args.plot}")
     return 0
