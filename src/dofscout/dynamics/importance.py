@@ -1017,6 +1017,10 @@ class LaplaceImportanceSampler:
             # own stream stays the same whichever model wins.
             extra = np.random.default_rng(np.frombuffer(modes.tobytes(), dtype=np.uint32))
             fits += damped_fits(post, extra, config, **stages, min_ess=self.fallback_ess)
+        if len(fits) > 1:
+            # A damped model whose weights are too uneven has no evidence to
+            # trust either: it does not join the mixture.
+            fits = [f for i, f in enumerate(fits) if i == 0 or f.ess >= self.fallback_ess]
         prob, w = _mixture(fits)
         lead = fits[int(np.argmax(prob))]
         if prob[0] >= 1.0 - 1e-12:
