@@ -840,6 +840,7 @@ def damped_fits(
     defensive: bool,
     adapt: bool,
     min_ess: float,
+    beat: float = -np.inf,
 ) -> list[Weighted]:
     """The posterior at a few damping rates around the best one, each with its evidence.
 
@@ -851,7 +852,9 @@ def damped_fits(
     Newton-refined at two rates either side (a factor of 2^(1/3) apart,
     so 0.63–1.59 times the best), start those rates' importance rounds
     too (three rounds at most each); they run only where the best rate's
-    weights leave ``min_ess`` draws effective.
+    weights leave ``min_ess`` draws effective. None runs unless the coarse
+    grid's best beats ``beat`` (the undamped optimum's log posterior) by 5
+    nats: a misfit that is not viscous (inelastic bounces) stops there.
     """
     coarse = replace(config, n_candidates=max(config.n_candidates // 4, 16), n_rounds=1)
     lp_best, c_best = -np.inf, float(DAMPING_GRID[0])
@@ -863,6 +866,10 @@ def damped_fits(
         lp = float(post_c(modes[:1])[0])
         if lp > lp_best:
             lp_best, c_best = lp, float(c)
+    if not lp_best > beat + _BETTER:
+        # No rate explains the series better than the undamped optimum
+        # (``beat``): the series' misfit is not viscous.
+        return []
     post_best = replace(post, damping=c_best)
     found = search_modes(post_best, rng=rng, config=config, polish_full=not refine, refine=refine)
     stages = {"refine": refine, "defensive": defensive, "adapt": adapt}
@@ -1016,7 +1023,10 @@ class LaplaceImportanceSampler:
             # From a generator seeded by the undamped result: the sampler's
             # own stream stays the same whichever model wins.
             extra = np.random.default_rng(np.frombuffer(modes.tobytes(), dtype=np.uint32))
-            fits += damped_fits(post, extra, config, **stages, min_ess=self.fallback_ess)
+            fits += damped_fits(
+                post, extra, config, **stages, min_ess=self.fallback_ess,
+                beat=float(post(modes[:1])[0]),
+            )  # fmt: skip
         if len(fits) > 1:
             # A damped model whose weights are too uneven has no evidence to
             # trust either: it does not join the mixture.
