@@ -956,6 +956,16 @@ def seen_range_posterior(
     ).with_sampler(f"{SEEN_RANGE}:{reason}")
 
 
+def _noise_scale(post: LogPosterior) -> float:
+    """The data's noise sd to judge a fit by: the robust estimate, unclipped where known.
+
+    ``sigma_hat`` is clipped to half the noise prior's upper bound (it only
+    scales steps); a series noisier than that would read as a misfit.
+    """
+    raw = post.sigma_raw
+    return max(post.sigma_hat, raw) if np.isfinite(raw) else post.sigma_hat
+
+
 def _mixture(fits: list[Weighted]) -> tuple[FloatArray, FloatArray]:
     """Each fit's posterior probability (prior 1/2 undamped, 1/2 over the rates), weights."""
     log_prior = np.array([np.log(0.5) if f.post.damping == 0.0 else 0.0 for f in fits])
@@ -1019,7 +1029,7 @@ class LaplaceImportanceSampler:
         )
         modes = with_free_mode(post, modes)
         fits = [weigh(post, modes, rng, config, **stages)]
-        if self.damped and modes[0, 5] / post.sigma_hat > _DAMPED_MISFIT:
+        if self.damped and modes[0, 5] / _noise_scale(post) > _DAMPED_MISFIT:
             # From a generator seeded by the undamped result: the sampler's
             # own stream stays the same whichever model wins.
             extra = np.random.default_rng(np.frombuffer(modes.tobytes(), dtype=np.uint32))
@@ -1036,7 +1046,7 @@ class LaplaceImportanceSampler:
         if prob[0] >= 1.0 - 1e-12:
             fits, prob, w = fits[:1], prob[:1], fits[0].w
         ess = _kish(w)
-        if lead.modes[0, 5] > _UNFIT * post.sigma_hat:
+        if lead.modes[0, 5] > _UNFIT * _noise_scale(post):
             # The model does not follow the series, damped or not.
             return self._fallback(post, rng, config, "misfit")
         if ess < self.fallback_ess:
