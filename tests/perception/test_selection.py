@@ -194,3 +194,19 @@ def test_the_flat_circles_prior_mass_falls_with_the_track_length():
     # must then be over 5 m, not 0.3 m
     turned = RevoluteModel.flat_log_mass(0.1, 0.004, 0.02)
     assert turned < masses[1] and turned < np.log(0.01)
+
+
+def test_a_circle_that_bends_resolvably_lies_outside_the_flat_region():
+    from dofscout.perception.models import RevoluteModel  # noqa: PLC0415
+
+    def circle(radius):
+        z, x = np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0])
+        return RevoluteModel(np.zeros(3), z, radius, x)
+
+    # a 10 cm track resolving a 4 mm bend: circles flatter than 0.1²/(8·0.004)
+    # = 0.31 m are a line to it; with a 0.02 rad turn resolved, flatter than 5 m
+    assert circle(0.2).resolved_from_flat(0.1, 0.004, None)
+    assert not circle(0.5).resolved_from_flat(0.1, 0.004, None)
+    assert circle(0.5).resolved_from_flat(0.1, 0.004, 0.02)
+    assert not circle(6.0).resolved_from_flat(0.1, 0.004, 0.02)
+    assert not circle(0.2).resolved_from_flat(0.0, 0.004, None)  # no track, nothing resolved

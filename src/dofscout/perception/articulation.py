@@ -392,7 +392,12 @@ def _correlated_scores(  # noqa: PLR0914 - one pass over the models
             absorbed = float(np.hypot(config.drift_scale_ori * span, config.drift_scale_time_ori))
             turn = float(np.hypot(_resolved(ori_noise, n), absorbed))
         flat = scores[limit] + model.flat_log_mass(reading.extent, bend, turn)
-        scores[kind] = max(scores[kind], flat)
+        if model.resolved_from_flat(reading.extent, bend, turn):
+            # the fitted member's score stands for the members that bend
+            # resolvably, the flat region for the rest: the two add
+            scores[kind] = float(np.logaddexp(scores[kind], flat))
+        else:
+            scores[kind] = max(scores[kind], flat)
     out = np.array([-2.0 * scores[k] for k in MODEL_TYPES])
     return out, lls
 

@@ -33,11 +33,12 @@ coordinate along it, and the rotation vector of the orientation error.
 - **Mechanisms.** A revolute model also pays the log-normal prior of its
   radius (:func:`radius_log_prior`): a door whose radius is many times its
   stroke is an implausible mechanism, and the prior says how implausible.
-- **Free bodies.** The free model is the track's principal line plus an
-  unpenalised smooth path (Legendre degree ``free_degree`` per channel) as
-  a function of where the body is along that line or, where the track's
-  smooth path turns back along the line (a slide that swerves as wide as it
-  is long), of the distance travelled
+- **Free bodies.** The free model (registered like the joints,
+  :class:`~dofscout.perception.models.FreeModel`) is scored as the track's
+  principal line plus an unpenalised smooth path (Legendre degree
+  ``free_degree`` per channel) as a function of where the body is along
+  that line or, where the track's smooth path turns back along the line (a
+  slide that swerves as wide as it is long), of the distance travelled
   (:meth:`~dofscout.perception.models.FreeModel.path_coordinate`), with the
   same drift and noise. It pays ½·log n per coefficient (BIC), so it
   wins only where the path bends or turns by far more than the drift prior
@@ -49,8 +50,10 @@ flat limit (circles as flat as one likes hold the line) scores at least
 that model's score plus the log prior mass of its members the data cannot
 tell from it (radii whose bow over the track is under the resolved bend):
 an arc too short to resolve is then about as likely a door as a drawer,
-where the fitted circle alone would pay its full parameter count. The most
-probable type never changes by it.
+where the fitted circle alone would pay its full parameter count. Where the
+fitted member itself bends resolvably (a radius under the flattest resolved
+one), its score and the flat region's are disjoint parts of the family's
+evidence and add (log-sum); else they overlap and the larger counts.
 """
 
 from dataclasses import dataclass

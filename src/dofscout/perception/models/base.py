@@ -301,6 +301,15 @@ class JointModel(ABC):
         """
         return -np.inf
 
+    def resolved_from_flat(self, extent: float, bend: float, turn: float | None) -> bool:
+        """Whether this member lies outside the region :meth:`flat_log_mass` weighs.
+
+        Then its own score and the flat region's are disjoint parts of the
+        family's evidence and add; else they overlap and the larger counts.
+        Arguments as for :meth:`flat_log_mass`.
+        """
+        return False
+
     @property
     def track_scale(self) -> float:
         """Length of the track per unit of q [m per m or m per rad]."""

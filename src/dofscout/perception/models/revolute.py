@@ -394,11 +394,14 @@ class RevoluteModel(JointModel):
         """
         if not (extent > 0.0 and bend > 0.0):
             return 0.0
-        r_min = extent**2 / (8.0 * bend)
-        if turn is not None and turn > 0.0:
-            r_min = max(r_min, extent / turn)
-        z = np.log(r_min / RADIUS_PRIOR_MEDIAN) / RADIUS_PRIOR_LOG_SD
+        z = np.log(_flat_radius(extent, bend, turn) / RADIUS_PRIOR_MEDIAN) / RADIUS_PRIOR_LOG_SD
         return float(log_ndtr(-z))
+
+    def resolved_from_flat(self, extent: float, bend: float, turn: float | None) -> bool:
+        """Whether the radius is under the flattest one the data resolve (:meth:`flat_log_mass`)."""
+        if not (extent > 0.0 and bend > 0.0):
+            return False
+        return bool(self.radius < _flat_radius(extent, bend, turn))
 
     @property
     def track_scale(self) -> float:
@@ -408,6 +411,14 @@ class RevoluteModel(JointModel):
     def log_prior(self) -> float:
         """The radius prior (:func:`~dofscout.perception.selection.radius_log_prior`)."""
         return float(radius_log_prior(self.radius))
+
+
+def _flat_radius(extent: float, bend: float, turn: float | None) -> float:
+    """The smallest radius whose circle neither bows nor turns a track resolvably [m]."""
+    r_min = extent**2 / (8.0 * bend)
+    if turn is not None and turn > 0.0:
+        r_min = max(r_min, extent / turn)
+    return float(r_min)
 
 
 def _weighted_spread(
