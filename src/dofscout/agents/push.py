@@ -21,7 +21,7 @@ friction, damping and limits: the ball collides with nothing.
 """
 
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -174,6 +174,10 @@ class Contact:
             handle whatever side of the bar it holds.
         approach: length of the ball's straight approach along the normal [m];
             ``None``: :attr:`PushConfig.approach`. The ball withdraws as far.
+        body_pose: ``(p_world, quat_world)`` of the body :attr:`geom` belongs
+            to when the contact was drawn, shape (3,) [m] and (4,) (x, y, z,
+            w); :func:`act` moves the contact with the body where it moved
+            since (a door swung by a push on its dial). ``None``: not known.
     """
 
     point_world: FloatArray
@@ -184,6 +188,38 @@ class Contact:
     handle: bool = False
     pull_world: FloatArray | None = None
     approach: float | None = None
+    body_pose: tuple[FloatArray, FloatArray] | None = None
+
+    def on_body_now(self, world: World) -> "Contact":
+        """This contact where its body is now: moved with it, its route to plan again.
+
+        Returns:
+            ``self`` where the body has not moved since the contact was drawn
+            (or that is not known), else the contact carried along by the
+            body's motion.
+        """
+        if self.body_pose is None or self.geom < 0:
+            return self
+        d = world.data
+        body = int(world.model.geom_bodyid[self.geom])
+        p_now = np.array(d.xpos[body], dtype=float)
+        q_now = np.roll(np.array(d.xquat[body], dtype=float), -1)
+        p_then, q_then = self.body_pose
+        turned = 2.0 * np.arccos(min(1.0, abs(float(q_now @ q_then))))
+        if np.linalg.norm(p_now - p_then) < _SAME_POSITION and turned < _SAME_ANGLE:
+            return self
+        from scipy.spatial.transform import Rotation  # noqa: PLC0415
+
+        turn = Rotation.from_quat(q_now) * Rotation.from_quat(q_then).inv()
+        return replace(
+            self,
+            point_world=p_now + turn.apply(self.point_world - p_then),
+            normal_world=turn.apply(self.normal_world),
+            direction_world=turn.apply(self.direction_world),
+            pull_world=None if self.pull_world is None else turn.apply(self.pull_world),
+            route=None,
+            body_pose=(p_now, q_now),
+        )
 
     def approach_length(self, config: "PushConfig") -> float:
         """The approach of this contact [m]: its own, else ``config.approach``."""
@@ -597,6 +633,7 @@ def _planned_contacts(
                     handle=handle[g], pull_world=pull_direction(world, g, normal)
                     if handle[g] else None,
                     approach=None if approach == config.approach else approach,
+                    body_pose=_body_pose(world, g),
                 )
             )  # fmt: skip
             break
@@ -689,8 +726,21 @@ def _reachable(
     pull = pull_direction(world, geom, normal) if handle else None
     return Contact(
         np.array(point), np.array(normal), direction, route, geom=geom, handle=handle,
-        pull_world=pull,
+        pull_world=pull, body_pose=_body_pose(world, geom),
     )  # fmt: skip
+
+
+#: Below these a body has not moved since its contact was drawn [m], [rad]:
+#: a part at rest settles less (a kettle on its counter 0.1 mm), and a contact
+#: this close to where it was still lies within the ball's 5 mm margins.
+_SAME_POSITION, _SAME_ANGLE = 1e-3, 5e-3
+
+
+def _body_pose(world: World, geom: int) -> tuple[FloatArray, FloatArray]:
+    """``(p_world, quat_world)`` (x, y, z, w) of the body a geom belongs to, now."""
+    body = int(world.model.geom_bodyid[geom])
+    d = world.data
+    return np.array(d.xpos[body], dtype=float), np.roll(np.array(d.xquat[body], dtype=float), -1)
 
 
 def _q(d: "mujoco.MjData", qadr: int) -> float:
@@ -1196,6 +1246,7 @@ def act(
     obj = world.object(name)
     if contact is None:
         contact = sample_contact(world, obj.name, rng, ball, config)
+    contact = contact.on_body_now(world)
     route = _route_to(world, ball, contact, config)
     if on_sample is not None:
         _show_travel(world, ball, route, config.sensor_rate, on_sample)
