@@ -126,3 +126,26 @@ def test_robot_pulls_a_closed_drawer_open_at_a_given_handle_contact():
     assert not world.data.eq_active[eq]
     with pytest.raises(ConfigError, match="allowed: push, pull"):
         pusher("drawer_top", rng, kind="yank")
+
+
+def test_a_robot_added_inside_furniture_starts_at_the_nearest_free_spot():
+    import warnings  # noqa: PLC0415
+    from pathlib import Path  # noqa: PLC0415
+
+    from dofscout.errors import DofscoutWarning  # noqa: PLC0415
+
+    kitchen = Path(__file__).parents[1] / "worlds/fixtures/foreign/mjkitchen/kitchen.xml"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DofscoutWarning)
+        world = load_fetch_world(str(kitchen), exclude=("robot_",))
+    # The robot is added at the origin, inside the kitchen's counter.
+    pusher, _ = make_robot_pusher(world, rng=np.random.default_rng(0))
+    robot = pusher.agent.robot
+    q = robot.q
+    assert np.linalg.norm(q[:2]) > 0.2
+    assert robot.checker(margin=pusher.agent.config.margin).valid(q)
+    groups = np.ones(6, dtype=np.uint8)
+    groups[ROBOT_GROUP] = 0  # the rays see the scene through the robot
+    rng = np.random.default_rng(1)
+    contacts = candidate_contacts(world, "drawer", rng, 4, ball=FlyingBall(world), groups=groups)
+    assert pusher("drawer", rng, kind="pull", contact=contacts[0]).moved

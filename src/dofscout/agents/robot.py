@@ -128,6 +128,13 @@ class PlanTimer:
     seconds: float = 0.0
 
 
+#: Spacing of the floor grid on which a robot added inside furniture looks for a free start [m].
+_START_GRID = 0.25
+#: Floor the robot's base may use beyond the objects' footprint where that
+#: footprint leaves it nowhere to stand [m]: about the arm's reach.
+_OPEN_FLOOR_PAD = 1.0
+
+
 class RobotPusherAgent:
     """Fetch as the exploring agent: reach, push, withdraw, each timed in simulated seconds.
 
@@ -164,8 +171,42 @@ class RobotPusherAgent:
         self.last_plan: MotionPlan | None = None
         self._lead_in: Trajectory | None = None
         self.last_steps: dict[str, float] = {}
-        self.robot.place(self.robot.stow())
+        start = self._free_start()
+        if start is None:
+            # No room to stand within the objects' footprint (no walls around
+            # them: a kitchen's fixtures, a part on the floor): open floor around.
+            self.robot = FetchRobot(plan_world, pad=_OPEN_FLOOR_PAD)
+            start = self._free_start()
+        self.robot.place(start if start is not None else self.robot.stow())
         self.timer.seconds += time.perf_counter() - t0
+
+    def _free_start(self) -> FloatArray | None:
+        """The stowed configuration where the robot stands, or at the nearest free spot.
+
+        The robot is added at the scene's origin, where a scene written for
+        another robot may have furniture (a kitchen's counter): it then
+        stands, stowed and facing the scene's centre, at the free spot
+        nearest the origin on a grid of :data:`_START_GRID` over its space.
+
+        Returns:
+            The configuration; ``None`` where no spot of its space is free.
+        """
+        here = self.robot.stow()
+        checker = self.robot.checker(margin=self.config.margin)
+        if checker.valid(here):
+            return here
+        space = self.robot.space
+        xs = np.arange(space.lower[0], space.upper[0] + 1e-9, _START_GRID)
+        ys = np.arange(space.lower[1], space.upper[1] + 1e-9, _START_GRID)
+        grid = np.stack(np.meshgrid(xs, ys, indexing="ij"), axis=-1).reshape(-1, 2)
+        grid = grid[np.argsort(np.linalg.norm(grid - here[:2], axis=1), kind="stable")]
+        centre = np.asarray(self.world.ball_home[:2], dtype=float)
+        for xy in grid:
+            yaw = float(np.arctan2(*(centre - xy)[::-1]))
+            q = self.robot.stow(np.array([xy[0], xy[1], yaw]))
+            if checker.valid(np.clip(q, space.lower, space.upper)):
+                return np.clip(q, space.lower, space.upper)
+        return None
 
     def _synced(self) -> None:
         """Copy the pushed world's object joints into the robot's world."""
