@@ -147,6 +147,19 @@ def test_what_a_description_package_leaves_out_is_mended():
     assert lever == pytest.approx(1000 * 0.08 * 0.02 * 0.02, rel=1e-6)
 
 
+def test_handles_labelled_on_the_visuals_are_handles():
+    # PartNet-Mobility labels parts on <visual name=...>; the collisions are unnamed.
+    cabinet = _load(FOREIGN.parent / "partnet" / "cabinet.urdf")
+    m = cabinet.model
+    for name, label in (("link_0", "handle-3"), ("link_1", "handle-5")):
+        handles = cabinet.object(name).handle_geoms
+        assert [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) for g in handles] == [label]
+    assert not cabinet.object("link_2").handle_geoms
+    contact = candidate_contacts(cabinet, "link_1", np.random.default_rng(0), 4,
+                                 ball=FlyingBall(cabinet))[0]  # fmt: skip
+    assert contact.handle
+
+
 def test_a_xacro_file_is_refused_on_one_line(tmp_path):
     path = tmp_path / "arm.urdf"
     path.write_text(

@@ -132,9 +132,59 @@ def _check_urdf(path: Path) -> tuple[tuple[str, ...], str | None, tuple[str, ...
                 collision = ET.SubElement(link, "collision", {"name": visual.get("name", "")})
                 collision.extend(el for el in visual if el.tag in ("origin", "geometry"))
             notes.append(f"link '{link.get('name', '?')}' has no <collision>: its visuals collide")
-    rewritten = _resolve_urdf_meshes(path, root, always=bool(notes))
+    named = _name_collisions_after_visuals(root)
+    rewritten = _resolve_urdf_meshes(path, root, always=bool(notes) or named)
     text = ET.tostring(root, encoding="unicode") if rewritten else None
     return tuple(undamped), text, tuple(notes)
+
+
+def _element_key(element: ET.Element) -> tuple[object, ...]:
+    """What a visual or collision is: its geometry and origin, numbers parsed."""
+
+    def numbers(text: str | None) -> tuple[float, ...] | str:
+        try:
+            return tuple(round(float(v), 9) for v in (text or "").split())
+        except ValueError:
+            return text or ""
+
+    origin = element.find("origin")
+    geometry = element.find("geometry")
+    shape = geometry[0] if geometry is not None and len(geometry) else None
+    return (
+        numbers(origin.get("xyz", "0 0 0")) if origin is not None else (0.0, 0.0, 0.0),
+        numbers(origin.get("rpy", "0 0 0")) if origin is not None else (0.0, 0.0, 0.0),
+        None if shape is None else shape.tag,
+        () if shape is None else tuple(sorted((k, numbers(v)) for k, v in shape.attrib.items())),
+    )
+
+
+def _name_collisions_after_visuals(root: ET.Element) -> bool:
+    """Name each unnamed collision after the visual of its link with the same geometry.
+
+    Part datasets label their parts on the visuals (PartNet-Mobility's
+    ``<visual name="handle-3">``) and leave the matching collision unnamed;
+    only collisions become geoms, and a geom named ``*handle*`` is a handle.
+    Names stay unique in the file (``_2``, ``_3``, ... where one repeats).
+
+    Returns:
+        Whether a collision was named.
+    """
+    taken = {c.get("name") for c in root.iter("collision") if c.get("name")}
+    named = False
+    for link in root.findall("link"):
+        labels = {_element_key(v): v.get("name") for v in link.findall("visual") if v.get("name")}
+        for collision in link.findall("collision"):
+            label = labels.get(_element_key(collision)) if not collision.get("name") else None
+            if not label:
+                continue
+            name, k = label, 1
+            while name in taken:
+                k += 1
+                name = f"{label}_{k}"
+            collision.set("name", name)
+            taken.add(name)
+            named = True
+    return named
 
 
 def _check_urdf_joint(path: Path, joint: ET.Element) -> bool:
