@@ -9,11 +9,13 @@ from dofscout.experiments.episode import _first_per_object_kind
 from dofscout.experiments.interpret import constrain_limits
 from dofscout.experiments.measurement import OBJECT_GAIN_WEIGHT, ContractionModel
 from dofscout.experiments.physical import (
+    blocked_at_limit,
     contact_record,
     drag_directions,
     no_motion_weight,
     with_handle_pulls,
 )
+from dofscout.observation import Observation
 from dofscout.strategies import ActionSet
 
 
@@ -134,3 +136,20 @@ def test_a_push_towards_one_limit_leaves_the_other_limits_efficiency():
     m2 = ContractionModel(prior, n_objects=1)
     m2.observe(0, prior, np.diag([1.0, 1e-4, 1e-4]), obj=0)
     assert np.diag(np.linalg.inv(m2.model().theta_cov[0, 0]))[0] < 0.5 * type_info[0]
+
+
+def test_a_blocked_action_measures_a_stop_only_at_the_end_of_the_seen_range():
+    b = SceneBelief(["lever"])
+    b.joint_q[0] = 0.8  # resting at the top of where it was seen, [0, 0.8]
+    b.theta_mean[0, 0] = [-0.3, 0.9, 5.0]
+    obs = Observation(object=0, moved=False, blocked=True)
+    seen = (0.0, 0.8)
+    # Towards the upper limit: the stop is where it rests.
+    up = blocked_at_limit(obs, b, 0, 1.0, 0.08, seen=seen)
+    assert up.theta_mean is not None and up.theta_mean[1] == pytest.approx(0.8)
+    assert up.theta_cov is not None and up.theta_cov[0, 0] > 1e3  # the lower limit: unmeasured
+    # Towards the lower limit, seen 0.8 below where it rests: friction held it, no stop.
+    assert blocked_at_limit(obs, b, 0, -1.0, 0.08, seen=seen) is obs
+    # Without a seen range (as before): the lower limit would be put at 0.8.
+    down = blocked_at_limit(obs, b, 0, -1.0, 0.08)
+    assert down.theta_mean is not None and down.theta_mean[0] == pytest.approx(0.8)

@@ -25,7 +25,14 @@ from dofscout.errors import DofscoutError
 from dofscout.observation import JOINT_TYPES, MOTION_TYPES, Interaction, Observation
 from dofscout.perception import ArticulationFit, FitConfig, fit
 
-__all__ = ["Interpretation", "ObjectTrack", "constrain_limits", "interpret", "motion_evidence"]
+__all__ = [
+    "Interpretation",
+    "ObjectTrack",
+    "constrain_limits",
+    "interpret",
+    "motion_evidence",
+    "seen_range",
+]
 
 FloatArray = NDArray[np.float64]
 #: Fewest free-motion samples worth a dynamics inference.
@@ -270,6 +277,31 @@ def _track_coordinates(art: ArticulationFit, track: ObjectTrack, joint: str) -> 
     return out
 
 
+#: How many noise sds of the projected coordinate a seen range is narrowed by.
+SEEN_RANGE_NOISE_SDS = 3.0
+
+
+def seen_range(art: ArticulationFit | None, track: ObjectTrack, joint: str) -> tuple[float, float]:
+    """The range of ``joint``'s coordinate the object was surely seen in: (lo, hi).
+
+    Every pose of every push that moved it, projected under ``joint``, with
+    both ends moved inwards by :data:`SEEN_RANGE_NOISE_SDS` noise sds, so that
+    noise at a limit does not count as a pose beyond it. (inf, −inf) when
+    nothing was seen.
+    """
+    lo, hi, noise = np.inf, -np.inf, 0.0
+    if art is None:
+        return lo, hi
+    for q in _track_coordinates(art, track, joint):
+        finite = q[np.isfinite(q)]
+        if finite.size:
+            lo, hi = min(lo, float(finite.min())), max(hi, float(finite.max()))
+            noise = max(noise, _noise_sd(q))
+    if not np.isfinite(lo):
+        return lo, hi
+    return lo + SEEN_RANGE_NOISE_SDS * noise, hi - SEEN_RANGE_NOISE_SDS * noise
+
+
 def _within_seen_range(
     art: ArticulationFit,
     track: ObjectTrack,
@@ -281,17 +313,12 @@ def _within_seen_range(
 ) -> tuple[FloatArray, FloatArray, str]:
     """:func:`constrain_limits` with the range of every pose of the object's pushes.
 
-    The range is widened by three noise sds of the projected coordinate, so
-    that noise at a limit does not push the limit out.
+    The range is narrowed by three noise sds of the projected coordinate
+    (:func:`seen_range`), so that noise at a limit does not push the limit out.
     """
-    lo, hi, noise = np.inf, -np.inf, 0.0
-    for q in _track_coordinates(art, track, joint):
-        finite = q[np.isfinite(q)]
-        if finite.size:
-            lo, hi = min(lo, float(finite.min())), max(hi, float(finite.max()))
-            noise = max(noise, _noise_sd(q))
+    lo, hi = seen_range(art, track, joint)
     if not np.isfinite(lo):
         return mean, cov, ""
-    m, c, reset = constrain_limits(mean, cov, lo + 3 * noise, hi - 3 * noise, prior_sd)
+    m, c, reset = constrain_limits(mean, cov, lo, hi, prior_sd)
     note = "a limit inferred inside the range the joint was seen in was reset" if reset else ""
     return m, c, note

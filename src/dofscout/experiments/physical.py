@@ -32,7 +32,7 @@ from dofscout.errors import ConfigError, DofscoutError
 from dofscout.experiments.accuracy import evaluate
 from dofscout.experiments.config import ACTIONS, SceneWorldConfig
 from dofscout.experiments.environment import Outcome, Score
-from dofscout.experiments.interpret import ObjectTrack, interpret
+from dofscout.experiments.interpret import ObjectTrack, interpret, seen_range
 from dofscout.experiments.measurement import ContractionModel
 from dofscout.observation import ACTION_KINDS, JOINT_TYPES, Observation
 from dofscout.strategies import ActionSet, MeasurementModel
@@ -189,8 +189,19 @@ def contact_record(
 LIMIT_SD_FRACTION = 0.08
 
 
+#: How far inside the end of its seen range a joint may rest for a blocked
+#: action to measure the stop there, as a fraction of the learned range.
+AT_END_FRACTION = 0.02
+
+
 def blocked_at_limit(
-    obs: Observation, belief: SceneBelief, joint: int, direction: float, sd_fraction: float
+    obs: Observation,
+    belief: SceneBelief,
+    joint: int,
+    direction: float,
+    sd_fraction: float,
+    *,
+    seen: tuple[float, float] = (np.inf, -np.inf),
 ) -> Observation:
     """A blocked action as a measurement of the limit on its side, where it is known.
 
@@ -198,6 +209,15 @@ def blocked_at_limit(
     direction in the joint coordinate is known: the limit that way lies
     where the joint rests, q, to within ``sd_fraction`` of the range. The
     other components are left unmeasured (a variance far above the prior).
+
+    A stop lies beyond every pose seen (``seen``, from
+    :func:`~dofscout.experiments.interpret.seen_range`): a joint resting
+    short of the end of its seen range on that side (by more than
+    :data:`AT_END_FRACTION` of the range) was not held by the stop
+    there, but by friction, or the action's direction was misjudged; it
+    measures nothing. Measured on ``home``: a tap lever resting at its upper
+    stop, pulled in vain, had its lower limit "measured" there, and the
+    lower limit fused to 0.53 rad (truth 0, where it had been seen).
     """
     from dataclasses import replace  # noqa: PLC0415
 
@@ -207,6 +227,9 @@ def blocked_at_limit(
     mean = belief.theta_mean[obs.object, joint].copy()
     span = max(abs(float(mean[1] - mean[0])), 1e-3)
     side = 1 if direction > 0 else 0
+    tol = AT_END_FRACTION * span
+    if (side == 0 and q > seen[0] + tol) or (side == 1 and q < seen[1] - tol):
+        return obs
     mean[side] = q
     var = np.full(3, 1e6)
     var[side] = (sd_fraction * span) ** 2
@@ -695,9 +718,7 @@ class SceneEnvironment:
         result = self._interpret(i, interaction, self.tracks[i], belief, rng)
         obs = self._observation(result.observation, actions, a, first_motion)
         if obs.blocked:
-            obs = blocked_at_limit(
-                obs, belief, int(self._joint[a]), float(self._direction[a]), LIMIT_SD_FRACTION
-            )
+            obs = self._blocked(obs, a, belief)
         if obs.theta_joint is not None and obs.theta_cov is not None:
             contraction.observe(
                 obs.theta_joint, prior_cov[obs.theta_joint], obs.theta_cov, obj=i,
@@ -730,6 +751,15 @@ class SceneEnvironment:
         if result.posterior is not None and obs.theta_joint is not None:
             record.update(_theta_record(result, obs.theta_joint))
         return Outcome(obs, record)
+
+    def _blocked(self, obs: Observation, a: int, belief: SceneBelief) -> Observation:
+        """A blocked action ``a`` as a measurement of the stop it pressed into, if any."""
+        joint = int(self._joint[a])
+        track = self.tracks[obs.object]
+        return blocked_at_limit(
+            obs, belief, joint, float(self._direction[a]), LIMIT_SD_FRACTION,
+            seen=seen_range(track.last_fit, track, JOINT_TYPES[joint]),
+        )  # fmt: skip
 
     def _ensure_contraction(self, belief: SceneBelief) -> ContractionModel:
         if self.contraction is None:
