@@ -8,9 +8,16 @@ import textwrap
 from pathlib import Path
 
 import numpy as np
+import pytest
 
-from dofscout.belief import SceneBelief
-from dofscout.experiments.config import EpisodeConfig, SceneWorldConfig
+from dofscout.belief import BeliefConfig, SceneBelief
+from dofscout.errors import ConfigError
+from dofscout.experiments.config import (
+    EpisodeConfig,
+    SceneWorldConfig,
+    world_config,
+    world_config_from_dict,
+)
 from dofscout.experiments.environment import make_environment
 from dofscout.observation import ACTION_KINDS
 
@@ -65,3 +72,18 @@ def test_an_unlimited_joint_is_scored_without_limits_and_summary_is_strict_json(
     # The continuous timer dial (link_1) moved, and is scored on its type alone.
     dial = next(r for r in summary["accuracy"] if r["name"] == "link_1")
     assert dial["type_right"] and dial["limits"] == "none (unlimited joint)"
+
+
+def test_a_scene_belief_takes_the_scenes_friction_prior_unless_it_sets_its_own():
+    world = SceneWorldConfig(scene="apartment", friction_prior=(2.0, 4.0))
+    c = EpisodeConfig(world=world).belief_config()
+    assert c.theta_mean[2] == 2.0 and c.theta_sd[2] == 4.0
+    assert c.theta_mean[:2] == BeliefConfig().theta_mean[:2]  # the limits' prior as before
+    own = BeliefConfig(theta_mean=(0.0, 1.0, 0.5), theta_sd=(1.0, 1.0, 1.0))
+    assert EpisodeConfig(world=world, belief=own).belief_config().theta_mean == (0.0, 1.0, 0.5)
+    toy = EpisodeConfig(world=world_config("toy:five")).belief_config()
+    assert toy.theta_mean == BeliefConfig().theta_mean  # the paper's toy world: unchanged
+    round_trip = world_config_from_dict(world.to_dict())
+    assert round_trip == world
+    with pytest.raises(ConfigError, match="friction_prior"):
+        SceneWorldConfig(scene="apartment", friction_prior=(3.0, 0.0))

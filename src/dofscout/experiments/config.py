@@ -24,6 +24,7 @@ __all__ = [
     "ACTIONS",
     "AGENTS",
     "FREE_PRIOR",
+    "FRICTION_PRIOR",
     "NO_MOTION_EVIDENCE",
     "PLANNERS",
     "EpisodeConfig",
@@ -45,6 +46,16 @@ NO_MOTION_EVIDENCE = ("weighted", "count")
 #: Prior pseudo-count of the free type (against 1 each for revolute and
 #: prismatic): free bodies are rarer than hinges and slides in a room.
 FREE_PRIOR = 0.5
+#: The belief's prior (mean, sd) of a joint's friction in a physical scene, a
+#: Coulomb deceleration [m/s² or rad/s²]. The original code's N(0, 1.09²)
+#: fits its own simulation; real mechanisms span about 0.5 (a heavy door
+#: on good hinges) to 15 (a tap lever's cartridge). Under the original
+#: prior a short free motion that stops at once is explained by a limit, not
+#: by friction: measured on ``home``'s tap lever (friction 14.7 rad/s²), a
+#: pull that turned it by 0.28 rad and stopped gave an upper limit of
+#: 0.277 ± 0.015 rad (truth 0.8) and a friction of 3.8; under N(3, 5²)
+#: the friction after one such pull was 11.9, after three 14.6.
+FRICTION_PRIOR = (3.0, 5.0)
 
 
 @dataclass(frozen=True)
@@ -100,6 +111,9 @@ class SceneWorldConfig:
         handle_prior: movable pseudo-counts an object with a handle starts
             with (a handle is made for moving the part it is on); 0 keeps
             the paper's uniform prior.
+        friction_prior: the belief's prior (mean, sd) of the friction
+            (:data:`FRICTION_PRIOR`), where the episode's belief keeps the
+            original code's θ prior.
         inference: dynamics sampler settings.
     """
 
@@ -112,6 +126,7 @@ class SceneWorldConfig:
     no_motion: str = "weighted"
     free_objects: bool = True
     handle_prior: float = 1.0
+    friction_prior: tuple[float, float] = FRICTION_PRIOR
     inference: InferenceConfig = field(default_factory=InferenceConfig)
 
     def __post_init__(self) -> None:
@@ -130,6 +145,11 @@ class SceneWorldConfig:
             raise ConfigError(f"--contacts must be ≥ 1, got {self.contacts}")
         if not (self.handle_prior >= 0.0 and self.handle_prior < float("inf")):
             raise ConfigError(f"handle_prior must be a finite count ≥ 0, got {self.handle_prior}")
+        mean, sd = self.friction_prior
+        if not (abs(mean) < float("inf") and 0.0 < sd < float("inf")):
+            raise ConfigError(
+                f"friction_prior: a finite mean and an sd > 0, got {self.friction_prior}"
+            )
         if self.no_motion not in NO_MOTION_EVIDENCE:
             raise ConfigError(
                 f"unknown no-motion evidence {self.no_motion!r}; "
@@ -146,6 +166,7 @@ class SceneWorldConfig:
         d = asdict(self)
         d["exclude"] = list(self.exclude)
         d["actions"] = list(self.actions)
+        d["friction_prior"] = list(self.friction_prior)
         return {"kind": "scene", **d}
 
 
@@ -173,6 +194,7 @@ def world_config(target: str, **options: Any) -> WorldConfig:
             "no_motion",
             "free_objects",
             "handle_prior",
+            "friction_prior",
             "inference",
         }
     )
@@ -196,7 +218,12 @@ def world_config_from_dict(d: dict[str, Any]) -> WorldConfig:
         inference = d.pop("inference", None)
         inf = InferenceConfig(**inference) if isinstance(inference, dict) else InferenceConfig()
         return SceneWorldConfig(
-            **{**d, "exclude": tuple(d.get("exclude", ())), "actions": tuple(d.get("actions", ()))},
+            **{
+                **d,
+                "exclude": tuple(d.get("exclude", ())),
+                "actions": tuple(d.get("actions", ())),
+                "friction_prior": tuple(d.get("friction_prior", FRICTION_PRIOR)),
+            },
             inference=inf,
         )
     raise ConfigError(f"unknown world kind {kind!r}; allowed: toy, scene")
@@ -234,14 +261,27 @@ class EpisodeConfig:
         """The belief's configuration: this episode's entropy measure, and free objects.
 
         The free type gets the prior pseudo-count :data:`FREE_PRIOR` where the
-        world has free objects (and the belief does not set its own).
+        world has free objects (and the belief does not set its own); a
+        scene's friction prior replaces the original code's where the
+        belief keeps that one's θ prior.
         """
         from dataclasses import replace  # noqa: PLC0415
 
+        world = self.world if isinstance(self.world, SceneWorldConfig) else None
         free = self.belief.free_count
-        if free is None and isinstance(self.world, SceneWorldConfig) and self.world.free_objects:
+        if free is None and world is not None and world.free_objects:
             free = FREE_PRIOR
-        return replace(self.belief, measure=self.entropy, free_count=free)
+        out = replace(self.belief, measure=self.entropy, free_count=free)
+        original = BeliefConfig()
+        if world is not None and (out.theta_mean, out.theta_sd) == (
+            original.theta_mean,
+            original.theta_sd,
+        ):
+            mean, sd = world.friction_prior
+            out = replace(
+                out, theta_mean=(*out.theta_mean[:2], mean), theta_sd=(*out.theta_sd[:2], sd)
+            )
+        return out
 
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON-able form."""
