@@ -153,3 +153,26 @@ def test_a_blocked_action_measures_a_stop_only_at_the_end_of_the_seen_range():
     # Without a seen range (as before): the lower limit would be put at 0.8.
     down = blocked_at_limit(obs, b, 0, -1.0, 0.08)
     assert down.theta_mean is not None and down.theta_mean[0] == pytest.approx(0.8)
+
+
+def test_each_gesture_learns_its_own_efficiency_and_the_strategy_reads_its_row():
+    from dofscout.strategies import MeasurementModel, action_information  # noqa: PLC0415
+
+    prior = np.eye(3)
+    m = ContractionModel(prior, n_objects=1, gestures=3)
+    m.observe(0, prior, np.diag([1e-4, 1e-4, 1e-4]), obj=0, gesture=1)  # a pull that measured all
+    m.observe(0, prior * 1e-4, prior * 1e-4, obj=0, gesture=1)  # then one that measured nothing
+    cov = m.model().theta_cov
+    assert cov.shape == (3, 2, 3, 3)
+    push, pull = np.diag(np.linalg.inv(cov[0, 0])), np.diag(np.linalg.inv(cov[1, 0]))
+    assert np.all(pull < 0.5 * push)  # the pull fell behind; the untried push kept its type's
+    b = SceneBelief(["lever"])
+    b.object_counts[0] = [1.0, 5.0]
+    b.joint_counts[0] = [5.0, 1.0]
+    ones = np.ones(2)
+    acts = ActionSet(
+        np.array([0, 0]), np.array([1, 2]), ones, ones * 0.0, ones,
+        direction=np.zeros(2), model_row=np.array([0, 1]),
+    )  # fmt: skip
+    gain = action_information(b, acts, MeasurementModel(theta_cov=cov))
+    assert gain[0] > gain[1]  # the push is predicted to tell more than another pull

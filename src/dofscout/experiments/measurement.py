@@ -30,6 +30,13 @@ a quarter of what its type now delivers, as its type learns. The weight is
 steep (¾ on the newest) because the type's mean gain is that of first
 motions against the broad prior, large against any later push: at ½ a
 lever whose friction stopped narrowing still drew 8 to 11 of 60 pushes.
+
+The efficiency is kept per gesture too (push, pull, drag: ``gestures``),
+each learned only from its own actions: a gesture moves a part its own
+way. Measured on ``home``: a tap lever's pulls turn it by a tenth of its
+range and stop short of its lower stop, its pushes swing it from stop to
+stop; with one efficiency per object, seven pulls that did not measure the
+lower limit made every action look unable to, and no push was tried.
 """
 
 from __future__ import annotations
@@ -68,14 +75,18 @@ class ContractionModel:
         prior_cov: shape (3, 3), the belief's prior covariance of θ.
         noise: probability that an outcome is misread, for the strategy.
         n_objects: objects with their own model (0: one model per type only).
+        gestures: ways of acting with their own efficiency per object (the
+            model's rows are then object × gestures + gesture).
     """
 
-    def __init__(self, prior_cov: FloatArray, noise: float = 0.0, n_objects: int = 0) -> None:
+    def __init__(
+        self, prior_cov: FloatArray, noise: float = 0.0, n_objects: int = 0, gestures: int = 1
+    ) -> None:
         info0 = np.linalg.inv(prior_cov)
         pseudo = info0 / PSEUDO_SD_FRACTION**2
         self._sum = np.stack([pseudo, pseudo])  # one pseudo-observation per type
         self._count = np.ones(2)
-        self._obj_eff = np.ones((n_objects, 2, 3))
+        self._obj_eff = np.ones((n_objects, gestures, 2, 3))
         self.noise = noise
         self._floor = 1e-6 * float(np.min(np.diag(info0)))
 
@@ -84,14 +95,17 @@ class ContractionModel:
         joint: int,
         prior_cov: FloatArray,
         post_cov: FloatArray,
+        *,
         obj: int | None = None,
         direction: float = 0.0,
+        gesture: int = 0,
     ) -> None:
         """Record one replacement of θ_joint's covariance ``prior_cov`` by ``post_cov``.
 
         ``direction`` is the action's sign in the joint coordinate (0:
         unknown): a motion towards the upper limit was not expected to measure
         the lower one, so that component's efficiency is left as it was.
+        ``gesture``: how object ``obj`` was acted on.
         """
         gain = _psd_floor(np.linalg.inv(post_cov) - np.linalg.inv(prior_cov), self._floor)
         typical = np.diag(self._sum[joint]) / self._count[joint]
@@ -100,7 +114,8 @@ class ContractionModel:
         if obj is not None and self._obj_eff.shape[0]:
             ratio = np.clip(np.diag(gain) / np.maximum(typical, self._floor), 0.0, 1.0)
             w = OBJECT_GAIN_WEIGHT * np.array([direction <= 0.0, direction >= 0.0, True], float)
-            self._obj_eff[obj, joint] = (1.0 - w) * self._obj_eff[obj, joint] + w * ratio
+            eff = self._obj_eff[obj, gesture, joint]
+            self._obj_eff[obj, gesture, joint] = (1.0 - w) * eff + w * ratio
 
     def measurement_covariance(self) -> FloatArray:
         """Shape (2, 3, 3), the effective R of each joint type."""
@@ -109,9 +124,13 @@ class ContractionModel:
         return cov
 
     def object_covariance(self) -> FloatArray:
-        """Shape (n, 2, 3, 3), each object's effective R: its efficiency × the type's mean gain."""
+        """Shape (n · gestures, 2, 3, 3), each row's R: its efficiency × the type's mean gain.
+
+        Row ``i · gestures + g`` is object i acted on by gesture g.
+        """
         type_mean = self._sum / self._count[:, None, None]
-        root = np.sqrt(np.maximum(self._obj_eff, TYPE_SHARE))  # (n, 2, 3)
+        eff = self._obj_eff.reshape(-1, 2, 3)
+        root = np.sqrt(np.maximum(eff, TYPE_SHARE))  # (r, 2, 3)
         info = root[..., :, None] * type_mean[None] * root[..., None, :]
         flat = info.reshape(-1, 3, 3)
         cov: FloatArray = np.linalg.inv(np.stack([_psd_floor(m, self._floor) for m in flat]))

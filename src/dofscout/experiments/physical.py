@@ -317,6 +317,18 @@ def drag_directions(normal: FloatArray) -> list[FloatArray]:
     return [t, -t]
 
 
+#: The ways of acting whose efficiency the measurement model learns apart
+#: (:class:`~dofscout.experiments.measurement.ContractionModel`).
+GESTURES = ("push", "pull", "drag")
+
+
+def gesture_of(kinds: NDArray[np.intp], families: NDArray[np.intp]) -> NDArray[np.intp]:
+    """Shape (m,), each action's index into :data:`GESTURES` (a pull of family 1 is a drag)."""
+    pull = kinds == ACTION_KINDS.index("pull")
+    out: NDArray[np.intp] = np.where(pull, np.where(families == 1, 2, 1), 0).astype(np.intp)
+    return out
+
+
 def no_motion_weight(
     belief: SceneBelief, objects: NDArray[np.intp], p_move: FloatArray
 ) -> FloatArray:
@@ -566,10 +578,12 @@ class SceneEnvironment:
         self._contact_index = np.asarray(contact, dtype=np.intp)
         self._direction = np.asarray(direction, dtype=float)
         self._joint = np.asarray(joint, dtype=np.intp)
+        families = np.asarray(family, dtype=np.intp)
+        self._gesture = gesture_of(kinds, families)
         return ActionSet(
             objects, kinds, p_move, weight, np.asarray(seconds, dtype=float),
-            direction=np.asarray(direction, dtype=float),
-            family=np.asarray(family, dtype=np.intp),
+            direction=np.asarray(direction, dtype=float), family=families,
+            model_row=objects * len(GESTURES) + self._gesture,
         )  # fmt: skip
 
     def _do(self, actions: ActionSet, a: int, rng: np.random.Generator) -> Any:
@@ -722,7 +736,7 @@ class SceneEnvironment:
         if obs.theta_joint is not None and obs.theta_cov is not None:
             contraction.observe(
                 obs.theta_joint, prior_cov[obs.theta_joint], obs.theta_cov, obj=i,
-                direction=float(self._direction[a]),
+                direction=float(self._direction[a]), gesture=int(self._gesture[a]),
             )  # fmt: skip
         agent_s = float(getattr(interaction, "agent_seconds", np.nan))
         if not np.isfinite(agent_s):
@@ -764,8 +778,9 @@ class SceneEnvironment:
     def _ensure_contraction(self, belief: SceneBelief) -> ContractionModel:
         if self.contraction is None:
             self.contraction = ContractionModel(
-                np.diag(np.asarray(belief.config.theta_sd) ** 2), n_objects=len(self.names)
-            )
+                np.diag(np.asarray(belief.config.theta_sd) ** 2), n_objects=len(self.names),
+                gestures=len(GESTURES),
+            )  # fmt: skip
         return self.contraction
 
     def measurement_model(self) -> MeasurementModel:

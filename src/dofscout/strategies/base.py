@@ -40,7 +40,8 @@ class MeasurementModel:
     Attributes:
         noise: probability that the discrete outcome is replaced by a uniform
             draw over (static, movable + revolute, movable + prismatic).
-        theta_cov: shape (2, 3, 3), or (n, 2, 3, 3) per object, the effective
+        theta_cov: shape (2, 3, 3), or (r, 2, 3, 3) per row (an object, or
+            an object and gesture: :attr:`ActionSet.model_row`), the effective
             measurement covariance of (lower, upper, friction) for each joint
             type: one interaction
             contracts θ's covariance Σ to Σ − Σ(Σ + R)⁻¹Σ. In the toy world it
@@ -87,6 +88,10 @@ class ActionSet:
             and direction (in scenes 0: a push or a pull out of the face, 1:
             a drag along it); the clairvoyant references peek at the first
             action of each (object, kind, family). ``None``: one family.
+        model_row: shape (m,), the row of a per-row measurement model
+            (:attr:`MeasurementModel.theta_cov` of shape (r, 2, 3, 3)) that
+            predicts each action (in scenes: one row per object and
+            gesture). ``None``: the action's object.
     """
 
     object: NDArray[np.intp]
@@ -96,6 +101,7 @@ class ActionSet:
     seconds: FloatArray
     direction: FloatArray | None = None
     family: NDArray[np.intp] | None = None
+    model_row: NDArray[np.intp] | None = None
 
     def __post_init__(self) -> None:
         m = np.shape(self.object)[0] if np.ndim(self.object) == 1 else -1
@@ -106,6 +112,8 @@ class ActionSet:
             raise ConfigError(f"ActionSet.direction must have shape ({m},)")
         if self.family is not None and np.shape(self.family) != (m,):
             raise ConfigError(f"ActionSet.family must have shape ({m},)")
+        if self.model_row is not None and np.shape(self.model_row) != (m,):
+            raise ConfigError(f"ActionSet.model_row must have shape ({m},)")
 
     def __len__(self) -> int:
         return int(self.object.shape[0])
@@ -146,6 +154,7 @@ class ActionSet:
             self.static_weight[index], self.seconds[index],
             None if self.direction is None else self.direction[index],
             None if self.family is None else self.family[index],
+            None if self.model_row is None else self.model_row[index],
         )  # fmt: skip
 
 

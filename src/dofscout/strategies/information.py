@@ -182,11 +182,15 @@ def _outcome_gain(belief: SceneBelief, actions: ActionSet, model: MeasurementMod
     delta = np.asarray(c.delta, dtype=float)
     oc, jc = belief.object_counts, belief.joint_counts
     sd0 = belief.theta_sd()
-    meas = model.theta_cov if np.ndim(model.theta_cov) == 4 else model.theta_cov[None]
-    post_var = np.diagonal(posterior_covariance(belief.theta_cov, meas), axis1=-2, axis2=-1)
+    i = actions.object
+    if np.ndim(model.theta_cov) == 4:
+        meas = model.theta_cov[i if actions.model_row is None else actions.model_row]
+    else:
+        meas = model.theta_cov[None]
+    # shape (m, 2, 3): each action's θ variances after a full measurement
+    post_var = np.diagonal(posterior_covariance(belief.theta_cov[i], meas), axis1=-2, axis2=-1)
     k_types = jc.shape[1]
     n_theta = sd0.shape[1]
-    i = actions.object
     p_move, static_weight = actions.p_move, actions.static_weight
     m = i.size
     if actions.direction is None:
@@ -201,7 +205,7 @@ def _outcome_gain(belief: SceneBelief, actions: ActionSet, model: MeasurementMod
     # by the action's weight), and as now.
     o_rows, j_rows, sd_rows = [], [], []
     for _, w_theta in branches:
-        info = 1.0 / var0 + w_theta * (1.0 / post_var[i] - 1.0 / var0)
+        info = 1.0 / var0 + w_theta * (1.0 / post_var - 1.0 / var0)
         sd_meas = np.sqrt(1.0 / info)  # (m, 2, 3)
         for k in range(k_types):
             sd_k = sd0[i].copy()
