@@ -101,11 +101,7 @@ class FreeModel(JointModel):
         return cls if config.free_degree == cls.degree else _of_degree(config.free_degree)
 
     def _s(self, q: FloatArray) -> FloatArray:
-        lo, hi = float(self.span[0]), float(self.span[1])
-        if not hi - lo > 1e-12:
-            return np.zeros_like(q)
-        out: FloatArray = np.clip((2.0 * q - (lo + hi)) / (hi - lo), -1.0, 1.0)
-        return out
+        return _unit(q, self.span)
 
     def _offsets(
         self, p: FloatArray, quat: FloatArray | None, q: FloatArray
@@ -186,16 +182,19 @@ class FreeModel(JointModel):
         inl = w > 0.5
         sel = q[inl] if np.count_nonzero(inl) >= 2 else q
         span = np.array([float(np.min(sel)), float(np.max(sel))])
-        shell = type(self)(line.origin, d, perp_basis(d), span, self.path, line.orientation)
-        basis = legendre(shell._s(q), self.degree)
-        gram = (basis * w[:, None]).T @ basis + 1e-12 * np.eye(self.degree)
-        off = (p - line.origin) @ shell.across.T
-        path = np.asarray(np.linalg.solve(gram, (basis * w[:, None]).T @ off), dtype=np.float64)
-        turn: FloatArray | None = None
-        if quat is not None and line.orientation is not None:
+        across = perp_basis(d)
+        basis = legendre(_unit(q, span), self.degree)
+        wb = basis * w[:, None]
+        gram = wb.T @ basis + 1e-12 * np.eye(self.degree)
+        rhs = (p - line.origin) @ across.T
+        with_ori = quat is not None and line.orientation is not None
+        if with_ori:
+            assert quat is not None and line.orientation is not None  # noqa: S101 - with_ori
             rv = rotvec_from_quat(quat_multiply(quat, quat_conjugate(line.orientation)))
-            turn = np.asarray(np.linalg.solve(gram, (basis * w[:, None]).T @ rv), dtype=np.float64)
-        return type(self)(line.origin, d, shell.across, span, path, line.orientation, turn)
+            rhs = np.column_stack([rhs, rv])
+        coef = np.asarray(np.linalg.solve(gram, wb.T @ rhs), dtype=np.float64)
+        turn = coef[:, 2:] if with_ori else None
+        return type(self)(line.origin, d, across, span, coef[:, :2], line.orientation, turn)
 
     def canonical(
         self,
@@ -306,6 +305,15 @@ class FreeModel(JointModel):
         if abs(float(along[-1] - along[0])) >= MONOTONE_ADVANCE * travel:
             return q
         return FreeModel.path_length(p, t, degree)
+
+
+def _unit(q: FloatArray, span: FloatArray) -> FloatArray:
+    """Positions q along the line mapped onto [−1, 1] over ``span``, held there beyond it."""
+    lo, hi = float(span[0]), float(span[1])
+    if not hi - lo > 1e-12:
+        return np.zeros_like(q)
+    out: FloatArray = np.clip((2.0 * q - (lo + hi)) / (hi - lo), -1.0, 1.0)
+    return out
 
 
 @cache
