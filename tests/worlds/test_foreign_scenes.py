@@ -281,3 +281,31 @@ def test_bad_input_is_one_line_and_exit_2(case, tmp_path, capsys):
     import re  # noqa: PLC0415
 
     assert re.search(message, errors[0]), errors[0]
+
+
+def test_a_mesh_file_is_split_into_its_disjoint_pieces_only(tmp_path):
+    import importlib.util  # noqa: PLC0415
+
+    spec = importlib.util.spec_from_file_location("make_meshes", FOREIGN / "make_meshes.py")
+    assert spec is not None and spec.loader is not None
+    meshes = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(meshes)
+    v, f = meshes.box((0.1, 0.1, 0.1))
+    soup = v[f].reshape(-1, 3)  # every triangle its own corners: one piece once welded
+    two = [("a", (v, f)), ("b", meshes.box((0.1, 0.1, 0.1), (0.5, 0, 0)))]
+    meshes.write_obj(tmp_path / "soup.obj", [("soup", (soup, np.arange(36).reshape(12, 3)))])
+    meshes.write_obj(tmp_path / "two.obj", two)
+    urdf = tmp_path / "part.urdf"
+    urdf.write_text(
+        '<robot name="p"><link name="base"/>'
+        '<link name="l"><collision><geometry><mesh filename="soup.obj"/></geometry></collision>'
+        '<collision><origin xyz="0 0 1"/><geometry><mesh filename="two.obj"/></geometry>'
+        "</collision></link>"
+        '<joint name="j" type="prismatic"><parent link="base"/><child link="l"/>'
+        '<axis xyz="1 0 0"/><limit lower="0" upper="0.3"/><dynamics damping="1"/></joint></robot>'
+    )
+    world = _load(urdf)
+    geoms = world.object("l").geoms
+    assert len(geoms) == 3  # the soup whole, the two boxes apart
+    sizes = sorted(float(np.prod(world.model.geom_aabb[g, 3:])) for g in geoms)
+    assert sizes == pytest.approx([0.001] * 3, rel=1e-6)

@@ -467,8 +467,9 @@ def _ascii_stl_vertices(file: Path) -> NDArray[np.float64] | None:
 def _mesh_triangles(file: Path) -> tuple[NDArray[np.float64], NDArray[np.int64]] | None:
     """Vertices (n, 3) and triangles (k, 3) of an ``.obj`` or ``.stl`` file; ``None`` otherwise.
 
-    An STL's corners are merged where they coincide (it stores each
-    triangle's own), an OBJ's polygons are fanned into triangles.
+    Corners are merged where they coincide: an STL stores each triangle's
+    own, and many exporters write an OBJ as a triangle soup too. An OBJ's
+    polygons are fanned into triangles.
     """
     verts = _mesh_vertices(file)
     if verts is None or len(verts) == 0:
@@ -476,11 +477,7 @@ def _mesh_triangles(file: Path) -> tuple[NDArray[np.float64], NDArray[np.int64]]
     if file.suffix.lower() == ".stl":
         if len(verts) % 3:
             return None
-        scale = max(float(np.ptp(verts)), 1e-12)
-        _, first, inverse = np.unique(
-            np.round(verts / scale, 9), axis=0, return_index=True, return_inverse=True
-        )
-        return verts[first], inverse.reshape(-1, 3).astype(np.int64)
+        return _welded(verts, np.arange(len(verts), dtype=np.int64).reshape(-1, 3))
     faces: list[list[int]] = []
     for line in file.read_text(errors="replace").splitlines():
         if not line.startswith("f "):
@@ -494,7 +491,18 @@ def _mesh_triangles(file: Path) -> tuple[NDArray[np.float64], NDArray[np.int64]]
     tri = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
     if tri.size and (tri.min() < 0 or tri.max() >= len(verts)):
         raise SceneError(f"{file}: a face names a vertex that is not there")
-    return verts, tri
+    return _welded(verts, tri)
+
+
+def _welded(
+    verts: NDArray[np.float64], tri: NDArray[np.int64]
+) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """The mesh with coincident vertices (to 1e-9 of its size) made one."""
+    scale = max(float(np.ptp(verts)), 1e-12)
+    _, first, inverse = np.unique(
+        np.round(verts / scale, 9), axis=0, return_index=True, return_inverse=True
+    )
+    return verts[first], inverse.reshape(-1)[tri]
 
 
 def _connected_pieces(file: Path) -> list[tuple[NDArray[np.float64], NDArray[np.int64]]]:
@@ -517,6 +525,8 @@ def _connected_pieces(file: Path) -> list[tuple[NDArray[np.float64], NDArray[np.
     return parts
 
 
+#: Most pieces a mesh file is split into; one with more stays whole.
+_MAX_PIECES = 16
 #: What a piece's geom takes from the geom of the whole mesh.
 _PIECE_COPIED = ("contype", "conaffinity", "condim", "group", "priority", "friction", "solmix",
                  "solref", "solimp", "margin", "gap", "rgba", "material", "density", "pos",
@@ -551,7 +561,8 @@ def split_mesh_pieces(spec: "mujoco.MjSpec", meshdir: Path) -> list[str]:
     often holds several pieces that do not touch (a sash's four rails, a
     carcass's panels); their one hull is a solid block that fills the gaps
     and hides what lies in them (the glass behind a frame, a drawer in its
-    carcass) from a ball that would fit. Each connected piece becomes a mesh
+    carcass) from a ball that would fit. Each connected piece (of at most
+    :data:`_MAX_PIECES`) becomes a mesh
     of its own (``<mesh>_<k>``), and each geom of the mesh one geom per
     piece, on the same body with the same settings (an explicit mass shared
     by the pieces' bounding-box volumes). A connected but non-convex piece
@@ -564,7 +575,8 @@ def split_mesh_pieces(spec: "mujoco.MjSpec", meshdir: Path) -> list[str]:
     for mesh in spec.meshes:
         file = meshdir / mesh.file if mesh.file else None
         parts = _connected_pieces(file) if file is not None and file.is_file() else []
-        if len(parts) > 1:
+        # Many fragments are a detailed model, not a few panels: one hull then.
+        if 1 < len(parts) <= _MAX_PIECES:
             pieces[mesh.name] = parts
     if not pieces:
         return []
