@@ -67,17 +67,24 @@ def test_noise_beyond_the_prior_gives_the_seen_range_at_once():
     assert post.sd[0] > 0.2 and post.sd[1] > 0.2 and post.sd[2] > 1.0
 
 
-def test_a_series_the_model_cannot_follow_gives_the_seen_range():
-    # A joint that jumps back and forth: no point mass does that.
+def test_weights_too_uneven_give_the_seen_range_not_seconds_of_emcee():
+    # Any series, with a threshold no weights reach: the fallback's answer.
     rng = np.random.default_rng(5)
-    obs = np.where((np.arange(90) // 15) % 2 == 0, 0.0, 0.25) + 0.002 * rng.standard_normal(90)
+    obs, truth = synthetic_series(-0.3, 0.35, 0.6, p0=0.0, v0=1.4, n=150, dt=DT, noise_sd=0.002,
+                                  rng=rng)  # fmt: skip
+    post = build_log_posterior(obs, DT)
     start = time.perf_counter()
-    post = infer(obs, DT, rng=np.random.default_rng(0))
-    assert time.perf_counter() - start < 2.0
-    assert post.sampler.startswith("seen_range:")
-    lo = np.quantile(post.samples[:, 0], 0.99)
-    hi = np.quantile(post.samples[:, 1], 0.01)
-    assert lo <= 0.01 and hi >= 0.24
+    out = LaplaceImportanceSampler(fallback_ess=1e9).sample(
+        post, rng=np.random.default_rng(0), config=InferenceConfig()
+    )
+    assert time.perf_counter() - start < 1.0
+    assert out.sampler == "seen_range:weights"
+    # The limits lie beyond the range the path surely covers (the observed
+    # extremes pulled in by three noise sds), as wide as the prior there.
+    assert out.samples[:, 0].max() <= truth.min() + 4 * 0.002
+    assert out.samples[:, 1].min() >= truth.max() - 4 * 0.002
+    assert out.quantiles[0, 0] <= -0.3 and out.quantiles[-1, 1] >= 0.35
+    assert out.sd[0] > 0.2 and out.sd[1] > 0.2
 
 
 def test_unknown_fallback_raises():

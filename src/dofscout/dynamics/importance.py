@@ -134,8 +134,6 @@ DAMPING_GRID: tuple[float, ...] = (1.5, 3.0, 6.0, 12.0, 24.0, 48.0)
 _RATE_STEP = 2.0 ** (1.0 / 3.0)
 # Importance rounds of a damped model at most.
 _DAMPED_ROUNDS = 3
-# Width of the running median that finds the range a noisy series covers.
-_MEDIAN_WINDOW = 5
 #: Sampler name (before ``:reason``) of :func:`seen_range_posterior`'s results.
 SEEN_RANGE = "seen_range"
 # Smallest friction the log-F coordinate represents [rad/s² or m/s²].
@@ -899,17 +897,14 @@ def _refined_rows(post: LogPosterior, modes: FloatArray) -> FloatArray:
 
 
 def _seen_range(obs: FloatArray, noise_sd: float) -> tuple[float, float]:
-    """The range a noisy series surely covers: its running median's extremes, pulled in.
+    """The range a noisy series surely covers: its extremes pulled in by three noise sds.
 
-    The median of five samples has an sd of about 0.56 noise sds; its
-    extremes over a long series lie up to ~3 of those beyond the path's, so
-    each is pulled in by twice the noise sd (where they cross, the range is
-    the series' median).
+    (A running median would cut the tip of a bounce, one sample long: 3 cm
+    at 1 m/s and 30 Hz.) Where the pulled-in extremes cross, the range is
+    the series' median.
     """
     q = obs[np.isfinite(obs)]
-    if q.size >= _MEDIAN_WINDOW:
-        q = np.median(np.lib.stride_tricks.sliding_window_view(q, _MEDIAN_WINDOW), axis=1)
-    low, high = float(q.min()) + 2.0 * noise_sd, float(q.max()) - 2.0 * noise_sd
+    low, high = float(q.min()) + 3.0 * noise_sd, float(q.max()) - 3.0 * noise_sd
     if low > high:
         low = high = float(np.median(q))
     return low, high
@@ -921,11 +916,13 @@ def seen_range_posterior(
     """What a series says when the model cannot be trusted with it: the range it covers.
 
     θ from the prior's marginals, the lower limit truncated below the range
-    the series covers, the upper above it, F to ``F >= 0`` (a Gaussian
+    the series surely covers, the upper above it, F to ``F >= 0`` (a Gaussian
     prior's correlations dropped): honest, wide, and drawn in microseconds.
-    Used for a series whose scatter the noise prior cannot hold, one the
-    model follows no better than ``_UNFIT`` times the noise, and weights too
-    uneven to trust (``reason`` names which; it becomes the sampler's name).
+    Used for a series whose scatter the noise prior cannot hold and for
+    weights too uneven to trust (``reason`` names which; it becomes the
+    sampler's name). A fit that stays far above the noise is not sent here:
+    bouncing drawers and doors of the built scenes (restitution 0.91-0.97,
+    which the model lacks) sit at 5-38 σ̂ with limits within 1-3 cm.
     """
     noise = post.sigma_raw if np.isfinite(post.sigma_raw) else post.sigma_hat
     low, high = _seen_range(post.obs, max(noise, post.sigma_hat))
@@ -1046,9 +1043,6 @@ class LaplaceImportanceSampler:
         if prob[0] >= 1.0 - 1e-12:
             fits, prob, w = fits[:1], prob[:1], fits[0].w
         ess = _kish(w)
-        if lead.modes[0, 5] > _UNFIT * _noise_scale(post):
-            # The model does not follow the series, damped or not.
-            return self._fallback(post, rng, config, "misfit")
         if ess < self.fallback_ess:
             # Weights this uneven mean the proposal missed the posterior's
             # shape (a σ pinned at its bound by a series of two samples, say).
