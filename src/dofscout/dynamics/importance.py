@@ -128,7 +128,8 @@ _BATCHES = 4
 _DAMPED_MISFIT = 1.5
 #: Damping rates [1/s] of the coarse search for the best one: a factor of 2
 #: apart, from a slight loss (1.5 /s: a third of the speed in 0.7 s) to a
-#: heavy one (48 /s: gone in a few samples at 30 Hz).
+#: heavy one (48 /s: gone in a few samples at 30 Hz). A factor of 3 (four
+#: rates) read the kitchen door's 12.4 /s as 13.2 instead of 12.4.
 DAMPING_GRID: tuple[float, ...] = (1.5, 3.0, 6.0, 12.0, 24.0, 48.0)
 # Rates weighed around the best one: this factor apart, two either side.
 _RATE_STEP = 2.0 ** (1.0 / 3.0)
@@ -844,8 +845,8 @@ def damped_fits(
 
     The best rate on a coarse log grid (:data:`DAMPING_GRID`, 1.5–48 /s, a
     factor of 2 apart) is the one whose searched MAP (a search of a quarter
-    of the population and one generation), Newton-refined, is most
-    probable. At that rate the full search (:func:`search_modes`) runs (the
+    of the population, one generation, polishes of 60 evaluations),
+    Newton-refined, is most probable. At that rate the full search (:func:`search_modes`) runs (the
     coarse search's modes left a tenth as many draws effective); its modes,
     Newton-refined at two rates either side (a factor of 2^(1/3) apart,
     so 0.63–1.59 times the best), start those rates' importance rounds
@@ -854,7 +855,10 @@ def damped_fits(
     grid's best beats ``beat`` (the undamped optimum's log posterior) by 5
     nats: a misfit that is not viscous (inelastic bounces) stops there.
     """
-    coarse = replace(config, n_candidates=max(config.n_candidates // 4, 16), n_rounds=1)
+    coarse = replace(
+        config, n_candidates=max(config.n_candidates // 4, 16), n_rounds=1,
+        n_polish=max(config.n_polish * 2 // 5, 1),
+    )  # fmt: skip
     lp_best, c_best = -np.inf, float(DAMPING_GRID[0])
     for c in DAMPING_GRID:
         post_c = replace(post, damping=float(c))
