@@ -86,3 +86,31 @@ def test_every_model_keeps_the_protocol(model_type: type[JointModel], with_ori: 
     assert (
         model_type.dof in (0, 1) and c.q_sigma(sigma_pos=0.002, sigma_ori=0.01, with_ori=False) > 0
     )
+
+
+@pytest.mark.parametrize("with_ori", [False, True])
+def test_the_compiled_free_errors_are_the_numpy_residuals(with_ori: bool):
+    rng = np.random.default_rng(5)
+    tr = synthetic_trajectory("free", rng=rng, n=80, noise_pos=0.003, noise_ori=0.02)
+    p, quat = tr.p_world, tr.quat_world if with_ori else None
+    m = FreeModel.best_hypothesis(
+        p, quat, rng=rng, h=64, score=_score, sigma_pos=0.003, sigma_ori=0.02
+    )
+    assert m is not None
+    m = m.refit(p, quat, np.ones(80), 1)  # a bent path, not the straight start
+    assert np.abs(m.path).max() > 1e-4
+    pos, ori, q_res = m.residuals(p, quat)
+    e_p, e_o, q = m.errors(p, quat)
+    np.testing.assert_allclose(e_p, np.linalg.norm(pos, axis=1), rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(q, q_res, rtol=1e-12, atol=1e-12)
+    if with_ori:
+        assert e_o is not None and ori is not None
+        np.testing.assert_allclose(e_o, np.linalg.norm(ori, axis=1), rtol=1e-10, atol=1e-12)
+    # clamped to the middle half of the stretch: poses beyond it are as far
+    # as the distance to its end along the line, the path held there
+    lo, hi = np.quantile(q, [0.25, 0.75])
+    c_p, _ = m.clamped_errors(p, quat, q, (0.5 * (lo + hi), 0.5 * (hi - lo)))
+    inside = (q >= lo) & (q <= hi)
+    np.testing.assert_allclose(c_p[inside], e_p[inside], rtol=1e-10, atol=1e-12)
+    beyond = ~inside
+    assert np.all(c_p[beyond] >= np.minimum(np.abs(q - lo), np.abs(q - hi))[beyond] - 1e-12)

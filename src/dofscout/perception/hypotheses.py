@@ -9,7 +9,7 @@ hypotheses at once as arrays.
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.perception.rotations import cross
+from dofscout.perception.rotations import cross, norm
 
 __all__ = ["distinct_samples", "perpendicular"]
 
@@ -23,7 +23,7 @@ def perpendicular(axis: FloatArray) -> FloatArray:
         np.abs(axis[..., :1]) < 0.9, np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
     )
     v = cross(axis, helper)
-    out: FloatArray = v / np.linalg.norm(v, axis=-1, keepdims=True)
+    out: FloatArray = v / norm(v, keepdims=True)
     return out
 
 

@@ -28,6 +28,7 @@ __all__ = [
     "cross3_jit",
     "dot3_jit",
     "em_outlier_ratio",
+    "free_errors",
     "njit_cached",
     "perp_jit",
     "qmul_jit",
@@ -505,3 +506,105 @@ def correlated_grid(  # noqa: PLR0913 - the likelihood's inputs
         float(phi_max),
     )
     return np.asarray(out, dtype=np.float64)
+
+
+def _free_errors(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes plain positional arguments
+    p: FloatArray,
+    quat: FloatArray,
+    origin: FloatArray,
+    direction: FloatArray,
+    across: FloatArray,
+    span: FloatArray,
+    path: FloatArray,
+    r0: FloatArray,
+    turn: FloatArray,
+    lo_c: float,
+    hi_c: float,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    n = p.shape[0]
+    d = path.shape[0]
+    with_ori = quat.shape[0] == n and r0.shape[0] == 4 and turn.shape[0] == d
+    e_p = np.empty(n)
+    e_o = np.empty(n if with_ori else 0)
+    q = np.empty(n)
+    lo, hi = span[0], span[1]
+    width = hi - lo
+    leg = np.empty(d)
+    conj = np.array([-r0[0], -r0[1], -r0[2], r0[3]]) if with_ori else np.zeros(4)
+    for i in range(n):
+        rx, ry, rz = p[i, 0] - origin[0], p[i, 1] - origin[1], p[i, 2] - origin[2]
+        qi = rx * direction[0] + ry * direction[1] + rz * direction[2]
+        q[i] = qi
+        qc = min(max(qi, lo_c), hi_c)
+        s = 0.0
+        if width > 1e-12:
+            s = min(max((2.0 * qc - (lo + hi)) / width, -1.0), 1.0)
+        p_prev, pk = 1.0, s
+        for k in range(d):
+            leg[k] = pk
+            p_prev, pk = pk, ((2 * k + 3) * s * pk - (k + 1) * p_prev) / (k + 2)
+        o0 = rx * across[0, 0] + ry * across[0, 1] + rz * across[0, 2]
+        o1 = rx * across[1, 0] + ry * across[1, 1] + rz * across[1, 2]
+        for k in range(d):
+            o0 -= leg[k] * path[k, 0]
+            o1 -= leg[k] * path[k, 1]
+        gap = qi - qc
+        e_p[i] = math.sqrt(o0 * o0 + o1 * o1 + gap * gap)
+        if with_ori:
+            rel = qmul_jit(quat[i], conj)
+            if rel[3] < 0.0:
+                rel = -rel
+            sv = math.sqrt(rel[0] * rel[0] + rel[1] * rel[1] + rel[2] * rel[2])
+            scale = 2.0 * math.atan2(sv, rel[3]) / sv if sv > 1e-12 else 2.0
+            acc = 0.0
+            for j in range(3):
+                v = rel[j] * scale
+                for k in range(d):
+                    v -= leg[k] * turn[k, j]
+                acc += v * v
+            e_o[i] = math.sqrt(acc)
+    return e_p, e_o, q
+
+
+_free_errors_jit = njit_cached(_free_errors)
+
+
+def free_errors(  # noqa: PLR0913 - the model's fields and the data
+    p: FloatArray,
+    quat: FloatArray | None,
+    *,
+    origin: FloatArray,
+    direction: FloatArray,
+    across: FloatArray,
+    span: FloatArray,
+    path: FloatArray,
+    orientation: FloatArray | None,
+    turn: FloatArray | None,
+    clamp: tuple[float, float] = (-math.inf, math.inf),
+) -> tuple[FloatArray, FloatArray | None, FloatArray]:
+    """Errors of a free path (:class:`~dofscout.perception.models.FreeModel`), compiled.
+
+    The path is evaluated at the position along the line clamped to
+    ``clamp`` (held at its ends beyond its span), the distance beyond the
+    clamp added to the position error.
+
+    Returns:
+        ``(e_p, e_o, q)`` shape (n,) each; ``e_o`` is ``None`` without
+        orientations on either side.
+    """
+    with_ori = quat is not None and orientation is not None and turn is not None
+    f = np.ascontiguousarray
+    e_p, e_o, q = _free_errors_jit(
+        f(p, dtype=np.float64),
+        f(quat if with_ori else np.zeros((0, 4)), dtype=np.float64),
+        f(origin, dtype=np.float64),
+        f(direction, dtype=np.float64),
+        f(across, dtype=np.float64),
+        f(span, dtype=np.float64),
+        f(path, dtype=np.float64),
+        f(orientation if with_ori else np.zeros(0), dtype=np.float64),
+        f(turn if with_ori else np.zeros((0, 3)), dtype=np.float64),
+        float(clamp[0]),
+        float(clamp[1]),
+    )
+    return e_p, e_o if with_ori else None, q

@@ -11,6 +11,7 @@ from numpy.typing import NDArray
 
 __all__ = [
     "cross",
+    "norm",
     "quat_angle",
     "quat_axis_angle",
     "quat_conjugate",
@@ -24,6 +25,16 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
+
+
+def norm(x: FloatArray, *, keepdims: bool = False) -> FloatArray:
+    """Euclidean norm over the last axis: ``numpy.linalg.norm(x, axis=-1)``, same values.
+
+    Without its argument handling, which costs more than the sum on the
+    small arrays of the estimator's inner loops.
+    """
+    out: FloatArray = np.sqrt(np.sum(x * x, axis=-1, keepdims=keepdims))
+    return out
 
 
 def cross(a: FloatArray, b: FloatArray) -> FloatArray:
@@ -46,7 +57,7 @@ def quat_normalize(q: FloatArray) -> FloatArray:
     Returns:
         shape (..., 4).
     """
-    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    q = q / norm(q, keepdims=True)
     out: FloatArray = np.where(q[..., 3:4] < 0.0, -q, q)
     return out
 
@@ -79,7 +90,7 @@ def quat_angle(q: FloatArray) -> FloatArray:
     Uses atan2 of the vector and scalar parts, accurate near zero where
     ``arccos(w)`` is not.
     """
-    out: FloatArray = 2.0 * np.arctan2(np.linalg.norm(q[..., :3], axis=-1), np.abs(q[..., 3]))
+    out: FloatArray = 2.0 * np.arctan2(norm(q[..., :3]), np.abs(q[..., 3]))
     return out
 
 
@@ -90,7 +101,7 @@ def quat_axis_angle(q: FloatArray) -> tuple[FloatArray, FloatArray]:
     """
     q = np.where(q[..., 3:4] < 0.0, -q, q)
     v = q[..., :3]
-    s = np.linalg.norm(v, axis=-1, keepdims=True)
+    s = norm(v, keepdims=True)
     axis: FloatArray = np.where(s > 1e-12, v / np.maximum(s, 1e-300), np.array([0.0, 0.0, 1.0]))
     angle: FloatArray = 2.0 * np.arctan2(s[..., 0], q[..., 3])
     return axis, angle
@@ -162,7 +173,7 @@ def rotvec_from_quat(q: FloatArray) -> FloatArray:
     """Rotation vectors (axis · angle, angle in [0, π]) of unit quaternions, shape (..., 3)."""
     q = np.where(q[..., 3:4] < 0.0, -q, q)
     v = q[..., :3]
-    s = np.linalg.norm(v, axis=-1, keepdims=True)
+    s = norm(v, keepdims=True)
     angle = 2.0 * np.arctan2(s, q[..., 3:4])
     # angle / s → 2 as s → 0 (small-angle limit of 2·atan2(s, w) / s with w → 1)
     scale = np.where(s > 1e-12, angle / np.maximum(s, 1e-300), 2.0)

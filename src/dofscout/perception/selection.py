@@ -57,6 +57,7 @@ evidence and add (log-sum); else they overlap and the larger counts.
 """
 
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 from numpy.typing import NDArray
@@ -101,6 +102,18 @@ class NoiseFit:
     loglik: float
     sigma: float
     rho: float
+
+
+@cache
+def _geomspace(lo: float, hi: float, steps: int) -> FloatArray:
+    """``numpy.geomspace(lo, hi, steps)``, computed once (read-only)."""
+    out: FloatArray = np.geomspace(lo, hi, steps)
+    out.flags.writeable = False
+    return out
+
+
+def _sigma_grid(lo: float, hi: float) -> FloatArray:
+    return _geomspace(lo, hi, _SIGMA_STEPS)
 
 
 def unit_interval(x: FloatArray) -> FloatArray:
@@ -178,11 +191,7 @@ def correlated_loglik(
     pos = dt[dt > 0]
     step = float(np.median(pos)) if pos.size else 1.0
     expo = np.maximum(dt / step, 1e-3)
-    s2 = (
-        np.array([sigma**2])
-        if sigma is not None
-        else np.geomspace(sigma_range[0], sigma_range[1], _SIGMA_STEPS) ** 2
-    )
+    s2 = np.array([sigma**2]) if sigma is not None else _sigma_grid(*sigma_range) ** 2
     rho = np.asarray(rho_grid, dtype=np.float64)
     ll = correlated_grid(
         r, expo, drift=drift, tau=tau, fixed=fixed, s2_grid=s2, rho_grid=rho, phi_max=_PHI_MAX
@@ -284,9 +293,9 @@ def along_track_loglik(
     ramp = legendre(unit_interval(t), 1)[:, 0] if drift_scale > 0.0 else np.zeros(n)
     spread = max(float(np.ptp(a)), sigma)
     if smooth:  # an integrated walk drifts from its start and speed by ~ s·τ^1.5
-        s_grid = np.geomspace(1e-3, 3.0, steps + 2) * spread / max(tau[-1], 1.0) ** 1.5
+        s_grid = _geomspace(1e-3, 3.0, steps + 2) * spread / max(tau[-1], 1.0) ** 1.5
     else:
-        s_grid = np.geomspace(3e-3, 1.0, steps) * spread / max(tau[-1], 1.0) ** 0.5
+        s_grid = _geomspace(3e-3, 1.0, steps) * spread / max(tau[-1], 1.0) ** 0.5
     if still:
         s_grid = np.zeros(1)
     ll = along_track_kalman(

@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from dofscout.perception.kernels import free_errors
 from dofscout.perception.models.base import (
     Channels,
     Errors,
@@ -117,12 +118,20 @@ class FreeModel(JointModel):
     def errors(self, p: FloatArray, quat: FloatArray | None = None) -> Errors:
         """``(e_p, e_o, q)`` of poses p shape (n, 3), quat shape (n, 4); each (n,).
 
-        q is the position along the line [m], the path's argument.
+        q is the position along the line [m], the path's argument (compiled,
+        :func:`~dofscout.perception.kernels.free_errors`; :meth:`residuals`
+        is the NumPy reading of the same path).
         """
-        q: FloatArray = (p - self.origin) @ self.direction
-        off, rot = self._offsets(p, quat, q)
-        e_p: FloatArray = np.linalg.norm(off, axis=1)
-        return e_p, None if rot is None else np.linalg.norm(rot, axis=1), q
+        return self._compiled(p, quat)
+
+    def _compiled(
+        self, p: FloatArray, quat: FloatArray | None, clamp: tuple[float, float] | None = None
+    ) -> Errors:
+        return free_errors(
+            p, quat, origin=self.origin, direction=self.direction, across=self.across,
+            span=self.span, path=self.path, orientation=self.orientation, turn=self.turn,
+            clamp=(-np.inf, np.inf) if clamp is None else clamp,
+        )  # fmt: skip
 
     def residuals(self, p: FloatArray, quat: FloatArray | None = None) -> Channels:
         """Residual channels (:data:`Channels`): the 2 components across the path."""
@@ -135,10 +144,8 @@ class FreeModel(JointModel):
     ) -> tuple[FloatArray, FloatArray | None]:
         """Errors ``(e_p, e_o)`` shape (n,) with the path's stretch clamped to ``support``."""
         mid, half = support
-        qc = np.clip(q, mid - half, mid + half)
-        off, rot = self._offsets(p, quat, qc)
-        e_p: FloatArray = np.sqrt(np.sum(off * off, axis=1) + (q - qc) ** 2)
-        return e_p, None if rot is None else np.linalg.norm(rot, axis=1)
+        e_p, e_o, _ = self._compiled(p, quat, (mid - half, mid + half))
+        return e_p, e_o
 
     @classmethod
     def best_hypothesis(

@@ -17,7 +17,13 @@ from dofscout.perception.models.base import (
     orientation_residual,
     perp_basis,
 )
-from dofscout.perception.rotations import quat_angle, quat_conjugate, quat_mean, quat_multiply
+from dofscout.perception.rotations import (
+    norm,
+    quat_angle,
+    quat_conjugate,
+    quat_mean,
+    quat_multiply,
+)
 
 __all__ = [
     "PrismaticModel",
@@ -52,7 +58,7 @@ def prismatic_errors(
     rel = p[None] - origin[:, None]
     q: FloatArray = np.einsum("hnk,hk->hn", rel, direction)
     perp = rel - q[..., None] * direction[:, None]
-    e_p: FloatArray = np.linalg.norm(perp, axis=-1)
+    e_p = norm(perp)
     return e_p, orientation_error(r0, quat), q
 
 
@@ -165,7 +171,7 @@ class PrismaticModel(JointModel):
         """Errors ``(e_p, e_o)`` shape (n,) at q clamped to ``support`` [m], [rad]."""
         mid, half = support
         qc = np.clip(q, mid - half, mid + half)
-        e_p: FloatArray = np.linalg.norm(p - (self.origin + qc[:, None] * self.direction), axis=1)
+        e_p = norm(p - (self.origin + qc[:, None] * self.direction))
         if quat is None or self.orientation is None:
             return e_p, None
         e_o: FloatArray = quat_angle(quat_multiply(quat_conjugate(self.orientation), quat))

@@ -22,6 +22,7 @@ from dofscout.perception.models.base import (
 )
 from dofscout.perception.rotations import (
     cross,
+    norm,
     quat_angle,
     quat_axis_angle,
     quat_conjugate,
@@ -181,7 +182,7 @@ def revolute_hypotheses(
     axis = np.where(valid[:, None], axis, [0.0, 0.0, 1.0])
     rel = p[first] - center
     radial = rel - np.sum(rel * axis, axis=1, keepdims=True) * axis
-    radius = np.linalg.norm(radial, axis=1)
+    radius = norm(radial)
     u0 = np.where(
         (radius > 1e-12)[:, None], radial / np.maximum(radius, 1e-300)[:, None], perpendicular(axis)
     )
@@ -359,7 +360,7 @@ class RevoluteModel(JointModel):
         a, u0 = self.axis, self.reference
         v0 = cross(a, u0)
         p_hat = self.center + self.radius * (np.cos(qc)[:, None] * u0 + np.sin(qc)[:, None] * v0)
-        e_p: FloatArray = np.linalg.norm(p - p_hat, axis=1)
+        e_p = norm(p - p_hat)
         if quat is None or self.orientation is None:
             return e_p, None
         rel = quat_multiply(quat, quat_conjugate(self.orientation))

@@ -15,7 +15,7 @@ from dofscout.perception.models.base import (
     orientation_error,
     orientation_residual,
 )
-from dofscout.perception.rotations import quat_mean
+from dofscout.perception.rotations import norm, quat_mean
 
 __all__ = [
     "RigidModel",
@@ -42,7 +42,7 @@ def rigid_errors(
         ``(e_p, e_o, q)``: shape (H, n) each; ``e_o`` is ``None`` without
         orientations; q is all zeros.
     """
-    e_p: FloatArray = np.linalg.norm(p[None] - position[:, None], axis=-1)
+    e_p = norm(p[None] - position[:, None])
     return e_p, orientation_error(r0, quat), np.zeros_like(e_p)
 
 
