@@ -106,7 +106,13 @@ class PushConfig:
             [m/s]: when the point moves faster (a light knob, a kettle spun
             by a force fixed in its frame), the effector lets go there and
             the action ends early (:attr:`ActionTrack.push_steps`); ``inf``
-            follows at any speed.
+            follows at any speed. A hand lets go at a few m/s: at 10 m/s a
+            pull threw ``home``'s kettle off the counter at 5–7 m/s, 1.2–1.5 m
+            (seeds 0, 1), and once onto the living-room floor in the swing of
+            the sideboard door, which then stopped against it at 0.45 rad
+            of its 1.6; at 3 m/s it slides 0.3–0.4 m. Doors, drawers and
+            levers in ``home`` move as before (their contacts stay below
+            3 m/s), but for the drawers' last few millimetres.
     """
 
     force: float = 150.0
@@ -128,7 +134,7 @@ class PushConfig:
     contact_rays: int = 6
     short_approach: float = 0.08
     planned_contacts: int = 4
-    max_contact_speed: float = 10.0
+    max_contact_speed: float = 3.0
 
     def __post_init__(self) -> None:
         positive = (
