@@ -184,13 +184,18 @@ def contact_record(
 
 
 #: The sd of a limit measured by a blocked action, as a fraction of the
-#: learned range: a stop met within a small step of where the joint rests
-#: (wide, since friction can hold a joint short of its stop).
-LIMIT_SD_FRACTION = 0.08
+#: range the joint was seen in (the learned range where nothing was seen): a
+#: stop met within a small step of where the joint rests. A blocked action
+#: measures a stop only where the joint rests at the end of its seen range
+#: (:func:`blocked_at_limit`), where friction can hardly have held it short:
+#: at 0.08 of the learned range, which spans 2.9 rad while a door's upper
+#: limit is unknown, a blocked push of ``home``'s sideboard door at its
+#: stop (1.6 rad) moved the belief's upper limit from 2.9 ± 0.5 only to 1.8.
+LIMIT_SD_FRACTION = 0.04
 
 
 #: How far inside the end of its seen range a joint may rest for a blocked
-#: action to measure the stop there, as a fraction of the learned range.
+#: action to measure the stop there, as a fraction of that range.
 AT_END_FRACTION = 0.02
 
 
@@ -207,8 +212,9 @@ def blocked_at_limit(
 
     The joint moved before and did not move now under an action whose
     direction in the joint coordinate is known: the limit that way lies
-    where the joint rests, q, to within ``sd_fraction`` of the range. The
-    other components are left unmeasured (a variance far above the prior).
+    where the joint rests, q, to within ``sd_fraction`` of the range it was
+    seen in (of the learned range where it was seen nowhere). The other
+    components are left unmeasured (a variance far above the prior).
 
     A stop lies beyond every pose seen (``seen``, from
     :func:`~dofscout.experiments.interpret.seen_range`): a joint resting
@@ -225,7 +231,8 @@ def blocked_at_limit(
     if direction == 0.0 or not np.isfinite(q):
         return obs
     mean = belief.theta_mean[obs.object, joint].copy()
-    span = max(abs(float(mean[1] - mean[0])), 1e-3)
+    learned = abs(float(mean[1] - mean[0]))
+    span = max(seen[1] - seen[0] if seen[1] > seen[0] else learned, 1e-3)
     side = 1 if direction > 0 else 0
     tol = AT_END_FRACTION * span
     if (side == 0 and q > seen[0] + tol) or (side == 1 and q < seen[1] - tol):
