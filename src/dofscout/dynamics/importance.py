@@ -30,9 +30,16 @@ optional ones off for the benchmark's ablations):
    balance heuristic), so every draw counts;
 6. :func:`resample`: systematic resampling to equally weighted draws.
 
-Where the weights still concentrate on fewer than ``fallback_ess`` draws, the
-proposal missed the posterior's shape and the plain reference
-(:mod:`~dofscout.dynamics.reference`) samples the series instead.
+A series the undamped model misfits (best σ above 1.5 times the robust
+noise estimate) is also weighed under viscous damping (:func:`damped_fits`:
+a few fixed damping rates, each with stages 1–5, mixed with the undamped
+model by their importance-sampling evidence, :func:`weigh`). Where the
+weights still concentrate on fewer than ``fallback_ess`` draws, the proposal
+missed the posterior's shape, and where the series' scatter exceeds the
+noise prior the model would bend its path to the noise: both answer with
+the range the series covers (:func:`seen_range_posterior`, milliseconds),
+or with the plain reference (:mod:`~dofscout.dynamics.reference`, seconds)
+for ``fallback="emcee"``.
 
 Coordinates: z = (L, U, log F, p0, v0/√F, log σ), with the Jacobian
 ``F^1.5·σ`` in the target. For a joint that stops within a few samples the
