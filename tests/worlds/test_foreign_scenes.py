@@ -309,3 +309,13 @@ def test_a_mesh_file_is_split_into_its_disjoint_pieces_only(tmp_path):
     assert len(geoms) == 3  # the soup whole, the two boxes apart
     sizes = sorted(float(np.prod(world.model.geom_aabb[g, 3:])) for g in geoms)
     assert sizes == pytest.approx([0.001] * 3, rel=1e-6)
+
+
+def test_limits_that_look_like_degrees_are_warned_of(tmp_path):
+    urdf = _edited(LAPTOP, tmp_path, 'upper="1.9198621771937625"', 'upper="110"')
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", DofscoutWarning)
+        world = load_world(urdf)
+    assert world.truth["link_0"].upper == 110.0  # read as given: radians
+    said = [str(w.message) for w in caught if "more than a turn" in str(w.message)]
+    assert len(said) == 1 and "link_0 (0 to 110)" in said[0]

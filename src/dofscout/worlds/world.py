@@ -5,6 +5,7 @@ state and the state persists (a door stays where it was pushed) until
 :meth:`World.reset`.
 """
 
+import math
 import warnings
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
@@ -252,7 +253,31 @@ def _object_table(
         bname = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, bodies[0]) or f"body{bodies[0]}"
         objects.append(_perceive(m, data, bodies, bname))
         truth[bname] = ground_truth(m, data, bodies[0], bname)
+    _warn_of_degrees(truth)
     return objects, truth
+
+
+#: A revolute part whose limits span more than this [rad] was likely given
+#: in degrees where radians were read (URDF, or MJCF with angle="radian").
+_MAX_REVOLUTE_SPAN = 2.0 * math.pi
+
+
+def _warn_of_degrees(truth: Mapping[str, GroundTruth]) -> None:
+    """One warning naming the revolute objects whose limits span more than a turn."""
+    wide = [
+        f"{name} ({gt.lower:g} to {gt.upper:g})"
+        for name, gt in truth.items()
+        if gt.kind == "revolute"
+        and math.isfinite(gt.upper - gt.lower)
+        and gt.upper - gt.lower > _MAX_REVOLUTE_SPAN + 1e-9
+    ]
+    if wide:
+        warnings.warn(
+            "revolute joints whose limits span more than a turn (degrees where radians are "
+            f"read?): {', '.join(wide)}",
+            DofscoutWarning,
+            stacklevel=3,
+        )
 
 
 class World:
