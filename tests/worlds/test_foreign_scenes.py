@@ -319,3 +319,21 @@ def test_limits_that_look_like_degrees_are_warned_of(tmp_path):
     assert world.truth["link_0"].upper == 110.0  # read as given: radians
     said = [str(w.message) for w in caught if "more than a turn" in str(w.message)]
     assert len(said) == 1 and "link_0 (0 to 110)" in said[0]
+
+
+def test_a_keyframe_places_the_mocap_that_holds_the_robot(tmp_path):
+    key = (
+        '<keyframe><key name="home" mpos="0.3 -1.2 1.5" mquat="1 0 0 0" ctrl="0.3 0.2 0"/>'
+        "</keyframe>\\n</mujoco>"
+    )
+    path = _edited(KITCHEN, tmp_path, "</mujoco>", key)
+    world = _load(path, ("robot_",))
+    m, d = world.model, world.data
+    mocap = m.body_mocapid[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "robot_mocap")]
+    for _ in range(2):  # at load and after a reset
+        np.testing.assert_allclose(d.mocap_pos[mocap], [0.3, -1.2, 1.5])
+        np.testing.assert_allclose(d.mocap_pos[world.effector_mocap], world.ball_home)
+        mujoco.mj_step(m, d, 300)
+        base = d.xpos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "robot_base")]
+        np.testing.assert_allclose(base, [0.3, -1.2, 1.5], atol=0.02)  # the weld holds it there
+        world.reset()

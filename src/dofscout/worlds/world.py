@@ -338,13 +338,14 @@ class World:
         self.ball_home = np.asarray(ball_home, dtype=float)
         self._qpos0 = np.array(self.data.qpos)
         self._ctrl0 = np.array(self.data.ctrl)
+        self._mocap0 = (np.array(self.data.mocap_pos), np.array(self.data.mocap_quat))
         self.reset()
 
     def _set_initial(self, source: Path, initial: Mapping[str, float] | None) -> None:
         """Initial joint state, from qpos0.
 
         Without ``initial`` (an MJCF scene): its first keyframe, if any, with
-        its controls (the actuators that hold a robot standing in the scene
+        its controls and mocap poses (the actuators that hold a robot standing in the scene
         keep it where the keyframe puts it). With
         it (a built scene): each included asset's keyframe where it differs
         from qpos0 (MuJoCo fills the rest of an attached keyframe with
@@ -354,6 +355,9 @@ class World:
         if initial is None and m.nkey > 0:
             self.data.qpos[:] = m.key_qpos[0]
             self.data.ctrl[:] = m.key_ctrl[0]
+            # A robot held by a mocap body (a weld to it) stands where the keyframe puts the mocap.
+            self.data.mocap_pos[:] = m.key_mpos[0].reshape(-1, 3)
+            self.data.mocap_quat[:] = m.key_mquat[0].reshape(-1, 4)
         for k in range(m.nkey if initial is not None else 0):
             name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_KEY, k) or ""
             if INCLUDE_KEYFRAME in name:
@@ -440,6 +444,7 @@ class World:
         mujoco.mj_resetData(self.model, self.data)
         self.data.qpos[:] = self._qpos0
         self.data.ctrl[:] = self._ctrl0
+        self.data.mocap_pos[:], self.data.mocap_quat[:] = self._mocap0
         self.data.mocap_pos[self.effector_mocap] = self.ball_home
         mujoco.mj_forward(self.model, self.data)
 
