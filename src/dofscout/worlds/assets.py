@@ -105,6 +105,11 @@ def _check_urdf(path: Path) -> tuple[tuple[str, ...], str | None, tuple[str, ...
         raise SceneError(f"{path}: not a URDF: the root element is <{root.tag}>, not <robot>")
     if any(el.tag.startswith("{http://www.ros.org/wiki/xacro}") for el in root.iter()):
         raise SceneError(f"{path}: a xacro file, not URDF: expand it first (xacro FILE > OUT.urdf)")
+    for tag in ("link", "joint"):
+        names = [el.get("name", "") for el in root.findall(tag)]
+        twice = sorted({n for n in names if names.count(n) > 1})
+        if twice:
+            raise SceneError(f"{path}: {tag} '{twice[0]}' is defined more than once")
     undamped: list[str] = []
     notes: list[str] = []
     for joint in root.findall("joint"):
@@ -345,9 +350,12 @@ def mujoco_message(exc: Exception) -> str:
     lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
     if not lines:
         return type(exc).__name__
-    element = next((line for line in lines[1:] if line.startswith("Element name")), "")
-    name = element.split("'")[1] if element.count("'") >= 2 else ""
-    return f"{lines[0]} (element '{name}')" if name else lines[0]
+    element = next((line for line in lines[1:] if line.startswith("Element")), "")
+    quoted = element.split("'")
+    if element.startswith("Element name") and len(quoted) >= 3:
+        return f"{lines[0]} (element '{quoted[1]}')"
+    # The parser's "Element 'joint', line 2": the tag and the line.
+    return f"{lines[0]} ({element[0].lower()}{element[1:]})" if element else lines[0]
 
 
 @contextmanager
