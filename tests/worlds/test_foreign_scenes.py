@@ -341,3 +341,28 @@ def test_a_keyframe_places_the_mocap_that_holds_the_robot(tmp_path):
         base = d.xpos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "robot_base")]
         np.testing.assert_allclose(base, [0.3, -1.2, 1.5], atol=0.02)  # the weld holds it there
         world.reset()
+
+
+def test_a_free_part_too_light_to_simulate_gets_a_least_inertia():
+    from dofscout.agents import StraightMover, act  # noqa: PLC0415
+    from dofscout.worlds.world import MIN_FREE_INERTIA  # noqa: PLC0415
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", DofscoutWarning)
+        kitchen = load_world(KITCHEN, exclude=["robot_"])
+    said = [str(w.message) for w in caught if "principal inertia below" in str(w.message)]
+    assert len(said) == 1 and "spoon, bottle_cap" in said[0]
+    m = kitchen.model
+    for name in ("spoon", "bottle_cap"):
+        assert m.body_inertia[kitchen.object(name).body].min() == pytest.approx(MIN_FREE_INERTIA)
+    assert m.body_inertia[kitchen.object("kettle").body].min() > MIN_FREE_INERTIA  # untouched
+    assert kitchen.object("spoon").name in kitchen.truth  # still a free object
+    # Pulls on the 5 g spoon went unstable 7 times in 8 before (MuJoCo reset the state).
+    ball = FlyingBall(kitchen, mover=StraightMover())
+    for seed in range(4):
+        kitchen.reset()
+        ball.place(kitchen.ball_home)
+        rng = np.random.default_rng(seed)
+        contact = candidate_contacts(kitchen, "spoon", rng, 3, ball=ball)[0]
+        assert act(kitchen, "spoon", rng, kind="pull", contact=contact, ball=ball).moved
+    kitchen.reset()

@@ -257,6 +257,46 @@ def _object_table(
     return objects, truth
 
 
+#: The least principal inertia a free object's body keeps [kg m^2]: below it
+#: (a 5 g spoon about its long axis, 3e-7) MuJoCo's contacts at the usual
+#: 2-3 ms steps spin it up until the simulation resets (7 of 8 pulls on such
+#: a spoon); 1e-5 is a 10 g, 10 cm rod's.
+MIN_FREE_INERTIA = 1e-5
+
+
+def _bound_free_inertia(
+    m: "mujoco.MjModel",
+    d: "mujoco.MjData",
+    objects: Sequence[PerceivedObject],
+    truth: Mapping[str, GroundTruth],
+    source: Path,
+) -> bool:
+    """Raise a free object's principal inertias to :data:`MIN_FREE_INERTIA`, with one warning.
+
+    Returns:
+        Whether any was raised (the model's constants and the state are then updated).
+    """
+    raised = []
+    for obj in objects:
+        if truth[obj.name].kind != "free":
+            continue
+        for b in obj.bodies:
+            if m.body_mass[b] > 0 and np.any(m.body_inertia[b] < MIN_FREE_INERTIA):
+                m.body_inertia[b] = np.maximum(m.body_inertia[b], MIN_FREE_INERTIA)
+                raised.append(obj.name)
+    if not raised:
+        return False
+    mujoco.mj_setConst(m, d)
+    mujoco.mj_forward(m, d)
+    warnings.warn(
+        f"{source}: free objects with a principal inertia below {MIN_FREE_INERTIA:g} kg m^2 "
+        f"(unstable in MuJoCo) get that much: {', '.join(dict.fromkeys(raised))}",
+        DofscoutWarning,
+        stacklevel=3,
+    )
+    return True
+
+
 #: A revolute part whose limits span more than this [rad] was likely given
 #: in degrees where radians were read (URDF, or MJCF with angle="radian").
 _MAX_REVOLUTE_SPAN = 2.0 * math.pi
@@ -327,6 +367,8 @@ class World:
         self._set_initial(source, initial)
         mujoco.mj_forward(m, self.data)
         objects, truth = _object_table(m, self.data, (EFFECTOR_PREFIX, *exclude))
+        if _bound_free_inertia(m, self.data, objects, truth, source):
+            objects, truth = _object_table(m, self.data, (EFFECTOR_PREFIX, *exclude))
         self.objects: tuple[PerceivedObject, ...] = tuple(objects)
         self.truth: Mapping[str, GroundTruth] = MappingProxyType(truth)
         self._physical = np.array([collides(m, g) for g in range(m.ngeom)], dtype=bool)
