@@ -159,16 +159,14 @@ class FreeModel(JointModel):
         sigma_pos: float,
         sigma_ori: float,
     ) -> "FreeModel | None":
-        """The best of ``h // 4`` straight paths through drawn pairs of poses.
+        """The best of ``h`` straight paths through drawn pairs of poses (see :class:`JointModel`).
 
-        (See :class:`JointModel`.) A straight start that EM then bends needs
-        only one pair free of outliers: at 10 % outliers all of 25 pairs
-        hold one with probability 0.19²⁵. ``None`` with too few poses to fit
-        the path's coefficients against the noise (at most 3·degree + 6).
+        ``None`` with too few poses to fit the path's coefficients against
+        the noise (at most 3·degree + 6).
         """
         if p.shape[0] <= 3 * cls.degree + 6:
             return None
-        origin, direction, r0, valid = prismatic_hypotheses(p, quat, rng, max(h // 4, 1))
+        origin, direction, r0, valid = prismatic_hypotheses(p, quat, rng, h)
         e_p, e_o, q = prismatic_errors(origin, direction, r0, p, quat)
         ll = np.where(valid, score(e_p, e_o), -np.inf)
         i = int(np.argmax(ll))
