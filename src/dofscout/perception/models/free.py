@@ -159,14 +159,22 @@ class FreeModel(JointModel):
         sigma_pos: float,
         sigma_ori: float,
     ) -> "FreeModel | None":
-        """The best of ``h`` straight paths through drawn pairs of poses (see :class:`JointModel`).
+        """The best of ``h // 4`` straight paths through drawn pairs of poses.
 
+        (See :class:`JointModel`.) A straight start that EM then bends needs
+        only one pair free of outliers: at 10 % outliers all of 25 pairs hold
+        one with probability 0.19²⁵. All ``h`` pairs are drawn, so that the
+        caller's generator ends where every model leaves it (callers that
+        share it with other work see the same stream); a quarter is scored.
         ``None`` with too few poses to fit the path's coefficients against
         the noise (at most 3·degree + 6).
         """
         if p.shape[0] <= 3 * cls.degree + 6:
             return None
-        origin, direction, r0, valid = prismatic_hypotheses(p, quat, rng, h)
+        drawn = prismatic_hypotheses(p, quat, rng, h)
+        m = max(h // 4, 1)
+        origin, direction, valid = drawn[0][:m], drawn[1][:m], drawn[3][:m]
+        r0 = None if drawn[2] is None else drawn[2][:m]
         e_p, e_o, q = prismatic_errors(origin, direction, r0, p, quat)
         ll = np.where(valid, score(e_p, e_o), -np.inf)
         i = int(np.argmax(ll))
