@@ -87,3 +87,30 @@ def test_a_scene_belief_takes_the_scenes_friction_prior_unless_it_sets_its_own()
     assert round_trip == world
     with pytest.raises(ConfigError, match="friction_prior"):
         SceneWorldConfig(scene="apartment", friction_prior=(3.0, 0.0))
+
+
+def test_the_score_takes_the_scenes_soft_limit_shift_off_the_learned_limits(tmp_path):
+    from dofscout.experiments.config import world_config  # noqa: PLC0415
+    from dofscout.experiments.episode import run_episode  # noqa: PLC0415
+    from dofscout.experiments.physical import scene_limit_law  # noqa: PLC0415
+    from dofscout.worlds.world import load_world  # noqa: PLC0415
+
+    built = scene_limit_law(load_world("wall-and-door").model)
+    assert 0.004 < built.shift_per_speed < 0.0055  # the builder's stiff limits
+    soft = tmp_path / "soft.xml"
+    soft.write_text(
+        "<mujoco><worldbody><body name='flap' pos='0 0 1'>"
+        "<joint name='h' type='hinge' axis='0 0 1' range='0 1.5' limited='true'/>"
+        "<geom type='box' size='0.3 0.02 0.3' pos='0.3 0 0' mass='2'/>"
+        "</body></worldbody></mujoco>"
+    )
+    # MuJoCo's default limit (0.02 s, critically damped) holds the joint: nothing to take off.
+    assert scene_limit_law(load_world(str(soft)).model) is None
+    cfg = EpisodeConfig(world=world_config("wall-and-door", planner="straight"), steps=4, seed=0)
+    ep = run_episode(cfg)
+    rows = [o for o in ep.final_score.objects if "lower_learned_raw" in o]
+    assert rows, "the door was not measured in 4 steps"
+    for o in rows:  # the shift moves each limit inwards, never out
+        assert o["lower_learned"] >= o["lower_learned_raw"] - 1e-12
+        assert o["upper_learned"] <= o["upper_learned_raw"] + 1e-12
+    assert ep.records[-1].dof_identified_raw is not None

@@ -11,6 +11,7 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from dofscout.belief import SceneBelief
 from dofscout.experiments.environment import IDENTIFY_FRACTION
@@ -18,7 +19,9 @@ from dofscout.experiments.interpret import ObjectTrack
 from dofscout.observation import JOINT_TYPES, MOTION_TYPES
 from dofscout.worlds.truth import GroundTruth
 
-__all__ = ["evaluate"]
+FloatArray = NDArray[np.float64]
+
+__all__ = ["evaluate", "mechanism_limits"]
 
 TYPE_NAMES = ("static", *MOTION_TYPES)
 #: A limit counts as reached when the true path came this close (fraction of range).
@@ -30,8 +33,40 @@ def _angle_between_lines(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.degrees(np.arccos(np.clip(c, 0.0, 1.0))))
 
 
+def mechanism_limits(theta: FloatArray, track: ObjectTrack, joint: str, law: Any) -> FloatArray:
+    """Shape (2,), the learned limits less the simulator's soft-limit shift.
+
+    The point-mass model reflects at its limits at once; a MuJoCo limit is
+    a stiff spring that holds the joint a few milliseconds past it, so the
+    limits learned lie where the bounces turn, ``c·|v|`` beyond the stop
+    (:mod:`dofscout.export.calibrate`, whose :func:`~dofscout.export.calibrate.corrected_joint`
+    the twin applies to the same θ). ``law`` is the explored scene's
+    :class:`~dofscout.export.calibrate.LimitLaw`, from its declared limit
+    constants; no ground truth is read. Measured on ``home``'s tap lever
+    (exact joint positions, four pushes): limits learned 0.02-0.03 rad beyond
+    both stops of its 0.8 rad range, hit at about 5 rad/s.
+    """
+    from dofscout.export.calibrate import corrected_joint  # noqa: PLC0415
+    from dofscout.export.model import free_series  # noqa: PLC0415
+
+    out = np.array(theta[:2], dtype=float)
+    if law is None or track.last_fit is None or joint not in track.last_fit.models:
+        return out
+    series, dt = free_series(track.last_fit, joint, track)
+    if not series or dt is None:
+        return out
+    fixed = corrected_joint(series, dt, np.asarray(theta, dtype=float), law)
+    return np.array([fixed.lower, fixed.upper])
+
+
 def _object_accuracy(
-    i: int, belief: SceneBelief, gt: GroundTruth, track: ObjectTrack, best: str
+    i: int,
+    belief: SceneBelief,
+    gt: GroundTruth,
+    track: ObjectTrack,
+    best: str,
+    *,
+    law: Any = None,
 ) -> dict[str, Any]:
     out: dict[str, Any] = {"name": gt.name, "truth": gt.kind, "believed": best}
     out["type_right"] = best == gt.kind
@@ -55,7 +90,8 @@ def _object_accuracy(
         return out
     lo, hi = sorted((s * (gt.lower - track.q_true_ref), s * (gt.upper - track.q_true_ref)))
     k = JOINT_TYPES.index(gt.kind)
-    learned = belief.theta_mean[i, k, :2]
+    raw = belief.theta_mean[i, k, :2]
+    learned = mechanism_limits(belief.theta_mean[i, k], track, gt.kind, law)
     rng = gt.upper - gt.lower
     q_all = np.concatenate([t.q_true for t in track.moving if t.q_true is not None])
     reached_true = (
@@ -64,6 +100,7 @@ def _object_accuracy(
     )
     reached = reached_true if s > 0 else reached_true[::-1]
     errors = np.abs(learned - np.array([lo, hi])) / rng
+    raw_errors = np.abs(raw - np.array([lo, hi])) / rng
     out.update(
         lower_truth=lo,
         upper_truth=hi,
@@ -76,12 +113,19 @@ def _object_accuracy(
         friction_truth=gt.friction_decel,
         friction_learned=float(belief.theta_mean[i, k, 2]),
         identified=bool(np.all(errors <= IDENTIFY_FRACTION)),
+        lower_learned_raw=float(raw[0]),
+        upper_learned_raw=float(raw[1]),
+        identified_raw=bool(np.all(raw_errors <= IDENTIFY_FRACTION)),
     )
     return out
 
 
 def evaluate(
-    belief: SceneBelief, truth: Mapping[str, GroundTruth], tracks: list[ObjectTrack]
+    belief: SceneBelief,
+    truth: Mapping[str, GroundTruth],
+    tracks: list[ObjectTrack],
+    *,
+    limit_law: Any = None,
 ) -> dict[str, Any]:
     """Per-object accuracy and the step's aggregate figures.
 
@@ -92,13 +136,18 @@ def evaluate(
         over movable objects of the right type; None if none), ``axis_error_deg``
         (mean over those objects; None if none), ``dof_identified`` (objects
         whose type is right and, for a joint, both learned limits within
-        :data:`IDENTIFY_FRACTION` of the range) and ``objects`` (the details).
+        :data:`IDENTIFY_FRACTION` of the range), ``dof_identified_raw`` (the
+        same with the limits as the belief holds them, where ``limit_law``
+        takes the simulator's soft-limit shift off them: :func:`mechanism_limits`)
+        and ``objects`` (the details).
     """
     # Free bodies are scored only where the belief can hold the type.
     scored = ("static", *belief.motion_types)
     decided = belief.most_probable_type()
     rows = [
-        _object_accuracy(i, belief, truth[name], tracks[i], TYPE_NAMES[int(decided[i])])
+        _object_accuracy(
+            i, belief, truth[name], tracks[i], TYPE_NAMES[int(decided[i])], law=limit_law
+        )
         for i, name in enumerate(belief.names)
         if truth[name].kind in scored
     ]
@@ -115,5 +164,6 @@ def evaluate(
         "limit_error": float(np.mean(reached_errors)) if reached_errors else None,
         "axis_error_deg": float(np.mean(axis)) if axis else None,
         "dof_identified": int(sum(r["identified"] for r in rows)),
+        "dof_identified_raw": int(sum(r.get("identified_raw", r["identified"]) for r in rows)),
         "objects": rows,
     }

@@ -59,6 +59,9 @@ class Score:
         limit_error: mean error of the reached limits [fraction of range], or None.
         axis_error_deg: mean axis error of the right-typed joints [deg], or None.
         objects: per-object details.
+        dof_identified_raw: as ``dof_identified``, with the limits as the
+            belief holds them where the world takes its simulator's
+            soft-limit shift off them (None where it does not).
     """
 
     type_accuracy: float
@@ -67,6 +70,7 @@ class Score:
     limit_error: float | None = None
     axis_error_deg: float | None = None
     objects: tuple[dict[str, Any], ...] = ()
+    dof_identified_raw: int | None = None
 
 
 class Environment(Protocol):

@@ -41,6 +41,8 @@ class StepRecord:
         object_entropy: each object's entropy after the step [nats].
         type_accuracy: fraction of objects whose most probable type is right.
         dof_identified: objects identified (see :class:`~dofscout.experiments.environment.Score`).
+        dof_identified_raw: the same with the belief's limits as they are,
+            without the simulator's soft-limit shift taken off (scenes).
         dof_total: objects scored.
         limit_error: mean error of the reached limits [fraction of range].
         axis_error_deg: mean axis error of the right-typed joints [deg].
@@ -70,6 +72,7 @@ class StepRecord:
     action: str | None = None
     limit_error: float | None = None
     axis_error_deg: float | None = None
+    dof_identified_raw: int | None = None
     agent_seconds: float | None = None
     predicted_p_move: float | None = None
     predicted_seconds: float | None = None
@@ -196,7 +199,7 @@ class Exploration:
             step=0 if step is None else step, object=name, total_entropy=float(h.sum()),
             object_entropy=h.tolist(), type_accuracy=score.type_accuracy,
             dof_identified=score.dof_identified, dof_total=score.dof_total,
-            limit_error=score.limit_error,
+            limit_error=score.limit_error, dof_identified_raw=score.dof_identified_raw,
             axis_error_deg=score.axis_error_deg, **extra,
         )  # fmt: skip
 

@@ -28,7 +28,7 @@ from numpy.typing import NDArray
 
 from dofscout.belief import SceneBelief
 from dofscout.belief.motion import motion_probability
-from dofscout.errors import ConfigError, DofscoutError
+from dofscout.errors import ConfigError, DofscoutError, SceneError
 from dofscout.experiments.accuracy import evaluate
 from dofscout.experiments.config import ACTIONS, SceneWorldConfig
 from dofscout.experiments.environment import Outcome, Score
@@ -356,6 +356,32 @@ def no_motion_weight(
     return out
 
 
+def scene_limit_law(model: Any) -> Any:
+    """The limit law of a compiled scene (:func:`dofscout.export.calibrate.limit_law`).
+
+    From the scene's declared constants, not any one joint's: its time step
+    and the median limit reference and impedance over its limited joints
+    (a built scene's are all :data:`~dofscout.worlds.build.LIMIT_SOLREF` and
+    :data:`~dofscout.worlds.build.LIMIT_SOLIMP`). None where the scene has
+    no limited joint or its limits do not bounce back (MuJoCo's default
+    constants hold a joint, critically damped): no shift is taken off.
+    """
+    from dofscout.export.calibrate import limit_law  # noqa: PLC0415
+
+    limited = np.flatnonzero(np.asarray(model.jnt_limited, dtype=bool))
+    if limited.size == 0:
+        return None
+    solref = np.median(np.asarray(model.jnt_solref)[limited], axis=0)
+    solimp = np.median(np.asarray(model.jnt_solimp)[limited], axis=0)
+    try:
+        return limit_law(
+            float(model.opt.timestep), tuple(float(x) for x in solref),
+            tuple(float(x) for x in solimp),
+        )  # fmt: skip
+    except SceneError:  # a limit that holds the joint: nothing to take off
+        return None
+
+
 class SceneEnvironment:
     """A MuJoCo scene explored by the flying ball or the robot."""
 
@@ -394,6 +420,7 @@ class SceneEnvironment:
         self.contraction: ContractionModel | None = None
         #: Per object, whether a pull can grip it (a purely visual body cannot).
         self._grippable: NDArray[np.bool_] | None = None
+        self._limit_law: Any = None
 
     # -- the agent ---------------------------------------------------------
     def _make_agent(self, plan_rng: np.random.Generator) -> None:
@@ -797,8 +824,10 @@ class SceneEnvironment:
         return self.contraction.model()
 
     def score(self, belief: SceneBelief) -> Score:
-        """The belief against the scene's ground truth."""
-        acc = evaluate(belief, self.world.truth, self.tracks)
+        """The belief against the scene's ground truth, its limits less the soft-limit shift."""
+        if self._limit_law is None:
+            self._limit_law = scene_limit_law(self.world.model)
+        acc = evaluate(belief, self.world.truth, self.tracks, limit_law=self._limit_law)
         return Score(
             type_accuracy=acc["type_accuracy"],
             dof_identified=int(acc["dof_identified"]),
@@ -806,6 +835,7 @@ class SceneEnvironment:
             limit_error=acc["limit_error"],
             axis_error_deg=acc["axis_error_deg"],
             objects=tuple(acc["objects"]),
+            dof_identified_raw=int(acc["dof_identified_raw"]),
         )
 
     def close(self) -> None:

@@ -46,6 +46,7 @@ from numpy.typing import NDArray
 from scipy.optimize import minimize
 
 from dofscout.dynamics.model import simulate
+from dofscout.errors import SceneError
 from dofscout.worlds._mj import mujoco
 from dofscout.worlds.build import LIMIT_SOLIMP, LIMIT_SOLREF
 
@@ -204,12 +205,19 @@ def limit_law(
                 q[k] = data.qpos[0]
             t = timestep * np.arange(1, steps + 1)
             out = (t > t[int(np.argmax(q))]) & (q < q0 / 2)
+            if int(out.sum()) < 2:  # it did not come back (a soft, damped limit)
+                continue
             slope, icept = np.polyfit(t[out], q[out], 1)
             e = -slope / v
             # in at q0 + v·t, out at icept + slope·t: they meet a reflection with e at
             # U' where U'·(1 + e) = icept + e·q0
             shifts.append((icept + e * q0) / (1.0 + e) / v)
             rest.append(e)
+    if not shifts:
+        raise SceneError(
+            f"limit solref {tuple(solref)}: no bounce comes back within {steps * timestep:.2f} s, "
+            "so no reflection law (a limit this soft and damped holds the joint)"
+        )
     return LimitLaw(shift_per_speed=float(np.mean(shifts)), restitution=float(np.mean(rest)))
 
 

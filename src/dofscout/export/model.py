@@ -44,6 +44,7 @@ __all__ = [
     "IdentifyConfig",
     "LearnedObject",
     "LearnedScene",
+    "free_series",
     "learned_model",
     "load_learned_model",
 ]
@@ -349,7 +350,7 @@ def _learned_object(
         zero += "; orientation as first observed"
     lower, upper = sorted((float(mean[0]), float(mean[1])))
     mean[0], mean[1] = lower, upper
-    series, dt = _free_series(fit, best, track)
+    series, dt = free_series(fit, best, track)
     return LearnedObject(
         **{**base, "p_world": np.asarray(p0, dtype=float), "quat_world": _unit_quat(quat0)},
         identified=sure and measured,
@@ -364,7 +365,7 @@ def _learned_object(
     )
 
 
-def _free_series(fit: Any, joint: str, track: Any) -> tuple[tuple[FloatArray, ...], float | None]:
+def free_series(fit: Any, joint: str, track: Any) -> tuple[tuple[FloatArray, ...], float | None]:
     """Each moving action's free motion in the final fit's coordinate, and the sample period.
 
     The same projection as the loop's (:func:`dofscout.experiments.interpret.interpret`)
