@@ -62,6 +62,7 @@ def main() -> None:
                 "pushes_to_identify": s["pushes_to_identify"],
                 "pushes_to_identify_runs": s["pushes_to_identify_runs"],
                 "identified_share": s["identified_share"],
+                "pushes_to_identify_runs_raw": s.get("pushes_to_identify_runs_raw"),
                 "final_dof_identified_mean": s["dof_identified_mean"][-1],
                 "dof_total": s["dof_total"],
                 "final_type_accuracy": s["final_type_accuracy"],

@@ -57,6 +57,13 @@ def summarize_strategies(
         # infinitely late: None when half or more never did.
         ordered = sorted(reached) + [np.inf] * (len(per_run) - len(reached))
         med = float(np.median(ordered)) if ordered else np.inf
+        # The same with the limits as the belief holds them (scenes that take
+        # their simulator's soft-limit shift off the scored limits).
+        raw_ident = [r.get("dof_identified_raw") for r in mine]
+        raw_runs = None
+        if all(v is not None for v in raw_ident) and raw_ident:
+            raw = np.array(raw_ident, dtype=float).reshape(len(runs), len(steps))
+            raw_runs = [pushes_to_identify(raw[k], total[k]) for k in range(len(runs))]
         agent = np.array([r.get("agent_seconds") or 0.0 for r in mine], dtype=float)
         chosen = [r["object"] for r in mine if r["step"] > 0]
         mean = h.mean(axis=0)
@@ -73,6 +80,7 @@ def summarize_strategies(
             "pushes_to_identify": med if np.isfinite(med) else None,
             "pushes_to_identify_runs": per_run,
             "identified_share": len(reached) / max(len(per_run), 1),
+            "pushes_to_identify_runs_raw": raw_runs,
             "agent_seconds_per_run": float(agent.sum() / max(len(runs), 1)),
             "object_share": {o: c / len(chosen) for o, c in sorted(Counter(chosen).items())},
         }
