@@ -114,3 +114,18 @@ def test_the_score_takes_the_scenes_soft_limit_shift_off_the_learned_limits(tmp_
         assert o["lower_learned"] >= o["lower_learned_raw"] - 1e-12
         assert o["upper_learned"] <= o["upper_learned_raw"] + 1e-12
     assert ep.records[-1].dof_identified_raw is not None
+
+
+def test_an_action_leaves_fresh_contacts_for_every_object_it_moved():
+    import mujoco  # noqa: PLC0415
+
+    world = SceneWorldConfig(scene="apartment", planner="straight")
+    env = make_environment(world, seed=0, run=0)
+    poses = env._object_poses()
+    assert env._moved_since(poses) == []
+    door = env.names.index("door_left")
+    gt = env.world.truth["door_left"]
+    m, d = env.world.model, env.world.data
+    d.qpos[m.jnt_qposadr[gt.joint]] += 0.2  # another action swung the door
+    mujoco.mj_forward(m, d)
+    assert env._moved_since(poses) == [door]

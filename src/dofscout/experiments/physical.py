@@ -466,6 +466,29 @@ class SceneEnvironment:
         return _stream(self.seed, self.run, i, self.tracks[i].pushes)
 
     # -- actions -----------------------------------------------------------
+    def _remember_try(self, i: int, tried: tuple[FloatArray, int], interaction: Any) -> None:
+        """Object i's record of (force, kind): before it first moved, or since it last did."""
+        track = self.tracks[i]
+        if not track.moving:
+            track.tried.append((*tried, bool(interaction.moved)))
+        elif interaction.moved:
+            track.stuck.clear()
+        else:
+            track.stuck.append(tried)
+
+    def _object_poses(self) -> FloatArray:
+        """Shape (n, 7), every object's body position and orientation (w, x, y, z) now."""
+        d = self.world.data
+        bodies = [self.world.object(name).body for name in self.names]
+        return np.concatenate([d.xpos[bodies], d.xquat[bodies]], axis=1)
+
+    def _moved_since(self, poses: FloatArray) -> list[int]:
+        """The objects whose pose differs from ``poses`` by 1 mm or about 5 mrad."""
+        now = self._object_poses()
+        shift = np.linalg.norm(now[:, :3] - poses[:, :3], axis=1)
+        turn = 1.0 - np.abs(np.sum(now[:, 3:] * poses[:, 3:], axis=1))  # ≈ angle²/8
+        return [int(j) for j in np.flatnonzero((shift > 1e-3) | (turn > 5e-3**2 / 8))]
+
     def _object_contacts(self, i: int) -> list[Any]:
         """Candidate contacts of object i (cached until it is acted on)."""
         if i in self._contacts:
@@ -739,6 +762,7 @@ class SceneEnvironment:
         if contact is not None:
             base["force_world"] = [float(x) for x in action_force(contact, kind)]
             base["handle"] = bool(contact.handle)
+        poses = self._object_poses()
         try:
             interaction, rng = self._do_or_return_home(actions, a, i, base)
         except DofscoutError as exc:
@@ -750,16 +774,12 @@ class SceneEnvironment:
                 self.reasons[self.names[i]] = str(exc)
             return Outcome(Observation(object=i, moved=False, static_weight=0.0), {
                 **base, "error": str(exc)})  # fmt: skip
-        self._contacts.pop(i, None)  # the object (maybe) moved: its contacts are stale
+        # The object (maybe) moved, and others with it (a door swung by its
+        # knob, a kettle knocked over): their contacts are stale.
+        for j in {i, *self._moved_since(poses)}:
+            self._contacts.pop(j, None)
         if contact is not None:
-            tried = (action_force(contact, kind), int(actions.kind[a]))
-            track = self.tracks[i]
-            if not track.moving:
-                track.tried.append((*tried, bool(interaction.moved)))
-            elif interaction.moved:
-                track.stuck.clear()
-            else:
-                track.stuck.append(tried)
+            self._remember_try(i, (action_force(contact, kind), int(actions.kind[a])), interaction)
         push_wall = time.perf_counter() - t0
         prior_cov = belief.theta_cov[i].copy()
         first_motion = not self.tracks[i].moving
