@@ -176,3 +176,17 @@ def test_each_gesture_learns_its_own_efficiency_and_the_strategy_reads_its_row()
     )  # fmt: skip
     gain = action_information(b, acts, MeasurementModel(theta_cov=cov))
     assert gain[0] > gain[1]  # the push is predicted to tell more than another pull
+
+
+def test_a_limit_far_from_its_prior_is_widened_to_cover_both():
+    from dofscout.experiments.interpret import widen_conflicts  # noqa: PLC0415
+
+    prior_mean, prior_cov = np.array([-0.019, 1.575, 4.4]), np.diag([0.003, 0.003, 0.3]) ** 2
+    post_mean, post_cov = np.array([-0.02, 1.710, 5.2]), np.diag([0.002, 0.001, 0.2]) ** 2
+    m, c, widened = widen_conflicts(post_mean, post_cov, prior_mean, prior_cov)
+    assert widened
+    assert m[1] == pytest.approx(0.5 * (1.575 + 1.710)) and np.sqrt(c[1, 1]) > 0.06  # both covered
+    assert m[0] == post_mean[0] and c[0, 0] == post_cov[0, 0]  # consistent: kept
+    assert m[2] == post_mean[2]  # friction is not a limit
+    same = widen_conflicts(prior_mean + 0.001, prior_cov, prior_mean, prior_cov)
+    assert not same[2]

@@ -32,6 +32,7 @@ __all__ = [
     "interpret",
     "motion_evidence",
     "seen_range",
+    "widen_conflicts",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -40,6 +41,9 @@ MIN_FREE_SAMPLES = 5
 #: A limit posterior more than this many sds on the wrong side of where the
 #: joint was seen is a contradiction, not a measurement (see :func:`constrain_limits`).
 CONTRADICTION_SDS = 3.0
+#: A limit posterior this many combined sds from its prior contradicts it
+#: (see :func:`widen_conflicts`).
+CONFLICT_SDS = 6.0
 
 
 def _noise_sd(q: FloatArray) -> float:
@@ -98,6 +102,40 @@ def constrain_limits(
         mean[k] = new_mean
         cov[k, k] = new_sd**2
     return mean, cov, reset
+
+
+def widen_conflicts(
+    mean: FloatArray, cov: FloatArray, prior_mean: FloatArray, prior_cov: FloatArray
+) -> tuple[FloatArray, FloatArray, bool]:
+    """θ's posterior with each limit that contradicts its prior widened to cover both.
+
+    The posterior of one push is the prior times that push's likelihood; a
+    limit more than :data:`CONFLICT_SDS` combined sds from its prior's mean
+    says that one of them rests on a series the point-mass model does not
+    follow, and neither can be told from the other here. The limit's
+    marginal becomes the mixture of the two, half each (its mean halfway, its
+    variance the larger one plus the squared half-gap), uncorrelated with the
+    rest. Measured on ``home``: a door identified from its first pull (upper
+    limit 1.575 ± 0.003 rad, truth 1.55) was pushed again and the inference
+    returned 1.710 ± 0.001, 45 sds from the prior it was given.
+
+    Returns:
+        The mean (3,), the covariance (3, 3), and whether a limit was widened.
+    """
+    mean, cov = mean.copy(), cov.copy()
+    widened = False
+    for j in (0, 1):
+        var = float(cov[j, j]) + float(prior_cov[j, j])
+        gap = float(mean[j]) - float(prior_mean[j])
+        if gap * gap <= CONFLICT_SDS**2 * var:
+            continue
+        widened = True
+        big = max(float(cov[j, j]), float(prior_cov[j, j]))
+        mean[j] = float(prior_mean[j]) + 0.5 * gap
+        cov[j, :] = 0.0
+        cov[:, j] = 0.0
+        cov[j, j] = big + 0.25 * gap * gap
+    return mean, cov, widened
 
 
 def motion_evidence(probabilities: dict[str, float], *, free: bool = True) -> FloatArray:
@@ -250,6 +288,10 @@ def interpret(  # noqa: PLR0911 — one exit per reason θ was not measured
         art, track, JOINT_TYPES[k], post.mean, post.as_prior().cov,
         prior_sd=np.sqrt(np.diag(cov[k])),
     )  # fmt: skip
+    theta_mean, theta_cov, conflict = widen_conflicts(theta_mean, theta_cov, mean[k], cov[k])
+    if conflict:
+        widened = "a limit far from its prior was widened to cover both"
+        note = "; ".join(n for n in (note, widened) if n)
     obs = Observation(
         object=index,
         moved=True,
