@@ -420,7 +420,10 @@ class SceneEnvironment:
         self.contraction: ContractionModel | None = None
         #: Per object, whether a pull can grip it (a purely visual body cannot).
         self._grippable: NDArray[np.bool_] | None = None
-        self._limit_law: Any = None
+        # The scene's soft-limit law (None: nothing to take off), found once:
+        # limit_law caches its laws, not the scenes whose limits hold a joint.
+        self._limit_law: Any = scene_limit_law(world.model)
+        self._bodies = np.array([world.object(name).body for name in world.names], dtype=np.intp)
 
     # -- the agent ---------------------------------------------------------
     def _make_agent(self, plan_rng: np.random.Generator) -> None:
@@ -479,8 +482,7 @@ class SceneEnvironment:
     def _object_poses(self) -> FloatArray:
         """Shape (n, 7), every object's body position and orientation (w, x, y, z) now."""
         d = self.world.data
-        bodies = [self.world.object(name).body for name in self.names]
-        return np.concatenate([d.xpos[bodies], d.xquat[bodies]], axis=1)
+        return np.concatenate([d.xpos[self._bodies], d.xquat[self._bodies]], axis=1)
 
     def _moved_since(self, poses: FloatArray) -> list[int]:
         """The objects whose pose differs from ``poses`` by 1 mm or about 5 mrad."""
@@ -845,8 +847,6 @@ class SceneEnvironment:
 
     def score(self, belief: SceneBelief) -> Score:
         """The belief against the scene's ground truth, its limits less the soft-limit shift."""
-        if self._limit_law is None:
-            self._limit_law = scene_limit_law(self.world.model)
         acc = evaluate(belief, self.world.truth, self.tracks, limit_law=self._limit_law)
         return Score(
             type_accuracy=acc["type_accuracy"],
