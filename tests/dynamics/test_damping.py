@@ -13,6 +13,7 @@ from dofscout.dynamics import (
     simulate_one,
     synthetic_series,
 )
+from dofscout.dynamics.importance import damping_helps, search_modes
 from dofscout.errors import ConfigError
 
 DT = 1.0 / 30.0
@@ -42,6 +43,43 @@ def test_a_damped_door_is_read_with_its_damping(seed):
     # The rate within a factor of 1.3 of the truth, the friction within 0.6.
     assert 8.0 / 1.3 < damped.damping < 8.0 * 1.3
     assert abs(damped.mean[2] - 1.0) < 0.6
+
+
+def inelastic_door(seed: int, restitution: float = 0.85, n: int = 120) -> np.ndarray:
+    """A door bouncing between its limits, each bounce keeping 85 % of the speed (5 mrad noise).
+
+    Written out in Python: the model's limits are elastic.
+    """
+    lo, hi, friction, p, v = -0.1, 0.6, 0.5, 0.0, 3.0
+    substeps = 8
+    tau = DT / substeps
+    out = np.empty(n)
+    for t in range(n):
+        out[t] = p
+        for _ in range(substeps):
+            p_new = p + v * tau
+            speed = np.sqrt(max(v * v - 2.0 * friction * abs(v) * tau, 0.0))
+            direction = 1.0 if v >= 0.0 else -1.0
+            if p_new > hi:
+                p_new, direction, speed = hi - restitution * (p_new - hi), -1.0, speed * restitution
+            elif p_new < lo:
+                p_new, direction, speed = lo + restitution * (lo - p_new), 1.0, speed * restitution
+            p, v = p_new, direction * speed
+    return out + 0.002 * np.random.default_rng(seed).standard_normal(n)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_the_damping_probe_tells_a_viscous_misfit_from_one_at_the_limits(seed):
+    # Both series misfit the undamped, elastic model; only the first is viscous.
+    for obs, viscous in ((damped_door(seed), True), (inelastic_door(seed), False)):
+        post = build_log_posterior(obs, DT)
+        modes = search_modes(
+            post, rng=np.random.default_rng(seed), config=InferenceConfig(), polish_full=False,
+            refine=True,
+        )  # fmt: skip
+        assert modes[0, 5] > 1.5 * post.sigma_hat
+        assert damping_helps(post, modes[0], float(post(modes[:1])[0])) is viscous
+    assert infer(inelastic_door(seed), DT, rng=np.random.default_rng(seed)).damping == 0.0
 
 
 def test_an_undamped_series_stays_undamped():

@@ -79,6 +79,7 @@ __all__ = [
     "Weighted",
     "adapt_components",
     "damped_fits",
+    "damping_helps",
     "importance_round",
     "laplace_component",
     "refine_mode",
@@ -138,6 +139,10 @@ _DAMPED_MISFIT = 1.5
 #: heavy one (48 /s: gone in a few samples at 30 Hz). A factor of 3 (four
 #: rates) read the kitchen door's 12.4 /s as 13.2 instead of 12.4.
 DAMPING_GRID: tuple[float, ...] = (1.5, 3.0, 6.0, 12.0, 24.0, 48.0)
+# The probe's grid (:func:`damping_helps`): friction and initial velocity as
+# multiples of the undamped mode's.
+_PROBE_F = np.concatenate([[0.0], np.geomspace(0.02, 1.5, 11)])
+_PROBE_V = np.geomspace(0.6, 2.0, 12)
 # Rates weighed around the best one: this factor apart, two either side.
 _RATE_STEP = 2.0 ** (1.0 / 3.0)
 # Importance rounds of a damped model at most.
@@ -837,6 +842,36 @@ def weigh(
     )
 
 
+def damping_helps(post: LogPosterior, start: FloatArray, beat: float) -> bool:
+    """Whether some rate of :data:`DAMPING_GRID` beats ``beat`` by 5 nats near the undamped fit.
+
+    A cheap probe, no draws and no search: at each rate, a grid of
+    friction (0 and 0.02-1.5 times the undamped mode's) by initial velocity
+    (0.6-2 times its), at ``start``'s limits (the undamped best mode, shape
+    (6,)) and with them freed beyond its path, 288 rows in one call; the
+    best row Newton-refined (:func:`refine_mode`). It stops at the first
+    rate that gains 5 nats over ``beat`` (the undamped optimum's log
+    posterior). Newton from the undamped mode alone does not do: a damped
+    door's undamped fit (F at 10 for a truth of 1, v0 2.9 for 4) is too far
+    from the damped one. The built scenes' bouncing doors and drawers,
+    misfit by restitution at their limits, lose hundreds to hundreds of
+    thousands of nats at every rate here, and each paid for six quarter-size
+    searches (60-100 ms CPU) to learn it; on the loop's captured series of
+    the kitchen fixture, apartment and home the probe passes every series
+    those searches pass, and one more (which they then reject).
+    """
+    free = _park_flat_limits(post, start, np.zeros(6, dtype=np.bool_))
+    grid = np.tile(np.vstack([start, free]), (_PROBE_F.size * _PROBE_V.size, 1))
+    grid[:, 2] = np.repeat(_PROBE_F * start[2], 2 * _PROBE_V.size)
+    grid[:, 4] = np.tile(np.repeat(_PROBE_V * start[4], 2), _PROBE_F.size)
+    for c in DAMPING_GRID:
+        post_c = replace(post, damping=float(c))
+        x = refine_mode(post_c, grid[int(np.argmax(post_c(grid)))])
+        if float(post_c(x[None, :])[0]) > beat + _BETTER:
+            return True
+    return False
+
+
 def damped_fits(
     post: LogPosterior,
     rng: np.random.Generator,
@@ -847,9 +882,12 @@ def damped_fits(
     adapt: bool,
     min_ess: float,
     beat: float = -np.inf,
+    start: FloatArray | None = None,
 ) -> list[Weighted]:
     """The posterior at a few damping rates around the best one, each with its evidence.
 
+    With ``start`` (the undamped best mode, shape (6,)), nothing runs unless
+    :func:`damping_helps` finds a rate that beats ``beat`` near it.
     The best rate on a coarse log grid (:data:`DAMPING_GRID`, 1.5–48 /s, a
     factor of 2 apart) is the one whose searched MAP (a search of a quarter
     of the population, one generation, polishes of 60 evaluations),
@@ -862,6 +900,8 @@ def damped_fits(
     grid's best beats ``beat`` (the undamped optimum's log posterior) by 5
     nats: a misfit that is not viscous (inelastic bounces) stops there.
     """
+    if start is not None and not damping_helps(post, start, beat):
+        return []
     coarse = replace(
         config, n_candidates=max(config.n_candidates // 4, 16), n_rounds=1,
         n_polish=max(config.n_polish * 2 // 5, 1),
@@ -1043,7 +1083,7 @@ class LaplaceImportanceSampler:
             extra = np.random.default_rng(np.frombuffer(modes.tobytes(), dtype=np.uint32))
             fits += damped_fits(
                 post, extra, config, **stages, min_ess=self.fallback_ess,
-                beat=float(post(modes[:1])[0]),
+                beat=float(post(modes[:1])[0]), start=modes[0],
             )  # fmt: skip
         if len(fits) > 1:
             # A damped model whose weights are too uneven has no evidence to
