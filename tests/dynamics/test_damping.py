@@ -82,6 +82,24 @@ def test_the_damping_probe_tells_a_viscous_misfit_from_one_at_the_limits(seed):
     assert infer(inelastic_door(seed), DT, rng=np.random.default_rng(seed)).damping == 0.0
 
 
+@pytest.mark.parametrize("seed", [0, 1])
+def test_limits_that_lose_speed_fit_better_with_restitution(seed):
+    # Opt-in: the elastic fit bends F and the limits to the lost speed.
+    obs = inelastic_door(seed)
+    post = build_log_posterior(obs, DT)
+    config = InferenceConfig()
+    elastic = LaplaceImportanceSampler().sample(
+        post, rng=np.random.default_rng(seed), config=config
+    )
+    inelastic = LaplaceImportanceSampler(restitution=True).sample(
+        post, rng=np.random.default_rng(seed), config=config
+    )
+    assert elastic.restitution == 1.0 and inelastic.restitution < 0.95
+    assert inelastic.map_params[5] < 0.5 * elastic.map_params[5]
+    assert abs(inelastic.mean[1] - 0.6) < 0.5 * abs(elastic.mean[1] - 0.6)
+    assert abs(inelastic.mean[2] - 0.5) < 0.5 * abs(elastic.mean[2] - 0.5)
+
+
 def test_an_undamped_series_stays_undamped():
     rng = np.random.default_rng(4)
     obs, _ = synthetic_series(-0.3, 0.35, 0.6, p0=0.0, v0=1.4, n=150, dt=DT, noise_sd=0.002,

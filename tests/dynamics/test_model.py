@@ -1,11 +1,19 @@
-"""The point-mass model: free motion, Coulomb stopping, elastic limits, likelihood."""
+"""The point-mass model: free motion, Coulomb stopping, the limits (elastic or not), likelihood."""
+
+from dataclasses import replace
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from dofscout.dynamics import log_likelihood, simulate, simulate_one, synthetic_series
+from dofscout.dynamics import (
+    build_log_posterior,
+    log_likelihood,
+    simulate,
+    simulate_one,
+    synthetic_series,
+)
 from dofscout.dynamics.model import BOUNCE_KINDS, bounce_kinds, step_flagged
 from dofscout.errors import ConfigError
 
@@ -65,7 +73,7 @@ def _scalar_paths(rows, n, substeps):
             paths[i, t] = p
             if t < n - 1:
                 for _ in range(substeps):
-                    p, v, bounced = step_flagged(p, v, f, lo, hi, tau, 1.0)
+                    p, v, bounced = step_flagged(p, v, f, lo, hi, tau, 1.0, 1.0)
                     kinds[i] |= bounced
     return paths, kinds
 
@@ -185,3 +193,79 @@ def test_viscous_damping_follows_the_exponential_solution():
 def test_damping_must_be_a_finite_rate():
     with pytest.raises(ConfigError, match="damping"):
         simulate(np.zeros((1, 5)), 3, DT, damping=-1.0)
+
+
+def _inelastic_path(row, n, restitution, substeps=8):
+    """In Python, from ``row`` (L, U, F, p0, v0): a bounce keeps ``restitution`` of the speed."""
+    lo, hi, f, p, v = row
+    tau = DT_R / substeps
+    out = np.empty(n)
+    for t in range(n):
+        out[t] = p
+        for _ in range(substeps):
+            p_new = p + v * tau
+            speed = np.sqrt(max(v * v - 2.0 * f * abs(v) * tau, 0.0))
+            direction = 1.0 if v >= 0.0 else -1.0
+            if p_new > hi:
+                p_new, direction, speed = hi - restitution * (p_new - hi), -1.0, speed * restitution
+            elif p_new < lo:
+                p_new, direction, speed = lo + restitution * (lo - p_new), 1.0, speed * restitution
+            p, v = p_new, direction * speed
+    return out
+
+
+DT_R = 1.0 / 30.0
+
+
+def test_restitution_one_is_the_elastic_model_to_the_last_bit():
+    rng = np.random.default_rng(11)
+    rows = np.column_stack(
+        [rng.uniform(-0.5, -0.1, 300), rng.uniform(0.1, 0.5, 300), rng.uniform(0, 3, 300),
+         rng.uniform(-0.05, 0.05, 300), rng.uniform(-4, 4, 300), np.full(300, 0.003)]
+    )  # fmt: skip
+    obs = simulate(rows[:1], 90, DT_R, substeps=8)[0]
+    for damping in (0.0, 5.0):
+        kw = {"substeps": 8, "damping": damping}
+        assert np.array_equal(
+            simulate(rows, 90, DT_R, **kw), simulate(rows, 90, DT_R, **kw, restitution=1.0)
+        )
+        assert np.array_equal(
+            log_likelihood(rows, obs, DT_R, **kw),
+            log_likelihood(rows, obs, DT_R, **kw, restitution=1.0),
+        )
+        assert np.array_equal(
+            bounce_kinds(rows, 90, DT_R, **kw), bounce_kinds(rows, 90, DT_R, **kw, restitution=1.0)
+        )
+
+
+@pytest.mark.parametrize("restitution", [0.95, 0.85, 0.6])
+def test_restitution_keeps_that_share_of_the_speed_at_each_bounce(restitution):
+    # The lanes, the one-path step and a Python loop agree; each bounce
+    # leaves the joint e times as fast.
+    path = simulate_one(
+        -0.1, 0.6, 0.0, p0=0.0, v0=3.0, n=120, dt=DT_R, substeps=8, restitution=restitution
+    )
+    np.testing.assert_allclose(path, _inelastic_path((-0.1, 0.6, 0.0, 0.0, 3.0), 120, restitution),
+                               atol=1e-12)  # fmt: skip
+    elastic = simulate_one(-0.1, 0.6, 0.0, p0=0.0, v0=3.0, n=120, dt=DT_R, substeps=8)
+    assert np.ptp(np.diff(path[-20:])) < np.ptp(np.diff(elastic[-20:]))
+    # Without friction the speed between bounces is v0·e^k: the first leg's
+    # 3.0, then 3.0·e after the upper limit.
+    speed = np.abs(np.diff(path)) / DT_R
+    assert speed[2] == pytest.approx(3.0, rel=1e-9)
+    assert speed[9] == pytest.approx(3.0 * restitution, rel=1e-9)
+    post = replace(build_log_posterior(path, DT_R), restitution=restitution)
+    row = np.array([[-0.1, 0.6, 0.0, 0.0, 3.0, 1e-3]])
+    # The likelihood over a grid of coefficients peaks at the true one.
+    grid = np.round(np.arange(0.5, 1.0001, 0.01), 2)
+    lp = [float(log_likelihood(row, path, DT_R, substeps=8, restitution=e)[0]) for e in grid]
+    assert grid[int(np.argmax(lp))] == pytest.approx(restitution)
+    assert post(row)[0] > replace(post, restitution=1.0)(row)[0] + 100.0
+
+
+@pytest.mark.parametrize("bad", [0.0, -0.5, 1.2, float("nan")])
+def test_bad_restitution_raises(bad):
+    with pytest.raises(ConfigError, match="restitution"):
+        simulate_one(-0.1, 0.6, 0.5, p0=0.0, v0=1.0, n=10, dt=DT_R, restitution=bad)
+    with pytest.raises(ConfigError, match="restitution"):
+        replace(build_log_posterior(np.zeros(10), DT_R), restitution=bad)

@@ -14,7 +14,7 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.dynamics.model import advance_step, decay_factor, lane_paths
+from dofscout.dynamics.model import advance_step, decay_factor, lane_paths, restitution_value
 
 __all__ = [
     "gaps_from_limits",
@@ -38,11 +38,12 @@ def _free_extreme(  # noqa: PLR0913, PLR0917  # a compiled kernel takes flat arg
     tau: float,
     substeps: int,
     decay: float,
+    rest: float,
 ) -> tuple[float, float]:
     """(min, max) over the samples of one path."""
     p_min, p_max = p, p
     for _ in range(n - 1):
-        p, v = advance_step(p, v, f, lo, hi, tau, substeps, decay)
+        p, v = advance_step(p, v, f, lo, hi, tau, substeps, decay, rest)
         p_min = min(p_min, p)
         p_max = max(p_max, p)
     return p_min, p_max
@@ -64,32 +65,33 @@ def reference_extremes(  # noqa: PLR0917  # a compiled kernel takes flat argumen
     substeps: int,
     from_gaps: bool,
     decay: float,
+    rest: float = 1.0,
 ) -> tuple[float, float, float, float]:
     """``(lo, hi, gap_lo, gap_up)`` with the reached limits (``from_gaps``) or their gaps set."""
     up_first = v0 >= 0
     first_lo, first_hi = -np.inf, np.inf
     if up_first and hit_up:
-        top = _free_extreme(-np.inf, np.inf, f, p0, v0, n, tau, substeps, decay)[1]
+        top = _free_extreme(-np.inf, np.inf, f, p0, v0, n, tau, substeps, decay, rest)[1]
         if from_gaps:
             hi = top - gap_up
         else:
             gap_up = top - hi
         first_hi = hi
     if not up_first and hit_lo:
-        bottom = _free_extreme(-np.inf, np.inf, f, p0, v0, n, tau, substeps, decay)[0]
+        bottom = _free_extreme(-np.inf, np.inf, f, p0, v0, n, tau, substeps, decay, rest)[0]
         if from_gaps:
             lo = bottom + gap_lo
         else:
             gap_lo = lo - bottom
         first_lo = lo
     if up_first and hit_lo:
-        bottom = _free_extreme(-np.inf, first_hi, f, p0, v0, n, tau, substeps, decay)[0]
+        bottom = _free_extreme(-np.inf, first_hi, f, p0, v0, n, tau, substeps, decay, rest)[0]
         if from_gaps:
             lo = bottom + gap_lo
         else:
             gap_lo = lo - bottom
     if not up_first and hit_up:
-        top = _free_extreme(first_lo, np.inf, f, p0, v0, n, tau, substeps, decay)[1]
+        top = _free_extreme(first_lo, np.inf, f, p0, v0, n, tau, substeps, decay, rest)[1]
         if from_gaps:
             hi = top - gap_up
         else:
@@ -108,6 +110,7 @@ def place_limits_kernel(  # noqa: PLR0917  # a compiled kernel takes flat argume
     tau: float,
     substeps: int,
     decay: float,
+    rest: float,
 ) -> None:
     """Set the reached limits of ``rows`` (m, >= 5) from their gaps, in place; paths in lanes.
 
@@ -128,7 +131,7 @@ def place_limits_kernel(  # noqa: PLR0917  # a compiled kernel takes flat argume
             if second
             else (up_first & hit_up) | (~up_first & hit_lo)
         )
-        ext = lane_paths(first[need], np.empty(0), n, tau, substeps, 3, decay)[1]
+        ext = lane_paths(first[need], np.empty(0), n, tau, substeps, 3, decay, rest)[1]
         for a, j in enumerate(need):
             if up_first[j] != second:
                 rows[j, 1] = ext[a, 1] - gap_up[j]
@@ -150,11 +153,12 @@ def _rows(  # noqa: PLR0917  # a compiled kernel takes flat arguments
     substeps: int,
     from_gaps: bool,
     decay: float,
+    rest: float,
 ) -> None:
     for i in range(x.shape[0]):
         lo, hi, g_lo, g_up = reference_extremes(
             x[i, 0], x[i, 1], x[i, 2], x[i, 3], x[i, 4], hit_lo[i], hit_up[i],
-            gap_lo[i], gap_up[i], n, tau, substeps, from_gaps, decay,
+            gap_lo[i], gap_up[i], n, tau, substeps, from_gaps, decay, rest,
         )  # fmt: skip
         x[i, 0], x[i, 1], gap_lo[i], gap_up[i] = lo, hi, g_lo, g_up
 
@@ -171,13 +175,14 @@ def _convert(  # noqa: PLR0913, PLR0917  # the candidates' fields and the series
     *,
     from_gaps: bool,
     damping: float = 0.0,
+    restitution: float = 1.0,
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Copies of rows ``x[:, :5]`` and of the gaps, converted one way by :func:`_rows`."""
     rows = np.array(x[:, :5], dtype=np.float64)
     lo, up = np.array(gap_lo, dtype=np.float64), np.array(gap_up, dtype=np.float64)
     tau = float(dt) / substeps
-    decay = decay_factor(damping, tau)
-    _rows(rows, hit_lo, hit_up, lo, up, int(n), tau, int(substeps), from_gaps, decay)
+    decay, rest = decay_factor(damping, tau), restitution_value(restitution)
+    _rows(rows, hit_lo, hit_up, lo, up, int(n), tau, int(substeps), from_gaps, decay, rest)
     return rows, lo, up
 
 
@@ -192,6 +197,7 @@ def limits_from_gaps(  # noqa: PLR0913  # the candidates' fields and the series'
     dt: float,
     substeps: int,
     damping: float = 0.0,
+    restitution: float = 1.0,
 ) -> None:
     """Set each reached limit of rows ``x`` (L, U, F, p0, v0, ...) from its gap, in place.
 
@@ -205,6 +211,7 @@ def limits_from_gaps(  # noqa: PLR0913  # the candidates' fields and the series'
         dt: sample interval [s].
         substeps: model steps per sample.
         damping: viscous damping rate [1/s] (:func:`~dofscout.dynamics.model.simulate`).
+        restitution: the limits' restitution coefficient (likewise).
     """
     rows = np.array(x[:, :5], dtype=np.float64)
     k = max(int(substeps), 1)
@@ -212,7 +219,7 @@ def limits_from_gaps(  # noqa: PLR0913  # the candidates' fields and the series'
     place_limits_kernel(
         rows, np.asarray(hit_lo, dtype=np.bool_), np.asarray(hit_up, dtype=np.bool_),
         np.asarray(gap_lo, dtype=np.float64), np.asarray(gap_up, dtype=np.float64),
-        int(n), tau, k, decay_factor(damping, tau),
+        int(n), tau, k, decay_factor(damping, tau), restitution_value(restitution),
     )  # fmt: skip
     x[:, :2] = rows[:, :2]
 
@@ -228,6 +235,7 @@ def gaps_from_limits(  # noqa: PLR0913  # the candidates' fields and the series'
     dt: float,
     substeps: int,
     damping: float = 0.0,
+    restitution: float = 1.0,
 ) -> None:
     """Set the gaps of the reached limits of rows ``x`` from their values, in place.
 
@@ -235,6 +243,7 @@ def gaps_from_limits(  # noqa: PLR0913  # the candidates' fields and the series'
     (shape (m,)) are written, unreached limits' gaps kept.
     """
     _, lo, up = _convert(
-        x, hit_lo, hit_up, gap_lo, gap_up, n, dt, substeps, from_gaps=False, damping=damping
-    )
+        x, hit_lo, hit_up, gap_lo, gap_up, n, dt, substeps, from_gaps=False, damping=damping,
+        restitution=restitution,
+    )  # fmt: skip
     gap_lo[:], gap_up[:] = lo, up

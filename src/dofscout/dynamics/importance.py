@@ -33,7 +33,10 @@ optional ones off for the benchmark's ablations):
 A series the undamped model misfits (best σ above 1.5 times the robust
 noise estimate) is also weighed under viscous damping (:func:`damped_fits`:
 a few fixed damping rates, each with stages 1–5, mixed with the undamped
-model by their importance-sampling evidence, :func:`weigh`). Where the
+model by their importance-sampling evidence, :func:`weigh`), once a cheap
+probe (:func:`damping_helps`) finds a rate that helps; with
+``restitution=True`` also under limits that lose speed at a bounce
+(:func:`restitution_fits`, opt-in). Where the
 weights still concentrate on fewer than ``fallback_ess`` draws, the proposal
 missed the posterior's shape, and where the series' scatter exceeds the
 noise prior the model would bend its path to the noise: both answer with
@@ -60,6 +63,7 @@ from dataclasses import dataclass, replace
 import numba as nb
 import numpy as np
 from numpy.typing import NDArray
+from scipy.optimize import minimize_scalar
 from scipy.special import gammaln, ndtr
 
 from dofscout.dynamics.config import InferenceConfig
@@ -84,6 +88,7 @@ __all__ = [
     "laplace_component",
     "refine_mode",
     "resample",
+    "restitution_fits",
     "search_modes",
     "seen_range_posterior",
     "to_z",
@@ -139,6 +144,11 @@ _DAMPED_MISFIT = 1.5
 #: heavy one (48 /s: gone in a few samples at 30 Hz). A factor of 3 (four
 #: rates) read the kitchen door's 12.4 /s as 13.2 instead of 12.4.
 DAMPING_GRID: tuple[float, ...] = (1.5, 3.0, 6.0, 12.0, 24.0, 48.0)
+# The restitution coefficient searched at first, the range of the scalar
+# search and its evaluations at most (:func:`restitution_fits`).
+_RESTITUTION_SEARCH = 0.88
+_RESTITUTION_BOUNDS = (0.5, 1.0)
+_RESTITUTION_EVALS = 16
 # The probe's grid (:func:`damping_helps`): friction and initial velocity as
 # multiples of the undamped mode's.
 _PROBE_F = np.concatenate([[0.0], np.geomspace(0.02, 1.5, 11)])
@@ -241,7 +251,12 @@ def _curved_mask(post: LogPosterior, x: FloatArray) -> tuple[BoolArray, int]:
     """Coordinates the likelihood bends in at ``x``: reached limits, and the rest; its kind."""
     kind = int(
         bounce_kinds(
-            x[None, :], post.obs.shape[0], post.dt, substeps=post.substeps, damping=post.damping
+            x[None, :],
+            post.obs.shape[0],
+            post.dt,
+            substeps=post.substeps,
+            damping=post.damping,
+            restitution=post.restitution,
         )[0]
     )
     return np.array([bool(kind & 1), bool(kind & 2), True, True, True, True]), kind
@@ -326,7 +341,12 @@ def with_free_mode(post: LogPosterior, modes: FloatArray) -> FloatArray:
     unless it is more than 60 nats below the best.
     """
     kinds = bounce_kinds(
-        modes, post.obs.shape[0], post.dt, substeps=post.substeps, damping=post.damping
+        modes,
+        post.obs.shape[0],
+        post.dt,
+        substeps=post.substeps,
+        damping=post.damping,
+        restitution=post.restitution,
     )
     if np.any(kinds == 0):
         return modes
@@ -500,7 +520,12 @@ def _log_density(comp: Component, prior: ThetaPrior, z: FloatArray) -> FloatArra
 
 def _path_bounds(post: LogPosterior, x: FloatArray) -> tuple[float, float]:
     path = simulate(
-        x[None, :], post.obs.shape[0], post.dt, substeps=post.substeps, damping=post.damping
+        x[None, :],
+        post.obs.shape[0],
+        post.dt,
+        substeps=post.substeps,
+        damping=post.damping,
+        restitution=post.restitution,
     )[0]
     return float(path.min()), float(path.max())
 
@@ -941,6 +966,64 @@ def damped_fits(
     return [*out[:2], best, *out[2:]]
 
 
+def restitution_fits(  # noqa: PLR0913  # the stages' switches and the gate
+    post: LogPosterior,
+    modes: FloatArray,
+    rng: np.random.Generator,
+    config: InferenceConfig,
+    *,
+    refine: bool,
+    defensive: bool,
+    adapt: bool,
+    beat: float,
+) -> list[Weighted]:
+    """The posterior with limits that lose speed at a bounce, at the best restitution.
+
+    A long bouncing series fixes the restitution coefficient ``e`` very
+    tightly (every bounce shifts the later ones: a door bouncing ten times
+    loses 10^5 nats between e = 0.85 and 0.88), so ``e`` is not weighed over
+    a grid but found by a bounded scalar search over [0.5, 1] of the
+    profile log posterior (each point the best mode Newton-refined
+    (:func:`refine_mode`) from the point before), started from a full
+    search (:func:`search_modes`) at e = 0.88: the elastic mode alone does
+    not lead there where the misfit is large. Nothing more runs unless the
+    best ``e`` beats ``beat`` (the elastic optimum's log posterior) by 5
+    nats; then the importance rounds at it (three at most, :func:`weigh`)
+    from the search's and the elastic modes refined there. The posterior
+    is conditional on that ``e`` (its sd is not weighed: reported as 0).
+    """
+    post_mid = replace(post, restitution=_RESTITUTION_SEARCH)
+    found = search_modes(post_mid, rng=rng, config=config, polish_full=not refine, refine=True)
+    state = {"x": found[0], "best": (float(post_mid(found[:1])[0]), _RESTITUTION_SEARCH)}
+
+    def negative(e: float) -> float:
+        post_e = replace(post, restitution=float(e))
+        x = refine_mode(post_e, state["x"])
+        lp = float(post_e(x[None, :])[0])
+        if np.isfinite(lp):
+            state["x"] = x
+            if lp > state["best"][0]:
+                state["best"] = (lp, float(e))
+        return -lp if np.isfinite(lp) else 1e300
+
+    minimize_scalar(
+        negative, bounds=_RESTITUTION_BOUNDS, method="bounded",
+        options={"xatol": 1e-3, "maxiter": _RESTITUTION_EVALS},
+    )  # fmt: skip
+    lp_best, e_best = state["best"]
+    if not lp_best > beat + _BETTER:
+        return []
+    post_e = replace(post, restitution=e_best)
+    starts = np.vstack([found, modes])
+    start = _refined_rows(post_e, starts) if refine else starts
+    return [
+        weigh(
+            post_e, with_free_mode(post_e, start), rng, config, refine=refine,
+            defensive=defensive, adapt=adapt, max_rounds=_DAMPED_ROUNDS,
+        )
+    ]  # fmt: skip
+
+
 def _refined_rows(post: LogPosterior, modes: FloatArray) -> FloatArray:
     """Each row of ``modes`` (shape (k, 6)) Newton-refined under ``post``, best first."""
     rows = np.array([refine_mode(post, m) for m in modes])
@@ -1014,11 +1097,23 @@ def _noise_scale(post: LogPosterior) -> float:
     return max(post.sigma_hat, raw) if np.isfinite(raw) else post.sigma_hat
 
 
+def _family(post: LogPosterior) -> int:
+    """0 the paper's model, 1 damped, 2 with restitution at the limits."""
+    return 1 if post.damping > 0.0 else (2 if post.restitution < 1.0 else 0)
+
+
 def _mixture(fits: list[Weighted]) -> tuple[FloatArray, FloatArray]:
-    """Each fit's posterior probability (prior 1/2 undamped, 1/2 over the rates), weights."""
-    log_prior = np.array([np.log(0.5) if f.post.damping == 0.0 else 0.0 for f in fits])
-    n_damped = sum(f.post.damping > 0.0 for f in fits)
-    log_prior[log_prior == 0.0] = np.log(0.5 / max(n_damped, 1))
+    """Each fit's posterior probability and the weights of all draws.
+
+    The prior: 1/2 the paper's model, the other half split evenly between
+    the families that were weighed (damped, inelastic limits), and evenly
+    over each family's fits.
+    """
+    family = np.array([_family(f.post) for f in fits])
+    others = [k for k in (1, 2) if np.any(family == k)]
+    log_prior = np.array(
+        [np.log(0.5) if k == 0 else np.log(0.5 / len(others) / np.sum(family == k)) for k in family]
+    )
     log_p = log_prior + np.array([f.log_evidence for f in fits])
     prob = _normalised(np.where(np.isfinite(log_p), log_p, -np.inf))
     return prob, np.concatenate([p * f.w for p, f in zip(prob, fits, strict=True)])
@@ -1034,6 +1129,14 @@ class LaplaceImportanceSampler:
         adapt: refit the proposal to the first round and draw a second.
         damped: weigh viscously damped models (:func:`damped_fits`) against
             the undamped one when the undamped fit misfits.
+        restitution: likewise limits that lose speed at a bounce
+            (:func:`restitution_fits`); off by default: on the loop's
+            captured series it improved one of 35 (apartment's side door:
+            σ 2.54 -> 1.52 σ̂, F 0.34 -> 0.28 for a truth of 0.27) for
+            50-180 ms CPU on each misfit series, and on a synthetic door
+            bouncing with e = 0.85 it reads e = 0.88, the coefficient it
+            starts its search at (limits and F closer than elastic, e not
+            found).
         fallback_ess: below this many effective draws the weights are not
             trusted and the ``fallback`` runs instead.
         fallback: ``"seen_range"`` (:func:`seen_range_posterior`, the
@@ -1045,6 +1148,7 @@ class LaplaceImportanceSampler:
     defensive: bool = True
     adapt: bool = True
     damped: bool = True
+    restitution: bool = False
     fallback_ess: float = 50.0
     fallback: str = SEEN_RANGE
     name: str = "laplace_is"
@@ -1085,6 +1189,11 @@ class LaplaceImportanceSampler:
                 post, extra, config, **stages, min_ess=self.fallback_ess,
                 beat=float(post(modes[:1])[0]), start=modes[0],
             )  # fmt: skip
+        if self.restitution and modes[0, 5] / _noise_scale(post) > _DAMPED_MISFIT:
+            extra = np.random.default_rng(np.frombuffer(modes.tobytes(), dtype=np.uint32)[::-1])
+            fits += restitution_fits(
+                post, modes, extra, config, **stages, beat=float(post(modes[:1])[0])
+            )
         if len(fits) > 1:
             # A damped model whose weights are too uneven has no evidence to
             # trust either: it does not join the mixture.
@@ -1101,6 +1210,7 @@ class LaplaceImportanceSampler:
         z = np.vstack([f.z for f in fits])
         kinds = np.concatenate([f.kinds for f in fits])
         rates = np.concatenate([np.full(f.w.size, f.post.damping) for f in fits])
+        coefs = np.concatenate([np.full(f.w.size, f.post.restitution) for f in fits])
         pick = resample(w, config.n_draws, rng)
         draws = x_from_z(z[pick])
         # The MAP in x of the leading model: the target in z carries the
@@ -1129,5 +1239,6 @@ class LaplaceImportanceSampler:
             seconds=0.0,
         )
         return replace(
-            result, damping=float(np.mean(rates[pick])), damping_sd=float(np.std(rates[pick]))
-        ).with_sampler(self.name)
+            result, damping=float(np.mean(rates[pick])), damping_sd=float(np.std(rates[pick])),
+            restitution=float(np.mean(coefs[pick])), restitution_sd=float(np.std(coefs[pick])),
+        ).with_sampler(self.name)  # fmt: skip

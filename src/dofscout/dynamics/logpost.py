@@ -119,7 +119,9 @@ def _fill(  # noqa: PLR0912, PLR0913, PLR0915, PLR0917  # a compiled kernel: fla
     m = x.shape[0]
     tau = dt / substeps
     # hyper[6]: the viscous damping rate [1/s]; a factor of exactly 1 undamped.
+    # hyper[7]: the limits' restitution coefficient; 1 elastic.
     decay = np.exp(-hyper[6] * tau)
+    rest = hyper[7]
     half_log_2pi = 0.5 * np.log(2.0 * np.pi)
     valid = np.empty(m, dtype=np.intp)
     n_valid = 0
@@ -157,7 +159,7 @@ def _fill(  # noqa: PLR0912, PLR0913, PLR0915, PLR0917  # a compiled kernel: fla
                     sse_l[b] += r * r
             if t < n - 1:
                 for _ in range(substeps):
-                    step_lanes(p_l, v_l, f_l, lo_l, hi_l, kind_l, p_old, v_old, tau, decay)
+                    step_lanes(p_l, v_l, f_l, lo_l, hi_l, kind_l, p_old, v_old, tau, decay, rest)
         for b in range(lanes):
             i = rows[b]
             kinds[i] = kind_l[b]
@@ -194,6 +196,9 @@ class LogPosterior:
         damping: the model's viscous damping rate [1/s] (see
             :mod:`~dofscout.dynamics.model`), fixed for this posterior; 0
             is the paper's undamped model.
+        restitution: the model's restitution coefficient at the limits, in
+            (0, 1], fixed for this posterior; 1 is the paper's elastic
+            limits.
         sigma_raw: the robust noise estimate before it is clipped into the
             noise prior [rad or m] (NaN: not known); above ``noise_hi`` the
             prior cannot hold the series' scatter.
@@ -213,6 +218,7 @@ class LogPosterior:
     bounce_kind: int = -1
     damping: float = 0.0
     sigma_raw: float = float("nan")
+    restitution: float = 1.0
 
     def __post_init__(self) -> None:
         if self.bounce_kind not in (-1, 0, 1, 2, 3):
@@ -228,10 +234,14 @@ class LogPosterior:
             mat[0] = self.prior.high
         if not (np.isfinite(self.damping) and self.damping >= 0.0):
             raise ConfigError(f"LogPosterior.damping: a finite rate >= 0 [1/s], got {self.damping}")
+        if not (np.isfinite(self.restitution) and 0.0 < self.restitution <= 1.0):
+            raise ConfigError(
+                f"LogPosterior.restitution: a coefficient in (0, 1], got {self.restitution}"
+            )
         hyper = np.array(
             [
                 self.p0_mean, self.p0_sd, self.v0_mean, self.v0_sd, self.noise_lo,
-                self.noise_hi, float(self.damping),
+                self.noise_hi, float(self.damping), float(self.restitution),
             ]
         )  # fmt: skip
         object.__setattr__(

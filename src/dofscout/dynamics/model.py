@@ -30,6 +30,13 @@ A damped joint's speed falls geometrically, not linearly; ``c = 0`` (the
 default everywhere) multiplies by exactly 1 and gives the undamped model to
 the last bit.
 
+Optional restitution at the limits (a coefficient ``e`` in (0, 1]): a step
+that would carry ``p`` past ``U`` ends at ``U − e·(p − U)`` and keeps ``e``
+times its speed (likewise at ``L``), so each bounce loses ``1 − e²`` of the
+kinetic energy, as a simulator's soft limits do (MuJoCo's ``solref`` and
+``solimp``: the built scenes' doors keep 91-97 % of the speed). ``e = 1``
+(the default everywhere) is the elastic Eq. 13 to the last bit.
+
 Everything is compiled with numba and vectorised over parameter sets: a row
 of the parameter array is one hypothesis ``(L, U, F, p0, v0)``, the first three
 in the order of :data:`dofscout.observation.THETA_NAMES`.
@@ -50,6 +57,7 @@ __all__ = [
     "lane_paths",
     "load_lanes",
     "log_likelihood",
+    "restitution_value",
     "simulate",
     "simulate_one",
     "sse_kernel",
@@ -69,12 +77,14 @@ IntArray = NDArray[np.intp]
 
 @nb.njit(cache=True, inline="always")
 def step_flagged(  # noqa: PLR0913, PLR0917  # a compiled kernel: scalars are cheaper than a packed tuple
-    p: float, v: float, f: float, lo: float, hi: float, dt: float, decay: float
+    p: float, v: float, f: float, lo: float, hi: float, dt: float, decay: float, rest: float
 ) -> tuple[float, float, int]:
-    """One Euler step with Coulomb friction, viscous decay and elastic reflection at the limits.
+    """One Euler step with Coulomb friction, viscous decay and reflection at the limits.
 
     ``decay`` is the viscous factor of one step, ``exp(−c·dt)`` (1 undamped:
-    then the step is the undamped one to the last bit).
+    then the step is the undamped one to the last bit); ``rest`` the
+    restitution coefficient ``e`` of the limits (1 elastic, to the last bit:
+    a step past ``U`` ends at ``U − e·(p − U)`` with ``e`` times the speed).
 
     Returns ``(p, v, bounced)``: ``bounced`` has bit 0 set if the step
     reflected off the lower limit, bit 1 if off the upper one.
@@ -88,11 +98,13 @@ def step_flagged(  # noqa: PLR0913, PLR0917  # a compiled kernel: scalars are ch
     # step longer than the whole range (a huge velocity or a tiny range).
     for _ in range(8):
         if p_new > hi:
-            p_new = 2.0 * hi - p_new
+            p_new = 2.0 * hi - p_new if rest == 1.0 else hi - rest * (p_new - hi)
+            speed *= rest
             direction = -1.0
             bounced |= 2
         elif p_new < lo:
-            p_new = 2.0 * lo - p_new
+            p_new = 2.0 * lo - p_new if rest == 1.0 else lo + rest * (lo - p_new)
+            speed *= rest
             direction = 1.0
             bounced |= 1
         else:
@@ -114,6 +126,8 @@ def _lanes_pass(  # noqa: PLR0913, PLR0917  # a compiled kernel: one array per l
     tau: float,
     decay: float,
     damped: bool,
+    rest: float,
+    elastic: bool,
 ) -> bool:
     """The branch-free pass of :func:`step_lanes`; whether a lane needs the one-path step."""
     redo = False
@@ -125,9 +139,15 @@ def _lanes_pass(  # noqa: PLR0913, PLR0917  # a compiled kernel: one array per l
         if damped:
             speed *= decay
         up = p_new > high
-        p_new = 2.0 * high - p_new if up else p_new
-        down = (not up) and p_new < low
-        p_new = 2.0 * low - p_new if down else p_new
+        if elastic:
+            p_new = 2.0 * high - p_new if up else p_new
+            down = (not up) and p_new < low
+            p_new = 2.0 * low - p_new if down else p_new
+        else:
+            p_new = high - rest * (p_new - high) if up else p_new
+            down = (not up) and p_new < low
+            p_new = low + rest * (low - p_new) if down else p_new
+            speed *= rest if (up or down) else 1.0
         direction = -1.0 if up else (1.0 if down else (1.0 if vb >= 0.0 else -1.0))
         kind[b] |= (2 if up else 0) | (1 if down else 0)
         redo |= (p_new > high) | (p_new < low)
@@ -149,6 +169,7 @@ def step_lanes(  # noqa: PLR0913, PLR0917  # a compiled kernel: one array per la
     v_old: FloatArray,
     tau: float,
     decay: float,
+    rest: float,
 ) -> None:
     """:func:`step_flagged` on every lane of ``p, v`` (shape (LANES,)) in place; bits into ``kind``.
 
@@ -161,32 +182,46 @@ def step_lanes(  # noqa: PLR0913, PLR0917  # a compiled kernel: one array per la
     """
     # Undamped, the pass without the decay: the multiply in the chain of
     # dependent steps cost 5-10 % of the kernel's time.
-    if decay == 1.0:
-        redo = _lanes_pass(p, v, f, lo, hi, kind, p_old, v_old, tau, 1.0, False)
+    # Elastic limits, likewise: the old arithmetic to the last bit.
+    damped, elastic = decay != 1.0, rest == 1.0
+    if not damped and elastic:
+        redo = _lanes_pass(p, v, f, lo, hi, kind, p_old, v_old, tau, 1.0, False, 1.0, True)
+    elif elastic:
+        redo = _lanes_pass(p, v, f, lo, hi, kind, p_old, v_old, tau, decay, True, 1.0, True)
     else:
-        redo = _lanes_pass(p, v, f, lo, hi, kind, p_old, v_old, tau, decay, True)
+        redo = _lanes_pass(p, v, f, lo, hi, kind, p_old, v_old, tau, decay, damped, rest, False)
     if redo:
         for b in range(p.shape[0]):
-            p[b], v[b], bounced = step_flagged(p_old[b], v_old[b], f[b], lo[b], hi[b], tau, decay)
+            p[b], v[b], bounced = step_flagged(
+                p_old[b], v_old[b], f[b], lo[b], hi[b], tau, decay, rest
+            )
             kind[b] |= bounced
 
 
 @nb.njit(cache=True, inline="always")
 def _step(  # noqa: PLR0913, PLR0917  # see step_flagged
-    p: float, v: float, f: float, lo: float, hi: float, dt: float, decay: float
+    p: float, v: float, f: float, lo: float, hi: float, dt: float, decay: float, rest: float
 ) -> tuple[float, float]:
-    """One Euler step with Coulomb friction, viscous decay and elastic reflection at the limits."""
-    p_new, v_new, _ = step_flagged(p, v, f, lo, hi, dt, decay)
+    """One Euler step with Coulomb friction, viscous decay and reflection at the limits."""
+    p_new, v_new, _ = step_flagged(p, v, f, lo, hi, dt, decay, rest)
     return p_new, v_new
 
 
 @nb.njit(cache=True, inline="always")
 def advance_step(  # noqa: PLR0913, PLR0917  # see _step
-    p: float, v: float, f: float, lo: float, hi: float, tau: float, substeps: int, decay: float
+    p: float,
+    v: float,
+    f: float,
+    lo: float,
+    hi: float,
+    tau: float,
+    substeps: int,
+    decay: float,
+    rest: float,
 ) -> tuple[float, float]:
     """``substeps`` steps of length ``tau``: from one sample to the next."""
     for _ in range(substeps):
-        p, v = _step(p, v, f, lo, hi, tau, decay)
+        p, v = _step(p, v, f, lo, hi, tau, decay, rest)
     return p, v
 
 
@@ -201,6 +236,7 @@ def _sse_kind(  # noqa: PLR0913, PLR0917  # see _step
     tau: float,
     substeps: int,
     decay: float,
+    rest: float,
 ) -> tuple[float, int, int]:
     """Squared residuals of the observed samples along one path, their count, its kind of bounce.
 
@@ -220,7 +256,7 @@ def _sse_kind(  # noqa: PLR0913, PLR0917  # see _step
             count += 1
         if t < n - 1:
             for _ in range(substeps):
-                p, v, bounced = step_flagged(p, v, f, lo, hi, tau, decay)
+                p, v, bounced = step_flagged(p, v, f, lo, hi, tau, decay, rest)
                 kind |= bounced
     return sse, count, kind
 
@@ -236,9 +272,10 @@ def sse_kernel(  # noqa: PLR0913, PLR0917  # see _step
     tau: float,
     substeps: int,
     decay: float,
+    rest: float,
 ) -> tuple[float, int]:
     """Squared residuals of the observed samples along one simulated path, and their count."""
-    sse, count, _ = _sse_kind(obs, p, v, f, lo, hi, tau, substeps, decay)
+    sse, count, _ = _sse_kind(obs, p, v, f, lo, hi, tau, substeps, decay, rest)
     return sse, count
 
 
@@ -279,10 +316,12 @@ def lane_paths(  # noqa: PLR0912, PLR0913, PLR0917  # a compiled kernel: flat ar
     substeps: int,
     what: int,
     decay: float,
+    rest: float,
 ) -> tuple[FloatArray, FloatArray, IntArray]:
     """Every row's path, its kind of bounce and, by ``what``, more of it.
 
-    ``decay`` is the viscous factor of one model step (see :func:`step_flagged`).
+    ``decay`` is the viscous factor of one model step and ``rest`` the
+    limits' restitution (see :func:`step_flagged`).
 
     Returns:
         ``(samples, values, kinds)``: ``samples`` shape (m, n) for ``what``
@@ -325,7 +364,7 @@ def lane_paths(  # noqa: PLR0912, PLR0913, PLR0917  # a compiled kernel: flat ar
                         acc[b] += r * r
             if t < n - 1:
                 for _ in range(substeps):
-                    step_lanes(p, v, f, lo, hi, kind, p_old, v_old, tau, decay)
+                    step_lanes(p, v, f, lo, hi, kind, p_old, v_old, tau, decay, rest)
         for b in range(real):
             kinds[start + b] = kind[b]
             if what == 0:
@@ -338,11 +377,12 @@ def lane_paths(  # noqa: PLR0912, PLR0913, PLR0917  # a compiled kernel: flat ar
 
 
 @nb.njit(cache=True)
-def _log_likelihood(
-    params: FloatArray, obs: FloatArray, dt: float, substeps: int, damping: float
+def _log_likelihood(  # noqa: PLR0913, PLR0917  # a compiled kernel: flat arguments
+    params: FloatArray, obs: FloatArray, dt: float, substeps: int, damping: float, rest: float
 ) -> FloatArray:
     tau = dt / substeps
-    sse = lane_paths(params, obs, obs.shape[0], tau, substeps, 1, np.exp(-damping * tau))[1][:, 0]
+    decay = np.exp(-damping * tau)
+    sse = lane_paths(params, obs, obs.shape[0], tau, substeps, 1, decay, rest)[1][:, 0]
     count = 0
     for t in range(obs.shape[0]):
         if not np.isnan(obs[t]):
@@ -366,8 +406,24 @@ def decay_factor(damping: float, tau: float) -> float:
     return float(np.exp(-c * float(tau)))
 
 
-def simulate(
-    params: FloatArray, n: int, dt: float, *, substeps: int = 1, damping: float = 0.0
+def restitution_value(restitution: float) -> float:
+    """The limits' restitution coefficient ``e``, checked: in (0, 1], 1 elastic."""
+    e = float(restitution)
+    if not (np.isfinite(e) and 0.0 < e <= 1.0):
+        raise ConfigError(
+            f"restitution: must be a coefficient in (0, 1] (1 elastic), got {restitution!r}"
+        )
+    return e
+
+
+def simulate(  # noqa: PLR0913  # the series' timing and the model's two optional effects
+    params: FloatArray,
+    n: int,
+    dt: float,
+    *,
+    substeps: int = 1,
+    damping: float = 0.0,
+    restitution: float = 1.0,
 ) -> FloatArray:
     """Simulate many parameter sets at once.
 
@@ -382,6 +438,9 @@ def simulate(
         damping: viscous damping rate ``c`` [1/s] (damping over inertia):
             besides the Coulomb deceleration the speed decays as
             ``exp(−c·t)``; 0, the paper's model, by default.
+        restitution: the limits' restitution coefficient ``e`` in (0, 1]: a
+            bounce keeps ``e`` times the speed (and of the overshoot); 1,
+            the paper's elastic limits, by default.
 
     Returns:
         shape (m, n), positions at ``t = 0, dt, …, (n−1)·dt`` [rad or m].
@@ -389,9 +448,8 @@ def simulate(
     arr = np.ascontiguousarray(params, dtype=np.float64)
     k = max(int(substeps), 1)
     tau = float(dt) / k
-    return np.asarray(
-        lane_paths(arr, np.empty(0), int(n), tau, k, 0, decay_factor(damping, tau))[0]
-    )
+    decay, rest = decay_factor(damping, tau), restitution_value(restitution)
+    return np.asarray(lane_paths(arr, np.empty(0), int(n), tau, k, 0, decay, rest)[0])
 
 
 def simulate_one(
@@ -405,14 +463,23 @@ def simulate_one(
     dt: float,
     substeps: int = 1,
     damping: float = 0.0,
+    restitution: float = 1.0,
 ) -> FloatArray:
     """Simulate one parameter set; shape (n,) [rad or m]. See :func:`simulate`."""
     row = np.array([[lower, upper, friction, p0, v0]], dtype=np.float64)
-    return np.asarray(simulate(row, n, dt, substeps=substeps, damping=damping)[0])
+    return np.asarray(
+        simulate(row, n, dt, substeps=substeps, damping=damping, restitution=restitution)[0]
+    )
 
 
-def log_likelihood(
-    params: FloatArray, obs: FloatArray, dt: float, *, substeps: int = 1, damping: float = 0.0
+def log_likelihood(  # noqa: PLR0913  # the series' timing and the model's two optional effects
+    params: FloatArray,
+    obs: FloatArray,
+    dt: float,
+    *,
+    substeps: int = 1,
+    damping: float = 0.0,
+    restitution: float = 1.0,
 ) -> FloatArray:
     """Gaussian log-likelihood of a series under many parameter sets (Eq. 10).
 
@@ -425,6 +492,7 @@ def log_likelihood(
         dt: sample interval [s].
         substeps: model steps per sample, as in :func:`simulate`.
         damping: viscous damping rate [1/s], as in :func:`simulate`.
+        restitution: the limits' restitution coefficient, as in :func:`simulate`.
 
     Returns:
         shape (m,), ``log p(obs | params)`` [nats].
@@ -432,11 +500,20 @@ def log_likelihood(
     arr = np.ascontiguousarray(params, dtype=np.float64)
     o = np.ascontiguousarray(obs, dtype=np.float64)
     decay_factor(damping, 1.0)  # validates
-    return np.asarray(_log_likelihood(arr, o, float(dt), max(int(substeps), 1), float(damping)))
+    rest = restitution_value(restitution)
+    return np.asarray(
+        _log_likelihood(arr, o, float(dt), max(int(substeps), 1), float(damping), rest)
+    )
 
 
-def bounce_kinds(
-    params: FloatArray, n: int, dt: float, *, substeps: int = 1, damping: float = 0.0
+def bounce_kinds(  # noqa: PLR0913  # the series' timing and the model's two optional effects
+    params: FloatArray,
+    n: int,
+    dt: float,
+    *,
+    substeps: int = 1,
+    damping: float = 0.0,
+    restitution: float = 1.0,
 ) -> NDArray[np.intp]:
     """Which limits each path reflects off over its ``n`` samples.
 
@@ -447,6 +524,7 @@ def bounce_kinds(
         dt: sample interval [s].
         substeps: model steps per sample.
         damping: viscous damping rate [1/s], as in :func:`simulate`.
+        restitution: the limits' restitution coefficient, as in :func:`simulate`.
 
     Returns:
         shape (m,), codes into :data:`BOUNCE_KINDS`: 0 none, 1 the lower limit
@@ -456,6 +534,5 @@ def bounce_kinds(
     arr = np.ascontiguousarray(params, dtype=np.float64)
     k = max(int(substeps), 1)
     tau = float(dt) / k
-    return np.asarray(
-        lane_paths(arr, np.empty(0), int(n), tau, k, 2, decay_factor(damping, tau))[2]
-    )
+    decay, rest = decay_factor(damping, tau), restitution_value(restitution)
+    return np.asarray(lane_paths(arr, np.empty(0), int(n), tau, k, 2, decay, rest)[2])

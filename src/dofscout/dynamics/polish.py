@@ -53,6 +53,7 @@ def _class_rows(  # noqa: PLR0917  # a compiled kernel takes flat arguments
     noise_lo: float,
     noise_hi: float,
     damping: float,
+    rest: float,
 ) -> tuple[FloatArray, FloatArray, NDArray[np.intp]]:
     """The rows of class coordinates ``z`` (shape (m, 5)), σ profiled; paths in lanes.
 
@@ -73,12 +74,12 @@ def _class_rows(  # noqa: PLR0917  # a compiled kernel takes flat arguments
     for i in range(m):
         rows[i, 0], rows[i, 1] = z[i, 0], z[i, 1]
         rows[i, 2], rows[i, 3], rows[i, 4] = abs(z[i, 2]), z[i, 3], z[i, 4]
-    place_limits_kernel(rows, hit_lo, hit_up, gap_lo, gap_up, n, tau, substeps, decay)
+    place_limits_kernel(rows, hit_lo, hit_up, gap_lo, gap_up, n, tau, substeps, decay, rest)
     # A row outside the model's support (L >= U, p0 outside) is not simulated.
     ok = np.flatnonzero(
         (rows[:, 0] < rows[:, 1]) & (rows[:, 0] <= rows[:, 3]) & (rows[:, 3] <= rows[:, 1])
     )
-    fit = lane_paths(rows[ok], obs, n, tau, substeps, 1, decay)
+    fit = lane_paths(rows[ok], obs, n, tau, substeps, 1, decay, rest)
     sse = np.full(m, np.inf)
     kinds = np.full(m, -1, dtype=np.intp)
     sse[ok], kinds[ok] = fit[1][:, 0], fit[2]
@@ -108,8 +109,9 @@ def _objective(  # noqa: PLR0913, PLR0917  # a compiled kernel takes flat argume
     obs, dt, substeps = post_args[0], post_args[1], post_args[2]
     if in_class:
         rows, sse, kinds = _class_rows(
-            z, hit_lo, hit_up, obs, dt, substeps, noise[0], noise[1], post_args[6][6]
-        )
+            z, hit_lo, hit_up, obs, dt, substeps, noise[0], noise[1], post_args[6][6],
+            post_args[6][7],
+        )  # fmt: skip
         value = log_posterior_from_sse(
             rows, sse, kinds, obs, post_args[3], post_args[4], post_args[5], post_args[6],
             post_args[7],
@@ -285,7 +287,7 @@ def class_rows(
         _class_rows(
             np.ascontiguousarray(z, dtype=np.float64), np.asarray(hit_lo, dtype=np.bool_),
             np.asarray(hit_up, dtype=np.bool_), post.obs, post.dt, post.substeps,
-            post.noise_lo, post.noise_hi, float(post.damping),
+            post.noise_lo, post.noise_hi, float(post.damping), float(post.restitution),
         )[0]
     )  # fmt: skip
 

@@ -72,6 +72,7 @@ def place_limits(post: LogPosterior, pop: Population) -> None:
     limits_from_gaps(
         pop.x, hit_lo=pop.hit_lo, hit_up=pop.hit_up, gap_lo=pop.gap_lo, gap_up=pop.gap_up,
         n=post.obs.shape[0], dt=post.dt, substeps=post.substeps, damping=post.damping,
+        restitution=post.restitution,
     )  # fmt: skip
 
 
@@ -87,12 +88,14 @@ def describe_by_gaps(post: LogPosterior, pop: Population, idx: NDArray[np.intp])
         return
     x = pop.x[idx]
     n = post.obs.shape[0]
-    kind = bounce_kinds(x, n, post.dt, substeps=post.substeps, damping=post.damping)
+    kind = bounce_kinds(
+        x, n, post.dt, substeps=post.substeps, damping=post.damping, restitution=post.restitution
+    )
     hit_lo, hit_up = kind & 1 > 0, kind & 2 > 0
     gap_lo, gap_up = pop.gap_lo[idx].copy(), pop.gap_up[idx].copy()
     gaps_from_limits(
         x, hit_lo=hit_lo, hit_up=hit_up, gap_lo=gap_lo, gap_up=gap_up, n=n, dt=post.dt,
-        substeps=post.substeps, damping=post.damping,
+        substeps=post.substeps, damping=post.damping, restitution=post.restitution,
     )  # fmt: skip
     pop.hit_lo[idx], pop.hit_up[idx] = hit_lo, hit_up
     pop.gap_lo[idx], pop.gap_up[idx] = gap_lo, gap_up
@@ -173,7 +176,14 @@ def profiled(post: LogPosterior, x: FloatArray) -> FloatArray:
     unit = x.copy()
     unit[:, 5] = 1.0
     count = float(np.isfinite(post.obs).sum())
-    ll = log_likelihood(unit, post.obs, post.dt, substeps=post.substeps, damping=post.damping)
+    ll = log_likelihood(
+        unit,
+        post.obs,
+        post.dt,
+        substeps=post.substeps,
+        damping=post.damping,
+        restitution=post.restitution,
+    )
     sse = -2.0 * ll - count * np.log(2.0 * np.pi)
     x[:, 5] = np.clip(np.sqrt(np.maximum(sse, 0.0) / count), post.noise_lo, post.noise_hi)
     return post(x)
@@ -213,6 +223,11 @@ def group_codes(post: LogPosterior, pop: Population) -> NDArray[np.intp]:
     """
     kind = pop.kind
     reach = bounce_kinds(
-        pop.x, post.obs.shape[0], post.dt, substeps=post.substeps, damping=post.damping
+        pop.x,
+        post.obs.shape[0],
+        post.dt,
+        substeps=post.substeps,
+        damping=post.damping,
+        restitution=post.restitution,
     )
     return np.asarray(np.where(pop.direct, 4 + reach, kind))

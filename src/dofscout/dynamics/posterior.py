@@ -58,6 +58,9 @@ class DynamicsPosterior:
         damping: posterior mean of the model's viscous damping rate [1/s]
             (0: the undamped model; see :mod:`~dofscout.dynamics.model`).
         damping_sd: its posterior sd [1/s].
+        restitution: posterior mean of the limits' restitution coefficient
+            (1: the paper's elastic limits; see :mod:`~dofscout.dynamics.model`).
+        restitution_sd: its posterior sd.
     """
 
     samples: FloatArray
@@ -78,6 +81,8 @@ class DynamicsPosterior:
     sampler: str = ""
     damping: float = 0.0
     damping_sd: float = 0.0
+    restitution: float = 1.0
+    restitution_sd: float = 0.0
 
     @property
     def sd(self) -> FloatArray:
@@ -114,8 +119,11 @@ class DynamicsPosterior:
         else:
             raise ConfigError(f"predict.use: expected 'map' or 'mean', got {use!r}")
         return np.asarray(
-            simulate(row[None, :], n, self.dt, substeps=self.substeps, damping=self.damping)[0]
-        )
+            simulate(
+                row[None, :], n, self.dt, substeps=self.substeps, damping=self.damping,
+                restitution=min(self.restitution, 1.0),
+            )[0]
+        )  # fmt: skip
 
 
 def summarize(

@@ -178,7 +178,12 @@ def find_modes(
     # Breeding groups are not kinds of bounce (a "direct" candidate may reach
     # either limit): sort the polished rows by the limits they reflect off.
     kinds = bounce_kinds(
-        rows, full.obs.shape[0], full.dt, substeps=full.substeps, damping=full.damping
+        rows,
+        full.obs.shape[0],
+        full.dt,
+        substeps=full.substeps,
+        damping=full.damping,
+        restitution=full.restitution,
     )
     order = np.argsort(-lp_rows)
     order = order[
@@ -200,7 +205,12 @@ def find_modes(
         cand = rows[picked]
     lp_cand = full(cand)
     kinds_cand = bounce_kinds(
-        cand, full.obs.shape[0], full.dt, substeps=full.substeps, damping=full.damping
+        cand,
+        full.obs.shape[0],
+        full.dt,
+        substeps=full.substeps,
+        damping=full.damping,
+        restitution=full.restitution,
     )
     out = np.asarray(
         [
