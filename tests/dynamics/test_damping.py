@@ -100,6 +100,20 @@ def test_limits_that_lose_speed_fit_better_with_restitution(seed):
     assert abs(inelastic.mean[2] - 0.5) < 0.5 * abs(elastic.mean[2] - 0.5)
 
 
+@pytest.mark.parametrize(("restitution", "seed"), [(0.95, 0), (0.95, 2), (0.7, 1)])
+def test_restitution_is_recovered_where_the_scalar_search_finds_it(restitution, seed):
+    # Four of nine such doors (e 0.7, 0.85, 0.95 x 3 seeds) come back at the
+    # noise; the others stop 0.02-0.06 off (restitution_fits' docstring).
+    obs = inelastic_door(seed, restitution=restitution)
+    post = build_log_posterior(obs, DT)
+    out = LaplaceImportanceSampler(restitution=True).sample(
+        post, rng=np.random.default_rng(seed), config=InferenceConfig()
+    )
+    assert abs(out.restitution - restitution) < 0.01
+    assert out.map_params[5] < 1.3 * post.sigma_hat
+    assert np.all(np.abs(out.mean - [-0.1, 0.6, 0.5]) < [0.003, 0.003, 0.02])
+
+
 def test_an_undamped_series_stays_undamped():
     rng = np.random.default_rng(4)
     obs, _ = synthetic_series(-0.3, 0.35, 0.6, p0=0.0, v0=1.4, n=150, dt=DT, noise_sd=0.002,

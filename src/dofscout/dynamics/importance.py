@@ -88,6 +88,7 @@ __all__ = [
     "laplace_component",
     "refine_mode",
     "resample",
+    "restitution_estimate",
     "restitution_fits",
     "search_modes",
     "seen_range_posterior",
@@ -146,9 +147,11 @@ _DAMPED_MISFIT = 1.5
 DAMPING_GRID: tuple[float, ...] = (1.5, 3.0, 6.0, 12.0, 24.0, 48.0)
 # The restitution coefficient searched at first, the range of the scalar
 # search and its evaluations at most (:func:`restitution_fits`).
-_RESTITUTION_SEARCH = 0.88
-_RESTITUTION_BOUNDS = (0.5, 1.0)
-_RESTITUTION_EVALS = 16
+_RESTITUTION_BOUNDS = (0.3, 1.0)
+_RESTITUTION_SPAN = 0.04
+# Samples on either side of a bounce that :func:`restitution_estimate` reads.
+_BOUNCE_SIDE = 3
+_RESTITUTION_EVALS = 8
 # The probe's grid (:func:`damping_helps`): friction and initial velocity as
 # multiples of the undamped mode's.
 _PROBE_F = np.concatenate([[0.0], np.geomspace(0.02, 1.5, 11)])
@@ -966,6 +969,38 @@ def damped_fits(
     return [*out[:2], best, *out[2:]]
 
 
+def restitution_estimate(post: LogPosterior, friction: float) -> float:
+    """The limits' restitution read off the series' bounces: the median speed ratio across them.
+
+    A bounce is a reversal of the sampled motion with ``_BOUNCE_SIDE``
+    samples on either side that each move well beyond the noise (ten noise
+    sds over the side): the speed of a straight line through each side,
+    corrected by ``friction`` (the Coulomb deceleration, acting for 2.5
+    samples between each side's centre and the bounce), the ratio out over
+    in. NaN without such a bounce. A start for :func:`restitution_fits`,
+    not an estimate to report: Coulomb is only approximately linear there.
+    """
+    q, dt, m = post.obs, post.dt, _BOUNCE_SIDE
+    v = np.diff(q)
+    ratios = []
+    t_side = np.arange(m) * dt
+    lag = 0.5 * (m + 2) * dt
+    for b in range(m, q.size - m - 1):
+        before, after = q[b - m : b], q[b + 2 : b + 2 + m]
+        if not (np.all(np.isfinite(before)) and np.all(np.isfinite(after))):
+            continue
+        if not v[b - 1] * v[b + 1] < 0:
+            continue
+        s_in = abs(float(np.polyfit(t_side, before, 1)[0]))
+        s_out = abs(float(np.polyfit(t_side, after, 1)[0]))
+        moved = (before[-1] - before[0]) * (after[-1] - after[0])
+        if moved < 0 and min(s_in, s_out) * dt * (m - 1) > 10.0 * post.sigma_hat:
+            s_in, s_out = s_in - friction * lag, s_out + friction * lag
+            if s_in > 0:
+                ratios.append(s_out / s_in)
+    return float(np.median(ratios)) if ratios else float("nan")
+
+
 def restitution_fits(  # noqa: PLR0913  # the stages' switches and the gate
     post: LogPosterior,
     modes: FloatArray,
@@ -981,39 +1016,60 @@ def restitution_fits(  # noqa: PLR0913  # the stages' switches and the gate
 
     A long bouncing series fixes the restitution coefficient ``e`` very
     tightly (every bounce shifts the later ones: a door bouncing ten times
-    loses 10^5 nats between e = 0.85 and 0.88), so ``e`` is not weighed over
-    a grid but found by a bounded scalar search over [0.5, 1] of the
-    profile log posterior (each point the best mode Newton-refined
-    (:func:`refine_mode`) from the point before), started from a full
-    search (:func:`search_modes`) at e = 0.88: the elastic mode alone does
-    not lead there where the misfit is large. Nothing more runs unless the
-    best ``e`` beats ``beat`` (the elastic optimum's log posterior) by 5
-    nats; then the importance rounds at it (three at most, :func:`weigh`)
-    from the search's and the elastic modes refined there. The posterior
-    is conditional on that ``e`` (its sd is not weighed: reported as 0).
+    loses 10^4-10^5 nats between e = 0.85 and 0.86 with the other
+    parameters kept), and Newton from one coefficient's mode to the next's
+    does not follow it, so ``e`` is not weighed over a grid: a bounded
+    scalar search (eight points at most, 0.002 apart at the end) within
+    0.04 of the speed ratio read off the series' bounces
+    (:func:`restitution_estimate`) maximises the best log posterior of a
+    quarter-size search (one generation, polishes of 60 evaluations) and of
+    the best point so far, Newton-refined. Nothing more runs unless the best
+    ``e`` beats ``beat`` (the elastic optimum's log posterior) by 5 nats;
+    then the full search (:func:`search_modes`) at that ``e``, and the
+    importance rounds there (three at most, :func:`weigh`) from its modes
+    and the elastic ones, refined there. The posterior is conditional on
+    that ``e`` (its sd is reported as 0). On synthetic doors bouncing ten
+    times (e = 0.7, 0.85, 0.95, three seeds each) four of nine came back
+    within 0.006 of the truth at the noise (σ 0.9-1.05 σ̂), the others
+    0.02-0.06 off at 3-9 σ̂ (the scalar search's points are searches with a
+    random start, not a smooth function of ``e``).
     """
-    post_mid = replace(post, restitution=_RESTITUTION_SEARCH)
-    found = search_modes(post_mid, rng=rng, config=config, polish_full=not refine, refine=True)
-    state = {"x": found[0], "best": (float(post_mid(found[:1])[0]), _RESTITUTION_SEARCH)}
+    e_start = restitution_estimate(post, float(modes[0, 2]))
+    if not np.isfinite(e_start):
+        return []
+    e_start = float(np.clip(e_start, _RESTITUTION_BOUNDS[0], _RESTITUTION_BOUNDS[1]))
+    coarse = replace(
+        config, n_candidates=max(config.n_candidates // 4, 16), n_rounds=1,
+        n_polish=max(config.n_polish * 2 // 5, 1),
+    )  # fmt: skip
+    state: dict[str, tuple[float, float, FloatArray]] = {}
 
     def negative(e: float) -> float:
         post_e = replace(post, restitution=float(e))
-        x = refine_mode(post_e, state["x"])
-        lp = float(post_e(x[None, :])[0])
-        if np.isfinite(lp):
-            state["x"] = x
-            if lp > state["best"][0]:
-                state["best"] = (lp, float(e))
-        return -lp if np.isfinite(lp) else 1e300
+        rows = find_modes(post_e, rng=rng, config=coarse, polish_full=not refine)[:1]
+        if "best" in state:
+            rows = np.vstack([rows, state["best"][2][None, :]])
+        rows = np.array([refine_mode(post_e, r) for r in rows])
+        lp = post_e(rows)
+        k = int(np.argmax(lp))
+        if np.isfinite(lp[k]) and ("best" not in state or lp[k] > state["best"][0]):
+            state["best"] = (float(lp[k]), float(e), rows[k])
+        return -float(lp[k]) if np.isfinite(lp[k]) else 1e300
 
     minimize_scalar(
-        negative, bounds=_RESTITUTION_BOUNDS, method="bounded",
-        options={"xatol": 1e-3, "maxiter": _RESTITUTION_EVALS},
+        negative,
+        bounds=(max(e_start - _RESTITUTION_SPAN, _RESTITUTION_BOUNDS[0]),
+                min(e_start + _RESTITUTION_SPAN, _RESTITUTION_BOUNDS[1])),
+        method="bounded",
+        options={"xatol": 2e-3, "maxiter": _RESTITUTION_EVALS},
     )  # fmt: skip
-    lp_best, e_best = state["best"]
+    if "best" not in state:
+        return []
+    lp_best, e_best, _ = state["best"]
     if not lp_best > beat + _BETTER:
         return []
     post_e = replace(post, restitution=e_best)
+    found = search_modes(post_e, rng=rng, config=config, polish_full=not refine, refine=refine)
     starts = np.vstack([found, modes])
     start = _refined_rows(post_e, starts) if refine else starts
     return [
@@ -1130,13 +1186,11 @@ class LaplaceImportanceSampler:
         damped: weigh viscously damped models (:func:`damped_fits`) against
             the undamped one when the undamped fit misfits.
         restitution: likewise limits that lose speed at a bounce
-            (:func:`restitution_fits`); off by default: on the loop's
-            captured series it improved one of 35 (apartment's side door:
-            σ 2.54 -> 1.52 σ̂, F 0.34 -> 0.28 for a truth of 0.27) for
-            50-180 ms CPU on each misfit series, and on a synthetic door
-            bouncing with e = 0.85 it reads e = 0.88, the coefficient it
-            starts its search at (limits and F closer than elastic, e not
-            found).
+            (:func:`restitution_fits`); off by default. On the loop's
+            captured series of apartment and home, 11 of 26 fit far better
+            with it (σ 1.6-6.6 -> 1.0-2.0 σ̂ on ten doors, 15 -> 4 σ̂ on a
+            drawer; e = 0.96-0.99; F within 0.00-0.27 of the truth instead
+            of 0.01-0.53), for 100-350 ms more CPU on each misfit series.
         fallback_ess: below this many effective draws the weights are not
             trusted and the ``fallback`` runs instead.
         fallback: ``"seen_range"`` (:func:`seen_range_posterior`, the
