@@ -9,7 +9,12 @@ from scipy.stats import multivariate_normal
 from dofscout.cli import main
 from dofscout.errors import ConfigError
 from dofscout.perception import FreeModel, fit
-from dofscout.perception.selection import correlated_loglik, legendre, unit_interval
+from dofscout.perception.selection import (
+    correlated_loglik,
+    legendre,
+    smooth_path_outliers,
+    unit_interval,
+)
 from dofscout.perception.synthetic import RealisticErrors, realistic_track, synthetic_trajectory
 
 #: The issue's recording: AR(1) noise 2.5 mm (ρ 0.9), a warp bowing straight tracks by 5 mm.
@@ -210,3 +215,22 @@ def test_a_circle_that_bends_resolvably_lies_outside_the_flat_region():
     assert circle(0.5).resolved_from_flat(0.1, 0.004, 0.02)
     assert not circle(6.0).resolved_from_flat(0.1, 0.004, 0.02)
     assert not circle(0.2).resolved_from_flat(0.0, 0.004, None)  # no track, nothing resolved
+
+
+def test_gross_outliers_at_the_ends_of_a_track_are_off_its_smooth_path():
+    # a degree-6 polynomial in time passes close to an outlier at either end
+    # (leverage near 1), which then was scored as a pose of the track and
+    # read as a free body's swerve; 16 of these 200 tracks kept one by raw
+    # residuals
+    missed = false = 0
+    for seed in range(200):
+        rng = np.random.default_rng(seed)
+        kind = ("rigid", "prismatic", "revolute")[seed % 3]
+        tr = synthetic_trajectory(kind, rng=rng, n=40, noise_pos=0.005, outlier_ratio=0.15)
+        out = smooth_path_outliers(tr.p_world, np.arange(40.0))
+        gross = tr.outlier & (np.linalg.norm(tr.p_world - tr.p_true, axis=1) > 0.05)
+        missed += bool(np.any(gross & ~out))
+        false += np.count_nonzero(out & ~tr.outlier)
+    assert missed <= 5
+    assert false <= 40  # of 200 · 40 poses (57 by raw residuals)
+

@@ -228,8 +228,12 @@ def smooth_path_outliers(x: FloatArray, t: FloatArray, degree: int = 6) -> NDArr
 
     The path is :func:`estimate_noise`'s polynomial; a pose is an outlier
     when it lies more than six robust standard deviations (and 1 cm) off it.
-    A one-DOF model may call poses outliers that are only off *its* path;
-    these are the poses no smooth motion explains.
+    A pose the path was fitted to is judged by its studentized residual
+    (over √(1 − h), h its leverage): a polynomial of degree 6 passes close
+    to a gross outlier at either end of the track, where h is near 1, and
+    its raw residual there would hide it. A one-DOF model may call poses
+    outliers that are only off *its* path; these are the poses no smooth
+    motion explains.
     """
     n = x.shape[0]
     if n < degree + 3:
@@ -238,8 +242,12 @@ def smooth_path_outliers(x: FloatArray, t: FloatArray, degree: int = 6) -> NDArr
     keep = np.ones(n, dtype=bool)
     res = np.zeros(n)
     for _ in range(3):
-        coef, *_ = np.linalg.lstsq(basis[keep], x[keep], rcond=None)
+        u, s, vt = np.linalg.svd(basis[keep], full_matrices=False)
+        rank = s > 1e-10 * s[0]
+        u, s, vt = u[:, rank], s[rank], vt[rank]
+        coef = vt.T @ ((u.T @ x[keep]) / s[:, None])
         res = np.linalg.norm(x - basis @ coef, axis=1)
+        res[keep] /= np.sqrt(np.maximum(1.0 - np.sum(u * u, axis=1), 1e-6))
         scale = float(np.median(res[keep])) / np.sqrt(max(x.shape[1] - 2.0 / 3.0, 0.5))
         keep = res <= max(6.0 * scale, 0.01)
     out: NDArray[np.bool_] = ~keep
