@@ -234,3 +234,13 @@ def test_gross_outliers_at_the_ends_of_a_track_are_off_its_smooth_path():
     assert missed <= 5
     assert false <= 40  # of 200 · 40 poses (57 by raw residuals)
 
+
+def test_a_long_straight_drawer_under_low_white_noise_is_not_a_free_body():
+    # the free path spans the warp's basis and escaped its Occam factor: at
+    # 1 mm over 45 cm 4 of these 24 drawers read as free bodies (P 0.59-0.97)
+    for seed in range(24):
+        rng = np.random.default_rng(seed)
+        tr = synthetic_trajectory("prismatic", rng=rng, n=100, noise_pos=0.001,
+                                  opening_m=(0.45, 0.45))  # fmt: skip
+        f = fit(tr.p_world, None, rng=np.random.default_rng(seed))
+        assert f.joint_type == "prismatic", seed

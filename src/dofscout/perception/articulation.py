@@ -48,6 +48,7 @@ from dofscout.perception.selection import (
     NoiseFit,
     along_track_loglik,
     correlated_loglik,
+    drift_occam,
     estimate_noise,
     legendre,
     smooth_path_outliers,
@@ -301,6 +302,8 @@ def _reading_loglik(
         sigma=noise[0], rho_grid=rho,
     )  # fmt: skip
     ll = pos.loglik + (r.prior if config.radius_prior else 0.0)
+    if r.fixed is not None:
+        ll -= _path_charge(r.fixed, tk, config.drift_scale_pos, pos, r.pos)
     ori = None
     if r.ori is not None:
         ori = correlated_loglik(
@@ -308,6 +311,8 @@ def _reading_loglik(
             sigma=noise[1], rho_grid=rho, sigma_range=(1e-5, 1.0),
         )  # fmt: skip
         ll += ori.loglik
+        if r.fixed is not None:
+            ll -= _path_charge(r.fixed, tk, config.drift_scale_ori, ori, r.ori)
     if r.along is not None:
         noise_along = ori if r.twist and ori is not None else pos
         tau_t = config.drift_scale_ori if r.twist else config.drift_scale_time
@@ -316,6 +321,28 @@ def _reading_loglik(
             smooth=config.smooth_motion,
         )[0]  # fmt: skip
     return ll, pos, ori
+
+
+def _path_charge(
+    path: FloatArray, tk: FloatArray, tau: float, noise: NoiseFit, channels: FloatArray
+) -> float:
+    """What a reading's unpenalised path coefficients owe beyond their ½·log n [nats].
+
+    A free body's path is charged ½·log n a coefficient, the Occam factor
+    of a prior only about σ·√(n/λ) wide, while a joint pays the warp's
+    factor under its prior τ (:func:`~dofscout.perception.selection.drift_occam`)
+    for a bow the free path takes for nothing: the free path spans the warp's
+    basis. At low noise over a long track the warp's factor is the larger,
+    and a straight drawer read as a free body (white 1 mm noise, 43-49 cm
+    strokes). A free path bends at least as much as a warp of the sensor's
+    space, so each coefficient pays at least the factor of a warp coefficient
+    under the full prior τ, in every channel.
+    """
+    if not tau > 0.0:
+        return 0.0
+    per = drift_occam(path, tk, tau=tau, sigma=noise.sigma, rho=noise.rho)
+    half_log_n = 0.5 * float(np.log(max(tk.size, 2)))
+    return float(channels.shape[1] * np.sum(np.maximum(per - half_log_n, 0.0)))
 
 
 def _correlated_scores(  # noqa: PLR0914 - one pass over the models

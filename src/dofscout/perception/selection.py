@@ -40,9 +40,12 @@ coordinate along it, and the rotation vector of the orientation error.
   that line or, where the track's smooth path turns back along the line (a
   slide that swerves as wide as it is long), of the distance travelled
   (:meth:`~dofscout.perception.models.FreeModel.path_coordinate`), with the
-  same drift and noise. It pays ½·log n per coefficient (BIC), so it
-  wins only where the path bends or turns by far more than the drift prior
-  allows.
+  same drift and noise. It pays ½·log n per coefficient (BIC) and at least
+  the Occam factor a warp coefficient would cost under the warp's full
+  prior (:func:`drift_occam`): the path spans the warp's basis, so without
+  that a straight track at low noise gained the warp's factor, which a joint
+  pays, for nothing. It wins only where the path bends or turns by far more
+  than the drift prior allows.
 
 Each model adds ½·log n per geometric parameter; the probabilities are
 ∝ exp(score) with equal priors. A family that holds a simpler model as its
@@ -70,6 +73,7 @@ __all__ = [
     "RHO_GRID",
     "NoiseFit",
     "correlated_loglik",
+    "drift_occam",
     "estimate_noise",
     "legendre",
     "radius_log_prior",
@@ -198,6 +202,36 @@ def correlated_loglik(
     )
     i, j = np.unravel_index(int(np.argmax(ll)), ll.shape)
     return NoiseFit(float(ll[i, j]), float(np.sqrt(s2[j])), float(rho[i]))
+
+
+def drift_occam(
+    drift: FloatArray, t: FloatArray, *, tau: float, sigma: float, rho: float
+) -> FloatArray:
+    """Occam factor of each drift direction in one channel, ½·log(1 + τ²·λ/σ²) [nats].
+
+    λ are the eigenvalues of BᵀB for the drift basis B whitened by the AR(1)
+    noise (σ, ρ per median time step, as in :func:`correlated_loglik`): what
+    integrating each coefficient out under N(0, τ²) costs a channel against
+    fixing it at zero, where the data determine it.
+
+    Args:
+        drift: shape (n, k), the drift basis B.
+        t: shape (n,), increasing sample times.
+        tau: prior standard deviation of each coefficient.
+        sigma: the noise's standard deviation (> 0).
+        rho: its lag-1 correlation.
+
+    Returns:
+        shape (k,), ascending.
+    """
+    dt = np.diff(t)
+    pos = dt[dt > 0]
+    step = float(np.median(pos)) if pos.size else 1.0
+    phi = np.minimum(rho ** np.maximum(dt / step, 1e-3), _PHI_MAX)[:, None]
+    white = np.vstack([drift[:1], (drift[1:] - phi * drift[:-1]) / np.sqrt(1.0 - phi * phi)])
+    lam = np.maximum(np.linalg.eigvalsh(white.T @ white), 0.0)
+    out: FloatArray = 0.5 * np.log1p(tau * tau * lam / (sigma * sigma))
+    return out
 
 
 def estimate_noise(x: FloatArray, t: FloatArray, degree: int = 6) -> float:
