@@ -36,7 +36,11 @@ Output, one JSON line each: the simulator's speed (10,000 parameter sets ×
 200 steps); per method ``seconds`` (wall time: median, p90, p95, max a
 series; for dofscout's arms also ``cpu_seconds``, this process's CPU time),
 ``rmse``, ``coverage90``, ``ess_min`` (median) and R-hat where it applies;
-then ``speedup_vs_pymc`` (Metropolis) and ``speedup_vs_pymc_smc``.
+then ``speedup_vs_pymc`` (Metropolis) and ``speedup_vs_pymc_smc`` against
+dofscout's arm (run first), and the ``_paired`` ones: dofscout's default
+timed again on each series just before PyMC runs it (the median of three),
+the median over the series of the ratios, wall and CPU, so that a load
+that changes during the run (the PyMC arms take minutes) cancels.
 
 Usage: ``python benchmarks/bench_dynamics.py --json [--compare-pymc] [--series N]``.
 """
@@ -225,10 +229,34 @@ def run_ablation(cases: list[Case], seed: int, stage: str) -> list[dict]:
     return out
 
 
+def beside(case: Case, config: InferenceConfig, repeats: int = 3) -> dict:
+    """The default sampler on one series, ``repeats`` times: the median wall and CPU seconds.
+
+    Run right before PyMC's run of the same series, so that both arms meet
+    the same load (the other jobs on the machine change within minutes).
+    """
+    wall, cpu = [], []
+    for r in range(repeats):
+        start, start_cpu = time.perf_counter(), time.process_time()
+        infer(case.obs, DT, rng=np.random.default_rng(r), config=config)
+        wall.append(time.perf_counter() - start)
+        cpu.append(time.process_time() - start_cpu)
+    return {"seconds": float(np.median(wall)), "cpu_seconds": float(np.median(cpu))}
+
+
 def run_pymc(
-    cases: list[Case], rng: np.random.Generator, config: InferenceConfig, *, smc: bool = False
+    cases: list[Case],
+    rng: np.random.Generator,
+    config: InferenceConfig,
+    *,
+    smc: bool = False,
+    paired: list[dict] | None = None,
 ) -> list[dict]:
-    """PyMC Metropolis from dofscout's MAP (the paper's run), or ``pm.sample_smc``."""
+    """PyMC Metropolis from dofscout's MAP (the paper's run), or ``pm.sample_smc``.
+
+    With ``paired``, dofscout's default runs on each series just before
+    PyMC does (:func:`beside`); its times are appended there.
+    """
     # PyMC is the optional `bench` extra: imported only under --compare-pymc.
     import pymc as pm  # noqa: PLC0415
     import pytensor.tensor as pt  # noqa: PLC0415
@@ -257,7 +285,9 @@ def run_pymc(
 
     out = []
     for case in cases:
-        start = time.perf_counter()
+        if paired is not None:
+            paired.append(beside(case, config))
+        start, start_cpu = time.perf_counter(), time.process_time()
         post = build_log_posterior(case.obs, DT, config=config)
         obs = post.obs
         x_map = None if smc else find_map(post, rng=rng, config=config)
@@ -302,6 +332,7 @@ def run_pymc(
         if not smc:
             draws = draws[::2]
         seconds = time.perf_counter() - start
+        cpu_seconds = time.process_time() - start_cpu
         # SMC's particles are independent after resampling: their count is the ESS.
         ess = np.full(3, float(draws.shape[0])) if smc else effective_sample_size(draws[:, None, :])
         out.append(
@@ -310,6 +341,7 @@ def run_pymc(
                 "q05": np.quantile(draws, 0.05, axis=0),
                 "q95": np.quantile(draws, 0.95, axis=0),
                 "seconds": seconds,
+                "cpu_seconds": cpu_seconds,
                 "ess_min": float(ess.min()),
             }
         )
@@ -334,6 +366,11 @@ def time_simulator(rng: np.random.Generator, sets: int = 10_000, steps: int = 20
         simulate(rows, steps, DT)
         times.append(time.perf_counter() - start)
     return {"kernel": "simulate", "sets": sets, "steps": steps, "ms": 1e3 * float(np.median(times))}
+
+
+def _paired(theirs: list[dict], ours: list[dict], key: str) -> float:
+    """Median over the series of PyMC's ``key`` over dofscout's just before it."""
+    return float(np.median([t[key] / o[key] for t, o in zip(theirs, ours, strict=True)]))
 
 
 def main() -> None:
@@ -363,10 +400,13 @@ def main() -> None:
     if args.compare_pymc:
         sub = cases[: args.pymc_series] if args.pymc_series else cases
         ours_sub = float(np.median([r["seconds"] for r in ours_raw[: len(sub)]]))
-        metro = score("pymc", run_pymc(sub, np.random.default_rng(args.seed + 2), config), sub)
-        smc = score(
-            "pymc-smc", run_pymc(sub, np.random.default_rng(args.seed + 4), config, smc=True), sub
+        by_metro: list[dict] = []
+        by_smc: list[dict] = []
+        metro_raw = run_pymc(sub, np.random.default_rng(args.seed + 2), config, paired=by_metro)
+        smc_raw = run_pymc(
+            sub, np.random.default_rng(args.seed + 4), config, smc=True, paired=by_smc
         )
+        metro, smc = score("pymc", metro_raw, sub), score("pymc-smc", smc_raw, sub)
         lines += [
             metro,
             smc,
@@ -375,6 +415,12 @@ def main() -> None:
                 "dofscout_seconds_on_those": ours_sub,
                 "speedup_vs_pymc": metro["seconds_per_series"] / ours_sub,
                 "speedup_vs_pymc_smc": smc["seconds_per_series"] / ours_sub,
+                # Series by series, dofscout timed just before PyMC on the
+                # same series (the same load): the median of the ratios.
+                "speedup_vs_pymc_paired": _paired(metro_raw, by_metro, "seconds"),
+                "speedup_vs_pymc_paired_cpu": _paired(metro_raw, by_metro, "cpu_seconds"),
+                "speedup_vs_pymc_smc_paired": _paired(smc_raw, by_smc, "seconds"),
+                "speedup_vs_pymc_smc_paired_cpu": _paired(smc_raw, by_smc, "cpu_seconds"),
             },
         ]
     for line in lines:
