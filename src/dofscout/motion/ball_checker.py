@@ -43,14 +43,18 @@ def _near_boxes(
 def ball_space(world: World, *, pad: float = 0.5, resolution: float = 0.01) -> ConfigSpace:
     """The ball's space: the box around every object, ``pad`` wider, above the floor.
 
+    The box holds the objects where they were loaded and where they are now
+    (:meth:`~dofscout.worlds.world.World.extent`): a door swung past the
+    load-time box keeps its contacts, and their approach, inside the space.
+
     Args:
         world: the world.
         pad: extra room beyond the objects' bounding box in x, y and up [m].
         resolution: checking step [m].
     """
-    if world.objects:
-        lo = np.min([o.aabb_world[0] for o in world.objects], axis=0)
-        hi = np.max([o.aabb_world[1] for o in world.objects], axis=0)
+    extent = world.extent()
+    if extent is not None:
+        lo, hi = extent
     else:
         lo, hi = np.full(3, -1.0), np.full(3, 1.0)
     top = max(float(hi[2]) + pad, float(world.ball_home[2]) + 0.1)

@@ -373,6 +373,17 @@ class World:
         self.truth: Mapping[str, GroundTruth] = MappingProxyType(truth)
         self._physical = np.array([collides(m, g) for g in range(m.ngeom)], dtype=bool)
         self._ray_depth = 0
+        self._object_geoms = np.array(sorted({g for o in objects for g in o.geoms}), dtype=np.intp)
+        self._load_extent = (
+            np.stack(
+                [
+                    np.min([o.aabb_world[0] for o in objects], axis=0),
+                    np.max([o.aabb_world[1] for o in objects], axis=0),
+                ]
+            )
+            if objects
+            else None
+        )
         if ball_home is None:
             top = max((float(o.aabb_world[1, 2]) for o in objects), default=1.0)
             centre = np.asarray(m.stat.center, dtype=float)
@@ -470,6 +481,25 @@ class World:
     def physical_geoms(self) -> NDArray[np.bool_]:
         """Shape (ngeom,), which geoms collide (the ball's geom never does)."""
         return self._physical
+
+    def extent(self) -> NDArray[np.float64] | None:
+        """Shape (2, 3), the box (min, max) round every object, at load and now [m].
+
+        The union of the objects' load-time boxes (:attr:`PerceivedObject.aabb_world`)
+        and their geoms' boxes in the current state: a door swung open, a
+        drawer pulled out or a kettle knocked off the counter reaches beyond
+        where the scene was loaded, and the agents' spaces must hold it.
+        ``None`` for a world without objects.
+        """
+        if self._load_extent is None:
+            return None
+        m, d, g = self.model, self.data, self._object_geoms
+        rot = d.geom_xmat[g].reshape(-1, 3, 3)
+        centre = d.geom_xpos[g] + np.einsum("gij,gj->gi", rot, m.geom_aabb[g, :3])
+        half = np.einsum("gij,gj->gi", np.abs(rot), m.geom_aabb[g, 3:])
+        lo = np.minimum(self._load_extent[0], np.min(centre - half, axis=0))
+        hi = np.maximum(self._load_extent[1], np.max(centre + half, axis=0))
+        return np.stack([lo, hi])
 
     def centre_of_mass(self, name: str) -> NDArray[np.float64]:
         """Shape (3,), the current centre of mass of an object's rigid group of bodies [m]."""
