@@ -46,12 +46,14 @@ __all__ = [
     "estimate_action_seconds",
     "geom_surface_points",
     "is_handle",
+    "knob_axis",
     "pull_direction",
     "observe_interaction",
     "push",
     "sample_contact",
     "simulate_action",
     "surface_points",
+    "turn_directions",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -184,6 +186,11 @@ class Contact:
             to when the contact was drawn, shape (3,) [m] and (4,) (x, y, z,
             w); :func:`act` moves the contact with the body where it moved
             since (a door swung by a push on its dial). ``None``: not known.
+        turns: on a knob (:func:`knob_axis`), the two unit directions, shape
+            (3,) each, that turn it about its axis at this point (tangent to
+            the circle about the axis through the point, both senses): where
+            a finger drags a knob round; empty elsewhere, and at a point on
+            the axis itself.
     """
 
     point_world: FloatArray
@@ -195,6 +202,7 @@ class Contact:
     pull_world: FloatArray | None = None
     approach: float | None = None
     body_pose: tuple[FloatArray, FloatArray] | None = None
+    turns: tuple[FloatArray, ...] = ()
 
     def on_body_now(self, world: World) -> "Contact":
         """This contact where its body is now: moved with it, its route to plan again.
@@ -223,6 +231,7 @@ class Contact:
             normal_world=turn.apply(self.normal_world),
             direction_world=turn.apply(self.direction_world),
             pull_world=None if self.pull_world is None else turn.apply(self.pull_world),
+            turns=tuple(turn.apply(t) for t in self.turns),
             route=None,
             body_pose=(p_now, q_now),
         )
@@ -273,6 +282,70 @@ def pull_direction(world: World, geom: int, normal_world: FloatArray) -> FloatAr
         # sticks out of no face, and the surface normal is the pull.
         return np.asarray(normal_world, dtype=float)
     return np.asarray(np.sign(offset[axis]) * rot[:, axis], dtype=float)
+
+
+#: Largest radius of a knob's turning cylinder [m]: knobs and dials a hand
+#: turns (a stove's, a safe's); a burner plate or a kettle is wider.
+KNOB_MAX_RADIUS = 0.05
+#: Names that call a part a knob whatever its shape (any case).
+KNOB_NAMES = ("knob", "dial")
+#: Nearer than this to a knob's axis a point has no arm to turn it [m].
+KNOB_MIN_ARM = 0.002
+
+
+def knob_axis(world: World, name: str) -> tuple[FloatArray, FloatArray] | None:
+    """The turning axis of a knob, as a point on it and a unit direction; ``None`` if no knob.
+
+    A knob is seen before any action, as a handle is: the object's largest
+    colliding geom is a cylinder of radius at most :data:`KNOB_MAX_RADIUS`
+    no longer than it is wide (a disc a finger turns, not a rod or a bar),
+    or a body or geom of it is named like one (:data:`KNOB_NAMES`). The
+    axis is the cylinder's, else the thinnest axis of the largest geom's
+    bounding box (a dial's face normal), through its centre.
+    """
+    m, d = world.model, world.data
+    obj = world.object(name)
+    geoms = list(obj.contact_geoms or obj.geoms)
+    if not geoms:
+        return None
+    main = max(geoms, key=lambda g: float(np.prod(m.geom_aabb[g, 3:])))
+    cylinder = int(m.geom_type[main]) == int(mujoco.mjtGeom.mjGEOM_CYLINDER)
+    radius, half = float(m.geom_size[main, 0]), float(m.geom_size[main, 1])
+    disc = cylinder and radius <= KNOB_MAX_RADIUS and half <= radius
+    if not disc and not _named_knob(world, obj):
+        return None
+    rot = d.geom_xmat[main].reshape(3, 3)
+    centre = d.geom_xpos[main] + rot @ m.geom_aabb[main, :3]
+    axis = rot[:, 2] if cylinder else rot[:, int(np.argmin(m.geom_aabb[main, 3:]))]
+    return np.asarray(centre, dtype=float), np.asarray(axis, dtype=float)
+
+
+def _named_knob(world: World, obj: PerceivedObject) -> bool:
+    """Whether a body or geom of ``obj`` is named like a knob (:data:`KNOB_NAMES`)."""
+    m = world.model
+    names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in obj.bodies or (obj.body,)]
+    names += [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) for g in obj.geoms]
+    return any(k in (n or "").lower() for n in names for k in KNOB_NAMES)
+
+
+def turn_directions(
+    knob: tuple[FloatArray, FloatArray] | None, point: FloatArray
+) -> tuple[FloatArray, ...]:
+    """The two unit directions that turn a knob about its axis at ``point`` (:attr:`Contact.turns`).
+
+    Empty for no knob or a point within :data:`KNOB_MIN_ARM` of the axis.
+    """
+    if knob is None:
+        return ()
+    centre, axis = knob
+    r = np.asarray(point, dtype=float) - centre
+    r -= float(r @ axis) * axis
+    arm = float(np.linalg.norm(r))
+    if arm < KNOB_MIN_ARM:
+        return ()
+    t = np.cross(axis, r) / arm
+    t /= float(np.linalg.norm(t))
+    return (t, -t)
 
 
 def is_handle(world: World, geom: int) -> bool:
@@ -524,6 +597,7 @@ def candidate_contacts(
         raise ConfigError(f"candidate_contacts: n must be >= 1, got {n}")
     obj = world.object(name)
     com = world.centre_of_mass(name)
+    knob = knob_axis(world, name)
     points, normals, geoms = _geom_hits(world, obj, rng, config, groups)
     if len(points) == 0:
         raise SceneError(
@@ -560,7 +634,7 @@ def candidate_contacts(
                 g_hit = int(geoms[i])
                 contact = _reachable(
                     world, ball, config, point=points[i], normal=normals[i], com=com,
-                    geom=g_hit, handle=handle[g_hit], routes=routes, up=up,
+                    geom=g_hit, handle=handle[g_hit], routes=routes, up=up, knob=knob,
                 )  # fmt: skip
                 if contact is not None:
                     chosen.append(contact)
@@ -569,6 +643,7 @@ def candidate_contacts(
         chosen = _planned_contacts(
             world, ball, config, points=points, normals=normals, geoms=geoms, com=com,
             handle=handle, order=_round_robin([_by_geom(geoms, order, g) for g in keys]),
+            knob=knob,
         )  # fmt: skip
     if not chosen:
         raise SceneError(
@@ -602,6 +677,7 @@ def _planned_contacts(
     com: FloatArray,
     handle: dict[int, bool],
     order: list[int],
+    knob: tuple[FloatArray, FloatArray] | None = None,
 ) -> list[Contact]:
     """Contacts that only a planned route reaches: the fallback of :func:`candidate_contacts`.
 
@@ -639,7 +715,7 @@ def _planned_contacts(
                     handle=handle[g], pull_world=pull_direction(world, g, normal)
                     if handle[g] else None,
                     approach=None if approach == config.approach else approach,
-                    body_pose=_body_pose(world, g),
+                    body_pose=_body_pose(world, g), turns=turn_directions(knob, point),
                 )
             )  # fmt: skip
             break
@@ -715,6 +791,7 @@ def _reachable(
     handle: bool,
     routes: bool,
     up: FloatArray,
+    knob: tuple[FloatArray, FloatArray] | None = None,
 ) -> Contact | None:
     """The contact at ``point`` if the ball fits there and can approach along the normal."""
     goal = _precontact(world, point, normal, config)
@@ -732,7 +809,7 @@ def _reachable(
     pull = pull_direction(world, geom, normal) if handle else None
     return Contact(
         np.array(point), np.array(normal), direction, route, geom=geom, handle=handle,
-        pull_world=pull, body_pose=_body_pose(world, geom),
+        pull_world=pull, body_pose=_body_pose(world, geom), turns=turn_directions(knob, point),
     )  # fmt: skip
 
 

@@ -131,6 +131,12 @@ HANDLE_PULL_RECORD = np.array([1.0, 0.0])
 #: 1.5)), below a pull out of the face; once such a pull failed, the drag
 #: across it is the likeliest action (:data:`ACROSS_GAIN`).
 DRAG_RECORD = np.array([0.0, 1.0])
+#: A drag that turns a knob round its axis (a contact's ``turns``) starts
+#: with this record instead, as a pull at a handle does: turning is what a
+#: knob is for. Measured on the Franka-style kitchen fixture: the knobs'
+#: first actions were pulls out of their faces, which cannot turn a knob, and
+#: 3 of 4 knobs were never tried again in 40 eig steps.
+TURN_RECORD = np.array([1.0, 0.0])
 #: Sharpness of the similarity of two force directions, (f·f')^p for f·f' > 0.
 FORCE_SIMILARITY_POWER = 4
 #: Weight of a try of the other kind along a similar force (a push and a
@@ -261,7 +267,8 @@ def with_handle_pulls(
     from the side of its grab bar). At a contact on a handle's side face,
     that is a pull along the face's normal: it is added as a pull-only
     candidate. With pull enabled, every contact on an upright face is also
-    dragged both ways along the face (:func:`drag_directions`), pull-only.
+    dragged both ways along the face (:func:`drag_directions`), pull-only;
+    on a knob, the drags turn it round its axis instead (``turns``).
 
     Returns:
         The contacts and, per contact, the kinds of action it offers and
@@ -296,7 +303,8 @@ def with_handle_pulls(
             kinds.append(("pull",))
             drags.append(False)
         if inward_push:
-            for t in drag_directions(np.asarray(ct.normal_world, dtype=float)):
+            turns = tuple(getattr(ct, "turns", ()))
+            for t in turns or drag_directions(np.asarray(ct.normal_world, dtype=float)):
                 out.append(replace(ct, pull_world=t))
                 kinds.append(("pull",))
                 drags.append(True)
@@ -334,6 +342,11 @@ def gesture_of(kinds: NDArray[np.intp], families: NDArray[np.intp]) -> NDArray[n
     pull = kinds == ACTION_KINDS.index("pull")
     out: NDArray[np.intp] = np.where(pull, np.where(families == 1, 2, 1), 0).astype(np.intp)
     return out
+
+
+def _drag_record(contact: Any) -> FloatArray:
+    """The extra record a drag at ``contact`` starts with: a knob's turn, else a drag's."""
+    return TURN_RECORD if getattr(contact, "turns", ()) else DRAG_RECORD
 
 
 def no_motion_weight(
@@ -604,7 +617,7 @@ class SceneEnvironment:
                     handle_bonus = ct is not None and ct.handle and name == "pull"
                     record.append(
                         contact_record(track.tried, f, k)
-                        + (DRAG_RECORD if drags[c] else 0.0)
+                        + (_drag_record(ct) if drags[c] else 0.0)
                         + (HANDLE_PULL_RECORD if handle_bonus and not drags[c] else 0.0)
                     )
                     stuck.append(contact_record(stuck_tries, f, k)[1])

@@ -1,0 +1,120 @@
+"""Knobs are turned, not pulled: a drag round the knob's axis at an off-axis point.
+
+On the Franka-style kitchen fixture, three of the four stove knobs never moved
+in 40 ``eig`` steps: each was first pulled out of its face, which cannot turn
+a knob, and then looked static.
+"""
+
+import importlib
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dofscout.agents import Contact, FlyingBall, StraightMover, act, candidate_contacts
+from dofscout.belief import SceneBelief
+from dofscout.experiments.config import EpisodeConfig, SceneWorldConfig
+from dofscout.experiments.environment import make_environment
+from dofscout.experiments.physical import with_handle_pulls
+from dofscout.observation import ACTION_KINDS
+from dofscout.worlds import load_world
+from dofscout.worlds._mj import mujoco
+
+KITCHEN = Path(__file__).parents[1] / "worlds/fixtures/kitchen.xml"
+KNOBS = ("knob 1", "knob 2", "knob 3", "knob 4")
+_push = importlib.import_module("dofscout.agents.push")
+
+
+@pytest.fixture(scope="module")
+def kitchen():
+    return load_world(KITCHEN, exclude=("panda0_",))
+
+
+def test_the_stove_knobs_and_nothing_else_are_knobs(kitchen):
+    knobs = {n for n in kitchen.names if _push.knob_axis(kitchen, n) is not None}
+    assert knobs == set(KNOBS)
+    for name in KNOBS:
+        centre, axis = _push.knob_axis(kitchen, name)
+        # The knobs' hinges are horizontal, out of the stove's front (-y).
+        np.testing.assert_allclose(np.abs(axis), [0.0, 1.0, 0.0], atol=1e-5)  # euler 1.5708
+        assert np.linalg.norm(centre - kitchen.data.xpos[kitchen.object(name).body]) < 0.03
+
+
+def test_a_knob_contact_turns_round_the_axis(kitchen):
+    ball = FlyingBall(kitchen, mover=StraightMover())
+    contacts = candidate_contacts(kitchen, "knob 2", np.random.default_rng(0), 6, ball=ball)
+    centre, axis = _push.knob_axis(kitchen, "knob 2")
+    turned = [c for c in contacts if c.turns]
+    assert len(turned) >= 4
+    for c in turned:
+        r = c.point_world - centre
+        r -= (r @ axis) * axis
+        a, b = c.turns
+        np.testing.assert_allclose(a, -b)
+        assert abs(np.linalg.norm(a) - 1.0) < 1e-9
+        assert abs(a @ axis) < 1e-9 and abs(a @ r) < 1e-9  # tangent to the circle
+    doors = candidate_contacts(kitchen, "hingeleftdoor", np.random.default_rng(0), 4, ball=ball)
+    assert all(not c.turns for c in doors)
+
+
+@pytest.mark.parametrize("name", KNOBS[:3])
+def test_a_turn_moves_a_knob_that_a_pull_out_of_its_face_does_not(name):
+    world = load_world(KITCHEN, exclude=("panda0_",))
+    m, d = world.model, world.data
+    ball = FlyingBall(world, mover=StraightMover())
+    qadr = int(m.jnt_qposadr[world.truth[name].joint])
+    contacts = [
+        c for c in candidate_contacts(world, name, np.random.default_rng(0), 6, ball=ball)
+        if c.turns
+    ][:2]  # fmt: skip
+    assert contacts
+    start = (d.qpos.copy(), d.qvel.copy())
+
+    def dq(contact, direction):
+        d.qpos[:], d.qvel[:] = start
+        mujoco.mj_forward(m, d)
+        ball.place(np.asarray(world.ball_home, dtype=float))
+        act(world, name, np.random.default_rng(1), ball=ball, kind="pull",
+            contact=replace(contact, pull_world=direction))  # fmt: skip
+        return float(d.qpos[qadr] - start[0][qadr])
+
+    for c in contacts:
+        assert abs(dq(c, c.normal_world)) < 0.01  # out of the face: nothing turns
+        # One sense turns the knob from its upper stop (0) most of the way to -1.57.
+        assert min(dq(c, t) for t in c.turns) < -1.0
+
+
+def test_the_loop_offers_turns_and_predicts_them_likelier_than_a_pull():
+    config = SceneWorldConfig(scene=str(KITCHEN), exclude=("panda0_",), planner="straight")
+    env = make_environment(config, seed=0, run=0)
+    belief = SceneBelief(env.names, EpisodeConfig(world=config).belief_config())
+    actions = env.candidate_actions(belief)
+    pull = ACTION_KINDS.index("pull")
+    for name in KNOBS:
+        i = env.names.index(name)
+        rows = np.flatnonzero(actions.object == i)
+        contacts = env._object_contacts(i)
+        turn = [
+            r for r in rows
+            if actions.family[r] == 1 and contacts[env._contact_index[r]].turns
+        ]  # fmt: skip
+        out_of_face = [r for r in rows if actions.kind[r] == pull and actions.family[r] == 0]
+        assert turn and out_of_face
+        # The turn is the likeliest action on a knob; the pull out of its face is not.
+        assert actions.p_move[turn].max() > actions.p_move[out_of_face].max()
+        assert actions.p_move[rows].argmax() in [list(rows).index(r) for r in turn]
+
+
+def test_a_knobs_turns_are_its_only_drags():
+    t = np.array([0.0, 0.0, 1.0])
+    face = dict(
+        point_world=np.zeros(3), normal_world=np.array([0.0, -1.0, 0.0]),
+        direction_world=np.array([0.3, 0.95, 0.0]), route=None,
+    )  # fmt: skip
+    out, _, drags = with_handle_pulls([Contact(**face, turns=(t, -t))])
+    np.testing.assert_allclose([c.pull_world for c, dr in zip(out, drags, strict=True) if dr],
+                               [t, -t])  # fmt: skip
+    out, _, drags = with_handle_pulls([Contact(**face)])
+    horizontal = [c.pull_world for c, dr in zip(out, drags, strict=True) if dr]
+    np.testing.assert_allclose(np.abs(horizontal), [[1.0, 0.0, 0.0]] * 2, atol=1e-12)
