@@ -12,14 +12,20 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dofscout.agents import Contact, FlyingBall, StraightMover, act, candidate_contacts
+from dofscout.agents import (
+    Contact,
+    FlyingBall,
+    PushConfig,
+    StraightMover,
+    act,
+    candidate_contacts,
+)
 from dofscout.belief import SceneBelief
 from dofscout.experiments.config import EpisodeConfig, SceneWorldConfig
 from dofscout.experiments.environment import make_environment
 from dofscout.experiments.physical import with_handle_pulls
 from dofscout.observation import ACTION_KINDS
 from dofscout.worlds import load_world
-from dofscout.worlds._mj import mujoco
 
 KITCHEN = Path(__file__).parents[1] / "worlds/fixtures/kitchen.xml"
 KNOBS = ("knob 1", "knob 2", "knob 3", "knob 4")
@@ -59,30 +65,52 @@ def test_a_knob_contact_turns_round_the_axis(kitchen):
 
 
 @pytest.mark.parametrize("name", KNOBS[:3])
-def test_a_turn_moves_a_knob_that_a_pull_out_of_its_face_does_not(name):
+def test_a_turn_moves_a_knob_within_its_stops_where_a_pull_out_of_its_face_does_not(name):
     world = load_world(KITCHEN, exclude=("panda0_",))
-    m, d = world.model, world.data
+    m = world.model
     ball = FlyingBall(world, mover=StraightMover())
-    qadr = int(m.jnt_qposadr[world.truth[name].joint])
+    joint = world.truth[name].joint
+    lower, upper = m.jnt_range[joint]
     contacts = [
         c for c in candidate_contacts(world, name, np.random.default_rng(0), 6, ball=ball)
         if c.turns
     ][:2]  # fmt: skip
     assert contacts
-    start = (d.qpos.copy(), d.qvel.copy())
+    centre, axis = _push.knob_axis(world, name)
 
-    def dq(contact, direction):
-        d.qpos[:], d.qvel[:] = start
-        mujoco.mj_forward(m, d)
+    def turn(contact, direction):
+        world.reset()
         ball.place(np.asarray(world.ball_home, dtype=float))
-        act(world, name, np.random.default_rng(1), ball=ball, kind="pull",
-            contact=replace(contact, pull_world=direction))  # fmt: skip
-        return float(d.qpos[qadr] - start[0][qadr])
+        return act(world, name, np.random.default_rng(1), ball=ball, kind="pull",
+                   contact=replace(contact, pull_world=direction))  # fmt: skip
 
     for c in contacts:
-        assert abs(dq(c, c.normal_world)) < 0.01  # out of the face: nothing turns
-        # One sense turns the knob from its upper stop (0) most of the way to -1.57.
-        assert min(dq(c, t) for t in c.turns) < -1.0
+        out = turn(c, c.normal_world)
+        assert np.ptp(out.q_true) < 0.01 and not out.moved  # out of the face: nothing turns
+        tracks = [turn(c, t) for t in c.turns]
+        # One sense turns the knob from its upper stop (0) a good part of its 1.57 rad ...
+        assert min(t.q_true.min() for t in tracks) < upper - 0.4 * (upper - lower)
+        for t in tracks:
+            # ... neither throws it through a stop (150 N did, by up to 1.5 rad) ...
+            assert lower - 0.1 < t.q_true.min() and t.q_true.max() < upper + 0.1
+            # ... and the force is a finger's: turn_torque at the contact's arm.
+            r = c.point_world - centre
+            arm = np.linalg.norm(r - (r @ axis) * axis)
+            assert np.linalg.norm(t.force_world) == pytest.approx(PushConfig().turn_torque / arm)
+
+
+def test_the_turn_torque_leaves_other_actions_as_they_were():
+    tracks = []
+    for torque in (0.2, 5.0):
+        world = load_world(KITCHEN, exclude=("panda0_",))
+        ball = FlyingBall(world, mover=StraightMover())
+        c = candidate_contacts(world, "hingeleftdoor", np.random.default_rng(0), 2, ball=ball)[0]
+        config = PushConfig(turn_torque=torque)
+        out = act(world, "hingeleftdoor", np.random.default_rng(1), config, ball=ball,
+                  kind="pull", contact=c)  # fmt: skip
+        tracks.append(out.q_true)
+    assert np.ptp(tracks[0]) > 0.1
+    np.testing.assert_array_equal(tracks[0], tracks[1])
 
 
 def test_the_loop_offers_turns_and_predicts_them_likelier_than_a_pull():

@@ -115,6 +115,14 @@ class PushConfig:
             of its 1.6; at 3 m/s it slides 0.3–0.4 m. Doors, drawers and
             levers in ``home`` move as before (their contacts stay below
             3 m/s), but for the drawers' last few millimetres.
+        turn_torque: the torque of a turn of a knob (a pull along one of the
+            contact's :attr:`Contact.turns`) [N m]: a finger's, the force
+            being this over the contact's distance from the knob's axis (at
+            most ``force``). ``force`` itself (3 N m at 2 cm) threw the
+            kitchen fixture's stove knobs through their soft stops by up to
+            1.5 rad; at 0.2 N m a turn takes a knob about 0.75 rad of its
+            1.57, and one pressed into its stop gives by 0.05 rad and is not
+            seen to move (at 0.3 N m: 1.2 rad, and 0.08 rad, seen to move).
     """
 
     force: float = 150.0
@@ -137,11 +145,12 @@ class PushConfig:
     short_approach: float = 0.08
     planned_contacts: int = 4
     max_contact_speed: float = 3.0
+    turn_torque: float = 0.2
 
     def __post_init__(self) -> None:
         positive = (
             "force", "duration", "sensor_rate", "timeout", "rest_window", "approach",
-            "max_stretch", "grip_stiffness", "short_approach",
+            "max_stretch", "grip_stiffness", "short_approach", "turn_torque",
         )  # fmt: skip
         for name in positive:
             if not 0 < getattr(self, name) < np.inf:
@@ -914,9 +923,12 @@ class _Grip:
         point_body: FloatArray,
         direction_body: FloatArray,
         config: PushConfig,
+        *,
+        calibrate: bool = False,
     ) -> None:
         m = world.model
         self.world, self.body, self.config = world, body, config
+        self.calibrate = calibrate
         self.eq = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY, EFFECTOR_GRIP)
         if self.eq < 0:
             raise SceneError(
@@ -940,6 +952,33 @@ class _Grip:
         m.eq_data[self.eq, 3:6] = self.point_body
         self.hold()
         d.eq_active[self.eq] = 1
+        if self.calibrate:
+            self._calibrate()
+
+    def _calibrate(self) -> None:
+        """Size the first stretch to the part: one trial step, undone (turns of a knob).
+
+        The first stretch (a tenth of ``max_stretch``) pulled a stove knob of
+        the kitchen fixture, 2 cm from its axis, with 7 kN in one step, which
+        the stretch's halving per step could not catch up with: the knob was
+        thrown at 140 rad/s and through its stop by 1.5 rad. Where the trial
+        step's force exceeds twice ``force`` (more than one step's rescaling
+        can mend), the stretch is scaled to ``force`` and the grip starts over
+        from the state before the trial. Only turns are calibrated: the first
+        step of other pulls is as it was (on ``home`` 95 of 169 pulls start
+        at 4-8 times ``force`` for that one step).
+        """
+        m, d = self.world.model, self.world.data
+        what = mujoco.mjtState.mjSTATE_INTEGRATION
+        state = np.zeros(mujoco.mj_stateSize(m, what))
+        mujoco.mj_getState(m, d, state, what)
+        mujoco.mj_step(m, d)
+        f = self._force()
+        mujoco.mj_setState(m, d, state, what)
+        mujoco.mj_forward(m, d)
+        if f > 2.0 * self.config.force:
+            self.stretch *= self.config.force / f
+            self.hold()
 
     def hold(self) -> None:
         """Put the ball ``stretch`` out from the gripped point, along the pull.
@@ -959,6 +998,13 @@ class _Grip:
 
     def after_step(self) -> None:
         """Rescale the stretch towards ``force`` from the last step's grip force."""
+        f = self._force()
+        self.forces.append(f)
+        gain = 2.0 if f <= 1e-9 else float(np.clip(self.config.force / f, 0.5, 2.0))
+        self.stretch = min(self.stretch * gain, self.config.max_stretch)
+
+    def _force(self) -> float:
+        """The grip's force along the pull in the last step [N]."""
         d = self.world.data
         nefc = int(d.nefc)
         rows = (d.efc_type[:nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & (
@@ -971,14 +1017,11 @@ class _Grip:
         # A grip on a body fixed to the world (a wall) joins two bodies that
         # cannot move, and MuJoCo then emits no rows for it: no force.
         force_rows = d.efc_force[:nefc][rows]
-        f = (
+        return (
             max(-float(force_rows @ (rot @ self.direction_body)), 0.0)
             if force_rows.size == 3
             else 0.0
         )
-        self.forces.append(f)
-        gain = 2.0 if f <= 1e-9 else float(np.clip(self.config.force / f, 0.5, 2.0))
-        self.stretch = min(self.stretch * gain, self.config.max_stretch)
 
     def stop(self) -> None:
         """Let go: the equality off, and the body back to the world in the model."""
@@ -1020,7 +1063,7 @@ def simulate_action(
     normal_body = rot0.T @ contact.normal_world
     pull_body = rot0.T @ contact.pull_direction_world
     effector: _PushForce | _Grip = (
-        _Grip(world, body, point_body, pull_body, config)
+        _Grip(world, body, point_body, pull_body, config, calibrate=_is_turn(contact))
         if kind == "pull"
         else _PushForce(world, body, point_body, force_body, normal_body)
     )
@@ -1337,6 +1380,7 @@ def act(
     mujoco.mj_forward(m, d)
     gt = world.truth[obj.name]
     qadr = int(m.jnt_qposadr[gt.joint]) if gt.joint is not None and gt.kind in _ONE_DOF else -1
+    config = _turn_config(world, obj.name, contact, kind, config)
     track = simulate_action(
         world, body=obj.body, contact=contact, qadr=qadr, config=config,
         on_sample=on_sample, kind=kind,
@@ -1346,6 +1390,28 @@ def act(
         obj.name, track, contact, rng, config, qadr=qadr, dt=dt,
         sim_seconds=travel + track.steps * dt, kind=kind,
     )  # fmt: skip
+
+
+def _is_turn(contact: Contact) -> bool:
+    """Whether a pull at ``contact`` goes along one of its turns (:attr:`Contact.turns`)."""
+    pull = contact.pull_direction_world
+    return any(float(np.dot(pull, t)) > 1.0 - 1e-6 for t in contact.turns)
+
+
+def _turn_config(
+    world: World, name: str, contact: Contact, kind: str, config: PushConfig
+) -> PushConfig:
+    """``config`` with a finger's force where the action turns a knob (``turn_torque``)."""
+    if kind != "pull" or not _is_turn(contact):
+        return config
+    knob = knob_axis(world, name)
+    if knob is None:
+        return config
+    centre, axis = knob
+    r = contact.point_world - centre
+    arm = float(np.linalg.norm(r - float(r @ axis) * axis))
+    force = min(config.force, config.turn_torque / max(arm, KNOB_MIN_ARM))
+    return replace(config, force=force)
 
 
 def push(
