@@ -42,6 +42,7 @@ __all__ = [
     "PerceivedObject",
     "World",
     "collides",
+    "is_bar_on_a_panel",
     "is_handle_geom",
     "load_world",
     "rigid_groups",
@@ -131,13 +132,68 @@ def is_handle_geom(model: "mujoco.MjModel", geom: int) -> bool:
     """Whether a geom is a handle.
 
     It is when its name contains ``handle`` (any case), or it has no name and
-    its body's name does (a handle modelled as a body of its own).
+    its body's name does (a handle modelled as a body of its own), or it has
+    no name and is shaped like one: a grab bar on a panel
+    (:func:`is_bar_on_a_panel`), as a person sees a handle without a label.
     """
     name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, geom)
     if name:
         return "handle" in name.lower()
     body = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, int(model.geom_bodyid[geom]))
-    return "handle" in (body or "").lower()
+    return "handle" in (body or "").lower() or is_bar_on_a_panel(model, geom)
+
+
+#: A grab bar's two thinner half-sizes are at most this [m] ...
+BAR_MAX_HALF_THICKNESS = 0.02
+#: ... its half-length at least this many times the larger of them ...
+BAR_MIN_ASPECT = 3.0
+#: ... and at most this [m] (longer: a rail, a shelf's edge).
+BAR_MAX_HALF_LENGTH = 0.3
+#: A panel's two larger half-sizes are at least this [m]: a door, a drawer
+#: front, a sliding panel (a 4 cm knob is none: its grip ridge is no handle).
+PANEL_MIN_HALF_WIDTH = 0.05
+
+
+def _local_box(
+    model: "mujoco.MjModel", geom: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """A geom's bounding box in its body's frame: centre, shape (3,), and rotation, (3, 3)."""
+    rot = np.zeros(9)
+    mujoco.mju_quat2Mat(rot, model.geom_quat[geom])
+    r = rot.reshape(3, 3)
+    return model.geom_pos[geom] + r @ model.geom_aabb[geom, :3], r
+
+
+def is_bar_on_a_panel(model: "mujoco.MjModel", geom: int) -> bool:
+    """Whether a colliding geom is a grab bar standing off a panel of its own body.
+
+    A bar: two half-sizes at most :data:`BAR_MAX_HALF_THICKNESS`, the third
+    :data:`BAR_MIN_ASPECT` times longer and at most
+    :data:`BAR_MAX_HALF_LENGTH`. A panel: another colliding geom of the body
+    whose two larger half-sizes are at least :data:`PANEL_MIN_HALF_WIDTH`.
+    The bar stands off the largest such panel when its centre lies beyond
+    the panel's box along the panel's thinnest axis, its face normal (a
+    handle on a door's face; not a spout off a kettle's side).
+    """
+    if not collides(model, geom) or model.geom_rbound[geom] <= 0.0:
+        return False
+    thin, mid, long = np.sort(model.geom_aabb[geom, 3:])
+    if not (mid <= BAR_MAX_HALF_THICKNESS and BAR_MIN_ASPECT * mid <= long <= BAR_MAX_HALF_LENGTH):
+        return False
+    panels = [
+        g for g in _body_geoms(model, int(model.geom_bodyid[geom]))
+        if g != geom and collides(model, g) and model.geom_rbound[g] > 0.0
+        and np.sort(model.geom_aabb[g, 3:])[1] >= PANEL_MIN_HALF_WIDTH
+    ]  # fmt: skip
+    if not panels:
+        return False
+    panel = max(panels, key=lambda g: float(np.prod(model.geom_aabb[g, 3:])))
+    centre, rot = _local_box(model, panel)
+    bar, _ = _local_box(model, geom)
+    half = np.maximum(model.geom_aabb[panel, 3:], 1e-9)
+    offset = (rot.T @ (bar - centre)) / half
+    normal = int(np.argmin(half))
+    return bool(abs(offset[normal]) > 1.0 and int(np.argmax(np.abs(offset))) == normal)
 
 
 def _body_geoms(model: "mujoco.MjModel", body: int) -> range:
