@@ -120,9 +120,14 @@ class PushConfig:
             being this over the contact's distance from the knob's axis (at
             most ``force``). ``force`` itself (3 N m at 2 cm) threw the
             kitchen fixture's stove knobs through their soft stops by up to
-            1.5 rad; at 0.2 N m a turn takes a knob about 0.75 rad of its
-            1.57, and one pressed into its stop gives by 0.05 rad and is not
-            seen to move (at 0.3 N m: 1.2 rad, and 0.08 rad, seen to move).
+            1.5 rad; at 0.3 N m a turn takes a knob about 1.2 rad of its
+            1.57, and one pressed into its stop gives by 0.08 rad (MuJoCo's
+            soft limit on a light knob), which the sensor sees as a motion
+            there and back (at 0.2 N m: 0.72 rad, and 0.05 rad, unseen; 40
+            eig steps on the fixture, seeds 0-3: 16 of 16 knobs moved at 0.3,
+            13 at 0.2, the others turned first into their stop and then
+            believed static). A stiffer knob than the fixture's (0.02 N m of
+            friction) keeps a margin.
     """
 
     force: float = 150.0
@@ -145,7 +150,7 @@ class PushConfig:
     short_approach: float = 0.08
     planned_contacts: int = 4
     max_contact_speed: float = 3.0
-    turn_torque: float = 0.2
+    turn_torque: float = 0.3
 
     def __post_init__(self) -> None:
         positive = (
