@@ -1066,7 +1066,10 @@ def restitution_fits(  # noqa: PLR0913  # the stages' switches and the gate
     if "best" not in state:
         return []
     lp_best, e_best, _ = state["best"]
-    if not lp_best > beat + _BETTER:
+    if not (lp_best > beat + _BETTER and e_best < 1.0):
+        # No coefficient explains the series better than the elastic
+        # optimum (``beat``), or the best is the elastic model itself (a
+        # search that found what the elastic one missed): nothing to add.
         return []
     post_e = replace(post, restitution=e_best)
     found = search_modes(post_e, rng=rng, config=config, polish_full=not refine, refine=refine)
