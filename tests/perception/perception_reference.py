@@ -4,7 +4,9 @@
 :mod:`dofscout.perception.circle_system` accumulates the same rows, compiled,
 without building the Jacobian; the tests check the two agree and check this
 Jacobian against finite differences. :func:`revolute_errors_numpy` is the
-reference of :func:`dofscout.perception.models.revolute_errors`.
+reference of :func:`dofscout.perception.models.revolute_errors`, and
+:func:`revolute_clamped_numpy` that of
+:func:`dofscout.perception.kernels.revolute_clamped_errors`.
 :func:`along_track_dense` is the reference of
 :func:`dofscout.perception.kernels.along_track_kalman`: the same Gaussian
 likelihood by a dense Cholesky factor of its covariance. The docstrings here
@@ -19,6 +21,7 @@ from dofscout.perception.hypotheses import perpendicular
 from dofscout.perception.models import wrap_angle
 from dofscout.perception.rotations import (
     cross,
+    norm,
     quat_angle,
     quat_conjugate,
     quat_from_axis_angle,
@@ -26,7 +29,13 @@ from dofscout.perception.rotations import (
     quat_twist_angle,
 )
 
-__all__ = ["along_track_dense", "revolute_errors_numpy", "revolute_system", "twist_rows"]
+__all__ = [
+    "along_track_dense",
+    "revolute_clamped_numpy",
+    "revolute_errors_numpy",
+    "revolute_system",
+    "twist_rows",
+]
 
 FloatArray = NDArray[np.float64]
 Errors = tuple[FloatArray, FloatArray | None, FloatArray]
@@ -250,3 +259,27 @@ def along_track_dense(  # noqa: PLR0913 - the kernel's arguments
     logdet = 2.0 * np.log(np.diagonal(chol, axis1=1, axis2=2)).sum(axis=1)
     out: FloatArray = -0.5 * (n * np.log(2.0 * np.pi) + logdet + np.sum(res * res, axis=1))
     return out
+
+
+def revolute_clamped_numpy(  # noqa: PLR0913, PLR0917 - mirrors the kernel's arguments, in order
+    center: FloatArray,
+    axis: FloatArray,
+    u0: FloatArray,
+    radius: float,
+    r0: FloatArray | None,
+    p: FloatArray,
+    quat: FloatArray | None,
+    q: FloatArray,
+    support: tuple[float, float],
+) -> tuple[FloatArray, FloatArray | None]:
+    """Errors of one revolute model at each q clamped to ``support`` (centre, half-width)."""
+    mid, half = support
+    qc = mid + np.clip(wrap_angle(q - mid), -half, half)
+    v0 = cross(axis, u0)
+    p_hat = center + radius * (np.cos(qc)[:, None] * u0 + np.sin(qc)[:, None] * v0)
+    e_p = norm(p - p_hat)
+    if quat is None or r0 is None:
+        return e_p, None
+    rel = quat_multiply(quat, quat_conjugate(r0))
+    twist = quat_from_axis_angle(np.broadcast_to(axis, qc.shape + (3,)), qc)
+    return e_p, quat_angle(quat_multiply(rel, quat_conjugate(twist)))

@@ -1,10 +1,21 @@
 import numpy as np
 import pytest
-from perception_reference import along_track_dense, revolute_errors_numpy, revolute_system
+from perception_reference import (
+    along_track_dense,
+    revolute_clamped_numpy,
+    revolute_errors_numpy,
+    revolute_system,
+)
 
 from dofscout.perception.circle_lm import revolute_lm
 from dofscout.perception.circle_system import system_jit
-from dofscout.perception.kernels import along_track_kalman, em_outlier_ratio
+from dofscout.perception.kernels import (
+    along_track_kalman,
+    em_outlier_ratio,
+    line_errors,
+    revolute_clamped_errors,
+    rotvec_relative,
+)
 from dofscout.perception.likelihood import (
     CHI2_95,
     density_ratio,
@@ -12,9 +23,14 @@ from dofscout.perception.likelihood import (
     mixture_loglik,
     outlier_ratio_em,
 )
-from dofscout.perception.models import RevoluteModel, revolute_errors
+from dofscout.perception.models import RevoluteModel, revolute_errors, wrap_angle
 from dofscout.perception.models.revolute import refit_revolute
-from dofscout.perception.rotations import quat_normalize
+from dofscout.perception.rotations import (
+    quat_conjugate,
+    quat_multiply,
+    quat_normalize,
+    rotvec_from_quat,
+)
 from dofscout.perception.synthetic import synthetic_trajectory
 
 
@@ -126,3 +142,49 @@ def test_along_track_filter_matches_the_dense_gaussian(rho, n_fixed, drift, smoo
     got = along_track_kalman(a, tau, ramp, **kw)
     want = along_track_dense(a, tau, ramp, **kw)
     np.testing.assert_allclose(got, want, rtol=1e-7, atol=1e-6)
+
+
+@pytest.mark.parametrize("with_ori", [False, True])
+def test_compiled_clamped_revolute_errors_match_the_numpy_reference(with_ori):
+    rng = np.random.default_rng(7)
+    tr = synthetic_trajectory("revolute", rng=rng, n=60, noise_pos=0.005, noise_ori=0.02)
+    quat = tr.quat_world if with_ori else None
+    rel = tr.p_world[0] - tr.point
+    u0 = rel - (rel @ tr.axis) * tr.axis
+    m = RevoluteModel(tr.point + 0.01, tr.axis, tr.radius * 1.05, u0 / np.linalg.norm(u0),
+                      quat_normalize(tr.quat_world[0] + 0.01))  # fmt: skip
+    q = m.errors(tr.p_world, quat)[2]
+    # a support narrower than the track and one wrapped across ±π: both clamp poses
+    for support in ((float(np.median(q)), 0.25 * float(np.ptp(q))), (3.0, 0.4)):
+        args = (m.center, m.axis, m.reference, m.radius, m.orientation, tr.p_world, quat, q)
+        e_p, e_o = revolute_clamped_errors(*args, support)
+        r_p, r_o = revolute_clamped_numpy(*args, support)
+        assert np.allclose(e_p, r_p, rtol=1e-12, atol=1e-14)
+        assert (e_o is None) == (r_o is None) == (not with_ori)
+        if with_ori:
+            assert np.allclose(e_o, r_o, rtol=1e-10, atol=1e-12)
+        clamped = np.abs(wrap_angle(q - support[0])) > support[1]
+        assert np.any(clamped)  # the check clamps something
+
+
+def test_compiled_relative_rotation_vectors_match_the_numpy_rotations():
+    rng = np.random.default_rng(8)
+    quat = quat_normalize(rng.normal(size=(50, 4)))
+    quat[3] = quat[0]  # the identity relative rotation: the small-angle limit
+    for r0 in (quat[0], quat_normalize(rng.normal(size=(50, 4)))):
+        ref = rotvec_from_quat(quat_multiply(quat, quat_conjugate(r0)))
+        assert np.allclose(rotvec_relative(quat, r0), ref, rtol=1e-12, atol=1e-15)
+
+
+def test_compiled_line_errors_match_the_numpy_projection():
+    rng = np.random.default_rng(9)
+    p = rng.normal(size=(40, 3))
+    origin = rng.normal(size=(5, 3))
+    direction = quat_normalize(np.c_[rng.normal(size=(5, 3)), np.zeros(5)])[:, :3]
+    direction /= np.linalg.norm(direction, axis=1, keepdims=True)
+    e_p, q = line_errors(origin, direction, p)
+    rel = p[None] - origin[:, None]
+    ref_q = np.einsum("hnk,hk->hn", rel, direction)
+    ref_e = np.linalg.norm(rel - ref_q[..., None] * direction[:, None], axis=-1)
+    assert np.allclose(q, ref_q, rtol=1e-13, atol=1e-15)
+    assert np.allclose(e_p, ref_e, rtol=1e-12, atol=1e-15)

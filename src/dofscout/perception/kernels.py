@@ -27,12 +27,16 @@ __all__ = [
     "correlated_grid",
     "cross3_jit",
     "dot3_jit",
+    "em_errors",
     "em_outlier_ratio",
     "free_errors",
+    "line_errors",
     "njit_cached",
     "perp_jit",
     "qmul_jit",
+    "revolute_clamped_errors",
     "revolute_errors_batch",
+    "rotvec_relative",
     "wrap_jit",
 ]
 
@@ -89,6 +93,90 @@ def em_outlier_ratio(
     """
     r = np.ascontiguousarray(ratio, dtype=np.float64)
     gamma, s = _em_rows_jit(r, int(max_iter), float(tol))
+    return np.asarray(gamma, dtype=np.float64), np.asarray(s, dtype=np.float64)
+
+
+def _em_errors(  # noqa: PLR0913, PLR0917 - a numba kernel takes plain positional arguments
+    e_p: FloatArray,
+    e_o: FloatArray,
+    with_ori: bool,
+    sp: float,
+    so: float,
+    threshold: float,
+    penalty: float,
+    max_iter: int,
+    tol: float,
+) -> tuple[FloatArray, FloatArray]:
+    h, n = e_p.shape
+    ratio = np.empty(n)
+    gamma = np.empty(h)
+    sumlog = np.empty(h)
+    for k in range(h):
+        for i in range(n):
+            m2 = (e_p[k, i] / sp) ** 2
+            if with_ori:
+                m2 = m2 + (e_o[k, i] / so) ** 2
+            ratio[i] = math.exp(min(0.5 * (threshold - m2) + penalty, 700.0))
+        # the EM of _em_rows on this row
+        g = 0.5
+        for _ in range(max_iter):
+            acc = 0.0
+            for i in range(n):
+                acc += g / (g + (1.0 - g) * ratio[i])
+            new = min(max(acc / n, _GAMMA_MIN), 1.0 - _GAMMA_MIN)
+            done = abs(new - g) < tol
+            g = new
+            if done:
+                break
+        s = 0.0
+        for i in range(n):
+            s += math.log(g + (1.0 - g) * ratio[i])
+        gamma[k] = g
+        sumlog[k] = s
+    return gamma, sumlog
+
+
+_em_errors_jit = njit_cached(_em_errors)
+
+
+def em_errors(  # noqa: PLR0913 - the scorer's settings
+    e_p: FloatArray,
+    e_o: FloatArray | None,
+    *,
+    sigma_pos: float,
+    sigma_ori: float,
+    threshold: float,
+    penalty: float,
+    max_iter: int,
+    tol: float,
+) -> tuple[FloatArray, FloatArray]:
+    """:func:`em_outlier_ratio` of the density ratios of pose errors, in one pass.
+
+    Each row's ratio p_in / p_out is
+    :func:`~dofscout.perception.likelihood.density_ratio` of
+    :func:`~dofscout.perception.likelihood.mahalanobis2` of its errors,
+    computed in a row buffer instead of (hypotheses × poses) temporaries.
+
+    Args:
+        e_p: shape (h, n), position errors [m].
+        e_o: shape (h, n), orientation errors [rad], or ``None``.
+        sigma_pos: position noise [m].
+        sigma_ori: orientation noise [rad].
+        threshold: χ² value of the outlier density.
+        penalty: λ [nats].
+        max_iter: most EM iterations.
+        tol: stop a row when its γ moves less than this.
+
+    Returns:
+        ``(gamma, s)`` as :func:`em_outlier_ratio`.
+    """
+    ep = np.ascontiguousarray(e_p, dtype=np.float64)
+    with_ori = e_o is not None
+    eo = np.ascontiguousarray(e_o if e_o is not None else np.zeros((0, 0)), dtype=np.float64)
+    gamma, s = _em_errors_jit(
+        ep, eo, with_ori, float(sigma_pos), float(sigma_ori), float(threshold), float(penalty),
+        int(max_iter), float(tol),
+    )  # fmt: skip
     return np.asarray(gamma, dtype=np.float64), np.asarray(s, dtype=np.float64)
 
 
@@ -245,6 +333,172 @@ def revolute_errors_batch(  # noqa: PLR0913, PLR0917 - the batched model fields 
     return np.asarray(e_p, dtype=np.float64), e_o_out, np.asarray(q, dtype=np.float64)
 
 
+def _rev_clamped(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes plain positional arguments
+    center: FloatArray,
+    axis: FloatArray,
+    u0: FloatArray,
+    radius: float,
+    r0: FloatArray,
+    p: FloatArray,
+    quat: FloatArray,
+    q: FloatArray,
+    mid: float,
+    half: float,
+    with_ori: bool,
+) -> tuple[FloatArray, FloatArray]:
+    n = p.shape[0]
+    e_p = np.empty(n)
+    e_o = np.empty(n if with_ori else 0)
+    a0, a1, a2 = axis[0], axis[1], axis[2]
+    v = cross3_jit(axis, u0)
+    bx, by, bz, bw = -r0[0], -r0[1], -r0[2], r0[3]  # conj(r0)
+    for i in range(n):
+        qc = mid + min(max(wrap_jit(q[i] - mid), -half), half)
+        cq, sq = math.cos(qc), math.sin(qc)
+        dx = p[i, 0] - (center[0] + radius * (cq * u0[0] + sq * v[0]))
+        dy = p[i, 1] - (center[1] + radius * (cq * u0[1] + sq * v[1]))
+        dz = p[i, 2] - (center[2] + radius * (cq * u0[2] + sq * v[2]))
+        e_p[i] = math.sqrt(dx * dx + dy * dy + dz * dz)
+        if with_ori:
+            # rel = quat[i] · conj(r0), then rel · conj(twist(qc))
+            ax, ay, az, aw = quat[i, 0], quat[i, 1], quat[i, 2], quat[i, 3]
+            mx = aw * bx + ax * bw + ay * bz - az * by
+            my = aw * by - ax * bz + ay * bw + az * bx
+            mz = aw * bz + ax * by - ay * bx + az * bw
+            mw = aw * bw - ax * bx - ay * by - az * bz
+            sh, ch = math.sin(0.5 * qc), math.cos(0.5 * qc)
+            cx, cy, cz, cw = -(a0 * sh), -(a1 * sh), -(a2 * sh), ch
+            xx = mw * cx + mx * cw + my * cz - mz * cy
+            xy = mw * cy - mx * cz + my * cw + mz * cx
+            xz = mw * cz + mx * cy - my * cx + mz * cw
+            xw = mw * cw - mx * cx - my * cy - mz * cz
+            e_o[i] = 2.0 * math.atan2(math.sqrt(xx * xx + xy * xy + xz * xz), abs(xw))
+    return e_p, e_o
+
+
+_rev_clamped_jit = njit_cached(_rev_clamped)
+
+
+def revolute_clamped_errors(  # noqa: PLR0913, PLR0917 - the model's fields, the data and the support
+    center: FloatArray,
+    axis: FloatArray,
+    u0: FloatArray,
+    radius: float,
+    r0: FloatArray | None,
+    p: FloatArray,
+    quat: FloatArray | None,
+    q: FloatArray,
+    support: tuple[float, float],
+) -> tuple[FloatArray, FloatArray | None]:
+    """Errors of one revolute model at each pose's angle q clamped to ``support`` (compiled).
+
+    The model pose at angle q is position c + radius·(cos q·u0 + sin q·v0),
+    v0 = axis × u0, and orientation Rot(axis, q)·r0; q is clamped to
+    (centre − half, centre + half) of ``support`` after wrapping it about
+    the centre.
+
+    Returns:
+        ``(e_p, e_o)`` shape (n,) each [m], [rad]; ``e_o`` is ``None``
+        without orientations on either side.
+    """
+    with_ori = r0 is not None and quat is not None
+    f = np.ascontiguousarray
+    e_p, e_o = _rev_clamped_jit(
+        f(center, dtype=np.float64),
+        f(axis, dtype=np.float64),
+        f(u0, dtype=np.float64),
+        float(radius),
+        f(r0 if with_ori else np.array([0.0, 0.0, 0.0, 1.0]), dtype=np.float64),
+        f(p, dtype=np.float64),
+        f(quat if with_ori else np.zeros((0, 4)), dtype=np.float64),
+        f(q, dtype=np.float64),
+        float(support[0]),
+        float(support[1]),
+        with_ori,
+    )
+    return e_p, e_o if with_ori else None
+
+
+def _rotvec_rel(quat: FloatArray, r0: FloatArray) -> FloatArray:
+    n = quat.shape[0]
+    each = r0.shape[0] == n
+    out = np.empty((n, 3))
+    for i in range(n):
+        j = i if each else 0
+        bx, by, bz, bw = -r0[j, 0], -r0[j, 1], -r0[j, 2], r0[j, 3]  # conj(r0)
+        ax, ay, az, aw = quat[i, 0], quat[i, 1], quat[i, 2], quat[i, 3]
+        x = aw * bx + ax * bw + ay * bz - az * by
+        y = aw * by - ax * bz + ay * bw + az * bx
+        z = aw * bz + ax * by - ay * bx + az * bw
+        w = aw * bw - ax * bx - ay * by - az * bz
+        if w < 0.0:
+            x, y, z, w = -x, -y, -z, -w
+        sv = math.sqrt(x * x + y * y + z * z)
+        scale = 2.0 * math.atan2(sv, w) / max(sv, 1e-300) if sv > 1e-12 else 2.0
+        out[i, 0] = x * scale
+        out[i, 1] = y * scale
+        out[i, 2] = z * scale
+    return out
+
+
+_rotvec_rel_jit = njit_cached(_rotvec_rel)
+
+
+def rotvec_relative(quat: FloatArray, r0: FloatArray) -> FloatArray:
+    """Rotation vectors of quat · r0⁻¹, shape (n, 3) [rad] (compiled).
+
+    ``rotations.rotvec_from_quat(quat_multiply(quat, quat_conjugate(r0)))``
+    in one pass: ``quat`` shape (n, 4), ``r0`` shape (4,) or (n, 4), unit,
+    scalar last.
+    """
+    f = np.ascontiguousarray
+    r = f(np.reshape(r0, (-1, 4)), dtype=np.float64)
+    out = _rotvec_rel_jit(f(quat, dtype=np.float64), r)
+    return np.asarray(out, dtype=np.float64)
+
+
+def _line_errors(
+    origin: FloatArray, direction: FloatArray, p: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    h_count, n = origin.shape[0], p.shape[0]
+    e_p = np.empty((h_count, n))
+    q = np.empty((h_count, n))
+    for k in range(h_count):
+        d0, d1, d2 = direction[k, 0], direction[k, 1], direction[k, 2]
+        for i in range(n):
+            rx = p[i, 0] - origin[k, 0]
+            ry = p[i, 1] - origin[k, 1]
+            rz = p[i, 2] - origin[k, 2]
+            qi = rx * d0 + ry * d1 + rz * d2
+            ex, ey, ez = rx - qi * d0, ry - qi * d1, rz - qi * d2
+            e_p[k, i] = math.sqrt(ex * ex + ey * ey + ez * ez)
+            q[k, i] = qi
+    return e_p, q
+
+
+_line_errors_jit = njit_cached(_line_errors)
+
+
+def line_errors(
+    origin: FloatArray, direction: FloatArray, p: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Distance of positions from lines and their coordinate along them (compiled).
+
+    Args:
+        origin: shape (H, 3), a point of each line (q = 0) [m].
+        direction: shape (H, 3), unit.
+        p: shape (n, 3), [m].
+
+    Returns:
+        ``(e_p, q)``, shape (H, n) each [m].
+    """
+    f = np.ascontiguousarray
+    e_p, q = _line_errors_jit(
+        f(origin, dtype=np.float64), f(direction, dtype=np.float64), f(p, dtype=np.float64)
+    )
+    return np.asarray(e_p, dtype=np.float64), np.asarray(q, dtype=np.float64)
+
+
 def _along_kalman(  # noqa: PLR0912, PLR0913, PLR0914, PLR0915, PLR0917 - one compiled filter
     a: FloatArray,
     tau: FloatArray,
@@ -277,7 +531,7 @@ def _along_kalman(  # noqa: PLR0912, PLR0913, PLR0914, PLR0915, PLR0917 - one co
         for i in range(n):
             if i > 0:
                 dtau = tau[i] - tau[i - 1]
-                phi = min(rho**dtau, 1.0) if rho > 0.0 else 0.0
+                phi = min(rho if dtau == 1.0 else rho**dtau, 1.0) if rho > 0.0 else 0.0
                 # predict: x ← F x, P ← F P Fᵀ + Q with F = I but for
                 # F[0, 1] = Δτ (the speed moves q, smooth motion only) and
                 # F[2, 2] = φ (the noise's correlation)
@@ -421,7 +675,8 @@ def _correlated_grid(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes 
         scale = np.empty(n - 1)
         log_jac = 0.0
         for i in range(n - 1):
-            f = min(rho_grid[ir] ** expo[i], phi_max)
+            e = expo[i]
+            f = min(rho_grid[ir] if e == 1.0 else rho_grid[ir] ** e, phi_max)  # x**1 is x
             phi[i] = f
             scale[i] = math.sqrt(1.0 - f * f)
             log_jac -= math.log(scale[i])

@@ -1,11 +1,12 @@
 """Scoring a model's pose errors: the penalised mixture log-likelihood, with EM for γ."""
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.perception.kernels import em_outlier_ratio
+from dofscout.perception.kernels import em_errors, em_outlier_ratio
 from dofscout.perception.likelihood import (
     CHI2_95,
     density_ratio,
@@ -51,8 +52,19 @@ class Scorer:
         return ll, gamma.reshape(ratio.shape[:-1])
 
     def __call__(self, e_p: FloatArray, e_o: FloatArray | None) -> FloatArray:
-        """LL of error arrays shape (..., n), shape (...)."""
-        return self.evaluate(self.ratio(e_p, e_o))[0]
+        """LL of error arrays shape (..., n), shape (...): :meth:`evaluate` of :meth:`ratio`.
+
+        In one compiled pass (:func:`~dofscout.perception.kernels.em_errors`).
+        """
+        n = e_p.shape[-1]
+        _, sumlog = em_errors(
+            e_p.reshape(-1, n), None if e_o is None else e_o.reshape(-1, n),
+            sigma_pos=self.sigma_pos, sigma_ori=self.sigma_ori, threshold=self.threshold,
+            penalty=self.penalty, max_iter=self.em_iter, tol=self.em_tol,
+        )  # fmt: skip
+        ll = (n * self.log_out + sumlog).reshape(e_p.shape[:-1])
+        out: FloatArray = np.where(np.isfinite(ll), ll, -np.inf)
+        return out
 
 
 @dataclass(frozen=True)
@@ -64,12 +76,22 @@ class Evaluation:
     gamma: float
     ratio: FloatArray
 
-    def weights(self) -> FloatArray:
-        """Each pose's inlier probability, shape (n,)."""
+    @cached_property
+    def _weights(self) -> FloatArray:
         w: FloatArray = 1.0 - responsibilities(self.ratio, np.asarray(self.gamma))
+        w.flags.writeable = False
         return w
 
-    def inlier(self) -> BoolArray:
-        """Poses more likely inliers than outliers, shape (n,)."""
-        out: BoolArray = self.weights() > 0.5
+    @cached_property
+    def _inlier(self) -> BoolArray:
+        out: BoolArray = self._weights > 0.5
+        out.flags.writeable = False
         return out
+
+    def weights(self) -> FloatArray:
+        """Each pose's inlier probability, shape (n,) (computed once, read-only)."""
+        return self._weights
+
+    def inlier(self) -> BoolArray:
+        """Poses more likely inliers than outliers, shape (n,) (computed once, read-only)."""
+        return self._inlier

@@ -120,6 +120,14 @@ def _sigma_grid(lo: float, hi: float) -> FloatArray:
     return _geomspace(lo, hi, _SIGMA_STEPS)
 
 
+@cache
+def _sigma_grid2(lo: float, hi: float) -> FloatArray:
+    """The squares of :func:`_sigma_grid`, computed once (read-only)."""
+    out: FloatArray = _sigma_grid(lo, hi) ** 2
+    out.flags.writeable = False
+    return out
+
+
 def unit_interval(x: FloatArray) -> FloatArray:
     """``x`` mapped affinely onto [−1, 1], shape (n,); zeros where it does not vary."""
     lo, hi = float(np.min(x)), float(np.max(x))
@@ -192,16 +200,23 @@ def correlated_loglik(
         The best (σ, ρ) and the log-likelihood there.
     """
     dt = np.diff(t)
-    pos = dt[dt > 0]
-    step = float(np.median(pos)) if pos.size else 1.0
-    expo = np.maximum(dt / step, 1e-3)
-    s2 = np.array([sigma**2]) if sigma is not None else _sigma_grid(*sigma_range) ** 2
+    expo = np.maximum(dt / _median_step(dt), 1e-3)
+    s2 = np.array([sigma**2]) if sigma is not None else _sigma_grid2(*sigma_range)
     rho = np.asarray(rho_grid, dtype=np.float64)
     ll = correlated_grid(
         r, expo, drift=drift, tau=tau, fixed=fixed, s2_grid=s2, rho_grid=rho, phi_max=_PHI_MAX
     )
-    i, j = np.unravel_index(int(np.argmax(ll)), ll.shape)
+    i, j = divmod(int(np.argmax(ll)), ll.shape[1])
     return NoiseFit(float(ll[i, j]), float(np.sqrt(s2[j])), float(rho[i]))
+
+
+def _median_step(dt: FloatArray) -> float:
+    """The median of the positive time steps ``dt`` (``numpy.median``'s value), 1 without any."""
+    pos = np.sort(dt[dt > 0])
+    if not pos.size:
+        return 1.0
+    mid = pos.size // 2
+    return float(pos[mid]) if pos.size % 2 else float(0.5 * (pos[mid - 1] + pos[mid]))
 
 
 def drift_occam(
@@ -225,9 +240,7 @@ def drift_occam(
         shape (k,), ascending.
     """
     dt = np.diff(t)
-    pos = dt[dt > 0]
-    step = float(np.median(pos)) if pos.size else 1.0
-    phi = np.minimum(rho ** np.maximum(dt / step, 1e-3), _PHI_MAX)[:, None]
+    phi = np.minimum(rho ** np.maximum(dt / _median_step(dt), 1e-3), _PHI_MAX)[:, None]
     white = np.vstack([drift[:1], (drift[1:] - phi * drift[:-1]) / np.sqrt(1.0 - phi * phi)])
     lam = np.maximum(np.linalg.eigvalsh(white.T @ white), 0.0)
     out: FloatArray = 0.5 * np.log1p(tau * tau * lam / (sigma * sigma))
@@ -328,10 +341,7 @@ def along_track_loglik(
     n = a.size
     if n < 3:
         return 0.0, 0.0
-    dt = np.diff(t)
-    pos = dt[dt > 0]
-    step = float(np.median(pos)) if pos.size else 1.0
-    tau = (t - t[0]) / step
+    tau = (t - t[0]) / _median_step(np.diff(t))
     ramp = legendre(unit_interval(t), 1)[:, 0] if drift_scale > 0.0 else np.zeros(n)
     spread = max(float(np.ptp(a)), sigma)
     if smooth:  # an integrated walk drifts from its start and speed by ~ s·τ^1.5

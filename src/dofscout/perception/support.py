@@ -60,14 +60,18 @@ def traversed_support(
     gaps = np.diff(d)
     tau = max(_GAP_NOISE * sigma_q, _GAP_SPACING * _median(gaps))
     cuts = np.flatnonzero(gaps > tau)
-    starts = np.r_[0, cuts + 1]
-    ends = np.r_[cuts, d.size - 1]
-    size = ends - starts + 1
-    keep = size >= max(_MIN_GROUP, _MIN_GROUP_FRACTION * d.size)
-    if not np.any(keep):
-        keep = size == size.max()
-    lo = float(d[starts[keep][0]]) - _MARGIN * sigma_q
-    hi = float(d[ends[keep][-1]]) + _MARGIN * sigma_q
+    if cuts.size:
+        starts = np.concatenate(([0], cuts + 1))
+        ends = np.concatenate((cuts, [d.size - 1]))
+        size = ends - starts + 1
+        keep = size >= max(_MIN_GROUP, _MIN_GROUP_FRACTION * d.size)
+        if not np.any(keep):
+            keep = size == size.max()
+        first, last = float(d[starts[keep][0]]), float(d[ends[keep][-1]])
+    else:  # one group: the whole range (the common case, without the bookkeeping)
+        first, last = float(d[0]), float(d[-1])
+    lo = first - _MARGIN * sigma_q
+    hi = last + _MARGIN * sigma_q
     half = 0.5 * (hi - lo)
     if periodic and half >= np.pi:
         return None

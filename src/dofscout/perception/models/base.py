@@ -18,7 +18,8 @@ from typing import TYPE_CHECKING, ClassVar, Self
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.perception.rotations import cross, quat_conjugate, quat_multiply, rotvec_from_quat
+from dofscout.perception.kernels import rotvec_relative
+from dofscout.perception.rotations import cross
 
 if TYPE_CHECKING:
     from dofscout.perception.config import FitConfig
@@ -114,10 +115,10 @@ def perp_basis(d: FloatArray) -> FloatArray:
 def orientation_residual(
     model_quat: FloatArray | None, quat: FloatArray | None
 ) -> FloatArray | None:
-    """Rotation vectors of observed · model⁻¹, shape (n, 3) [rad]."""
+    """Rotation vectors of observed · model⁻¹, shape (n, 3) [rad] (compiled)."""
     if model_quat is None or quat is None:
         return None
-    return rotvec_from_quat(quat_multiply(quat, quat_conjugate(model_quat)))
+    return rotvec_relative(quat, model_quat)
 
 
 class JointModel(ABC):

@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.perception.kernels import free_errors
+from dofscout.perception.kernels import free_errors, rotvec_relative
 from dofscout.perception.models.base import (
     Channels,
     Errors,
@@ -38,7 +38,6 @@ from dofscout.perception.models.prismatic import (
     prismatic_hypotheses,
     refit_prismatic,
 )
-from dofscout.perception.rotations import quat_conjugate, quat_multiply, rotvec_from_quat
 from dofscout.perception.selection import legendre, unit_interval
 
 if TYPE_CHECKING:
@@ -112,7 +111,7 @@ class FreeModel(JointModel):
         off: FloatArray = (p - self.origin) @ self.across.T - basis @ self.path
         if quat is None or self.orientation is None or self.turn is None:
             return off, None
-        rv = rotvec_from_quat(quat_multiply(quat, quat_conjugate(self.orientation)))
+        rv = rotvec_relative(quat, self.orientation)
         return off, rv - basis @ self.turn
 
     def errors(self, p: FloatArray, quat: FloatArray | None = None) -> Errors:
@@ -203,7 +202,7 @@ class FreeModel(JointModel):
         with_ori = quat is not None and line.orientation is not None
         if with_ori:
             assert quat is not None and line.orientation is not None  # noqa: S101 - with_ori
-            rv = rotvec_from_quat(quat_multiply(quat, quat_conjugate(line.orientation)))
+            rv = rotvec_relative(quat, line.orientation)
             rhs = np.column_stack([rhs, rv])
         coef = np.asarray(np.linalg.solve(gram, wb.T @ rhs), dtype=np.float64)
         turn = coef[:, 2:] if with_ori else None

@@ -7,6 +7,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dofscout.perception.hypotheses import distinct_samples
+from dofscout.perception.kernels import line_errors
 from dofscout.perception.models.base import (
     Channels,
     Errors,
@@ -131,8 +132,10 @@ class PrismaticModel(JointModel):
         if p.shape[0] < 2:
             return None
         origin, direction, r0, valid = prismatic_hypotheses(p, quat, rng, h)
-        e_p, e_o, _ = prismatic_errors(origin, direction, r0, p, quat)
-        ll = np.where(valid, score(e_p, e_o), -np.inf)
+        # the hypotheses' distances compiled (kernels.line_errors): only their
+        # scores' argmax is kept, so the chosen line is the same
+        e_p = line_errors(origin, direction, p)[0]
+        ll = np.where(valid, score(e_p, orientation_error(r0, quat)), -np.inf)
         i = int(np.argmax(ll))
         return PrismaticModel(origin[i], direction[i], None if r0 is None else r0[i])
 

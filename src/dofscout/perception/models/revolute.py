@@ -9,7 +9,7 @@ from scipy.special import log_ndtr
 
 from dofscout.perception.circle_lm import revolute_lm
 from dofscout.perception.hypotheses import distinct_samples, perpendicular
-from dofscout.perception.kernels import revolute_errors_batch
+from dofscout.perception.kernels import revolute_clamped_errors, revolute_errors_batch
 from dofscout.perception.models.base import (
     Channels,
     Errors,
@@ -23,7 +23,6 @@ from dofscout.perception.models.base import (
 from dofscout.perception.rotations import (
     cross,
     norm,
-    quat_angle,
     quat_axis_angle,
     quat_conjugate,
     quat_from_axis_angle,
@@ -354,18 +353,11 @@ class RevoluteModel(JointModel):
     def clamped_errors(
         self, p: FloatArray, quat: FloatArray | None, q: FloatArray, support: Support
     ) -> tuple[FloatArray, FloatArray | None]:
-        """Errors ``(e_p, e_o)`` shape (n,) at q clamped to ``support`` [m], [rad]."""
-        mid, half = support
-        qc = mid + np.clip(wrap_angle(q - mid), -half, half)
-        a, u0 = self.axis, self.reference
-        v0 = cross(a, u0)
-        p_hat = self.center + self.radius * (np.cos(qc)[:, None] * u0 + np.sin(qc)[:, None] * v0)
-        e_p = norm(p - p_hat)
-        if quat is None or self.orientation is None:
-            return e_p, None
-        rel = quat_multiply(quat, quat_conjugate(self.orientation))
-        twist = quat_from_axis_angle(np.broadcast_to(a, qc.shape + (3,)), qc)
-        return e_p, quat_angle(quat_multiply(rel, quat_conjugate(twist)))
+        """Errors ``(e_p, e_o)`` shape (n,) at q clamped to ``support`` [m], [rad] (compiled)."""
+        return revolute_clamped_errors(
+            self.center, self.axis, self.reference, self.radius, self.orientation, p, quat, q,
+            support,
+        )  # fmt: skip
 
     def readings(self, with_ori: bool) -> tuple[bool, ...]:
         """By position and, with orientations, by twist."""
