@@ -5,6 +5,7 @@ import pytest
 
 from dofscout.agents.push import Contact
 from dofscout.belief import SceneBelief
+from dofscout.errors import ConfigError
 from dofscout.experiments.episode import _first_per_object_kind
 from dofscout.experiments.interpret import constrain_limits
 from dofscout.experiments.measurement import OBJECT_GAIN_WEIGHT, ContractionModel
@@ -16,7 +17,7 @@ from dofscout.experiments.physical import (
     with_handle_pulls,
 )
 from dofscout.observation import Observation
-from dofscout.strategies import ActionSet
+from dofscout.strategies import ActionSet, MeasurementModel
 
 
 def test_contact_record_and_no_motion_weight():
@@ -138,6 +139,32 @@ def test_a_push_towards_one_limit_leaves_the_other_limits_efficiency():
     assert np.diag(np.linalg.inv(m2.model().theta_cov[0, 0]))[0] < 0.5 * type_info[0]
 
 
+def test_a_types_mean_gain_of_a_limit_averages_only_motions_towards_it():
+    prior = np.eye(3)
+    m = ContractionModel(prior, n_objects=1)
+    before = np.diag(m.measurement_covariance()[1]).copy()
+    # Two pulls out of a drawer measure its upper limit and friction, not its lower one.
+    for _ in range(2):
+        m.observe(1, prior, np.diag([1.0, 1e-4, 1e-4]), obj=0, direction=1.0)
+    after = np.diag(m.measurement_covariance()[1])
+    assert after[0] == pytest.approx(before[0])  # a push back in: predicted as before
+    assert after[1] < 0.1 * before[1] and after[2] < 0.1 * before[2]
+    # Of unknown direction, the same motions would have counted against the lower limit.
+    m2 = ContractionModel(prior, n_objects=1)
+    for _ in range(2):
+        m2.observe(1, prior, np.diag([1.0, 1e-4, 1e-4]), obj=0)
+    assert np.diag(m2.measurement_covariance()[1])[0] > 2.0 * before[0]
+
+
+def test_a_motions_direction_is_the_farther_end_of_its_path():
+    from dofscout.experiments.interpret import _motion_direction  # noqa: PLC0415
+
+    assert _motion_direction(np.array([0.1, 0.3, 0.5, 0.45])) == 1.0
+    # A drawer pushed in that bounced back out past where it started: still towards the lower stop.
+    assert _motion_direction(np.array([0.2, 0.0, -0.08, 0.1, 0.25])) == -1.0
+    assert _motion_direction(np.array([np.nan, 0.2])) == 0.0  # one finite pose: unknown
+
+
 def test_a_blocked_action_measures_a_stop_only_at_the_end_of_the_seen_range():
     b = SceneBelief(["lever"])
     b.joint_q[0] = 0.8  # resting at the top of where it was seen, [0, 0.8]
@@ -153,6 +180,34 @@ def test_a_blocked_action_measures_a_stop_only_at_the_end_of_the_seen_range():
     # Without a seen range (as before): the lower limit would be put at 0.8.
     down = blocked_at_limit(obs, b, 0, -1.0, 0.08)
     assert down.theta_mean is not None and down.theta_mean[0] == pytest.approx(0.8)
+
+
+def test_an_action_into_the_stop_it_rests_at_is_predicted_to_measure_that_stop():
+    from dofscout.experiments.physical import stop_span  # noqa: PLC0415
+    from dofscout.strategies import action_information  # noqa: PLC0415
+
+    b = SceneBelief(["door"])
+    b.object_counts[0] = [1.0, 3.0]
+    b.joint_counts[0] = [1.0, 4.0]
+    b.theta_mean[0, 1] = [-1.4, 1.6, 5.0]
+    b.joint_q[0] = 0.0  # closed again, at the low end of where it was seen
+    seen = (0.0, 1.55)
+    assert stop_span(b, 0, 1, -1.0, seen) == pytest.approx(1.55)  # a push closing it: its stop
+    assert stop_span(b, 0, 1, 1.0, seen) is None  # opening it: no stop that way
+    b.joint_q[0] = 0.6
+    assert stop_span(b, 0, 1, -1.0, seen) is None  # half open: friction held it
+    # A push that closes it is likely blocked (p_move 0.1); with the stop it is worth trying.
+    one = np.ones(1)
+    plain = ActionSet(np.array([0]), np.array([1]), one * 0.1, one * 0.0, one, direction=-one)
+    into = ActionSet(
+        np.array([0]), np.array([1]), one * 0.1, one * 0.0, one, direction=-one,
+        stop_sd=np.array([[np.inf, 0.04 * 1.55]]),
+    )  # fmt: skip
+    g_plain = action_information(b, plain, MeasurementModel())
+    g_into = action_information(b, into, MeasurementModel())
+    assert g_into[0] > g_plain[0] + 0.5
+    with pytest.raises(ConfigError, match="stop_sd"):
+        ActionSet(np.array([0]), np.array([1]), one, one, one, stop_sd=np.ones((1, 2)))
 
 
 def test_each_gesture_learns_its_own_efficiency_and_the_strategy_reads_its_row():
@@ -190,3 +245,20 @@ def test_a_limit_far_from_its_prior_is_widened_to_cover_both():
     assert m[2] == post_mean[2]  # friction is not a limit
     same = widen_conflicts(prior_mean + 0.001, prior_cov, prior_mean, prior_cov)
     assert not same[2]
+
+
+def test_a_force_along_a_slab_is_a_drag_and_slabs_are_found_from_the_geoms():
+    from dofscout.experiments.config import world_config  # noqa: PLC0415
+    from dofscout.experiments.environment import make_environment  # noqa: PLC0415
+    from dofscout.experiments.physical import prior_record, slab_normal  # noqa: PLC0415
+
+    slab = np.array([1.0, 0.0, 0.0])  # a panel facing x
+    out_of_face = prior_record([], None, slab, 2, drag=False, slab=slab)
+    along_edge = prior_record([], None, np.array([0.0, 1.0, 0.0]), 2, drag=False, slab=slab)
+    assert out_of_face.tolist() == [0.0, 0.0]
+    assert along_edge.tolist() == [0.0, 1.0]  # as a drag
+    assert prior_record([], None, np.array([0.0, 1.0, 0.0]), 2, drag=False, slab=None)[1] == 0.0
+    env = make_environment(world_config("apartment", actions=("push", "pull")), seed=0, run=0)
+    normals = {n: slab_normal(env.world, n) for n in env.names}
+    assert normals["sliding_door"] is not None and normals["wall_back_mid"] is not None
+    assert normals["drawer_low"] is None and normals["box"] is None

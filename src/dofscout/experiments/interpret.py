@@ -181,6 +181,9 @@ class Interpretation:
         fit_seconds: wall time of the articulation fit [s].
         infer_seconds: wall time of the dynamics inference [s].
         note: why parameters were not measured, if they were not.
+        direction: which stop the motion went towards in the joint
+            coordinate (+1 upper, −1 lower, 0 unknown): the farther end of
+            the push's path from where it started.
     """
 
     observation: Observation
@@ -189,6 +192,7 @@ class Interpretation:
     fit_seconds: float = 0.0
     infer_seconds: float = 0.0
     note: str = ""
+    direction: float = 0.0
 
 
 def interpret(  # noqa: PLR0911 — one exit per reason θ was not measured
@@ -255,14 +259,14 @@ def interpret(  # noqa: PLR0911 — one exit per reason θ was not measured
         )  # fmt: skip
     after = interaction.t >= interaction.push_duration - 1e-9  # the free motion
     try:
-        q = art.project(
-            interaction.p_world[after], interaction.quat_world[after], joint_type=JOINT_TYPES[k]
-        )
+        q_all = art.project(interaction.p_world, interaction.quat_world, joint_type=JOINT_TYPES[k])
     except DofscoutError as exc:
         return Interpretation(
             Observation(object=index, moved=True, joint_evidence=evidence),
             fit=art, fit_seconds=fit_seconds, note=f"no projection: {exc}",
         )  # fmt: skip
+    q = q_all[after]
+    direction = _motion_direction(q_all)
     finite = q[np.isfinite(q)]
     q_rest = float(finite[-1]) if finite.size else None  # where the joint came to rest
     if finite.size < MIN_FREE_SAMPLES:
@@ -302,7 +306,18 @@ def interpret(  # noqa: PLR0911 — one exit per reason θ was not measured
         theta_is_posterior=True,
         joint_q=q_rest,
     )
-    return Interpretation(obs, art, post, fit_seconds, infer_seconds, note=note)
+    return Interpretation(
+        obs, art, post, fit_seconds, infer_seconds, note=note, direction=direction
+    )
+
+
+def _motion_direction(q: FloatArray) -> float:
+    """+1 where the path went farther up than down from its first pose, −1 the reverse, else 0."""
+    finite = q[np.isfinite(q)]
+    if finite.size < 2:
+        return 0.0
+    up, down = float(finite.max() - finite[0]), float(finite[0] - finite.min())
+    return float(np.sign(up - down))
 
 
 def _track_coordinates(art: ArticulationFit, track: ObjectTrack, joint: str) -> list[FloatArray]:

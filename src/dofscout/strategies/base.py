@@ -92,6 +92,12 @@ class ActionSet:
             (:attr:`MeasurementModel.theta_cov` of shape (r, 2, 3, 3)) that
             predicts each action (in scenes: one row per object and
             gesture). ``None``: the action's object.
+        stop_sd: shape (m, 2), per joint type, the sd with which a no-motion
+            outcome of the action would measure the limit on its side
+            (``direction``): the joint rests at the end of the range it was
+            seen in, so an action that cannot move it further presses it
+            into that stop. ``inf`` (or ``None`` for all): a no-motion
+            measures no limit.
     """
 
     object: NDArray[np.intp]
@@ -102,6 +108,7 @@ class ActionSet:
     direction: FloatArray | None = None
     family: NDArray[np.intp] | None = None
     model_row: NDArray[np.intp] | None = None
+    stop_sd: FloatArray | None = None
 
     def __post_init__(self) -> None:
         m = np.shape(self.object)[0] if np.ndim(self.object) == 1 else -1
@@ -114,6 +121,10 @@ class ActionSet:
             raise ConfigError(f"ActionSet.family must have shape ({m},)")
         if self.model_row is not None and np.shape(self.model_row) != (m,):
             raise ConfigError(f"ActionSet.model_row must have shape ({m},)")
+        if self.stop_sd is not None and (
+            self.direction is None or np.shape(self.stop_sd) != (m, 2)
+        ):
+            raise ConfigError(f"ActionSet.stop_sd must have shape ({m}, 2), with directions")
 
     def __len__(self) -> int:
         return int(self.object.shape[0])
@@ -155,6 +166,7 @@ class ActionSet:
             None if self.direction is None else self.direction[index],
             None if self.family is None else self.family[index],
             None if self.model_row is None else self.model_row[index],
+            None if self.stop_sd is None else self.stop_sd[index],
         )  # fmt: skip
 
 

@@ -152,9 +152,11 @@ def action_information(
     motion is then read as in Eq. 8 (one movable count, a joint-type count,
     θ contracted). A no-motion outcome adds ``static_weight`` static counts
     (none for an object already seen moving), so an action predicted to be
-    blocked is predicted to say little. With ``p_move = static_weight = 1``
-    this is exactly :func:`expected_change_of_entropy` of the object, and
-    that compiled kernel is used.
+    blocked is predicted to say little, except of the limit it presses into
+    where the object rests at that end of its seen range (``stop_sd``).
+    With ``p_move = static_weight = 1`` this is exactly
+    :func:`expected_change_of_entropy` of the object, and that compiled
+    kernel is used.
 
     Returns:
         shape (m,), the expected decrease of the acted-on object's entropy [nats].
@@ -216,7 +218,7 @@ def _outcome_gain(belief: SceneBelief, actions: ActionSet, model: MeasurementMod
             sd_rows.append(sd_k)
     o_rows += [oc[i] + np.stack([static_weight, np.zeros(m)], axis=1), oc[i]]
     j_rows += [jc[i], jc[i]]
-    sd_rows += [sd0[i], sd0[i]]
+    sd_rows += [_stopped_sd(sd0[i], actions), sd0[i]]
     o_all, j_all, sd_all = np.concatenate(o_rows), np.concatenate(j_rows), np.concatenate(sd_rows)
     h = hybrid_entropy(
         o_all[:, 0] / o_all.sum(axis=1), j_all / j_all.sum(axis=1, keepdims=True), sd_all,
@@ -237,6 +239,25 @@ def _outcome_gain(belief: SceneBelief, actions: ActionSet, model: MeasurementMod
     expected = p_nm * h_nm + (p_moved_k * h_moved.T).sum(axis=1)
     gain: FloatArray = h0 - expected
     return gain
+
+
+def _stopped_sd(sd: FloatArray, actions: ActionSet) -> FloatArray:
+    """θ's sds (m, 2, 3) after each action's no-motion: the limit it presses into, measured.
+
+    An action whose object rests at the end of its seen range and that
+    pushes it further that way is blocked by the stop there, and the blocked
+    action measures that limit (``stop_sd``, fused as information) — the
+    outcome the environment's no-motion reading gives. Elsewhere unchanged.
+    """
+    if actions.stop_sd is None or actions.direction is None:
+        return sd
+    out = sd.copy()
+    rows = np.flatnonzero(np.isfinite(actions.stop_sd).any(axis=1) & (actions.direction != 0))
+    side = (actions.direction[rows] > 0).astype(np.intp)
+    for k in range(actions.stop_sd.shape[1]):
+        s_k = sd[rows, k, side]
+        out[rows, k, side] = 1.0 / np.sqrt(1.0 / s_k**2 + 1.0 / actions.stop_sd[rows, k] ** 2)
+    return out
 
 
 @register
