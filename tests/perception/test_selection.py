@@ -244,3 +244,22 @@ def test_a_long_straight_drawer_under_low_white_noise_is_not_a_free_body():
                                   opening_m=(0.45, 0.45))  # fmt: skip
         f = fit(tr.p_world, None, rng=np.random.default_rng(seed))
         assert f.joint_type == "prismatic", seed
+
+
+def test_a_long_run_off_the_smooth_path_is_motion_not_outliers():
+    from dofscout.perception.selection import MAX_OUTLIER_RUN, smooth_path_outliers  # noqa: PLC0415
+
+    rng = np.random.default_rng(0)
+    n, fling = 237, 45
+    t = np.arange(n) / 30.0
+    x = np.zeros((n, 3))
+    x[:fling, 0] = 2.0 * (1.0 - np.linspace(0.0, 1.0, fling) ** 0.5)  # flung 2 m, then at rest
+    x += rng.normal(0.0, 0.002, x.shape)
+    x[150] += [0.3, 0.0, 0.0]  # one gross outlier during the rest
+    out = smooth_path_outliers(x, t)
+    assert out[150]
+    assert not out[:fling].any()  # the fling is a motion, however poorly a polynomial follows it
+    # Sporadic outliers are still found, a run of them up to MAX_OUTLIER_RUN too.
+    y = rng.normal(0.0, 0.002, (n, 3))
+    y[60 : 60 + MAX_OUTLIER_RUN] += [0.0, 0.2, 0.0]
+    assert smooth_path_outliers(y, t)[60 : 60 + MAX_OUTLIER_RUN].all()

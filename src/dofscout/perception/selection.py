@@ -280,7 +280,12 @@ def smooth_path_outliers(x: FloatArray, t: FloatArray, degree: int = 6) -> NDArr
     to a gross outlier at either end of the track, where h is near 1, and
     its raw residual there would hide it. A one-DOF model may call poses
     outliers that are only off *its* path; these are the poses no smooth
-    motion explains.
+    motion explains. Gross outliers are sporadic: a run of more than
+    :data:`MAX_OUTLIER_RUN` consecutive poses off the path is a motion the
+    polynomial could not follow, not outliers (measured on the kitchen
+    fixture: a kettle flung 2 m in 45 poses, then spinning in place for 190,
+    had its fling called outliers; scored on the spin alone its fit said
+    revolute with P = 1.0 for two of three random streams).
     """
     n = x.shape[0]
     if n < degree + 3:
@@ -297,7 +302,23 @@ def smooth_path_outliers(x: FloatArray, t: FloatArray, degree: int = 6) -> NDArr
         res[keep] /= np.sqrt(np.maximum(1.0 - np.sum(u * u, axis=1), 1e-6))
         scale = float(np.median(res[keep])) / np.sqrt(max(x.shape[1] - 2.0 / 3.0, 0.5))
         keep = res <= max(6.0 * scale, 0.01)
-    out: NDArray[np.bool_] = ~keep
+    out: NDArray[np.bool_] = ~keep & ~_long_runs(~keep, MAX_OUTLIER_RUN)
+    return out
+
+
+#: Longest run of consecutive poses :func:`smooth_path_outliers` calls gross
+#: outliers: a longer run is motion the polynomial could not follow.
+MAX_OUTLIER_RUN = 10
+
+
+def _long_runs(flags: NDArray[np.bool_], longest: int) -> NDArray[np.bool_]:
+    """Which of ``flags`` lie in a run of more than ``longest`` consecutive ``True``."""
+    edges = np.diff(np.concatenate([[0], flags.astype(np.int8), [0]]))
+    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+    out = np.zeros(flags.shape[0], dtype=bool)
+    for a, b in zip(starts, ends, strict=True):
+        if b - a > longest:
+            out[a:b] = True
     return out
 
 
