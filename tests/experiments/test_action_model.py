@@ -139,23 +139,6 @@ def test_a_push_towards_one_limit_leaves_the_other_limits_efficiency():
     assert np.diag(np.linalg.inv(m2.model().theta_cov[0, 0]))[0] < 0.5 * type_info[0]
 
 
-def test_a_types_mean_gain_of_a_limit_averages_only_motions_towards_it():
-    prior = np.eye(3)
-    m = ContractionModel(prior, n_objects=1)
-    before = np.diag(m.measurement_covariance()[1]).copy()
-    # Two pulls out of a drawer measure its upper limit and friction, not its lower one.
-    for _ in range(2):
-        m.observe(1, prior, np.diag([1.0, 1e-4, 1e-4]), obj=0, direction=1.0)
-    after = np.diag(m.measurement_covariance()[1])
-    assert after[0] == pytest.approx(before[0])  # a push back in: predicted as before
-    assert after[1] < 0.1 * before[1] and after[2] < 0.1 * before[2]
-    # Of unknown direction, the same motions would have counted against the lower limit.
-    m2 = ContractionModel(prior, n_objects=1)
-    for _ in range(2):
-        m2.observe(1, prior, np.diag([1.0, 1e-4, 1e-4]), obj=0)
-    assert np.diag(m2.measurement_covariance()[1])[0] > 2.0 * before[0]
-
-
 def test_a_motions_direction_is_the_farther_end_of_its_path():
     from dofscout.experiments.interpret import _motion_direction  # noqa: PLC0415
 
@@ -245,20 +228,3 @@ def test_a_limit_far_from_its_prior_is_widened_to_cover_both():
     assert m[2] == post_mean[2]  # friction is not a limit
     same = widen_conflicts(prior_mean + 0.001, prior_cov, prior_mean, prior_cov)
     assert not same[2]
-
-
-def test_a_force_along_a_slab_is_a_drag_and_slabs_are_found_from_the_geoms():
-    from dofscout.experiments.config import world_config  # noqa: PLC0415
-    from dofscout.experiments.environment import make_environment  # noqa: PLC0415
-    from dofscout.experiments.physical import prior_record, slab_normal  # noqa: PLC0415
-
-    slab = np.array([1.0, 0.0, 0.0])  # a panel facing x
-    out_of_face = prior_record([], None, slab, 2, drag=False, slab=slab)
-    along_edge = prior_record([], None, np.array([0.0, 1.0, 0.0]), 2, drag=False, slab=slab)
-    assert out_of_face.tolist() == [0.0, 0.0]
-    assert along_edge.tolist() == [0.0, 1.0]  # as a drag
-    assert prior_record([], None, np.array([0.0, 1.0, 0.0]), 2, drag=False, slab=None)[1] == 0.0
-    env = make_environment(world_config("apartment", actions=("push", "pull")), seed=0, run=0)
-    normals = {n: slab_normal(env.world, n) for n in env.names}
-    assert normals["sliding_door"] is not None and normals["wall_back_mid"] is not None
-    assert normals["drawer_low"] is None and normals["box"] is None

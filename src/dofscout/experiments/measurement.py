@@ -31,14 +31,6 @@ steep (¾ on the newest) because the type's mean gain is that of first
 motions against the broad prior, large against any later push: at ½ a
 lever whose friction stopped narrowing still drew 8 to 11 of 60 pushes.
 
-The type's mean gain is kept per component the same way: a motion towards
-the upper limit adds to the mean of the upper limit and the friction, not of
-the lower one (its information there, about nothing, is not averaged in).
-Averaged over every motion, a type whose first motions were pulls out of
-drawers predicted a push back in to measure the lower limit to 0.18 m where
-the pulls had measured the upper one to 2 mm; measured on ``apartment``, a
-drawer whose first inference missed both limits was then left for 15 steps.
-
 The efficiency is kept per gesture too (push, pull, drag: ``gestures``),
 each learned only from its own actions: a gesture moves a part its own
 way. Measured on ``home``: a tap lever's pulls turn it by a tenth of its
@@ -93,7 +85,7 @@ class ContractionModel:
         info0 = np.linalg.inv(prior_cov)
         pseudo = info0 / PSEUDO_SD_FRACTION**2
         self._sum = np.stack([pseudo, pseudo])  # one pseudo-observation per type
-        self._count = np.ones((2, 3))  # per component of θ
+        self._count = np.ones(2)
         self._obj_eff = np.ones((n_objects, gestures, 2, 3))
         self.noise = noise
         self._floor = 1e-6 * float(np.min(np.diag(info0)))
@@ -116,25 +108,19 @@ class ContractionModel:
         ``gesture``: how object ``obj`` was acted on.
         """
         gain = _psd_floor(np.linalg.inv(post_cov) - np.linalg.inv(prior_cov), self._floor)
-        typical = np.diag(self._type_mean()[joint])
+        typical = np.diag(self._sum[joint]) / self._count[joint]
         measured = np.array([direction <= 0.0, direction >= 0.0, True], float)
-        self._sum[joint] += gain * np.outer(measured, measured)
-        self._count[joint] += measured
+        self._sum[joint] += gain
+        self._count[joint] += 1.0
         if obj is not None and self._obj_eff.shape[0]:
             ratio = np.clip(np.diag(gain) / np.maximum(typical, self._floor), 0.0, 1.0)
             w = OBJECT_GAIN_WEIGHT * measured
             eff = self._obj_eff[obj, gesture, joint]
             self._obj_eff[obj, gesture, joint] = (1.0 - w) * eff + w * ratio
 
-    def _type_mean(self) -> FloatArray:
-        """Shape (2, 3, 3): each type's mean gain, component (i, j) over √(n_i n_j) motions."""
-        root = np.sqrt(self._count)
-        mean: FloatArray = self._sum / (root[:, :, None] * root[:, None, :])
-        return mean
-
     def measurement_covariance(self) -> FloatArray:
         """Shape (2, 3, 3), the effective R of each joint type."""
-        mean_info = self._type_mean()
+        mean_info = self._sum / self._count[:, None, None]
         cov: FloatArray = np.linalg.inv(np.stack([_psd_floor(m, self._floor) for m in mean_info]))
         return cov
 
@@ -143,7 +129,7 @@ class ContractionModel:
 
         Row ``i · gestures + g`` is object i acted on by gesture g.
         """
-        type_mean = self._type_mean()
+        type_mean = self._sum / self._count[:, None, None]
         eff = self._obj_eff.reshape(-1, 2, 3)
         root = np.sqrt(np.maximum(eff, TYPE_SHARE))  # (r, 2, 3)
         info = root[..., :, None] * type_mean[None] * root[..., None, :]

@@ -68,42 +68,6 @@ def _grippable(world: Any, name: str) -> bool:
     return True
 
 
-#: A body is a slab (a door, a wall, a panel, a lid) when its thinnest
-#: extent is at most this share of its middle one.
-SLAB_RATIO = 0.25
-#: A force counts as along a slab when it is this close to parallel to its
-#: faces (|f·n| below the cosine of 60°).
-ALONG_SLAB_COS = 0.5
-
-
-def slab_normal(world: Any, name: str) -> FloatArray | None:
-    """The unit normal of a slab-like object's broad faces, in its body's frame, or ``None``.
-
-    From the bounding box, in the frame of the object's representative
-    body, of its contact geoms: its thinnest axis, where that is at most
-    :data:`SLAB_RATIO` of the middle one (a drawer, a box, a knob: ``None``).
-    """
-    m, d = world.model, world.data
-    obj = world.object(name)
-    rot = d.xmat[obj.body].reshape(3, 3)
-    origin = d.xpos[obj.body]
-    lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
-    for g in obj.contact_geoms:
-        centre, half = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
-        g_rot = rot.T @ d.geom_xmat[g].reshape(3, 3)  # geom → body frame
-        c = rot.T @ (d.geom_xpos[g] - origin) + g_rot @ centre
-        h = np.abs(g_rot) @ half
-        lo, hi = np.minimum(lo, c - h), np.maximum(hi, c + h)
-    if not np.all(np.isfinite(lo)):
-        return None
-    extent = hi - lo
-    order = np.argsort(extent)
-    if extent[order[0]] > SLAB_RATIO * extent[order[1]]:
-        return None
-    normal: FloatArray = np.eye(3)[order[0]]
-    return normal
-
-
 def _theta_record(result: Any, joint: int) -> dict[str, Any]:
     """The step record's θ columns: what the belief reads (the posterior within the seen range)."""
     post = result.posterior
@@ -165,11 +129,7 @@ HANDLE_PULL_RECORD = np.array([1.0, 0.0])
 #: (doors, drawers) do not move along their face, sliding ones do, so a drag
 #: is a priori near an even bet (the pull's Beta(2, 0.5) becomes Beta(2,
 #: 1.5)), below a pull out of the face; once such a pull failed, the drag
-#: across it is the likeliest action (:data:`ACROSS_GAIN`). So does any push
-#: or pull along a slab's broad faces (:func:`slab_normal`): at a slab's edge,
-#: a pull out of the edge is a drag of the slab (a door pulled at its free
-#: edge, away from its hinge, is not turned; a wall's edge pulled across a
-#: first failed pull is no likelier to move than its face dragged).
+#: across it is the likeliest action (:data:`ACROSS_GAIN`).
 DRAG_RECORD = np.array([0.0, 1.0])
 #: A drag that turns a knob round its axis (a contact's ``turns``) starts
 #: with this record instead, as a pull at a handle does: turning is what a
@@ -230,27 +190,19 @@ def contact_record(
 
 
 def prior_record(
-    tried: list[tuple[FloatArray, int, bool]],
-    contact: Any,
-    force: FloatArray,
-    kind: int,
-    *,
-    drag: bool,
-    slab: FloatArray | None,
-) -> FloatArray:
+    tried: list[tuple[FloatArray, int, bool]], contact: Any, force: FloatArray, kind: int,
+    *, drag: bool,
+) -> FloatArray:  # fmt: skip
     """Shape (2,): an action's (moved, did not move) record before the object's joint is known.
 
     The earlier tries along similar forces (:func:`contact_record`), a
     drag's record (a knob's turn's :data:`TURN_RECORD`, else
-    :data:`DRAG_RECORD`, as for a force along a slab's broad faces; ``slab``:
-    the slab's normal in the world, or ``None``), and a pull's
-    :data:`HANDLE_PULL_RECORD` at a handle.
+    :data:`DRAG_RECORD`), and a pull's :data:`HANDLE_PULL_RECORD` at a handle.
     """
-    along = drag or (slab is not None and abs(float(force @ slab)) < ALONG_SLAB_COS)
     handle_pull = contact is not None and contact.handle and kind == ACTION_KINDS.index("pull")
     return (
         contact_record(tried, force, kind)
-        + (_drag_record(contact) if drag else DRAG_RECORD if along else 0.0)
+        + (_drag_record(contact) if drag else 0.0)
         + (HANDLE_PULL_RECORD if handle_pull and not drag else 0.0)
     )
 
@@ -515,7 +467,6 @@ class SceneEnvironment:
         self._samplings = np.zeros(n, dtype=np.int64)
         self._failures = np.zeros(n, dtype=np.int64)
         self.contraction: ContractionModel | None = None
-        self._slabs: dict[int, FloatArray | None] = {}
         #: Per object, whether a pull can grip it (a purely visual body cannot).
         self._grippable: NDArray[np.bool_] | None = None
         # The scene's soft-limit law (None: nothing to take off), found once:
@@ -683,7 +634,6 @@ class SceneEnvironment:
                 if track.moving
                 else (np.inf, -np.inf)
             )
-            slab = self._slab_world(i)
             stuck_tries = [(n_j, k_j, False) for n_j, k_j in track.stuck]
             contacts = self._object_contacts(i)
             allowed = self._contact_kinds.get(i, [ACTIONS] * len(contacts))
@@ -705,7 +655,7 @@ class SceneEnvironment:
                     contact.append(c)
                     joint.append(int(best_joint[i]))
                     seconds.append(est)
-                    record.append(prior_record(track.tried, ct, f, k, drag=drags[c], slab=slab))
+                    record.append(prior_record(track.tried, ct, f, k, drag=drags[c]))
                     stuck.append(contact_record(stuck_tries, f, k)[1])
                     known = ct is not None and track.last_fit is not None
                     direction.append(
@@ -747,17 +697,6 @@ class SceneEnvironment:
             model_row=objects * len(GESTURES) + self._gesture,
             stop_sd=np.asarray(stop_sd, dtype=float).reshape(-1, 2),
         )  # fmt: skip
-
-    def _slab_world(self, i: int) -> FloatArray | None:
-        """Object ``i``'s :func:`slab_normal` (found once, in its body frame) in the world now."""
-        if i not in self._slabs:
-            self._slabs[i] = slab_normal(self.world, self.names[i])
-        n = self._slabs[i]
-        if n is None:
-            return None
-        rot = self.world.data.xmat[self.world.object(self.names[i]).body].reshape(3, 3)
-        out: FloatArray = rot @ n
-        return out
 
     def _stop_sd(
         self, belief: SceneBelief, i: int, joint: int, direction: float,
