@@ -4,6 +4,7 @@ import time
 
 import numpy as np
 import pytest
+from dynamics_reference import inelastic_path
 
 from dofscout.dynamics import (
     InferenceConfig,
@@ -50,22 +51,8 @@ def inelastic_door(seed: int, restitution: float = 0.85, n: int = 120) -> np.nda
 
     Written out in Python: the model's limits are elastic.
     """
-    lo, hi, friction, p, v = -0.1, 0.6, 0.5, 0.0, 3.0
-    substeps = 8
-    tau = DT / substeps
-    out = np.empty(n)
-    for t in range(n):
-        out[t] = p
-        for _ in range(substeps):
-            p_new = p + v * tau
-            speed = np.sqrt(max(v * v - 2.0 * friction * abs(v) * tau, 0.0))
-            direction = 1.0 if v >= 0.0 else -1.0
-            if p_new > hi:
-                p_new, direction, speed = hi - restitution * (p_new - hi), -1.0, speed * restitution
-            elif p_new < lo:
-                p_new, direction, speed = lo + restitution * (lo - p_new), 1.0, speed * restitution
-            p, v = p_new, direction * speed
-    return out + 0.002 * np.random.default_rng(seed).standard_normal(n)
+    path = inelastic_path((-0.1, 0.6, 0.5, 0.0, 3.0), n, restitution, dt=DT)
+    return path + 0.002 * np.random.default_rng(seed).standard_normal(n)
 
 
 @pytest.mark.parametrize("seed", [0, 1])

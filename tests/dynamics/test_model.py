@@ -4,6 +4,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from dynamics_reference import inelastic_path
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -195,25 +196,6 @@ def test_damping_must_be_a_finite_rate():
         simulate(np.zeros((1, 5)), 3, DT, damping=-1.0)
 
 
-def _inelastic_path(row, n, restitution, substeps=8):
-    """In Python, from ``row`` (L, U, F, p0, v0): a bounce keeps ``restitution`` of the speed."""
-    lo, hi, f, p, v = row
-    tau = DT_R / substeps
-    out = np.empty(n)
-    for t in range(n):
-        out[t] = p
-        for _ in range(substeps):
-            p_new = p + v * tau
-            speed = np.sqrt(max(v * v - 2.0 * f * abs(v) * tau, 0.0))
-            direction = 1.0 if v >= 0.0 else -1.0
-            if p_new > hi:
-                p_new, direction, speed = hi - restitution * (p_new - hi), -1.0, speed * restitution
-            elif p_new < lo:
-                p_new, direction, speed = lo + restitution * (lo - p_new), 1.0, speed * restitution
-            p, v = p_new, direction * speed
-    return out
-
-
 DT_R = 1.0 / 30.0
 
 
@@ -245,8 +227,8 @@ def test_restitution_keeps_that_share_of_the_speed_at_each_bounce(restitution):
     path = simulate_one(
         -0.1, 0.6, 0.0, p0=0.0, v0=3.0, n=120, dt=DT_R, substeps=8, restitution=restitution
     )
-    np.testing.assert_allclose(path, _inelastic_path((-0.1, 0.6, 0.0, 0.0, 3.0), 120, restitution),
-                               atol=1e-12)  # fmt: skip
+    reference = inelastic_path((-0.1, 0.6, 0.0, 0.0, 3.0), 120, restitution, dt=DT_R)
+    np.testing.assert_allclose(path, reference, atol=1e-12)
     elastic = simulate_one(-0.1, 0.6, 0.0, p0=0.0, v0=3.0, n=120, dt=DT_R, substeps=8)
     assert np.ptp(np.diff(path[-20:])) < np.ptp(np.diff(elastic[-20:]))
     # Without friction the speed between bounces is v0·e^k: the first leg's
