@@ -1,34 +1,15 @@
 """The ball's planning space holds the scene as it is now: a door swung past its load-time box."""
 
 import importlib
-import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
+from safe_world import swing_door
 
 from dofscout.agents import FlyingBall, PushConfig, candidate_contacts
-from dofscout.errors import DofscoutWarning
 from dofscout.motion import OmplMover, ball_space
-from dofscout.worlds import load_world
-from dofscout.worlds._mj import mujoco
 
-SAFE = Path(__file__).parents[1] / "worlds/fixtures/foreign/safe_description/urdf/safe.urdf"
 _push = importlib.import_module("dofscout.agents.push")
-
-
-@pytest.fixture
-def safe():
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", DofscoutWarning)
-        return load_world(SAFE)
-
-
-def _swing_door(world, q):
-    m = world.model
-    j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "door_hinge")
-    world.data.qpos[m.jnt_qposadr[j]] = q
-    mujoco.mj_forward(m, world.data)
 
 
 def _entries(world, contacts, config):
@@ -42,7 +23,7 @@ def _entries(world, contacts, config):
 
 def test_the_extent_holds_the_load_box_and_the_swung_door(safe):
     load = ball_space(safe)
-    _swing_door(safe, -1.75)
+    swing_door(safe, -1.75)
     lo, hi = safe.extent()
     door = safe.object("door")
     # The swung door reaches 0.3 m out of the load-time box on -x; the extent follows it.
@@ -58,7 +39,7 @@ def test_the_extent_holds_the_load_box_and_the_swung_door(safe):
 @pytest.mark.parametrize("q", [-1.75, -1.5, -1.0])
 def test_every_contact_of_the_swung_door_is_inside_the_ball_space(safe, q):
     """The reproducer: 2 of 6 handle contacts at q = -1.75 lay outside the load-time space."""
-    _swing_door(safe, q)
+    swing_door(safe, q)
     config = PushConfig()
     ball = FlyingBall(safe)
     contacts = candidate_contacts(safe, "door", np.random.default_rng(0), 6, ball=ball)
@@ -68,7 +49,7 @@ def test_every_contact_of_the_swung_door_is_inside_the_ball_space(safe, q):
 
 def test_the_planner_reaches_a_handle_contact_beyond_the_load_box(safe):
     load = ball_space(safe)
-    _swing_door(safe, -1.75)
+    swing_door(safe, -1.75)
     config = PushConfig()
     ball = FlyingBall(safe, mover=OmplMover(np.random.default_rng(1)))
     contacts = candidate_contacts(safe, "door", np.random.default_rng(0), 6, ball=ball)

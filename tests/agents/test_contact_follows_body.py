@@ -1,32 +1,10 @@
 """A contact drawn on a part moves with it: a safe's dial on its door, swung since."""
 
-import warnings
-from pathlib import Path
-
 import numpy as np
-import pytest
+from safe_world import swing_door
 from scipy.spatial.transform import Rotation
 
 from dofscout.agents import FlyingBall, StraightMover, act, candidate_contacts
-from dofscout.errors import DofscoutWarning
-from dofscout.worlds import load_world
-from dofscout.worlds._mj import mujoco
-
-SAFE = Path(__file__).parents[1] / "worlds/fixtures/foreign/safe_description/urdf/safe.urdf"
-
-
-@pytest.fixture
-def safe():
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", DofscoutWarning)
-        return load_world(SAFE)
-
-
-def _swing_door(world, q):
-    m = world.model
-    j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "door_hinge")
-    world.data.qpos[m.jnt_qposadr[j]] = q
-    mujoco.mj_forward(m, world.data)
 
 
 def test_a_contact_of_a_body_at_rest_is_itself(safe):
@@ -43,7 +21,7 @@ def test_a_contact_moves_with_its_body(safe):
     p0 = np.array(safe.data.xpos[body])
     r0 = Rotation.from_matrix(safe.data.xmat[body].reshape(3, 3))
     local = r0.inv().apply(contact.point_world - p0)
-    _swing_door(safe, -1.0)
+    swing_door(safe, -1.0)
     moved = contact.on_body_now(safe)
     p1 = np.array(safe.data.xpos[body])
     r1 = Rotation.from_matrix(safe.data.xmat[body].reshape(3, 3))
@@ -60,7 +38,7 @@ def test_acting_at_a_contact_drawn_before_the_door_swung(safe):
     rng = np.random.default_rng(0)
     contacts = candidate_contacts(safe, "door", rng, 6, ball=ball)
     contact = next(c for c in contacts if c.handle)
-    _swing_door(safe, -0.6)
+    swing_door(safe, -0.6)
     seen: list[float] = []
 
     def record(world, t):
