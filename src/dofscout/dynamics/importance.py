@@ -68,7 +68,7 @@ from scipy.special import gammaln, ndtr
 
 from dofscout.dynamics.config import InferenceConfig
 from dofscout.dynamics.logpost import LogPosterior
-from dofscout.dynamics.model import bounce_kinds, simulate
+from dofscout.dynamics.model import simulate
 from dofscout.dynamics.posterior import DynamicsPosterior, from_draws
 from dofscout.dynamics.priors import GaussianPrior, ThetaPrior
 from dofscout.dynamics.reference import EmceeReferenceSampler
@@ -252,16 +252,7 @@ def _floored_inverse(hess: FloatArray, floor: float) -> FloatArray:
 
 def _curved_mask(post: LogPosterior, x: FloatArray) -> tuple[BoolArray, int]:
     """Coordinates the likelihood bends in at ``x``: reached limits, and the rest; its kind."""
-    kind = int(
-        bounce_kinds(
-            x[None, :],
-            post.obs.shape[0],
-            post.dt,
-            substeps=post.substeps,
-            damping=post.damping,
-            restitution=post.restitution,
-        )[0]
-    )
+    kind = int(post.bounce_kinds(x[None, :])[0])
     return np.array([bool(kind & 1), bool(kind & 2), True, True, True, True]), kind
 
 
@@ -343,14 +334,7 @@ def with_free_mode(post: LogPosterior, modes: FloatArray) -> FloatArray:
     best mode with both limits moved beyond its path stands for that kind,
     unless it is more than 60 nats below the best.
     """
-    kinds = bounce_kinds(
-        modes,
-        post.obs.shape[0],
-        post.dt,
-        substeps=post.substeps,
-        damping=post.damping,
-        restitution=post.restitution,
-    )
+    kinds = post.bounce_kinds(modes)
     if np.any(kinds == 0):
         return modes
     free = _park_flat_limits(post, modes[0], np.zeros(6, dtype=np.bool_))

@@ -11,7 +11,7 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.dynamics.model import LANES, load_lanes, step_lanes
+from dofscout.dynamics.model import LANES, bounce_kinds, load_lanes, step_lanes
 from dofscout.dynamics.priors import GaussianPrior, ThetaPrior
 from dofscout.errors import ConfigError
 
@@ -263,6 +263,18 @@ class LogPosterior:
         """Shape (W, 6) -> (W,) [nats]; −inf outside the support."""
         args = getattr(self, "_args")  # noqa: B009  # set in __post_init__ of a frozen class
         return np.asarray(log_posterior_kernel(np.ascontiguousarray(x, dtype=np.float64), *args))
+
+    def bounce_kinds(self, x: FloatArray) -> NDArray[np.intp]:
+        """Each row's (shape (W, 6)) kind of bounce over this series under this model.
+
+        :func:`~dofscout.dynamics.model.bounce_kinds` with the series' length,
+        period, substeps, damping and restitution; every row is simulated,
+        inside the support or not (unlike :meth:`with_kinds`).
+        """
+        return bounce_kinds(
+            x, self.obs.shape[0], self.dt, substeps=self.substeps, damping=self.damping,
+            restitution=self.restitution,
+        )  # fmt: skip
 
     def with_kinds(self, x: FloatArray) -> tuple[FloatArray, NDArray[np.intp]]:
         """The log posterior of rows shape (W, 6) and each row's kind of bounce, in one pass.

@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 
 from dofscout.dynamics.gaps import gaps_from_limits, limits_from_gaps
 from dofscout.dynamics.logpost import LogPosterior
-from dofscout.dynamics.model import bounce_kinds, log_likelihood
+from dofscout.dynamics.model import log_likelihood
 from dofscout.dynamics.speed_profile import speed_line
 from dofscout.errors import InferenceError
 
@@ -88,9 +88,7 @@ def describe_by_gaps(post: LogPosterior, pop: Population, idx: NDArray[np.intp])
         return
     x = pop.x[idx]
     n = post.obs.shape[0]
-    kind = bounce_kinds(
-        x, n, post.dt, substeps=post.substeps, damping=post.damping, restitution=post.restitution
-    )
+    kind = post.bounce_kinds(x)
     hit_lo, hit_up = kind & 1 > 0, kind & 2 > 0
     gap_lo, gap_up = pop.gap_lo[idx].copy(), pop.gap_up[idx].copy()
     gaps_from_limits(
@@ -222,12 +220,5 @@ def group_codes(post: LogPosterior, pop: Population) -> NDArray[np.intp]:
     bouncing off the lower only, 15 nats worse, in 4 searches of 10).
     """
     kind = pop.kind
-    reach = bounce_kinds(
-        pop.x,
-        post.obs.shape[0],
-        post.dt,
-        substeps=post.substeps,
-        damping=post.damping,
-        restitution=post.restitution,
-    )
+    reach = post.bounce_kinds(pop.x)
     return np.asarray(np.where(pop.direct, 4 + reach, kind))

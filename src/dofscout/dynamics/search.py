@@ -28,7 +28,6 @@ from numpy.typing import NDArray
 
 from dofscout.dynamics.config import InferenceConfig
 from dofscout.dynamics.logpost import LogPosterior
-from dofscout.dynamics.model import bounce_kinds
 from dofscout.dynamics.polish import polish_in_class_many, polish_row
 from dofscout.dynamics.population import (
     Population,
@@ -177,14 +176,7 @@ def find_modes(
     lp_rows = profiled(full, rows)
     # Breeding groups are not kinds of bounce (a "direct" candidate may reach
     # either limit): sort the polished rows by the limits they reflect off.
-    kinds = bounce_kinds(
-        rows,
-        full.obs.shape[0],
-        full.dt,
-        substeps=full.substeps,
-        damping=full.damping,
-        restitution=full.restitution,
-    )
+    kinds = full.bounce_kinds(rows)
     order = np.argsort(-lp_rows)
     order = order[
         np.isfinite(lp_rows[order]) & (lp_rows[order] >= lp_rows[order[0]] - _MODE_WINDOW)
@@ -204,14 +196,7 @@ def find_modes(
     else:
         cand = rows[picked]
     lp_cand = full(cand)
-    kinds_cand = bounce_kinds(
-        cand,
-        full.obs.shape[0],
-        full.dt,
-        substeps=full.substeps,
-        damping=full.damping,
-        restitution=full.restitution,
-    )
+    kinds_cand = full.bounce_kinds(cand)
     out = np.asarray(
         [
             cand[np.flatnonzero(kinds_cand == k)[np.argmax(lp_cand[kinds_cand == k])]]
