@@ -47,26 +47,34 @@ njit_cached: Any = numba.njit(cache=True, fastmath=False, nogil=True)
 _GAMMA_MIN = 1e-9
 
 
+def _em_one(ratio: FloatArray, max_iter: int, tol: float) -> tuple[float, float]:
+    """One row's EM outlier ratio γ (from 0.5) and Σ_i log(γ + (1 − γ)·ratio_i)."""
+    n = ratio.shape[0]
+    g = 0.5
+    for _ in range(max_iter):
+        acc = 0.0
+        for i in range(n):
+            acc += g / (g + (1.0 - g) * ratio[i])
+        new = min(max(acc / n, _GAMMA_MIN), 1.0 - _GAMMA_MIN)
+        done = abs(new - g) < tol
+        g = new
+        if done:
+            break
+    s = 0.0
+    for i in range(n):
+        s += math.log(g + (1.0 - g) * ratio[i])
+    return g, s
+
+
+_em_one_jit = njit_cached(_em_one)
+
+
 def _em_rows(ratio: FloatArray, max_iter: int, tol: float) -> tuple[FloatArray, FloatArray]:
-    h, n = ratio.shape
+    h = ratio.shape[0]
     gamma = np.empty(h)
     sumlog = np.empty(h)
     for k in range(h):
-        g = 0.5
-        for _ in range(max_iter):
-            acc = 0.0
-            for i in range(n):
-                acc += g / (g + (1.0 - g) * ratio[k, i])
-            new = min(max(acc / n, _GAMMA_MIN), 1.0 - _GAMMA_MIN)
-            done = abs(new - g) < tol
-            g = new
-            if done:
-                break
-        s = 0.0
-        for i in range(n):
-            s += math.log(g + (1.0 - g) * ratio[k, i])
-        gamma[k] = g
-        sumlog[k] = s
+        gamma[k], sumlog[k] = _em_one_jit(ratio[k], max_iter, tol)
     return gamma, sumlog
 
 
@@ -117,22 +125,7 @@ def _em_errors(  # noqa: PLR0913, PLR0917 - a numba kernel takes plain positiona
             if with_ori:
                 m2 = m2 + (e_o[k, i] / so) ** 2
             ratio[i] = math.exp(min(0.5 * (threshold - m2) + penalty, 700.0))
-        # the EM of _em_rows on this row
-        g = 0.5
-        for _ in range(max_iter):
-            acc = 0.0
-            for i in range(n):
-                acc += g / (g + (1.0 - g) * ratio[i])
-            new = min(max(acc / n, _GAMMA_MIN), 1.0 - _GAMMA_MIN)
-            done = abs(new - g) < tol
-            g = new
-            if done:
-                break
-        s = 0.0
-        for i in range(n):
-            s += math.log(g + (1.0 - g) * ratio[i])
-        gamma[k] = g
-        sumlog[k] = s
+        gamma[k], sumlog[k] = _em_one_jit(ratio, max_iter, tol)
     return gamma, sumlog
 
 
