@@ -4,6 +4,7 @@ A :class:`FetchRobot` binds the robot attached with
 :func:`~dofscout.motion.fetch.attach_fetch` to one :class:`World`: where its
 11 planned coordinates live in ``qpos``, which geoms are its own, the box of
 configurations the planner searches (the base within the objects' footprint,
+at load and now,
 the joints within their limits, continuous joints within one turn), and a
 collision checker on a snapshot of the world.
 """
@@ -71,7 +72,9 @@ class FetchRobot:
         pad: room for the base beyond the objects' footprint in x and y [m].
 
     Attributes:
-        space: the 11 planned coordinates (:data:`~dofscout.motion.fetch.CONFIG_JOINTS`).
+        space: the 11 planned coordinates (:data:`~dofscout.motion.fetch.CONFIG_JOINTS`);
+            the base's x and y follow the scene (:meth:`checker`).
+        pad: ``pad``.
         vmax: shape (11,), velocity limits [m/s, rad/s].
         amax: shape (11,), acceleration limits [m/s^2, rad/s^2].
         qpos_adr: shape (11,), the coordinates' ``qpos`` addresses.
@@ -109,17 +112,43 @@ class FetchRobot:
         for i, j in enumerate(joints):
             if i not in _CONTINUOUS and bool(m.jnt_limited[j]):
                 lower[i], upper[i] = m.jnt_range[j]
-        if world.objects:
-            lo = np.min([o.aabb_world[0, :2] for o in world.objects], axis=0)
-            hi = np.max([o.aabb_world[1, :2] for o in world.objects], axis=0)
-        else:
-            lo, hi = np.full(2, -2.0), np.full(2, 2.0)
-        lower[:2], upper[:2] = lo - pad, hi + pad
+        self.pad = pad
+        lower[:2], upper[:2] = self._base_box()
         self.space = ConfigSpace(CONFIG_JOINTS, lower, upper, np.full(len(joints), 0.01))
         self.vmax = np.array(VELOCITY_LIMITS)
         self.amax = np.array(ACCELERATION_LIMITS)
         self._checkers: dict[float, RobotChecker] = {}
         self._ignored: NDArray[np.int64] | None = None
+
+    def _base_box(self) -> tuple[FloatArray, FloatArray]:
+        """Shape (2,) each: the x-y box round the objects at load and now, ``pad`` beyond [m].
+
+        :meth:`~dofscout.worlds.World.extent`: a door swung open, a drawer
+        pulled out or a kettle knocked off the counter reaches beyond the
+        load-time footprint, and the robot must be able to stand in front of
+        it. ``[-2, 2]`` m without objects.
+        """
+        extent = self.world.extent()
+        if extent is None:
+            return np.full(2, -2.0), np.full(2, 2.0)
+        return extent[0, :2] - self.pad, extent[1, :2] + self.pad
+
+    def _follow_the_scene(self) -> None:
+        """Widen the base's box to hold the objects where they are now (:meth:`_base_box`).
+
+        It never narrows: where the robot stood before (in front of a door
+        since closed) stays within it. The checkers made so far plan in it.
+        """
+        lo, hi = self._base_box()
+        space = self.space
+        lo, hi = np.minimum(lo, space.lower[:2]), np.maximum(hi, space.upper[:2])
+        if np.array_equal(space.lower[:2], lo) and np.array_equal(space.upper[:2], hi):
+            return
+        lower, upper = np.array(space.lower), np.array(space.upper)
+        lower[:2], upper[:2] = lo, hi
+        self.space = ConfigSpace(space.names, lower, upper, space.resolution)
+        for checker in self._checkers.values():
+            checker.space = self.space
 
     @property
     def q(self) -> FloatArray:
@@ -155,6 +184,7 @@ class FetchRobot:
         Args:
             margin: clearance a valid configuration keeps [m].
         """
+        self._follow_the_scene()
         checker = self._checkers.get(margin)
         if checker is None:
             checker = RobotChecker(
