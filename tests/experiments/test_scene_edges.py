@@ -99,7 +99,7 @@ def test_the_score_takes_the_scenes_soft_limit_shift_off_the_learned_limits(tmp_
     assert 0.004 < built.shift_per_speed < 0.0055  # the builder's stiff limits
     soft = tmp_path / "soft.xml"
     soft.write_text(
-        "<mujoco><worldbody><body name='flap' pos='0 0 1'>"
+        "<mujoco><compiler angle='radian'/><worldbody><body name='flap' pos='0 0 1'>"
         "<joint name='h' type='hinge' axis='0 0 1' range='0 1.5' limited='true'/>"
         "<geom type='box' size='0.3 0.02 0.3' pos='0.3 0 0' mass='2'/>"
         "</body></worldbody></mujoco>"

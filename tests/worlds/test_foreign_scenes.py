@@ -325,6 +325,49 @@ def test_limits_that_look_like_degrees_are_warned_of(tmp_path):
     assert len(said) == 1 and "link_0 (0 to 110)" in said[0]
 
 
+def _warned(path, text, exclude=()):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", DofscoutWarning)
+        world = load_world(path, exclude=list(exclude))
+    return world, [str(w.message) for w in caught if text in str(w.message)]
+
+
+def test_radians_written_in_an_mjcf_read_in_degrees_are_warned_of(tmp_path):
+    # MJCF's default unit is degrees: a door written in radians turns 1.92°.
+    xml = _edited(
+        KITCHEN, tmp_path, 'range="-110 0"', 'range="-1.92 0"', "assets/kitchen_chain.xml"
+    )
+    world, said = _warned(xml, "read in degrees", ("robot_",))
+    assert world.truth["wardrobe_door_l"].lower == pytest.approx(math.radians(-1.92))
+    assert len(said) == 1 and "wardrobe_left (-1.92 to 0)" in said[0]
+    assert "wardrobe_right" not in said[0] and "knob_joint" not in said[0]
+    # The fixture as written (degrees throughout) is not warned of.
+    assert _warned(KITCHEN, "read in degrees", ("robot_",))[1] == []
+
+
+def test_a_standalone_mjcf_door_in_radians_read_as_degrees_is_warned_of(tmp_path):
+    door = (
+        '<mujoco><worldbody><body name="frame"><geom type="box" size=".05 .5 1"/>'
+        '<body name="door"><joint name="hinge" axis="0 0 1" range="0 1.57"/>'
+        '<geom type="box" size=".02 .5 1" pos=".1 0 0"/></body></body></worldbody></mujoco>'
+    )
+    (tmp_path / "door.xml").write_text(door)
+    (tmp_path / "door_rad.xml").write_text(
+        door.replace("<mujoco>", '<mujoco><compiler angle="radian"/>')
+    )
+    assert len(_warned(tmp_path / "door.xml", "read in degrees")[1]) == 1
+    assert _warned(tmp_path / "door_rad.xml", "read in degrees")[1] == []
+
+
+def test_a_slide_in_millimetres_is_warned_of(tmp_path):
+    urdf = _edited(WINDOW, tmp_path, 'lower="0.0" upper="0.5"', 'lower="0.0" upper="500"')
+    world, said = _warned(urdf, "millimetres where metres")
+    assert world.truth["sash_low"].upper == 500.0  # read as given: metres
+    assert len(said) == 1 and "sash_low (0 to 500)" in said[0] and "sash_high" not in said[0]
+    for path, exclude in ((WINDOW, ()), (KITCHEN, ("robot_",))):
+        assert _warned(path, "millimetres where metres", exclude)[1] == []
+
+
 def test_a_keyframe_places_the_mocap_that_holds_the_robot(tmp_path):
     key = (
         '<keyframe><key name="home" mpos="0.3 -1.2 1.5" mquat="1 0 0 0" ctrl="0.3 0.2 0"/>'

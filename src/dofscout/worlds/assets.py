@@ -318,7 +318,41 @@ def _check_mjcf(path: Path, spec: "mujoco.MjSpec") -> None:
                 f"{path}: joint '{joint.name or '?'}': a hinge or slide joint needs a range "
                 '(range="lower upper"; limited="false" for a hinge that turns without end)'
             )
+    warn_of_radians_read_as_degrees(path, spec)
     check_mjcf_files(path, spec)
+
+
+#: A hinge range written within ±this in an MJCF read in degrees (MuJoCo's
+#: default) was likely written in radians: 1.57 for a quarter turn reads 1.57°.
+_RADIAN_LOOKING = 2.0 * math.pi
+
+
+def warn_of_radians_read_as_degrees(path: Path, spec: "mujoco.MjSpec") -> None:
+    """One warning naming the hinges whose range looks like radians in an MJCF read in degrees.
+
+    MJCF's angles are degrees unless ``<compiler angle="radian"/>`` says
+    otherwise; a door written ``range="0 1.57"`` then turns 1.57°, and
+    nothing fails: the door just never moves. A range both of whose ends lie
+    within ±2π (a hinge of at most 12.6°) is named.
+    """
+    if not spec.compiler.degree:
+        return
+    named = [
+        f"{joint.name or '?'} ({joint.range[0]:g} to {joint.range[1]:g})"
+        for joint in spec.joints
+        if joint.type == mujoco.mjtJoint.mjJNT_HINGE
+        and joint.limited != mujoco.mjtLimited.mjLIMITED_FALSE
+        and joint.range[0] < joint.range[1]
+        and max(abs(float(joint.range[0])), abs(float(joint.range[1]))) <= _RADIAN_LOOKING
+    ]
+    if named:
+        warnings.warn(
+            f"{path}: hinge ranges are read in degrees (MJCF's default), and these span "
+            f"a few degrees at most (radians where degrees are read? add "
+            f'<compiler angle="radian"/>): {", ".join(named)}',
+            DofscoutWarning,
+            stacklevel=3,
+        )
 
 
 def check_mjcf_files(path: Path, spec: "mujoco.MjSpec") -> None:

@@ -25,6 +25,7 @@ from dofscout.worlds.assets import (
     mujoco_message,
     prepare_meshes,
     quiet_mujoco_warnings,
+    warn_of_radians_read_as_degrees,
 )
 from dofscout.worlds.build import (
     EFFECTOR_BODY,
@@ -310,6 +311,7 @@ def _object_table(
         objects.append(_perceive(m, data, bodies, bname))
         truth[bname] = ground_truth(m, data, bodies[0], bname)
     _warn_of_degrees(truth)
+    _warn_of_millimetres(objects, truth)
     return objects, truth
 
 
@@ -371,6 +373,41 @@ def _warn_of_degrees(truth: Mapping[str, GroundTruth]) -> None:
         warnings.warn(
             "revolute joints whose limits span more than a turn (degrees where radians are "
             f"read?): {', '.join(wide)}",
+            DofscoutWarning,
+            stacklevel=3,
+        )
+
+
+#: A prismatic part whose range is longer than this many times the whole
+#: scene was likely given in millimetres where metres were read.
+_MAX_PRISMATIC_SPAN_PER_SCENE = 10.0
+
+
+def _warn_of_millimetres(
+    objects: Sequence[PerceivedObject], truth: Mapping[str, GroundTruth]
+) -> None:
+    """One warning naming the prismatic objects whose range dwarfs the scene they are in.
+
+    A URDF's lengths are metres; a slide written ``upper="350"`` for 350 mm
+    slides 350 m. Nothing fails, but the part's range is read 1000 times too
+    long.
+    """
+    if not objects:
+        return
+    lo = np.min([o.aabb_world[0] for o in objects], axis=0)
+    hi = np.max([o.aabb_world[1] for o in objects], axis=0)
+    size = float(np.max(hi - lo))
+    long = [
+        f"{name} ({gt.lower:g} to {gt.upper:g})"
+        for name, gt in truth.items()
+        if gt.kind == "prismatic"
+        and math.isfinite(gt.upper - gt.lower)
+        and gt.upper - gt.lower > _MAX_PRISMATIC_SPAN_PER_SCENE * size
+    ]
+    if long:
+        warnings.warn(
+            f"prismatic joints whose range is more than {_MAX_PRISMATIC_SPAN_PER_SCENE:g} times "
+            f"the scene's {size:.3g} m (millimetres where metres are read?): {', '.join(long)}",
             DofscoutWarning,
             stacklevel=3,
         )
@@ -684,6 +721,7 @@ def load_world(
         except ValueError as exc:
             raise SceneError(f"{path}: not a valid MJCF file: {mujoco_message(exc)}") from None
         check_mjcf_files(path, spec)
+        warn_of_radians_read_as_degrees(path, spec)
         prepare_meshes(spec, path.parent / (spec.meshdir or ""), path)
         if attach is not None:
             attach(spec)
