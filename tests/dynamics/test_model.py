@@ -15,7 +15,7 @@ from dofscout.dynamics import (
     simulate_one,
     synthetic_series,
 )
-from dofscout.dynamics.model import BOUNCE_KINDS, bounce_kinds, step_flagged
+from dofscout.dynamics.model import BOUNCE_KINDS, LANES, bounce_kinds, step_flagged, stop_order
 from dofscout.errors import ConfigError
 
 DT = 1.0 / 30.0
@@ -106,6 +106,66 @@ def test_lane_kernels_match_the_one_path_step_to_the_last_bit():
             log_likelihood(rows, obs, DT, substeps=substeps), expected, rtol=1e-12
         )
     assert np.any(kinds == 3)
+
+
+def test_paths_at_rest_are_the_one_path_step_to_the_last_bit():
+    # Short motions that stop at many different times (the kernels order
+    # rows by |v0| / F and stop stepping a block once all its paths rest),
+    # some never (F = 0), some bouncing first: each row is its own path.
+    rng = np.random.default_rng(8)
+    m, n = 150, 90
+    lower = rng.uniform(-0.6, -0.1, m)
+    upper = rng.uniform(0.1, 0.6, m)
+    friction = np.where(rng.random(m) < 0.1, 0.0, rng.uniform(0.5, 8.0, m))
+    rows = np.column_stack(
+        [lower, upper, friction, rng.uniform(-0.05, 0.05, m), rng.uniform(-1.5, 1.5, m),
+         rng.uniform(1e-3, 1e-2, m)]
+    )  # fmt: skip
+    obs = simulate(rows[:1], n, DT, substeps=8)[0] + rng.normal(0.0, 0.003, n)
+    obs[[3, 50]] = np.nan
+    for substeps in (1, 8):
+        paths, kinds = _scalar_paths(rows, n, substeps)
+        np.testing.assert_array_equal(simulate(rows, n, DT, substeps=substeps), paths)
+        np.testing.assert_array_equal(bounce_kinds(rows, n, DT, substeps=substeps), kinds)
+        alone = np.concatenate(
+            [log_likelihood(rows[i : i + 1], obs, DT, substeps=substeps) for i in range(m)]
+        )
+        np.testing.assert_array_equal(log_likelihood(rows, obs, DT, substeps=substeps), alone)
+        post = replace(build_log_posterior(obs, DT), substeps=substeps)
+        lp, lp_kinds = post.with_kinds(rows)
+        one = [post.with_kinds(rows[i : i + 1]) for i in range(m)]
+        np.testing.assert_array_equal(lp, np.concatenate([o[0] for o in one]))
+        np.testing.assert_array_equal(lp_kinds, np.concatenate([o[1] for o in one]))
+    # Most paths rest well before the end, some bounce, some never stop.
+    resting = np.all(paths[:, n // 2 :] == paths[:, -1:], axis=1)
+    assert 0.5 < resting.mean() < 1.0 and np.any(kinds > 0)
+    # One block of lanes (kept in its order) whose last path to stop, by
+    # half a second, is its first lane, then its last.
+    key = np.abs(rows[:, 4]) / np.maximum(rows[:, 2], 1e-9)
+    block = rows[np.flatnonzero((rows[:, 2] > 0) & (key < 1.5))[: LANES - 1]]
+    block = np.vstack([[[-0.6, 0.6, 0.4, 0.0, 1.0, 5e-3]], block])  # stops at 2.5 s
+    for lanes in (block, block[::-1]):
+        paths, _ = _scalar_paths(lanes, n, 8)
+        np.testing.assert_array_equal(simulate(lanes, n, DT, substeps=8), paths)
+        lp = post.with_kinds(lanes)[0]
+        np.testing.assert_array_equal(lp, [post.with_kinds(r[None, :])[0][0] for r in lanes])
+
+
+def test_stop_order_sorts_rows_by_when_they_come_to_rest():
+    rng = np.random.default_rng(2)
+    rows = np.column_stack(
+        [np.full(100, -1.0), np.full(100, 1.0), rng.uniform(0.0, 4.0, 100), np.zeros(100),
+         rng.uniform(-2.0, 2.0, 100)]
+    )  # fmt: skip
+    rows[:5, 2] = 0.0
+    idx = np.arange(3, 100)
+    order = stop_order(rows, idx)
+    assert sorted(order.tolist()) == idx.tolist()
+    f = rows[order, 2]
+    key = np.where(f > 0, np.abs(rows[order, 4]) / np.where(f > 0, f, 1.0), np.inf)
+    assert np.all(np.diff(key[np.isfinite(key)]) >= 0) and np.all(np.isinf(key[-2:]))
+    # One block of lanes or fewer is left as it is.
+    np.testing.assert_array_equal(stop_order(rows, idx[:LANES]), idx[:LANES])
 
 
 def test_log_likelihood_matches_gaussian_and_skips_nan():

@@ -11,7 +11,14 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.dynamics.model import LANES, bounce_kinds, load_lanes, step_lanes
+from dofscout.dynamics.model import (
+    LANES,
+    at_rest,
+    bounce_kinds,
+    load_lanes,
+    step_lanes,
+    stop_order,
+)
 from dofscout.dynamics.priors import GaussianPrior, ThetaPrior
 from dofscout.errors import ConfigError
 
@@ -131,8 +138,10 @@ def _fill(  # noqa: PLR0912, PLR0913, PLR0915, PLR0917  # a compiled kernel: fla
         if out[i] != -np.inf:
             valid[n_valid] = i
             n_valid += 1
-    # The paths of LANES rows advance together (model.step_lanes); a block
-    # short of LANES repeats its first row.
+    # The paths of LANES rows advance together (model.step_lanes), in the
+    # order they come to rest (model.stop_order: a block at rest takes no
+    # more steps); a block short of LANES repeats its first row.
+    order = stop_order(x, valid[:n_valid])
     n = obs.shape[0]
     p_l, v_l, f_l = np.empty(LANES), np.empty(LANES), np.empty(LANES)
     lo_l, hi_l = np.empty(LANES), np.empty(LANES)
@@ -147,9 +156,10 @@ def _fill(  # noqa: PLR0912, PLR0913, PLR0915, PLR0917  # a compiled kernel: fla
     for start in range(0, n_valid, LANES):
         lanes = min(LANES, n_valid - start)
         for b in range(LANES):
-            rows[b] = valid[start + b] if b < lanes else valid[start]
+            rows[b] = order[start + b] if b < lanes else order[start]
         load_lanes(x, rows, p_l, v_l, f_l, lo_l, hi_l, kind_l)
         sse_l[:] = 0.0
+        moving = True
         for t in range(n):
             o = obs[t]
             # NaN marks a missing sample; the path is still simulated through it.
@@ -157,9 +167,10 @@ def _fill(  # noqa: PLR0912, PLR0913, PLR0915, PLR0917  # a compiled kernel: fla
                 for b in range(LANES):
                     r = o - p_l[b]
                     sse_l[b] += r * r
-            if t < n - 1:
+            if t < n - 1 and moving:
                 for _ in range(substeps):
                     step_lanes(p_l, v_l, f_l, lo_l, hi_l, kind_l, p_old, v_old, tau, decay, rest)
+                moving = not at_rest(v_l)
         for b in range(lanes):
             i = rows[b]
             kinds[i] = kind_l[b]

@@ -52,6 +52,7 @@ __all__ = [
     "BOUNCE_KINDS",
     "LANES",
     "advance_step",
+    "at_rest",
     "bounce_kinds",
     "decay_factor",
     "lane_paths",
@@ -63,6 +64,7 @@ __all__ = [
     "sse_kernel",
     "step_flagged",
     "step_lanes",
+    "stop_order",
 ]
 
 #: Names of the kinds of bounce, indexed by :func:`bounce_kinds`' code.
@@ -300,11 +302,47 @@ def load_lanes(  # noqa: PLR0913, PLR0917  # a compiled kernel: one array per la
 
 
 @nb.njit(cache=True, inline="always")
-def _block_rows(start: int, m: int, rows: IntArray) -> int:
-    """Rows ``start, start + 1, …`` of ``m`` into ``rows``, the last repeated; how many are real."""
+def _block_rows(start: int, order: IntArray, rows: IntArray) -> int:
+    """``order[start], order[start + 1], …`` into ``rows``, the last repeated; how many are real."""
+    m = order.shape[0]
     for b in range(rows.shape[0]):
-        rows[b] = min(start + b, m - 1)
+        rows[b] = order[min(start + b, m - 1)]
     return int(min(rows.shape[0], m - start))
+
+
+@nb.njit(cache=True)
+def stop_order(params: FloatArray, idx: IntArray) -> IntArray:
+    """The rows ``idx`` of ``params`` (L, U, F, p0, v0, ...) by when their paths come to rest.
+
+    A path stops after about ``|v0| / F`` (friction takes ``F·τ`` of the
+    speed each step; a bounce keeps it): in this order the LANES paths a
+    kernel advances together stop at nearly the same time, so the whole
+    block comes to rest early (:func:`at_rest`). A single block is kept as
+    it is.
+    """
+    m = idx.shape[0]
+    if m <= LANES:
+        return idx.copy()
+    key = np.empty(m)
+    for a in range(m):
+        i = idx[a]
+        f = params[i, 2]
+        key[a] = abs(params[i, 4]) / f if f > 0.0 else np.inf
+    return idx[np.argsort(key, kind="mergesort")]
+
+
+@nb.njit(cache=True, inline="always")
+def at_rest(v: FloatArray) -> bool:
+    """Whether every lane's velocity is exactly 0.
+
+    A path at rest stays there to the last bit (a step from ``v = 0`` moves
+    by ``0·τ`` and keeps the speed 0), so a block of such lanes needs no
+    more steps: the rest of its samples are its current positions.
+    """
+    still = True
+    for b in range(v.shape[0]):
+        still &= v[b] == 0.0
+    return still
 
 
 @nb.njit(cache=True)
@@ -342,12 +380,14 @@ def lane_paths(  # noqa: PLR0912, PLR0913, PLR0917  # a compiled kernel: flat ar
     acc = np.empty(LANES)
     kind = np.empty(LANES, dtype=np.intp)
     rows = np.empty(LANES, dtype=np.intp)
+    order = stop_order(params, np.arange(m))
     for start in range(0, m, LANES):
-        real = _block_rows(start, m, rows)
+        real = _block_rows(start, order, rows)
         load_lanes(params, rows, p, v, f, lo, hi, kind)
         acc[:] = 0.0
         low[:] = p
         high[:] = p
+        moving = True
         for t in range(n):
             if what == 0:
                 block[t] = p
@@ -362,17 +402,19 @@ def lane_paths(  # noqa: PLR0912, PLR0913, PLR0917  # a compiled kernel: flat ar
                     for b in range(LANES):
                         r = o - p[b]
                         acc[b] += r * r
-            if t < n - 1:
+            if t < n - 1 and moving:
                 for _ in range(substeps):
                     step_lanes(p, v, f, lo, hi, kind, p_old, v_old, tau, decay, rest)
+                moving = not at_rest(v)
         for b in range(real):
-            kinds[start + b] = kind[b]
+            i = rows[b]
+            kinds[i] = kind[b]
             if what == 0:
-                path[start + b] = block[:, b]
+                path[i] = block[:, b]
             elif what == 1:
-                values[start + b, 0] = acc[b]
+                values[i, 0] = acc[b]
             elif what == 3:
-                values[start + b, 0], values[start + b, 1] = low[b], high[b]
+                values[i, 0], values[i, 1] = low[b], high[b]
     return path, values, kinds
 
 
