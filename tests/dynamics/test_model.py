@@ -15,7 +15,14 @@ from dofscout.dynamics import (
     simulate_one,
     synthetic_series,
 )
-from dofscout.dynamics.model import BOUNCE_KINDS, LANES, bounce_kinds, step_flagged, stop_order
+from dofscout.dynamics.model import (
+    BOUNCE_KINDS,
+    LANES,
+    bounce_kinds,
+    lane_width,
+    step_flagged,
+    stop_order,
+)
 from dofscout.errors import ConfigError
 
 DT = 1.0 / 30.0
@@ -149,6 +156,10 @@ def test_paths_at_rest_are_the_one_path_step_to_the_last_bit():
         np.testing.assert_array_equal(simulate(lanes, n, DT, substeps=8), paths)
         lp = post.with_kinds(lanes)[0]
         np.testing.assert_array_equal(lp, [post.with_kinds(r[None, :])[0][0] for r in lanes])
+
+
+def test_a_partial_block_runs_its_rows_rounded_up_to_four_lanes():
+    assert [lane_width(k) for k in (1, 4, 5, 17, 31, 32)] == [4, 4, 8, 20, 32, 32]
 
 
 def test_stop_order_sorts_rows_by_when_they_come_to_rest():

@@ -8,6 +8,11 @@ path is monotone in the direction of v0, so that side's limit is met first:
 its gap is measured on the free path, the other limit's on the path that
 bounces off the first. These kernels convert between the two descriptions,
 one path at a time, compiled.
+
+numba's cache keys each compiled function on its own file only: the
+compiled kernels here carry copies of the model's (:mod:`~dofscout.dynamics.model`),
+and a change there reaches them only once this file changes too or its
+``__pycache__/*.nbi`` files are deleted (a stale copy runs the old kernel).
 """
 
 import numba as nb

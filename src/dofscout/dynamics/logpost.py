@@ -15,6 +15,7 @@ from dofscout.dynamics.model import (
     LANES,
     at_rest,
     bounce_kinds,
+    lane_width,
     load_lanes,
     step_lanes,
     stop_order,
@@ -140,22 +141,24 @@ def _fill(  # noqa: PLR0912, PLR0913, PLR0915, PLR0917  # a compiled kernel: fla
             n_valid += 1
     # The paths of LANES rows advance together (model.step_lanes), in the
     # order they come to rest (model.stop_order: a block at rest takes no
-    # more steps); a block short of LANES repeats its first row.
+    # more steps); a block short of LANES repeats its first row up to a
+    # multiple of 4 lanes (model.lane_width).
     order = stop_order(x, valid[:n_valid])
     n = obs.shape[0]
-    p_l, v_l, f_l = np.empty(LANES), np.empty(LANES), np.empty(LANES)
-    lo_l, hi_l = np.empty(LANES), np.empty(LANES)
-    p_old, v_old = np.empty(LANES), np.empty(LANES)
-    sse_l = np.empty(LANES)
-    kind_l = np.empty(LANES, dtype=np.intp)
-    rows = np.empty(LANES, dtype=np.intp)
+    buf = np.empty((8, LANES))
+    kind_all = np.empty(LANES, dtype=np.intp)
+    rows_all = np.empty(LANES, dtype=np.intp)
     count = 0
     for t in range(n):
         if not np.isnan(obs[t]):
             count += 1
     for start in range(0, n_valid, LANES):
         lanes = min(LANES, n_valid - start)
-        for b in range(LANES):
+        w = lane_width(lanes)
+        p_l, v_l, f_l, lo_l, hi_l = buf[0, :w], buf[1, :w], buf[2, :w], buf[3, :w], buf[4, :w]
+        p_old, v_old, sse_l = buf[5, :w], buf[6, :w], buf[7, :w]
+        kind_l, rows = kind_all[:w], rows_all[:w]
+        for b in range(w):
             rows[b] = order[start + b] if b < lanes else order[start]
         load_lanes(x, rows, p_l, v_l, f_l, lo_l, hi_l, kind_l)
         sse_l[:] = 0.0
@@ -164,7 +167,7 @@ def _fill(  # noqa: PLR0912, PLR0913, PLR0915, PLR0917  # a compiled kernel: fla
             o = obs[t]
             # NaN marks a missing sample; the path is still simulated through it.
             if not np.isnan(o):
-                for b in range(LANES):
+                for b in range(w):
                     r = o - p_l[b]
                     sse_l[b] += r * r
             if t < n - 1 and moving:

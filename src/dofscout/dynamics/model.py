@@ -53,6 +53,7 @@ __all__ = [
     "LANES",
     "advance_step",
     "at_rest",
+    "lane_width",
     "bounce_kinds",
     "decay_factor",
     "lane_paths",
@@ -310,6 +311,17 @@ def _block_rows(start: int, order: IntArray, rows: IntArray) -> int:
     return int(min(rows.shape[0], m - start))
 
 
+@nb.njit(cache=True, inline="always")
+def lane_width(real: int) -> int:
+    """Lanes a block of ``real`` rows advances: all LANES, or a partial block's rows to 4.
+
+    A block of a few rows (a line search, a stencil's last points, a single
+    row) then costs about what its rows do, not LANES paths' worth (four
+    doubles make one AVX2 vector).
+    """
+    return LANES if real >= LANES else max(4, (real + 3) // 4 * 4)
+
+
 @nb.njit(cache=True)
 def stop_order(params: FloatArray, idx: IntArray) -> IntArray:
     """The rows ``idx`` of ``params`` (L, U, F, p0, v0, ...) by when their paths come to rest.
@@ -373,15 +385,15 @@ def lane_paths(  # noqa: PLR0912, PLR0913, PLR0917  # a compiled kernel: flat ar
     block = np.empty((n if what == 0 else 0, LANES))
     values = np.zeros((m, 2))
     kinds = np.zeros(m, dtype=np.intp)
-    low, high = np.empty(LANES), np.empty(LANES)
-    p, v, f = np.empty(LANES), np.empty(LANES), np.empty(LANES)
-    lo, hi = np.empty(LANES), np.empty(LANES)
-    p_old, v_old = np.empty(LANES), np.empty(LANES)
-    acc = np.empty(LANES)
-    kind = np.empty(LANES, dtype=np.intp)
-    rows = np.empty(LANES, dtype=np.intp)
+    buf = np.empty((11, LANES))
+    kind_all = np.empty(LANES, dtype=np.intp)
+    rows_all = np.empty(LANES, dtype=np.intp)
     order = stop_order(params, np.arange(m))
     for start in range(0, m, LANES):
+        w = lane_width(min(LANES, m - start))
+        p, v, f, lo, hi = buf[0, :w], buf[1, :w], buf[2, :w], buf[3, :w], buf[4, :w]
+        p_old, v_old, acc, low, high = buf[5, :w], buf[6, :w], buf[7, :w], buf[8, :w], buf[9, :w]
+        kind, rows = kind_all[:w], rows_all[:w]
         real = _block_rows(start, order, rows)
         load_lanes(params, rows, p, v, f, lo, hi, kind)
         acc[:] = 0.0
@@ -390,16 +402,16 @@ def lane_paths(  # noqa: PLR0912, PLR0913, PLR0917  # a compiled kernel: flat ar
         moving = True
         for t in range(n):
             if what == 0:
-                block[t] = p
+                block[t, :w] = p
             elif what == 3:
-                for b in range(LANES):
+                for b in range(w):
                     low[b] = min(low[b], p[b])
                     high[b] = max(high[b], p[b])
             elif what == 1:
                 o = obs[t]
                 # NaN marks a missing sample; the path is still simulated through it.
                 if not np.isnan(o):
-                    for b in range(LANES):
+                    for b in range(w):
                         r = o - p[b]
                         acc[b] += r * r
             if t < n - 1 and moving:

@@ -15,6 +15,11 @@ lock-step, each taking its own steps, and the point each one waits on is
 evaluated with all the others' in one call, their paths side by side in the
 model's SIMD lanes (:func:`~dofscout.dynamics.model.step_lanes`), which costs
 about what one path alone does.
+
+numba's cache keys each compiled function on its own file only: the
+compiled kernels here carry copies of the model's (:mod:`~dofscout.dynamics.model`),
+and a change there reaches them only once this file changes too or its
+``__pycache__/*.nbi`` files are deleted (a stale copy runs the old kernel).
 """
 
 import numba as nb
