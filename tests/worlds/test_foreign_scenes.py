@@ -368,6 +368,43 @@ def test_a_slide_in_millimetres_is_warned_of(tmp_path):
         assert _warned(path, "millimetres where metres", exclude)[1] == []
 
 
+def test_a_urdf_named_xml_is_read_as_the_urdf(tmp_path):
+    # Description packages also ship URDFs as .xml; read as MJCF, the ROS
+    # cabinet's visual-only door and massless lever did not compile.
+    xml = tmp_path / "ros_cabinet.xml"
+    xml.write_text(CABINET.read_text())
+    urdf, as_xml = _load(CABINET), _load(xml)
+    assert as_xml.names == urdf.names
+    for name, gt in urdf.truth.items():
+        other = as_xml.truth[name]
+        assert (other.kind, other.lower, other.upper) == (gt.kind, gt.lower, gt.upper)
+    np.testing.assert_allclose(
+        [o.aabb_world for o in as_xml.objects], [o.aabb_world for o in urdf.objects], atol=1e-9
+    )
+    scene = tmp_path / "room.toml"
+    scene.write_text(
+        '[scene]\nname = "room"\n[[include]]\npath = "ros_cabinet.xml"\npos = [1, 0, 0]\n'
+    )
+    assert "door" in _load(scene).truth
+
+
+def test_a_package_mesh_that_is_missing_names_the_package_folder_once(tmp_path):
+    urdf = _edited(SAFE, tmp_path, "meshes/dial.stl", "meshes/gone.stl", "urdf/safe.urdf")
+    with pytest.raises(SceneError) as caught:
+        _load(urdf)
+    folder = str(urdf.parent.parent.resolve())
+    assert f"looked for 'meshes/gone.stl' in {folder})" in str(caught.value)
+    assert str(caught.value).split("looked for")[1].count(folder) == 1
+
+
+def test_an_exclude_prefix_that_matches_no_body_is_warned_of():
+    kitchen = Path(__file__).parent / "fixtures" / "kitchen.xml"
+    world, said = _warned(kitchen, "no body's name starts with", ("panda_",))
+    assert "panda0_link1" in world.names  # nothing was left out
+    assert len(said) == 1 and "'panda_'" in said[0] and "panda0_stand" in said[0]
+    assert _warned(kitchen, "no body's name starts with", ("panda0_",))[1] == []
+
+
 def test_a_keyframe_places_the_mocap_that_holds_the_robot(tmp_path):
     key = (
         '<keyframe><key name="home" mpos="0.3 -1.2 1.5" mquat="1 0 0 0" ctrl="0.3 0.2 0"/>'

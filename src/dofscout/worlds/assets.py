@@ -43,6 +43,7 @@ __all__ = [
     "ASSET_SUFFIXES",
     "Asset",
     "check_mjcf_files",
+    "is_urdf",
     "load_asset",
     "mujoco_message",
     "prepare_meshes",
@@ -71,6 +72,27 @@ class Asset:
     path: Path
     spec: "mujoco.MjSpec"
     undamped: tuple[str, ...]
+
+
+def is_urdf(path: str | Path) -> bool:
+    """Whether a file is a URDF: named ``.urdf``, or an ``.xml`` whose root is ``<robot>``.
+
+    Description packages also ship URDFs as ``robot.xml`` (MuJoCo reads them
+    as URDF by their root); read as MJCF they would miss what the URDF
+    import mends (``package://`` meshes, visual-only links, massless links).
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix == ".urdf":
+        return True
+    if suffix not in (".xml", ".mjcf") or not path.is_file():
+        return False
+    try:
+        for _, element in ET.iterparse(path, events=("start",)):
+            return bool(element.tag == "robot")
+    except (ET.ParseError, OSError):
+        return False
+    return False
 
 
 def _number(text: str | None) -> float:
@@ -234,7 +256,8 @@ def _package_roots(path: Path, package: str) -> list[Path]:
     for folder in [*path.resolve().parents, *(Path(p) for p in entries)]:
         roots += [folder] if folder.name == package else []
         roots.append(folder / package)
-    return [r for r in roots if r.is_dir()]
+    # A folder named PACKAGE is found twice: as itself and below its parent.
+    return [r for r in dict.fromkeys(r.resolve() for r in roots) if r.is_dir()]
 
 
 def _mesh_file(path: Path, link: str, filename: str) -> Path:
@@ -254,7 +277,9 @@ def _mesh_file(path: Path, link: str, filename: str) -> Path:
             )
         found = [root / rest for root in roots if (root / rest).is_file()]
         if not found:
-            raise SceneError(f"{where} not found (looked in {', '.join(map(str, roots))})")
+            raise SceneError(
+                f"{where} not found (looked for {rest!r} in {', '.join(map(str, roots))})"
+            )
         file = found[0]
     else:
         file = Path(filename.removeprefix("file://"))
@@ -435,7 +460,8 @@ def load_asset(path: str | Path) -> Asset:
         )
     if not path.is_file():
         raise SceneError(f"{path}: no such asset file")
-    undamped, text, notes = _check_urdf(path) if suffix == ".urdf" else ((), None, ())
+    urdf = is_urdf(path)
+    undamped, text, notes = _check_urdf(path) if urdf else ((), None, ())
     if notes:
         warnings.warn(f"{path}: {'; '.join(notes)}", DofscoutWarning, stacklevel=2)
     try:
@@ -446,9 +472,9 @@ def load_asset(path: str | Path) -> Asset:
                 else mujoco.MjSpec.from_string(text)
             )
     except ValueError as exc:
-        kind = "URDF" if suffix == ".urdf" else "MJCF"
+        kind = "URDF" if urdf else "MJCF"
         raise SceneError(f"{path}: not a valid {kind} file: {mujoco_message(exc)}") from None
-    if suffix == ".urdf":
+    if urdf:
         spec.compiler.fusestatic = False
         spec.compiler.discardvisual = True
         meshdir = path.parent

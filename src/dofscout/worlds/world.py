@@ -21,6 +21,7 @@ from dofscout.errors import DofscoutWarning, SceneError
 from dofscout.worlds._mj import mujoco
 from dofscout.worlds.assets import (
     check_mjcf_files,
+    is_urdf,
     load_asset,
     mujoco_message,
     prepare_meshes,
@@ -413,6 +414,29 @@ def _warn_of_millimetres(
         )
 
 
+def _warn_of_unmatched_prefixes(m: "mujoco.MjModel", exclude: Sequence[str], source: Path) -> None:
+    """One warning naming the ``exclude`` prefixes that no body's name starts with.
+
+    A mistyped prefix (``panda_`` for ``panda0_``) leaves the robot standing
+    in the scene in the object table, to be explored link by link.
+    """
+    names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) or "" for b in range(1, m.nbody)]
+    unmatched = [p for p in exclude if not any(n.startswith(p) for n in names)]
+    if unmatched:
+        top = [
+            n
+            for b, n in enumerate(names, 1)
+            if n and int(m.body_parentid[b]) == 0 and not n.startswith(EFFECTOR_PREFIX)
+        ]
+        warnings.warn(
+            f"{source}: exclude: no body's name starts with "
+            f"{', '.join(repr(p) for p in unmatched)} (nothing left out for it); "
+            f"the top-level bodies: {', '.join(top[:8])}{', ...' if len(top) > 8 else ''}",
+            DofscoutWarning,
+            stacklevel=3,
+        )
+
+
 class World:
     """A compiled scene with its state, perceived objects and ground truth.
 
@@ -459,6 +483,7 @@ class World:
         self.ball_radius = ball_radius
         self._set_initial(source, initial)
         mujoco.mj_forward(m, self.data)
+        _warn_of_unmatched_prefixes(m, exclude, source)
         objects, truth = _object_table(m, self.data, (EFFECTOR_PREFIX, *exclude))
         if _bound_free_inertia(m, self.data, objects, truth, source):
             objects, truth = _object_table(m, self.data, (EFFECTOR_PREFIX, *exclude))
@@ -695,7 +720,7 @@ def load_world(
                 f"{text}: no such scene file; give a path or a shipped scene: "
                 f"{', '.join(SHIPPED_SCENES)}"
             )
-    suffix = path.suffix.lower()
+    suffix = ".urdf" if is_urdf(path) else path.suffix.lower()
     if suffix in (".toml", ".urdf"):
         scene = (
             load_scene_spec(path)
