@@ -405,6 +405,27 @@ def test_an_exclude_prefix_that_matches_no_body_is_warned_of():
     assert _warned(kitchen, "no body's name starts with", ("panda0_",))[1] == []
 
 
+def test_a_room_composed_of_other_packages_parts_keeps_each_as_its_file_gives_it():
+    fixtures = Path(__file__).parent / "fixtures"
+    room = _load(fixtures / "composed.toml")
+    parts = {
+        "safe_": SAFE, "lap_": LAPTOP, "cab_": CABINET, "fau_": FAUCET, "win_": WINDOW,
+        "mw_": fixtures / "partnet" / "microwave.urdf",
+    }  # fmt: skip
+    for prefix, path in parts.items():
+        for name, gt in _load(path).truth.items():
+            other = room.truth[prefix + name]
+            np.testing.assert_equal(
+                (other.kind, other.lower, other.upper, other.q0),
+                (gt.kind, gt.lower, gt.upper, gt.q0),
+            )
+    ball = FlyingBall(room)
+    movable = [n for n, gt in room.truth.items() if gt.kind in ("revolute", "prismatic")]
+    assert len(movable) == 10
+    for name in movable:  # every part has room for the ball, from where it waits
+        assert candidate_contacts(room, name, np.random.default_rng(0), 6, ball=ball)
+
+
 def test_a_keyframe_places_the_mocap_that_holds_the_robot(tmp_path):
     key = (
         '<keyframe><key name="home" mpos="0.3 -1.2 1.5" mquat="1 0 0 0" ctrl="0.3 0.2 0"/>'
