@@ -106,3 +106,64 @@ def test_a_named_geom_is_a_handle_only_by_its_name(tmp_path):
     assert is_bar_on_a_panel(world.model, g)
     assert not is_handle_geom(world.model, g)
     assert np.size(world.object("front").handle_geoms) == 0
+
+
+# The collision geometry of a Franka-kitchen-style cabinet (hinged door, sliding
+# panel, microwave door), as that kitchen models it: unnamed primitives of a
+# collision class (contype 0, conaffinity 1), handles 2.2 cm cylinders on two
+# stand-offs, no geom or body named after a handle.
+FRANKA_STYLE = """
+<mujoco><compiler angle="radian"/>
+  <default><default class="col"><geom contype="0" conaffinity="1" group="4"/></default></default>
+  <worldbody>
+    <body name="hingecab" pos="0 0 1">
+      <geom class="col" type="box" size="0.04 0.3 0.2"/>
+      <geom class="col" type="box" size="0.02 0.3 0.2" pos="0.38 0 0"/>
+      <body name="hingeleftdoor" pos="-0.38 -0.32 0">
+        <joint name="leftdoorhinge" axis="0 0 1" range="-1.57 0"/>
+        <geom class="col" type="box" size="0.193 0.03 0.2" pos="0.184 -0.015 0"/>
+        <geom class="col" type="cylinder" size="0.022 0.16" pos="0.302 -0.128 0"/>
+        <geom class="col" type="cylinder" size="0.019 0.053" pos="0.302 -0.061 0.114" euler="1.57 0 0"/>
+        <geom class="col" type="cylinder" size="0.019 0.053" pos="0.302 -0.061 -0.114" euler="1.57 0 0"/>
+      </body>
+    </body>
+    <body name="slide" pos="1.2 0 1">
+      <geom class="col" type="box" size="0.226 0.3 0.2" pos="0.224 0 0"/>
+      <body name="slidelink" pos="-0.225 -0.32 0">
+        <joint name="slidedoor_joint" type="slide" axis="1 0 0" range="0 0.44"/>
+        <geom class="col" type="box" size="0.225 0.03 0.195" pos="0 -0.02 0"/>
+        <geom class="col" type="cylinder" size="0.019 0.053" pos="-0.183 -0.06 0.114" euler="1.57 0 0"/>
+        <geom class="col" type="cylinder" size="0.022 0.159" pos="-0.183 -0.123 0"/>
+      </body>
+    </body>
+    <body name="microroot" pos="0 1.2 1">
+      <geom class="col" type="box" size="0.207 0.169 0.019" pos="-0.08 -0.007 0.355"/>
+      <body name="microdoorroot" pos="-0.345 -0.176 0.192">
+        <joint name="microjoint" axis="0 0 1" range="-2.094 0"/>
+        <geom class="col" type="capsule" size="0.02 0.13" pos="0.475 -0.108 0"/>
+        <geom class="col" type="capsule" size="0.02 0.03" pos="0.475 -0.075 0.13" euler="1.57 0 0"/>
+        <geom class="col" type="box" size="0.259 0.024 0.185" pos="0.259 -0.026 0"/>
+      </body>
+    </body>
+    <body name="knob 1" pos="0 -1 1" euler="1.57 0 0">
+      <joint name="knob1_joint" axis="0 0 1" range="-1.57 0"/>
+      <geom class="col" type="box" size="0.014 0.048 0.018" pos="0 0 0.038"/>
+      <geom class="col" type="cylinder" size="0.05 0.008" pos="0 0 0.013"/>
+    </body>
+  </worldbody>
+</mujoco>
+"""
+
+
+def test_a_franka_kitchen_style_handle_a_hand_closes_round_is_found(tmp_path):
+    path = tmp_path / "franka_style.xml"
+    path.write_text(FRANKA_STYLE)
+    world = load_world(path)
+    m = world.model
+    for door, size in (("hingeleftdoor", 0.16), ("slidelink", 0.159), ("microdoorroot", 0.13)):
+        handles = world.object(door).handle_geoms
+        # The bar, not its stand-offs nor the panel.
+        assert len(handles) == 1, door
+        assert m.geom_size[handles[0], 1] == pytest.approx(size), door
+    assert world.object("knob 1").handle_geoms == ()  # its ridge is no bar
+    assert world.object("hingecab").handle_geoms == ()

@@ -145,8 +145,10 @@ def is_handle_geom(model: "mujoco.MjModel", geom: int) -> bool:
     return "handle" in (body or "").lower() or is_bar_on_a_panel(model, geom)
 
 
-#: A grab bar's two thinner half-sizes are at most this [m] ...
-BAR_MAX_HALF_THICKNESS = 0.02
+#: A grab bar's two thinner half-sizes are at most this [m] (a bar a hand
+#: closes round, up to 5 cm thick: the Franka kitchen's cabinet door and
+#: sliding-door handles are cylinders of radius 2.2 cm) ...
+BAR_MAX_HALF_THICKNESS = 0.025
 #: ... its half-length at least this many times the larger of them ...
 BAR_MIN_ASPECT = 3.0
 #: ... and at most this [m] (longer: a rail, a shelf's edge).
