@@ -123,8 +123,10 @@ FRANKA_STYLE = """
         <joint name="leftdoorhinge" axis="0 0 1" range="-1.57 0"/>
         <geom class="col" type="box" size="0.193 0.03 0.2" pos="0.184 -0.015 0"/>
         <geom class="col" type="cylinder" size="0.022 0.16" pos="0.302 -0.128 0"/>
-        <geom class="col" type="cylinder" size="0.019 0.053" pos="0.302 -0.061 0.114" euler="1.57 0 0"/>
-        <geom class="col" type="cylinder" size="0.019 0.053" pos="0.302 -0.061 -0.114" euler="1.57 0 0"/>
+        <geom class="col" type="cylinder" size="0.019 0.053" pos="0.302 -0.061 0.114"
+              euler="1.57 0 0"/>
+        <geom class="col" type="cylinder" size="0.019 0.053" pos="0.302 -0.061 -0.114"
+              euler="1.57 0 0"/>
       </body>
     </body>
     <body name="slide" pos="1.2 0 1">
@@ -132,7 +134,8 @@ FRANKA_STYLE = """
       <body name="slidelink" pos="-0.225 -0.32 0">
         <joint name="slidedoor_joint" type="slide" axis="1 0 0" range="0 0.44"/>
         <geom class="col" type="box" size="0.225 0.03 0.195" pos="0 -0.02 0"/>
-        <geom class="col" type="cylinder" size="0.019 0.053" pos="-0.183 -0.06 0.114" euler="1.57 0 0"/>
+        <geom class="col" type="cylinder" size="0.019 0.053" pos="-0.183 -0.06 0.114"
+              euler="1.57 0 0"/>
         <geom class="col" type="cylinder" size="0.022 0.159" pos="-0.183 -0.123 0"/>
       </body>
     </body>
