@@ -20,9 +20,11 @@ from dofscout.dynamics.model import (
     LANES,
     bounce_kinds,
     lane_width,
+    log_likelihood_parts,
     step_flagged,
     stop_order,
 )
+from dofscout.dynamics.population import profiled, profiled_kinds
 from dofscout.errors import ConfigError
 
 DT = 1.0 / 30.0
@@ -322,3 +324,33 @@ def test_bad_restitution_raises(bad):
         simulate_one(-0.1, 0.6, 0.5, p0=0.0, v0=1.0, n=10, dt=DT_R, restitution=bad)
     with pytest.raises(ConfigError, match="restitution"):
         replace(build_log_posterior(np.zeros(10), DT_R), restitution=bad)
+
+
+def test_one_pass_gives_the_likelihood_residuals_kinds_and_posterior():
+    # log_likelihood_parts, LogPosterior.from_sse and profiled_kinds: the same
+    # numbers as the calls that each simulate the paths again.
+    rng = np.random.default_rng(12)
+    m, n = 80, 70
+    rows = np.column_stack(
+        [rng.uniform(-0.3, -0.05, m), rng.uniform(0.05, 0.3, m), rng.uniform(0.0, 4.0, m),
+         rng.uniform(-0.04, 0.04, m), rng.uniform(-1.5, 1.5, m), rng.uniform(1e-3, 1e-2, m)]
+    )  # fmt: skip
+    rows[:5, 3] = 1.0  # outside the support: p0 above U
+    obs = simulate(rows[5:6], n, DT, substeps=4)[0] + rng.normal(0.0, 0.003, n)
+    obs[9] = np.nan
+    ll, sse, kinds = log_likelihood_parts(rows, obs, DT, substeps=4)
+    np.testing.assert_array_equal(ll, log_likelihood(rows, obs, DT, substeps=4))
+    np.testing.assert_array_equal(kinds, bounce_kinds(rows, n, DT, substeps=4))
+    ok = ~np.isnan(obs)
+    paths = simulate(rows, n, DT, substeps=4)
+    np.testing.assert_allclose(sse, np.sum((obs[ok] - paths[:, ok]) ** 2, axis=1), rtol=1e-12)
+    post = replace(build_log_posterior(obs, DT), substeps=4)
+    lp = post.from_sse(rows, sse, kinds)
+    np.testing.assert_array_equal(lp, post(rows))
+    assert np.all(np.isinf(lp[:5])) and np.all(np.isfinite(lp[5:]))
+    x1, x2 = rows.copy(), rows.copy()
+    lp1, kinds1 = profiled_kinds(post, x1)
+    np.testing.assert_array_equal(lp1, profiled(post, x2))
+    np.testing.assert_array_equal(x1, x2)
+    np.testing.assert_array_equal(kinds1, post.bounce_kinds(x2))
+    assert np.any(kinds > 0) and np.any(kinds == 0)

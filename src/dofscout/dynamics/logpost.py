@@ -278,6 +278,22 @@ class LogPosterior:
         args = getattr(self, "_args")  # noqa: B009  # set in __post_init__ of a frozen class
         return np.asarray(log_posterior_kernel(np.ascontiguousarray(x, dtype=np.float64), *args))
 
+    def from_sse(self, x: FloatArray, sse: FloatArray, kinds: NDArray[np.intp]) -> FloatArray:
+        """The log posterior of rows ``x`` (shape (W, 6)) whose paths' SSE and kinds are known.
+
+        The same numbers as calling the posterior on ``x`` (which simulates
+        the paths), for rows whose paths were simulated already (their σ
+        does not change the path).
+        """
+        args = getattr(self, "_args")  # noqa: B009  # set in __post_init__ of a frozen class
+        return np.asarray(
+            log_posterior_from_sse(
+                np.ascontiguousarray(x, dtype=np.float64), np.ascontiguousarray(sse),
+                np.ascontiguousarray(kinds, dtype=np.intp), args[0], args[3], args[4], args[5],
+                args[6], args[7],
+            )
+        )  # fmt: skip
+
     def bounce_kinds(self, x: FloatArray) -> NDArray[np.intp]:
         """Each row's (shape (W, 6)) kind of bounce over this series under this model.
 

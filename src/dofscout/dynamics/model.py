@@ -59,6 +59,7 @@ __all__ = [
     "lane_paths",
     "load_lanes",
     "log_likelihood",
+    "log_likelihood_parts",
     "restitution_value",
     "simulate",
     "simulate_one",
@@ -433,10 +434,11 @@ def lane_paths(  # noqa: PLR0912, PLR0913, PLR0917  # a compiled kernel: flat ar
 @nb.njit(cache=True)
 def _log_likelihood(  # noqa: PLR0913, PLR0917  # a compiled kernel: flat arguments
     params: FloatArray, obs: FloatArray, dt: float, substeps: int, damping: float, rest: float
-) -> FloatArray:
+) -> tuple[FloatArray, FloatArray, IntArray]:
     tau = dt / substeps
     decay = np.exp(-damping * tau)
-    sse = lane_paths(params, obs, obs.shape[0], tau, substeps, 1, decay, rest)[1][:, 0]
+    _, values, kinds = lane_paths(params, obs, obs.shape[0], tau, substeps, 1, decay, rest)
+    sse = values[:, 0].copy()
     count = 0
     for t in range(obs.shape[0]):
         if not np.isnan(obs[t]):
@@ -446,7 +448,7 @@ def _log_likelihood(  # noqa: PLR0913, PLR0917  # a compiled kernel: flat argume
     for i in range(params.shape[0]):
         sigma = params[i, 5]
         out[i] = -0.5 * sse[i] / (sigma * sigma) - count * (np.log(sigma) + half_log_2pi)
-    return out
+    return out, sse, kinds
 
 
 def decay_factor(damping: float, tau: float) -> float:
@@ -551,13 +553,33 @@ def log_likelihood(  # noqa: PLR0913  # the series' timing and the model's two o
     Returns:
         shape (m,), ``log p(obs | params)`` [nats].
     """
+    return log_likelihood_parts(
+        params, obs, dt, substeps=substeps, damping=damping, restitution=restitution
+    )[0]
+
+
+def log_likelihood_parts(  # noqa: PLR0913  # the series' timing and the model's two optional effects
+    params: FloatArray,
+    obs: FloatArray,
+    dt: float,
+    *,
+    substeps: int = 1,
+    damping: float = 0.0,
+    restitution: float = 1.0,
+) -> tuple[FloatArray, FloatArray, NDArray[np.intp]]:
+    """:func:`log_likelihood`, each path's squared residuals and its kind, from one pass.
+
+    Returns:
+        ``(log_lik, sse, kinds)``, each shape (m,): [nats], the sum of
+        squared residuals over the observed samples, and the codes of
+        :func:`bounce_kinds`.
+    """
     arr = np.ascontiguousarray(params, dtype=np.float64)
     o = np.ascontiguousarray(obs, dtype=np.float64)
     decay_factor(damping, 1.0)  # validates
     rest = restitution_value(restitution)
-    return np.asarray(
-        _log_likelihood(arr, o, float(dt), max(int(substeps), 1), float(damping), rest)
-    )
+    ll, sse, kinds = _log_likelihood(arr, o, float(dt), max(int(substeps), 1), float(damping), rest)
+    return np.asarray(ll), np.asarray(sse), np.asarray(kinds)
 
 
 def bounce_kinds(  # noqa: PLR0913  # the series' timing and the model's two optional effects

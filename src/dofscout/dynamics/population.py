@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 
 from dofscout.dynamics.gaps import gaps_from_limits, limits_from_gaps
 from dofscout.dynamics.logpost import LogPosterior
-from dofscout.dynamics.model import log_likelihood
+from dofscout.dynamics.model import log_likelihood_parts
 from dofscout.dynamics.speed_profile import speed_line
 from dofscout.errors import InferenceError
 
@@ -28,6 +28,7 @@ __all__ = [
     "initial_population",
     "place_limits",
     "profiled",
+    "profiled_kinds",
     "seed_from_speed_line",
 ]
 
@@ -171,10 +172,15 @@ def seed_from_speed_line(post: LogPosterior, x: FloatArray, rng: np.random.Gener
 
 def profiled(post: LogPosterior, x: FloatArray) -> FloatArray:
     """Set each row's σ to its best value for the row's path (in place); log posterior."""
+    return profiled_kinds(post, x)[0]
+
+
+def profiled_kinds(post: LogPosterior, x: FloatArray) -> tuple[FloatArray, NDArray[np.intp]]:
+    """:func:`profiled` and each row's kind of bounce (``post.bounce_kinds``), one simulation."""
     unit = x.copy()
     unit[:, 5] = 1.0
     count = float(np.isfinite(post.obs).sum())
-    ll = log_likelihood(
+    ll, path_sse, kinds = log_likelihood_parts(
         unit,
         post.obs,
         post.dt,
@@ -184,7 +190,7 @@ def profiled(post: LogPosterior, x: FloatArray) -> FloatArray:
     )
     sse = -2.0 * ll - count * np.log(2.0 * np.pi)
     x[:, 5] = np.clip(np.sqrt(np.maximum(sse, 0.0) / count), post.noise_lo, post.noise_hi)
-    return post(x)
+    return post.from_sse(x, path_sse, kinds), kinds
 
 
 def children(pop: Population, rng: np.random.Generator, n: int) -> Population:
@@ -211,14 +217,18 @@ def concat(*parts: Population) -> Population:
     )
 
 
-def group_codes(post: LogPosterior, pop: Population) -> NDArray[np.intp]:
+def group_codes(
+    post: LogPosterior, pop: Population, reach: NDArray[np.intp] | None = None
+) -> NDArray[np.intp]:
     """Breeding groups: 0–3 the kinds placed by gap, 4–7 direct ones by the limits they reach.
 
     A direct candidate (both limits by value) may reach one limit or both;
     grouped together, the kind that is easier to fit crowds out the other
     within a generation (a drawer bouncing off both limits was found as one
     bouncing off the lower only, 15 nats worse, in 4 searches of 10).
+    ``reach``: the candidates' kinds of bounce if known (:func:`profiled_kinds`).
     """
     kind = pop.kind
-    reach = post.bounce_kinds(pop.x)
+    if reach is None:
+        reach = post.bounce_kinds(pop.x)
     return np.asarray(np.where(pop.direct, 4 + reach, kind))

@@ -37,7 +37,7 @@ from dofscout.dynamics.population import (
     group_codes,
     initial_population,
     place_limits,
-    profiled,
+    profiled_kinds,
 )
 from dofscout.errors import InferenceError
 
@@ -121,14 +121,14 @@ def find_modes(
     # The search runs on a coarser model step; the polish on the real one.
     post = replace(post, substeps=min(post.substeps, 2))
     pop = initial_population(post, rng, n)
-    lp = profiled(post, pop.x)
+    lp, reach = profiled_kinds(post, pop.x)
     if not np.any(np.isfinite(lp)):
         raise InferenceError(
             "prior: no candidate has a finite posterior; the series lies outside the "
             "prior's support (check the limits' prior against the observed range)"
         )
     per_class = max(n // 100, 4)
-    group = group_codes(post, pop)
+    group = group_codes(post, pop, reach)
     for _ in range(cfg.n_rounds):
         # The best of each kind of bounce survive and breed apart, so that a
         # kind whose ridge is hard to find is not lost to an easier, worse one
@@ -152,8 +152,8 @@ def find_modes(
         )
         place_limits(post, kids)
         pop = concat(elite, kids)
-        lp = profiled(post, pop.x)
-        group = group_codes(post, pop)
+        lp, reach = profiled_kinds(post, pop.x)
+        group = group_codes(post, pop, reach)
     # The best of each group, and the best few of the two leading groups: a
     # group's best may sit one bounce off the right path.
     present = [g for g in range(8) if np.any((group == g) & np.isfinite(lp))]
@@ -173,10 +173,9 @@ def find_modes(
     describe_by_gaps(post, pop, np.asarray(reaching, dtype=np.intp))
     by_gap = [_class_start(post, pop, i) for i in reaching]
     rows = _polish_classes(post, by_value + by_gap, cfg.n_polish)
-    lp_rows = profiled(full, rows)
     # Breeding groups are not kinds of bounce (a "direct" candidate may reach
     # either limit): sort the polished rows by the limits they reflect off.
-    kinds = full.bounce_kinds(rows)
+    lp_rows, kinds = profiled_kinds(full, rows)
     order = np.argsort(-lp_rows)
     order = order[
         np.isfinite(lp_rows[order]) & (lp_rows[order] >= lp_rows[order[0]] - _MODE_WINDOW)
