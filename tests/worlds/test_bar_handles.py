@@ -170,3 +170,44 @@ def test_a_franka_kitchen_style_handle_a_hand_closes_round_is_found(tmp_path):
         assert m.geom_size[handles[0], 1] == pytest.approx(size), door
     assert world.object("knob 1").handle_geoms == ()  # its ridge is no bar
     assert world.object("hingecab").handle_geoms == ()
+
+
+WELDED = """
+<mujoco><compiler angle="radian"/>
+  <default><default class="col"><geom contype="0" conaffinity="1"/></default></default>
+  <worldbody>
+    <body name="cab" pos="0 0 1">
+      <geom class="col" type="box" size="0.04 0.3 0.2"/>
+      <body name="door" pos="0.38 -0.32 0">
+        <joint name="hinge" axis="0 0 1" range="0 1.57"/>
+        <geom class="col" type="box" size="0.193 0.03 0.2" pos="-0.185 -0.015 0"/>
+        <body name="grip" pos="-0.302 -0.128 0" euler="0 0 0.2">
+          <geom class="col" type="cylinder" size="0.022 0.16"/>
+          <body name="grip_top" pos="0 0.067 0.114" euler="1.57 0 0">
+            <geom class="col" type="cylinder" size="0.019 0.053"/>
+          </body>
+        </body>
+      </body>
+    </body>
+    <body name="wall" pos="0 1 1">
+      <geom class="col" type="box" size="0.5 0.02 0.5"/>
+      <body name="rail" pos="0 -0.1 0">
+        <geom class="col" type="cylinder" size="0.015 0.2" euler="0 1.57 0"/>
+      </body>
+    </body>
+  </worldbody>
+</mujoco>
+"""
+
+
+def test_a_handle_modelled_as_a_body_welded_to_its_door_is_found(tmp_path):
+    path = tmp_path / "welded.xml"
+    path.write_text(WELDED)
+    world = load_world(path)
+    m = world.model
+    grip = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "grip")
+    (bar,) = world.object("door").handle_geoms
+    assert int(m.geom_bodyid[bar]) == grip  # the bar, not its stand-off
+    # A rail welded to a wall (no joint anywhere): as before, only the bar's
+    # own body is searched for a panel, so a fixture gains no handle.
+    assert world.object("wall").handle_geoms == ()

@@ -158,42 +158,83 @@ BAR_MAX_HALF_LENGTH = 0.3
 PANEL_MIN_HALF_WIDTH = 0.05
 
 
-def _local_box(
-    model: "mujoco.MjModel", geom: int
-) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """A geom's bounding box in its body's frame: centre, shape (3,), and rotation, (3, 3)."""
+def _quat_mat(quat: NDArray[np.float64]) -> NDArray[np.float64]:
     rot = np.zeros(9)
-    mujoco.mju_quat2Mat(rot, model.geom_quat[geom])
-    r = rot.reshape(3, 3)
-    return model.geom_pos[geom] + r @ model.geom_aabb[geom, :3], r
+    mujoco.mju_quat2Mat(rot, quat)
+    return rot.reshape(3, 3)
+
+
+def _part_bodies(model: "mujoco.MjModel", body: int) -> tuple[int, list[int]]:
+    """The moving part a body belongs to: its first body with a joint, and every body welded to it.
+
+    A handle modelled as a body of its own without a joint moves with the
+    door it hangs from. A body with no jointed ancestor (a fixture of the
+    scene) is a part of its own.
+    """
+    root = body
+    while model.body_jntnum[root] == 0 and model.body_parentid[root] != 0:
+        root = int(model.body_parentid[root])
+    if model.body_jntnum[root] == 0:
+        return body, [body]
+    welded = []
+    for b in range(model.nbody):
+        up = b
+        while up != root and model.body_jntnum[up] == 0 and up != 0:
+            up = int(model.body_parentid[up])
+        if up == root:
+            welded.append(b)
+    return root, welded
+
+
+def _local_box(
+    model: "mujoco.MjModel", geom: int, root: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """A geom's bounding box in the frame of body ``root`` (its own body or one it is welded to).
+
+    Returns:
+        The box's centre, shape (3,), and its axes, shape (3, 3).
+    """
+    chain = []
+    b = int(model.geom_bodyid[geom])
+    while b != root:
+        chain.append(b)
+        b = int(model.body_parentid[b])
+    pos, rot = np.zeros(3), np.eye(3)
+    for b in reversed(chain):
+        pos, rot = pos + rot @ model.body_pos[b], rot @ _quat_mat(model.body_quat[b])
+    r = rot @ _quat_mat(model.geom_quat[geom])
+    return pos + rot @ model.geom_pos[geom] + r @ model.geom_aabb[geom, :3], r
 
 
 def is_bar_on_a_panel(model: "mujoco.MjModel", geom: int) -> bool:
-    """Whether a colliding geom is a grab bar standing off a panel of its own body.
+    """Whether a colliding geom is a grab bar standing off a panel of its own part.
 
     A bar: two half-sizes at most :data:`BAR_MAX_HALF_THICKNESS`, the third
     :data:`BAR_MIN_ASPECT` times longer and at most
-    :data:`BAR_MAX_HALF_LENGTH`. A panel: another colliding geom of the body
-    whose two larger half-sizes are at least :data:`PANEL_MIN_HALF_WIDTH`.
-    The bar stands off the largest such panel when its centre lies beyond
-    the panel's box along the panel's thinnest axis, its face normal (a
-    handle on a door's face; not a spout off a kettle's side).
+    :data:`BAR_MAX_HALF_LENGTH`. A panel: another colliding geom of the part
+    (the bar's body and the bodies welded to it without a joint: a handle
+    modelled as a body of its own on a door) whose two larger half-sizes are
+    at least :data:`PANEL_MIN_HALF_WIDTH`. The bar stands off the largest
+    such panel when its centre lies beyond the panel's box along the panel's
+    thinnest axis, its face normal (a handle on a door's face; not a spout
+    off a kettle's side).
     """
     if not collides(model, geom) or model.geom_rbound[geom] <= 0.0:
         return False
     thin, mid, long = np.sort(model.geom_aabb[geom, 3:])
     if not (mid <= BAR_MAX_HALF_THICKNESS and BAR_MIN_ASPECT * mid <= long <= BAR_MAX_HALF_LENGTH):
         return False
+    root, bodies = _part_bodies(model, int(model.geom_bodyid[geom]))
     panels = [
-        g for g in _body_geoms(model, int(model.geom_bodyid[geom]))
+        g for b in bodies for g in _body_geoms(model, b)
         if g != geom and collides(model, g) and model.geom_rbound[g] > 0.0
         and np.sort(model.geom_aabb[g, 3:])[1] >= PANEL_MIN_HALF_WIDTH
     ]  # fmt: skip
     if not panels:
         return False
     panel = max(panels, key=lambda g: float(np.prod(model.geom_aabb[g, 3:])))
-    centre, rot = _local_box(model, panel)
-    bar, _ = _local_box(model, geom)
+    centre, rot = _local_box(model, panel, root)
+    bar, _ = _local_box(model, geom, root)
     half = np.maximum(model.geom_aabb[panel, 3:], 1e-9)
     offset = (rot.T @ (bar - centre)) / half
     normal = int(np.argmin(half))
