@@ -9,8 +9,14 @@ reference of :func:`dofscout.perception.models.revolute_errors`, and
 :func:`dofscout.perception.kernels.revolute_clamped_errors`.
 :func:`along_track_dense` is the reference of
 :func:`dofscout.perception.kernels.along_track_kalman`: the same Gaussian
-likelihood by a dense Cholesky factor of its covariance. The docstrings here
-derive the rows.
+likelihood by a dense Cholesky factor of its covariance, and
+:func:`correlated_grid_dense` that of
+:func:`dofscout.perception.kernels.correlated_grid`, by the dense AR(1)
+correlation matrix. :func:`support_range_numpy` is the reference of
+:func:`dofscout.perception.kernels.support_range` and
+:func:`twist_aligned_numpy` that of
+:func:`dofscout.perception.circle_lm.twist_aligned_orientation`. The
+docstrings here derive the rows.
 """
 
 import numpy as np
@@ -26,14 +32,18 @@ from dofscout.perception.rotations import (
     quat_conjugate,
     quat_from_axis_angle,
     quat_multiply,
+    quat_normalize,
     quat_twist_angle,
 )
 
 __all__ = [
     "along_track_dense",
+    "correlated_grid_dense",
     "revolute_clamped_numpy",
     "revolute_errors_numpy",
     "revolute_system",
+    "support_range_numpy",
+    "twist_aligned_numpy",
     "twist_rows",
 ]
 
@@ -283,3 +293,96 @@ def revolute_clamped_numpy(  # noqa: PLR0913, PLR0917 - mirrors the kernel's arg
     rel = quat_multiply(quat, quat_conjugate(r0))
     twist = quat_from_axis_angle(np.broadcast_to(axis, qc.shape + (3,)), qc)
     return e_p, quat_angle(quat_multiply(rel, quat_conjugate(twist)))
+
+
+def correlated_grid_dense(  # noqa: PLR0913 - the kernel's arguments
+    r: FloatArray,
+    t: FloatArray,
+    *,
+    drift: FloatArray | None,
+    tau: float,
+    fixed: FloatArray | None,
+    s2_grid: FloatArray,
+    rho_grid: FloatArray,
+) -> FloatArray:
+    """Log-likelihood of residual channels over a (ρ, σ²) grid from dense matrices, shape (R, S).
+
+    Each column of ``r`` is F·β + B·c + e, e with covariance σ²·R_ρ (R_ρ =
+    ρ^(|Δt| / median step)), c ~ N(0, τ²) integrated out, β profiled out:
+    with any whitening W of R_ρ (W·R_ρ·Wᵀ = I; here the inverse Cholesky
+    factor) and P the projection off W·F, the channel's ỹ = P·W·r is
+    N(0, σ²·I + τ²·X̃·X̃ᵀ) with X̃ = P·W·B, plus the Jacobian −½·log det R_ρ.
+    Any two whitenings differ by a rotation, which changes none of it.
+    """
+    n, c = r.shape
+    step = float(np.median(np.diff(t)))
+    lag = np.abs(t[:, None] - t[None, :]) / step
+    b = np.zeros((n, 0)) if drift is None or tau <= 0.0 else drift
+    f = np.zeros((n, 0)) if fixed is None else fixed
+    out = np.empty((rho_grid.size, s2_grid.size))
+    for i, rho in enumerate(rho_grid):
+        corr = rho**lag if rho > 0.0 else np.eye(n)
+        low = np.linalg.cholesky(corr)
+        whiten = solve_triangular(low, np.eye(n), lower=True)
+        proj = np.eye(n)
+        if f.shape[1]:
+            q = np.linalg.qr(whiten @ f)[0]
+            proj -= q @ q.T
+        y, x = proj @ whiten @ r, proj @ whiten @ b
+        log_jac = -np.sum(np.log(np.diag(low)))
+        for j, s2 in enumerate(s2_grid):
+            cov = s2 * np.eye(n) + tau**2 * x @ x.T
+            _, logdet = np.linalg.slogdet(cov)
+            quad = np.sum(y * np.linalg.solve(cov, y))
+            out[i, j] = -0.5 * (c * (n * np.log(2.0 * np.pi) + logdet) + quad) + c * log_jac
+    return out
+
+
+def support_range_numpy(
+    sel: FloatArray, sigma_q: float, options: FloatArray
+) -> tuple[float, float]:
+    """First and last q of the groups a track traversed, by array operations.
+
+    The groups are runs of the sorted q split at gaps wider than both
+    ``options[0]``·σ_q and ``options[1]`` median gaps; those of at least
+    max(``options[2]``, ``options[3]``·m) poses make up the track, or,
+    when none does, the biggest ones.
+    """
+    d = np.sort(sel)
+    gaps = np.diff(d)
+    tau = max(options[0] * sigma_q, options[1] * float(np.median(gaps)))
+    cuts = np.flatnonzero(gaps > tau)
+    if not cuts.size:
+        return float(d[0]), float(d[-1])
+    starts = np.concatenate(([0], cuts + 1))
+    ends = np.concatenate((cuts, [d.size - 1]))
+    size = ends - starts + 1
+    keep = size >= max(options[2], options[3] * d.size)
+    if not np.any(keep):
+        keep = size == size.max()
+    return float(d[starts[keep][0]]), float(d[ends[keep][-1]])
+
+
+def twist_aligned_numpy(  # noqa: PLR0913 - the kernel's arguments
+    p: FloatArray,
+    quat: FloatArray,
+    w: FloatArray,
+    *,
+    center: FloatArray,
+    axis: FloatArray,
+    u0: FloatArray,
+    r0: FloatArray,
+    scale: float = 1.0,
+) -> FloatArray:
+    """``r0`` turned about ``axis`` by the weighted circular mean of twist − position angle."""
+    v0 = cross(axis, u0)
+    rel = p - center
+    phi = np.arctan2(rel @ v0, rel @ u0)
+    psi = quat_twist_angle(quat_multiply(quat, quat_conjugate(r0)), axis)
+    d = wrap_angle(psi - phi)
+    wd = w * scale
+    offset = float(np.arctan2(wd @ np.sin(d), wd @ np.cos(d)))
+    out: FloatArray = quat_normalize(
+        quat_multiply(quat_from_axis_angle(axis, np.asarray(offset)), r0)
+    )
+    return out

@@ -2,19 +2,24 @@ import numpy as np
 import pytest
 from perception_reference import (
     along_track_dense,
+    correlated_grid_dense,
     revolute_clamped_numpy,
     revolute_errors_numpy,
     revolute_system,
+    support_range_numpy,
+    twist_aligned_numpy,
 )
 
-from dofscout.perception.circle_lm import revolute_lm
+from dofscout.perception.circle_lm import revolute_lm, twist_aligned_orientation
 from dofscout.perception.circle_system import system_jit
 from dofscout.perception.kernels import (
     along_track_kalman,
+    correlated_grid,
     em_outlier_ratio,
     line_errors,
     revolute_clamped_errors,
     rotvec_relative,
+    support_range,
 )
 from dofscout.perception.likelihood import (
     CHI2_95,
@@ -31,6 +36,8 @@ from dofscout.perception.rotations import (
     quat_normalize,
     rotvec_from_quat,
 )
+from dofscout.perception.scoring import Scorer
+from dofscout.perception.selection import legendre, unit_interval
 from dofscout.perception.synthetic import synthetic_trajectory
 
 
@@ -188,3 +195,84 @@ def test_compiled_line_errors_match_the_numpy_projection():
     ref_e = np.linalg.norm(rel - ref_q[..., None] * direction[:, None], axis=-1)
     assert np.allclose(q, ref_q, rtol=1e-13, atol=1e-15)
     assert np.allclose(e_p, ref_e, rtol=1e-12, atol=1e-15)
+
+
+@pytest.mark.parametrize(("kf", "k", "c"), [(0, 0, 2), (0, 1, 3), (0, 4, 3), (5, 4, 2), (3, 0, 3)])
+def test_correlated_grid_matches_the_dense_gaussian(kf, k, c):
+    # jittered times, a drift basis and an unpenalised basis at once, over a
+    # (ρ, σ²) grid: against dense matrices and a different whitening
+    rng = np.random.default_rng(10 + kf + k + c)
+    n = 60
+    t = np.cumsum(rng.uniform(0.6, 1.4, n))
+    s = unit_interval(t)
+    drift = legendre(s, k) * rng.uniform(0.3, 1.0, k) if k else None
+    fixed = legendre(unit_interval(t + 0.3 * s**2), kf) if kf else None
+    r = rng.normal(scale=0.003, size=(n, c)) + np.cumsum(rng.normal(scale=1e-3, size=(n, c)), 0)
+    rho, s2 = np.array([0.0, 0.5, 0.9, 0.97]), np.array([1e-6, 4e-6, 2.5e-5])
+    dt = np.diff(t)
+    expo = dt / np.median(dt)
+    kw = dict(drift=drift, tau=0.004, fixed=fixed, s2_grid=s2, rho_grid=rho)
+    got = correlated_grid(r, expo, phi_max=0.995, **kw)
+    want = correlated_grid_dense(r, t, **kw)
+    np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-7)
+
+
+def test_correlated_grid_holds_a_drift_basis_the_fixed_one_spans():
+    # drift columns that the unpenalised basis already spans (and a repeated
+    # one) add nothing: the likelihood is that of the fixed basis alone
+    rng = np.random.default_rng(11)
+    n = 50
+    t = np.arange(n, dtype=np.float64)
+    fixed = legendre(unit_interval(t), 3)
+    drift = np.column_stack([fixed[:, 0], fixed[:, 0], fixed[:, 1]])
+    r = rng.normal(scale=0.002, size=(n, 2))
+    kw = dict(fixed=fixed, s2_grid=np.array([4e-6]), rho_grid=np.array([0.0, 0.8]), phi_max=0.995)
+    with_drift = correlated_grid(r, np.ones(n - 1), drift=drift, tau=0.01, **kw)
+    without = correlated_grid(r, np.ones(n - 1), drift=None, tau=0.0, **kw)
+    np.testing.assert_allclose(with_drift, without, rtol=1e-10)
+
+
+def test_compiled_support_range_matches_the_numpy_reference():
+    rng = np.random.default_rng(12)
+    options = np.array([6.0, 10.0, 3.0, 0.05])
+    cases = [rng.uniform(0.0, 0.3, 80), np.array([0.1, 0.2])]
+    track = rng.uniform(0.0, 0.3, 60)
+    cases.append(np.r_[track, 0.9, 0.91])  # an isolated pair far off the track
+    cases.append(np.r_[-0.8, track, 1.5])  # single poses at both ends
+    cases.append(np.r_[0.0, 0.001, 1.0, 1.001, 2.0, 2.001])  # only small groups, all as big
+    cases.append(np.r_[0.0, 0.001, 1.0, 1.001, 1.002, 2.0])  # the biggest of small groups
+    for case in cases:
+        for sigma_q in (1e-4, 0.01):
+            sel = rng.permutation(case)
+            got = support_range(sel, sigma_q, options)
+            assert got == support_range_numpy(sel, sigma_q, options)
+
+
+def test_compiled_mixture_matches_the_scorer_ratio_and_em():
+    rng = np.random.default_rng(13)
+    e_p = np.abs(rng.normal(scale=0.005, size=120))
+    e_p[::9] += 0.1
+    for e_o in (None, np.abs(rng.normal(scale=0.02, size=120))):
+        sc = Scorer(0.005, 0.02, with_ori=e_o is not None, penalty=10.0, em_iter=200, em_tol=1e-6)
+        ratio = sc.ratio(e_p, e_o) * 0.3
+        ll, gamma = sc.evaluate(ratio[None])
+        got_ll, got_gamma, got_ratio = sc.mixture(e_p, e_o, 0.3)
+        np.testing.assert_array_equal(got_ratio, ratio)
+        assert got_gamma == gamma[0] and got_ll == ll[0]
+
+
+def test_compiled_twist_alignment_matches_the_numpy_reference():
+    rng = np.random.default_rng(14)
+    tr = synthetic_trajectory("revolute", rng=rng, n=50, noise_pos=0.003, noise_ori=0.02)
+    w = rng.uniform(0.0, 1.0, 50)
+    axis = tr.axis
+    u0 = np.cross(axis, np.cross(np.array([0.3, 0.2, 0.9]), axis))
+    u0 /= np.linalg.norm(u0)
+    r0 = quat_normalize(tr.quat_world[0] + np.array([0.05, -0.02, 0.03, 0.0]))
+    kw = dict(center=tr.point, axis=axis, u0=u0, r0=r0, scale=3.0)
+    got = twist_aligned_orientation(tr.p_world, tr.quat_world, w, **kw)
+    want = twist_aligned_numpy(tr.p_world, tr.quat_world, w, **kw)
+    np.testing.assert_allclose(got, want, atol=1e-12)
+    # position and orientation now agree on the angle: aligning again turns nothing
+    again = twist_aligned_orientation(tr.p_world, tr.quat_world, w, **{**kw, "r0": got})
+    np.testing.assert_allclose(again, got, atol=1e-12)

@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 from dofscout.perception.circle_system import system_jit
 from dofscout.perception.kernels import cross3_jit, dot3_jit, njit_cached, perp_jit, qmul_jit
 
-__all__ = ["revolute_lm"]
+__all__ = ["revolute_lm", "twist_aligned_orientation"]
 
 FloatArray = NDArray[np.float64]
 
@@ -71,8 +71,10 @@ def _lm(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes plain positio
     m = 9 if with_ori else 6
     jtj = np.zeros((9, 9))
     jtr = np.zeros(9)
-    dummy_a = np.zeros((9, 9))
-    dummy_b = np.zeros(9)
+    # each trial's system goes into these, and is the next step's on success
+    # (its cost is the same sum whether or not the Jacobian is taken)
+    jtj_try = np.zeros((9, 9))
+    jtr_try = np.zeros(9)
     a_mat = np.zeros((9, 9))
     full = np.zeros(9)
     center, axis, radius, r0 = center0.copy(), axis0.copy(), radius0, r00.copy()
@@ -115,14 +117,12 @@ def _lm(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes plain positio
                     q = q / math.sqrt(q[0] ** 2 + q[1] ** 2 + q[2] ** 2 + q[3] ** 2)
                     r0_new = -q if q[3] < 0.0 else q
             c_try = system_jit(
-                p, quat, sw, c_new, a_new, r_new, r0_new, ref, wo, sp, so, dummy_a, dummy_b, False
+                p, quat, sw, c_new, a_new, r_new, r0_new, ref, wo, sp, so, jtj_try, jtr_try, True
             )
             if math.isfinite(c_try) and c_try < cost:
                 gain = cost - c_try
-                center, axis, radius, r0 = c_new, a_new, r_new, r0_new
-                cost = system_jit(
-                    p, quat, sw, center, axis, radius, r0, ref, wo, sp, so, jtj, jtr, True
-                )
+                center, axis, radius, r0, cost = c_new, a_new, r_new, r0_new, c_try
+                jtj, jtj_try, jtr, jtr_try = jtj_try, jtj, jtr_try, jtr
                 damping = max(damping / 10.0, 1e-9)
                 improved = True
                 steps += 1
@@ -210,3 +210,79 @@ def revolute_lm(  # noqa: PLR0913 - the model's fields, the data and two setting
     out_r0 = np.asarray(q0, dtype=np.float64) if with_ori else None
     center_out = np.asarray(c, dtype=np.float64)
     return center_out, np.asarray(a, dtype=np.float64), float(r), out_r0, float(cost)
+
+
+def _twist_aligned(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes plain positional arguments
+    p: FloatArray,
+    quat: FloatArray,
+    w: FloatArray,
+    center: FloatArray,
+    axis: FloatArray,
+    u0: FloatArray,
+    r0: FloatArray,
+    scale: float,
+) -> FloatArray:
+    v0 = cross3_jit(axis, u0)
+    conj = np.array([-r0[0], -r0[1], -r0[2], r0[3]])
+    acc_s = 0.0
+    acc_c = 0.0
+    for i in range(p.shape[0]):
+        rx, ry, rz = p[i, 0] - center[0], p[i, 1] - center[1], p[i, 2] - center[2]
+        phi = math.atan2(rx * v0[0] + ry * v0[1] + rz * v0[2], rx * u0[0] + ry * u0[1] + rz * u0[2])
+        rel = qmul_jit(quat[i], conj)
+        psi = 2.0 * math.atan2(rel[0] * axis[0] + rel[1] * axis[1] + rel[2] * axis[2], rel[3])
+        # sin and cos of ψ − φ need no wrapping
+        d = psi - phi
+        acc_s += w[i] * scale * math.sin(d)
+        acc_c += w[i] * scale * math.cos(d)
+    offset = math.atan2(acc_s, acc_c)
+    half = 0.5 * offset
+    sh = math.sin(half)
+    turn = np.array([axis[0] * sh, axis[1] * sh, axis[2] * sh, math.cos(half)])
+    q = qmul_jit(turn, r0)
+    out: FloatArray = q / math.sqrt(q[0] ** 2 + q[1] ** 2 + q[2] ** 2 + q[3] ** 2)
+    return -out if out[3] < 0.0 else out
+
+
+_twist_aligned_jit = njit_cached(_twist_aligned)
+
+
+def twist_aligned_orientation(  # noqa: PLR0913 - the model's fields and the data
+    p: FloatArray,
+    quat: FloatArray,
+    w: FloatArray,
+    *,
+    center: FloatArray,
+    axis: FloatArray,
+    u0: FloatArray,
+    r0: FloatArray,
+    scale: float = 1.0,
+) -> FloatArray:
+    """The reference orientation turned about the axis so that position and twist agree on q.
+
+    The turn is the weighted circular mean of ψ − φ, ψ each orientation's
+    twist about ``axis`` relative to ``r0`` and φ its position's angle from
+    ``u0`` (compiled; the refit's closed form, which the LM's twist row only
+    approaches when it runs out of steps).
+
+    Args:
+        p: shape (n, 3), positions [m].
+        quat: shape (n, 4), orientations.
+        w: shape (n,), weights.
+        center: shape (3,), the circle's centre [m].
+        axis: shape (3,), unit axis.
+        u0: shape (3,), unit radial direction at q = 0, ⊥ axis.
+        r0: shape (4,), the orientation at q = 0.
+        scale: a factor of every weight (the information of a position's
+            angle, radius²/σp²; zero leaves the orientation as it is).
+
+    Returns:
+        shape (4,), unit, w ≥ 0.
+    """
+    f = np.ascontiguousarray
+    out = _twist_aligned_jit(
+        f(p, dtype=np.float64), f(quat, dtype=np.float64), f(w, dtype=np.float64),
+        f(center, dtype=np.float64), f(axis, dtype=np.float64), f(u0, dtype=np.float64),
+        f(r0, dtype=np.float64), float(scale),
+    )  # fmt: skip
+    return np.asarray(out, dtype=np.float64)

@@ -160,9 +160,8 @@ def fit_model(
                 e_p, e_o = m.clamped_errors(p, quat, q, support)
             if marginal:
                 occam = latent_occam_factor(_support_width(support, q, sq, periodic), sq)
-        ratio = final.ratio(e_p, e_o) * occam
-        ll, gamma = final.evaluate(ratio[None])
-        return Evaluation(m, float(ll[0]), float(gamma[0]), ratio)
+        ll, gamma, ratio = final.mixture(e_p, e_o, occam)
+        return Evaluation(m, float(ll), float(gamma), ratio)
 
     steps = cfg.lsq_max_nfev if with_ori else cfg.lsq_max_nfev_positions
     cur = evaluate(model, None)

@@ -31,12 +31,14 @@ __all__ = [
     "em_outlier_ratio",
     "free_errors",
     "line_errors",
+    "mixture",
     "njit_cached",
     "perp_jit",
     "qmul_jit",
     "revolute_clamped_errors",
     "revolute_errors_batch",
     "rotvec_relative",
+    "support_range",
     "wrap_jit",
 ]
 
@@ -173,6 +175,138 @@ def em_errors(  # noqa: PLR0913 - the scorer's settings
     return np.asarray(gamma, dtype=np.float64), np.asarray(s, dtype=np.float64)
 
 
+def _mixture(  # noqa: PLR0913, PLR0917 - a numba kernel takes plain positional arguments
+    e_p: FloatArray,
+    e_o: FloatArray,
+    with_ori: bool,
+    sp: float,
+    so: float,
+    threshold: float,
+    penalty: float,
+    factor: float,
+    max_iter: int,
+    tol: float,
+) -> tuple[FloatArray, float, float]:
+    n = e_p.shape[0]
+    ratio = np.empty(n)
+    for i in range(n):
+        m2 = (e_p[i] / sp) ** 2
+        if with_ori:
+            m2 = m2 + (e_o[i] / so) ** 2
+        ratio[i] = math.exp(min(0.5 * (threshold - m2) + penalty, 700.0)) * factor
+    gamma, sumlog = _em_one_jit(ratio, max_iter, tol)
+    return ratio, gamma, sumlog
+
+
+_mixture_jit = njit_cached(_mixture)
+
+
+def mixture(  # noqa: PLR0913 - the scorer's settings
+    e_p: FloatArray,
+    e_o: FloatArray | None,
+    *,
+    sigma_pos: float,
+    sigma_ori: float,
+    threshold: float,
+    penalty: float,
+    factor: float,
+    max_iter: int,
+    tol: float,
+) -> tuple[FloatArray, float, float]:
+    """One model's density ratios, times ``factor``, and their EM, in one pass.
+
+    The ratios are :func:`~dofscout.perception.likelihood.density_ratio` of
+    :func:`~dofscout.perception.likelihood.mahalanobis2` of the errors, as
+    :func:`em_errors` computes them, then multiplied by ``factor``.
+
+    Args:
+        e_p: shape (n,), position errors [m].
+        e_o: shape (n,), orientation errors [rad], or ``None``.
+        sigma_pos: position noise [m].
+        sigma_ori: orientation noise [rad].
+        threshold: χ² value of the outlier density.
+        penalty: λ [nats].
+        factor: multiplies every ratio (a latent-q Occam factor).
+        max_iter: most EM iterations.
+        tol: stop when γ moves less than this.
+
+    Returns:
+        ``(ratio (n,), γ, s)``, s = Σ_i log(γ + (1 − γ)·ratio_i).
+    """
+    with_ori = e_o is not None
+    ratio, gamma, s = _mixture_jit(
+        np.ascontiguousarray(e_p, dtype=np.float64),
+        np.ascontiguousarray(e_o if e_o is not None else np.zeros(0), dtype=np.float64),
+        with_ori, float(sigma_pos), float(sigma_ori), float(threshold), float(penalty),
+        float(factor), int(max_iter), float(tol),
+    )  # fmt: skip
+    return np.asarray(ratio, dtype=np.float64), float(gamma), float(s)
+
+
+def _support_range(sel: FloatArray, sigma_q: float, options: FloatArray) -> tuple[float, float]:
+    """First and last q of the groups a track traversed (its support), from two q or more.
+
+    ``options`` holds (gap over σ_q, gap over the median spacing, least
+    group size, least group fraction).
+    """
+    d = np.sort(sel)
+    n = d.shape[0]
+    gaps = np.empty(n - 1)
+    for i in range(n - 1):
+        gaps[i] = d[i + 1] - d[i]
+    srt = np.sort(gaps)
+    mid = srt.shape[0] // 2
+    med = srt[mid] if srt.shape[0] % 2 else 0.5 * (srt[mid - 1] + srt[mid])
+    tau = max(options[0] * sigma_q, options[1] * med)
+    least = max(options[2], options[3] * n)
+    starts = np.empty(n, dtype=np.int64)
+    ends = np.empty(n, dtype=np.int64)
+    groups = 0
+    start = 0
+    for i in range(n):
+        if i == n - 1 or gaps[i] > tau:  # a group ends at i
+            starts[groups], ends[groups] = start, i
+            groups += 1
+            start = i + 1
+    biggest = 0
+    first, last = -1, -1
+    for g in range(groups):
+        size = ends[g] - starts[g] + 1
+        biggest = max(biggest, size)
+        if size >= least:
+            if first < 0:
+                first = starts[g]
+            last = ends[g]
+    if first < 0:  # none is big enough: from the first biggest to the last
+        for g in range(groups):
+            if ends[g] - starts[g] + 1 == biggest:
+                if first < 0:
+                    first = starts[g]
+                last = ends[g]
+    return d[first], d[last]
+
+
+_support_range_jit = njit_cached(_support_range)
+
+
+def support_range(sel: FloatArray, sigma_q: float, options: FloatArray) -> tuple[float, float]:
+    """Compiled core of :func:`~dofscout.perception.support.traversed_support` (at least 2 q).
+
+    Args:
+        sel: shape (m,), the inliers' q (relative to their circular mean for an angle).
+        sigma_q: noise of one q.
+        options: (gap over σ_q, gap over the median spacing, least group
+            size, least group fraction).
+
+    Returns:
+        The lowest and highest q of the groups that make up the track.
+    """
+    lo, hi = _support_range_jit(
+        np.ascontiguousarray(sel, dtype=np.float64), float(sigma_q), options
+    )
+    return float(lo), float(hi)
+
+
 def _perp(a: FloatArray) -> FloatArray:
     # same helper choice as hypotheses.perpendicular, so both paths agree
     h = np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
@@ -224,6 +358,34 @@ def _wrap(x: float) -> float:
 wrap_jit = njit_cached(_wrap)
 
 
+def _wrap_once(x: float) -> float:
+    """An angle within 3π of (−π, π] wrapped into it by one turn (:func:`_wrap`'s, without fmod)."""
+    if x > math.pi:
+        return x - 2.0 * math.pi
+    if x <= -math.pi:
+        return x + 2.0 * math.pi
+    return x
+
+
+_wrap_once_jit = njit_cached(_wrap_once)
+
+
+def _half_angle(q: float, cq: float, sq: float) -> tuple[float, float]:
+    """sin(q/2), cos(q/2) from q in (−π, π] and its cosine and sine, by the half-angle formulas.
+
+    cos(q/2) ≥ 0 there; sin(q/2) = sin q / (2·cos(q/2)) where that is well
+    conditioned (|q| < 2π/3), else ±√((1 − cos q)/2).
+    """
+    ch = math.sqrt(max(0.5 * (1.0 + cq), 0.0))
+    if ch > 0.5:
+        return 0.5 * sq / ch, ch
+    sh = math.sqrt(max(0.5 * (1.0 - cq), 0.0))
+    return (-sh if q < 0.0 else sh), ch
+
+
+_half_angle_jit = njit_cached(_half_angle)
+
+
 def _rev_errors(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes plain positional arguments
     center: FloatArray,
     axis: FloatArray,
@@ -269,11 +431,7 @@ def _rev_errors(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes plain
                 mz = aw * bz + ax * by - ay * bx + az * bw
                 mw = aw * bw - ax * bx - ay * by - az * bz
                 psi = 2.0 * math.atan2(mx * a0 + my * a1 + mz * a2, mw)
-                if psi > math.pi:
-                    psi -= 2.0 * math.pi
-                elif psi <= -math.pi:
-                    psi += 2.0 * math.pi
-                q = wrap_jit(q + frac * wrap_jit(psi - q))
+                q = _wrap_once_jit(q + frac * _wrap_once_jit(psi - q))
             cq, sq = math.cos(q), math.sin(q)
             dx = rx - rad * (cq * u_0 + sq * v_0)
             dy = ry - rad * (cq * u_1 + sq * v_1)
@@ -282,7 +440,7 @@ def _rev_errors(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes plain
             q_out[k, i] = q
             if with_ori:
                 # x = rr · conj(twist(q)), twist = (axis·sin(q/2), cos(q/2))
-                sh, ch = math.sin(0.5 * q), math.cos(0.5 * q)
+                sh, ch = _half_angle_jit(q, cq, sq)
                 cx, cy, cz, cw = -a0 * sh, -a1 * sh, -a2 * sh, ch
                 xx = mw * cx + mx * cw + my * cz - mz * cy
                 xy = mw * cy - mx * cz + my * cw + mz * cx
@@ -637,15 +795,193 @@ def along_track_kalman(  # noqa: PLR0913 - the likelihood's inputs
     return np.asarray(out, dtype=np.float64)
 
 
-def _whiten_into(a: FloatArray, phi: FloatArray, scale: FloatArray) -> FloatArray:
-    out = np.empty_like(a)
-    out[0] = a[0]
-    for i in range(1, a.shape[0]):
-        out[i] = (a[i] - phi[i - 1] * a[i - 1]) / scale[i - 1]
-    return out
+def _ar_filter(
+    expo: FloatArray, rho: float, phi_max: float, phi: FloatArray, scale: FloatArray
+) -> float:
+    """Each step's AR(1) coefficient into ``phi`` and innovation scale into ``scale``.
+
+    Returns:
+        The log-Jacobian of the whitening, −Σ log scale.
+    """
+    log_jac = 0.0
+    last_f, last_scale, last_log = -1.0, 1.0, 0.0
+    for i in range(expo.shape[0]):
+        e = expo[i]
+        f = min(rho if e == 1.0 else rho**e, phi_max)  # x**1 is x
+        if f != last_f:  # evenly spaced steps: one square root and log a ρ
+            last_f, last_scale = f, math.sqrt(1.0 - f * f)
+            last_log = math.log(last_scale)
+        phi[i] = f
+        scale[i] = last_scale
+        log_jac -= last_log
+    return log_jac
 
 
-_whiten_jit = njit_cached(_whiten_into)
+_ar_filter_jit = njit_cached(_ar_filter)
+
+
+def _whitened_columns(  # noqa: PLR0913, PLR0917 - a numba kernel takes plain positional arguments
+    fixed: FloatArray,
+    drift: FloatArray,
+    r: FloatArray,
+    phi: FloatArray,
+    scale: FloatArray,
+    z: FloatArray,
+) -> None:
+    """Columns [fixed | drift | r] whitened by the AR(1) filter, into ``z``."""
+    n = z.shape[0]
+    kf, k = fixed.shape[1], drift.shape[1]
+    for j in range(z.shape[1]):
+        src = fixed if j < kf else drift if j < kf + k else r
+        col = j if j < kf else j - kf if j < kf + k else j - kf - k
+        z[0, j] = src[0, col]
+        for i in range(1, n):
+            z[i, j] = (src[i, col] - phi[i - 1] * src[i - 1, col]) / scale[i - 1]
+
+
+_whitened_columns_jit = njit_cached(_whitened_columns)
+
+
+def _project_out_fixed(z: FloatArray, kf: int) -> None:
+    """Orthonormalise ``z``'s first ``kf`` columns, then take their span out of the rest, in place.
+
+    Gram–Schmidt with a second pass ("twice is enough"), column after column;
+    a column that the earlier ones already span (norm under 1e-12 of its
+    own) is zeroed and spans nothing.
+    """
+    n, width = z.shape
+    for j in range(width):
+        start = 0.0
+        if j < kf:
+            for i in range(n):
+                start += z[i, j] * z[i, j]
+        for _ in range(2):
+            for m in range(min(j, kf)):
+                dot = 0.0
+                for i in range(n):
+                    dot += z[i, m] * z[i, j]
+                for i in range(n):
+                    z[i, j] -= dot * z[i, m]
+        if j < kf:
+            left = 0.0
+            for i in range(n):
+                left += z[i, j] * z[i, j]
+            inv = 1.0 / math.sqrt(left) if left > 1e-24 * start and left > 0.0 else 0.0
+            for i in range(n):
+                z[i, j] *= inv
+
+
+_project_out_fixed_jit = njit_cached(_project_out_fixed)
+
+
+def _jacobi_rotate(m: FloatArray, vec: FloatArray, p: int, q: int) -> None:
+    """One Jacobi rotation zeroing m[p, q] of symmetric ``m``, accumulated into ``vec``."""
+    k = m.shape[0]
+    theta = (m[q, q] - m[p, p]) / (2.0 * m[p, q])
+    t = 1.0 / (abs(theta) + math.sqrt(theta * theta + 1.0))
+    if theta < 0.0:
+        t = -t
+    cs = 1.0 / math.sqrt(t * t + 1.0)
+    sn = t * cs
+    for i in range(k):
+        mip, miq = m[i, p], m[i, q]
+        m[i, p] = cs * mip - sn * miq
+        m[i, q] = sn * mip + cs * miq
+    for i in range(k):
+        mpi, mqi = m[p, i], m[q, i]
+        m[p, i] = cs * mpi - sn * mqi
+        m[q, i] = sn * mpi + cs * mqi
+    for i in range(k):
+        vip, viq = vec[i, p], vec[i, q]
+        vec[i, p] = cs * vip - sn * viq
+        vec[i, q] = sn * vip + cs * viq
+
+
+_jacobi_rotate_jit = njit_cached(_jacobi_rotate)
+
+
+def _sym_eig(a: FloatArray, lam: FloatArray, vec: FloatArray) -> None:
+    """Eigenvalues into ``lam`` and eigenvectors (columns) into ``vec`` of a small symmetric ``a``.
+
+    Cyclic Jacobi rotations (Golub & Van Loan, Alg. 8.5.3) on a copy, until
+    the off-diagonal's square is below 1e-30 of the diagonal's: for the
+    few-column Gram matrices of the selection, LAPACK's call costs more than
+    the rotations. Not sorted.
+    """
+    k = a.shape[0]
+    m = a.copy()
+    for i in range(k):
+        for j in range(k):
+            vec[i, j] = 1.0 if i == j else 0.0
+    for _ in range(60):
+        off = 0.0
+        diag = 0.0
+        for i in range(k):
+            diag += m[i, i] * m[i, i]
+            for j in range(i + 1, k):
+                off += m[i, j] * m[i, j]
+        if not off > 1e-30 * diag:
+            break
+        for p in range(k - 1):
+            for q in range(p + 1, k):
+                if m[p, q] != 0.0:
+                    _jacobi_rotate_jit(m, vec, p, q)
+    for i in range(k):
+        lam[i] = m[i, i]
+
+
+_sym_eig_jit = njit_cached(_sym_eig)
+
+
+def _drift_spectrum(z: FloatArray, kf: int, k: int, lam: FloatArray, b2: FloatArray) -> float:
+    """The whitened drift's spectrum and the residuals' projections on it.
+
+    ``z`` holds [fixed | drift (k) | residual channels] whitened, the fixed
+    span already taken out. Into ``lam`` the eigenvalues of DᵀD (D the
+    drift columns, floored at 0), into ``b2`` the squared projections of
+    Dᵀr on each eigenvector summed over the channels.
+
+    Returns:
+        Σ rᵀr over the channels.
+    """
+    n = z.shape[0]
+    c = z.shape[1] - kf - k
+    yy = 0.0
+    for m in range(c):
+        acc = 0.0
+        for i in range(n):
+            acc += z[i, kf + k + m] * z[i, kf + k + m]
+        yy += acc
+    if k == 0:
+        return yy
+    xtx = np.empty((k, k))
+    xty = np.empty((k, c))
+    for a in range(k):
+        for b in range(a, k + c):
+            acc = 0.0
+            for i in range(n):
+                acc += z[i, kf + a] * z[i, kf + b]
+            if b < k:
+                xtx[a, b] = acc
+                xtx[b, a] = acc
+            else:
+                xty[a, b - k] = acc
+    w = np.empty(k)
+    vec = np.empty((k, k))
+    _sym_eig_jit(xtx, w, vec)
+    for j in range(k):
+        lam[j] = max(w[j], 0.0)
+        s = 0.0
+        for m in range(c):
+            proj = 0.0
+            for a in range(k):
+                proj += vec[a, j] * xty[a, m]
+            s += proj * proj
+        b2[j] = s
+    return yy
+
+
+_drift_spectrum_jit = njit_cached(_drift_spectrum)
 
 
 def _correlated_grid(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes plain positional arguments
@@ -662,48 +998,35 @@ def _correlated_grid(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes 
     k = drift.shape[1]
     kf = fixed.shape[1]
     t2 = tau * tau
-    out = np.empty((rho_grid.shape[0], s2_grid.shape[0]))
+    ns = s2_grid.shape[0]
+    log_s2 = np.empty(ns)
+    for js in range(ns):
+        log_s2[js] = math.log(s2_grid[js])
+    out = np.empty((rho_grid.shape[0], ns))
+    phi = np.empty(n - 1)
+    scale = np.empty(n - 1)
+    z = np.empty((n, kf + k + c))
+    lam = np.zeros(k)
+    b2 = np.zeros(k)
+    const = c * n * math.log(2.0 * math.pi)
     for ir in range(rho_grid.shape[0]):
-        phi = np.empty(n - 1)
-        scale = np.empty(n - 1)
-        log_jac = 0.0
-        for i in range(n - 1):
-            e = expo[i]
-            f = min(rho_grid[ir] if e == 1.0 else rho_grid[ir] ** e, phi_max)  # x**1 is x
-            phi[i] = f
-            scale[i] = math.sqrt(1.0 - f * f)
-            log_jac -= math.log(scale[i])
-        y = _whiten_jit(r, phi, scale)
-        x = _whiten_jit(drift, phi, scale)
+        log_jac = _ar_filter_jit(expo, rho_grid[ir], phi_max, phi, scale)
+        _whitened_columns_jit(fixed, drift, r, phi, scale, z)
         if kf > 0:
-            q, _ = np.linalg.qr(_whiten_jit(fixed, phi, scale))
-            q = np.ascontiguousarray(q)
-            qt = np.ascontiguousarray(q.T)
-            y = y - q @ (qt @ y)
-            x = x - q @ (qt @ x)
-        yy = np.zeros(c)
-        for i in range(n):
-            for j in range(c):
-                yy[j] += y[i, j] * y[i, j]
-        lam = np.zeros(0)
-        b2 = np.zeros((0, c))
-        if k > 0:
-            xt = np.ascontiguousarray(x.T)
-            lam, vec = np.linalg.eigh(xt @ x)
-            lam = np.maximum(lam, 0.0)
-            b = np.ascontiguousarray(vec.T) @ (xt @ y)
-            b2 = b * b
-        yy_sum = yy.sum()
-        for js in range(s2_grid.shape[0]):
+            _project_out_fixed_jit(z, kf)
+        yy = _drift_spectrum_jit(z, kf, k, lam, b2)
+        for js in range(ns):
             s2 = s2_grid[js]
-            logdet = n * math.log(s2)
-            quad = yy_sum / s2
-            for j in range(lam.shape[0]):
-                logdet += math.log1p(t2 * lam[j] / s2)
-                den = (s2 / t2 + lam[j]) * s2
-                for m in range(c):
-                    quad -= b2[j, m] / den
-            out[ir, js] = -0.5 * (c * (n * math.log(2.0 * math.pi) + logdet) + quad) + c * log_jac
+            # log det(s2·I + t2·D Dᵀ) = (n − k)·log s2 + log Π_j (s2 + t2·λ_j), and the
+            # quadratic form by the matrix inversion lemma in D's eigenbasis
+            prod = 1.0
+            fit = 0.0
+            for j in range(k):
+                prod *= s2 + t2 * lam[j]
+                fit += b2[j] / (s2 / t2 + lam[j])
+            logdet = (n - k) * log_s2[js] + math.log(prod)
+            quad = (yy - fit) / s2
+            out[ir, js] = -0.5 * (const + c * logdet + quad) + c * log_jac
     return out
 
 

@@ -6,7 +6,7 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.perception.kernels import em_errors, em_outlier_ratio
+from dofscout.perception.kernels import em_errors, em_outlier_ratio, mixture
 from dofscout.perception.likelihood import (
     CHI2_95,
     density_ratio,
@@ -50,6 +50,22 @@ class Scorer:
         ll = (ratio.shape[-1] * self.log_out + sumlog).reshape(ratio.shape[:-1])
         ll = np.where(np.isfinite(ll), ll, -np.inf)
         return ll, gamma.reshape(ratio.shape[:-1])
+
+    def mixture(
+        self, e_p: FloatArray, e_o: FloatArray | None, factor: float = 1.0
+    ) -> tuple[float, float, FloatArray]:
+        """``(LL, γ, ratio)`` of one model's errors shape (n,), the ratios times ``factor``.
+
+        :meth:`evaluate` of ``factor`` · :meth:`ratio`, in one compiled pass
+        (:func:`~dofscout.perception.kernels.mixture`).
+        """
+        ratio, gamma, sumlog = mixture(
+            e_p, e_o, sigma_pos=self.sigma_pos, sigma_ori=self.sigma_ori,
+            threshold=self.threshold, penalty=self.penalty, factor=factor,
+            max_iter=self.em_iter, tol=self.em_tol,
+        )  # fmt: skip
+        ll = e_p.shape[-1] * self.log_out + sumlog
+        return (ll if np.isfinite(ll) else -np.inf), gamma, ratio
 
     def __call__(self, e_p: FloatArray, e_o: FloatArray | None) -> FloatArray:
         """LL of error arrays shape (..., n), shape (...): :meth:`evaluate` of :meth:`ratio`.

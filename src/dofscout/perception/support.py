@@ -21,6 +21,7 @@ than both the noise and the typical spacing of the track.
 import numpy as np
 from numpy.typing import NDArray
 
+from dofscout.perception.kernels import support_range
 from dofscout.perception.models import wrap_angle
 from dofscout.perception.models.base import Support
 
@@ -34,6 +35,7 @@ _GAP_SPACING = 10.0  # ... nor 10 typical spacings of the track
 _MIN_GROUP = 3  # groups of fewer poses beyond such a gap are not the track
 _MIN_GROUP_FRACTION = 0.05  # ... nor groups holding under 5 % of the inliers
 _MARGIN = 3.0  # the support reaches 3 σ_q past its outermost pose
+_OPTIONS = np.array([_GAP_NOISE, _GAP_SPACING, _MIN_GROUP, _MIN_GROUP_FRACTION])
 
 
 def traversed_support(
@@ -56,30 +58,10 @@ def traversed_support(
     if sel.size < 2 or not np.isfinite(sigma_q):
         return None
     ref = float(np.arctan2(np.mean(np.sin(sel)), np.mean(np.cos(sel)))) if periodic else 0.0
-    d = np.sort(wrap_angle(sel - ref) if periodic else sel)
-    gaps = np.diff(d)
-    tau = max(_GAP_NOISE * sigma_q, _GAP_SPACING * _median(gaps))
-    cuts = np.flatnonzero(gaps > tau)
-    if cuts.size:
-        starts = np.concatenate(([0], cuts + 1))
-        ends = np.concatenate((cuts, [d.size - 1]))
-        size = ends - starts + 1
-        keep = size >= max(_MIN_GROUP, _MIN_GROUP_FRACTION * d.size)
-        if not np.any(keep):
-            keep = size == size.max()
-        first, last = float(d[starts[keep][0]]), float(d[ends[keep][-1]])
-    else:  # one group: the whole range (the common case, without the bookkeeping)
-        first, last = float(d[0]), float(d[-1])
+    first, last = support_range(wrap_angle(sel - ref) if periodic else sel, sigma_q, _OPTIONS)
     lo = first - _MARGIN * sigma_q
     hi = last + _MARGIN * sigma_q
     half = 0.5 * (hi - lo)
     if periodic and half >= np.pi:
         return None
     return ref + 0.5 * (lo + hi), half
-
-
-def _median(x: FloatArray) -> float:
-    """``np.median`` of a short non-empty array, without its overhead (same value)."""
-    srt = np.sort(x)
-    mid = srt.size // 2
-    return float(srt[mid]) if srt.size % 2 else float(0.5 * (srt[mid - 1] + srt[mid]))

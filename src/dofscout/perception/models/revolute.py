@@ -7,7 +7,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.special import log_ndtr
 
-from dofscout.perception.circle_lm import revolute_lm
+from dofscout.perception.circle_lm import revolute_lm, twist_aligned_orientation
 from dofscout.perception.hypotheses import distinct_samples, perpendicular
 from dofscout.perception.kernels import revolute_clamped_errors, revolute_errors_batch
 from dofscout.perception.models.base import (
@@ -18,7 +18,6 @@ from dofscout.perception.models.base import (
     Support,
     orientation_residual,
     perp_basis,
-    wrap_angle,
 )
 from dofscout.perception.rotations import (
     cross,
@@ -489,14 +488,9 @@ def refit_revolute(
     nu = np.linalg.norm(u)
     u0 = u / nu if nu > 1e-9 else perpendicular(axis)
     if r0 is not None and quat is not None:
-        v0 = cross(axis, u0)
-        rel = p - center
-        phi = np.arctan2(rel @ v0, rel @ u0)
-        psi = quat_twist_angle(quat_multiply(quat, quat_conjugate(r0)), axis)
-        d = wrap_angle(psi - phi)
-        wd = w * (radius / sp) ** 2
-        offset = float(np.arctan2(wd @ np.sin(d), wd @ np.cos(d)))
-        r0 = quat_normalize(quat_multiply(quat_from_axis_angle(axis, np.asarray(offset)), r0))
+        r0 = twist_aligned_orientation(
+            p, quat, w, center=center, axis=axis, u0=u0, r0=r0, scale=(radius / sp) ** 2
+        )
     return RevoluteModel(center, axis, radius, u0, r0, sp, so)
 
 
