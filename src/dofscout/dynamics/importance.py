@@ -579,6 +579,7 @@ class Round:
         shares: shape (c,), each component's share of the draws.
         origin: shape (m,), the component each draw came from.
         log_q: shape (m,), the proposal's log density at the draws.
+        mixture: the proposal packed for its log density.
     """
 
     z: FloatArray
@@ -588,6 +589,7 @@ class Round:
     shares: FloatArray
     origin: IntArray
     log_q: FloatArray
+    mixture: "Mixture"
 
 
 def _logsumexp0(a: FloatArray) -> FloatArray:
@@ -598,12 +600,166 @@ def _logsumexp0(a: FloatArray) -> FloatArray:
         return np.asarray(safe + np.log(np.sum(np.exp(a - safe), axis=0)))
 
 
-def _log_mixture(
+def _log_mixture_numpy(
     components: tuple[Component, ...], shares: FloatArray, prior: ThetaPrior, z: FloatArray
 ) -> FloatArray:
+    """The mixture's log density at rows ``z`` in NumPy (the reference :class:`Mixture` follows)."""
     parts = np.array([_log_density(c, prior, z) for c in components])
     with np.errstate(divide="ignore"):
         return _logsumexp0(parts + np.log(shares)[:, None])
+
+
+# Per flat coordinate of a component (L, U, F) in :class:`Mixture`'s table:
+# Gaussian or not, mean, sd, log sd, log √(2π), log of the truncated mass,
+# the uniform's log density, and the open interval (above, below).
+_GAUSS, _MU, _SD, _LOG_SD, _LOG_ROOT_2PI, _LOG_MASS, _UNIFORM, _ABOVE, _BELOW = range(9)
+
+
+def _flat_row(prior: ThetaPrior, index: int, above: float, below: float) -> FloatArray:
+    """The constants of :func:`_marginal_logpdf` for θ[index] on (above, below); shape (9,)."""
+    row = np.zeros(9)
+    row[_ABOVE], row[_BELOW] = above, below
+    if isinstance(prior, GaussianPrior):
+        mu, s = float(prior.mean[index]), float(prior.sd[index])
+        a, b = (above - mu) / s, (below - mu) / s
+        row[_GAUSS], row[_MU], row[_SD] = 1.0, mu, s
+        row[_LOG_SD], row[_LOG_ROOT_2PI] = np.log(s), 0.5 * np.log(2 * np.pi)
+        row[_LOG_MASS] = float(np.log(max(float(ndtr(b) - ndtr(a)), 1e-300)))
+    else:
+        lo, hi = max(float(prior.low[index]), above), min(float(prior.high[index]), below)
+        row[_UNIFORM] = -np.log(max(hi - lo, 1e-300))
+    return row
+
+
+@nb.njit(cache=True)
+def _flat_logpdf(v: float, row: FloatArray) -> float:
+    """:func:`_marginal_logpdf` at one value from its :func:`_flat_row`, the same operations."""
+    if not (v > row[_ABOVE] and v < row[_BELOW]):
+        return -np.inf
+    if row[_GAUSS] > 0.0:
+        t = (v - row[_MU]) / row[_SD]
+        return float(-0.5 * (t * t) - row[_LOG_SD] - row[_LOG_ROOT_2PI] - row[_LOG_MASS])
+    return float(row[_UNIFORM])
+
+
+@nb.njit(cache=True)
+def _mixture_kernel(  # noqa: PLR0913, PLR0917  # the mixture's packed arrays
+    z: FloatArray,
+    idx: IntArray,
+    dims: IntArray,
+    centre: FloatArray,
+    chol: FloatArray,
+    df: FloatArray,
+    log_norm: FloatArray,
+    flat: BoolArray,
+    table: FloatArray,
+    log_share: FloatArray,
+) -> FloatArray:
+    """Log density of the mixture at rows ``z`` (m, 6): each component's, then log-sum-exp.
+
+    The operations and their order are :func:`_log_mixture_numpy`'s, so the
+    result is the same to the bit.
+    """
+    m = z.shape[0]
+    c = dims.size
+    parts = np.empty((c, m))
+    r = np.empty(6)
+    for j in range(c):
+        k = dims[j]
+        power = 0.5 * (df[j] + k)
+        for i in range(m):
+            quad = 0.0
+            for a in range(k):
+                acc = z[i, idx[j, a]] - centre[j, a]
+                for b in range(a):
+                    acc -= chol[j, a, b] * r[b]
+                r[a] = acc / chol[j, a, a]
+                quad += r[a] * r[a]
+            out = log_norm[j] - power * np.log1p(quad / df[j])
+            if flat[j, 0]:
+                out += _flat_logpdf(z[i, 0], table[j, 0])
+            if flat[j, 1]:
+                out += _flat_logpdf(z[i, 1], table[j, 1])
+            if flat[j, 2]:
+                out += _flat_logpdf(np.exp(z[i, 2]), table[j, 2]) + z[i, 2]
+            parts[j, i] = -np.inf if np.isnan(out) else out + log_share[j]
+    res = np.empty(m)
+    for i in range(m):
+        top = parts[0, i]
+        for j in range(1, c):
+            top = max(top, parts[j, i])
+        safe = top if np.isfinite(top) else 0.0
+        total = 0.0
+        for j in range(c):
+            total += np.exp(parts[j, i] - safe)
+        res[i] = safe + np.log(total)
+    return res
+
+
+@dataclass(frozen=True)
+class Mixture:
+    """A proposal's components and shares packed once for its compiled log density.
+
+    Attributes:
+        components: the components.
+        shares: shape (c,), their shares.
+        arrays: the packed arrays of :func:`_mixture_kernel` (curved
+            coordinates, their count, centres, Cholesky factors, degrees of
+            freedom, the t's log normalisers, the flat coordinates and their
+            prior constants, the log shares), each with a leading axis c.
+    """
+
+    components: tuple[Component, ...]
+    shares: FloatArray
+    arrays: tuple[
+        IntArray,
+        IntArray,
+        FloatArray,
+        FloatArray,
+        FloatArray,
+        FloatArray,
+        BoolArray,
+        FloatArray,
+        FloatArray,
+    ]
+
+    @classmethod
+    def pack(
+        cls, components: tuple[Component, ...], shares: FloatArray, prior: ThetaPrior
+    ) -> "Mixture":
+        """Pack ``components`` (with ``shares``, shape (c,)) under ``prior``."""
+        c = len(components)
+        idx = np.zeros((c, 6), dtype=np.intp)
+        dims = np.zeros(c, dtype=np.intp)
+        centre = np.zeros((c, 6))
+        chol = np.zeros((c, 6, 6))
+        df = np.zeros(c)
+        log_norm = np.zeros(c)
+        flat = np.zeros((c, 3), dtype=np.bool_)
+        table = np.zeros((c, 3, 9))
+        for j, comp in enumerate(components):
+            cur = np.flatnonzero(comp.curved)
+            d = cur.size
+            idx[j, :d], dims[j] = cur, d
+            centre[j, :d] = comp.centre[cur]
+            chol[j, :d, :d] = comp.chol
+            df[j] = comp.df
+            log_norm[j] = (
+                gammaln(0.5 * (comp.df + d)) - gammaln(0.5 * comp.df)
+                - 0.5 * d * np.log(comp.df * np.pi) - float(np.sum(np.log(np.diag(comp.chol))))
+            )  # fmt: skip
+            flat[j] = ~comp.curved[:3]
+            table[j, 0] = _flat_row(prior, 0, -np.inf, comp.lower_below)
+            table[j, 1] = _flat_row(prior, 1, comp.upper_above, np.inf)
+            table[j, 2] = _flat_row(prior, 2, 0.0, np.inf)
+        with np.errstate(divide="ignore"):
+            log_share = np.log(np.asarray(shares, dtype=np.float64))
+        arrays = (idx, dims, centre, chol, df, log_norm, flat, table, log_share)
+        return cls(components, np.asarray(shares, dtype=np.float64), arrays)
+
+    def log_pdf(self, z: FloatArray) -> FloatArray:
+        """Log density at rows ``z`` shape (m, 6); shape (m,)."""
+        return np.asarray(_mixture_kernel(np.ascontiguousarray(z, dtype=np.float64), *self.arrays))
 
 
 def with_defensive(
@@ -636,8 +792,8 @@ def importance_round(
     with np.errstate(invalid="ignore", over="ignore"):
         lt, kinds = _log_target(post, z)
     origin = np.repeat(np.arange(len(components)), counts)
-    log_q = _log_mixture(components, counts / n, post.prior, z)
-    return Round(z, lt, kinds, components, counts / n, origin, log_q)
+    mixture = Mixture.pack(components, counts / n, post.prior)
+    return Round(z, lt, kinds, components, counts / n, origin, mixture.log_pdf(z), mixture)
 
 
 def combined_log_weights(post: LogPosterior, rounds: list[Round]) -> FloatArray:
@@ -647,12 +803,7 @@ def combined_log_weights(post: LogPosterior, rounds: list[Round]) -> FloatArray:
     # Row s: proposal s at every round's draws (its own draws' densities cached).
     log_q = np.array(
         [
-            np.concatenate(
-                [
-                    r.log_q if r is s else _log_mixture(s.components, s.shares, post.prior, r.z)
-                    for r in rounds
-                ]
-            )
+            np.concatenate([r.log_q if r is s else s.mixture.log_pdf(r.z) for r in rounds])
             for s in rounds
         ]
     )
