@@ -3,7 +3,15 @@
 import numpy as np
 import pytest
 
-from dofscout.dynamics.importance import Component, Mixture, _log_mixture_numpy
+from dofscout.dynamics.importance import (
+    _PAIRS,
+    Component,
+    Mixture,
+    _log_mixture_numpy,
+    _stencil,
+    _with_jacobian,
+    x_from_z,
+)
 from dofscout.dynamics.priors import GaussianPrior, UniformPrior
 
 MASKS = [
@@ -57,3 +65,48 @@ def test_a_zero_share_component_adds_nothing():
     got = Mixture.pack(comps, shares, UniformPrior()).log_pdf(z)
     rest = Mixture.pack(comps[1:], shares[1:], UniformPrior()).log_pdf(z)
     np.testing.assert_allclose(got, rest, rtol=0, atol=1e-12)
+
+
+def stencil_numpy(z, basis, idx):
+    """The finite-difference stencil as the NumPy code built it before it was compiled."""
+    k = idx.size
+    pairs = np.array([(a, b) for a in range(k) for b in range(a + 1, k)], dtype=np.intp).reshape(
+        -1, 2
+    )
+    signs = np.array([(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)])
+    axis = np.repeat(basis.T, 2, axis=0) * np.tile([1.0, -1.0], k)[:, None]
+    cross = (
+        signs[None, :, 0, None] * basis.T[pairs[:, 0]][:, None, :]
+        + signs[None, :, 1, None] * basis.T[pairs[:, 1]][:, None, :]
+    ).reshape(-1, k)
+    pts = np.tile(z, (1 + axis.shape[0] + cross.shape[0], 1))
+    pts[1:, idx] += np.vstack([axis, cross])
+    return pts
+
+
+@pytest.mark.parametrize("mask", MASKS)
+def test_stencil_is_the_numpy_one_to_the_bit(mask):
+    rng = np.random.default_rng(5)
+    idx = np.flatnonzero(mask)
+    z = rng.normal(size=6)
+    basis = rng.normal(size=(idx.size, idx.size)) * 1e-3
+    got = _stencil(z, basis, idx, _PAIRS[idx.size])
+    assert got.shape == (1 + 2 * idx.size + 2 * idx.size * (idx.size - 1), 6)
+    np.testing.assert_array_equal(got, stencil_numpy(z, basis, idx))
+
+
+def test_x_from_z_and_the_target_jacobian_are_the_numpy_ones():
+    rng = np.random.default_rng(6)
+    z = rng.normal(size=(200, 6)) * 3
+    z[::17, 2] = 900.0
+    with np.errstate(all="ignore"):
+        want = z.copy()
+        want[:, 2] = np.exp(z[:, 2])
+        want[:, 4] = z[:, 4] * np.exp(0.5 * z[:, 2])
+        want[:, 5] = np.exp(z[:, 5])
+        lp = rng.normal(size=200)
+        lp[::9] = -np.inf
+        jac = lp + 1.5 * z[:, 2] + z[:, 5]
+        jac = np.where(np.isnan(jac), -np.inf, jac)
+    np.testing.assert_array_equal(x_from_z(z), want)
+    np.testing.assert_array_equal(_with_jacobian(lp, z), jac)

@@ -177,22 +177,36 @@ def to_z(x: FloatArray) -> FloatArray:
     return z
 
 
+@nb.njit(cache=True)
+def _x_from_z_kernel(z: FloatArray) -> FloatArray:
+    x = z.copy()
+    for i in range(z.shape[0]):
+        x[i, 2] = np.exp(z[i, 2])
+        x[i, 4] = z[i, 4] * np.exp(0.5 * z[i, 2])
+        x[i, 5] = np.exp(z[i, 5])
+    return x
+
+
 def x_from_z(z: FloatArray) -> FloatArray:
     """Inverse of :func:`to_z`; shape (m, 6)."""
-    x = np.array(z, dtype=np.float64)
-    with np.errstate(over="ignore", invalid="ignore"):
-        x[:, 2] = np.exp(z[:, 2])
-        x[:, 4] = z[:, 4] * np.exp(0.5 * z[:, 2])
-        x[:, 5] = np.exp(z[:, 5])
-    return x
+    return np.asarray(_x_from_z_kernel(np.ascontiguousarray(z, dtype=np.float64)))
+
+
+@nb.njit(cache=True)
+def _with_jacobian(lp: FloatArray, z: FloatArray) -> FloatArray:
+    """``lp + 1.5 log F + log σ`` at rows ``z``, NaN as −inf."""
+    out = np.empty(lp.size)
+    for i in range(lp.size):
+        v = lp[i] + 1.5 * z[i, 2] + z[i, 5]
+        out[i] = -np.inf if np.isnan(v) else v
+    return out
 
 
 def _log_target(post: LogPosterior, z: FloatArray) -> tuple[FloatArray, IntArray]:
     """Log posterior density in z (with the Jacobian F^1.5·σ) and each row's kind of bounce."""
-    lp, kinds = post.with_kinds(x_from_z(z))
-    with np.errstate(invalid="ignore"):
-        out = lp + 1.5 * z[:, 2] + z[:, 5]
-    return np.asarray(np.where(np.isnan(out), -np.inf, out)), kinds
+    z = np.ascontiguousarray(z, dtype=np.float64)
+    lp, kinds = post.with_kinds(_x_from_z_kernel(z))
+    return np.asarray(_with_jacobian(lp, z)), kinds
 
 
 def _steps(post: LogPosterior, x: FloatArray) -> FloatArray:
@@ -200,6 +214,35 @@ def _steps(post: LogPosterior, x: FloatArray) -> FloatArray:
     s = post.sigma_hat
     root_f = np.sqrt(max(float(x[2]), 1e-6))
     return np.array([0.3 * s, 0.3 * s, 0.01, 0.3 * s, 0.3 * s / (post.dt * root_f), 0.02])
+
+
+# Index pairs (a < b) of k coordinates, k = 0..6, shape (k(k-1)/2, 2).
+_PAIRS = [
+    np.array([(a, b) for a in range(k) for b in range(a + 1, k)], dtype=np.intp).reshape(-1, 2)
+    for k in range(7)
+]
+_SIGNS = np.array([(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)])
+
+
+@nb.njit(cache=True)
+def _stencil(z: FloatArray, basis: FloatArray, idx: IntArray, pairs: IntArray) -> FloatArray:
+    """The centre, ± each column of ``basis`` and the four sign pairs of each two, in z rows."""
+    k = idx.size
+    pts = np.empty((1 + 2 * k + 4 * pairs.shape[0], z.size))
+    for r in range(pts.shape[0]):
+        pts[r] = z
+    for a in range(k):
+        for j in range(k):
+            pts[1 + 2 * a, idx[j]] = z[idx[j]] + basis[j, a]
+            pts[2 + 2 * a, idx[j]] = z[idx[j]] + -basis[j, a]
+    base = 1 + 2 * k
+    for p in range(pairs.shape[0]):
+        a, b = pairs[p, 0], pairs[p, 1]
+        for q in range(4):
+            for j in range(k):
+                off = _SIGNS[q, 0] * basis[j, a] + _SIGNS[q, 1] * basis[j, b]
+                pts[base + 4 * p + q, idx[j]] = z[idx[j]] + off
+    return pts
 
 
 def _derivatives(
@@ -213,18 +256,8 @@ def _derivatives(
     of the model cannot break the Hessian.
     """
     k = idx.size
-    pairs = np.array([(a, b) for a in range(k) for b in range(a + 1, k)], dtype=np.intp).reshape(
-        -1, 2
-    )
-    signs = np.array([(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)])
-    axis = np.repeat(basis.T, 2, axis=0) * np.tile([1.0, -1.0], k)[:, None]
-    cross = (
-        signs[None, :, 0, None] * basis.T[pairs[:, 0]][:, None, :]
-        + signs[None, :, 1, None] * basis.T[pairs[:, 1]][:, None, :]
-    ).reshape(-1, k)
-    pts = np.tile(z, (1 + axis.shape[0] + cross.shape[0], 1))
-    pts[1:, idx] += np.vstack([axis, cross])
-    f, _ = _log_target(post, pts)
+    pairs = _PAIRS[k]
+    f, _ = _log_target(post, _stencil(z, np.ascontiguousarray(basis), idx, pairs))
     if not np.isfinite(f[0]):
         # A centre outside the support (σ at a bound of its prior): no slope,
         # unit curvature along the current axes.
