@@ -58,6 +58,7 @@ random batches of the weighted draws, each batch taken as a chain of its own
 effective size: it flags weights that one batch's few heavy draws dominate.
 """
 
+import functools
 from dataclasses import dataclass, replace
 
 import numba as nb
@@ -729,6 +730,12 @@ def _mixture_kernel(  # noqa: PLR0913, PLR0917  # the mixture's packed arrays
     return res
 
 
+@functools.lru_cache(maxsize=64)
+def _t_norm(df: float, d: int) -> float:
+    """The Student-t's log normaliser in ``d`` dimensions at unit scale (:func:`_t_logpdf`'s)."""
+    return float(gammaln(0.5 * (df + d)) - gammaln(0.5 * df) - 0.5 * d * np.log(df * np.pi))
+
+
 @dataclass(frozen=True)
 class Mixture:
     """A proposal's components and shares packed once for its compiled log density.
@@ -770,6 +777,7 @@ class Mixture:
         log_norm = np.zeros(c)
         flat = np.zeros((c, 3), dtype=np.bool_)
         table = np.zeros((c, 3, 9))
+        f_row = None
         for j, comp in enumerate(components):
             cur = np.flatnonzero(comp.curved)
             d = cur.size
@@ -777,14 +785,16 @@ class Mixture:
             centre[j, :d] = comp.centre[cur]
             chol[j, :d, :d] = comp.chol
             df[j] = comp.df
-            log_norm[j] = (
-                gammaln(0.5 * (comp.df + d)) - gammaln(0.5 * comp.df)
-                - 0.5 * d * np.log(comp.df * np.pi) - float(np.sum(np.log(np.diag(comp.chol))))
-            )  # fmt: skip
+            log_norm[j] = _t_norm(comp.df, d) - float(np.sum(np.log(np.diag(comp.chol))))
             flat[j] = ~comp.curved[:3]
-            table[j, 0] = _flat_row(prior, 0, -np.inf, comp.lower_below)
-            table[j, 1] = _flat_row(prior, 1, comp.upper_above, np.inf)
-            table[j, 2] = _flat_row(prior, 2, 0.0, np.inf)
+            if flat[j, 0]:
+                table[j, 0] = _flat_row(prior, 0, -np.inf, comp.lower_below)
+            if flat[j, 1]:
+                table[j, 1] = _flat_row(prior, 1, comp.upper_above, np.inf)
+            if flat[j, 2]:
+                if f_row is None:
+                    f_row = _flat_row(prior, 2, 0.0, np.inf)
+                table[j, 2] = f_row
         with np.errstate(divide="ignore"):
             log_share = np.log(np.asarray(shares, dtype=np.float64))
         arrays = (idx, dims, centre, chol, df, log_norm, flat, table, log_share)
