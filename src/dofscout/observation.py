@@ -112,6 +112,11 @@ class Interaction:
         agent_seconds: the agent's simulated time of the action: travel,
             action and observation [s]; NaN when not known.
         contact_geom: id of the MuJoCo geom acted on; -1 when not known.
+        stroke: whether the action was held until the part stalled
+            (:attr:`~dofscout.agents.push.PushConfig.stroke`), not an impulse.
+        stalled_from: for a stroke that moved the part and then stalled under
+            the force (at a stop), when the stall began [s]; the stroke ended
+            at ``push_duration``. ``None`` otherwise.
     """
 
     object: str
@@ -127,3 +132,5 @@ class Interaction:
     kind: str = "push"
     agent_seconds: float = float("nan")
     contact_geom: int = -1
+    stroke: bool = False
+    stalled_from: float | None = None

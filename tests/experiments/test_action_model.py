@@ -228,3 +228,83 @@ def test_a_limit_far_from_its_prior_is_widened_to_cover_both():
     assert m[2] == post_mean[2]  # friction is not a limit
     same = widen_conflicts(prior_mean + 0.001, prior_cov, prior_mean, prior_cov)
     assert not same[2]
+
+
+def test_a_stall_measures_the_stop_on_its_side_with_its_holds_noise():
+    from dofscout.experiments.physical import stalled_at_limit  # noqa: PLC0415
+
+    b = SceneBelief(["door"])
+    b.theta_mean[0, 0] = [-1.4, 1.6, 5.0]
+    obs = Observation(object=0, moved=True)
+    out = stalled_at_limit(obs, b, (0, 1.57, 0.003), 1.0, 0.04, seen=(0.0, 1.55))
+    assert out.theta_joint == 0 and out.theta_mean is not None and out.theta_cov is not None
+    assert out.theta_mean[1] == pytest.approx(1.57)
+    assert out.theta_cov[1, 1] == pytest.approx((0.04 * 1.55) ** 2 + 0.003**2)
+    assert out.theta_cov[0, 0] > 1e3 and out.theta_cov[2, 2] > 1e3  # nothing else measured
+    down = stalled_at_limit(obs, b, (0, -0.01, 0.003), -1.0, 0.04, seen=(0.0, 1.55))
+    assert down.theta_mean is not None and down.theta_mean[0] == pytest.approx(-0.01)
+    # A motion of unknown way measures no stop.
+    assert stalled_at_limit(obs, b, (0, 1.57, 0.003), 0.0, 0.04, seen=(0.0, 1.55)) is obs
+
+
+def test_a_strokes_stall_is_the_mean_over_its_hold_and_reaches_the_belief():
+    from dofscout.experiments.interpret import ObjectTrack, _stall_q, interpret  # noqa: PLC0415
+    from dofscout.observation import Interaction  # noqa: PLC0415
+
+    rng = np.random.default_rng(0)
+    t = np.arange(60) / 30.0
+    # A drawer driven out along x at a capped speed to its stop at 0.3 m, held there.
+    x = np.minimum(t * 0.3, 0.3)
+    p = np.stack([x, np.zeros_like(x), np.zeros_like(x)], axis=1) + rng.normal(0, 0.002, (60, 3))
+    quat = np.tile([0.0, 0.0, 0.0, 1.0], (60, 1))
+    base = dict(
+        object="drawer", t=t, p_world=p, quat_world=quat, moved=True, contact_world=np.zeros(3),
+        force_world=np.array([150.0, 0.0, 0.0]), push_duration=1.7, sim_seconds=2.0,
+        kind="pull", stroke=True,
+    )  # fmt: skip
+    q = x.copy()
+    mean, sd = _stall_q(Interaction(**base, stalled_from=1.4), q)
+    assert mean == pytest.approx(0.3) and sd == 0.0  # a noiseless coordinate
+    assert _stall_q(Interaction(**base, stalled_from=None), q) is None
+    b = SceneBelief(["drawer"])
+    result = interpret(
+        0, Interaction(**base, stalled_from=1.4), ObjectTrack(),
+        theta_prior=(b.theta_mean[0].copy(), b.theta_cov[0].copy()), dt=1 / 30,
+        sigma_pos=0.002, sigma_ori=0.01, rng=np.random.default_rng(1),
+    )  # fmt: skip
+    assert result.stall is not None and result.posterior is None  # no dynamics of a stroke
+    joint, q_stall, noise = result.stall
+    assert joint == 1 and result.direction == 1.0
+    assert abs(abs(q_stall) - 0.3) < 0.003 and 0.0 < noise < 0.002
+    # Not stalled: a stroke that ran out of time measures no stop.
+    result = interpret(
+        0, Interaction(**base, stalled_from=None), ObjectTrack(),
+        theta_prior=(b.theta_mean[0].copy(), b.theta_cov[0].copy()), dt=1 / 30,
+        sigma_pos=0.002, sigma_ori=0.01, rng=np.random.default_rng(1),
+    )  # fmt: skip
+    assert result.stall is None and result.observation.theta_joint is None
+
+
+def test_a_stroke_is_predicted_to_measure_the_stop_it_drives_to_and_nothing_else():
+    from dofscout.strategies import action_information  # noqa: PLC0415
+
+    b = SceneBelief(["door"])
+    b.object_counts[0] = [1.0, 3.0]
+    b.joint_counts[0] = [1.0, 4.0]
+    b.theta_mean[0, 1] = [-1.4, 1.6, 5.0]
+    one = np.ones(1)
+
+    def gain(stroke_sd):
+        actions = ActionSet(
+            np.array([0]), np.array([2]), one, one * 0.0, one, direction=one,
+            stroke_sd=np.array([[stroke_sd, stroke_sd]]),
+        )  # fmt: skip
+        return action_information(b, actions, MeasurementModel())[0]
+
+    impulse = gain(np.inf)
+    # A stall measured to 0.06 rad beats an impulse's inference of the dynamics ...
+    assert gain(0.06) > impulse + 0.5
+    # ... and a stroke that would measure no stop says less than an impulse (no friction).
+    assert gain(1e6) < impulse
+    with pytest.raises(ConfigError, match="stroke_sd"):
+        ActionSet(np.array([0]), np.array([1]), one, one, one, stroke_sd=np.ones((1, 2)))

@@ -128,6 +128,25 @@ class PushConfig:
             13 at 0.2, the others turned first into their stop and then
             believed static). A stiffer knob than the fixture's (0.02 N m of
             friction) keeps a margin.
+        stroke: hold the action until the part stalls instead of for
+            ``duration``: the contact point is driven at up to
+            ``stroke_speed`` (the force eases off linearly above half of it)
+            for up to ``stroke_timeout``, and the action ends once the point
+            has stayed below ``stall_speed`` for ``stall_window``. A part that
+            moved and then stalls under the force has met a stop (friction
+            alone cannot hold it: it was overcome to start the motion), so
+            the pose where it stalled measures that limit; a part that never
+            moves ends as a blocked action. A hand opens a closed kitchen
+            door this way; the impulse of ``duration`` slides the part free,
+            which is what informs friction.
+        stroke_speed: the stroke's top speed of the contact point [m/s].
+        stroke_timeout: longest a stroke is held [s].
+        stall_speed: the contact point's speed below which a stroke stalls [m/s].
+        stall_window: how long the point must stay below ``stall_speed`` [s].
+        stall_hold: how long a stalled stroke holds its eased force while
+            the stall is measured [s]: the samples of its last two thirds are
+            averaged (8 at 30 Hz take the sensor's 2 mm to 0.7 mm, against a
+            stove burner's 1 cm range).
     """
 
     force: float = 150.0
@@ -151,11 +170,18 @@ class PushConfig:
     planned_contacts: int = 4
     max_contact_speed: float = 3.0
     turn_torque: float = 0.3
+    stroke: bool = False
+    stroke_speed: float = 0.3
+    stroke_timeout: float = 3.0
+    stall_speed: float = 0.01
+    stall_window: float = 0.15
+    stall_hold: float = 0.4
 
     def __post_init__(self) -> None:
         positive = (
             "force", "duration", "sensor_rate", "timeout", "rest_window", "approach",
-            "max_stretch", "grip_stiffness", "short_approach", "turn_torque",
+            "max_stretch", "grip_stiffness", "short_approach", "turn_torque", "stroke_speed",
+            "stroke_timeout", "stall_speed", "stall_window", "stall_hold",
         )  # fmt: skip
         for name in positive:
             if not 0 < getattr(self, name) < np.inf:
@@ -857,6 +883,8 @@ class _PushForce:
     ) -> None:
         self.world, self.body = world, body
         self.point_body, self.force_body, self.normal_body = point_body, force_body, normal_body
+        #: The share of the force applied (a stroke eases off near its top speed).
+        self.scale = 1.0
 
     def start(self) -> None:
         """Nothing to switch on: the force is set before every step."""
@@ -867,7 +895,7 @@ class _PushForce:
         d = w.data
         rot = d.xmat[body].reshape(3, 3)
         p_world = d.xpos[body] + rot @ self.point_body
-        f = rot @ self.force_body
+        f = self.scale * (rot @ self.force_body)
         r = p_world - d.xipos[body]
         d.xfrc_applied[body, :3] = f
         # Torque about the centre of mass, r x f, written out: np.cross is slow for 3-vectors.
@@ -896,6 +924,10 @@ class ActionTrack:
         steps: physics steps simulated.
         push_steps: physics steps of the action itself.
         rest_n: samples at rest that ended the observation.
+        stalled_from: for a stroke (:attr:`PushConfig.stroke`) that moved the
+            part and then stalled under the force, the time the stall began
+            [s] (the stroke ended :attr:`PushConfig.stall_window` later);
+            ``None`` otherwise.
     """
 
     t: FloatArray
@@ -905,6 +937,7 @@ class ActionTrack:
     steps: int
     push_steps: int
     rest_n: int
+    stalled_from: float | None = None
 
 
 #: Impedance (MuJoCo ``solimp``) of the grip: low, a soft constraint.
@@ -943,6 +976,8 @@ class _Grip:
         self.point_body, self.direction_body = point_body, direction_body
         self.stretch = 0.1 * config.max_stretch
         self.forces: list[float] = []
+        #: The share of ``force`` aimed at (a stroke eases off near its top speed).
+        self.scale = 1.0
 
     def start(self) -> None:
         """Grip: the ball's surface point at the contact joins the body's point."""
@@ -1005,7 +1040,10 @@ class _Grip:
         """Rescale the stretch towards ``force`` from the last step's grip force."""
         f = self._force()
         self.forces.append(f)
-        gain = 2.0 if f <= 1e-9 else float(np.clip(self.config.force / f, 0.5, 2.0))
+        target = self.scale * self.config.force
+        # A stroke at its top speed (no force wanted) eases the grip, however slack it is.
+        slack = 0.5 if target <= 0.0 else 2.0
+        gain = slack if f <= 1e-9 or target <= 0.0 else float(np.clip(target / f, 0.5, 2.0))
         self.stretch = min(self.stretch * gain, self.config.max_stretch)
 
     def _force(self) -> float:
@@ -1055,7 +1093,7 @@ def simulate_action(
     on_sample: Callable[[World, float], None] | None,
     kind: str = "push",
 ) -> ActionTrack:
-    """Act for ``duration``, then let the object slide free until it rests or the timeout.
+    """Act for ``duration`` (a stroke: until the part stalls), then observe it until it rests.
 
     Shared by every agent: the ball's :func:`act` and the robot's push, which
     place their effector at the contact first. ``qadr`` is the ``qpos``
@@ -1067,14 +1105,21 @@ def simulate_action(
     force_body = rot0.T @ (config.force * contact.direction_world)
     normal_body = rot0.T @ contact.normal_world
     pull_body = rot0.T @ contact.pull_direction_world
-    effector: _PushForce | _Grip = (
-        _Grip(world, body, point_body, pull_body, config, calibrate=_is_turn(contact))
-        if kind == "pull"
-        else _PushForce(world, body, point_body, force_body, normal_body)
-    )
+    turn = kind == "pull" and _is_turn(contact)
+    effector: _PushForce | _Grip
+    if kind == "pull" and not (turn and config.stroke):
+        effector = _Grip(world, body, point_body, pull_body, config, calibrate=turn)
+    else:
+        # A stroke turns a knob as a fingertip does, with a force along the
+        # contact's turn, fixed in the knob: held for seconds, the grip's
+        # spring (sized for a light knob's tenth of a second) drove the
+        # kitchen fixture's knobs through their soft stops at 2-4 kN.
+        along = pull_body * config.force if turn else force_body
+        effector = _PushForce(world, body, point_body, along, normal_body)
     dt = float(m.opt.timestep)
     k = max(1, round(1.0 / (config.sensor_rate * dt)))
-    push_steps = max(1, round(config.duration / dt))
+    stroke = _Stroke(m, d, body, point_body, config) if config.stroke else None
+    push_steps = max(1, round((config.stroke_timeout if stroke else config.duration) / dt))
     n_max = int(np.ceil(config.timeout / (k * dt))) + 1
     rest_n = max(1, int(np.ceil(config.rest_window / (k * dt))))
     ts, ps, qs, js = [0.0], [d.xpos[body].copy()], [d.xquat[body].copy()], [_q(d, qadr)]
@@ -1092,22 +1137,11 @@ def simulate_action(
             mujoco.mj_step(m, d, k)
             step += k
         else:
-            for _ in range(k):
-                if step < push_steps:
-                    effector.hold()
-                mujoco.mj_step(m, d)
-                step += 1
-                # A point that runs away faster than a hand follows is let go there.
-                push_steps = _ends_early(
-                    m, d, body=body, point_body=point_body, config=config, step=step,
-                    push_steps=push_steps,
-                )  # fmt: skip
-                if step < push_steps:
-                    effector.after_step()
-                elif step == push_steps:
-                    # The action stops and the ball leaves at once: the object slides free.
-                    effector.stop()
-                    _withdraw(world, body, point_body, normal_body, contact.approach_length(config))
+            step, push_steps = _acting_period(
+                world, effector, stroke, body=body, point_body=point_body,
+                normal_body=normal_body, approach=contact.approach_length(config),
+                config=config, steps=(step, push_steps, k),
+            )  # fmt: skip
         # mj_step leaves poses at the previous step's state; bring them up to date.
         mujoco.mj_kinematics(m, d)
         ts.append(step * dt)
@@ -1132,7 +1166,119 @@ def simulate_action(
         steps=step,
         push_steps=push_steps,
         rest_n=rest_n,
+        stalled_from=stroke.stalled_from(dt) if stroke is not None else None,
     )
+
+
+def _acting_period(
+    world: World,
+    effector: "_PushForce | _Grip",
+    stroke: "_Stroke | None",
+    *,
+    body: int,
+    point_body: FloatArray,
+    normal_body: FloatArray,
+    approach: float,
+    config: PushConfig,
+    steps: tuple[int, int, int],
+) -> tuple[int, int]:
+    """One sensor period of physics steps while the action may be on.
+
+    ``steps`` is (steps so far, the action's length in steps, steps per
+    period); returns the first two after the period: the action ends early
+    where the point runs away or a stroke has stalled.
+    """
+    m, d = world.model, world.data
+    step, push_steps, k = steps
+    for _ in range(k):
+        if step < push_steps:
+            effector.scale = stroke.scale() if stroke is not None else 1.0
+            effector.hold()
+        mujoco.mj_step(m, d)
+        step += 1
+        # A point that runs away faster than a hand follows is let go there.
+        push_steps = _ends_early(
+            m, d, body=body, point_body=point_body, config=config, step=step,
+            push_steps=push_steps,
+        )  # fmt: skip
+        if stroke is not None and step < push_steps and stroke.stalled():
+            push_steps = step
+        if step < push_steps:
+            effector.after_step()
+        elif step == push_steps:
+            # The action stops and the ball leaves at once: the object slides free.
+            effector.stop()
+            _withdraw(world, body, point_body, normal_body, approach)
+    return step, push_steps
+
+
+class _Stroke:
+    """A stroke's speed control and stall test (:attr:`PushConfig.stroke`), step by step.
+
+    Three phases: drive (up to ``stroke_speed``) until the point has been
+    slower than ``stall_speed`` for ``stall_window``; then ease the force
+    down to :data:`STALL_HOLD_SHARE` of it over another window; then hold it
+    there for ``stall_hold``, the end of which is the stall's measurement. A part pressed
+    with the whole force sinks into a soft stop by force over the stop's
+    stiffness, and MuJoCo scales that stiffness with the part's inertia: a
+    stove burner of the kitchen fixture (a 1 cm slide) stalled 8 mm beyond
+    its stop at 150 N, and 0.5 mm beyond at 7.5 N; at 3 N, 0.2 mm.
+    """
+
+    def __init__(
+        self,
+        m: "mujoco.MjModel",
+        d: "mujoco.MjData",
+        body: int,
+        point_body: FloatArray,
+        config: PushConfig,
+    ) -> None:
+        self.m, self.d, self.body, self.point_body, self.config = m, d, body, point_body, config
+        dt = float(m.opt.timestep)
+        self.window = max(2, round(config.stall_window / dt))
+        self.ease = self.window
+        self.hold = max(1, round(config.stall_hold / dt))
+        self.steps = 0  # steps taken
+        self.slow = 0  # consecutive steps below the stall speed
+        self.ran = False  # whether the point ever ran clearly faster than a stall
+        self.eased = -1  # steps since the ease began (-1: driving)
+
+    def scale(self) -> float:
+        """The share of the force for the next step; advances the phases."""
+        self.steps += 1
+        if self.eased >= 0:
+            self.eased += 1
+            return float(
+                max(STALL_HOLD_SHARE, 1.0 - (1.0 - STALL_HOLD_SHARE) * self.eased / self.ease)
+            )
+        v = _point_speed(self.m, self.d, self.body, self.point_body)
+        self.ran = self.ran or v > STALL_RUN_FACTOR * self.config.stall_speed
+        self.slow = self.slow + 1 if v < self.config.stall_speed else 0
+        if self.slow >= self.window:
+            if not self.ran:  # never moved: a blocked action, nothing to ease
+                return 0.0
+            self.eased = 0
+        return float(np.clip(2.0 * (1.0 - v / self.config.stroke_speed), 0.0, 1.0))
+
+    def stalled(self) -> bool:
+        """Whether the stroke ends now: blocked all along, or the stall's hold is over."""
+        return (self.slow >= self.window and not self.ran) or self.eased >= self.ease + self.hold
+
+    def stalled_from(self, dt: float) -> float | None:
+        """When the stall's measurement began [s], if the part moved and stalled.
+
+        The hold's last two thirds: in its first the part settles out of the
+        soft stop (a burner from 2 mm beyond it to 0.2 mm in 0.1 s).
+        """
+        if self.eased < self.ease + self.hold:
+            return None
+        return (self.steps - (2 * self.hold) // 3) * dt
+
+
+#: The share of the force a stalled stroke eases down to and holds while its stall is measured.
+STALL_HOLD_SHARE = 0.02
+#: A stroke's point counts as having moved once it ran this many times the stall speed.
+STALL_RUN_FACTOR = 3.0
 
 
 def _ends_early(
@@ -1282,6 +1428,8 @@ def observe_interaction(
         kind=kind,
         agent_seconds=sim_seconds,
         contact_geom=contact.geom,
+        stroke=config.stroke,
+        stalled_from=track.stalled_from,
     )
 
 

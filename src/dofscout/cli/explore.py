@@ -29,6 +29,10 @@ def register(sub: Any) -> None:
         help="a no-motion counts as 'weighted' evidence of static (default) or one 'count' "
         "(the paper's)",
     )  # fmt: skip
+    p.add_argument(
+        "--no-strokes", action="store_true",
+        help="impulses only: no action held until the part stalls at a stop",
+    )  # fmt: skip
     p.add_argument("--steps", type=int, default=30)
     p.add_argument("--entropy", default="chain", help="chain or paper")
     p.add_argument("--seed", type=int, default=0)
@@ -61,6 +65,7 @@ def _run(args: argparse.Namespace) -> int:
         planner=args.planner,
         actions=args.actions,
         no_motion=args.no_motion,
+        strokes=not args.no_strokes,
     )
     config = EpisodeConfig(
         world=world, strategy=args.strategy, steps=args.steps, entropy=args.entropy,

@@ -40,6 +40,10 @@ def register(sub: Any) -> None:
         help="scenes only: a no-motion counts as 'weighted' evidence of static (default) or one "
         "'count' (the paper's)",
     )  # fmt: skip
+    p.add_argument(
+        "--no-strokes", action="store_true",
+        help="scenes only: impulses only, no action held until the part stalls at a stop",
+    )  # fmt: skip
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", type=Path, required=True)
     p.add_argument("--workers", type=int, default=None, help="default: number of cores")
@@ -70,6 +74,7 @@ def _run(args: argparse.Namespace) -> int:
         args.target, noise=args.noise, agent=args.agent, planner=args.planner,
         exclude=None if args.exclude is None else tuple(args.exclude),
         actions=args.actions, no_motion=args.no_motion,
+        strokes=False if args.no_strokes else None,
     )  # fmt: skip
     config = SweepConfig(
         world=world,

@@ -115,6 +115,10 @@ class SceneWorldConfig:
             (:data:`FRICTION_PRIOR`), where the episode's belief keeps the
             original code's θ prior.
         inference: dynamics sampler settings.
+        strokes: whether each action may also be a stroke, held until the
+            part stalls (:attr:`~dofscout.agents.push.PushConfig.stroke`:
+            a stall measures the stop met), besides the impulse; only for the
+            flying ball, and not with the paper's ``("push",)``.
     """
 
     scene: str = "apartment"
@@ -128,6 +132,7 @@ class SceneWorldConfig:
     handle_prior: float = 1.0
     friction_prior: tuple[float, float] = FRICTION_PRIOR
     inference: InferenceConfig = field(default_factory=InferenceConfig)
+    strokes: bool = True
 
     def __post_init__(self) -> None:
         if self.agent not in AGENTS:
@@ -196,6 +201,7 @@ def world_config(target: str, **options: Any) -> WorldConfig:
             "handle_prior",
             "friction_prior",
             "inference",
+            "strokes",
         }
     )
     wrong = sorted(set(options) - allowed)

@@ -51,6 +51,10 @@ class StepRecord:
         predicted_seconds: the world's prediction of the agent time [s].
         force_world: the unit direction of the action's force (push or pull).
         handle: whether the action's contact was on a handle.
+        stroke: whether the action was a stroke, held until the part stalled
+            (scenes), not an impulse.
+        stalled: for a stroke that moved the part, whether it stalled under
+            the force (met a stop, which the stall then measured).
         wall_select: wall time of the strategy's decision [s].
         wall_update: wall time of the belief update [s].
         The other fields are the physical world's: what the action showed
@@ -78,6 +82,8 @@ class StepRecord:
     predicted_seconds: float | None = None
     force_world: list[float] | None = None
     handle: bool | None = None
+    stroke: bool | None = None
+    stalled: bool | None = None
     wall_select: float | None = None
     wall_update: float | None = None
     moved: bool | None = None

@@ -36,6 +36,8 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
+#: The last samples of a push, at rest, whose median is where the joint rests.
+REST_SAMPLES = 5
 #: Fewest free-motion samples worth a dynamics inference.
 MIN_FREE_SAMPLES = 5
 #: A limit posterior more than this many sds on the wrong side of where the
@@ -184,6 +186,10 @@ class Interpretation:
         direction: which stop the motion went towards in the joint
             coordinate (+1 upper, −1 lower, 0 unknown): the farther end of
             the push's path from where it started.
+        stall: for a stroke that moved the joint and stalled under the force
+            (at a stop), the joint type's index, the joint coordinate where
+            it stalled (the mean over the stall's hold) and that mean's
+            sensor-noise sd; ``None`` otherwise.
     """
 
     observation: Observation
@@ -193,6 +199,7 @@ class Interpretation:
     infer_seconds: float = 0.0
     note: str = ""
     direction: float = 0.0
+    stall: tuple[int, float, float] | None = None
 
 
 def interpret(  # noqa: PLR0911 — one exit per reason θ was not measured
@@ -268,7 +275,21 @@ def interpret(  # noqa: PLR0911 — one exit per reason θ was not measured
     q = q_all[after]
     direction = _motion_direction(q_all)
     finite = q[np.isfinite(q)]
-    q_rest = float(finite[-1]) if finite.size else None  # where the joint came to rest
+    # Where the joint came to rest: the median of the last samples, at rest
+    # (one sample alone carries the sensor's whole noise into the limit a
+    # blocked action then measures there).
+    q_rest = float(np.median(finite[-REST_SAMPLES:])) if finite.size else None
+    if interaction.stroke:
+        # A stroke drives the joint at a capped speed until it stalls: no
+        # free slide of the point-mass model to infer friction from, but a
+        # stall under the force is a stop (see PushConfig.stroke).
+        stall = _stall_q(interaction, q_all)
+        return Interpretation(
+            Observation(object=index, moved=True, joint_evidence=evidence, joint_q=q_rest),
+            fit=art, fit_seconds=fit_seconds, direction=direction,
+            stall=None if stall is None else (k, *stall),
+            note="stroke: stalled at a stop" if stall is not None else "stroke: did not stall",
+        )  # fmt: skip
     if finite.size < MIN_FREE_SAMPLES:
         return Interpretation(
             Observation(object=index, moved=True, joint_evidence=evidence, joint_q=q_rest),
@@ -309,6 +330,26 @@ def interpret(  # noqa: PLR0911 — one exit per reason θ was not measured
     return Interpretation(
         obs, art, post, fit_seconds, infer_seconds, note=note, direction=direction
     )
+
+
+def _stall_q(interaction: Interaction, q: FloatArray) -> tuple[float, float] | None:
+    """Where a stroke's joint stalled and that mean's noise sd, or ``None`` if it did not.
+
+    The mean of the coordinate over the stall's hold (the part rests on the
+    stop at an eased force), its sd the track's noise over the root of the
+    samples averaged.
+    """
+    if interaction.stalled_from is None:
+        return None
+    t = interaction.t
+    hold = (t >= interaction.stalled_from - 1e-9) & (t <= interaction.push_duration + 1e-9)
+    held = q[hold & np.isfinite(q)]
+    if held.size == 0:  # the hold fell between two samples: the one just after it
+        after = np.flatnonzero((t >= interaction.stalled_from - 1e-9) & np.isfinite(q))
+        if after.size == 0:
+            return None
+        held = q[after[:1]]
+    return float(np.mean(held)), _noise_sd(q) / np.sqrt(held.size)
 
 
 def _motion_direction(q: FloatArray) -> float:

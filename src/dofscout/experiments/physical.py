@@ -20,7 +20,9 @@ of a run meets the same world randomness.
 from __future__ import annotations
 
 import copy
+import itertools
 import time
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -43,6 +45,8 @@ __all__ = [
     "action_force",
     "blocked_at_limit",
     "contact_direction",
+    "limit_measurement",
+    "stalled_at_limit",
     "drag_directions",
     "no_motion_weight",
     "with_handle_pulls",
@@ -249,18 +253,53 @@ def blocked_at_limit(
     stop, pulled in vain, had its lower limit "measured" there, and the
     lower limit fused to 0.53 rad (truth 0, where it had been seen).
     """
-    from dataclasses import replace  # noqa: PLC0415
-
-    q = float(belief.joint_q[obs.object])
     span = stop_span(belief, obs.object, joint, direction, seen)
     if span is None:
         return obs
+    return limit_measurement(
+        obs, belief, joint, direction, q=float(belief.joint_q[obs.object]), sd=sd_fraction * span
+    )
+
+
+def limit_measurement(
+    obs: Observation, belief: SceneBelief, joint: int, direction: float, *, q: float, sd: float
+) -> Observation:
+    """``obs`` measuring the limit on ``direction``'s side at ``q`` with ``sd``, nothing else.
+
+    The other components get a variance far above the prior: unmeasured.
+    """
     mean = belief.theta_mean[obs.object, joint].copy()
     side = 1 if direction > 0 else 0
     mean[side] = q
     var = np.full(3, 1e6)
-    var[side] = (sd_fraction * span) ** 2
+    var[side] = sd**2
     return replace(obs, theta_joint=joint, theta_mean=mean, theta_cov=np.diag(var))
+
+
+def stalled_at_limit(
+    obs: Observation,
+    belief: SceneBelief,
+    stall: tuple[int, float, float],
+    direction: float,
+    sd_fraction: float,
+    *,
+    seen: tuple[float, float],
+) -> Observation:
+    """A stroke that stalled under its force as a measurement of the stop it met.
+
+    ``stall`` is the joint type's index, the coordinate where the joint
+    stalled and that coordinate's noise sd
+    (:attr:`~dofscout.experiments.interpret.Interpretation.stall`). The
+    limit on the motion's side (``direction``) lies there, to within that
+    noise and ``sd_fraction`` of the range the joint was seen in (a soft stop
+    gives, a stall's force eases off only so far).
+    """
+    joint, q, noise_sd = stall
+    if direction == 0.0:
+        return obs
+    span = max(seen[1] - seen[0], 0.0)
+    sd = float(np.hypot(sd_fraction * span, noise_sd))
+    return limit_measurement(obs, belief, joint, direction, q=q, sd=max(sd, 1e-6))
 
 
 def stop_span(
@@ -283,6 +322,14 @@ def stop_span(
     if (direction < 0 and q > seen[0] + tol) or (direction > 0 and q < seen[1] - tol):
         return None
     return span
+
+
+#: The agent time a stroke adds to an impulse's, for eig-per-second [s]: a
+#: kitchen door driven open through 90° at the stroke's 0.3 m/s took 1.8–2.0 s,
+#: shut 2.5–3.0 s, a burner or a switch 0.4–0.6 s (the kitchen fixture).
+STROKE_SECONDS = 1.5
+#: The samples a stalled stroke's hold averages (see ``PushConfig.stall_hold``).
+STALL_SAMPLES = 8
 
 
 #: A handle's own surface normal counts as another pull direction when it
@@ -310,8 +357,6 @@ def with_handle_pulls(
         The contacts and, per contact, the kinds of action it offers and
         whether it is a drag.
     """
-    from dataclasses import replace  # noqa: PLC0415
-
     out: list[Any] = []
     kinds: list[tuple[str, ...]] = []
     drags: list[bool] = []
@@ -473,6 +518,8 @@ class SceneEnvironment:
         # limit_law caches its laws, not the scenes whose limits hold a joint.
         self._limit_law: Any = scene_limit_law(world.model)
         self._bodies = np.array([world.object(name).body for name in world.names], dtype=np.intp)
+        #: Per candidate action of the last :meth:`candidate_actions`, whether it is a stroke.
+        self._stroke: NDArray[np.bool_] = np.zeros(0, dtype=bool)
 
     # -- the agent ---------------------------------------------------------
     def _make_agent(self, plan_rng: np.random.Generator) -> None:
@@ -644,7 +691,7 @@ class SceneEnvironment:
                     if ct is None
                     else estimate_action_seconds(self.world, self.ball, ct, self.push_config)
                 )
-                for name in self.config.actions:
+                for name, held in itertools.product(self.config.actions, self._stroke_modes):
                     if name not in allowed[c] or (name == "pull" and not self._grippable[i]):
                         continue
                     k = ACTION_KINDS.index(name)
@@ -654,19 +701,20 @@ class SceneEnvironment:
                     family.append(int(drags[c]))
                     contact.append(c)
                     joint.append(int(best_joint[i]))
-                    seconds.append(est)
+                    seconds.append(est + (STROKE_SECONDS if held else 0.0))
                     record.append(prior_record(track.tried, ct, f, k, drag=drags[c]))
                     stuck.append(contact_record(stuck_tries, f, k)[1])
-                    known = ct is not None and track.last_fit is not None
                     direction.append(
                         contact_direction(
                             track.last_fit, JOINT_TYPES[best_joint[i]], ct.point_world, f
                         )
-                        if known
+                        if ct is not None and track.last_fit is not None
                         else 0.0
                     )
+                    # Per type, the sd of the limit a no-motion measures, then a stall.
                     stop_sd.append(
                         self._stop_sd(belief, i, int(best_joint[i]), direction[-1], seen)
+                        + (self._stroke_sd(belief, i, seen) if held else [np.inf] * 2)
                     )
         objects = np.asarray(obj, dtype=np.intp)
         kinds = np.asarray(kind, dtype=np.intp)
@@ -691,12 +739,36 @@ class SceneEnvironment:
         self._joint = np.asarray(joint, dtype=np.intp)
         families = np.asarray(family, dtype=np.intp)
         self._gesture = gesture_of(kinds, families)
+        sds = np.asarray(stop_sd, dtype=float).reshape(-1, 4)
+        self._stroke = np.isfinite(sds[:, 2:]).any(axis=1)
         return ActionSet(
             objects, kinds, p_move, weight, np.asarray(seconds, dtype=float),
             direction=np.asarray(direction, dtype=float), family=families,
             model_row=objects * len(GESTURES) + self._gesture,
-            stop_sd=np.asarray(stop_sd, dtype=float).reshape(-1, 2),
+            stop_sd=sds[:, :2], stroke_sd=sds[:, 2:],
         )  # fmt: skip
+
+    @property
+    def _stroke_modes(self) -> tuple[bool, ...]:
+        """Impulse, and stroke where actions may be strokes (:attr:`SceneWorldConfig.strokes`)."""
+        on = self.config.strokes and self.ball is not None and self.config.actions != ("push",)
+        return (False, True) if on else (False,)
+
+    def _stroke_sd(self, belief: SceneBelief, i: int, seen: tuple[float, float]) -> list[float]:
+        """Per joint type, the sd with which a stroke's stall measures the stop it meets.
+
+        As :func:`stalled_at_limit` measures it: a share of the range the
+        object was seen in (of the type's learned range where it was seen in
+        none), with the sensor's noise over the hold's samples (its metres
+        read as radians for a hinge: a lever of about 1 m).
+        """
+        out = []
+        for k in range(len(JOINT_TYPES)):
+            mean = belief.theta_mean[i, k]
+            span = seen[1] - seen[0] if self.tracks[i].moving else abs(float(mean[1] - mean[0]))
+            noise = self.sigma_pos / STALL_SAMPLES**0.5
+            out.append(float(np.hypot(LIMIT_SD_FRACTION * max(span, 0.0), noise)))
+        return out
 
     def _stop_sd(
         self, belief: SceneBelief, i: int, joint: int, direction: float,
@@ -725,8 +797,11 @@ class SceneEnvironment:
             return self.robot(self.names[i], rng, kind=kind)
         from dofscout.agents.push import act  # noqa: PLC0415
 
+        config = self.push_config
+        if self._stroke[a]:
+            config = replace(config, stroke=True)
         return act(
-            self.world, self.names[i], rng, self.push_config, ball=self.ball, kind=kind,
+            self.world, self.names[i], rng, config, ball=self.ball, kind=kind,
             contact=contact, on_sample=self.on_sample,
         )  # fmt: skip
 
@@ -782,8 +857,6 @@ class SceneEnvironment:
         counts (they were actions that could not move it), except under the
         paper's ``count`` evidence.
         """
-        from dataclasses import replace  # noqa: PLC0415
-
         return replace(
             obs, static_weight=float(actions.static_weight[a]), action_kind=int(actions.kind[a]),
             retract_no_motion=first_motion and obs.moved and self.config.no_motion == "weighted",
@@ -857,9 +930,18 @@ class SceneEnvironment:
         first_motion = not self.tracks[i].moving
         result = self._interpret(i, interaction, self.tracks[i], belief, rng)
         obs = self._observation(result.observation, actions, a, first_motion)
+        stroke = bool(self._stroke[a])
         if obs.blocked:
             obs = self._blocked(obs, a, belief)
-        if obs.theta_joint is not None and obs.theta_cov is not None:
+        elif result.stall is not None:
+            track = self.tracks[i]
+            obs = stalled_at_limit(
+                obs, belief, result.stall, result.direction, LIMIT_SD_FRACTION,
+                seen=seen_range(track.last_fit, track, JOINT_TYPES[result.stall[0]]),
+            )  # fmt: skip
+        # The contraction model learns what the impulse's inference delivers;
+        # a stroke's measurement is predicted on its own (``stroke_sd``).
+        if obs.theta_joint is not None and obs.theta_cov is not None and not stroke:
             contraction.observe(
                 obs.theta_joint, prior_cov[obs.theta_joint], obs.theta_cov, obj=i,
                 direction=result.direction or float(self._direction[a]),
@@ -878,6 +960,8 @@ class SceneEnvironment:
             "wall_fit": result.fit_seconds,
             "wall_infer": result.infer_seconds,
             "note": "; ".join(n for n in (base.pop("note", ""), result.note) if n),
+            "stroke": stroke,
+            "stalled": result.stall is not None if stroke else None,
         }
         if result.fit is not None:
             f = result.fit

@@ -98,6 +98,12 @@ class ActionSet:
             seen in, so an action that cannot move it further presses it
             into that stop. ``inf`` (or ``None`` for all): a no-motion
             measures no limit.
+        stroke_sd: shape (m, 2), per joint type, the sd with which a motion
+            outcome of the action measures the limit on its side: a stroke
+            drives the part until it stalls at the stop it meets, and
+            informs nothing else of θ (no free slide, no friction). ``inf``
+            (or ``None`` for all): an impulse, whose motion informs θ as the
+            measurement model predicts.
     """
 
     object: NDArray[np.intp]
@@ -109,6 +115,7 @@ class ActionSet:
     family: NDArray[np.intp] | None = None
     model_row: NDArray[np.intp] | None = None
     stop_sd: FloatArray | None = None
+    stroke_sd: FloatArray | None = None
 
     def __post_init__(self) -> None:
         m = np.shape(self.object)[0] if np.ndim(self.object) == 1 else -1
@@ -125,6 +132,10 @@ class ActionSet:
             self.direction is None or np.shape(self.stop_sd) != (m, 2)
         ):
             raise ConfigError(f"ActionSet.stop_sd must have shape ({m}, 2), with directions")
+        if self.stroke_sd is not None and (
+            self.direction is None or np.shape(self.stroke_sd) != (m, 2)
+        ):
+            raise ConfigError(f"ActionSet.stroke_sd must have shape ({m}, 2), with directions")
 
     def __len__(self) -> int:
         return int(self.object.shape[0])
@@ -167,6 +178,7 @@ class ActionSet:
             None if self.family is None else self.family[index],
             None if self.model_row is None else self.model_row[index],
             None if self.stop_sd is None else self.stop_sd[index],
+            None if self.stroke_sd is None else self.stroke_sd[index],
         )  # fmt: skip
 
 

@@ -185,12 +185,8 @@ def _outcome_gain(belief: SceneBelief, actions: ActionSet, model: MeasurementMod
     oc, jc = belief.object_counts, belief.joint_counts
     sd0 = belief.theta_sd()
     i = actions.object
-    if np.ndim(model.theta_cov) == 4:
-        meas = model.theta_cov[i if actions.model_row is None else actions.model_row]
-    else:
-        meas = model.theta_cov[None]
-    # shape (m, 2, 3): each action's θ variances after a full measurement
-    post_var = np.diagonal(posterior_covariance(belief.theta_cov[i], meas), axis1=-2, axis2=-1)
+    stroke_info = _stroke_information(actions)
+    post_var = _measured_variance(belief, actions, model, stroke_info)
     k_types = jc.shape[1]
     n_theta = sd0.shape[1]
     p_move, static_weight = actions.p_move, actions.static_weight
@@ -208,6 +204,7 @@ def _outcome_gain(belief: SceneBelief, actions: ActionSet, model: MeasurementMod
     o_rows, j_rows, sd_rows = [], [], []
     for _, w_theta in branches:
         info = 1.0 / var0 + w_theta * (1.0 / post_var - 1.0 / var0)
+        info[:, :, int(w_theta[1] > 0)] += stroke_info  # the stall, on the branch's side
         sd_meas = np.sqrt(1.0 / info)  # (m, 2, 3)
         for k in range(k_types):
             sd_k = sd0[i].copy()
@@ -239,6 +236,36 @@ def _outcome_gain(belief: SceneBelief, actions: ActionSet, model: MeasurementMod
     expected = p_nm * h_nm + (p_moved_k * h_moved.T).sum(axis=1)
     gain: FloatArray = h0 - expected
     return gain
+
+
+def _measured_variance(
+    belief: SceneBelief, actions: ActionSet, model: MeasurementModel, stroke_info: FloatArray
+) -> FloatArray:
+    """Shape (m, 2, 3): each action's θ variances after a full measurement of its motion.
+
+    A stroke infers no dynamics (its motion informs only the limit it stalls
+    at, which :func:`_outcome_gain` adds): its variances stay the belief's.
+    """
+    i = actions.object
+    if np.ndim(model.theta_cov) == 4:
+        meas = model.theta_cov[i if actions.model_row is None else actions.model_row]
+    else:
+        meas = model.theta_cov[None]
+    cov = belief.theta_cov[i]
+    post_var = np.diagonal(posterior_covariance(cov, meas), axis1=-2, axis2=-1)
+    stroke = np.any(stroke_info > 0.0, axis=1)
+    out: FloatArray = np.where(
+        stroke[:, None, None], np.diagonal(cov, axis1=-2, axis2=-1), post_var
+    )
+    return out
+
+
+def _stroke_information(actions: ActionSet) -> FloatArray:
+    """Shape (m, 2), per joint type, the information of each action's stall (0: an impulse)."""
+    if actions.stroke_sd is None:
+        return np.zeros((len(actions), 2))
+    out: FloatArray = 1.0 / actions.stroke_sd**2
+    return out
 
 
 def _stopped_sd(sd: FloatArray, actions: ActionSet) -> FloatArray:

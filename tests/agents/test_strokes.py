@@ -1,0 +1,155 @@
+"""Strokes: an action held until the part stalls, the stall measuring the stop it met.
+
+On the Franka-style kitchen fixture the impulse (150 N for 0.1 s) of a pull at
+a handle opens a damped door about half way (0.87 of 1.57 rad), and no
+sequence of impulses in 40 eig steps measured either door's open stop.
+"""
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dofscout.agents import FlyingBall, PushConfig, StraightMover, act, candidate_contacts
+from dofscout.worlds import load_world
+
+KITCHEN = Path(__file__).parents[1] / "worlds/fixtures/kitchen.xml"
+
+
+def _world(planned=False):
+    world = load_world(KITCHEN, exclude=("panda0_",))
+    if planned:  # under the hood: a straight flight finds no way in
+        from dofscout.motion import OmplMover  # noqa: PLC0415
+
+        return world, FlyingBall(world, mover=OmplMover(np.random.default_rng(0)))
+    return world, FlyingBall(world, mover=StraightMover())
+
+
+def _limits(world, name):
+    return world.model.jnt_range[world.truth[name].joint]
+
+
+def _held_q(out):
+    """The true joint coordinate over the stall's hold."""
+    hold = (out.t >= out.stalled_from - 1e-9) & (out.t <= out.push_duration + 1e-9)
+    return out.q_true[hold]
+
+
+def test_a_stroke_opens_a_closed_door_to_its_stop_where_an_impulse_does_not():
+    ends = {}
+    for stroke in (False, True):
+        world, ball = _world()
+        rng = np.random.default_rng(0)
+        handle = next(
+            c for c in candidate_contacts(world, "hingeleftdoor", rng, 8, ball=ball) if c.handle
+        )
+        config = replace(PushConfig(), stroke=stroke)
+        out = act(world, "hingeleftdoor", np.random.default_rng(1), config, ball=ball,
+                  kind="pull", contact=handle)  # fmt: skip
+        assert out.moved and out.stroke == stroke
+        ends[stroke] = out
+    lower, _ = _limits(world, "hingeleftdoor")  # the door opens towards -1.57
+    impulse, stroke = ends[False], ends[True]
+    assert impulse.stalled_from is None
+    assert impulse.q_true.min() > lower + 0.3  # half way, no more
+    assert stroke.stalled_from is not None
+    assert stroke.push_duration < PushConfig().stroke_timeout  # it ended at the stall
+    # Held at the stop while it is measured, within 1 % of the range.
+    np.testing.assert_allclose(_held_q(stroke), lower, atol=0.016)
+    # Pulled again, it is blocked there, and the stroke ends within a second.
+    handle = next(
+        c for c in candidate_contacts(world, "hingeleftdoor", np.random.default_rng(0), 8,
+                                      ball=ball) if c.handle
+    )  # fmt: skip
+    config = replace(PushConfig(), stroke=True)
+    again = act(world, "hingeleftdoor", np.random.default_rng(2), config, ball=ball, kind="pull",
+                contact=handle)  # fmt: skip
+    assert not again.moved
+    assert again.push_duration < 1.0
+
+
+def test_a_stalled_stroke_eases_off_onto_the_stop_of_a_light_part():
+    # A stove burner: a 1 cm slide up, which falls back when let go. At the
+    # whole 150 N it sank 8 mm past its stop; the hold's eased force rests it there.
+    world, ball = _world(planned=True)
+    _, upper = _limits(world, "Burner 2")
+    contacts = candidate_contacts(world, "Burner 2", np.random.default_rng(0), 8, ball=ball)
+    config = replace(PushConfig(), stroke=True)
+    for c in contacts:
+        out = act(world, "Burner 2", np.random.default_rng(1), config, ball=ball, kind="pull",
+                  contact=c.on_body_now(world))  # fmt: skip
+        if out.moved and out.q_true.max() > 0.5 * upper:
+            break
+    else:
+        pytest.fail("no pull moved the burner up")
+    assert out.stalled_from is not None
+    assert out.q_true.max() > upper + 0.003  # pressed past the soft stop by the whole force
+    np.testing.assert_allclose(_held_q(out), upper, atol=0.001)
+    assert out.q_true[-1] < 0.3 * upper  # let go, it fell back
+
+
+def test_a_stroke_turns_a_knob_to_its_stop_and_not_through_it():
+    world, ball = _world()
+    lower, upper = _limits(world, "knob 2")  # [-1.57, 0], resting at 0
+    contacts = [
+        c for c in candidate_contacts(world, "knob 2", np.random.default_rng(0), 6, ball=ball)
+        if c.turns
+    ]  # fmt: skip
+    assert contacts
+    config = replace(PushConfig(), stroke=True)
+    outs = []
+    for t in contacts[0].turns:
+        world.reset()
+        ball.place(np.asarray(world.ball_home, dtype=float))
+        outs.append(act(world, "knob 2", np.random.default_rng(1), config, ball=ball,
+                        kind="pull", contact=replace(contacts[0], pull_world=t)))  # fmt: skip
+    turned = min(outs, key=lambda o: o.q_true.min())
+    assert turned.stalled_from is not None
+    np.testing.assert_allclose(_held_q(turned), lower, atol=0.03)
+    for out in outs:  # held for seconds, neither sense throws it through a stop
+        assert lower - 0.1 < out.q_true.min() and out.q_true.max() < upper + 0.1
+
+
+def test_the_loop_offers_strokes_and_reads_a_stall_as_the_stop():
+    from dofscout.belief import SceneBelief  # noqa: PLC0415
+    from dofscout.experiments.config import EpisodeConfig, SceneWorldConfig  # noqa: PLC0415
+    from dofscout.experiments.environment import make_environment  # noqa: PLC0415
+    from dofscout.experiments.episode import Exploration  # noqa: PLC0415
+    from dofscout.observation import ACTION_KINDS  # noqa: PLC0415
+
+    config = SceneWorldConfig(scene=str(KITCHEN), exclude=("panda0_",), planner="straight")
+    env = make_environment(config, seed=0, run=0)
+    ex = Exploration(env, SceneBelief(env.names, EpisodeConfig(world=config).belief_config()))
+    i = env.names.index("hingeleftdoor")
+    pull = ACTION_KINDS.index("pull")
+
+    def handle_pull(stroke):
+        contacts = env._object_contacts(i)
+        rows = np.flatnonzero((ex.actions.object == i) & (ex.actions.kind == pull))
+        return next(
+            int(r) for r in rows
+            if contacts[env._contact_index[r]].handle and env._stroke[r] == stroke
+            and ex.actions.family[r] == 0
+        )  # fmt: skip
+
+    # Every action is offered as an impulse and as a stroke.
+    assert env._stroke.any() and (~env._stroke).any()
+    assert np.all(np.isfinite(ex.actions.stroke_sd[env._stroke]))
+    assert np.all(np.isinf(ex.actions.stroke_sd[~env._stroke]))
+    first = ex.step(handle_pull(stroke=False))  # opens it part way, types it
+    assert first.moved and not first.stroke and first.stalled is None
+    second = ex.step(handle_pull(stroke=True))
+    assert second.stroke and second.stalled and second.lower is None  # no dynamics inferred
+    door = next(o for o in env.score(ex.belief).objects if o["name"] == "hingeleftdoor")
+    # The stop it stalled at is learned (truth 1.57 rad from closed), the other is not yet.
+    errors = sorted([door["lower_error"], door["upper_error"]])
+    assert errors[0] < 0.02 and errors[1] > 0.2
+    # The paper's actions have no strokes.
+    paper = make_environment(
+        SceneWorldConfig(scene=str(KITCHEN), exclude=("panda0_",), planner="straight",
+                         actions=("push",)), seed=0, run=0,
+    )  # fmt: skip
+    belief = SceneBelief(paper.names, EpisodeConfig(world=config).belief_config())
+    paper.candidate_actions(belief)
+    assert not paper._stroke.any()
