@@ -39,16 +39,21 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--no-strokes", action="store_true", help="impulses only (no strokes)")
     args = ap.parse_args()
     arms = [(("push", "pull"), args.strategies)]
     if args.push_only:
         arms.append((("push",), args.push_only))
     for actions, strategies in arms:
         config = SweepConfig(
-            world=world_config(args.scene, actions=actions), strategies=strategies,
+            world=world_config(
+                args.scene, actions=actions, strokes=False if args.no_strokes else None
+            ),
+            strategies=strategies,
             runs=args.runs, steps=args.steps, entropy="chain", seed=args.seed,
         )  # fmt: skip
-        out = args.out / f"{Path(args.scene).stem}-{'+'.join(actions)}"
+        suffix = "-nostrokes" if args.no_strokes else ""
+        out = args.out / f"{Path(args.scene).stem}-{'+'.join(actions)}{suffix}"
         start = time.perf_counter()
         summary = run_sweep(config, out, workers=args.workers, quiet=True)
         seconds = time.perf_counter() - start
@@ -56,6 +61,7 @@ def main() -> None:
             row = {
                 "scene": args.scene,
                 "actions": ",".join(actions),
+                "strokes": config.world.strokes and actions != ("push",),  # type: ignore[union-attr]
                 "strategy": name,
                 "runs": args.runs,
                 "steps": args.steps,
