@@ -146,3 +146,31 @@ def test_a_knobs_turns_are_its_only_drags():
     out, _, drags = with_handle_pulls([Contact(**face)])
     horizontal = [c.pull_world for c, dr in zip(out, drags, strict=True) if dr]
     np.testing.assert_allclose(np.abs(horizontal), [[1.0, 0.0, 0.0]] * 2, atol=1e-12)
+
+
+def test_a_turns_way_comes_from_the_knobs_axis_and_is_unknown_where_the_fit_is_off_it():
+    from types import SimpleNamespace  # noqa: PLC0415
+
+    config = SceneWorldConfig(scene=str(KITCHEN), exclude=("panda0_",), planner="straight")
+    env = make_environment(config, seed=0, run=0)
+    i = env.names.index("knob 2")
+    centre, axis = _push.knob_axis(env.world, "knob 2")
+    contact = next(c for c in env._object_contacts(i) if c.turns)
+    senses = [replace(contact, pull_world=t) for t in contact.turns]
+    revolute = 0
+
+    def fitted(a):
+        model = SimpleNamespace(axis=np.asarray(a, float), center=centre)
+        env.tracks[i].last_fit = SimpleNamespace(models={"revolute": SimpleNamespace(model=model)})
+        return [env._action_direction(i, c, "pull", revolute) for c in senses]
+
+    torque = [np.cross(c.point_world - centre, c.pull_world) @ axis for c in senses]
+    ways = fitted(axis)
+    assert sorted(ways) == [-1.0, 1.0]
+    np.testing.assert_array_equal(ways, np.sign(torque))
+    np.testing.assert_array_equal(fitted(-axis), -np.sign(torque))  # the fit's sign is its own
+    tilted = np.cos(np.radians(20)) * axis + np.sin(np.radians(20)) * np.cross(axis, [1, 0, 0])
+    np.testing.assert_array_equal(fitted(tilted / np.linalg.norm(tilted)), ways)
+    # A fit of a mere give into the stop, its axis across the knob's: no way known.
+    across = np.cross(axis, [1.0, 0.0, 0.0])
+    assert fitted(across / np.linalg.norm(across)) == [0.0, 0.0]

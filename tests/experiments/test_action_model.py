@@ -308,3 +308,39 @@ def test_a_stroke_is_predicted_to_measure_the_stop_it_drives_to_and_nothing_else
     assert gain(1e6) < impulse
     with pytest.raises(ConfigError, match="stroke_sd"):
         ActionSet(np.array([0]), np.array([1]), one, one, one, stroke_sd=np.ones((1, 2)))
+
+
+def test_a_knobs_turns_are_recorded_by_their_sense_and_apart_from_other_tries():
+    from dataclasses import replace  # noqa: PLC0415
+
+    from dofscout.experiments.physical import TURN_KIND, record_key  # noqa: PLC0415
+
+    pull = 2  # ACTION_KINDS index of a pull
+    knob = (np.zeros(3), np.array([0.0, -1.0, 0.0]))  # centre, axis out of the stove's front
+    face = dict(normal_world=np.array([0.0, -1.0, 0.0]), direction_world=np.array([0.0, 1.0, 0.0]),
+                route=None)  # fmt: skip
+    up = np.array([0.0, 0.0, 1.0])
+    left = np.array([-1.0, 0.0, 0.0])
+    # Two points of the rim, pulled along lines at right angles: the same sense of turn.
+    a = Contact(point_world=np.array([0.02, 0.0, 0.0]), **face, turns=(up, -up), pull_world=up)
+    b = Contact(point_world=np.array([0.0, 0.0, 0.02]), **face, turns=(left, -left),
+                pull_world=left)  # fmt: skip
+    key_a, key_b = record_key(a, pull, knob), record_key(b, pull, knob)
+    assert key_a[1] == key_b[1] == TURN_KIND
+    np.testing.assert_allclose(key_a[0], key_b[0])
+    back = record_key(replace(b, pull_world=-left), pull, knob)
+    np.testing.assert_allclose(back[0], -key_a[0])
+    # A failed turn: the same sense elsewhere fails alike, the other sense is an even bet.
+    failed = [(key_a[0], TURN_KIND, False)]
+    np.testing.assert_allclose(contact_record(failed, *key_b), [0.0, 1.0])
+    np.testing.assert_allclose(contact_record(failed, *back), [0.0, 0.5])
+    # A pull out of the knob's face (along its axis) says nothing of its turns, nor they of it.
+    out_of_face = [(np.array([0.0, -1.0, 0.0]), pull, False)]
+    np.testing.assert_allclose(contact_record(out_of_face, *key_a), [0.0, 0.0])
+    np.testing.assert_allclose(contact_record(failed, np.array([0.0, -1.0, 0.0]), pull), [0, 0])
+    # Not a knob, or not along a turn: the force and the kind, as before.
+    force, kind = record_key(a, pull, None)
+    assert kind == pull
+    np.testing.assert_allclose(force, up)
+    force, kind = record_key(replace(a, pull_world=np.array([0.0, -1.0, 0.0])), pull, knob)
+    assert kind == pull

@@ -46,6 +46,7 @@ __all__ = [
     "estimate_action_seconds",
     "geom_surface_points",
     "is_handle",
+    "is_turn",
     "knob_axis",
     "pull_direction",
     "observe_interaction",
@@ -1105,7 +1106,7 @@ def simulate_action(
     force_body = rot0.T @ (config.force * contact.direction_world)
     normal_body = rot0.T @ contact.normal_world
     pull_body = rot0.T @ contact.pull_direction_world
-    turn = kind == "pull" and _is_turn(contact)
+    turn = kind == "pull" and is_turn(contact)
     effector: _PushForce | _Grip
     if kind == "pull" and not (turn and config.stroke):
         effector = _Grip(world, body, point_body, pull_body, config, calibrate=turn)
@@ -1545,7 +1546,7 @@ def act(
     )  # fmt: skip
 
 
-def _is_turn(contact: Contact) -> bool:
+def is_turn(contact: Contact) -> bool:
     """Whether a pull at ``contact`` goes along one of its turns (:attr:`Contact.turns`)."""
     pull = contact.pull_direction_world
     return any(float(np.dot(pull, t)) > 1.0 - 1e-6 for t in contact.turns)
@@ -1555,7 +1556,7 @@ def _turn_config(
     world: World, name: str, contact: Contact, kind: str, config: PushConfig
 ) -> PushConfig:
     """``config`` with a finger's force where the action turns a knob (``turn_torque``)."""
-    if kind != "pull" or not _is_turn(contact):
+    if kind != "pull" or not is_turn(contact):
         return config
     knob = knob_axis(world, name)
     if knob is None:

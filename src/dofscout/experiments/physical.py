@@ -162,6 +162,34 @@ OPPOSITE_WEIGHT = 0.5
 ACROSS_GAIN = 1.5
 
 
+#: The kind a knob's turn is recorded as (see :func:`record_key`): no action
+#: kind, so that its torque is compared with other turns' only.
+TURN_KIND = -1
+
+
+def record_key(
+    contact: Any, kind: int, knob: tuple[FloatArray, FloatArray] | None
+) -> tuple[FloatArray, int]:
+    """What an action's record is kept and compared by: its force direction and kind.
+
+    A turn of a knob (a pull along one of the contact's turns, ``knob`` its
+    centre and axis) is kept by the sense of its torque instead, the axis
+    signed, as :data:`TURN_KIND`: turns at two points of a knob's rim push
+    along different lines but turn it the same way. Measured on the
+    Franka-style kitchen fixture: a turn into a knob's stop failed, and the
+    next two turns, at other points the same way, were predicted to move it
+    at 0.99 and 0.98 and failed too.
+    """
+    force = action_force(contact, ACTION_KINDS[kind])
+    from dofscout.agents.push import is_turn  # noqa: PLC0415
+
+    if contact is None or knob is None or ACTION_KINDS[kind] != "pull" or not is_turn(contact):
+        return force, kind
+    centre, axis = knob
+    torque = np.cross(np.asarray(contact.point_world, float) - centre, force)
+    return float(np.sign(torque @ axis)) * axis, TURN_KIND
+
+
 def action_force(contact: Any, kind: str) -> FloatArray:
     """Shape (3,), the unit direction of the force an action applies at ``contact``."""
     if contact is None:
@@ -185,7 +213,8 @@ def contact_record(
     out = np.zeros(2)
     for n_j, k_j, moved in tried:
         c = float(np.dot(n_j, force))
-        kind_w = 1.0 if k_j == kind else OTHER_KIND_WEIGHT
+        # A knob's turns are compared by their torques, which other tries' forces are not.
+        kind_w = 1.0 if k_j == kind else (0.0 if TURN_KIND in (k_j, kind) else OTHER_KIND_WEIGHT)
         w = abs(c) ** FORCE_SIMILARITY_POWER * kind_w
         out[0 if moved else 1] += w if c > 0.0 else OPPOSITE_WEIGHT * w
         if not moved:
@@ -324,6 +353,9 @@ def stop_span(
     return span
 
 
+#: Largest angle between a knob's fitted and geometric axes at which the
+#: fit's coordinate tells which way a turn goes [deg].
+KNOB_AXIS_DEG = 30.0
 #: The agent time a stroke adds to an impulse's, for eig-per-second [s]: a
 #: kitchen door driven open through 90° at the stroke's 0.3 m/s took 1.8–2.0 s,
 #: shut 2.5–3.0 s, a burner or a switch 0.4–0.6 s (the kitchen fixture).
@@ -520,6 +552,7 @@ class SceneEnvironment:
         self._bodies = np.array([world.object(name).body for name in world.names], dtype=np.intp)
         #: Per candidate action of the last :meth:`candidate_actions`, whether it is a stroke.
         self._stroke: NDArray[np.bool_] = np.zeros(0, dtype=bool)
+        self._knobs: dict[int, tuple[FloatArray, FloatArray] | None] = {}
 
     # -- the agent ---------------------------------------------------------
     def _make_agent(self, plan_rng: np.random.Generator) -> None:
@@ -565,6 +598,53 @@ class SceneEnvironment:
         return _stream(self.seed, self.run, i, self.tracks[i].pushes)
 
     # -- actions -----------------------------------------------------------
+    def _action_direction(self, i: int, contact: Any, kind: str, joint: int) -> float:
+        """The sign of an action's effect on object i's joint coordinate; 0 if unknown.
+
+        From the fitted joint (:func:`contact_direction`); a knob's turn from
+        its torque about the knob's own axis, which orients the fitted one
+        (see :meth:`_interpret`), and unknown where the fitted axis is off
+        the knob's (:data:`KNOB_AXIS_DEG`): the first turn of a knob may be a
+        mere give into its stop (0.006 rad on the kitchen fixture), whose
+        fitted axis says nothing of which way a turn goes, and the loop then
+        turned it into its stop three times, predicted to move it at
+        0.96–0.99.
+        """
+        from dofscout.agents.push import is_turn  # noqa: PLC0415
+
+        fit = self.tracks[i].last_fit
+        if contact is None or fit is None:
+            return 0.0
+        knob = self._knob(i)
+        if (
+            knob is not None
+            and kind == "pull"
+            and is_turn(contact)
+            and JOINT_TYPES[joint] == "revolute"
+        ):
+            centre, axis = knob
+            torque = np.cross(
+                np.asarray(contact.point_world, float) - centre, action_force(contact, kind)
+            )
+            model = getattr(fit.models.get("revolute"), "model", None)
+            fitted = np.asarray(getattr(model, "axis", np.zeros(3)), float)
+            agree = float(fitted @ axis) / max(float(np.linalg.norm(fitted)), 1e-12)
+            # A fitted axis off the knob's by more than KNOB_AXIS_DEG orients no turn.
+            if abs(agree) < np.cos(np.radians(KNOB_AXIS_DEG)):
+                return 0.0
+            return float(np.sign(torque @ axis) * np.sign(agree))
+        return contact_direction(
+            fit, JOINT_TYPES[joint], contact.point_world, action_force(contact, kind)
+        )
+
+    def _knob(self, i: int) -> tuple[FloatArray, FloatArray] | None:
+        """Object i's knob centre and axis, or ``None`` if it is no knob (cached)."""
+        from dofscout.agents.push import knob_axis  # noqa: PLC0415
+
+        if i not in self._knobs:
+            self._knobs[i] = knob_axis(self.world, self.names[i])
+        return self._knobs[i]
+
     def _remember_try(self, i: int, tried: tuple[FloatArray, int], interaction: Any) -> None:
         """Object i's record of (force, kind): before it first moved, or since it last did."""
         track = self.tracks[i]
@@ -695,22 +775,16 @@ class SceneEnvironment:
                     if name not in allowed[c] or (name == "pull" and not self._grippable[i]):
                         continue
                     k = ACTION_KINDS.index(name)
-                    f = action_force(ct, name)
                     obj.append(i)
                     kind.append(k)
                     family.append(int(drags[c]))
                     contact.append(c)
                     joint.append(int(best_joint[i]))
                     seconds.append(est + (STROKE_SECONDS if held else 0.0))
-                    record.append(prior_record(track.tried, ct, f, k, drag=drags[c]))
-                    stuck.append(contact_record(stuck_tries, f, k)[1])
-                    direction.append(
-                        contact_direction(
-                            track.last_fit, JOINT_TYPES[best_joint[i]], ct.point_world, f
-                        )
-                        if ct is not None and track.last_fit is not None
-                        else 0.0
-                    )
+                    key = record_key(ct, k, self._knob(i))
+                    record.append(prior_record(track.tried, ct, *key, drag=drags[c]))
+                    stuck.append(contact_record(stuck_tries, *key)[1])
+                    direction.append(self._action_direction(i, ct, name, int(best_joint[i])))
                     # Per type, the sd of the limit a no-motion measures, then a stall.
                     stop_sd.append(
                         self._stop_sd(belief, i, int(best_joint[i]), direction[-1], seen)
@@ -842,6 +916,9 @@ class SceneEnvironment:
     def _interpret(self, i: int, interaction: Any, track: ObjectTrack, belief: SceneBelief,
                    rng: np.random.Generator) -> Any:  # fmt: skip
         prior = (belief.theta_mean[i].copy(), belief.theta_cov[i].copy())
+        knob = self._knob(i)
+        if track.axis_hint is None and knob is not None:
+            track.axis_hint = knob[1].copy()  # a turn's sense about it is its direction
         return interpret(
             i, interaction, track, theta_prior=prior, dt=self.dt, sigma_pos=self.sigma_pos,
             sigma_ori=self.sigma_ori, rng=rng, inference_config=self.config.inference,
@@ -924,7 +1001,8 @@ class SceneEnvironment:
         for j in {i, *self._moved_since(poses)}:
             self._contacts.pop(j, None)
         if contact is not None:
-            self._remember_try(i, (action_force(contact, kind), int(actions.kind[a])), interaction)
+            key = record_key(contact, int(actions.kind[a]), self._knob(i))
+            self._remember_try(i, key, interaction)
         push_wall = time.perf_counter() - t0
         prior_cov = belief.theta_cov[i].copy()
         first_motion = not self.tracks[i].moving
