@@ -145,6 +145,11 @@ def test_the_loop_offers_strokes_and_reads_a_stall_as_the_stop():
     # The stop it stalled at is learned (truth 1.57 rad from closed), the other is not yet.
     errors = sorted([door["lower_error"], door["upper_error"]])
     assert errors[0] < 0.02 and errors[1] > 0.2
+    # Strokes that ran out of time without a stall (a joint with no limits) promise less.
+    seen = (0.0, 1.5)
+    sure = env._stroke_sd(ex.belief, i, seen)
+    env._stalls[i] = [0.0, 3.0]
+    np.testing.assert_allclose(env._stroke_sd(ex.belief, i, seen), 2.0 * np.asarray(sure))
     # The paper's actions have no strokes.
     paper = make_environment(
         SceneWorldConfig(scene=str(KITCHEN), exclude=("panda0_",), planner="straight",

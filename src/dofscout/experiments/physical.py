@@ -553,6 +553,8 @@ class SceneEnvironment:
         #: Per candidate action of the last :meth:`candidate_actions`, whether it is a stroke.
         self._stroke: NDArray[np.bool_] = np.zeros(0, dtype=bool)
         self._knobs: dict[int, tuple[FloatArray, FloatArray] | None] = {}
+        #: Per object, its strokes that moved it and stalled, and those that ran out of time.
+        self._stalls = np.zeros((n, 2))
 
     # -- the agent ---------------------------------------------------------
     def _make_agent(self, plan_rng: np.random.Generator) -> None:
@@ -837,11 +839,18 @@ class SceneEnvironment:
         read as radians for a hinge: a lever of about 1 m).
         """
         out = []
+        stalled, ran_out = self._stalls[i]
+        # The chance that a stroke stalls (Laplace's rule over the object's
+        # strokes that moved it) weighs its stall's information: a joint
+        # without limits (a PartNet dial) never stalls, and its strokes then
+        # promise less and less.
+        p_stall = (stalled + 1.0) / (stalled + ran_out + 1.0)
         for k in range(len(JOINT_TYPES)):
             mean = belief.theta_mean[i, k]
             span = seen[1] - seen[0] if self.tracks[i].moving else abs(float(mean[1] - mean[0]))
             noise = self.sigma_pos / STALL_SAMPLES**0.5
-            out.append(float(np.hypot(LIMIT_SD_FRACTION * max(span, 0.0), noise)))
+            sd = float(np.hypot(LIMIT_SD_FRACTION * max(span, 0.0), noise))
+            out.append(sd / np.sqrt(p_stall))
         return out
 
     def _stop_sd(
@@ -1009,6 +1018,8 @@ class SceneEnvironment:
         result = self._interpret(i, interaction, self.tracks[i], belief, rng)
         obs = self._observation(result.observation, actions, a, first_motion)
         stroke = bool(self._stroke[a])
+        if stroke and obs.moved:
+            self._stalls[i, 0 if result.stall is not None else 1] += 1
         if obs.blocked:
             obs = self._blocked(obs, a, belief)
         elif result.stall is not None:
