@@ -20,6 +20,7 @@ Either way the rest of the trajectory is pure free sliding under joint
 friction, damping and limits: the ball collides with nothing.
 """
 
+from collections import deque
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, replace
 
@@ -1120,7 +1121,9 @@ def simulate_action(
     dt = float(m.opt.timestep)
     k = max(1, round(1.0 / (config.sensor_rate * dt)))
     stroke = _Stroke(m, d, body, point_body, config) if config.stroke else None
-    push_steps = max(1, round((config.stroke_timeout if stroke else config.duration) / dt))
+    # A stroke's timeout bounds its drive; its ease and hold come after (_Stroke.stalled).
+    held = config.stroke_timeout + config.stall_window + config.stall_hold
+    push_steps = max(1, round((held if stroke else config.duration) / dt))
     n_max = int(np.ceil(config.timeout / (k * dt))) + 1
     rest_n = max(1, int(np.ceil(config.rest_window / (k * dt))))
     ts, ps, qs, js = [0.0], [d.xpos[body].copy()], [d.xquat[body].copy()], [_q(d, qadr)]
@@ -1216,8 +1219,10 @@ def _acting_period(
 class _Stroke:
     """A stroke's speed control and stall test (:attr:`PushConfig.stroke`), step by step.
 
-    Three phases: drive (up to ``stroke_speed``) until the point has been
-    slower than ``stall_speed`` for ``stall_window``; then ease the force
+    Three phases: drive (up to ``stroke_speed``) until the point has moved
+    less than ``stall_speed`` × ``stall_window`` over the last
+    ``stall_window`` (a displacement, not a speed: a drawer held against its
+    stop by the grip chatters above 1 cm/s and never stalled); then ease the force
     down to :data:`STALL_HOLD_SHARE` of it over another window; then hold it
     there for ``stall_hold``, the end of which is the stall's measurement. A part pressed
     with the whole force sinks into a soft stop by force over the stop's
@@ -1240,42 +1245,59 @@ class _Stroke:
         self.ease = self.window
         self.hold = max(1, round(config.stall_hold / dt))
         self.steps = 0  # steps taken
-        self.slow = 0  # consecutive steps below the stall speed
+        self.slow = 0  # window steps once the point moved less than a stall over a window
+        self.trail: deque[FloatArray] = deque(maxlen=self.window)  # its last places
         self.ran = False  # whether the point ever ran clearly faster than a stall
         self.eased = -1  # steps since the ease began (-1: driving)
+        self.anchor = np.zeros(3)  # where the point stalled
+        self.lost = False  # whether the eased force let the part leave its stall
+        self.drive_steps = round(config.stroke_timeout / dt)  # the drive's timeout
 
     def scale(self) -> float:
         """The share of the force for the next step; advances the phases."""
         self.steps += 1
+        here = self.d.xpos[self.body] + self.d.xmat[self.body].reshape(3, 3) @ self.point_body
         if self.eased >= 0:
             self.eased += 1
+            self.lost = self.lost or float(np.linalg.norm(here - self.anchor)) > STALL_DRIFT
             return float(
                 max(STALL_HOLD_SHARE, 1.0 - (1.0 - STALL_HOLD_SHARE) * self.eased / self.ease)
             )
         v = _point_speed(self.m, self.d, self.body, self.point_body)
         self.ran = self.ran or v > STALL_RUN_FACTOR * self.config.stall_speed
-        self.slow = self.slow + 1 if v < self.config.stall_speed else 0
+        if len(self.trail) == self.window:
+            moved = float(np.linalg.norm(here - self.trail[0]))
+            dt = float(self.m.opt.timestep)
+            self.slow = self.window if moved < self.config.stall_speed * self.window * dt else 0
+        self.trail.append(here)
         if self.slow >= self.window:
             if not self.ran:  # never moved: a blocked action, nothing to ease
                 return 0.0
-            self.eased = 0
+            self.eased, self.anchor = 0, here
         return float(np.clip(2.0 * (1.0 - v / self.config.stroke_speed), 0.0, 1.0))
 
     def stalled(self) -> bool:
         """Whether the stroke ends now: blocked all along, or the stall's hold is over."""
-        return (self.slow >= self.window and not self.ran) or self.eased >= self.ease + self.hold
+        blocked = self.slow >= self.window and not self.ran
+        timed_out = self.eased < 0 and self.steps >= self.drive_steps
+        return blocked or timed_out or self.eased >= self.ease + self.hold
 
     def stalled_from(self, dt: float) -> float | None:
-        """When the stall's measurement began [s], if the part moved and stalled.
+        """When the stall's measurement began [s], if the part moved and stalled there.
 
         The hold's last two thirds: in its first the part settles out of the
         soft stop (a burner from 2 mm beyond it to 0.2 mm in 0.1 s).
         """
-        if self.eased < self.ease + self.hold:
+        if self.eased < self.ease + self.hold or self.lost:
             return None
         return (self.steps - (2 * self.hold) // 3) * dt
 
 
+#: How far the point may leave where a stroke stalled while the force eases
+#: and holds [m]: farther, the eased force let the part go (an undamped drawer
+#: of ``apartment`` sprang 15 cm back off its stop) and the stall measures
+#: nothing; a burner settling out of its soft stop moves 8 mm.
+STALL_DRIFT = 0.01
 #: The share of the force a stalled stroke eases down to and holds while its stall is measured.
 STALL_HOLD_SHARE = 0.02
 #: A stroke's point counts as having moved once it ran this many times the stall speed.

@@ -251,6 +251,15 @@ def prior_record(
 LIMIT_SD_FRACTION = 0.04
 
 
+#: The sd of a limit measured by a stroke's stall beyond the sensor's noise, as a
+#: fraction of the range the joint was seen in (of the learned range where it
+#: was seen in none): what a soft stop gives under the hold's eased force and
+#: what the stall's end lies short of the stop. Measured on the kitchen
+#: fixture: doors and the microwave door held within 0.001-0.011 rad of their
+#: stops (0.1-0.5 % of 1.57-2.09 rad), a 1 cm burner within 0.2 mm (2 %).
+STALL_SD_FRACTION = 0.01
+
+
 #: How far inside the end of its seen range a joint may rest for a blocked
 #: action to measure the stop there, as a fraction of that range.
 AT_END_FRACTION = 0.02
@@ -849,7 +858,7 @@ class SceneEnvironment:
             mean = belief.theta_mean[i, k]
             span = seen[1] - seen[0] if self.tracks[i].moving else abs(float(mean[1] - mean[0]))
             noise = self.sigma_pos / STALL_SAMPLES**0.5
-            sd = float(np.hypot(LIMIT_SD_FRACTION * max(span, 0.0), noise))
+            sd = float(np.hypot(STALL_SD_FRACTION * max(span, 0.0), noise))
             out.append(sd / np.sqrt(p_stall))
         return out
 
@@ -1025,7 +1034,7 @@ class SceneEnvironment:
         elif result.stall is not None:
             track = self.tracks[i]
             obs = stalled_at_limit(
-                obs, belief, result.stall, result.direction, LIMIT_SD_FRACTION,
+                obs, belief, result.stall, result.direction, STALL_SD_FRACTION,
                 seen=seen_range(track.last_fit, track, JOINT_TYPES[result.stall[0]]),
             )  # fmt: skip
         # The contraction model learns what the impulse's inference delivers;
