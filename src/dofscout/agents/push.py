@@ -1244,6 +1244,7 @@ class _Stroke:
         self.window = max(2, round(config.stall_window / dt))
         self.ease = self.window
         self.hold = max(1, round(config.stall_hold / dt))
+        self.stall_move = config.stall_speed * self.window * dt  # what a window's stall may move
         self.steps = 0  # steps taken
         self.slow = 0  # window steps once the point moved less than a stall over a window
         self.trail: deque[FloatArray] = deque(maxlen=self.window)  # its last places
@@ -1267,8 +1268,7 @@ class _Stroke:
         self.ran = self.ran or v > STALL_RUN_FACTOR * self.config.stall_speed
         if len(self.trail) == self.window:
             moved = float(np.linalg.norm(here - self.trail[0]))
-            dt = float(self.m.opt.timestep)
-            self.slow = self.window if moved < self.config.stall_speed * self.window * dt else 0
+            self.slow = self.window if moved < self.stall_move else 0
         self.trail.append(here)
         if self.slow >= self.window:
             if not self.ran:  # never moved: a blocked action, nothing to ease

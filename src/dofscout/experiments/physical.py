@@ -185,9 +185,15 @@ def record_key(
 
     if contact is None or knob is None or ACTION_KINDS[kind] != "pull" or not is_turn(contact):
         return force, kind
+    return turn_sense(contact, knob) * knob[1], TURN_KIND
+
+
+def turn_sense(contact: Any, knob: tuple[FloatArray, FloatArray]) -> float:
+    """The sign (+1, −1) of a pull's torque at ``contact`` about the knob's (centre, axis)."""
     centre, axis = knob
+    force = action_force(contact, "pull")
     torque = np.cross(np.asarray(contact.point_world, float) - centre, force)
-    return float(np.sign(torque @ axis)) * axis, TURN_KIND
+    return float(np.sign(torque @ axis))
 
 
 def action_force(contact: Any, kind: str) -> FloatArray:
@@ -633,17 +639,14 @@ class SceneEnvironment:
             and is_turn(contact)
             and JOINT_TYPES[joint] == "revolute"
         ):
-            centre, axis = knob
-            torque = np.cross(
-                np.asarray(contact.point_world, float) - centre, action_force(contact, kind)
-            )
+            axis = knob[1]
             model = getattr(fit.models.get("revolute"), "model", None)
             fitted = np.asarray(getattr(model, "axis", np.zeros(3)), float)
             agree = float(fitted @ axis) / max(float(np.linalg.norm(fitted)), 1e-12)
             # A fitted axis off the knob's by more than KNOB_AXIS_DEG orients no turn.
             if abs(agree) < np.cos(np.radians(KNOB_AXIS_DEG)):
                 return 0.0
-            return float(np.sign(torque @ axis) * np.sign(agree))
+            return turn_sense(contact, knob) * float(np.sign(agree))
         return contact_direction(
             fit, JOINT_TYPES[joint], contact.point_world, action_force(contact, kind)
         )
