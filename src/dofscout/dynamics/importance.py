@@ -254,11 +254,20 @@ def _derivatives(
     ``basis`` is shape (k, k): column ``a`` is the step, in the coordinates
     ``idx`` of z, of the a-th direction. Central differences; a stencil
     point outside the support counts as 50 nats below the centre, so a kink
-    of the model cannot break the Hessian.
+    of the model cannot break the Hessian. The support's edge ``L <= p0 <=
+    U`` is the exception: a start at a limit (a drawer knocked open from
+    shut) puts the mode on it, the likelihood goes on smoothly past it (a
+    path that starts a little below L and moves up), and the posterior is
+    that smooth density cut by the edge, so the stencil takes the density
+    past it as it is (``LogPosterior.start_within`` off). Counted as 50 nats
+    down, the edge read the apartment's bouncing drawer 3-6 times too narrow
+    (log σ's sd 0.015 for 0.085), and its importance weights left 3-45
+    draws of 750-8250 effective.
     """
     k = idx.size
     pairs = _PAIRS[k]
-    f, _ = _log_target(post, _stencil(z, np.ascontiguousarray(basis), idx, pairs))
+    stencil = _stencil(z, np.ascontiguousarray(basis), idx, pairs)
+    f, _ = _log_target(replace(post, start_within=False), stencil)
     if not np.isfinite(f[0]):
         # A centre outside the support (σ at a bound of its prior): no slope,
         # unit curvature along the current axes.
@@ -290,6 +299,61 @@ def _curved_mask(post: LogPosterior, x: FloatArray) -> tuple[BoolArray, int]:
     return np.array([bool(kind & 1), bool(kind & 2), True, True, True, True]), kind
 
 
+def _walls(curved: BoolArray) -> FloatArray:
+    """The start's walls at the reached limits, rows ``a`` with ``a·z >= 0`` inside; shape (w, 6).
+
+    ``p0 - L >= 0`` where the lower limit is reached, ``U - p0 >= 0`` where
+    the upper is (an unreached limit lies beyond the whole path).
+    """
+    rows = []
+    if curved[0]:
+        rows.append([-1.0, 0.0, 0.0, 1.0, 0.0, 0.0])
+    if curved[1]:
+        rows.append([0.0, 1.0, 0.0, -1.0, 0.0, 0.0])
+    return np.asarray(rows, dtype=np.float64).reshape(-1, 6)
+
+
+def _onto_walls(z: FloatArray, curved: BoolArray) -> None:
+    """Rows ``z`` (m, 6) whose start lies past a reached limit moved onto it, in place.
+
+    Only rounding puts a held step's point (:func:`_held_step`) past its wall.
+    """
+    if curved[0]:
+        z[:, 3] = np.maximum(z[:, 3], z[:, 0])
+    if curved[1]:
+        z[:, 3] = np.minimum(z[:, 3], z[:, 1])
+
+
+def _held_step(
+    z: FloatArray,
+    cov_u: FloatArray,
+    grad: FloatArray,
+    basis: FloatArray,
+    idx: IntArray,
+    *,
+    walls: FloatArray,
+) -> FloatArray:
+    """The Newton step ``cov_u @ grad`` (in ``basis``' coordinates), held at the walls it crosses.
+
+    A start at a reached limit is a mode on the support's edge (a drawer
+    knocked open from shut: the likelihood would have the start below the
+    limit): the step that would cross a wall (rows of ``walls``, see
+    :func:`_walls`) is the quadratic model's best step that ends on it
+    (Lagrange multipliers), so the point moves along the wall.
+    """
+    step = cov_u @ grad
+    if walls.shape[0] == 0:
+        return np.asarray(step)
+    normals = walls[:, idx] @ basis
+    gaps = walls @ z
+    crossed = gaps + normals @ step < 0.0
+    if not np.any(crossed):
+        return np.asarray(step)
+    a, c = normals[crossed], -gaps[crossed]
+    lam = np.linalg.solve(a @ cov_u @ a.T, a @ step - c)
+    return np.asarray(cov_u @ (grad - a.T @ lam))
+
+
 def _local_fit(
     post: LogPosterior, x: FloatArray, *, newton: int, passes: int
 ) -> tuple[FloatArray, FloatArray, BoolArray, int]:
@@ -301,7 +365,8 @@ def _local_fit(
     with steps of a fraction of the noise. A Newton pass also moves to the
     best of four step lengths along the (damped) Newton step; once none
     improves by 0.01 nats the passes stop, that pass's Hessian being at the
-    final point along axes already to scale.
+    final point along axes already to scale. A step that would carry the
+    start past a reached limit is held on it (:func:`_held_step`).
 
     Returns:
         ``(x, cov, curved, kind)``: the final point shape (6,); the
@@ -314,6 +379,7 @@ def _local_fit(
     # leave the centre outside the support after the round trip through log σ.
     x[5] = np.clip(x[5], post.noise_lo * (1 + 1e-6), post.noise_hi * (1 - 1e-6))
     idx = np.flatnonzero(curved)
+    walls = _walls(curved)
     basis = np.diag(_steps(post, x)[idx])
     z = to_z(x[None, :])[0]
     cov = basis @ basis.T
@@ -326,10 +392,11 @@ def _local_fit(
         # The first pass only finds the axes: its steps are not yet to scale.
         if it > 0 and moves < newton:
             moves += 1
-            step = cov_u @ grad
+            step = _held_step(z, cov_u, grad, basis, idx, walls=walls)
             step *= min(1.0, 10.0 / max(float(np.abs(step).max()), 1e-300))
             trial = np.tile(z, (4, 1))
             trial[:, idx] += np.array([1.0, 0.5, 0.25, 0.1])[:, None] * (basis @ step)
+            _onto_walls(trial, curved)
             f_trial, _ = _log_target(post, trial)
             best = int(np.argmax(f_trial))
             if f_trial[best] > f0 + 1e-2:

@@ -40,7 +40,9 @@ def row_log_prior(  # noqa: PLR0917  # a compiled kernel: flat arguments
         hyper[0], hyper[1], hyper[2], hyper[3], hyper[4], hyper[5]
     )  # fmt: skip
     lo, hi, f, p, v, sigma = x[i, 0], x[i, 1], x[i, 2], x[i, 3], x[i, 4], x[i, 5]
-    if not (f >= 0.0 and lo < hi and lo <= p <= hi and noise_lo <= sigma <= noise_hi):
+    # hyper[8]: 1 where the start must lie within the limits (the support), 0 where not.
+    inside = lo <= p <= hi or hyper[8] == 0.0
+    if not (f >= 0.0 and lo < hi and inside and noise_lo <= sigma <= noise_hi):
         return -np.inf
     if kind == _UNIFORM:
         for j in range(3):
@@ -213,6 +215,11 @@ class LogPosterior:
         restitution: the model's restitution coefficient at the limits, in
             (0, 1], fixed for this posterior; 1 is the paper's elastic
             limits.
+        start_within: the support holds the start within the limits
+            (``L <= p0 <= U``), as it should; off only for the finite
+            differences of a mode on that edge
+            (:func:`~dofscout.dynamics.importance.laplace_component`), where
+            the likelihood goes on smoothly past it.
         sigma_raw: the robust noise estimate before it is clipped into the
             noise prior [rad or m] (NaN: not known); above ``noise_hi`` the
             prior cannot hold the series' scatter.
@@ -233,6 +240,7 @@ class LogPosterior:
     damping: float = 0.0
     sigma_raw: float = float("nan")
     restitution: float = 1.0
+    start_within: bool = True
 
     def __post_init__(self) -> None:
         if self.bounce_kind not in (-1, 0, 1, 2, 3):
@@ -256,6 +264,7 @@ class LogPosterior:
             [
                 self.p0_mean, self.p0_sd, self.v0_mean, self.v0_sd, self.noise_lo,
                 self.noise_hi, float(self.damping), float(self.restitution),
+                float(self.start_within),
             ]
         )  # fmt: skip
         object.__setattr__(
