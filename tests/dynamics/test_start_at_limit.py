@@ -142,3 +142,21 @@ def test_a_drawer_knocked_open_from_shut_is_read_alike_under_a_last_digit_change
         assert np.all(np.abs(post.mean - theta) < 4 * post.sd)
     means = np.array([p.mean for p in posts])
     assert np.all(np.ptp(means, axis=0) < 0.25 * posts[0].sd)
+
+
+@pytest.mark.parametrize("seed", [1, 5])
+def test_a_search_that_ends_far_off_the_series_searches_again(seed):
+    # A drawer knocked open from shut at 1.7 m/s that bounces 4 times in 3 s:
+    # the first search ends a bounce off (σ 8 σ̂, 200 nats below the truth's
+    # mode). Beyond 5 σ̂ no second search ran: the posterior missed L and F
+    # by 9-16 sd (both seeds; seed 1's weights fell back before the Laplace
+    # fit at the limit).
+    theta = np.array([-0.16092, 0.14886, 1.18549])
+    obs, _ = synthetic_series(
+        *theta, p0=theta[0], v0=1.65677, n=91, dt=DT, noise_sd=0.002,
+        rng=np.random.default_rng(seed),
+    )  # fmt: skip
+    post = infer(obs, DT, rng=np.random.default_rng(seed))
+    assert post.sampler == "laplace_is"
+    assert post.map_params[5] < 1.5 * 0.002
+    assert np.all(np.abs(post.mean - theta) < 4 * post.sd)

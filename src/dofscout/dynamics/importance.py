@@ -128,7 +128,8 @@ _FREE_WINDOW = 60.0
 _MISFIT = 1.15
 _SEARCHES = 3
 # Beyond this factor the model does not follow the series at all (a tracking
-# fault, a joint the model cannot describe): no search helps.
+# fault, a joint the model cannot describe) or the search ended bounces off
+# the path: one more search, no third.
 _UNFIT = 5.0
 # A search that found nothing better is followed by another only below this
 # factor: above it the misfit is mostly the model's (real joints: 2.5-4).
@@ -464,8 +465,10 @@ def search_modes(
     is 5 nats better puts its modes first, before the earlier ones. After
     one that finds nothing better, another runs only while σ < 2 σ̂ (a real
     joint's series, which the model follows less well, stops there). Beyond five
-    times ``σ̂`` the model does not follow the series whatever the search,
-    and none runs.
+    times ``σ̂`` either the model does not follow the series whatever the
+    search or the search ended bounces off the path (a drawer knocked open
+    at 1.7 m/s, bouncing four times: σ 8 σ̂ and 200 nats below the truth's
+    mode in one search of five): one more search runs, no third.
     Rows as :func:`~dofscout.dynamics.search.find_modes`' (the first refined).
     """
     best = find_modes(post, rng=rng, config=config, polish_full=polish_full)
@@ -476,9 +479,9 @@ def search_modes(
     # they run.
     extra = np.random.default_rng(np.frombuffer(best.tobytes(), dtype=np.uint32))
     stalled = False
-    for _ in range(_SEARCHES - 1):
+    for again in range(_SEARCHES - 1):
         ratio = best[0, 5] / post.sigma_hat
-        if not _MISFIT < ratio < _UNFIT or (stalled and ratio >= _CLOSE):
+        if ratio <= _MISFIT or (again and ratio >= _UNFIT) or (stalled and ratio >= _CLOSE):
             break
         modes = find_modes(post, rng=extra, config=config, polish_full=polish_full)
         if refine:
