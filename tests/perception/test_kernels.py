@@ -14,6 +14,7 @@ from dofscout.perception.circle_lm import revolute_lm, twist_aligned_orientation
 from dofscout.perception.circle_system import system_jit
 from dofscout.perception.kernels import (
     along_track_kalman,
+    along_track_kalman_batch,
     correlated_grid,
     em_outlier_ratio,
     line_errors,
@@ -149,6 +150,35 @@ def test_along_track_filter_matches_the_dense_gaussian(rho, n_fixed, drift, smoo
     got = along_track_kalman(a, tau, ramp, **kw)
     want = along_track_dense(a, tau, ramp, **kw)
     np.testing.assert_allclose(got, want, rtol=1e-7, atol=1e-6)
+
+
+@pytest.mark.parametrize("n_fixed", [1, 2])
+@pytest.mark.parametrize("drift", [0.0, 0.004])
+def test_batched_walk_filter_matches_the_dense_gaussian_at_every_noise(n_fixed, drift):
+    # the two-state filter with the drift integrated in closed form, every
+    # noise and step scale side by side: each row is the dense Gaussian's
+    rng = np.random.default_rng(7)
+    tau = np.cumsum(rng.uniform(0.5, 1.5, 70))
+    tau[30:] += 8.0
+    tau[12] = tau[11] + 0.01
+    tau -= tau[0]
+    ramp = 2.0 * tau / tau[-1] - 1.0
+    a = 0.002 * tau + np.cumsum(rng.normal(scale=0.001, size=70)) + rng.normal(scale=0.003, size=70)
+    sigmas, rhos = np.array([0.003, 0.001, 0.006]), np.array([0.0, 0.6, 0.95])
+    s_grids = np.stack([np.geomspace(1e-5, 0.01, 5) * f for f in (1.0, 0.5, 2.0)])
+    got = along_track_kalman_batch(a, tau, ramp, sigmas=sigmas, rhos=rhos, s_grids=s_grids,
+                                   drift_scale=drift, n_fixed=n_fixed)  # fmt: skip
+    assert got.shape == (3, 5)
+    for c in range(3):
+        want = along_track_dense(a, tau, ramp, sigma=sigmas[c], rho=rhos[c], s_grid=s_grids[c],
+                                 drift_scale=drift, n_fixed=n_fixed, smooth=False)  # fmt: skip
+        np.testing.assert_allclose(got[c], want, rtol=1e-7, atol=1e-6)
+    smooth = along_track_kalman_batch(a, tau, ramp, sigmas=sigmas, rhos=rhos, s_grids=s_grids,
+                                      drift_scale=drift, n_fixed=n_fixed, smooth=True)  # fmt: skip
+    for c in range(3):
+        want = along_track_dense(a, tau, ramp, sigma=sigmas[c], rho=rhos[c], s_grid=s_grids[c],
+                                 drift_scale=drift, n_fixed=n_fixed, smooth=True)  # fmt: skip
+        np.testing.assert_allclose(smooth[c], want, rtol=1e-7, atol=1e-6)
 
 
 @pytest.mark.parametrize("with_ori", [False, True])

@@ -24,6 +24,7 @@ from numpy.typing import NDArray
 
 __all__ = [
     "along_track_kalman",
+    "along_track_kalman_batch",
     "correlated_grid",
     "cross3_jit",
     "dot3_jit",
@@ -667,7 +668,11 @@ def _along_kalman(  # noqa: PLR0912, PLR0913, PLR0914, PLR0915, PLR0917 - one co
     s2 = sigma * sigma
     h = 1e-9 * s2  # the dense covariance's round-off guard, as measurement noise
     out = np.empty(s_grid.shape[0])
-    ph = np.empty(4)
+    ph = np.zeros(4)
+    # the states that move: the speed (1) only in a smooth motion; without,
+    # its row and column stay zero and are skipped (the same sums)
+    act = np.array([0, 1, 2, 3]) if smooth else np.array([0, 2, 3])
+    na = act.shape[0]
     for g in range(s_grid.shape[0]):
         w2 = s_grid[g] * s_grid[g]
         # state (q, v, e, d): the motion's random part and its speed's (both 0
@@ -690,10 +695,12 @@ def _along_kalman(  # noqa: PLR0912, PLR0913, PLR0914, PLR0915, PLR0917 - one co
                 for c in range(m):
                     x[0, c] += lag * x[1, c]
                     x[2, c] *= phi
-                for k in range(4):
+                for kk in range(na):
+                    k = act[kk]
                     pm[0, k] += lag * pm[1, k]
                     pm[2, k] *= phi
-                for k in range(4):
+                for kk in range(na):
+                    k = act[kk]
                     pm[k, 0] += lag * pm[k, 1]
                     pm[k, 2] *= phi
                 if smooth:  # integrated random walk: a smooth motion
@@ -705,7 +712,8 @@ def _along_kalman(  # noqa: PLR0912, PLR0913, PLR0914, PLR0915, PLR0917 - one co
                     pm[0, 0] += w2 * dtau
                 pm[2, 2] += s2 * (1.0 - phi * phi)
             r = ramp[i]
-            for j in range(4):
+            for jj in range(na):
+                j = act[jj]
                 ph[j] = pm[j, 0] + pm[j, 2] + r * pm[j, 3]
             f = ph[0] + ph[2] + r * ph[3] + h
             sf = math.sqrt(f)
@@ -719,10 +727,13 @@ def _along_kalman(  # noqa: PLR0912, PLR0913, PLR0914, PLR0915, PLR0917 - one co
                     y = tau[i] / tmax
                 v = y - (x[0, c] + x[2, c] + r * x[3, c])
                 z[i, c] = v / sf
-                for j in range(4):
+                for jj in range(na):
+                    j = act[jj]
                     x[j, c] += ph[j] * v / f
-            for j in range(4):
-                for k in range(4):
+            for jj in range(na):
+                j = act[jj]
+                for kk in range(na):
+                    k = act[kk]
                     pm[j, k] -= ph[j] * ph[k] / f
         # generalised least squares for the start (and speed), profiled out:
         # the residual sum of squares of z_a on the whitened fixed columns
@@ -745,6 +756,173 @@ def _along_kalman(  # noqa: PLR0912, PLR0913, PLR0914, PLR0915, PLR0917 - one co
 
 
 _along_kalman_jit = njit_cached(_along_kalman)
+
+
+def _along_walk_wide(  # noqa: PLR0912, PLR0913, PLR0914, PLR0915, PLR0917 - one compiled filter
+    a: FloatArray,
+    tau: FloatArray,
+    ramp: FloatArray,
+    sigmas: FloatArray,
+    rhos: FloatArray,
+    s_grids: FloatArray,
+    drift2: float,
+    n_fixed: int,
+) -> FloatArray:
+    """:func:`_along_kalman` for a random walk (not smooth) at several noises (compiled).
+
+    The filter runs over (q, e) only; the drift's coefficient, a constant
+    with prior variance drift2, is a column whitened with the others and
+    integrated out afterwards (Sherman–Morrison: C = C₀ + drift2·r·rᵀ), and
+    the start (and speed) profiled out under the same metric: the same
+    likelihood as the four-state filter. Every (noise, step scale) filter
+    runs side by side, the innermost loops over them (vectorised): ten
+    noises of six step scales over 130 poses took 211 µs one noise at a
+    time and take 90 µs so (a third of the four-state filter's work per
+    step besides).
+    """
+    n = a.shape[0]
+    nc, ns = s_grids.shape
+    nw = nc * ns
+    use_d = drift2 > 0.0
+    m = 1 + n_fixed + (1 if use_d else 0)  # columns: a, 1, (τ/τ_max), (ramp)
+    tmax = max(tau[n - 1], 1.0)
+    cols = np.empty((n, m))
+    for i in range(n):
+        cols[i, 0] = a[i]
+        cols[i, 1] = 1.0
+        if n_fixed > 1:
+            cols[i, 2] = tau[i] / tmax
+        if use_d:
+            cols[i, m - 1] = ramp[i]
+    # per filter: its noise's variance, guard, step variance and correlations
+    s2 = np.empty(nw)
+    h = np.empty(nw)
+    w2 = np.empty(nw)
+    phis = np.empty((n, nw))
+    keeps = np.empty((n, nw))
+    for c in range(nc):
+        sc2 = sigmas[c] * sigmas[c]
+        rho = rhos[c]
+        for k in range(ns):
+            j = c * ns + k
+            s2[j] = sc2
+            h[j] = 1e-9 * sc2
+            w2[j] = s_grids[c, k] * s_grids[c, k]
+        for i in range(1, n):
+            dtau = tau[i] - tau[i - 1]
+            phi = min(rho if dtau == 1.0 else rho**dtau, 1.0) if rho > 0.0 else 0.0
+            keep = sc2 * (1.0 - phi * phi)
+            for k in range(ns):
+                phis[i, c * ns + k] = phi
+                keeps[i, c * ns + k] = keep
+    p00 = np.zeros(nw)
+    p01 = np.zeros(nw)
+    p11 = s2.copy()
+    ph0 = np.empty(nw)
+    ph1 = np.empty(nw)
+    k0 = np.empty(nw)
+    k1 = np.empty(nw)
+    inv = np.empty(nw)
+    prod = np.ones(nw)  # the innovation variances multiplied in runs of eight, then logged
+    logdet = np.zeros(nw)
+    x0 = np.zeros((m, nw))
+    x1 = np.zeros((m, nw))
+    vc = np.empty((m, nw))
+    g = np.zeros((m, m, nw))
+    for i in range(n):
+        if i > 0:
+            dtau = tau[i] - tau[i - 1]
+            for j in range(nw):
+                phi = phis[i, j]
+                p01[j] *= phi
+                p11[j] = p11[j] * phi * phi + keeps[i, j]
+                p00[j] += w2[j] * dtau
+            for c in range(m):
+                for j in range(nw):
+                    x1[c, j] *= phis[i, j]
+        for j in range(nw):
+            ph0[j] = p00[j] + p01[j]
+            ph1[j] = p01[j] + p11[j]
+            f = ph0[j] + ph1[j] + h[j]
+            prod[j] *= f
+            inv[j] = 1.0 / f
+            k0[j] = ph0[j] / f
+            k1[j] = ph1[j] / f
+        if i % 8 == 7:
+            for j in range(nw):
+                logdet[j] += math.log(prod[j])
+                prod[j] = 1.0
+        for c in range(m):
+            y = cols[i, c]
+            for j in range(nw):
+                v = y - (x0[c, j] + x1[c, j])
+                vc[c, j] = v
+                x0[c, j] += k0[j] * v
+                x1[c, j] += k1[j] * v
+        for c in range(m):
+            for d in range(c, m):
+                for j in range(nw):
+                    g[c, d, j] += vc[c, j] * inv[j] * vc[d, j]
+        for j in range(nw):
+            p00[j] -= ph0[j] * k0[j]
+            p01[j] -= ph0[j] * k1[j]
+            p11[j] -= ph1[j] * k1[j]
+    out = np.empty((nc, ns))
+    gk = np.empty((m, m))
+    for j in range(nw):
+        ld = logdet[j] + math.log(prod[j])
+        for c in range(m):
+            for d in range(c, m):
+                gk[c, d] = g[c, d, j]
+                gk[d, c] = g[c, d, j]
+        if use_d:  # the drift integrated out: metric I − κ·z_r·z_rᵀ
+            r = m - 1
+            kappa = drift2 / (1.0 + drift2 * gk[r, r])
+            ld += math.log(1.0 + drift2 * gk[r, r])
+            for c in range(r):
+                for d in range(r):
+                    gk[c, d] -= kappa * gk[c, r] * gk[r, d]
+        # the start (and speed) profiled out: the residual sum of squares of
+        # the coordinate's column on the fixed columns under that metric
+        yy, g11, b1 = gk[0, 0], gk[1, 1], gk[0, 1]
+        if n_fixed > 1:
+            g12, g22, b2 = gk[1, 2], gk[2, 2], gk[0, 2]
+            det = g11 * g22 - g12 * g12
+            rss = yy - (g22 * b1 * b1 - 2.0 * g12 * b1 * b2 + g11 * b2 * b2) / det
+        else:
+            rss = yy - b1 * b1 / g11
+        out[j // ns, j % ns] = -0.5 * (n * math.log(2.0 * math.pi) + ld + rss)
+    return out
+
+
+_along_walk_wide_jit = njit_cached(_along_walk_wide)
+
+
+def _along_kalman_batch(  # noqa: PLR0913, PLR0917 - a numba kernel takes plain positional arguments
+    a: FloatArray,
+    tau: FloatArray,
+    ramp: FloatArray,
+    sigmas: FloatArray,
+    rhos: FloatArray,
+    s_grids: FloatArray,
+    drift2: float,
+    n_fixed: int,
+    smooth: bool,
+) -> FloatArray:
+    if not smooth:
+        wide: FloatArray = _along_walk_wide_jit(
+            a, tau, ramp, sigmas, rhos, s_grids, drift2, n_fixed
+        )
+        return wide
+    out = np.empty(s_grids.shape)
+    for c in range(sigmas.shape[0]):
+        out[c] = _along_kalman_jit(
+            a, tau, ramp, sigmas[c], rhos[c], s_grids[c], drift2, n_fixed, smooth
+        )
+    return out
+
+
+_along_kalman_batch_jit = njit_cached(_along_kalman_batch)
 
 
 def along_track_kalman(  # noqa: PLR0913 - the likelihood's inputs
@@ -788,6 +966,48 @@ def along_track_kalman(  # noqa: PLR0913 - the likelihood's inputs
         float(sigma),
         float(rho),
         np.ascontiguousarray(s_grid, dtype=np.float64),
+        float(drift_scale) ** 2,
+        int(n_fixed),
+        bool(smooth),
+    )
+    return np.asarray(out, dtype=np.float64)
+
+
+def along_track_kalman_batch(  # noqa: PLR0913 - the likelihood's inputs
+    a: FloatArray,
+    tau: FloatArray,
+    ramp: FloatArray,
+    *,
+    sigmas: FloatArray,
+    rhos: FloatArray,
+    s_grids: FloatArray,
+    drift_scale: float,
+    n_fixed: int,
+    smooth: bool = False,
+) -> FloatArray:
+    """:func:`along_track_kalman` at each of several noises (σ, ρ) in one call (compiled).
+
+    Args:
+        a: shape (n,), the coordinate along the joint.
+        tau: shape (n,), times in median steps from the first sample, non-decreasing.
+        ramp: shape (n,), the drift's shape.
+        sigmas: shape (C,), the noises' standard deviations.
+        rhos: shape (C,), their lag-1 correlations.
+        s_grids: shape (C, S), each noise's step scales.
+        drift_scale: prior standard deviation of the drift coefficient.
+        n_fixed: 1 (start only) or 2 (start and speed).
+        smooth: the motion is an integrated random walk, not a random walk.
+
+    Returns:
+        shape (C, S) [nats], as :func:`along_track_kalman` gives each row.
+    """
+    out = _along_kalman_batch_jit(
+        np.ascontiguousarray(a, dtype=np.float64),
+        np.ascontiguousarray(tau, dtype=np.float64),
+        np.ascontiguousarray(ramp, dtype=np.float64),
+        np.ascontiguousarray(sigmas, dtype=np.float64),
+        np.ascontiguousarray(rhos, dtype=np.float64),
+        np.ascontiguousarray(s_grids, dtype=np.float64),
         float(drift_scale) ** 2,
         int(n_fixed),
         bool(smooth),

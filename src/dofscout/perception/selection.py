@@ -59,13 +59,14 @@ one), its score and the flat region's are disjoint parts of the family's
 evidence and add (log-sum); else they overlap and the larger counts.
 """
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cache
 
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.perception.kernels import along_track_kalman, correlated_grid
+from dofscout.perception.kernels import along_track_kalman_batch, correlated_grid
 
 __all__ = [
     "RADIUS_PRIOR_LOG_SD",
@@ -73,6 +74,7 @@ __all__ = [
     "RHO_GRID",
     "NoiseFit",
     "correlated_loglik",
+    "correlated_profile",
     "drift_occam",
     "estimate_noise",
     "legendre",
@@ -199,6 +201,30 @@ def correlated_loglik(
     Returns:
         The best (σ, ρ) and the log-likelihood there.
     """
+    fits = correlated_profile(
+        r, t, drift=drift, tau=tau, fixed=fixed, sigma=sigma, rho_grid=rho_grid,
+        sigma_range=sigma_range,
+    )  # fmt: skip
+    return max(fits, key=lambda nf: nf.loglik)
+
+
+def correlated_profile(
+    r: FloatArray,
+    t: FloatArray,
+    *,
+    drift: FloatArray | None,
+    tau: float,
+    fixed: FloatArray | None = None,
+    sigma: float | None = None,
+    rho_grid: FloatArray = RHO_GRID,
+    sigma_range: tuple[float, float] = (1e-5, 0.3),
+) -> tuple[NoiseFit, ...]:
+    """:func:`correlated_loglik` at each ρ of ``rho_grid``: σ maximised (or given) per ρ.
+
+    The profile over ρ, for channels that share the noise with others scored
+    elsewhere (the coordinate along the joint): their noise is the maximum of
+    the sum, not of either part. Arguments as for :func:`correlated_loglik`.
+    """
     dt = np.diff(t)
     expo = np.maximum(dt / _median_step(dt), 1e-3)
     s2 = np.array([sigma**2]) if sigma is not None else _sigma_grid2(*sigma_range)
@@ -206,8 +232,10 @@ def correlated_loglik(
     ll = correlated_grid(
         r, expo, drift=drift, tau=tau, fixed=fixed, s2_grid=s2, rho_grid=rho, phi_max=_PHI_MAX
     )
-    i, j = divmod(int(np.argmax(ll)), ll.shape[1])
-    return NoiseFit(float(ll[i, j]), float(np.sqrt(s2[j])), float(rho[i]))
+    best = np.argmax(ll, axis=1)
+    return tuple(
+        NoiseFit(float(ll[i, j]), float(np.sqrt(s2[j])), float(rho[i])) for i, j in enumerate(best)
+    )
 
 
 def _median_step(dt: FloatArray) -> float:
@@ -359,21 +387,54 @@ def along_track_loglik(
     Returns:
         ``(loglik, s)``.
     """
+    ll, s = along_track_evaluator(
+        a, t, steps=steps, still=still, drift_scale=drift_scale, smooth=smooth
+    )(np.array([sigma]), np.array([rho]))
+    return float(ll[0]), float(s[0])
+
+
+def along_track_evaluator(
+    a: FloatArray,
+    t: FloatArray,
+    *,
+    steps: int = 6,
+    still: bool = False,
+    drift_scale: float = 0.0,
+    smooth: bool = False,
+) -> Callable[[FloatArray, FloatArray], tuple[FloatArray, FloatArray]]:
+    """:func:`along_track_loglik` of one coordinate as a function of the noise.
+
+    What does not depend on the noise (the times in median steps, the
+    drift's ramp) is computed once, for a noise searched over. Arguments as
+    for :func:`along_track_loglik`.
+
+    Returns:
+        A function of σ and ρ, shape (C,) each, that gives the log-likelihood
+        and the step scale s at each noise, shape (C,) each.
+    """
     n = a.size
     if n < 3:
-        return 0.0, 0.0
+        return lambda sigma, rho: (np.zeros(sigma.shape), np.zeros(sigma.shape))
     tau = (t - t[0]) / _median_step(np.diff(t))
     ramp = legendre(unit_interval(t), 1)[:, 0] if drift_scale > 0.0 else np.zeros(n)
-    spread = max(float(np.ptp(a)), sigma)
+    ptp = float(np.ptp(a))
+    a_c = np.ascontiguousarray(a, dtype=np.float64)
     if smooth:  # an integrated walk drifts from its start and speed by ~ s·τ^1.5
-        s_grid = _geomspace(1e-3, 3.0, steps + 2) * spread / max(tau[-1], 1.0) ** 1.5
+        geom, reach = _geomspace(1e-3, 3.0, steps + 2), max(tau[-1], 1.0) ** 1.5
     else:
-        s_grid = _geomspace(3e-3, 1.0, steps) * spread / max(tau[-1], 1.0) ** 0.5
-    if still:
-        s_grid = np.zeros(1)
-    ll = along_track_kalman(
-        a, tau, ramp, sigma=sigma, rho=rho, s_grid=s_grid, drift_scale=drift_scale,
-        n_fixed=1 if still else 2, smooth=smooth,
-    )  # fmt: skip
-    i = int(np.argmax(ll))
-    return float(ll[i]), float(s_grid[i])
+        geom, reach = _geomspace(3e-3, 1.0, steps), max(tau[-1], 1.0) ** 0.5
+
+    def loglik(sigma: FloatArray, rho: FloatArray) -> tuple[FloatArray, FloatArray]:
+        if still:
+            s_grid = np.zeros((sigma.size, 1))
+        else:
+            s_grid = geom[None, :] * np.maximum(ptp, sigma)[:, None] / reach
+        ll = along_track_kalman_batch(
+            a_c, tau, ramp, sigmas=sigma, rhos=rho, s_grids=s_grid, drift_scale=drift_scale,
+            n_fixed=1 if still else 2, smooth=smooth,
+        )  # fmt: skip
+        i = np.argmax(ll, axis=1)
+        rows = np.arange(sigma.size)
+        return ll[rows, i], s_grid[rows, i]
+
+    return loglik
