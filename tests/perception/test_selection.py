@@ -188,6 +188,21 @@ def test_an_arc_too_short_to_resolve_is_about_as_likely_a_door_as_a_drawer():
     assert 0.2 < np.mean(p_door) < 0.7 and 0.2 < np.mean(p_drawer) < 0.7
 
 
+def test_a_door_under_strongly_correlated_noise_is_a_door_from_positions():
+    # AR(1) 2.5 mm, ρ 0.95: the door's channels across the track, bent less
+    # than a line's, preferred a smaller, less correlated noise than the push
+    # along it, and scored at theirs the door lost 20-30 nats along the track
+    # (3 of these 12 read as drawers or free bodies, P(door) 0.02-0.05)
+    err = RealisticErrors(ar_sigma=0.0025, ar_rho=0.95, ori_sigma=0.02)
+    for seed in range(12):
+        rng = np.random.default_rng(seed)
+        door = synthetic_trajectory("revolute", rng=rng, n=145, noise_pos=0.0, noise_ori=0.0,
+                                    radius=(0.8, 0.9), opening_rad=(0.4, 0.5))  # fmt: skip
+        t, p, _ = realistic_track(door, err, rng=rng)
+        f = fit(p, None, t=t, rng=rng)
+        assert f.joint_type == "revolute" and f.probabilities["revolute"] > 0.95, seed
+
+
 def test_the_flat_circles_prior_mass_falls_with_the_track_length():
     from dofscout.perception.models import RevoluteModel  # noqa: PLC0415
 

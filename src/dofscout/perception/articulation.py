@@ -26,6 +26,7 @@ lines up:
   rule).
 """
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -46,8 +47,8 @@ from dofscout.perception.rotations import (
 from dofscout.perception.selection import (
     RHO_GRID,
     NoiseFit,
-    along_track_loglik,
-    correlated_loglik,
+    along_track_evaluator,
+    correlated_profile,
     drift_occam,
     estimate_noise,
     legendre,
@@ -275,6 +276,53 @@ def _orientation_noise(quat: FloatArray | None, times: FloatArray) -> float:
     return max(estimate_noise(rel, times), 1e-3)
 
 
+def _across_profiles(  # noqa: PLR0913 - the reading's parts
+    r: Reading,
+    q: FloatArray | None,
+    extent: float,
+    *,
+    tk: FloatArray,
+    config: FitConfig,
+    noise: tuple[float | None, float | None],
+    rho: FloatArray,
+    groups: tuple[bool, bool] = (True, True),
+) -> tuple[tuple[NoiseFit, ...] | None, tuple[NoiseFit, ...] | None]:
+    """The profiles over ρ of a reading's position and orientation channels, warped along ``q``.
+
+    ``groups`` says which of the two to compute (``None`` for the other).
+    """
+    # the last column of the drift is slow drift in time, whose prior is
+    # tighter than a warp's (a push at constant speed is not drift, nor is a
+    # door's steady turn a drift of the sensor's orientation); the others are
+    # a warp along the track (a function of where the body is), which bows a
+    # track by ∝ its length² and turns its orientation by ∝ its length; a
+    # body that does not move has drift in time only
+    drift = legendre(unit_interval(tk), 1)
+    if q is not None:
+        drift = np.column_stack([legendre(unit_interval(q), 3), drift])
+    span = min(1.0, extent / config.warp_span)
+    scale = np.full(drift.shape[1], span**2)
+    scale[-1] = config.drift_scale_time / max(config.drift_scale_pos, 1e-12)
+    scale_o = np.full(drift.shape[1], span)
+    scale_o[-1] = config.drift_scale_time_ori / max(config.drift_scale_ori, 1e-12)
+    pos_fits = ori_fits = None
+    if groups[0]:
+        pos_fits = correlated_profile(
+            r.pos, tk, drift=drift * scale, tau=config.drift_scale_pos, fixed=r.fixed,
+            sigma=noise[0], rho_grid=rho,
+        )  # fmt: skip
+    if r.ori is not None and groups[1]:
+        ori_fits = correlated_profile(
+            r.ori, tk, drift=drift * scale_o, tau=config.drift_scale_ori, fixed=r.fixed,
+            sigma=noise[1], rho_grid=rho, sigma_range=(1e-5, 1.0),
+        )  # fmt: skip
+    return pos_fits, ori_fits
+
+
+def _best(fits: tuple[NoiseFit, ...]) -> NoiseFit:
+    return max(fits, key=lambda nf: nf.loglik)
+
+
 def _reading_loglik(
     r: Reading,
     tk: FloatArray,
@@ -283,44 +331,66 @@ def _reading_loglik(
     rho: FloatArray,
 ) -> tuple[float, NoiseFit, NoiseFit | None]:
     """Correlated-noise log-likelihood of a model's reading, its motion and prior."""
-    # the last column of the drift is slow drift in time, whose prior is
-    # tighter than a warp's (a push at constant speed is not drift, nor is a
-    # door's steady turn a drift of the sensor's orientation); the others are
-    # a warp along the track (a function of where the body is), which bows a
-    # track by ∝ its length² and turns its orientation by ∝ its length; a
-    # body that does not move has drift in time only
-    drift = legendre(unit_interval(tk), 1)
-    if r.q is not None:
-        drift = np.column_stack([legendre(unit_interval(r.q), 3), drift])
-    span = min(1.0, r.extent / config.warp_span)
-    scale = np.full(drift.shape[1], span**2)
-    scale[-1] = config.drift_scale_time / max(config.drift_scale_pos, 1e-12)
-    scale_o = np.full(drift.shape[1], span)
-    scale_o[-1] = config.drift_scale_time_ori / max(config.drift_scale_ori, 1e-12)
-    pos = correlated_loglik(
-        r.pos, tk, drift=drift * scale, tau=config.drift_scale_pos, fixed=r.fixed,
-        sigma=noise[0], rho_grid=rho,
-    )  # fmt: skip
-    ll = pos.loglik + (r.prior if config.radius_prior else 0.0)
+    pos_fits, ori_fits = _across_profiles(
+        r, r.q, r.extent, tk=tk, config=config, noise=noise, rho=rho
+    )
+    assert pos_fits is not None  # noqa: S101 - both groups asked for
+    pos = _best(pos_fits)
+    ori = None if ori_fits is None else _best(ori_fits)
+    along = 0.0
+    if r.along is not None:
+        if r.twist and ori_fits is not None:
+            ori, along = _along_noise(r, r.along, tk, config, ori_fits, lambda o: (pos, o))
+        else:
+            pos, along = _along_noise(r, r.along, tk, config, pos_fits, lambda p_n: (p_n, ori))
+    ll = pos.loglik + (r.prior if config.radius_prior else 0.0) + along
     if r.fixed is not None:
         ll -= _path_charge(r.fixed, tk, config.drift_scale_pos, pos, r.pos)
-    ori = None
-    if r.ori is not None:
-        ori = correlated_loglik(
-            r.ori, tk, drift=drift * scale_o, tau=config.drift_scale_ori, fixed=r.fixed,
-            sigma=noise[1], rho_grid=rho, sigma_range=(1e-5, 1.0),
-        )  # fmt: skip
+    if ori is not None:
         ll += ori.loglik
-        if r.fixed is not None:
+        if r.fixed is not None and r.ori is not None:
             ll -= _path_charge(r.fixed, tk, config.drift_scale_ori, ori, r.ori)
-    if r.along is not None:
-        noise_along = ori if r.twist and ori is not None else pos
-        tau_t = config.drift_scale_ori if r.twist else config.drift_scale_time
-        ll += along_track_loglik(
-            r.along, tk, sigma=noise_along.sigma, rho=noise_along.rho, drift_scale=tau_t,
-            smooth=config.smooth_motion,
-        )[0]  # fmt: skip
     return ll, pos, ori
+
+
+def _along_noise(  # noqa: PLR0913, PLR0917 - the reading's parts
+    r: Reading,
+    coordinate: FloatArray,
+    tk: FloatArray,
+    config: FitConfig,
+    fits: tuple[NoiseFit, ...],
+    pair: Callable[[NoiseFit], tuple[NoiseFit, NoiseFit | None]],
+) -> tuple[NoiseFit, float]:
+    """The noise shared by the channels across the joint and the coordinate along it.
+
+    The coordinate along the joint carries the same noise as the channels
+    across it (the position's, or the orientation's read by twist), so the
+    noise is the maximum of their summed likelihood, not of the channels
+    across alone: a door's across channels, bent by the circle less than a
+    line's, prefer a smaller, less correlated noise than the push along the
+    track does, and scored at theirs the door lost 20-30 nats to a drawer or
+    a free body along the track (AR(1) 2.5 mm, ρ 0.95). ``fits`` is the
+    across channels' profile over ρ (:func:`~dofscout.perception.selection.correlated_profile`);
+    the along-track likelihood (a Kalman filter over the track) is evaluated
+    at each of its noises in one compiled pass. (A search from the across
+    channels' best ρ up or down while the sum rose stopped at local maxima:
+    a drawer and the flat circle of radius 7 m through it, with the same
+    channels, stopped at ρ 0.86 and 0.97 and were 13 nats apart.) ``pair``
+    gives the (position, orientation) noise for a candidate of ``fits``.
+
+    Returns:
+        The chosen noise of ``fits`` and the along-track log-likelihood there.
+    """
+    tau_t = config.drift_scale_ori if r.twist else config.drift_scale_time
+    along = along_track_evaluator(coordinate, tk, drift_scale=tau_t, smooth=config.smooth_motion)
+    pairs = [pair(f) for f in fits]
+    sigma_pos = np.array([p_n.sigma for p_n, _ in pairs])
+    sigma_ori = np.array([np.nan if o_n is None else o_n.sigma for _, o_n in pairs])
+    sigma = sigma_ori if r.twist else sigma_pos
+    a_ll = along(sigma, np.array([f.rho for f in fits]))[0]
+    total = a_ll + np.array([f.loglik for f in fits])
+    best = int(np.argmax(total))
+    return fits[best], float(a_ll[best])
 
 
 def _path_charge(

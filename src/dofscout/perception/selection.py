@@ -13,8 +13,10 @@ coordinate along it, and the rotation vector of the orientation error.
   (variance σ², lag-1 correlation ρ per median time step, ρ^(Δt/Δt₀) across
   a gap or a jittered sample): σ and ρ are each model's own maximum-
   likelihood estimates over a grid (:func:`correlated_loglik`; σ fixed where
-  the user gives it). The AR(1) part is what keeps the circle from gaining
-  tens of nats by fitting a smooth wander of the noise.
+  the user gives it), of the channels across the track and the coordinate
+  along it together, which share them (:func:`correlated_profile`). The
+  AR(1) part is what keeps the circle from gaining tens of nats by fitting
+  a smooth wander of the noise.
 - **Systematic error.** B holds low-order Legendre polynomials of the
   model's own q — a warp of space is a smooth function of where the body
   is — and one of time (slow drift); the coefficients c ~ N(0, τ²) are
