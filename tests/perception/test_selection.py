@@ -203,6 +203,38 @@ def test_a_door_under_strongly_correlated_noise_is_a_door_from_positions():
         assert f.joint_type == "revolute" and f.probabilities["revolute"] > 0.95, seed
 
 
+def test_fixed_parts_seen_with_orientations_stay_fixed():
+    # a revolute reading of a fixed part: its warp along its own noisy angle
+    # regressed the twist's disagreement on that angle's noise, which they
+    # share; with the angle from position and twist together that gained
+    # 35 nats, and 6 of these 30 read as doors of radius 0.4-0.9 m
+    for seed in range(30):
+        rng = np.random.default_rng(seed)
+        tr = synthetic_trajectory("rigid", rng=rng, n=int(rng.integers(30, 301)), noise_pos=0.01,
+                                  noise_ori=0.02)  # fmt: skip
+        f = fit(tr.p_world, tr.quat_world, rng=np.random.default_rng(seed))
+        assert f.joint_type == "rigid" and f.probabilities["rigid"] > 0.9, seed
+
+
+def test_a_short_door_seen_with_orientations_is_a_door_and_a_straight_drawer_stays_one():
+    # a 12 degree turn of a 0.2 m door under AR(1) noise measured twice over
+    # (by position, σp/R = 12.5 mrad, and by twist, 20 mrad): the angle read
+    # from either and their difference counted as independent charged the
+    # door 0.17 nats a pose, and 7 of 12 such doors read as drawers
+    err = RealisticErrors(ar_sigma=0.0025, ar_rho=0.9, ori_sigma=0.02, warp=0.003)
+    for seed in (0, 1, 5, 6):
+        rng = np.random.default_rng(seed)
+        door = synthetic_trajectory("revolute", rng=rng, n=150, noise_pos=0.0, noise_ori=0.0,
+                                    opening_rad=(np.deg2rad(11), np.deg2rad(13)))  # fmt: skip
+        t, p, q = realistic_track(door, err, rng=rng)
+        f = fit(p, q, t=t, rng=rng)
+        assert f.joint_type == "revolute" and f.probabilities["revolute"] > 0.95
+        drawer = synthetic_trajectory("prismatic", rng=rng, n=150, noise_pos=0.0, noise_ori=0.0,
+                                      opening_m=(0.05, 0.1))  # fmt: skip
+        t, p, q = realistic_track(drawer, err, rng=rng)
+        assert fit(p, q, t=t, rng=rng).joint_type == "prismatic"
+
+
 def test_the_flat_circles_prior_mass_falls_with_the_track_length():
     from dofscout.perception.models import RevoluteModel  # noqa: PLC0415
 

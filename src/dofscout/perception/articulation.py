@@ -335,14 +335,41 @@ def _reading_loglik(
         r, r.q, r.extent, tk=tk, config=config, noise=noise, rho=rho
     )
     assert pos_fits is not None  # noqa: S101 - both groups asked for
+    coordinate, weights = r.along, None
+    if r.twin is not None and r.q is not None and ori_fits is not None:
+        # the angle measured twice (Reading.twin): the coordinate along the
+        # joint is the two readings weighed by their information under the
+        # noise the channels across give (a noisy twist, an outlier's or a
+        # wobble's, weighs little), and the warp of the channels that hold
+        # their difference (the twist's, or the tangential position's) is a
+        # function of it; the other channels are independent of the angle's
+        # noise and keep theirs
+        radius = r.combined
+        info_p = (radius / _best(pos_fits).sigma) ** 2
+        info_o = 1.0 / _best(ori_fits).sigma ** 2
+        w_pos = info_p / (info_p + info_o)
+        angle = r.q + (w_pos if r.twist else 1.0 - w_pos) * r.twin
+        coordinate = angle if r.twist else angle * radius
+        extent = float(np.ptp(angle)) * radius
+        again = _across_profiles(
+            r, angle, extent, tk=tk, config=config, noise=noise, rho=rho,
+            groups=(r.twist, not r.twist),
+        )  # fmt: skip
+        if r.twist and again[0] is not None:
+            pos_fits = again[0]
+        elif again[1] is not None:
+            ori_fits = again[1]
+        weights = (w_pos, 1.0 - w_pos)
     pos = _best(pos_fits)
     ori = None if ori_fits is None else _best(ori_fits)
     along = 0.0
-    if r.along is not None:
+    if coordinate is not None:
         if r.twist and ori_fits is not None:
-            ori, along = _along_noise(r, r.along, tk, config, ori_fits, lambda o: (pos, o))
+            ori, along = _along_noise(r, coordinate, weights, tk, config, ori_fits,
+                                      lambda o: (pos, o))  # fmt: skip
         else:
-            pos, along = _along_noise(r, r.along, tk, config, pos_fits, lambda p_n: (p_n, ori))
+            pos, along = _along_noise(r, coordinate, weights, tk, config, pos_fits,
+                                      lambda p_n: (p_n, ori))  # fmt: skip
     ll = pos.loglik + (r.prior if config.radius_prior else 0.0) + along
     if r.fixed is not None:
         ll -= _path_charge(r.fixed, tk, config.drift_scale_pos, pos, r.pos)
@@ -356,6 +383,7 @@ def _reading_loglik(
 def _along_noise(  # noqa: PLR0913, PLR0917 - the reading's parts
     r: Reading,
     coordinate: FloatArray,
+    weights: tuple[float, float] | None,
     tk: FloatArray,
     config: FitConfig,
     fits: tuple[NoiseFit, ...],
@@ -376,7 +404,10 @@ def _along_noise(  # noqa: PLR0913, PLR0917 - the reading's parts
     channels' best ρ up or down while the sum rose stopped at local maxima:
     a drawer and the flat circle of radius 7 m through it, with the same
     channels, stopped at ρ 0.86 and 0.97 and were 13 nats apart.) ``pair``
-    gives the (position, orientation) noise for a candidate of ``fits``.
+    gives the (position, orientation) noise for a candidate of ``fits``;
+    ``weights`` are the position's and the twist's shares in a coordinate
+    that combines them (its noise is then w_p²·σp² + w_o²·(R·σo)², in metres
+    along the arc), or ``None``.
 
     Returns:
         The chosen noise of ``fits`` and the along-track log-likelihood there.
@@ -386,7 +417,12 @@ def _along_noise(  # noqa: PLR0913, PLR0917 - the reading's parts
     pairs = [pair(f) for f in fits]
     sigma_pos = np.array([p_n.sigma for p_n, _ in pairs])
     sigma_ori = np.array([np.nan if o_n is None else o_n.sigma for _, o_n in pairs])
-    sigma = sigma_ori if r.twist else sigma_pos
+    if weights is not None:
+        sigma = np.hypot(weights[0] * sigma_pos, weights[1] * r.combined * sigma_ori)
+        if r.twist:
+            sigma = sigma / r.combined
+    else:
+        sigma = sigma_ori if r.twist else sigma_pos
     a_ll = along(sigma, np.array([f.rho for f in fits]))[0]
     total = a_ll + np.array([f.loglik for f in fits])
     best = int(np.argmax(total))

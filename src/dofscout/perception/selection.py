@@ -31,7 +31,11 @@ coordinate along it, and the rotation vector of the orientation error.
   (:func:`along_track_loglik`); the rigid model is the same likelihood on
   its three position channels with nothing moving. A slow motion is thus
   never cheaper as correlated noise than as motion, nor correlated noise
-  cheaper as motion: the two see the same noise model.
+  cheaper as motion: the two see the same noise model. A door seen with
+  orientations measures its angle twice, by position and by twist: its
+  coordinate is the two weighed by their information, and the channels
+  keep only their difference (:meth:`~dofscout.perception.models.RevoluteModel.twin_angle`),
+  so that neither noise is counted twice.
 - **Mechanisms.** A revolute model also pays the log-normal prior of its
   radius (:func:`radius_log_prior`): a door whose radius is many times its
   stroke is an implausible mechanism, and the prior says how implausible.

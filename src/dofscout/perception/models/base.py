@@ -70,6 +70,13 @@ class Reading:
         twist: ``along`` is the orientation's twist (its noise is σ_ori).
         fixed: shape (n, kf), a basis of unpenalised coefficients of every
             channel (a free path), or ``None``.
+        twin: shape (n,), where the angle is measured twice (a revolute
+            joint by position and by twist), the other measurement minus
+            ``q`` [rad]; the selection then weighs the two into the
+            coordinate along the joint (see :meth:`JointModel.twin_angle`);
+            ``None`` without.
+        combined: the radius [m] that turns ``twin``'s angle into metres
+            along the arc, with ``twin``.
     """
 
     pos: FloatArray
@@ -81,6 +88,8 @@ class Reading:
     extent: float = 0.0
     twist: bool = False
     fixed: FloatArray | None = None
+    twin: FloatArray | None = None
+    combined: float = 0.0
 
 
 def wrap_angle(x: FloatArray) -> FloatArray:
@@ -280,12 +289,25 @@ class JointModel(ABC):
         k = self.parameter_count("free", with_orientation=with_ori) + 2 * self.dof
         out = []
         for by_twist in self.readings(with_ori):
-            pos, ori, q = self.selection_residuals(p, quat, orientation, by_twist=by_twist)
+            channels = self.selection_residuals(p, quat, orientation, by_twist=by_twist)
+            pos, ori, q = channels
             arm = self.track_scale
             along = q if by_twist else q * arm
             extent = float(np.ptp(q)) * arm
-            out.append(Reading(pos, ori, q, along, k, self.log_prior(), extent, by_twist))
+            twin = self.twin_angle(channels, by_twist=by_twist)
+            out.append(
+                Reading(pos, ori, q, along, k, self.log_prior(), extent, by_twist, None, twin, arm)
+            )
         return tuple(out)
+
+    def twin_angle(self, channels: Channels, *, by_twist: bool) -> FloatArray | None:
+        """The reading's other measurement of q minus its own, shape (n,), or ``None``.
+
+        Args:
+            channels: the reading's :meth:`selection_residuals`.
+            by_twist: the reading's (see :meth:`readings`).
+        """
+        return None
 
     #: the simpler joint type this family holds as its flat limit, or ``None``
     flat_limit: ClassVar[str | None] = None

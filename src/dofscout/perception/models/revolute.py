@@ -373,6 +373,36 @@ class RevoluteModel(JointModel):
         """:meth:`residuals` read by position or twist."""
         return self.residuals(p, quat, by_twist=by_twist)
 
+    def twin_angle(self, channels: Channels, *, by_twist: bool) -> FloatArray | None:
+        """With orientations, the twist's angle minus the position's (read by twist, the reverse).
+
+        A pose measures its angle twice, by its position (φ, noise σp/R) and
+        by its twist (ψ, noise σo). Either reading keeps their difference
+        d = ψ − φ as a residual (the twist's, or the tangential position's),
+        so its coordinate along the joint must be the part of the two that d
+        is independent of: the information-weighted mean
+        c = φ + w·d, w = σo⁻²/(R²σp⁻² + σo⁻²), whose noise is
+        1/√(R²/σp² + 1/σo²) (the change from (φ, ψ) to (c, d) has Jacobian 1).
+        The reading's own angle shares its noise with d, and the two scored
+        as independent count that noise twice: the door pays
+        ½·log(1 + σp²/(R²·σo²)) nats a pose that a drawer, whose orientation
+        does not depend on where it is, does not (0.17 nats at R = 0.2 m,
+        σp = 2.5 mm, σo = 0.02 rad: a 12° door of 196 poses read as a
+        drawer). c is also the argument of the warp: a warp of the reading's
+        own noisy angle regresses d on that angle's noise, which d shares
+        (a fixed part's revolute reading gained 35 nats so, and fixed parts
+        were read as doors). The selection weighs the two
+        (:class:`~dofscout.perception.models.Reading`).
+        """
+        pos, ori, _ = channels
+        if ori is None or self.orientation is None or not self.radius > 0.0:
+            return None
+        if by_twist:  # the tangential position error is R·(φ − ψ)
+            out: FloatArray = pos[:, 2] / self.radius
+            return out
+        twist: FloatArray = ori @ self.axis  # the twist error about the axis, ψ − φ
+        return twist
+
     flat_limit: ClassVar[str | None] = "prismatic"
 
     @classmethod
