@@ -143,9 +143,11 @@ def test_a_knobs_turns_are_its_only_drags():
     out, _, drags = with_handle_pulls([Contact(**face, turns=(t, -t))])
     np.testing.assert_allclose([c.pull_world for c, dr in zip(out, drags, strict=True) if dr],
                                [t, -t])  # fmt: skip
+    # Elsewhere an upright face is dragged along it, across and up and down.
     out, _, drags = with_handle_pulls([Contact(**face)])
-    horizontal = [c.pull_world for c, dr in zip(out, drags, strict=True) if dr]
-    np.testing.assert_allclose(np.abs(horizontal), [[1.0, 0.0, 0.0]] * 2, atol=1e-12)
+    along = [c.pull_world for c, dr in zip(out, drags, strict=True) if dr]
+    np.testing.assert_allclose(np.abs(along), [[1.0, 0.0, 0.0]] * 2 + [[0.0, 0.0, 1.0]] * 2,
+                               atol=1e-12)  # fmt: skip
 
 
 def test_a_turns_way_comes_from_the_knobs_axis_and_is_unknown_where_the_fit_is_off_it():

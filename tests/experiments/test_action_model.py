@@ -10,13 +10,19 @@ from dofscout.experiments.episode import _first_per_object_kind
 from dofscout.experiments.interpret import constrain_limits
 from dofscout.experiments.measurement import OBJECT_GAIN_WEIGHT, ContractionModel
 from dofscout.experiments.physical import (
+    ACROSS_FLOOR,
+    action_force,
     blocked_at_limit,
+    contact_alignment,
     contact_record,
     drag_directions,
     no_motion_weight,
+    prior_record,
+    reach_factor,
+    vertical_drag_directions,
     with_handle_pulls,
 )
-from dofscout.observation import Observation
+from dofscout.observation import ACTION_KINDS, Observation
 from dofscout.strategies import ActionSet, MeasurementModel
 
 
@@ -58,16 +64,70 @@ def test_drags_run_both_ways_along_an_upright_face_and_not_along_a_top():
     assert drag_directions(np.array([0.0, 0.1, 0.995])) == []
 
 
+def test_vertical_drags_run_up_and_down_a_tilted_face_and_start_more_doubtful():
+    n = np.array([0.0, -0.8, 0.6])  # a face tilted up (a lid's front)
+    up, down = vertical_drag_directions(n)
+    assert abs(float(up @ n)) < 1e-12 and up[2] > 0.7
+    np.testing.assert_allclose(up, -down)
+    assert vertical_drag_directions(np.array([0.0, 0.1, 0.995])) == []
+    ct = Contact(
+        point_world=np.zeros(3), normal_world=np.array([0.0, 1.0, 0.0]),
+        direction_world=np.array([0.0, -1.0, 0.0]), route=None,
+    )  # fmt: skip
+    contacts = with_handle_pulls([ct])[0]
+    pull = ACTION_KINDS.index("pull")
+    horizontal = prior_record([], contacts[1], action_force(contacts[1], "pull"), pull, drag=True)
+    vertical = prior_record([], contacts[3], action_force(contacts[3], "pull"), pull, drag=True)
+    assert vertical[1] > horizontal[1] and vertical[0] == horizontal[0]
+    # Failed horizontal drags are across a vertical one, but lend it nothing:
+    # the room's mechanisms mostly move in the horizontal plane.
+    tried = [(action_force(contacts[1], "pull"), pull, False)]
+    np.testing.assert_allclose(contact_record(tried, action_force(contacts[3], "pull"), pull), 0)
+
+
+def test_a_robot_action_without_contact_counts_its_failures_whole():
+    # The robot picks its own grasp: no force to compare, so every earlier
+    # try of the kind bears on the next, and none is "across" it (which made
+    # each failure raise the odds of the next try).
+    none = np.zeros(3)
+    tried = [(none, 2, False), (none, 2, False), (none, 1, True)]
+    np.testing.assert_allclose(contact_record(tried, none, 2), [0.5, 2.0])
+
+
+def test_a_force_across_the_fitted_motion_keeps_little_of_the_odds():
+    class Model:
+        axis = np.array([0.0, 0.0, 1.0])
+        center = np.zeros(3)
+        direction = np.array([1.0, 0.0, 0.0])
+
+    class Fit:
+        models = {"revolute": type("R", (), {"model": Model()})(),
+                  "prismatic": type("P", (), {"model": Model()})()}  # fmt: skip
+
+    point = np.array([0.5, 0.0, 0.0])  # on a door 0.5 m from its vertical hinge
+    through_hinge = np.array([-1.0, 0.0, 0.0])
+    assert reach_factor(Fit(), "revolute", point, through_hinge) == ACROSS_FLOOR
+    assert reach_factor(Fit(), "revolute", point, np.array([0.0, 1.0, 0.0])) == 1.0
+    assert reach_factor(Fit(), "revolute", point, np.array([-0.995, 0.0998, 0.0])) < 0.6
+    # A slide: along it moves, across it does not.
+    assert reach_factor(Fit(), "prismatic", point, np.array([-1.0, 0.0, 0.0])) == 1.0
+    assert reach_factor(Fit(), "prismatic", point, np.array([0.0, 0.0, 1.0])) == ACROSS_FLOOR
+    assert reach_factor(None, "revolute", point, through_hinge) == 1.0
+    assert contact_alignment(Fit(), "revolute", np.zeros(3), through_hinge) is None
+
+
 def test_with_pull_every_upright_contact_is_dragged_and_tagged():
     ct = Contact(
         point_world=np.zeros(3), normal_world=np.array([0.0, 1.0, 0.0]),
         direction_world=np.array([0.0, -1.0, 0.0]), route=None,
     )  # fmt: skip
     contacts, kinds, drags = with_handle_pulls([ct])
-    assert drags == [False, True, True]
-    assert kinds[1] == kinds[2] == ("pull",)
+    # Two horizontal drags along the face, then up and down it.
+    assert drags == [False, True, True, True, True]
+    assert kinds[1] == kinds[2] == kinds[3] == kinds[4] == ("pull",)
     for c in contacts[1:]:
         assert abs(float(c.pull_direction_world @ ct.normal_world)) < 1e-12
+    np.testing.assert_allclose([c.pull_direction_world[2] for c in contacts[1:]], [0, 0, 1, -1])
     # The paper's push alone: no drags.
     assert with_handle_pulls([ct], inward_push=False)[2] == [False]
 

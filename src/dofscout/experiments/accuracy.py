@@ -45,6 +45,12 @@ def mechanism_limits(theta: FloatArray, track: ObjectTrack, joint: str, law: Any
     constants; no ground truth is read. Measured on ``home``'s tap lever
     (exact joint positions, four pushes): limits learned 0.02-0.03 rad beyond
     both stops of its 0.8 rad range, hit at about 5 rad/s.
+
+    A limit the joint measured at rest (a stroke's stall, a blocked action:
+    ``track.rest_sides``) has no bounce in it and is left as learned.
+    Measured on a faucet's spout (0.2 kg): both stops stalled within 0.015
+    rad of ±0.6, and the shift of its impulses' bounces would have moved
+    them 0.1 rad inside.
     """
     from dofscout.export.calibrate import corrected_joint  # noqa: PLC0415
     from dofscout.export.model import free_series  # noqa: PLC0415
@@ -56,7 +62,11 @@ def mechanism_limits(theta: FloatArray, track: ObjectTrack, joint: str, law: Any
     if not series or dt is None:
         return out
     fixed = corrected_joint(series, dt, np.asarray(theta, dtype=float), law)
-    return np.array([fixed.lower, fixed.upper])
+    at_rest = track.rest_sides
+    return np.array([
+        out[0] if -1.0 in at_rest else fixed.lower,
+        out[1] if 1.0 in at_rest else fixed.upper,
+    ])  # fmt: skip
 
 
 def _object_accuracy(

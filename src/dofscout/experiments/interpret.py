@@ -170,6 +170,15 @@ class ObjectTrack:
     #: The (contact normal, kind) of every action that did not move the
     #: object since it last moved: where it rests now, those fail.
     stuck: list[tuple[FloatArray, int]] = field(default_factory=list)
+    #: The sides (+1 upper, −1 lower) whose stop a blocked action measured
+    #: since the object last moved: a second blocked action there, with the
+    #: joint resting where it was, measures the same stop again and is no
+    #: new evidence of it.
+    stop_sides: set[float] = field(default_factory=set)
+    #: The sides (+1 upper, −1 lower) whose limit a joint at rest measured
+    #: (a stroke's stall, a blocked action) at least once: no bounce beyond
+    #: the stop is in those (:func:`~dofscout.experiments.accuracy.mechanism_limits`).
+    rest_sides: set[float] = field(default_factory=set)
 
 
 @dataclass(frozen=True)

@@ -44,10 +44,13 @@ __all__ = [
     "SceneEnvironment",
     "action_force",
     "blocked_at_limit",
+    "contact_alignment",
     "contact_direction",
     "limit_measurement",
+    "reach_factor",
     "stalled_at_limit",
     "drag_directions",
+    "vertical_drag_directions",
     "no_motion_weight",
     "with_handle_pulls",
 ]
@@ -101,18 +104,20 @@ class _TimedMover:
             self.seconds += time.perf_counter() - t0
 
 
-def contact_direction(fit: Any, joint: str, point: FloatArray, force_dir: FloatArray) -> float:
-    """The sign (+1, −1) of a force's effect on a fitted joint's coordinate; 0 if unclear.
+def contact_alignment(
+    fit: Any, joint: str, point: FloatArray, force_dir: FloatArray
+) -> float | None:
+    """The cosine between a force and the motion a fitted joint allows at ``point``.
 
     The velocity of the contact point per unit q is the axis (prismatic) or
-    axis × (point − centre) (revolute, right-hand rule); a force at an angle
-    of more than about 78° to it is called unclear.
+    axis × (point − centre) (revolute, right-hand rule). ``None`` where no
+    fit of that joint type says (no fit, a point on the hinge line).
     """
     if fit is None or joint not in JOINT_TYPES:
-        return 0.0
+        return None
     model = getattr(fit.models.get(joint), "model", None) if hasattr(fit, "models") else None
     if model is None:
-        return 0.0
+        return None
     if joint == "prismatic":
         v = np.asarray(getattr(model, "direction", getattr(model, "axis", np.zeros(3))), float)
     else:
@@ -121,9 +126,49 @@ def contact_direction(fit: Any, joint: str, point: FloatArray, force_dir: FloatA
         v = np.cross(axis, np.asarray(point, float) - center)
     nv = float(np.linalg.norm(v))
     if nv < 1e-9:
+        return None
+    return float(np.dot(v, force_dir)) / nv
+
+
+#: Below this |cosine| between a force and the fitted motion at its contact,
+#: the force's sign in the joint coordinate is called unclear.
+DIRECTION_MIN_COS = 0.2
+
+
+def contact_direction(fit: Any, joint: str, point: FloatArray, force_dir: FloatArray) -> float:
+    """The sign (+1, −1) of a force's effect on a fitted joint's coordinate; 0 if unclear.
+
+    Unclear: no fit (:func:`contact_alignment`), or a force at an angle of
+    more than about 78° to the fitted motion (:data:`DIRECTION_MIN_COS`).
+    """
+    c = contact_alignment(fit, joint, point, force_dir)
+    if c is None:
         return 0.0
-    c = float(np.dot(v, force_dir)) / nv
-    return float(np.sign(c)) if abs(c) > 0.2 else 0.0
+    return float(np.sign(c)) if abs(c) > DIRECTION_MIN_COS else 0.0
+
+
+#: The least share of its odds of moving an object that a force across the
+#: fitted motion keeps (:func:`reach_factor`): a margin for a fit's axis.
+ACROSS_FLOOR = 0.02
+
+
+def reach_factor(fit: Any, joint: str, point: FloatArray, force_dir: FloatArray) -> float:
+    """The share of an object's odds of moving that a force keeps by its angle to the motion.
+
+    A force with no moment about a fitted hinge (along the door's plane,
+    through its axis) or at a right angle to a fitted slide cannot move the
+    part, however readily the part moved before: min(1, |c| / 0.2), ``c`` the
+    cosine of :func:`contact_alignment`, and at least :data:`ACROSS_FLOOR`;
+    1 where no fit says. Measured on the foreign fixtures before it: a
+    cabinet's lever, fitted revolute (axis error 0.12°), was pulled along its
+    own length six times, predicted to move at 0.66–1.00, and blocked every
+    time; the sign of such a force was "unclear", which left the object's
+    own odds of moving (near 1 once it had moved).
+    """
+    c = contact_alignment(fit, joint, point, force_dir)
+    if c is None:
+        return 1.0
+    return max(min(1.0, abs(c) / DIRECTION_MIN_COS), ACROSS_FLOOR)
 
 
 #: A pull at a handle starts with this extra (moved, did not move) record:
@@ -217,13 +262,19 @@ def contact_record(
     becomes likelier to move it (:data:`ACROSS_GAIN`).
     """
     out = np.zeros(2)
+    # An action without a contact (the robot picks its own grasp) has no
+    # force to compare: each earlier try of the kind counts whole, and none
+    # is across it. Before, such a try counted only as "across": every
+    # failure made the next try likelier to move (Fetch pulled a safe's
+    # static base six times at a predicted 0.80).
     for n_j, k_j, moved in tried:
-        c = float(np.dot(n_j, force))
+        blind = not (np.any(force) and np.any(n_j))
+        c = 1.0 if blind else float(np.dot(n_j, force))
         # A knob's turns are compared by their torques, which other tries' forces are not.
         kind_w = 1.0 if k_j == kind else (0.0 if TURN_KIND in (k_j, kind) else OTHER_KIND_WEIGHT)
         w = abs(c) ** FORCE_SIMILARITY_POWER * kind_w
         out[0 if moved else 1] += w if c > 0.0 else OPPOSITE_WEIGHT * w
-        if not moved:
+        if not moved and not blind:
             out[0] += ACROSS_GAIN * (1.0 - c * c) ** 2 * (1.0 - force[2] ** 2) * kind_w
     return out
 
@@ -432,7 +483,8 @@ def with_handle_pulls(
             drags.append(False)
         if inward_push:
             turns = tuple(getattr(ct, "turns", ()))
-            for t in turns or drag_directions(np.asarray(ct.normal_world, dtype=float)):
+            normal = np.asarray(ct.normal_world, dtype=float)
+            for t in turns or [*drag_directions(normal), *vertical_drag_directions(normal)]:
                 out.append(replace(ct, pull_world=t))
                 kinds.append(("pull",))
                 drags.append(True)
@@ -472,9 +524,41 @@ def gesture_of(kinds: NDArray[np.intp], families: NDArray[np.intp]) -> NDArray[n
     return out
 
 
+def vertical_drag_directions(normal: FloatArray) -> list[FloatArray]:
+    """Up and down along an upright face: where a vertical slide is dragged.
+
+    A sash window, a toaster's lever or a lift-up flap moves up or down its
+    own face, and nothing else moves it: a push or a pull through the face,
+    or a drag across it, does not. Measured on a foreign kitchen (before
+    these drags): a toaster's lever resting at its top, whose only face
+    with room for the ball looks sideways, was pulled sideways five times in
+    two runs and then believed static. None for a face that looks up or down
+    (``|n_z| > DRAG_MAX_NORMAL_Z``).
+    """
+    if abs(float(normal[2])) > DRAG_MAX_NORMAL_Z:
+        return []
+    t = np.array([0.0, 0.0, 1.0]) - float(normal[2]) * normal
+    t /= max(float(np.linalg.norm(t)), 1e-12)
+    return [t, -t]
+
+
+#: A vertical drag (up or down a face) starts with this extra record, more
+#: doubtful than a horizontal one's (:data:`DRAG_RECORD`): a room's mechanisms
+#: mostly move in the horizontal plane, so the pull's Beta(2, 0.5) becomes
+#: Beta(2, 2.5), a little below an even bet.
+VERTICAL_DRAG_RECORD = np.array([0.0, 2.0])
+#: The |z| of a drag's direction above which it counts as vertical.
+VERTICAL_DRAG_MIN_Z = 0.7
+
+
 def _drag_record(contact: Any) -> FloatArray:
-    """The extra record a drag at ``contact`` starts with: a knob's turn, else a drag's."""
-    return TURN_RECORD if getattr(contact, "turns", ()) else DRAG_RECORD
+    """A drag's extra record at ``contact``: a knob's turn's, a vertical drag's, a drag's."""
+    if getattr(contact, "turns", ()):
+        return TURN_RECORD
+    way = getattr(contact, "pull_world", None)
+    if way is not None and abs(float(np.asarray(way, dtype=float)[2])) > VERTICAL_DRAG_MIN_Z:
+        return VERTICAL_DRAG_RECORD
+    return DRAG_RECORD
 
 
 def no_motion_weight(
@@ -651,6 +735,28 @@ class SceneEnvironment:
             fit, JOINT_TYPES[joint], contact.point_world, action_force(contact, kind)
         )
 
+    def _action_reach(self, belief: SceneBelief, i: int, contact: Any, kind: str) -> float:
+        """The share of object i's odds of moving an action keeps by its angle to the motion.
+
+        :func:`reach_factor` under each joint type the belief holds, weighed
+        by the type's probability (a free object moves under any force). A
+        knob's turn keeps its odds: it is aimed round the knob's own axis.
+        """
+        from dofscout.agents.push import is_turn  # noqa: PLC0415
+
+        fit = self.tracks[i].last_fit
+        if contact is None or fit is None:
+            return 1.0
+        if self._knob(i) is not None and kind == "pull" and is_turn(contact):
+            return 1.0
+        counts = belief.joint_counts[i]
+        p = counts / max(float(counts.sum()), 1e-12)
+        force = action_force(contact, kind)
+        out = float(p[len(JOINT_TYPES) :].sum()) if p.size > len(JOINT_TYPES) else 0.0
+        for k, name in enumerate(JOINT_TYPES):
+            out += float(p[k]) * reach_factor(fit, name, contact.point_world, force)
+        return out
+
     def _knob(self, i: int) -> tuple[FloatArray, FloatArray] | None:
         """Object i's knob centre and axis, or ``None`` if it is no knob (cached)."""
         from dofscout.agents.push import knob_axis  # noqa: PLC0415
@@ -666,6 +772,7 @@ class SceneEnvironment:
             track.tried.append((*tried, bool(interaction.moved)))
         elif interaction.moved:
             track.stuck.clear()
+            track.stop_sides.clear()
         else:
             track.stuck.append(tried)
 
@@ -763,8 +870,8 @@ class SceneEnvironment:
         self._ensure_contraction(belief)
         if self._grippable is None:
             self._grippable = np.array([_grippable(self.world, n) for n in self.names])
-        obj, kind, contact, direction, joint, seconds, family = [], [], [], [], [], [], []
-        record, stuck, stop_sd = [], [], []
+        rows: list[tuple[int, int, int, int, int]] = []  # object, kind, family, contact, joint
+        direction, seconds, record, stuck, stop_sd, reach = [], [], [], [], [], []
         best_joint = np.argmax(belief.joint_counts[:, :2], axis=1)
         for i in range(len(self.names)):
             if self.unreachable[i]:
@@ -789,43 +896,42 @@ class SceneEnvironment:
                     if name not in allowed[c] or (name == "pull" and not self._grippable[i]):
                         continue
                     k = ACTION_KINDS.index(name)
-                    obj.append(i)
-                    kind.append(k)
-                    family.append(int(drags[c]))
-                    contact.append(c)
-                    joint.append(int(best_joint[i]))
+                    rows.append((i, k, int(drags[c]), c, int(best_joint[i])))
                     seconds.append(est + (STROKE_SECONDS if held else 0.0))
                     key = record_key(ct, k, self._knob(i))
                     record.append(prior_record(track.tried, ct, *key, drag=drags[c]))
                     stuck.append(contact_record(stuck_tries, *key)[1])
                     direction.append(self._action_direction(i, ct, name, int(best_joint[i])))
+                    reach.append(self._action_reach(belief, i, ct, name))
                     # Per type, the sd of the limit a no-motion measures, then a stall.
                     stop_sd.append(
                         self._stop_sd(belief, i, int(best_joint[i]), direction[-1], seen)
                         + (self._stroke_sd(belief, i, seen) if held else [np.inf] * 2)
                     )
-        objects = np.asarray(obj, dtype=np.intp)
-        kinds = np.asarray(kind, dtype=np.intp)
-        if objects.size == 0:
+        if not rows:
             empty = np.zeros(0)
-            return ActionSet(objects, kinds, empty, empty, empty)
+            none = np.zeros(0, dtype=np.intp)
+            return ActionSet(none, none, empty, empty, empty)
+        table = np.asarray(rows, dtype=np.intp)
+        objects, kinds, families, contact, joint = (table[:, c].copy() for c in range(5))
         p_move = motion_probability(
-            belief, objects, kinds, np.asarray(direction), np.asarray(joint, dtype=np.intp),
+            belief, objects, kinds, np.asarray(direction), joint,
             outcomes=np.asarray(record).reshape(-1, 2),
         )  # fmt: skip
         # Where the object rests now, actions like those that just failed fail:
         # each similar failure since its last motion divides the odds.
         p_move = p_move / (1.0 + np.asarray(stuck))
+        # A force across the fitted motion keeps little of the odds (:func:`reach_factor`).
+        p_move = p_move * np.asarray(reach)
         seen_moving = np.array([bool(self.tracks[i].moving) for i in objects])
         if self.config.no_motion == "count":
             p_move = np.ones_like(p_move)
             weight = np.where(seen_moving, 0.0, 1.0)
         else:
             weight = np.where(seen_moving, 0.0, no_motion_weight(belief, objects, p_move))
-        self._contact_index = np.asarray(contact, dtype=np.intp)
+        self._contact_index = contact
         self._direction = np.asarray(direction, dtype=float)
-        self._joint = np.asarray(joint, dtype=np.intp)
-        families = np.asarray(family, dtype=np.intp)
+        self._joint = joint
         self._gesture = gesture_of(kinds, families)
         sds = np.asarray(stop_sd, dtype=float).reshape(-1, 4)
         self._stroke = np.isfinite(sds[:, 2:]).any(axis=1)
@@ -875,7 +981,7 @@ class SceneEnvironment:
         reads as static, not as a stop), as :meth:`_blocked` measures it.
         """
         out = [np.inf, np.inf]
-        if not self.tracks[i].moving:
+        if not self.tracks[i].moving or np.sign(direction) in self.tracks[i].stop_sides:
             return out
         span = stop_span(belief, i, joint, direction, seen)
         if span is not None:
@@ -1032,14 +1138,7 @@ class SceneEnvironment:
         stroke = bool(self._stroke[a])
         if stroke and obs.moved:
             self._stalls[i, 0 if result.stall is not None else 1] += 1
-        if obs.blocked:
-            obs = self._blocked(obs, a, belief)
-        elif result.stall is not None:
-            track = self.tracks[i]
-            obs = stalled_at_limit(
-                obs, belief, result.stall, result.direction, STALL_SD_FRACTION,
-                seen=seen_range(track.last_fit, track, JOINT_TYPES[result.stall[0]]),
-            )  # fmt: skip
+        obs = self._stop_observation(obs, result, a, belief)
         # The contraction model learns what the impulse's inference delivers;
         # a stroke's measurement is predicted on its own (``stroke_sd``).
         if obs.theta_joint is not None and obs.theta_cov is not None and not stroke:
@@ -1078,14 +1177,39 @@ class SceneEnvironment:
             record.update(_theta_record(result, obs.theta_joint))
         return Outcome(obs, record)
 
+    def _stop_observation(
+        self, obs: Observation, result: Any, a: int, belief: SceneBelief
+    ) -> Observation:
+        """A blocked action's, or a stalled stroke's, observation as the stop it measures."""
+        if obs.blocked:
+            return self._blocked(obs, a, belief)
+        if result.stall is None:
+            return obs
+        track = self.tracks[obs.object]
+        obs = stalled_at_limit(
+            obs, belief, result.stall, result.direction, STALL_SD_FRACTION,
+            seen=seen_range(track.last_fit, track, JOINT_TYPES[result.stall[0]]),
+        )  # fmt: skip
+        if obs.theta_joint is not None:
+            track.stop_sides.add(float(np.sign(result.direction)))
+            track.rest_sides.add(float(np.sign(result.direction)))
+        return obs
+
     def _blocked(self, obs: Observation, a: int, belief: SceneBelief) -> Observation:
         """A blocked action ``a`` as a measurement of the stop it pressed into, if any."""
         joint = int(self._joint[a])
         track = self.tracks[obs.object]
-        return blocked_at_limit(
-            obs, belief, joint, float(self._direction[a]), LIMIT_SD_FRACTION,
+        direction = float(self._direction[a])
+        if np.sign(direction) in track.stop_sides:
+            return obs  # that stop is measured where the joint rests (ObjectTrack.stop_sides)
+        out = blocked_at_limit(
+            obs, belief, joint, direction, LIMIT_SD_FRACTION,
             seen=seen_range(track.last_fit, track, JOINT_TYPES[joint]),
         )  # fmt: skip
+        if out.theta_joint is not None:
+            track.stop_sides.add(float(np.sign(direction)))
+            track.rest_sides.add(float(np.sign(direction)))
+        return out
 
     def _ensure_contraction(self, belief: SceneBelief) -> ContractionModel:
         if self.contraction is None:
