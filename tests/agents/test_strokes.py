@@ -145,6 +145,16 @@ def test_the_loop_offers_strokes_and_reads_a_stall_as_the_stop():
     # The stop it stalled at is learned (truth 1.57 rad from closed), the other is not yet.
     errors = sorted([door["lower_error"], door["upper_error"]])
     assert errors[0] < 0.02 and errors[1] > 0.2
+    # Resting at that stop, an action pressing into it again measures it again
+    # and no further: none is offered as a measurement, and a re-press leaves θ.
+    side = next(iter(env.tracks[i].stop_sides))
+    into = (ex.actions.object == i) & (np.sign(ex.actions.direction) == side)
+    assert into.any() and np.all(np.isinf(ex.actions.stop_sd[into]))
+    theta = (ex.belief.theta_mean[i].copy(), ex.belief.theta_cov[i].copy())
+    again = ex.step(handle_pull(stroke=False))
+    assert not again.moved
+    np.testing.assert_array_equal(ex.belief.theta_mean[i], theta[0])
+    np.testing.assert_array_equal(ex.belief.theta_cov[i], theta[1])
     # Strokes that ran out of time without a stall (a joint with no limits) promise less.
     seen = (0.0, 1.5)
     sure = env._stroke_sd(ex.belief, i, seen)
@@ -158,3 +168,56 @@ def test_the_loop_offers_strokes_and_reads_a_stall_as_the_stop():
     belief = SceneBelief(paper.names, EpisodeConfig(world=config).belief_config())
     paper.candidate_actions(belief)
     assert not paper._stroke.any()
+
+
+def test_a_stroke_of_a_light_part_ramps_and_stalls_at_its_stops():
+    # A faucet's spout (0.2 kg, 9 cm arm, free between ±0.6 rad): at once the
+    # whole force threw its point past 3 m/s, which ended every stroke short of
+    # a stop; at the whole force held it rattled 8 mm at the stop, no stall.
+    faucet = Path(__file__).parents[1] / "worlds/fixtures/foreign/faucet/faucet.urdf"
+    world = load_world(faucet)
+    ball = FlyingBall(world, mover=StraightMover())
+    lower, upper = _limits(world, "spout")
+    rng = np.random.default_rng(0)
+    contacts = candidate_contacts(world, "spout", rng, 6, ball=ball)
+    config = replace(PushConfig(), stroke=True)
+    stalls = []
+    for c in contacts[:3]:
+        out = act(world, "spout", rng, config, ball=ball, kind="pull", contact=c.on_body_now(world))
+        if out.moved:
+            assert out.stalled_from is not None
+            stalls.append(float(np.mean(_held_q(out))))
+    assert stalls
+    for q in stalls:  # each at one of the stops
+        assert min(abs(q - lower), abs(q - upper)) < 0.02
+
+
+def test_a_limit_a_stall_measured_keeps_no_bounce_shift():
+    # The evaluator takes the simulator's soft-limit bounce off limits learned
+    # from impulses; a stall is at rest, and its limit has no bounce in it.
+    from dofscout.belief import SceneBelief  # noqa: PLC0415
+    from dofscout.experiments.config import EpisodeConfig, SceneWorldConfig  # noqa: PLC0415
+    from dofscout.experiments.environment import make_environment  # noqa: PLC0415
+    from dofscout.experiments.episode import Exploration  # noqa: PLC0415
+
+    faucet = Path(__file__).parents[1] / "worlds/fixtures/foreign/faucet/faucet.urdf"
+    config = SceneWorldConfig(scene=str(faucet), planner="straight")
+    env = make_environment(config, seed=0, run=0)
+    ex = Exploration(env, SceneBelief(env.names, EpisodeConfig(world=config).belief_config()))
+    i = env.names.index("spout")
+    impulses = np.flatnonzero((ex.actions.object == i) & ~env._stroke)
+    first = ex.step(int(impulses[0]))
+    assert first.moved
+    for _ in range(6):  # strokes until one stalls
+        strokes = np.flatnonzero((ex.actions.object == i) & env._stroke)
+        if ex.step(int(strokes[0])).stalled:
+            break
+    else:
+        pytest.fail("no stroke of the spout stalled")
+    spout = next(o for o in env.score(ex.belief).objects if o["name"] == "spout")
+    side = "upper" if 1.0 in env.tracks[i].rest_sides else "lower"
+    assert spout[f"{side}_learned"] == spout[f"{side}_learned_raw"]
+    # The bounce shift would have moved it (the impulses hit the stops).
+    env.tracks[i].rest_sides.clear()
+    shifted = next(o for o in env.score(ex.belief).objects if o["name"] == "spout")
+    assert shifted[f"{side}_learned"] != pytest.approx(shifted[f"{side}_learned_raw"], abs=1e-3)

@@ -1018,8 +1018,9 @@ class _Grip:
         f = self._force()
         mujoco.mj_setState(m, d, state, what)
         mujoco.mj_forward(m, d)
-        if f > 2.0 * self.config.force:
-            self.stretch *= self.config.force / f
+        target = self.scale * self.config.force  # a stroke's first share (its ramp)
+        if f > 2.0 * target:
+            self.stretch *= target / f
             self.hold()
 
     def hold(self) -> None:
@@ -1104,20 +1105,11 @@ def simulate_action(
     m, d = world.model, world.data
     rot0 = d.xmat[body].reshape(3, 3).copy()
     point_body = rot0.T @ (contact.point_world - d.xpos[body])
-    force_body = rot0.T @ (config.force * contact.direction_world)
     normal_body = rot0.T @ contact.normal_world
-    pull_body = rot0.T @ contact.pull_direction_world
-    turn = kind == "pull" and is_turn(contact)
-    effector: _PushForce | _Grip
-    if kind == "pull" and not (turn and config.stroke):
-        effector = _Grip(world, body, point_body, pull_body, config, calibrate=turn)
-    else:
-        # A stroke turns a knob as a fingertip does, with a force along the
-        # contact's turn, fixed in the knob: held for seconds, the grip's
-        # spring (sized for a light knob's tenth of a second) drove the
-        # kitchen fixture's knobs through their soft stops at 2-4 kN.
-        along = pull_body * config.force if turn else force_body
-        effector = _PushForce(world, body, point_body, along, normal_body)
+    effector = _effector(
+        world, body=body, point_body=point_body, normal_body=normal_body, contact=contact,
+        config=config, kind=kind,
+    )  # fmt: skip
     dt = float(m.opt.timestep)
     k = max(1, round(1.0 / (config.sensor_rate * dt)))
     stroke = _Stroke(m, d, body, point_body, config) if config.stroke else None
@@ -1130,6 +1122,8 @@ def simulate_action(
     if on_sample is not None:
         on_sample(world, 0.0)
     saved = _Snapshot(m, d)
+    if stroke is not None:
+        effector.scale = stroke.ramp  # the ramp's first step, which a grip is sized to
     effector.start()
     # Rest: sample-to-sample motion below these, in the body origin's metres
     # and in the quaternion dot product (cos of half the turned angle).
@@ -1172,6 +1166,44 @@ def simulate_action(
         rest_n=rest_n,
         stalled_from=stroke.stalled_from(dt) if stroke is not None else None,
     )
+
+
+def _held_samples(track: ActionTrack, dt: float) -> slice | None:
+    """The samples of a stroke's stall hold (its measurement), or ``None`` if it did not stall."""
+    if track.stalled_from is None:
+        return None
+    t = np.asarray(track.t)
+    start = int(np.searchsorted(t, track.stalled_from - 1e-9))
+    stop = int(np.searchsorted(t, track.push_steps * dt + 1e-9, side="right"))
+    return slice(start, max(start, stop))
+
+
+def _effector(
+    world: World,
+    *,
+    body: int,
+    point_body: FloatArray,
+    normal_body: FloatArray,
+    contact: "Contact",
+    config: PushConfig,
+    kind: str,
+) -> "_PushForce | _Grip":
+    """What applies an action's force: the ball's push, or its grip for a pull.
+
+    A grip is sized to the part by a trial step for a knob's turn and for a
+    stroke (:meth:`_Grip._calibrate`).
+    """
+    rot = world.data.xmat[body].reshape(3, 3)
+    turn = kind == "pull" and is_turn(contact)
+    if kind == "pull" and not (turn and config.stroke):
+        pull_body = rot.T @ contact.pull_direction_world
+        return _Grip(world, body, point_body, pull_body, config, calibrate=turn or config.stroke)
+    # A stroke turns a knob as a fingertip does, with a force along the
+    # contact's turn, fixed in the knob: held for seconds, the grip's
+    # spring (sized for a light knob's tenth of a second) drove the
+    # kitchen fixture's knobs through their soft stops at 2-4 kN.
+    way = contact.pull_direction_world if turn else contact.direction_world
+    return _PushForce(world, body, point_body, rot.T @ (config.force * way), normal_body)
 
 
 def _acting_period(
@@ -1253,6 +1285,10 @@ class _Stroke:
         self.anchor = np.zeros(3)  # where the point stalled
         self.lost = False  # whether the eased force let the part leave its stall
         self.drive_steps = round(config.stroke_timeout / dt)  # the drive's timeout
+        self.level = 0.0  # the drive's last share of the force
+        self.cap = 1.0  # the share the drive may reach (STALL_FORCE_MARGIN once it ran)
+        self.dt = dt
+        self.ramp = dt / STROKE_RAMP_SECONDS  # the most the share may grow a step
 
     def scale(self) -> float:
         """The share of the force for the next step; advances the phases."""
@@ -1261,24 +1297,48 @@ class _Stroke:
         if self.eased >= 0:
             self.eased += 1
             self.lost = self.lost or float(np.linalg.norm(here - self.anchor)) > STALL_DRIFT
+            top = self.level  # the share it stalled under
             return float(
-                max(STALL_HOLD_SHARE, 1.0 - (1.0 - STALL_HOLD_SHARE) * self.eased / self.ease)
+                max(STALL_HOLD_SHARE, top - (top - STALL_HOLD_SHARE) * self.eased / self.ease)
             )
-        v = _point_speed(self.m, self.d, self.body, self.point_body)
-        self.ran = self.ran or v > STALL_RUN_FACTOR * self.config.stall_speed
+        self.trail.append(here)
+        # The point's speed over the last few steps (SPEED_STEPS): a light
+        # part's point rattles at a stop (a faucet spout's above the top
+        # speed, step to step), which is no motion to ease off for.
+        n = min(len(self.trail) - 1, SPEED_STEPS)
+        v = (
+            float(np.linalg.norm(here - self.trail[-1 - n])) / (n * self.dt)
+            if n > 0
+            else _point_speed(self.m, self.d, self.body, self.point_body)
+        )
+        if v > STALL_RUN_FACTOR * self.config.stall_speed and not self.ran:
+            self.ran = True
+            self.cap = min(1.0, max(STALL_FORCE_MARGIN * self.level, STROKE_MIN_CAP))
         if len(self.trail) == self.window:
             moved = float(np.linalg.norm(here - self.trail[0]))
             self.slow = self.window if moved < self.stall_move else 0
-        self.trail.append(here)
         if self.slow >= self.window:
-            if not self.ran:  # never moved: a blocked action, nothing to ease
+            if not self.ran and self.level >= 1.0:  # never moved: blocked, nothing to ease
                 return 0.0
-            self.eased, self.anchor = 0, here
-        return float(np.clip(2.0 * (1.0 - v / self.config.stroke_speed), 0.0, 1.0))
+            # A stall is a halt under the stroke's whole force (its cap), not
+            # one while the force ramps back up after friction stopped the part.
+            if self.ran and self.level >= self.cap:
+                self.eased, self.anchor = 0, here
+        # The force ramps up (STROKE_RAMP_SECONDS) and eases off near the top
+        # speed. Without the ramp the whole force on the spout threw its point
+        # past 3 m/s in a step, and every stroke ended there (a point a hand
+        # cannot follow), short of the stop.
+        # Once the part ran, the force is capped at STALL_FORCE_MARGIN times
+        # the share that started it: a hand presses a light part gently. Under
+        # the whole force a faucet's spout (0.2 kg) rattled 8 mm at its stop
+        # for the stroke's 3 s and never stalled.
+        wanted = float(np.clip(2.0 * (1.0 - v / self.config.stroke_speed), 0.0, self.cap))
+        self.level = min(wanted, self.level + self.ramp)
+        return self.level
 
     def stalled(self) -> bool:
         """Whether the stroke ends now: blocked all along, or the stall's hold is over."""
-        blocked = self.slow >= self.window and not self.ran
+        blocked = self.slow >= self.window and not self.ran and self.level >= 1.0
         timed_out = self.eased < 0 and self.steps >= self.drive_steps
         return blocked or timed_out or self.eased >= self.ease + self.hold
 
@@ -1302,6 +1362,18 @@ STALL_DRIFT = 0.01
 STALL_HOLD_SHARE = 0.02
 #: A stroke's point counts as having moved once it ran this many times the stall speed.
 STALL_RUN_FACTOR = 3.0
+#: The physics steps over which a stroke's point speed is averaged for its ease.
+SPEED_STEPS = 6
+#: Once a stroke's part runs, its force is capped at this many times the share
+#: of the force that started it (or the whole force), and a halt under that
+#: cap is its stall: a halt of a part the force still ramps up for (one
+#: friction stopped) is not.
+STALL_FORCE_MARGIN = 4.0
+#: The least cap of a stroke's share of the force, once its part ran.
+STROKE_MIN_CAP = 0.1
+#: The time a stroke's force takes to ramp from nothing to the whole force [s]:
+#: near what a light part needs to start it, not a multiple of it.
+STROKE_RAMP_SECONDS = 0.5
 
 
 def _ends_early(
@@ -1442,6 +1514,7 @@ def observe_interaction(
             position_noise=config.position_noise,
             orientation_noise=config.orientation_noise,
             alpha=config.moved_alpha,
+            held=_held_samples(track, dt),
         ),
         contact_world=contact.point_world,
         force_world=config.force * np.asarray(direction, dtype=float),
