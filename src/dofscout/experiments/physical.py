@@ -1127,9 +1127,10 @@ class SceneEnvironment:
         # knob, a kettle knocked over): their contacts are stale.
         for j in {i, *self._moved_since(poses)}:
             self._contacts.pop(j, None)
-        if contact is not None:
-            key = record_key(contact, int(actions.kind[a]), self._knob(i))
-            self._remember_try(i, key, interaction)
+        # The robot's actions carry no contact: kept by their kind alone
+        # (contact_record counts each as like the next).
+        key = record_key(contact, int(actions.kind[a]), self._knob(i))
+        self._remember_try(i, key, interaction)
         push_wall = time.perf_counter() - t0
         prior_cov = belief.theta_cov[i].copy()
         first_motion = not self.tracks[i].moving
