@@ -18,6 +18,11 @@ from dofscout.perception.kernels import (
     correlated_grid,
     em_outlier_ratio,
     line_errors,
+    orientation_errors,
+    point_errors,
+    principal_line,
+    quat_mean_jit,
+    relative_angle,
     revolute_clamped_errors,
     rotvec_relative,
     support_range,
@@ -30,9 +35,12 @@ from dofscout.perception.likelihood import (
     outlier_ratio_em,
 )
 from dofscout.perception.models import RevoluteModel, revolute_errors, wrap_angle
+from dofscout.perception.models.base import perp_basis
 from dofscout.perception.models.revolute import refit_revolute
 from dofscout.perception.rotations import (
+    quat_angle,
     quat_conjugate,
+    quat_mean,
     quat_multiply,
     quat_normalize,
     rotvec_from_quat,
@@ -306,3 +314,88 @@ def test_compiled_twist_alignment_matches_the_numpy_reference():
     # position and orientation now agree on the angle: aligning again turns nothing
     again = twist_aligned_orientation(tr.p_world, tr.quat_world, w, **{**kw, "r0": got})
     np.testing.assert_allclose(again, got, atol=1e-12)
+
+
+def _unit_quats(rng, n):
+    return quat_normalize(rng.normal(size=(n, 4)))
+
+
+def test_compiled_orientation_errors_match_the_numpy_angles():
+    rng = np.random.default_rng(21)
+    quat = _unit_quats(rng, 60)
+    r0 = np.vstack([_unit_quats(rng, 6), quat[:2], -quat[3:4]])  # equal and opposite: angle 0
+    d = np.minimum(np.abs(r0 @ quat.T), 1.0)
+    ref = 2.0 * np.arctan2(np.sqrt((1.0 - d) * (1.0 + d)), d)
+    out = orientation_errors(r0, quat)
+    assert out.shape == (9, 60)
+    assert np.allclose(out, ref, rtol=1e-12, atol=1e-15)
+    # the same angles as the relative rotation's, pose by pose
+    rel = quat_angle(quat_multiply(quat_conjugate(r0[0]), quat))
+    assert np.allclose(out[0], rel, atol=1e-7)
+    assert out[6, 0] < 1e-7 and out[8, 3] < 1e-7
+
+
+def test_compiled_relative_angle_matches_the_numpy_rotations():
+    rng = np.random.default_rng(22)
+    quat = _unit_quats(rng, 50)
+    r = quat[4].copy()
+    ref = quat_angle(quat_multiply(quat_conjugate(r), quat))
+    out = relative_angle(quat, r)
+    assert np.allclose(out, ref, rtol=1e-13, atol=1e-15)
+    assert out[4] == 0.0 and np.all((out >= 0.0) & (out <= np.pi))
+
+
+def test_compiled_point_errors_match_numpy_distances():
+    rng = np.random.default_rng(23)
+    p, c = rng.normal(size=(30, 3)), rng.normal(size=(4, 3))
+    ref = np.linalg.norm(p[None] - c[:, None], axis=-1)
+    assert np.allclose(point_errors(c, p), ref, rtol=1e-13, atol=1e-15)
+
+
+@pytest.mark.parametrize("degree", [1, 3, 6])
+def test_compiled_legendre_matches_numpy_polynomials(degree):
+    s = np.linspace(-1.0, 1.0, 41)
+    ref = np.column_stack(
+        [np.polynomial.legendre.legval(s, np.eye(degree + 1)[k]) for k in range(1, degree + 1)]
+    )
+    out = legendre(s, degree)
+    assert out.shape == (41, degree)
+    assert np.allclose(out, ref, rtol=1e-12, atol=1e-13)
+
+
+def test_compiled_perp_basis_is_orthonormal_and_takes_the_smallest_component():
+    rng = np.random.default_rng(24)
+    raw = [*rng.normal(size=(20, 3)), np.array([0.0, 0.0, 1.0]), np.array([1.0, 1.0, 0.0])]
+    for d in (v / np.linalg.norm(v) for v in raw):
+        b = perp_basis(d)
+        frame = np.vstack([d, b])
+        assert np.allclose(frame @ frame.T, np.eye(3), atol=1e-14)
+        helper = np.eye(3)[int(np.argmin(np.abs(d)))]
+        e1 = np.cross(d, helper)
+        assert np.allclose(b[0], e1 / np.linalg.norm(e1), rtol=1e-14, atol=1e-15)
+        assert np.allclose(b[1], np.cross(d, b[0]), rtol=1e-14, atol=1e-15)
+
+
+def test_compiled_quat_mean_matches_the_numpy_eigenvector():
+    rng = np.random.default_rng(25)
+    base = _unit_quats(rng, 1)[0]
+    quat = quat_normalize(base + 0.05 * rng.normal(size=(40, 4)))
+    quat[::3] *= -1.0  # q and −q are the same rotation
+    w = rng.uniform(0.0, 1.0, 40)
+    out = quat_mean_jit(quat, w)
+    assert np.allclose(out, quat_mean(quat, w), rtol=1e-12, atol=1e-14)
+    assert out[3] >= 0.0 and abs(np.linalg.norm(out) - 1.0) < 1e-14
+
+
+def test_compiled_principal_line_matches_the_numpy_scatter():
+    rng = np.random.default_rng(26)
+    p = np.outer(np.linspace(-1.0, 1.0, 30), [0.6, 0.0, 0.8]) + 0.01 * rng.normal(size=(30, 3))
+    w = rng.uniform(0.2, 1.0, 30)
+    mean, top, vec = principal_line(p, w)
+    ref_mean = (w @ p) / w.sum()
+    rel = p - ref_mean
+    vals, vecs = np.linalg.eigh((rel * w[:, None]).T @ rel)
+    assert np.allclose(mean, ref_mean, rtol=1e-13, atol=1e-15)
+    assert np.isclose(top, vals[-1], rtol=1e-12)
+    assert np.allclose(abs(vec @ vecs[:, -1]), 1.0, atol=1e-12)
+    assert abs(abs(vec @ [0.6, 0.0, 0.8]) - 1.0) < 1e-3

@@ -36,11 +36,11 @@ from dofscout.errors import ConfigError, TrajectoryError
 from dofscout.observation import JOINT_TYPES
 from dofscout.perception.config import FitConfig, default_config
 from dofscout.perception.fitting import ModelFit, fit_model
+from dofscout.perception.kernels import quat_mean_jit
 from dofscout.perception.likelihood import bic_probabilities
 from dofscout.perception.models import JOINT_MODELS, JointModel, Reading
 from dofscout.perception.rotations import (
     quat_conjugate,
-    quat_mean,
     quat_multiply,
     rotvec_from_quat,
 )
@@ -487,7 +487,7 @@ def _correlated_scores(  # noqa: PLR0914 - one pass over the models
     rho = RHO_GRID[config.max_correlation + 1e-12 >= RHO_GRID]
     # a fixed orientation (and the rigid position) at their estimates on the
     # scored poses, so that models differ only where their motion does
-    r_mean = None if qk is None else quat_mean(qk, np.ones(n))
+    r_mean = None if qk is None else quat_mean_jit(qk, np.ones(n))
     # each model's noise (σ and ρ per channel group) is its own maximum-
     # likelihood estimate (or σ as given): with the motion itself smooth in
     # every moving model (a random walk with drift along the joint), no

@@ -31,11 +31,18 @@ __all__ = [
     "em_errors",
     "em_outlier_ratio",
     "free_errors",
+    "legendre_basis",
     "line_errors",
     "mixture",
     "njit_cached",
+    "orientation_errors",
     "perp_jit",
+    "perp_pair",
+    "point_errors",
+    "principal_line",
     "qmul_jit",
+    "quat_mean_jit",
+    "relative_angle",
     "revolute_clamped_errors",
     "revolute_errors_batch",
     "rotvec_relative",
@@ -1399,3 +1406,202 @@ def free_errors(  # noqa: PLR0913 - the model's fields and the data
         float(clamp[1]),
     )
     return e_p, e_o if with_ori else None, q
+
+
+def _ori_errors(r0: FloatArray, quat: FloatArray) -> FloatArray:
+    h_count, n = r0.shape[0], quat.shape[0]
+    out = np.empty((h_count, n))
+    for k in range(h_count):
+        a0, a1, a2, a3 = r0[k, 0], r0[k, 1], r0[k, 2], r0[k, 3]
+        for i in range(n):
+            d = abs(a0 * quat[i, 0] + a1 * quat[i, 1] + a2 * quat[i, 2] + a3 * quat[i, 3])
+            d = min(d, 1.0)
+            out[k, i] = 2.0 * math.atan2(math.sqrt((1.0 - d) * (1.0 + d)), d)
+    return out
+
+
+_ori_errors_jit = njit_cached(_ori_errors)
+
+
+def orientation_errors(r0: FloatArray, quat: FloatArray) -> FloatArray:
+    """Angles between orientations r0 shape (H, 4) and quat shape (n, 4): (H, n) [rad] (compiled).
+
+    ``2·atan2(√(1 − d²), d)`` with d = min(|r0·q|, 1), the quaternions' dot
+    product (:func:`~dofscout.perception.models.base.orientation_error`).
+    """
+    f = np.ascontiguousarray
+    out = _ori_errors_jit(f(r0, dtype=np.float64), f(quat, dtype=np.float64))
+    return np.asarray(out, dtype=np.float64)
+
+
+def _rel_angle(quat: FloatArray, r: FloatArray) -> FloatArray:
+    n = quat.shape[0]
+    out = np.empty(n)
+    ax, ay, az, aw = -r[0], -r[1], -r[2], r[3]  # conj(r)
+    for i in range(n):
+        bx, by, bz, bw = quat[i, 0], quat[i, 1], quat[i, 2], quat[i, 3]
+        x = aw * bx + ax * bw + ay * bz - az * by
+        y = aw * by - ax * bz + ay * bw + az * bx
+        z = aw * bz + ax * by - ay * bx + az * bw
+        w = aw * bw - ax * bx - ay * by - az * bz
+        out[i] = 2.0 * math.atan2(math.sqrt(x * x + y * y + z * z), abs(w))
+    return out
+
+
+_rel_angle_jit = njit_cached(_rel_angle)
+
+
+def relative_angle(quat: FloatArray, r: FloatArray) -> FloatArray:
+    """Rotation angles of conj(r)·quat, shape (n,) in [0, π] [rad] (compiled).
+
+    ``rotations.quat_angle(quat_multiply(quat_conjugate(r), quat))`` in one
+    pass: ``quat`` shape (n, 4), ``r`` shape (4,), unit, scalar last.
+    """
+    f = np.ascontiguousarray
+    out = _rel_angle_jit(f(quat, dtype=np.float64), f(r, dtype=np.float64))
+    return np.asarray(out, dtype=np.float64)
+
+
+def _point_errors(position: FloatArray, p: FloatArray) -> FloatArray:
+    h_count, n = position.shape[0], p.shape[0]
+    out = np.empty((h_count, n))
+    for k in range(h_count):
+        c0, c1, c2 = position[k, 0], position[k, 1], position[k, 2]
+        for i in range(n):
+            x, y, z = p[i, 0] - c0, p[i, 1] - c1, p[i, 2] - c2
+            out[k, i] = math.sqrt(x * x + y * y + z * z)
+    return out
+
+
+_point_errors_jit = njit_cached(_point_errors)
+
+
+def point_errors(position: FloatArray, p: FloatArray) -> FloatArray:
+    """Distances of positions p shape (n, 3) from points shape (H, 3): (H, n) [m] (compiled)."""
+    f = np.ascontiguousarray
+    out = _point_errors_jit(f(position, dtype=np.float64), f(p, dtype=np.float64))
+    return np.asarray(out, dtype=np.float64)
+
+
+def _legendre(s: FloatArray, degree: int) -> FloatArray:
+    n = s.shape[0]
+    out = np.empty((n, degree))
+    for i in range(n):
+        si = s[i]
+        p_prev, p = 1.0, si
+        for k in range(1, degree + 1):
+            out[i, k - 1] = p
+            p_prev, p = p, ((2 * k + 1) * si * p - k * p_prev) / (k + 1)
+    return out
+
+
+_legendre_jit = njit_cached(_legendre)
+
+
+def legendre_basis(s: FloatArray, degree: int) -> FloatArray:
+    """Legendre polynomials P1..P_degree at s in [−1, 1], shape (n, degree) (compiled).
+
+    The three-term recurrence of :func:`~dofscout.perception.selection.legendre`
+    pose by pose.
+    """
+    out = _legendre_jit(np.ascontiguousarray(s, dtype=np.float64).reshape(-1), int(degree))
+    return np.asarray(out, dtype=np.float64)
+
+
+def _perp_basis(d: FloatArray) -> FloatArray:
+    j = 0
+    if abs(d[1]) < abs(d[j]):
+        j = 1
+    if abs(d[2]) < abs(d[j]):
+        j = 2
+    h = np.zeros(3)
+    h[j] = 1.0
+    e1 = np.array([d[1] * h[2] - d[2] * h[1], d[2] * h[0] - d[0] * h[2], d[0] * h[1] - d[1] * h[0]])
+    e1 = e1 / math.sqrt(e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2])
+    out = np.empty((2, 3))
+    out[0] = e1
+    out[1, 0] = d[1] * e1[2] - d[2] * e1[1]
+    out[1, 1] = d[2] * e1[0] - d[0] * e1[2]
+    out[1, 2] = d[0] * e1[1] - d[1] * e1[0]
+    return out
+
+
+_perp_basis_jit = njit_cached(_perp_basis)
+
+
+def perp_pair(d: FloatArray) -> FloatArray:
+    """Two unit vectors ⊥ unit ``d`` shape (3,) and each other, shape (2, 3) (compiled).
+
+    The helper axis is the one of ``d``'s smallest component (the first of
+    ties), as :func:`~dofscout.perception.models.base.perp_basis`.
+    """
+    out = _perp_basis_jit(np.ascontiguousarray(d, dtype=np.float64))
+    return np.asarray(out, dtype=np.float64)
+
+
+def _quat_mean(q: FloatArray, w: FloatArray) -> FloatArray:
+    m = np.zeros((4, 4))
+    for i in range(q.shape[0]):
+        for a in range(4):
+            wa = q[i, a] * w[i]
+            for b in range(4):
+                m[a, b] += wa * q[i, b]
+    _, vecs = np.linalg.eigh(m)
+    v = vecs[:, 3].copy()
+    s = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3])
+    v = v / s
+    if v[3] < 0.0:
+        v = -v
+    return v
+
+
+_quat_mean_jit = njit_cached(_quat_mean)
+
+
+def quat_mean_jit(q: FloatArray, weights: FloatArray) -> FloatArray:
+    """Weighted chordal mean of unit quaternions shape (n, 4), shape (4,) (compiled).
+
+    :func:`~dofscout.perception.rotations.quat_mean`: the top eigenvector of
+    Σ w q qᵀ, unit, with w ≥ 0.
+    """
+    f = np.ascontiguousarray
+    out = _quat_mean_jit(f(q, dtype=np.float64), f(weights, dtype=np.float64))
+    return np.asarray(out, dtype=np.float64)
+
+
+def _principal_line(p: FloatArray, w: FloatArray) -> tuple[FloatArray, float, FloatArray]:
+    n = p.shape[0]
+    mean = np.zeros(3)
+    ws = 0.0
+    for i in range(n):
+        ws += w[i]
+        for a in range(3):
+            mean[a] += w[i] * p[i, a]
+    mean = mean / ws
+    cov = np.zeros((3, 3))
+    for i in range(n):
+        r0, r1, r2 = p[i, 0] - mean[0], p[i, 1] - mean[1], p[i, 2] - mean[2]
+        wi = w[i]
+        cov[0, 0] += wi * r0 * r0
+        cov[0, 1] += wi * r0 * r1
+        cov[0, 2] += wi * r0 * r2
+        cov[1, 1] += wi * r1 * r1
+        cov[1, 2] += wi * r1 * r2
+        cov[2, 2] += wi * r2 * r2
+    cov[1, 0], cov[2, 0], cov[2, 1] = cov[0, 1], cov[0, 2], cov[1, 2]
+    vals, vecs = np.linalg.eigh(cov)
+    return mean, vals[2], vecs[:, 2].copy()
+
+
+_principal_line_jit = njit_cached(_principal_line)
+
+
+def principal_line(p: FloatArray, w: FloatArray) -> tuple[FloatArray, float, FloatArray]:
+    """Weighted mean of positions p shape (n, 3), the largest eigenvalue and its unit eigenvector.
+
+    Of the weighted scatter Σ w (p − mean)(p − mean)ᵀ (compiled); ``w``
+    shape (n,), non-negative, not all zero.
+    """
+    f = np.ascontiguousarray
+    mean, top, vec = _principal_line_jit(f(p, dtype=np.float64), f(w, dtype=np.float64))
+    return np.asarray(mean, dtype=np.float64), float(top), np.asarray(vec, dtype=np.float64)

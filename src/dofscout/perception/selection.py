@@ -72,7 +72,7 @@ from functools import cache
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.perception.kernels import along_track_kalman_batch, correlated_grid
+from dofscout.perception.kernels import along_track_kalman_batch, correlated_grid, legendre_basis
 
 __all__ = [
     "RADIUS_PRIOR_LOG_SD",
@@ -146,13 +146,12 @@ def unit_interval(x: FloatArray) -> FloatArray:
 
 
 def legendre(s: FloatArray, degree: int) -> FloatArray:
-    """Legendre polynomials P1..P_degree at s in [−1, 1], shape (n, degree)."""
-    out = np.empty((s.size, degree))
-    p_prev, p = np.ones_like(s), s
-    for k in range(1, degree + 1):
-        out[:, k - 1] = p
-        p_prev, p = p, ((2 * k + 1) * s * p - k * p_prev) / (k + 1)
-    return out
+    """Legendre polynomials P1..P_degree at s in [−1, 1], shape (n, degree).
+
+    The three-term recurrence P_{k+1} = ((2k + 1)·s·P_k − k·P_{k−1}) / (k + 1), compiled
+    (:func:`~dofscout.perception.kernels.legendre_basis`).
+    """
+    return legendre_basis(s, degree)
 
 
 def radius_log_prior(radius: float) -> float:

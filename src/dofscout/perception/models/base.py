@@ -18,8 +18,7 @@ from typing import TYPE_CHECKING, ClassVar, Self
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.perception.kernels import rotvec_relative
-from dofscout.perception.rotations import cross
+from dofscout.perception.kernels import orientation_errors, perp_pair, rotvec_relative
 
 if TYPE_CHECKING:
     from dofscout.perception.config import FitConfig
@@ -105,20 +104,18 @@ def orientation_error(r0: FloatArray | None, quat: FloatArray | None) -> FloatAr
     """
     if r0 is None or quat is None:
         return None
-    # |w| of conj(r0)·q is the quaternions' dot product: one matrix product for
-    # all (hypothesis, pose) pairs; the vector part's norm is √(1 − w²)
-    d = np.minimum(np.abs(r0 @ quat.T), 1.0)
-    out: FloatArray = 2.0 * np.arctan2(np.sqrt((1.0 - d) * (1.0 + d)), d)
-    return out
+    # |w| of conj(r0)·q is the quaternions' dot product d, the vector part's
+    # norm √(1 − d²): one compiled pass over the (hypothesis, pose) pairs
+    return orientation_errors(r0, quat)
 
 
 def perp_basis(d: FloatArray) -> FloatArray:
-    """Two unit vectors ⊥ unit ``d`` and each other, shape (2, 3)."""
-    helper = np.eye(3)[int(np.argmin(np.abs(d)))]
-    e1 = cross(d, helper)
-    e1 = e1 / np.linalg.norm(e1)
-    out: FloatArray = np.stack([e1, cross(d, e1)])
-    return out
+    """Two unit vectors ⊥ unit ``d`` and each other, shape (2, 3).
+
+    d × e_j for the axis e_j of d's smallest component, normalised, then d
+    × that (compiled).
+    """
+    return perp_pair(d)
 
 
 def orientation_residual(

@@ -7,7 +7,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dofscout.perception.hypotheses import distinct_samples
-from dofscout.perception.kernels import line_errors
+from dofscout.perception.kernels import line_errors, principal_line, quat_mean_jit, relative_angle
 from dofscout.perception.models.base import (
     Channels,
     Errors,
@@ -18,13 +18,7 @@ from dofscout.perception.models.base import (
     orientation_residual,
     perp_basis,
 )
-from dofscout.perception.rotations import (
-    norm,
-    quat_angle,
-    quat_conjugate,
-    quat_mean,
-    quat_multiply,
-)
+from dofscout.perception.rotations import norm
 
 __all__ = [
     "PrismaticModel",
@@ -56,10 +50,7 @@ def prismatic_errors(
     Returns:
         ``(e_p, e_o, q)``, shape (H, n) each.
     """
-    rel = p[None] - origin[:, None]
-    q: FloatArray = np.einsum("hnk,hk->hn", rel, direction)
-    perp = rel - q[..., None] * direction[:, None]
-    e_p = norm(perp)
+    e_p, q = line_errors(origin, direction, p)
     return e_p, orientation_error(r0, quat), q
 
 
@@ -177,8 +168,7 @@ class PrismaticModel(JointModel):
         e_p = norm(p - (self.origin + qc[:, None] * self.direction))
         if quat is None or self.orientation is None:
             return e_p, None
-        e_o: FloatArray = quat_angle(quat_multiply(quat_conjugate(self.orientation), quat))
-        return e_p, e_o
+        return e_p, relative_angle(quat, self.orientation)
 
     def selection_residuals(
         self,
@@ -200,12 +190,9 @@ def refit_prismatic(
     It minimises the weighted squared distances to the line exactly; the
     direction keeps the sign of ``previous``.
     """
-    mean = (w @ p) / w.sum()
-    rel = p - mean
-    cov = (rel * w[:, None]).T @ rel
-    vals, vecs = np.linalg.eigh(cov)
-    direction: FloatArray = vecs[:, -1] if vals[-1] > 1e-20 else previous.direction
+    mean, top, vec = principal_line(p, w)
+    direction: FloatArray = vec if top > 1e-20 else previous.direction
     if direction @ previous.direction < 0.0:
         direction = -direction
-    orientation = None if quat is None else quat_mean(quat, w)
+    orientation = None if quat is None else quat_mean_jit(quat, w)
     return PrismaticModel(mean, direction, orientation)

@@ -6,6 +6,7 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from dofscout.perception.kernels import point_errors, quat_mean_jit
 from dofscout.perception.models.base import (
     Channels,
     Errors,
@@ -15,7 +16,6 @@ from dofscout.perception.models.base import (
     orientation_error,
     orientation_residual,
 )
-from dofscout.perception.rotations import norm, quat_mean
 
 __all__ = [
     "RigidModel",
@@ -42,7 +42,7 @@ def rigid_errors(
         ``(e_p, e_o, q)``: shape (H, n) each; ``e_o`` is ``None`` without
         orientations; q is all zeros.
     """
-    e_p = norm(p[None] - position[:, None])
+    e_p = point_errors(position, p)
     return e_p, orientation_error(r0, quat), np.zeros_like(e_p)
 
 
@@ -146,4 +146,4 @@ class RigidModel(JointModel):
 def refit_rigid(p: FloatArray, quat: FloatArray | None, w: FloatArray) -> RigidModel:
     """Weighted mean pose; ``w`` shape (n,), inlier weights."""
     position: FloatArray = (w @ p) / w.sum()
-    return RigidModel(position, None if quat is None else quat_mean(quat, w))
+    return RigidModel(position, None if quat is None else quat_mean_jit(quat, w))
