@@ -12,6 +12,7 @@ from perception_reference import (
 
 from dofscout.perception.circle_lm import revolute_lm, twist_aligned_orientation
 from dofscout.perception.circle_system import system_jit
+from dofscout.perception.hypotheses import distinct_samples
 from dofscout.perception.kernels import (
     along_track_kalman,
     along_track_kalman_batch,
@@ -25,6 +26,7 @@ from dofscout.perception.kernels import (
     relative_angle,
     revolute_clamped_errors,
     rotvec_relative,
+    smallest_k,
     support_range,
 )
 from dofscout.perception.likelihood import (
@@ -399,3 +401,26 @@ def test_compiled_principal_line_matches_the_numpy_scatter():
     assert np.isclose(top, vals[-1], rtol=1e-12)
     assert np.allclose(abs(vec @ vecs[:, -1]), 1.0, atol=1e-12)
     assert abs(abs(vec @ [0.6, 0.0, 0.8]) - 1.0) < 1e-3
+
+
+@pytest.mark.parametrize("k", [1, 2, 3])
+def test_compiled_smallest_k_matches_the_stable_argsort(k):
+    rng = np.random.default_rng(27)
+    r = rng.random((200, 37))
+    r[0, :6] = [0.3, 0.1, 0.1, 0.1, 0.0, 0.1]  # ties: the earlier index first
+    r[0, 6:] += 1.0
+    ref = np.argsort(r, axis=1, kind="stable")[:, :k]
+    out = smallest_k(r, k)
+    assert out.dtype == np.int64
+    assert np.array_equal(out, ref)
+    assert np.array_equal(out[0], [4, 1, 2][:k])
+
+
+def test_distinct_samples_are_distinct_and_follow_the_generator():
+    a = distinct_samples(np.random.default_rng(3), 9, 500, 3)
+    b = distinct_samples(np.random.default_rng(3), 9, 500, 3)
+    assert np.array_equal(a, b)
+    assert a.shape == (500, 3) and a.min() >= 0 and a.max() < 9
+    assert np.all((a[:, 0] != a[:, 1]) & (a[:, 1] != a[:, 2]) & (a[:, 0] != a[:, 2]))
+    # every index drawn, each about equally often (9 × 55 of the 1500 draws is 1/9 each)
+    assert np.all(np.abs(np.bincount(a.ravel(), minlength=9) / a.size - 1 / 9) < 0.03)

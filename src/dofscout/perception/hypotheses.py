@@ -9,6 +9,7 @@ hypotheses at once as arrays.
 import numpy as np
 from numpy.typing import NDArray
 
+from dofscout.perception.kernels import smallest_k
 from dofscout.perception.rotations import cross, norm
 
 __all__ = ["distinct_samples", "perpendicular"]
@@ -28,6 +29,9 @@ def perpendicular(axis: FloatArray) -> FloatArray:
 
 
 def distinct_samples(rng: np.random.Generator, n: int, h: int, k: int) -> IntArray:
-    """``h`` draws of ``k`` distinct indices below ``n`` (k ≤ n), shape (h, k)."""
-    idx: IntArray = np.argpartition(rng.random((h, n)), k - 1, axis=1)[:, :k].astype(np.int64)
-    return idx
+    """``h`` draws of ``k`` distinct indices below ``n`` (k ≤ n), shape (h, k).
+
+    Each draw is the indices of the k smallest of n uniform numbers, in
+    ascending order of those numbers (compiled: O(k·n), not a partition).
+    """
+    return smallest_k(rng.random((h, n)), k)

@@ -46,6 +46,7 @@ __all__ = [
     "revolute_clamped_errors",
     "revolute_errors_batch",
     "rotvec_relative",
+    "smallest_k",
     "support_range",
     "wrap_jit",
 ]
@@ -1605,3 +1606,39 @@ def principal_line(p: FloatArray, w: FloatArray) -> tuple[FloatArray, float, Flo
     f = np.ascontiguousarray
     mean, top, vec = _principal_line_jit(f(p, dtype=np.float64), f(w, dtype=np.float64))
     return np.asarray(mean, dtype=np.float64), float(top), np.asarray(vec, dtype=np.float64)
+
+
+def _smallest_k(r: FloatArray, k: int) -> NDArray[np.int64]:
+    h_count, n = r.shape[0], r.shape[1]
+    out = np.empty((h_count, k), dtype=np.int64)
+    val = np.empty(k)
+    for row in range(h_count):
+        # one pass, the k smallest so far kept sorted; strict < keeps the
+        # earlier index first among equal values
+        m = 0
+        for j in range(n):
+            v = r[row, j]
+            if m == k and not v < val[k - 1]:
+                continue
+            pos = m if m < k else k - 1
+            while pos > 0 and v < val[pos - 1]:
+                val[pos] = val[pos - 1]
+                out[row, pos] = out[row, pos - 1]
+                pos -= 1
+            val[pos] = v
+            out[row, pos] = j
+            m = min(m + 1, k)
+    return out
+
+
+_smallest_k_jit = njit_cached(_smallest_k)
+
+
+def smallest_k(r: FloatArray, k: int) -> NDArray[np.int64]:
+    """Column indices of each row's ``k`` smallest values, ascending, shape (H, k) (compiled).
+
+    ``numpy.argsort(r, axis=1, kind="stable")[:, :k]`` (ties by index) for
+    ``r`` shape (H, n), k ≤ n, in O(k·n) a row.
+    """
+    out = _smallest_k_jit(np.ascontiguousarray(r, dtype=np.float64), int(k))
+    return np.asarray(out, dtype=np.int64)
