@@ -298,7 +298,10 @@ def estimate_noise(x: FloatArray, t: FloatArray, degree: int = 6) -> float:
         coef, *_ = np.linalg.lstsq(basis[keep], x[keep], rcond=None)
         res = np.linalg.norm(x - basis @ coef, axis=1)
         mad = float(np.median(res[keep]))
-        keep = res <= 4.0 * mad + 1e-12
+        new = res <= 4.0 * mad + 1e-12
+        if np.array_equal(new, keep):  # the next round would repeat this one
+            break
+        keep = new
     # |res| of c-dimensional N(0, σ²): median ≈ σ·√(c − 2/3)
     return max(float(mad / np.sqrt(max(x.shape[1] - 2.0 / 3.0, 0.5))), 1e-5)
 
@@ -334,7 +337,10 @@ def smooth_path_outliers(x: FloatArray, t: FloatArray, degree: int = 6) -> NDArr
         res = np.linalg.norm(x - basis @ coef, axis=1)
         res[keep] /= np.sqrt(np.maximum(1.0 - np.sum(u * u, axis=1), 1e-6))
         scale = float(np.median(res[keep])) / np.sqrt(max(x.shape[1] - 2.0 / 3.0, 0.5))
-        keep = res <= max(6.0 * scale, 0.01)
+        new = res <= max(6.0 * scale, 0.01)
+        if np.array_equal(new, keep):  # the next rounds would repeat this one
+            break
+        keep = new
     out: NDArray[np.bool_] = ~keep & ~_long_runs(~keep, MAX_OUTLIER_RUN)
     return out
 
