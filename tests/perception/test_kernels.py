@@ -424,3 +424,5 @@ def test_distinct_samples_are_distinct_and_follow_the_generator():
     assert np.all((a[:, 0] != a[:, 1]) & (a[:, 1] != a[:, 2]) & (a[:, 0] != a[:, 2]))
     # every index drawn, each about equally often (9 × 55 of the 1500 draws is 1/9 each)
     assert np.all(np.abs(np.bincount(a.ravel(), minlength=9) / a.size - 1 / 9) < 0.03)
+    with pytest.raises(ValueError, match="1 <= k <= n"):
+        distinct_samples(np.random.default_rng(3), 2, 5, 3)

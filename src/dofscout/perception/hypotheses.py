@@ -34,4 +34,7 @@ def distinct_samples(rng: np.random.Generator, n: int, h: int, k: int) -> IntArr
     Each draw is the indices of the k smallest of n uniform numbers, in
     ascending order of those numbers (compiled: O(k·n), not a partition).
     """
+    if not 1 <= k <= n:
+        msg = f"distinct_samples: k = {k} indices below n = {n}; allowed 1 <= k <= n"
+        raise ValueError(msg)
     return smallest_k(rng.random((h, n)), k)
