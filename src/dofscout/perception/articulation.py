@@ -323,14 +323,75 @@ def _best(fits: tuple[NoiseFit, ...]) -> NoiseFit:
     return max(fits, key=lambda nf: nf.loglik)
 
 
-def _reading_loglik(
+#: A twin reading's share of the position in its angle, and the profiles of
+#: its channels that do not hold the twin's difference (position, orientation;
+#: ``None`` for the group that does).
+Shared = tuple[float, tuple[tuple[NoiseFit, ...] | None, tuple[NoiseFit, ...] | None]]
+
+
+def _twin_weights(  # noqa: PLR0913 - the readings and the likelihood's settings
+    readings: tuple[Reading, ...],
+    *,
+    tk: FloatArray,
+    config: FitConfig,
+    noise: tuple[float | None, float | None],
+    rho: FloatArray,
+) -> list[Shared | None]:
+    """The weights of a model's twin readings (by position and by twist), shared by both.
+
+    The position's noise comes from the channels of the reading by position
+    that do not hold the difference of the two angles (axial and radial),
+    the twist's from those of the reading by twist (the orientation about
+    axes ⊥ the joint's): both readings then weigh the two alike, and these
+    profiles are the readings' own, computed once.
+    """
+    out: list[Shared | None] = [None] * len(readings)
+    by_pos = [i for i, r in enumerate(readings) if r.twin is not None and not r.twist]
+    by_twist = [i for i, r in enumerate(readings) if r.twin is not None and r.twist]
+    if len(by_pos) != 1 or len(by_twist) != 1:
+        return out
+    rp, rt = readings[by_pos[0]], readings[by_twist[0]]
+    pos_fits = _across_profiles(
+        rp, rp.q, rp.extent, tk=tk, config=config, noise=noise, rho=rho, groups=(True, False)
+    )[0]
+    ori_fits = _across_profiles(
+        rt, rt.q, rt.extent, tk=tk, config=config, noise=noise, rho=rho, groups=(False, True)
+    )[1]
+    if pos_fits is None or ori_fits is None:
+        return out
+    info_p = (rp.combined / _best(pos_fits).sigma) ** 2
+    info_o = 1.0 / _best(ori_fits).sigma ** 2
+    w_pos = info_p / (info_p + info_o)
+    out[by_pos[0]] = (w_pos, (pos_fits, None))
+    out[by_twist[0]] = (w_pos, (None, ori_fits))
+    return out
+
+
+def _reading_loglik(  # noqa: PLR0913, PLR0917 - the reading and the likelihood's settings
     r: Reading,
     tk: FloatArray,
     config: FitConfig,
     noise: tuple[float | None, float | None],
     rho: FloatArray,
+    shared: Shared | None = None,
 ) -> tuple[float, NoiseFit, NoiseFit | None]:
-    """Correlated-noise log-likelihood of a model's reading, its motion and prior."""
+    """Correlated-noise log-likelihood of a model's reading, its motion and prior.
+
+    ``shared`` is a twin reading's part of :func:`_twin_weights`.
+    """
+    if shared is not None and r.twin is not None and r.q is not None:
+        w_pos, (pos_fits, ori_fits) = shared
+        radius = r.combined
+        angle = r.q + (w_pos if r.twist else 1.0 - w_pos) * r.twin
+        extent = float(np.ptp(angle)) * radius
+        again = _across_profiles(
+            r, angle, extent, tk=tk, config=config, noise=noise, rho=rho,
+            groups=(r.twist, not r.twist),
+        )  # fmt: skip
+        pos_fits, ori_fits = (again[0], ori_fits) if r.twist else (pos_fits, again[1])
+        assert pos_fits is not None and ori_fits is not None  # noqa: S101 - both computed
+        return _scored(r, angle if r.twist else angle * radius, (w_pos, 1.0 - w_pos), pos_fits,
+                       ori_fits, tk=tk, config=config)  # fmt: skip
     pos_fits, ori_fits = _across_profiles(
         r, r.q, r.extent, tk=tk, config=config, noise=noise, rho=rho
     )
@@ -360,6 +421,20 @@ def _reading_loglik(
         elif again[1] is not None:
             ori_fits = again[1]
         weights = (w_pos, 1.0 - w_pos)
+    return _scored(r, coordinate, weights, pos_fits, ori_fits, tk=tk, config=config)
+
+
+def _scored(  # noqa: PLR0913 - the reading's parts
+    r: Reading,
+    coordinate: FloatArray | None,
+    weights: tuple[float, float] | None,
+    pos_fits: tuple[NoiseFit, ...],
+    ori_fits: tuple[NoiseFit, ...] | None,
+    *,
+    tk: FloatArray,
+    config: FitConfig,
+) -> tuple[float, NoiseFit, NoiseFit | None]:
+    """A reading's log-likelihood from its channels' profiles and its coordinate along the joint."""
     pos = _best(pos_fits)
     ori = None if ori_fits is None else _best(ori_fits)
     along = 0.0
@@ -499,8 +574,10 @@ def _correlated_scores(  # noqa: PLR0914 - one pass over the models
     scores = {k: -np.inf for k in MODEL_TYPES}
     best: dict[str, tuple[Reading, NoiseFit, NoiseFit | None]] = {}
     for kind, model in models.items():
-        for reading in model.selection_readings(pk, qk, tk, r_mean):
-            ll, pos_noise, ori_noise = _reading_loglik(reading, tk, config, noise, rho)
+        readings = model.selection_readings(pk, qk, tk, r_mean)
+        shared = _twin_weights(readings, tk=tk, config=config, noise=noise, rho=rho)
+        for reading, twin in zip(readings, shared, strict=True):
+            ll, pos_noise, ori_noise = _reading_loglik(reading, tk, config, noise, rho, twin)
             if ll > lls[kind]:
                 lls[kind] = ll
                 scores[kind] = ll - 0.5 * reading.k * log_n
