@@ -260,15 +260,16 @@ def _derivatives(
     shut) puts the mode on it, the likelihood goes on smoothly past it (a
     path that starts a little below L and moves up), and the posterior is
     that smooth density cut by the edge, so the stencil takes the density
-    past it as it is (``LogPosterior.start_within`` off). Counted as 50 nats
-    down, the edge read the apartment's bouncing drawer 3-6 times too narrow
-    (log σ's sd 0.015 for 0.085), and its importance weights left 3-45
-    draws of 750-8250 effective.
+    past it as it is: ``post`` is the posterior with
+    ``LogPosterior.start_within`` off. Counted as 50 nats down, the edge
+    read the apartment's bouncing drawer 3-6 times too narrow (log σ's sd
+    0.015 for 0.085), and its importance weights left 3-45 draws of
+    750-8250 effective.
     """
     k = idx.size
     pairs = _PAIRS[k]
     stencil = _stencil(z, np.ascontiguousarray(basis), idx, pairs)
-    f, _ = _log_target(replace(post, start_within=False), stencil)
+    f, _ = _log_target(post, stencil)
     if not np.isfinite(f[0]):
         # A centre outside the support (σ at a bound of its prior): no slope,
         # unit curvature along the current axes.
@@ -381,12 +382,13 @@ def _local_fit(
     x[5] = np.clip(x[5], post.noise_lo * (1 + 1e-6), post.noise_hi * (1 - 1e-6))
     idx = np.flatnonzero(curved)
     walls = _walls(curved)
+    past_edge = replace(post, start_within=False)
     basis = np.diag(_steps(post, x)[idx])
     z = to_z(x[None, :])[0]
     cov = basis @ basis.T
     moves = 0
     for it in range(newton + passes):
-        f0, grad, hess = _derivatives(post, z, basis, idx)
+        f0, grad, hess = _derivatives(past_edge, z, basis, idx)
         cov_u = _floored_inverse(hess, 1e-2)
         cov = basis @ cov_u @ basis.T
         vals, vecs = np.linalg.eigh(0.5 * (cov + cov.T))
