@@ -26,7 +26,6 @@ lines up:
   rule).
 """
 
-from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -47,6 +46,7 @@ from dofscout.perception.rotations import (
 from dofscout.perception.selection import (
     RHO_GRID,
     NoiseFit,
+    NoiseProfile,
     along_track_evaluator,
     correlated_profile,
     drift_occam,
@@ -286,7 +286,7 @@ def _across_profiles(  # noqa: PLR0913 - the reading's parts
     noise: tuple[float | None, float | None],
     rho: FloatArray,
     groups: tuple[bool, bool] = (True, True),
-) -> tuple[tuple[NoiseFit, ...] | None, tuple[NoiseFit, ...] | None]:
+) -> tuple[NoiseProfile | None, NoiseProfile | None]:
     """The profiles over ρ of a reading's position and orientation channels, warped along ``q``.
 
     ``groups`` says which of the two to compute (``None`` for the other).
@@ -319,14 +319,14 @@ def _across_profiles(  # noqa: PLR0913 - the reading's parts
     return pos_fits, ori_fits
 
 
-def _best(fits: tuple[NoiseFit, ...]) -> NoiseFit:
-    return max(fits, key=lambda nf: nf.loglik)
+def _best(fits: NoiseProfile) -> NoiseFit:
+    return fits.at(fits.best())
 
 
 #: A twin reading's share of the position in its angle, and the profiles of
 #: its channels that do not hold the twin's difference (position, orientation;
 #: ``None`` for the group that does).
-Shared = tuple[float, tuple[tuple[NoiseFit, ...] | None, tuple[NoiseFit, ...] | None]]
+Shared = tuple[float, tuple[NoiseProfile | None, NoiseProfile | None]]
 
 
 def _twin_weights(  # noqa: PLR0913 - the readings and the likelihood's settings
@@ -428,8 +428,8 @@ def _scored(  # noqa: PLR0913 - the reading's parts
     r: Reading,
     coordinate: FloatArray | None,
     weights: tuple[float, float] | None,
-    pos_fits: tuple[NoiseFit, ...],
-    ori_fits: tuple[NoiseFit, ...] | None,
+    pos_fits: NoiseProfile,
+    ori_fits: NoiseProfile | None,
     *,
     tk: FloatArray,
     config: FitConfig,
@@ -440,11 +440,9 @@ def _scored(  # noqa: PLR0913 - the reading's parts
     along = 0.0
     if coordinate is not None:
         if r.twist and ori_fits is not None:
-            ori, along = _along_noise(r, coordinate, weights, tk, config, ori_fits,
-                                      lambda o: (pos, o))  # fmt: skip
+            ori, along = _along_noise(r, coordinate, weights, tk, config, ori_fits, pos)
         else:
-            pos, along = _along_noise(r, coordinate, weights, tk, config, pos_fits,
-                                      lambda p_n: (p_n, ori))  # fmt: skip
+            pos, along = _along_noise(r, coordinate, weights, tk, config, pos_fits, ori)
     ll = pos.loglik + (r.prior if config.radius_prior else 0.0) + along
     if r.fixed is not None:
         ll -= _path_charge(r.fixed, tk, config.drift_scale_pos, pos, r.pos)
@@ -461,8 +459,8 @@ def _along_noise(  # noqa: PLR0913, PLR0917 - the reading's parts
     weights: tuple[float, float] | None,
     tk: FloatArray,
     config: FitConfig,
-    fits: tuple[NoiseFit, ...],
-    pair: Callable[[NoiseFit], tuple[NoiseFit, NoiseFit | None]],
+    fits: NoiseProfile,
+    other: NoiseFit | None,
 ) -> tuple[NoiseFit, float]:
     """The noise shared by the channels across the joint and the coordinate along it.
 
@@ -478,30 +476,30 @@ def _along_noise(  # noqa: PLR0913, PLR0917 - the reading's parts
     at each of its noises in one compiled pass. (A search from the across
     channels' best ρ up or down while the sum rose stopped at local maxima:
     a drawer and the flat circle of radius 7 m through it, with the same
-    channels, stopped at ρ 0.86 and 0.97 and were 13 nats apart.) ``pair``
-    gives the (position, orientation) noise for a candidate of ``fits``;
-    ``weights`` are the position's and the twist's shares in a coordinate
-    that combines them (its noise is then w_p²·σp² + w_o²·(R·σo)², in metres
-    along the arc), or ``None``.
+    channels, stopped at ρ 0.86 and 0.97 and were 13 nats apart.) ``other``
+    is the best noise of the other channel group (the orientation's read by
+    position, the position's read by twist), or ``None``; ``weights`` are
+    the position's and the twist's shares in a coordinate that combines them
+    (its noise is then w_p²·σp² + w_o²·(R·σo)², in metres along the arc), or
+    ``None``.
 
     Returns:
         The chosen noise of ``fits`` and the along-track log-likelihood there.
     """
     tau_t = config.drift_scale_ori if r.twist else config.drift_scale_time
     along = along_track_evaluator(coordinate, tk, drift_scale=tau_t, smooth=config.smooth_motion)
-    pairs = [pair(f) for f in fits]
-    sigma_pos = np.array([p_n.sigma for p_n, _ in pairs])
-    sigma_ori = np.array([np.nan if o_n is None else o_n.sigma for _, o_n in pairs])
+    # the candidates are the profile's; the other group's noise is its best
+    other_sigma = np.full(fits.sigma.size, np.nan if other is None else other.sigma)
+    sigma_pos, sigma_ori = (other_sigma, fits.sigma) if r.twist else (fits.sigma, other_sigma)
     if weights is not None:
         sigma = np.hypot(weights[0] * sigma_pos, weights[1] * r.combined * sigma_ori)
         if r.twist:
             sigma = sigma / r.combined
     else:
         sigma = sigma_ori if r.twist else sigma_pos
-    a_ll = along(sigma, np.array([f.rho for f in fits]))[0]
-    total = a_ll + np.array([f.loglik for f in fits])
-    best = int(np.argmax(total))
-    return fits[best], float(a_ll[best])
+    a_ll = along(sigma, fits.rho)[0]
+    best = int(np.argmax(a_ll + fits.loglik))
+    return fits.at(best), float(a_ll[best])
 
 
 def _path_charge(

@@ -79,6 +79,7 @@ __all__ = [
     "RADIUS_PRIOR_MEDIAN",
     "RHO_GRID",
     "NoiseFit",
+    "NoiseProfile",
     "correlated_loglik",
     "correlated_profile",
     "drift_occam",
@@ -206,11 +207,34 @@ def correlated_loglik(
     Returns:
         The best (σ, ρ) and the log-likelihood there.
     """
-    fits = correlated_profile(
+    profile = correlated_profile(
         r, t, drift=drift, tau=tau, fixed=fixed, sigma=sigma, rho_grid=rho_grid,
         sigma_range=sigma_range,
     )  # fmt: skip
-    return max(fits, key=lambda nf: nf.loglik)
+    return profile.at(profile.best())
+
+
+@dataclass(frozen=True)
+class NoiseProfile:
+    """Channels' log-likelihood maximised over σ at each ρ of a grid (:func:`correlated_profile`).
+
+    Attributes:
+        loglik: shape (R,), the log-likelihood at each ρ [nats].
+        sigma: shape (R,), the σ that maximises it (or the σ given).
+        rho: shape (R,), the ρ values.
+    """
+
+    loglik: FloatArray
+    sigma: FloatArray
+    rho: FloatArray
+
+    def best(self) -> int:
+        """The index of the highest log-likelihood (the first of ties)."""
+        return int(np.argmax(self.loglik))
+
+    def at(self, i: int) -> NoiseFit:
+        """The noise and log-likelihood at index ``i``."""
+        return NoiseFit(float(self.loglik[i]), float(self.sigma[i]), float(self.rho[i]))
 
 
 def correlated_profile(
@@ -223,7 +247,7 @@ def correlated_profile(
     sigma: float | None = None,
     rho_grid: FloatArray = RHO_GRID,
     sigma_range: tuple[float, float] = (1e-5, 0.3),
-) -> tuple[NoiseFit, ...]:
+) -> NoiseProfile:
     """:func:`correlated_loglik` at each ρ of ``rho_grid``: σ maximised (or given) per ρ.
 
     The profile over ρ, for channels that share the noise with others scored
@@ -238,9 +262,8 @@ def correlated_profile(
         r, expo, drift=drift, tau=tau, fixed=fixed, s2_grid=s2, rho_grid=rho, phi_max=_PHI_MAX
     )
     best = np.argmax(ll, axis=1)
-    return tuple(
-        NoiseFit(float(ll[i, j]), float(np.sqrt(s2[j])), float(rho[i])) for i, j in enumerate(best)
-    )
+    rows = np.arange(rho.size)
+    return NoiseProfile(ll[rows, best], np.sqrt(s2[best]), rho)
 
 
 def _median_step(dt: FloatArray) -> float:
