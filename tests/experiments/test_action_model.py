@@ -16,6 +16,7 @@ from dofscout.experiments.physical import (
     contact_alignment,
     contact_record,
     drag_directions,
+    gesture_efficacy,
     no_motion_weight,
     prior_record,
     reach_factor,
@@ -404,3 +405,16 @@ def test_a_knobs_turns_are_recorded_by_their_sense_and_apart_from_other_tries():
     np.testing.assert_allclose(force, up)
     force, kind = record_key(replace(a, pull_world=np.array([0.0, -1.0, 0.0])), pull, knob)
     assert kind == pull
+
+
+def test_a_gesture_that_fails_where_the_geometry_lets_it_loses_its_odds():
+    fresh = gesture_efficacy(np.zeros((1, 2)))
+    assert fresh[0] > 0.8  # a way of acting works, a priori
+    # Pulls on a lever that pushes swing: failed at odds near 1, six times.
+    failed = gesture_efficacy(np.array([[0.0, 6 * 0.95]]))
+    assert failed[0] < 0.4
+    # Failures the geometry predicted (pressed into a stop) cost the gesture little.
+    at_stops = gesture_efficacy(np.array([[0.0, 6 * 0.05]]))
+    assert at_stops[0] > 0.75
+    # Motions restore it.
+    assert gesture_efficacy(np.array([[6.0, 6 * 0.95]]))[0] > 0.55

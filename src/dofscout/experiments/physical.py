@@ -50,6 +50,7 @@ __all__ = [
     "reach_factor",
     "stalled_at_limit",
     "drag_directions",
+    "gesture_efficacy",
     "vertical_drag_directions",
     "no_motion_weight",
     "with_handle_pulls",
@@ -561,6 +562,29 @@ def _drag_record(contact: Any) -> FloatArray:
     return DRAG_RECORD
 
 
+#: Beta prior (moved, did not move) of a gesture moving an object seen moving
+#: where its geometry says it will (:func:`gesture_efficacy`).
+EFFICACY_PRIOR = np.array([3.0, 0.5])
+
+
+def gesture_efficacy(record: FloatArray) -> FloatArray:
+    """Shape (m,), the chance a gesture moves a part where the part's geometry lets it.
+
+    ``record`` (m, 2) is each action's object's (moved, did not move) record
+    of that gesture since the object was first seen moving, each failure
+    weighed by the odds it was predicted to move at (a push into a stop it
+    rests at is no failure of pushing), under :data:`EFFICACY_PRIOR`. Once a
+    joint is fitted its geometry predicts a motion; whether this way of
+    acting delivers it is the part's own: measured on the foreign fixtures, a
+    1.5 g faucet lever that pushes swung was pulled 16 times in a run without
+    moving, each predicted to move at 0.86–1.00 (the geometry's odds; the
+    kind's record counted only before the first motion).
+    """
+    counts = np.asarray(record, dtype=float) + EFFICACY_PRIOR
+    out: FloatArray = counts[..., 0] / counts.sum(axis=-1)
+    return out
+
+
 def no_motion_weight(
     belief: SceneBelief, objects: NDArray[np.intp], p_move: FloatArray
 ) -> FloatArray:
@@ -654,6 +678,12 @@ class SceneEnvironment:
         self._knobs: dict[int, tuple[FloatArray, FloatArray] | None] = {}
         #: Per object, its strokes that moved it and stalled, and those that ran out of time.
         self._stalls = np.zeros((n, 2))
+        #: Per object and gesture, once it was seen moving: its actions that moved it, and
+        #: those that did not, each weighed by the odds it was predicted to move at.
+        self._efficacy = np.zeros((n, len(GESTURES), 2))
+        #: Per candidate action of the last :meth:`candidate_actions`, its odds of
+        #: moving the object before its gesture's efficacy (:func:`gesture_efficacy`).
+        self._p_unweighed: FloatArray = np.zeros(0)
 
     # -- the agent ---------------------------------------------------------
     def _make_agent(self, plan_rng: np.random.Generator) -> None:
@@ -923,6 +953,9 @@ class SceneEnvironment:
         p_move = p_move / (1.0 + np.asarray(stuck))
         # A force across the fitted motion keeps little of the odds (:func:`reach_factor`).
         p_move = p_move * np.asarray(reach)
+        self._gesture = gesture_of(kinds, families)
+        self._p_unweighed = p_move
+        p_move = p_move * gesture_efficacy(self._efficacy[objects, self._gesture])
         seen_moving = np.array([bool(self.tracks[i].moving) for i in objects])
         if self.config.no_motion == "count":
             p_move = np.ones_like(p_move)
@@ -932,7 +965,6 @@ class SceneEnvironment:
         self._contact_index = contact
         self._direction = np.asarray(direction, dtype=float)
         self._joint = joint
-        self._gesture = gesture_of(kinds, families)
         sds = np.asarray(stop_sd, dtype=float).reshape(-1, 4)
         self._stroke = np.isfinite(sds[:, 2:]).any(axis=1)
         return ActionSet(
@@ -1137,6 +1169,9 @@ class SceneEnvironment:
         result = self._interpret(i, interaction, self.tracks[i], belief, rng)
         obs = self._observation(result.observation, actions, a, first_motion)
         stroke = bool(self._stroke[a])
+        if not first_motion:  # seen moving before: the gesture's efficacy on it
+            row = self._efficacy[i, int(self._gesture[a])]
+            row[0 if interaction.moved else 1] += 1.0 if interaction.moved else self._p_unweighed[a]
         if stroke and obs.moved:
             self._stalls[i, 0 if result.stall is not None else 1] += 1
         obs = self._stop_observation(obs, result, a, belief)
