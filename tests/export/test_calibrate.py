@@ -89,6 +89,34 @@ def test_the_refit_recovers_the_friction_of_the_twin_physics(drawer):
     assert joint.damping_rate == 0.0
 
 
+def test_a_limit_measured_at_rest_keeps_its_learned_value(drawer):
+    # A stroke's stall (or a blocked action) measured the upper stop at rest:
+    # no bounce is in it, and only the lower limit is corrected.
+    series, theta = drawer
+    law = limit_law(TIMESTEP)
+    both = corrected_joint(series, DT, theta, law)
+    upper_at_rest = corrected_joint(series, DT, theta, law, at_rest=frozenset({"upper"}))
+    assert upper_at_rest.upper == theta[1] and both.upper < theta[1] - 1e-3
+    assert upper_at_rest.lower == both.lower
+
+
+def test_the_learned_model_keeps_its_limits_at_rest_and_refuses_others():
+    from dofscout.errors import ConfigError  # noqa: PLC0415
+    from dofscout.export.model import LearnedObject  # noqa: PLC0415
+
+    obj = LearnedObject(
+        name="drawer", body=1, probabilities={"static": 0.0, "prismatic": 1.0},
+        best_type="prismatic", identified=True, joint_type="prismatic",
+        axis_world=np.array([1.0, 0.0, 0.0]), anchor_world=np.zeros(3), p_world=np.zeros(3),
+        quat_world=np.array([0.0, 0.0, 0.0, 1.0]), theta_mean=np.array([LOWER, UPPER, DECEL]),
+        theta_sd=np.full(3, 0.01), rest_limits=("upper",),
+    )  # fmt: skip
+    assert LearnedObject.from_dict(obj.to_dict()).rest_limits == ("upper",)
+    bad = {**obj.to_dict(), "rest_limits": ["middle"]}
+    with pytest.raises(ConfigError, match="rest_limits"):
+        LearnedObject.from_dict(bad)
+
+
 def test_without_series_the_learned_theta_stands():
     theta = np.array([LOWER, UPPER, DECEL])
     joint = corrected_joint((), DT, theta, limit_law(TIMESTEP))

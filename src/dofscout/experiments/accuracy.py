@@ -52,7 +52,7 @@ def mechanism_limits(theta: FloatArray, track: ObjectTrack, joint: str, law: Any
     rad of ±0.6, and the shift of its impulses' bounces would have moved
     them 0.1 rad inside.
     """
-    from dofscout.export.calibrate import corrected_joint  # noqa: PLC0415
+    from dofscout.export.calibrate import corrected_joint, limit_names  # noqa: PLC0415
     from dofscout.export.model import free_series  # noqa: PLC0415
 
     out = np.array(theta[:2], dtype=float)
@@ -61,12 +61,9 @@ def mechanism_limits(theta: FloatArray, track: ObjectTrack, joint: str, law: Any
     series, dt = free_series(track.last_fit, joint, track)
     if not series or dt is None:
         return out
-    fixed = corrected_joint(series, dt, np.asarray(theta, dtype=float), law)
-    at_rest = track.rest_sides
-    return np.array([
-        out[0] if -1.0 in at_rest else fixed.lower,
-        out[1] if 1.0 in at_rest else fixed.upper,
-    ])  # fmt: skip
+    at_rest = limit_names(track.rest_sides)
+    fixed = corrected_joint(series, dt, np.asarray(theta, dtype=float), law, at_rest=at_rest)
+    return np.array([fixed.lower, fixed.upper])
 
 
 def _object_accuracy(

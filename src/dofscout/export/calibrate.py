@@ -36,6 +36,7 @@ the scene's declared limit constants, its time step and the body's inertia.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 from functools import cache
 from typing import Any
@@ -258,11 +259,18 @@ def _replay_starts(
     return p0, float(v0[int(np.argmin(sse))])
 
 
+def limit_names(sides: Iterable[float]) -> frozenset[str]:
+    """The limits (``lower``, ``upper``) of the sides (−1, +1) of a joint coordinate."""
+    return frozenset("upper" if side > 0 else "lower" for side in sides if side != 0)
+
+
 def corrected_joint(
     series: tuple[FloatArray, ...],
     dt: float,
     theta: FloatArray,
     law: LimitLaw,
+    *,
+    at_rest: frozenset[str] = frozenset(),
 ) -> JointParameters:
     """The learned θ minus the biases a soft, lossy limit gives it (see the module docstring).
 
@@ -271,6 +279,11 @@ def corrected_joint(
         dt: their sample period [s].
         theta: (lower, upper, friction) learned [rad or m, rad/s² or m/s²].
         law: the twin joint's limit law.
+        at_rest: the limits (``lower``, ``upper``) the joint measured at rest
+            (a stroke's stall, a blocked action): no bounce is in them, and
+            they keep their learned value. A faucet spout's stalled stops lay
+            within 0.015 rad of ±0.6; its impulses' bounce shift would have
+            moved them 0.1 rad inside.
 
     Returns:
         The corrected joint; θ unchanged where no series reaches a limit.
@@ -296,8 +309,8 @@ def corrected_joint(
     mean_speed = {s: float(np.mean(v)) if v else 0.0 for s, v in hits.items()}
     bounce_energy = sum(0.5 * v * v for v in (*hits["lower"], *hits["upper"]))
     loss = (1.0 - law.restitution**2) * bounce_energy / travel if travel > 0 else 0.0
-    lo = lower + law.shift_per_speed * mean_speed["lower"]
-    hi = upper - law.shift_per_speed * mean_speed["upper"]
+    lo = lower + (0.0 if "lower" in at_rest else law.shift_per_speed * mean_speed["lower"])
+    hi = upper - (0.0 if "upper" in at_rest else law.shift_per_speed * mean_speed["upper"])
     if hi <= lo:  # a range narrower than two shifts: keep the learned one
         lo, hi = lower, upper
     n = len(hits["lower"]) + len(hits["upper"])

@@ -37,6 +37,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dofscout.errors import ConfigError, DofscoutError
+from dofscout.export.calibrate import limit_names
 from dofscout.observation import JOINT_TYPES, MOTION_TYPES
 
 __all__ = [
@@ -110,6 +111,9 @@ class LearnedObject:
             (n,) [rad or m], NaN where a pose was missing: what θ was learned
             from, for a twin that refits θ in its own physics.
         series_dt: the sample period of ``series`` [s], ``None`` without series.
+        rest_limits: the limits (``lower``, ``upper``) measured at rest (a
+            stroke's stall, a blocked action), which carry no bounce to take off
+            (:func:`~dofscout.export.calibrate.corrected_joint`).
         identified_by: which rule set ``identified``: ``belief`` (the
             thresholds of :class:`IdentifyConfig`, no ground truth) or
             ``loop`` (the exploration loop's own score, see
@@ -132,6 +136,7 @@ class LearnedObject:
     series: tuple[FloatArray, ...] = ()
     series_dt: float | None = None
     identified_by: str = "belief"
+    rest_limits: tuple[str, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-able form (lists for arrays, ``None`` where absent)."""
@@ -152,6 +157,7 @@ class LearnedObject:
             "p_world": vec(self.p_world),
             "quat_world": vec(self.quat_world),
             "zero": self.zero,
+            "rest_limits": list(self.rest_limits),
             "series": None
             if not self.series
             else {
@@ -230,11 +236,17 @@ class LearnedObject:
                 series=qs,
                 series_dt=dt,
                 identified_by=str(d.get("identified_by", "belief")),
+                rest_limits=tuple(str(x) for x in d.get("rest_limits") or ()),
             )
         except (KeyError, TypeError, ValueError, AttributeError) as exc:
             if isinstance(exc, ConfigError):
                 raise
             raise ConfigError(f"{source}: object {name!r}: missing or bad field {exc}") from None
+        if not set(obj.rest_limits) <= {"lower", "upper"}:
+            raise ConfigError(
+                f"{source}: object {name!r}: rest_limits {list(obj.rest_limits)}; allowed: "
+                "lower, upper"
+            )
         if joint not in (*ONE_DOF, "static", "free"):
             raise ConfigError(
                 f"{source}: object {name!r}: joint_type {joint!r}; allowed: "
@@ -348,6 +360,9 @@ def _learned_object(
     if quat0 is None:  # fitted without orientations: the first observed one
         quat0 = track.moving[0].quat_world[0]
         zero += "; orientation as first observed"
+    rest = set(getattr(track, "rest_sides", ()))
+    if mean[0] > mean[1]:  # sorted below: the sides swap
+        rest = {-side for side in rest}
     lower, upper = sorted((float(mean[0]), float(mean[1])))
     mean[0], mean[1] = lower, upper
     series, dt = free_series(fit, best, track)
@@ -362,6 +377,7 @@ def _learned_object(
         zero=zero,
         series=series,
         series_dt=dt,
+        rest_limits=tuple(sorted(limit_names(rest))),
     )
 
 

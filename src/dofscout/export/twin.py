@@ -338,7 +338,9 @@ def twin_joint(
     if correction == "none" or not learned.series or learned.series_dt is None:
         return joint
     law = limit_law(timestep, solref, solimp)
-    joint = corrected_joint(learned.series, learned.series_dt, theta, law)
+    joint = corrected_joint(
+        learned.series, learned.series_dt, theta, law, at_rest=frozenset(learned.rest_limits)
+    )
     if correction.startswith("refit"):
         joint = refit_joint(
             learned.joint_type, learned.series, learned.series_dt, joint, timestep=timestep,
