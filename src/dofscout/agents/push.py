@@ -131,10 +131,13 @@ class PushConfig:
             believed static). A stiffer knob than the fixture's (0.02 N m of
             friction) keeps a margin.
         stroke: hold the action until the part stalls instead of for
-            ``duration``: the contact point is driven at up to
-            ``stroke_speed`` (the force eases off linearly above half of it)
-            for up to ``stroke_timeout``, and the action ends once the point
-            has stayed below ``stall_speed`` for ``stall_window``. A part that
+            ``duration``: the force ramps up (:data:`STROKE_RAMP_SECONDS`),
+            the contact point is driven at up to ``stroke_speed`` (the force
+            eases off linearly above half of it) for up to ``stroke_timeout``,
+            once the part runs the force is capped at
+            :data:`STALL_FORCE_MARGIN` times the share that started it, and
+            the action ends once the point has stayed below ``stall_speed``
+            for ``stall_window`` under that cap. A part that
             moved and then stalls under the force has met a stop (friction
             alone cannot hold it: it was overcome to start the motion), so
             the pose where it stalled measures that limit; a part that never
@@ -1251,12 +1254,14 @@ def _acting_period(
 class _Stroke:
     """A stroke's speed control and stall test (:attr:`PushConfig.stroke`), step by step.
 
-    Three phases: drive (up to ``stroke_speed``) until the point has moved
+    Three phases: drive (the force ramping up, capped once the part runs,
+    up to ``stroke_speed``) until the point, under the cap, has moved
     less than ``stall_speed`` × ``stall_window`` over the last
     ``stall_window`` (a displacement, not a speed: a drawer held against its
     stop by the grip chatters above 1 cm/s and never stalled); then ease the force
     down to :data:`STALL_HOLD_SHARE` of it over another window; then hold it
-    there for ``stall_hold``, the end of which is the stall's measurement. A part pressed
+    there for ``stall_hold``, the end of which is the stall's measurement; the
+    ease starts from the share the part stalled under. A part pressed
     with the whole force sinks into a soft stop by force over the stop's
     stiffness, and MuJoCo scales that stiffness with the part's inertia: a
     stove burner of the kitchen fixture (a 1 cm slide) stalled 8 mm beyond
