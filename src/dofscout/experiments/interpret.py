@@ -180,6 +180,12 @@ class ObjectTrack:
     #: the stop is in those (:func:`~dofscout.experiments.accuracy.mechanism_limits`).
     rest_sides: set[float] = field(default_factory=set)
 
+    def stop_measured(self, direction: float) -> None:
+        """Note that the stop on ``direction``'s side was measured where the joint rests."""
+        side = float(np.sign(direction))
+        self.stop_sides.add(side)
+        self.rest_sides.add(side)
+
 
 @dataclass(frozen=True)
 class Interpretation:

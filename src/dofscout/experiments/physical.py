@@ -20,7 +20,6 @@ of a run meets the same world randomness.
 from __future__ import annotations
 
 import copy
-import itertools
 import time
 from dataclasses import replace
 from typing import Any
@@ -226,12 +225,16 @@ def record_key(
     next two turns, at other points the same way, were predicted to move it
     at 0.99 and 0.98 and failed too.
     """
-    force = action_force(contact, ACTION_KINDS[kind])
+    if knob is None or not is_knob_turn(contact, ACTION_KINDS[kind], knob):
+        return action_force(contact, ACTION_KINDS[kind]), kind
+    return turn_sense(contact, knob) * knob[1], TURN_KIND
+
+
+def is_knob_turn(contact: Any, kind: str, knob: tuple[FloatArray, FloatArray] | None) -> bool:
+    """Whether an action of ``kind`` at ``contact`` turns a knob (a pull along one of its turns)."""
     from dofscout.agents.push import is_turn  # noqa: PLC0415
 
-    if contact is None or knob is None or ACTION_KINDS[kind] != "pull" or not is_turn(contact):
-        return force, kind
-    return turn_sense(contact, knob) * knob[1], TURN_KIND
+    return contact is not None and knob is not None and kind == "pull" and is_turn(contact)
 
 
 def turn_sense(contact: Any, knob: tuple[FloatArray, FloatArray]) -> float:
@@ -741,18 +744,12 @@ class SceneEnvironment:
         turned it into its stop three times, predicted to move it at
         0.96–0.99.
         """
-        from dofscout.agents.push import is_turn  # noqa: PLC0415
-
         fit = self.tracks[i].last_fit
         if contact is None or fit is None:
             return 0.0
         knob = self._knob(i)
-        if (
-            knob is not None
-            and kind == "pull"
-            and is_turn(contact)
-            and JOINT_TYPES[joint] == "revolute"
-        ):
+        revolute = JOINT_TYPES[joint] == "revolute"
+        if knob is not None and revolute and is_knob_turn(contact, kind, knob):
             axis = knob[1]
             model = getattr(fit.models.get("revolute"), "model", None)
             fitted = np.asarray(getattr(model, "axis", np.zeros(3)), float)
@@ -772,17 +769,13 @@ class SceneEnvironment:
         by the type's probability (a free object moves under any force). A
         knob's turn keeps its odds: it is aimed round the knob's own axis.
         """
-        from dofscout.agents.push import is_turn  # noqa: PLC0415
-
         fit = self.tracks[i].last_fit
-        if contact is None or fit is None:
-            return 1.0
-        if self._knob(i) is not None and kind == "pull" and is_turn(contact):
+        if contact is None or fit is None or is_knob_turn(contact, kind, self._knob(i)):
             return 1.0
         counts = belief.joint_counts[i]
         p = counts / max(float(counts.sum()), 1e-12)
         force = action_force(contact, kind)
-        out = float(p[len(JOINT_TYPES) :].sum()) if p.size > len(JOINT_TYPES) else 0.0
+        out = float(p[len(JOINT_TYPES) :].sum())  # the free type's share, if the belief has it
         for k, name in enumerate(JOINT_TYPES):
             out += float(p[k]) * reach_factor(fit, name, contact.point_world, force)
         return out
@@ -901,7 +894,9 @@ class SceneEnvironment:
         if self._grippable is None:
             self._grippable = np.array([_grippable(self.world, n) for n in self.names])
         rows: list[tuple[int, int, int, int, int]] = []  # object, kind, family, contact, joint
-        direction, seconds, record, stuck, stop_sd, reach = [], [], [], [], [], []
+        seconds: list[float] = []
+        # Per row: its record, similar failures, way, reach and stop sds (see _predicted).
+        preds: list[tuple[FloatArray, float, float, float, list[float]]] = []
         best_joint = np.argmax(belief.joint_counts[:, :2], axis=1)
         for i in range(len(self.names)):
             if self.unreachable[i]:
@@ -916,34 +911,37 @@ class SceneEnvironment:
             contacts = self._object_contacts(i)
             allowed = self._contact_kinds.get(i, [ACTIONS] * len(contacts))
             drags = self._contact_drags.get(i, [False] * len(contacts))
+            j = int(best_joint[i])
+            # Per type, the sd of the limit a stall measures (the object's, not the action's).
+            stall_sd = self._stroke_sd(belief, i, seen) if any(self._stroke_modes) else []
             for c, ct in enumerate(contacts):
                 est = (
                     1.0
                     if ct is None
                     else estimate_action_seconds(self.world, self.ball, ct, self.push_config)
                 )
-                for name, held in itertools.product(self.config.actions, self._stroke_modes):
+                for name in self.config.actions:
                     if name not in allowed[c] or (name == "pull" and not self._grippable[i]):
                         continue
+                    # What the action predicts, once for its impulse and its stroke.
                     k = ACTION_KINDS.index(name)
-                    rows.append((i, k, int(drags[c]), c, int(best_joint[i])))
-                    seconds.append(est + (STROKE_SECONDS if held else 0.0))
-                    key = record_key(ct, k, self._knob(i))
-                    record.append(prior_record(track.tried, ct, *key, drag=drags[c]))
-                    stuck.append(contact_record(stuck_tries, *key)[1])
-                    direction.append(self._action_direction(i, ct, name, int(best_joint[i])))
-                    reach.append(self._action_reach(belief, i, ct, name))
-                    # Per type, the sd of the limit a no-motion measures, then a stall.
-                    stop_sd.append(
-                        self._stop_sd(belief, i, int(best_joint[i]), direction[-1], seen)
-                        + (self._stroke_sd(belief, i, seen) if held else [np.inf] * 2)
-                    )
+                    rec, stk, d, r, blocked_sd = self._predicted(
+                        belief, i, ct, name, joint=j, drag=drags[c], seen=seen,
+                        stuck_tries=stuck_tries,
+                    )  # fmt: skip
+                    for held in self._stroke_modes:
+                        rows.append((i, k, int(drags[c]), c, j))
+                        seconds.append(est + (STROKE_SECONDS if held else 0.0))
+                        preds.append(
+                            (rec, stk, d, r, blocked_sd + (stall_sd if held else [np.inf] * 2))
+                        )
         if not rows:
             empty = np.zeros(0)
             none = np.zeros(0, dtype=np.intp)
             return ActionSet(none, none, empty, empty, empty)
         table = np.asarray(rows, dtype=np.intp)
         objects, kinds, families, contact, joint = (table[:, c].copy() for c in range(5))
+        record, stuck, direction, reach, stop_sd = (list(col) for col in zip(*preds, strict=True))
         p_move = motion_probability(
             belief, objects, kinds, np.asarray(direction), joint,
             outcomes=np.asarray(record).reshape(-1, 2),
@@ -973,6 +971,26 @@ class SceneEnvironment:
             model_row=objects * len(GESTURES) + self._gesture,
             stop_sd=sds[:, :2], stroke_sd=sds[:, 2:],
         )  # fmt: skip
+
+    def _predicted(
+        self, belief: SceneBelief, i: int, contact: Any, name: str, *, joint: int, drag: bool,
+        seen: tuple[float, float], stuck_tries: list[tuple[FloatArray, int, bool]],
+    ) -> tuple[FloatArray, float, float, float, list[float]]:  # fmt: skip
+        """An action's record, similar failures where it rests, way, reach and blocked stop sd.
+
+        Under the believed joint type ``joint``: the (moved, did not move)
+        record before the object's joint is known (:func:`prior_record`), the
+        similar failures since its object last
+        moved, its sign in the joint coordinate (:meth:`_action_direction`),
+        the share of the odds its angle keeps (:meth:`_action_reach`), and per
+        type the sd of the limit its no-motion measures (:meth:`_stop_sd`).
+        """
+        key = record_key(contact, ACTION_KINDS.index(name), self._knob(i))
+        record = prior_record(self.tracks[i].tried, contact, *key, drag=drag)
+        stuck = float(contact_record(stuck_tries, *key)[1])
+        direction = self._action_direction(i, contact, name, joint)
+        reach = self._action_reach(belief, i, contact, name)
+        return record, stuck, direction, reach, self._stop_sd(belief, i, joint, direction, seen)
 
     @property
     def _stroke_modes(self) -> tuple[bool, ...]:
@@ -1227,8 +1245,7 @@ class SceneEnvironment:
             seen=seen_range(track.last_fit, track, JOINT_TYPES[result.stall[0]]),
         )  # fmt: skip
         if obs.theta_joint is not None:
-            track.stop_sides.add(float(np.sign(result.direction)))
-            track.rest_sides.add(float(np.sign(result.direction)))
+            track.stop_measured(result.direction)
         return obs
 
     def _blocked(self, obs: Observation, a: int, belief: SceneBelief) -> Observation:
@@ -1243,8 +1260,7 @@ class SceneEnvironment:
             seen=seen_range(track.last_fit, track, JOINT_TYPES[joint]),
         )  # fmt: skip
         if out.theta_joint is not None:
-            track.stop_sides.add(float(np.sign(direction)))
-            track.rest_sides.add(float(np.sign(direction)))
+            track.stop_measured(direction)
         return out
 
     def _ensure_contraction(self, belief: SceneBelief) -> ContractionModel:
