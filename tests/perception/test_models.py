@@ -7,7 +7,7 @@ import pytest
 
 from dofscout.perception.articulation import JOINT_MODEL_TYPES, MODEL_TYPES
 from dofscout.perception.likelihood import COMPLEXITY_SCHEMES
-from dofscout.perception.models import JOINT_MODELS, FreeModel, JointModel
+from dofscout.perception.models import JOINT_MODELS, FreeModel, JointModel, RevoluteModel
 from dofscout.perception.synthetic import synthetic_trajectory
 
 
@@ -114,3 +114,20 @@ def test_the_compiled_free_errors_are_the_numpy_residuals(with_ori: bool):
     np.testing.assert_allclose(c_p[inside], e_p[inside], rtol=1e-10, atol=1e-12)
     beyond = ~inside
     assert np.all(c_p[beyond] >= np.minimum(np.abs(q - lo), np.abs(q - hi))[beyond] - 1e-12)
+
+
+def test_a_circles_reading_by_position_carries_the_polar_jacobian():
+    # the reading takes a pose's offset ⊥ the axis to (ρ − R, R·φ): the
+    # positions' density is the channels' times R/ρ a pose, about 1 on the
+    # circle, far below it for a circle of millimetres through a track that
+    # strays by centimetres
+    rng = np.random.default_rng(0)
+    axis, u = np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0])
+    angle = rng.uniform(0.0, 1.0, 50)
+    on = np.c_[0.4 * np.cos(angle), 0.4 * np.sin(angle), rng.normal(0.0, 0.01, 50)]
+    door = RevoluteModel(np.zeros(3), axis, 0.4, u, None, 0.0025, 0.02)
+    assert abs(door.reading_log_jacobian(on, by_twist=False)) < 1e-12
+    tiny = RevoluteModel(np.zeros(3), axis, 0.004, u, None, 0.0025, 0.02)
+    off = on * np.array([0.1, 0.1, 1.0])  # 4 cm from the axis, ten radii
+    assert tiny.reading_log_jacobian(off, by_twist=False) == pytest.approx(50 * np.log(0.1))
+    assert tiny.reading_log_jacobian(off, by_twist=True) == 0.0

@@ -203,6 +203,25 @@ def test_a_door_under_strongly_correlated_noise_is_a_door_from_positions():
         assert f.joint_type == "revolute" and f.probabilities["revolute"] > 0.95, seed
 
 
+def test_a_wobbling_drawer_seen_with_orientations_is_scored_about_its_whole_track():
+    # the EM, its orientation noise scale exceeded by the wobble, called a
+    # third to two thirds of such a drawer's poses outliers and fitted its
+    # line to a stretch of the track, tilted by the warp's bow there; scored
+    # on all the poses about that line, 2 of these 12 read as free bodies or
+    # doors (P(drawer) 0.00 and 0.23)
+    err = RealisticErrors(ar_sigma=0.0025, ar_rho=0.95, ori_sigma=0.02, drift=0.005,
+                          wobble=np.deg2rad(1.5), marker_offset=0.03, gaps=2, jitter=0.5,
+                          warp=0.008)  # fmt: skip
+    rng = np.random.default_rng(2)
+    for i in range(12):
+        n = int(rng.integers(60, 201))
+        drawer = synthetic_trajectory("prismatic", rng=rng, n=n, noise_pos=0.0, noise_ori=0.0,
+                                      opening_m=(0.15, 0.5))  # fmt: skip
+        t, p, q = realistic_track(drawer, err, rng=rng)
+        f = fit(p, q, t=t, rng=np.random.default_rng(i))
+        assert f.joint_type == "prismatic", i
+
+
 def test_fixed_parts_seen_with_orientations_stay_fixed():
     # a revolute reading of a fixed part: its warp along its own noisy angle
     # regressed the twist's disagreement on that angle's noise, which they

@@ -443,7 +443,7 @@ def _scored(  # noqa: PLR0913 - the reading's parts
             ori, along = _along_noise(r, coordinate, weights, tk, config, ori_fits, pos)
         else:
             pos, along = _along_noise(r, coordinate, weights, tk, config, pos_fits, ori)
-    ll = pos.loglik + (r.prior if config.radius_prior else 0.0) + along
+    ll = pos.loglik + (r.prior if config.radius_prior else 0.0) + along + r.log_jacobian
     if r.fixed is not None:
         ll -= _path_charge(r.fixed, tk, config.drift_scale_pos, pos, r.pos)
     if ori is not None:
@@ -572,13 +572,14 @@ def _correlated_scores(  # noqa: PLR0914 - one pass over the models
     scores = {k: -np.inf for k in MODEL_TYPES}
     best: dict[str, tuple[Reading, NoiseFit, NoiseFit | None]] = {}
     for kind, model in models.items():
-        readings = model.selection_readings(pk, qk, tk, r_mean)
-        shared = _twin_weights(readings, tk=tk, config=config, noise=noise, rho=rho)
-        for reading, twin in zip(readings, shared, strict=True):
-            ll, pos_noise, ori_noise = _reading_loglik(reading, tk, config, noise, rho, twin)
-            if ll > lls[kind]:
-                lls[kind] = ll
-                scores[kind] = ll - 0.5 * reading.k * log_n
+        for geometry in _scored_geometries(model, fits[kind].inlier[keep], pk, qk):
+            found = _best_reading(
+                geometry.selection_readings(pk, qk, tk, r_mean), tk=tk, config=config,
+                noise=noise, rho=rho,
+            )  # fmt: skip
+            if found is not None and found[0] > lls[kind]:
+                ll, reading, pos_noise, ori_noise = found
+                lls[kind], scores[kind] = ll, ll - 0.5 * reading.k * log_n
                 best[kind] = (reading, pos_noise, ori_noise)
     for kind, model in models.items():
         # a family that holds a simpler model as its flat limit (circles as
@@ -608,6 +609,54 @@ def _correlated_scores(  # noqa: PLR0914 - one pass over the models
             scores[kind] = max(scores[kind], flat)
     out = np.array([-2.0 * scores[k] for k in MODEL_TYPES])
     return out, lls
+
+
+def _best_reading(
+    readings: tuple[Reading, ...],
+    *,
+    tk: FloatArray,
+    config: FitConfig,
+    noise: tuple[float | None, float | None],
+    rho: FloatArray,
+) -> tuple[float, Reading, NoiseFit, NoiseFit | None] | None:
+    """A model's best reading: its log-likelihood, the reading, its noise; ``None`` without."""
+    shared = _twin_weights(readings, tk=tk, config=config, noise=noise, rho=rho)
+    out: tuple[float, Reading, NoiseFit, NoiseFit | None] | None = None
+    for reading, twin in zip(readings, shared, strict=True):
+        ll, pos_noise, ori_noise = _reading_loglik(reading, tk, config, noise, rho, twin)
+        if out is None or ll > out[0]:
+            out = (ll, reading, pos_noise, ori_noise)
+    return out
+
+
+def _scored_geometries(
+    model: JointModel, inlier: BoolArray, p: FloatArray, quat: FloatArray | None
+) -> tuple[JointModel, ...]:
+    """The joint geometries the selection reads: the EM's and, where it left poses out, a refit.
+
+    With orientations the EM weighs each pose's orientation error under a
+    noise scale from the track's wander about a smooth path in time, which a
+    wobble of the part and noise correlated over many frames exceed: in the
+    benchmark's "all" condition (AR(1) 2.5 mm ρ 0.95, 1.5° wobble, 3 cm
+    marker offset, 3-10 mm warp) it called 36-65 % of a drawer's poses and
+    48-66 % of a door's outliers and fitted the joint to stretches of the
+    track, a drawer's line 5-12° and a door's axis 9-18° off (the scored
+    poses' principal line 0.5-2.4° off); scored on all the poses about that
+    geometry, drawers lost to free paths and doors, doors to drawers. Where
+    the EM, with orientations, called any of the scored poses ``inlier``
+    (shape (n,)) an outlier, a joint is also read at one step of its refit
+    with every scored pose weighed 1 (a line's is its exact principal axis,
+    a circle's one Levenberg–Marquardt step from the EM's), the way the
+    rigid and free models are read at their estimates on the scored poses,
+    and its best reading counts. A circle refitted to convergence (five
+    steps) fitted free bodies' slides and turns better than their free
+    paths, which pay ½·log n for 34 coefficients: 6-16 % of the free
+    bodies seen with orientations read as doors. Positions only, the EM's
+    inliers are decided by the positions themselves and are kept.
+    """
+    if quat is None or model.dof == 0 or not model.joint_coordinate or bool(np.all(inlier)):
+        return (model,)
+    return (model, model.refit(p, quat, np.ones(p.shape[0]), 1))
 
 
 def _resolved(noise: NoiseFit, n: int) -> float:

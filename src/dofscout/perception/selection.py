@@ -36,6 +36,13 @@ coordinate along it, and the rotation vector of the orientation error.
   coordinate is the two weighed by their information, and the channels
   keep only their difference (:meth:`~dofscout.perception.models.RevoluteModel.twin_angle`),
   so that neither noise is counted twice.
+- **Geometry.** Every model is scored on the same poses; where the EM,
+  with orientations, called some of them outliers (a wobble or strongly
+  correlated noise exceeds its noise scale), a joint is also read at one
+  step of its refit to all of them, and its best reading counts
+  (``articulation._scored_geometries``). A circle's reading by position
+  carries the Jacobian of its polar coordinates
+  (:meth:`~dofscout.perception.models.JointModel.reading_log_jacobian`).
 - **Mechanisms.** A revolute model also pays the log-normal prior of its
   radius (:func:`radius_log_prior`): a door whose radius is many times its
   stroke is an implausible mechanism, and the prior says how implausible.

@@ -76,6 +76,9 @@ class Reading:
             ``None`` without.
         combined: the radius [m] that turns ``twin``'s angle into metres
             along the arc, with ``twin``.
+        log_jacobian: log of the Jacobian from the poses' positions to the
+            reading's channels and coordinate [nats]
+            (:meth:`JointModel.reading_log_jacobian`).
     """
 
     pos: FloatArray
@@ -89,6 +92,7 @@ class Reading:
     fixed: FloatArray | None = None
     twin: FloatArray | None = None
     combined: float = 0.0
+    log_jacobian: float = 0.0
 
 
 def wrap_angle(x: FloatArray) -> FloatArray:
@@ -292,10 +296,23 @@ class JointModel(ABC):
             along = q if by_twist else q * arm
             extent = float(np.ptp(q)) * arm
             twin = self.twin_angle(channels, by_twist=by_twist)
+            jac = self.reading_log_jacobian(p, by_twist=by_twist)
             out.append(
-                Reading(pos, ori, q, along, k, self.log_prior(), extent, by_twist, None, twin, arm)
+                Reading(
+                    pos, ori, q, along, k, self.log_prior(), extent, by_twist, None, twin, arm, jac
+                )
             )
         return tuple(out)
+
+    def reading_log_jacobian(self, p: FloatArray, *, by_twist: bool) -> float:
+        """Log-Jacobian of the map from positions p shape (n, 3) to a reading's channels [nats].
+
+        0 where the channels are the position's components in a frame (a
+        rotation); a reading that measures a coordinate otherwise (an angle
+        about an axis, in metres along the arc) says what that map does to
+        the density of the positions.
+        """
+        return 0.0
 
     def twin_angle(self, channels: Channels, *, by_twist: bool) -> FloatArray | None:
         """The reading's other measurement of q minus its own, shape (n,), or ``None``.

@@ -373,6 +373,27 @@ class RevoluteModel(JointModel):
         """:meth:`residuals` read by position or twist."""
         return self.residuals(p, quat, by_twist=by_twist)
 
+    def reading_log_jacobian(self, p: FloatArray, *, by_twist: bool) -> float:
+        """Σ log(R / ρᵢ) by position (ρᵢ a pose's distance from the axis), else 0.
+
+        Read by position, a pose's offset ⊥ the axis is taken to polar
+        coordinates about it: the radial error ρ − R and the angle φ, which
+        the reading scores in metres along the arc as R·φ. The tangential
+        position error is ρ·δφ, so the density of the positions is that of
+        the channels times R/ρ a pose: about 1 for a door whose poses lie on
+        its circle, but a circle of a few millimetres through a track that
+        strays by centimetres would read the tangential error shrunk by
+        ρ/R (a free body's slide read as a 4 mm door gained 580 nats so).
+        By twist the channels are the position's components in the
+        circle's frame: 0.
+        """
+        if by_twist or not self.radius > 0.0:
+            return 0.0
+        rel = p - self.center
+        perp = rel - np.outer(rel @ self.axis, self.axis)
+        rho = np.maximum(np.sqrt(np.sum(perp * perp, axis=1)), 1e-12)
+        return float(np.sum(np.log(self.radius / rho)))
+
     def twin_angle(self, channels: Channels, *, by_twist: bool) -> FloatArray | None:
         """With orientations, the twist's angle minus the position's (read by twist, the reverse).
 
