@@ -36,7 +36,12 @@ condition adds: a door's sagitta (positions) or turn (orientations) against
 the warp plus the noise, a drawer's stroke against drift, warp and noise
 and, against a door, the circle through its bowed track (sagitta warp + 2σ)
 implausible (radius over 2 m) or, with orientations, turning by more than
-three times wobble plus noise; fixed parts and free bodies always.
+three times wobble plus noise; fixed parts and free bodies always. Beside
+it each realistic line reports the *drift rule* (``*_drift_rule`` fields):
+the same, except that a fixed part whose drift (linear in time) exceeds the
+noise is not identifiable, since its noise-free track is that of a drawer
+pushed as far at constant speed; with the Brier score and log loss of the
+trials that rule leaves out.
 
 Each fit draws from its own generator, seeded from the trajectories' stream:
 the trajectories do not depend on how many random numbers the estimator
@@ -252,6 +257,20 @@ def _identifiable(kind, tr, err, orientation):
     return bool(ok)
 
 
+def _identifiable_drift_rule(kind, tr, err, orientation):
+    """:func:`_identifiable`, and a fixed part not when the drift exceeds the noise.
+
+    A drift linear in time moves a fixed part along a line at constant
+    speed: its noise-free track is the track of a drawer pushed as far at
+    constant speed, and only priors tell them apart (as only the warp
+    separates a short arc from a line). Reported beside the old rule
+    (``*_drift_rule`` fields), not in its place.
+    """
+    if kind == "rigid" and err.drift > err.ar_sigma:
+        return False
+    return _identifiable(kind, tr, err, orientation)
+
+
 def run_realistic(arm, *, trials, seed):
     config = ARMS[arm]
     rows = []
@@ -262,6 +281,8 @@ def run_realistic(arm, *, trials, seed):
                 hits = ident = ident_hits = 0
                 brier = logloss = cpu = 0.0
                 poses = 0
+                ident2 = ident2_hits = 0
+                unident2 = []  # (Brier, log loss) of the trials the drift rule leaves out
                 for _ in range(trials):
                     n = int(rng.integers(60, 201))
                     kw = {}
@@ -286,6 +307,11 @@ def run_realistic(arm, *, trials, seed):
                     if _identifiable(kind, tr, err, orientation):
                         ident += 1
                         ident_hits += hit
+                    if _identifiable_drift_rule(kind, tr, err, orientation):
+                        ident2 += 1
+                        ident2_hits += hit
+                    else:
+                        unident2.append((b, ll))
                 rows.append({
                     "arm": arm, "condition": name, "kind": kind, "orientation": orientation,
                     "trials": trials, "type_accuracy": hits / trials,
@@ -293,6 +319,16 @@ def run_realistic(arm, *, trials, seed):
                     "type_accuracy_identifiable": ident_hits / ident if ident else None,
                     "brier": brier / trials, "log_loss": logloss / trials,
                     "ms_per_fit": 1e3 * cpu / poses * 100,
+                    "identifiable_share_drift_rule": ident2 / trials,
+                    "type_accuracy_identifiable_drift_rule": (
+                        ident2_hits / ident2 if ident2 else None
+                    ),
+                    "brier_unidentifiable_drift_rule": (
+                        float(np.mean([u[0] for u in unident2])) if unident2 else None
+                    ),
+                    "log_loss_unidentifiable_drift_rule": (
+                        float(np.mean([u[1] for u in unident2])) if unident2 else None
+                    ),
                 })  # fmt: skip
     return rows
 
