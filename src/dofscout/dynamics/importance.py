@@ -68,6 +68,7 @@ from scipy.optimize import minimize_scalar
 from scipy.special import gammaln, ndtr
 
 from dofscout.dynamics.config import InferenceConfig
+from dofscout.dynamics.horizon import MANY_REVERSALS, horizon_fit, reversals
 from dofscout.dynamics.logpost import LogPosterior
 from dofscout.dynamics.model import simulate
 from dofscout.dynamics.posterior import DynamicsPosterior, from_draws
@@ -471,11 +472,28 @@ def search_modes(
     search or the search ended bounces off the path (a drawer knocked open
     at 1.7 m/s, bouncing four times: σ 8 σ̂ and 200 nats below the truth's
     mode in one search of five): one more search runs, no third.
+    Before those, a series whose best mode lies above 1.15 σ̂ or that
+    reverses three times or more (:func:`~dofscout.dynamics.horizon.reversals`)
+    is fitted again over a growing horizon
+    (:func:`~dofscout.dynamics.horizon.horizon_fit`): on a drawer knocked
+    open hard, bouncing 5-12 times, the population search's best ended
+    4-850 nats below the truth's mode in 85 of 180 series (one at 1.1 σ̂,
+    58 nats below), the horizon's in none; its row, if 5 nats better, goes
+    first.
     Rows as :func:`~dofscout.dynamics.search.find_modes`' (the first refined).
     """
     best = find_modes(post, rng=rng, config=config, polish_full=polish_full)
     if refine:
         best[0] = refine_mode(post, best[0])
+    if (
+        best[0, 5] / post.sigma_hat > _MISFIT
+        or reversals(post.obs, post.sigma_hat) >= MANY_REVERSALS
+    ):
+        # A misfit or many bounces: the fit over a growing horizon reaches the
+        # mode that the population's candidates, placed all at once, land beside.
+        grown = horizon_fit(post, refine_mode)
+        if grown is not None and post(grown[None, :])[0] > post(best[:1])[0] + _BETTER:
+            best = np.vstack([grown[None, :], best])
     # Searches past the first draw from a generator seeded by the first's
     # result, so that the sampler's own stream is the same whether or not
     # they run.

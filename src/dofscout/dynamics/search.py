@@ -41,7 +41,7 @@ from dofscout.dynamics.population import (
 )
 from dofscout.errors import InferenceError
 
-__all__ = ["find_map", "find_modes"]
+__all__ = ["find_map", "find_modes", "polish_six"]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -190,7 +190,7 @@ def find_modes(
     # still stands for its own kind.
     picked = first + others
     if polish_full:
-        polished = np.asarray([_polish(full, rows[i], cfg.n_polish) for i in picked])
+        polished = np.asarray([polish_six(full, rows[i], cfg.n_polish) for i in picked])
         cand = np.vstack([polished, rows[picked]])
     else:
         cand = rows[picked]
@@ -208,7 +208,7 @@ def find_modes(
     return np.asarray(out[order[lp_out[order] >= lp_out[order[0]] - _MODE_WINDOW]])
 
 
-def _polish(post: LogPosterior, x0: FloatArray, maxfev: int) -> FloatArray:
+def polish_six(post: LogPosterior, x0: FloatArray, maxfev: int) -> FloatArray:
     """Nelder–Mead on all six coordinates of the full model from ``x0``."""
     s = post.sigma_hat
     steps = np.array(
