@@ -38,11 +38,13 @@ probe (:func:`damping_helps`) finds a rate that helps; with
 ``restitution=True`` also under limits that lose speed at a bounce
 (:func:`restitution_fits`, opt-in). Where the
 weights still concentrate on fewer than ``fallback_ess`` draws, the proposal
-missed the posterior's shape, and where the series' scatter exceeds the
-noise prior the model would bend its path to the noise: both answer with
-the range the series covers (:func:`seen_range_posterior`, milliseconds),
-or with the plain reference (:mod:`~dofscout.dynamics.reference`, seconds)
-for ``fallback="emcee"``.
+missed the posterior's shape; where the series' scatter exceeds the noise
+prior the model would bend its path to the noise; and where even the best
+model's best fit leaves residuals five times the noise, the model does not
+follow the series and its narrow posterior sits wherever the misfit puts
+it. All three answer with the range the series covers
+(:func:`seen_range_posterior`, milliseconds), or with the plain reference
+(:mod:`~dofscout.dynamics.reference`, seconds) for ``fallback="emcee"``.
 
 Coordinates: z = (L, U, log F, p0, v0/√F, log σ), with the Jacobian
 ``F^1.5·σ`` in the target. For a joint that stops within a few samples the
@@ -95,6 +97,7 @@ __all__ = [
     "search_modes",
     "seen_range_posterior",
     "to_z",
+    "turn_bounds",
     "weigh",
     "x_from_z",
 ]
@@ -1371,6 +1374,47 @@ def _seen_range(obs: FloatArray, noise_sd: float) -> tuple[float, float]:
     return low, high
 
 
+def turn_bounds(obs: FloatArray, dt: float, noise_sd: float) -> tuple[float, float]:
+    """How far beyond the series the limits can lie, from its turns alone: ``(floor, ceiling)``.
+
+    Whatever the friction and however much speed a bounce loses, a joint
+    turns back only at a limit, and between the samples around a turn it
+    travels up to the limit and back: the limit lies beyond the nearer
+    sample by at most half a sample's travel, ``v·dt/2``, with ``v`` the
+    larger speed on either side. So the upper limit lies below every turn
+    at the top plus its half step (and three noise sds of the sample and of
+    the speed's differences); likewise the lower above every turn at the
+    bottom less its. A side with fewer than two turns, or whose turns
+    disagree with the series (a bound inside its extreme less three noise
+    sds: a turn that no limit made), is not bounded (±inf). A turn is a
+    change of direction between differences that move by more than three
+    noise sds of a difference (:func:`~dofscout.dynamics.horizon.reversals`).
+    """
+    ok = np.flatnonzero(np.isfinite(obs))
+    q, t = obs[ok], ok.astype(np.float64) * dt
+    d, gap = np.diff(q), np.diff(t)
+    still = 3.0 * np.sqrt(2.0) * noise_sd
+    moving = np.flatnonzero(np.abs(d) > still)
+    top, bottom = [], []
+    for a, b in zip(moving[:-1], moving[1:], strict=True):
+        if d[a] * d[b] >= 0:
+            continue
+        speed = max(abs(d[a]) / gap[a], abs(d[b]) / gap[b])
+        reach = 0.5 * (speed * float(gap[a : b + 1].max()) + still) + 3.0 * noise_sd
+        turn = q[a + 1 : b + 1]
+        if d[a] > 0:
+            top.append(float(turn.max()) + reach)
+        else:
+            bottom.append(float(turn.min()) - reach)
+    floor = max(bottom) if len(bottom) >= 2 else -np.inf
+    ceiling = min(top) if len(top) >= 2 else np.inf
+    if floor > float(q.min()) + 3.0 * noise_sd:
+        floor = -np.inf
+    if ceiling < float(q.max()) - 3.0 * noise_sd:
+        ceiling = np.inf
+    return floor, ceiling
+
+
 def seen_range_posterior(
     post: LogPosterior, rng: np.random.Generator, size: int, *, reason: str
 ) -> DynamicsPosterior:
@@ -1379,21 +1423,37 @@ def seen_range_posterior(
     θ from the prior's marginals, the lower limit truncated below the range
     the series surely covers, the upper above it, F to ``F >= 0`` (a Gaussian
     prior's correlations dropped): honest, wide, and drawn in microseconds.
-    Used for a series whose scatter the noise prior cannot hold and for
-    weights too uneven to trust (``reason`` names which; it becomes the
-    sampler's name). A fit that stays far above the noise is not sent here:
-    bouncing drawers and doors of the built scenes (restitution 0.91-0.97,
-    which the model lacks) sit at 5-38 σ̂ with limits within 1-3 cm.
+    A side the series turns at twice or more is also bounded beyond by the
+    turns (:func:`turn_bounds`): a bouncing series, whatever its friction and
+    its bounces' losses, places its limits within half a sample's travel of
+    its turns (the apartment's drawer, bouncing ten times: U in 0.248-0.265
+    instead of above 0.248 by a prior centred on 1.27).
+    Used for a series whose scatter the noise prior cannot hold, for
+    weights too uneven to trust and for a best fit far above the noise
+    (``reason`` names which; it becomes the sampler's name). The last was
+    once kept: bouncing drawers of the built scenes (limits that lose
+    speed, which the model lacks) sit at 5-38 σ̂ with limits within 1-3 cm,
+    but with sds of 2-6 mm and a friction 9-14 sds off; the apartment's
+    drawer bouncing ten times, its best mode at 11-14 σ̂, read its upper
+    limit 0.2225 ± 0.005 or 0.257 ± 0.007 by sampler seed (truth 0.25).
     """
     noise = post.sigma_raw if np.isfinite(post.sigma_raw) else post.sigma_hat
-    low, high = _seen_range(post.obs, max(noise, post.sigma_hat))
+    noise = max(noise, post.sigma_hat)
+    low, high = _seen_range(post.obs, noise)
+    floor, ceiling = turn_bounds(post.obs, post.dt, noise)
+    floor, ceiling = min(floor, low), max(ceiling, high)
     prior = post.prior
-    lo = prior.marginal_sample(rng, 0, size, below=low)
-    hi = prior.marginal_sample(rng, 1, size, above=high)
+    lo = prior.marginal_sample(rng, 0, size, below=low, above=floor if np.isfinite(floor) else None)
+    hi = prior.marginal_sample(
+        rng, 1, size, above=high, below=ceiling if np.isfinite(ceiling) else None
+    )
     f = prior.marginal_sample(rng, 2, size, above=0.0)
-    # A prior without mass on the allowed side: the seen extreme is all there is.
-    lo = np.where(np.isfinite(lo), lo, low)
-    hi = np.where(np.isfinite(hi), hi, high)
+    # A prior without mass on the allowed side: the seen extreme is all there
+    # is, or the range between it and the turns' bound.
+    lo = np.where(np.isfinite(lo), lo, rng.uniform(floor, low, size) if np.isfinite(floor) else low)
+    hi = np.where(
+        np.isfinite(hi), hi, rng.uniform(high, ceiling, size) if np.isfinite(ceiling) else high
+    )
     f = np.where(np.isfinite(f), f, 0.0)
     first = float(post.obs[np.flatnonzero(np.isfinite(post.obs))[0]])
     draws = np.column_stack(
@@ -1464,6 +1524,18 @@ class LaplaceImportanceSampler:
             of 0.01-0.53), for 100-350 ms more CPU on each misfit series.
         fallback_ess: below this many effective draws the weights are not
             trusted and the ``fallback`` runs instead.
+        misfit_limit: above this ratio of the leading model's best noise sd
+            to the data's (:func:`_noise_scale`) the fit is not trusted
+            either and the ``fallback`` runs (``"misfit"``): the model does
+            not follow the series, and its posterior is narrow where the
+            misfit puts it. Measured (after the horizon fit): the bench's
+            200 series at most 1.4 (p99 1.16), 180 drawers bouncing 5-12
+            times 1.15, the damped door of ``test_damping`` 0.8-1.5; the
+            built scenes' bouncing doors and drawers (limits that lose
+            speed, which the model lacks) 1-16, the drawers that bounce ten
+            times 9.5-16 with the friction 9-14 sds off and the limits
+            1-5; a door bouncing ten times off limits keeping 85 % of the
+            speed 16-23, its upper limit 66 sds off.
         fallback: ``"seen_range"`` (:func:`seen_range_posterior`, the
             default) or ``"emcee"`` (the plain reference, seconds a series).
         name: the registry name.
@@ -1475,6 +1547,7 @@ class LaplaceImportanceSampler:
     damped: bool = True
     restitution: bool = False
     fallback_ess: float = 50.0
+    misfit_limit: float = _UNFIT
     fallback: str = SEEN_RANGE
     name: str = "laplace_is"
 
@@ -1483,6 +1556,10 @@ class LaplaceImportanceSampler:
             raise ConfigError(
                 f"LaplaceImportanceSampler.fallback: {self.fallback!r}; "
                 f"allowed: {SEEN_RANGE}, emcee"
+            )
+        if not self.misfit_limit > 1.0:
+            raise ConfigError(
+                f"LaplaceImportanceSampler.misfit_limit: a ratio > 1, got {self.misfit_limit!r}"
             )
 
     def _fallback(
@@ -1527,6 +1604,11 @@ class LaplaceImportanceSampler:
         lead = fits[int(np.argmax(prob))]
         if prob[0] >= 1.0 - 1e-12:
             fits, prob, w = fits[:1], prob[:1], fits[0].w
+        lp_lead = lead.post(lead.modes)
+        if lead.modes[int(np.argmax(lp_lead)), 5] / _noise_scale(post) > self.misfit_limit:
+            # Even the best model's best mode leaves residuals many times the
+            # noise: its narrow posterior sits wherever the misfit puts it.
+            return self._fallback(post, rng, config, "misfit")
         ess = _kish(w)
         if ess < self.fallback_ess:
             # Weights this uneven mean the proposal missed the posterior's
@@ -1543,7 +1625,7 @@ class LaplaceImportanceSampler:
         own = np.concatenate([np.full(f.w.size, f is lead) for f in fits])
         lt = np.concatenate([f.log_target for f in fits])
         lp_x = np.where(own, lt - 1.5 * z[:, 2] - z[:, 5], -np.inf)
-        lp_modes = lead.post(lead.modes)
+        lp_modes = lp_lead
         if np.max(lp_modes) >= np.max(lp_x):
             map_params = lead.modes[int(np.argmax(lp_modes))]
         else:
