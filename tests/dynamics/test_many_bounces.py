@@ -97,6 +97,8 @@ def test_the_apartment_drawer_is_not_read_narrow_and_wrong(seed):
     # within the range the series surely covers (its extreme less 3 noise sds).
     assert out.quantiles[0][1] <= 0.25 <= out.quantiles[-1][1]
     assert out.quantiles[0][1] >= APARTMENT_DRAWER.max() - 0.01
+    # It turns at both ends: both limits are reached.
+    assert np.all(out.limit_hit_prob == 1.0)
 
 
 def test_a_series_the_model_follows_is_not_sent_to_the_seen_range():

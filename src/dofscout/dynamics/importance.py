@@ -1427,7 +1427,8 @@ def seen_range_posterior(
     turns (:func:`turn_bounds`): a bouncing series, whatever its friction and
     its bounces' losses, places its limits within half a sample's travel of
     its turns (the apartment's drawer, bouncing ten times: U in 0.248-0.265
-    instead of above 0.248 by a prior centred on 1.27).
+    instead of above 0.248 by a prior centred on 1.27); ``limit_hit_prob``
+    is 1 on such a side, 0 on the others.
     Used for a series whose scatter the noise prior cannot hold, for
     weights too uneven to trust and for a best fit far above the noise
     (``reason`` names which; it becomes the sampler's name). The last was
@@ -1441,6 +1442,8 @@ def seen_range_posterior(
     noise = max(noise, post.sigma_hat)
     low, high = _seen_range(post.obs, noise)
     floor, ceiling = turn_bounds(post.obs, post.dt, noise)
+    # A side the series turns at is reached (what a limit hit means).
+    turned = np.array([np.isfinite(floor), np.isfinite(ceiling)], dtype=np.float64)
     floor, ceiling = min(floor, low), max(ceiling, high)
     prior = post.prior
     lo = prior.marginal_sample(rng, 0, size, below=low, above=floor if np.isfinite(floor) else None)
@@ -1465,7 +1468,7 @@ def seen_range_posterior(
         ess=np.full(3, float(size)),
         r_hat=np.array([1.0]),
         acceptance=1.0,
-        limit_hit_prob=np.zeros(2),
+        limit_hit_prob=turned,
         map_params=draws[0].copy(),
         n_obs=int(np.isfinite(post.obs).sum()),
         dt=post.dt,
