@@ -72,9 +72,9 @@ def test_the_damping_probe_tells_a_viscous_misfit_from_one_at_the_limits(seed):
 @pytest.mark.parametrize("seed", [0, 1])
 def test_limits_that_lose_speed_fit_better_with_restitution(seed):
     # Opt-in: the elastic fit bends F and the limits to the lost speed. Both
-    # fits stay above five times the noise (20-23 and 6-9 σ̂), where the
-    # default answers with the seen range (test_many_bounces): the fits
-    # themselves are compared here.
+    # fits misfit (20-23 and 6-9 σ̂); above eight times the noise the default
+    # answers with the seen range (test_many_bounces): the fits themselves
+    # are compared here.
     obs = inelastic_door(seed)
     post = build_log_posterior(obs, DT)
     config = InferenceConfig()

@@ -106,7 +106,7 @@ def test_a_series_the_model_follows_is_not_sent_to_the_seen_range():
     out = LaplaceImportanceSampler(misfit_limit=1.01).sample(
         build_log_posterior(obs, DT), rng=np.random.default_rng(0), config=InferenceConfig()
     )
-    # A limit just above 1 sends even this one; the default (5) does not.
+    # A limit just above 1 sends even this one; the default (8) does not.
     assert out.sampler == "seen_range:misfit"
     assert infer(obs, DT, rng=np.random.default_rng(0)).sampler == "laplace_is"
 

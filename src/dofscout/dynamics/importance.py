@@ -40,7 +40,7 @@ probe (:func:`damping_helps`) finds a rate that helps; with
 weights still concentrate on fewer than ``fallback_ess`` draws, the proposal
 missed the posterior's shape; where the series' scatter exceeds the noise
 prior the model would bend its path to the noise; and where even the best
-model's best fit leaves residuals five times the noise, the model does not
+model's best fit leaves residuals eight times the noise, the model does not
 follow the series and its narrow posterior sits wherever the misfit puts
 it. All three answer with the range the series covers
 (:func:`seen_range_posterior`, milliseconds), or with the plain reference
@@ -135,6 +135,9 @@ _SEARCHES = 3
 # fault, a joint the model cannot describe) or the search ended bounces off
 # the path: one more search, no third.
 _UNFIT = 5.0
+# Beyond this factor even the best model's best fit is not trusted: the answer
+# is the range seen (LaplaceImportanceSampler.misfit_limit's default).
+_UNTRUSTED = 8.0
 # A search that found nothing better is followed by another only below this
 # factor: above it the misfit is mostly the model's (real joints: 2.5-4).
 _CLOSE = 2.0
@@ -1535,10 +1538,13 @@ class LaplaceImportanceSampler:
             200 series at most 1.4 (p99 1.16), 180 drawers bouncing 5-12
             times 1.15, the damped door of ``test_damping`` 0.8-1.5; the
             built scenes' bouncing doors and drawers (limits that lose
-            speed, which the model lacks) 1-16, the drawers that bounce ten
-            times 9.5-16 with the friction 9-14 sds off and the limits
-            1-5; a door bouncing ten times off limits keeping 85 % of the
-            speed 16-23, its upper limit 66 sds off.
+            speed, which the model lacks) 1-16: the doors at most 6.6
+            (a MuJoCo door with soft limits and damping 6.4, its limits
+            within 2 cm, a start the export's refit corrects), the drawers
+            that bounce ten times 9.5-16 with the friction 9-14 sds off
+            and the limits 1-5; a door bouncing ten times off limits
+            keeping 85 % of the speed 16-23, its upper limit 66 sds off.
+            Hence 8, between the doors and the drawers.
         fallback: ``"seen_range"`` (:func:`seen_range_posterior`, the
             default) or ``"emcee"`` (the plain reference, seconds a series).
         name: the registry name.
@@ -1550,7 +1556,7 @@ class LaplaceImportanceSampler:
     damped: bool = True
     restitution: bool = False
     fallback_ess: float = 50.0
-    misfit_limit: float = _UNFIT
+    misfit_limit: float = _UNTRUSTED
     fallback: str = SEEN_RANGE
     name: str = "laplace_is"
 
