@@ -235,6 +235,18 @@ def test_fixed_parts_seen_with_orientations_stay_fixed():
         assert f.joint_type == "rigid" and f.probabilities["rigid"] > 0.9, seed
 
 
+def test_fixed_parts_with_gross_outliers_seen_with_orientations_stay_fixed():
+    # a joint refitted to the scored poses (a wobble the EM called outliers)
+    # weighed a gross outlier's random orientation too, and a door refitted
+    # so explained it as a turn: 2 of these 80 read as doors, P(rigid) 0.0
+    for seed in range(80):
+        rng = np.random.default_rng(seed)
+        tr = synthetic_trajectory("rigid", rng=rng, n=int(rng.integers(30, 301)), noise_pos=0.01,
+                                  noise_ori=0.02, outlier_ratio=0.1)  # fmt: skip
+        f = fit(tr.p_world, tr.quat_world, rng=np.random.default_rng(seed))
+        assert f.joint_type == "rigid" and f.probabilities["rigid"] > 0.9, seed
+
+
 def test_a_short_door_seen_with_orientations_is_a_door_and_a_straight_drawer_stays_one():
     # a 12 degree turn of a 0.2 m door under AR(1) noise measured twice over
     # (by position, σp/R = 12.5 mrad, and by twist, 20 mrad): the angle read

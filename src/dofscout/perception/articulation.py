@@ -571,8 +571,9 @@ def _correlated_scores(  # noqa: PLR0914 - one pass over the models
     lls = {k: -np.inf for k in MODEL_TYPES}
     scores = {k: -np.inf for k in MODEL_TYPES}
     best: dict[str, tuple[Reading, NoiseFit, NoiseFit | None]] = {}
+    smooth = _smooth_orientations(qk, r_mean, tk)
     for kind, model in models.items():
-        for geometry in _scored_geometries(model, fits[kind].inlier[keep], pk, qk):
+        for geometry in _scored_geometries(model, fits[kind].inlier[keep], pk, qk, smooth):
             found = _best_reading(
                 geometry.selection_readings(pk, qk, tk, r_mean), tk=tk, config=config,
                 noise=noise, rho=rho,
@@ -629,8 +630,23 @@ def _best_reading(
     return out
 
 
+def _smooth_orientations(
+    quat: FloatArray | None, mean: FloatArray | None, t: FloatArray
+) -> FloatArray:
+    """1 for the poses whose orientation a smooth path in time explains, 0 for gross outliers.
+
+    The weights of :func:`_scored_geometries`' refit, shape (n,): a gross
+    outlier's orientation is random (all 1 without orientations).
+    """
+    if quat is None or mean is None:
+        return np.ones(t.size)
+    rel = rotvec_from_quat(quat_multiply(quat, quat_conjugate(mean)))
+    out: FloatArray = (~smooth_path_outliers(rel, t)).astype(np.float64)
+    return out
+
+
 def _scored_geometries(
-    model: JointModel, inlier: BoolArray, p: FloatArray, quat: FloatArray | None
+    model: JointModel, inlier: BoolArray, p: FloatArray, quat: FloatArray | None, w: FloatArray
 ) -> tuple[JointModel, ...]:
     """The joint geometries the selection reads: the EM's and, where it left poses out, a refit.
 
@@ -645,8 +661,10 @@ def _scored_geometries(
     geometry, drawers lost to free paths and doors, doors to drawers. Where
     the EM, with orientations, called any of the scored poses ``inlier``
     (shape (n,)) an outlier, a joint is also read at one step of its refit
-    with every scored pose weighed 1 (a line's is its exact principal axis,
-    a circle's one Levenberg–Marquardt step from the EM's), the way the
+    with the scored poses weighed ``w`` (shape (n,): 1 where a smooth path
+    explains the orientation, 0 for a gross outlier's random one; a line's
+    refit is its exact principal axis, a circle's one Levenberg–Marquardt
+    step from the EM's), the way the
     rigid and free models are read at their estimates on the scored poses,
     and its best reading counts. A circle refitted to convergence (five
     steps) fitted free bodies' slides and turns better than their free
@@ -656,7 +674,9 @@ def _scored_geometries(
     """
     if quat is None or model.dof == 0 or not model.joint_coordinate or bool(np.all(inlier)):
         return (model,)
-    return (model, model.refit(p, quat, np.ones(p.shape[0]), 1))
+    if not w.sum() >= 3.0:
+        return (model,)
+    return (model, model.refit(p, quat, w, 1))
 
 
 def _resolved(noise: NoiseFit, n: int) -> float:
