@@ -26,7 +26,9 @@ lines up:
   rule).
 """
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import cache
 
 import numpy as np
 from numpy.typing import NDArray
@@ -571,7 +573,7 @@ def _correlated_scores(  # noqa: PLR0914 - one pass over the models
     lls = {k: -np.inf for k in MODEL_TYPES}
     scores = {k: -np.inf for k in MODEL_TYPES}
     best: dict[str, tuple[Reading, NoiseFit, NoiseFit | None]] = {}
-    smooth = _smooth_orientations(qk, r_mean, tk)
+    smooth = cache(lambda: _smooth_orientations(qk, r_mean, tk))  # only where a refit needs it
     for kind, model in models.items():
         for geometry in _scored_geometries(model, fits[kind].inlier[keep], pk, qk, smooth):
             found = _best_reading(
@@ -646,7 +648,11 @@ def _smooth_orientations(
 
 
 def _scored_geometries(
-    model: JointModel, inlier: BoolArray, p: FloatArray, quat: FloatArray | None, w: FloatArray
+    model: JointModel,
+    inlier: BoolArray,
+    p: FloatArray,
+    quat: FloatArray | None,
+    weights: Callable[[], FloatArray],
 ) -> tuple[JointModel, ...]:
     """The joint geometries the selection reads: the EM's and, where it left poses out, a refit.
 
@@ -661,12 +667,15 @@ def _scored_geometries(
     geometry, drawers lost to free paths and doors, doors to drawers. Where
     the EM, with orientations, called any of the scored poses ``inlier``
     (shape (n,)) an outlier, a joint is also read at one step of its refit
-    with the scored poses weighed ``w`` (shape (n,): 1 where a smooth path
+    with the scored poses weighed ``weights()`` (shape (n,): 1 where a smooth path
     explains the orientation, 0 for a gross outlier's random one; a line's
     refit is its exact principal axis, a circle's one Levenberg–Marquardt
-    step from the EM's), the way the
-    rigid and free models are read at their estimates on the scored poses,
-    and its best reading counts. A circle refitted to convergence (five
+    step from the EM's), the way the rigid and free models are read at
+    their estimates on the scored poses, and its best reading counts. An
+    exact refit (a line's) is the best geometry of those poses and replaces
+    the EM's: on 80 realistic tracks seen with orientations the EM's line
+    never scored more than 0.05 nats above it, and 100-300 nats below it on
+    half of them. A circle refitted to convergence (five
     steps) fitted free bodies' slides and turns better than their free
     paths, which pay ½·log n for 34 coefficients: 6-16 % of the free
     bodies seen with orientations read as doors. Positions only, the EM's
@@ -674,9 +683,11 @@ def _scored_geometries(
     """
     if quat is None or model.dof == 0 or not model.joint_coordinate or bool(np.all(inlier)):
         return (model,)
+    w = weights()
     if not w.sum() >= 3.0:
         return (model,)
-    return (model, model.refit(p, quat, w, 1))
+    refit = model.refit(p, quat, w, 1)
+    return (refit,) if model.exact_refit else (model, refit)
 
 
 def _resolved(noise: NoiseFit, n: int) -> float:

@@ -153,6 +153,9 @@ class JointModel(ABC):
     free_parameters: ClassVar[tuple[int, int]]
     #: q is a joint's configuration (False: a path parameter, not reported)
     joint_coordinate: ClassVar[bool] = True
+    #: :meth:`refit` is the exact weighted least-squares geometry of the poses
+    #: (a line's principal axis), not a local step from this model
+    exact_refit: ClassVar[bool] = False
 
     @classmethod
     def configured(cls, config: "FitConfig") -> "type[JointModel] | None":

@@ -93,6 +93,7 @@ class PrismaticModel(JointModel):
     #: orientations, a fixed orientation (3); the origin along the line only sets where q = 0,
     #: which the reference pose fixes.
     free_parameters: ClassVar[tuple[int, int]] = (4, 7)
+    exact_refit: ClassVar[bool] = True
 
     def errors(self, p: FloatArray, quat: FloatArray | None = None) -> Errors:
         """``(e_p, e_o, q)`` of poses p shape (n, 3), quat shape (n, 4); each (n,)."""
