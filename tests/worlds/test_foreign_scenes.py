@@ -95,6 +95,32 @@ def test_every_articulated_part_is_reachable(loaded):
         assert all(c.geom in world.object(name).contact_geoms for c in contacts), name
 
 
+def test_no_other_body_keeps_a_part_short_of_its_limits(loaded):
+    """Each one-DOF part, driven by a force on its joint alone, reaches both limits.
+
+    A part that another body blocks (the kitchen's knob once stood in front of
+    its drawer and stopped it 1 cm out of 35) cannot be learned by any
+    strategy, and its ground truth would score every run wrong.
+    """
+    _, world, _ = loaded
+    m, d = world.model, world.data
+    for name, gt in world.truth.items():
+        if gt.kind not in ("revolute", "prismatic"):
+            continue
+        dof, adr = m.jnt_dofadr[gt.joint], m.jnt_qposadr[gt.joint]
+        push = 5 * gt.frictionloss + 200 * max(gt.inertia, 1e-4)
+        push += 1.0 if gt.kind == "prismatic" else 0.05  # gravity and springs
+        for sign, limit in ((-1.0, gt.lower), (1.0, gt.upper)):
+            world.reset()
+            for _ in range(2000):  # 4 s at the fixtures' 2 ms
+                d.qfrc_applied[:] = 0.0
+                d.qfrc_applied[dof] = sign * push
+                mujoco.mj_step(m, d)
+            short = sign * (limit - d.qpos[adr])  # > 0: stopped before the limit
+            assert short < 0.05 * (gt.upper - gt.lower), (name, limit, float(d.qpos[adr]))
+    world.reset()
+
+
 def test_limits_and_units_as_the_files_give_them():
     laptop = _load(LAPTOP).truth["link_0"]
     assert (laptop.lower, laptop.upper, laptop.q0) == pytest.approx((0.0, 1.9198621771937625, 0))
