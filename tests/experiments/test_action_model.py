@@ -8,7 +8,7 @@ from dofscout.belief import SceneBelief
 from dofscout.errors import ConfigError
 from dofscout.experiments.episode import _first_per_object_kind
 from dofscout.experiments.interpret import constrain_limits
-from dofscout.experiments.measurement import OBJECT_GAIN_WEIGHT, ContractionModel
+from dofscout.experiments.measurement import ContractionModel
 from dofscout.experiments.physical import (
     ACROSS_FLOOR,
     action_force,
@@ -18,6 +18,7 @@ from dofscout.experiments.physical import (
     drag_directions,
     gesture_efficacy,
     no_motion_weight,
+    panel_contact,
     prior_record,
     reach_factor,
     vertical_drag_directions,
@@ -133,17 +134,21 @@ def test_with_pull_every_upright_contact_is_dragged_and_tagged():
     assert with_handle_pulls([ct], inward_push=False)[2] == [False]
 
 
-def test_an_object_whose_motion_told_nothing_keeps_part_of_its_types_gain():
+def test_an_object_whose_motion_told_nothing_is_predicted_to_tell_little_until_it_does():
     prior = np.eye(3)
     m = ContractionModel(prior, n_objects=2)
-    # Object 0's first motion narrowed nothing (say, its inference missed the limits).
+    # Object 0's first motion narrowed nothing (a part its friction stops at once).
     m.observe(1, prior, prior * 0.999, obj=0)
     # Object 1 of the same type is then measured well.
     m.observe(1, prior, prior * 1e-4, obj=1)
     r = m.model().theta_cov
     type_info = np.linalg.inv(m.measurement_covariance()[1])
-    kept = 1.0 - OBJECT_GAIN_WEIGHT
-    np.testing.assert_allclose(np.linalg.inv(r[0, 1]), kept * type_info, rtol=1e-3)
+    # Geometric: the share falls by orders of magnitude, not to a quarter.
+    assert np.all(np.diag(np.linalg.inv(r[0, 1])) < 1e-2 * np.diag(type_info))
+    assert np.all(np.diag(np.linalg.inv(r[0, 1])) > 0.0)
+    # Its next push narrows as its type's do: its prediction recovers.
+    m.observe(1, prior, prior * 1e-4, obj=0)
+    assert np.all(np.diag(np.linalg.inv(m.model().theta_cov[0, 1])) > 0.05 * np.diag(type_info))
     # Pushes that keep telling nothing: the prediction decays towards nothing.
     for _ in range(6):
         m.observe(1, prior * 1e-4, prior * 1e-4, obj=1)
@@ -418,3 +423,109 @@ def test_a_gesture_that_fails_where_the_geometry_lets_it_loses_its_odds():
     assert at_stops[0] > 0.75
     # Motions restore it.
     assert gesture_efficacy(np.array([[6.0, 6 * 0.95]]))[0] > 0.55
+
+
+def test_a_push_predicted_towards_one_limit_that_went_the_other_way_learns_both():
+    prior = np.eye(3)
+    m = ContractionModel(prior, n_objects=1)
+    # Predicted to move up, it moved down: neither limit narrowed.
+    m.observe(0, prior, prior * 0.999, obj=0, direction=-1.0, predicted=1.0)
+    info = np.diag(np.linalg.inv(m.model().theta_cov[0, 0]))
+    type_info = np.diag(np.linalg.inv(m.measurement_covariance()[0]))
+    assert np.all(info[:2] < 0.5 * type_info[:2])  # the upper limit, predicted, learned too
+    # Predicted as it went: the other side keeps its type's efficiency.
+    m2 = ContractionModel(prior, n_objects=1)
+    m2.observe(0, prior, prior * 0.999, obj=0, direction=-1.0, predicted=-1.0)
+    info2 = np.diag(np.linalg.inv(m2.model().theta_cov[0, 0]))
+    assert info2[1] == pytest.approx(np.diag(np.linalg.inv(m2.measurement_covariance()[0]))[1])
+
+
+def test_a_panels_edge_is_a_poor_place_to_push_or_pull_and_a_good_one_to_swing_it():
+    from dofscout.worlds._mj import mujoco  # noqa: PLC0415
+
+    # A lid lying flat (thin along z) and a cube beside it.
+    m = mujoco.MjModel.from_xml_string(
+        "<mujoco><worldbody>"
+        "<geom name='lid' type='box' size='0.15 0.1 0.005'/>"
+        "<geom name='cube' type='box' size='0.1 0.1 0.1' pos='1 0 0'/>"
+        "</worldbody></mujoco>"
+    )
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    lid, cube = m.geom("lid").id, m.geom("cube").id
+
+    def at(geom, normal, pull=None):
+        n = np.asarray(normal, dtype=float)
+        return Contact(
+            point_world=np.zeros(3), normal_world=n, direction_world=-n, route=None,
+            geom=geom, pull_world=None if pull is None else np.asarray(pull, dtype=float),
+        )  # fmt: skip
+
+    top, rim = at(lid, [0, 0, 1]), at(lid, [1, 0, 0])
+    assert panel_contact(m, d, top, drag=False) == "face"
+    assert panel_contact(m, d, rim, drag=False) == "edge"
+    assert (
+        panel_contact(m, d, at(lid, [1, 0, 0], pull=[0, 0, 1]), drag=True) == "swing"
+    )  # up the rim
+    assert panel_contact(m, d, at(lid, [1, 0, 0], pull=[0, 1, 0]), drag=True) == "face"  # along it
+    assert panel_contact(m, d, at(cube, [1, 0, 0]), drag=False) == "face"  # no panel, no edges
+    pull = ACTION_KINDS.index("pull")
+    f = np.array([1.0, 0.0, 0.0])
+    face = prior_record([], rim, f, pull, drag=False)
+    edge = prior_record([], rim, f, pull, drag=False, place="edge")
+    assert edge[1] > face[1] and edge[0] == face[0]  # the pull out of the rim: doubtful
+    up = at(lid, [1, 0, 0], pull=[0, 0, 1])
+    g = np.array([0.0, 0.0, 1.0])
+    swing = prior_record([], up, g, pull, drag=True, place="swing")
+    np.testing.assert_allclose(swing, face)  # the swing keeps the pull's own prior
+    assert prior_record([], up, g, pull, drag=True)[1] > swing[1]  # a mere vertical drag: less
+
+
+def test_a_one_dof_fit_that_leaves_most_poses_unexplained_reads_as_free(monkeypatch):
+    import dofscout.experiments.interpret as interp  # noqa: PLC0415
+    from dofscout.observation import Interaction  # noqa: PLC0415
+
+    class _Fit:  # what interpret reads of an ArticulationFit
+        joint_type = "revolute"
+        probabilities = {"rigid": 0.0, "revolute": 1.0, "prismatic": 0.0, "free": 0.0}
+        axis = np.array([0.0, 0.0, 1.0])
+
+        def __init__(self, gamma):
+            self.outlier_ratio = gamma
+
+        def project(self, p, quat=None, *, joint_type=None):
+            return np.linspace(0.0, 0.5, len(p))
+
+    n = 12
+    moved = Interaction(
+        object="kettle", t=np.arange(n) / 30.0, p_world=np.zeros((n, 3)),
+        quat_world=np.tile([0.0, 0.0, 0.0, 1.0], (n, 1)), moved=True,
+        contact_world=np.zeros(3), force_world=np.zeros(3), push_duration=0.1, sim_seconds=1.0,
+    )  # fmt: skip
+    prior = (np.zeros((2, 3)), np.tile(np.eye(3), (2, 1, 1)))
+
+    def read(gamma):
+        monkeypatch.setattr(interp, "fit", lambda *a, **k: _Fit(gamma))
+        monkeypatch.setattr(interp, "infer", _no_inference)
+        return interp.interpret(
+            0, moved, interp.ObjectTrack(), theta_prior=prior, dt=1 / 30, sigma_pos=0.002,
+            sigma_ori=0.01, rng=np.random.default_rng(0),
+        )  # fmt: skip
+
+    # A joint that explains every pose (the sim's doors and drawers: γ = 0): its type, whole.
+    whole = read(0.0).observation.joint_evidence
+    np.testing.assert_allclose(whole, [1.0, 0.0, 0.0])
+    # A revolute fit that calls 80 % of the poses outliers (a kettle tipped, then moved): free.
+    tipped = read(0.8)
+    np.testing.assert_allclose(tipped.observation.joint_evidence, [0.2, 0.0, 0.8])
+    assert tipped.observation.theta_joint is None and "explains 20%" in tipped.note
+    # Fewer than half of the poses outliers (the sensor's, the contact's): the joint's, whole.
+    np.testing.assert_allclose(read(0.3).observation.joint_evidence, [1.0, 0.0, 0.0])
+    # More than half: shared out, by the share each explains.
+    np.testing.assert_allclose(read(0.6).observation.joint_evidence, [0.4, 0.0, 0.6])
+
+
+def _no_inference(*_, **__):
+    from dofscout.errors import DofscoutError  # noqa: PLC0415
+
+    raise DofscoutError("not needed here")

@@ -8,9 +8,12 @@ from one push are comparable with the next. The joint-type evidence added to
 the belief is the fit's probabilities of revolute, prismatic and free,
 renormalised over the three: soft counts, so that an ambiguous fit (a door
 pushed by a few degrees looks almost like a line) does not count as a
-certain observation; for a clear fit they are one-hot in effect. A body the
-fit calls free (it moves, but no one-DOF joint explains it) has no joint
-coordinate and no θ: its observation carries the type evidence alone.
+certain observation; for a clear fit they are one-hot in effect. A one-DOF
+fit that leaves a share of the object's poses unexplained (its outliers)
+gives that share to free (:func:`unexplained_share`): a joint moves its part
+along one path every time. A body read as free (it moves, but no one-DOF
+joint explains it) has no joint coordinate and no θ: its observation carries
+the type evidence alone.
 """
 
 from __future__ import annotations
@@ -31,6 +34,7 @@ __all__ = [
     "constrain_limits",
     "interpret",
     "motion_evidence",
+    "unexplained_share",
     "seen_range",
     "widen_conflicts",
 ]
@@ -154,6 +158,35 @@ def motion_evidence(probabilities: dict[str, float], *, free: bool = True) -> Fl
     return out
 
 
+#: The least outlier ratio of a one-DOF fit that counts as poses no joint explains.
+UNEXPLAINED_MIN = 0.5
+
+
+def unexplained_share(art: ArticulationFit) -> float:
+    """The share of an object's poses its one-DOF fit leaves unexplained (0 for other fits).
+
+    The chosen model's EM outlier ratio γ. The fit runs over every pose of
+    every push of the object, and a one-DOF joint that explains only some of
+    them (the rest called outliers) is no joint of the object: a joint moves
+    its part along one path every time. The motion's evidence is shared out,
+    (1 − γ) to the fit's types and γ to free, where γ is at least
+    :data:`UNEXPLAINED_MIN` (fewer outliers are the sensor's and the
+    contact's: the kitchen fixture's doors had γ 0.05–0.21 on their first
+    19–25 poses, 0 after). Measured on ``home`` (seed 0,
+    run 4): the doors', drawers' and lever's fits had γ = 0.00 at every push;
+    the kettle's revolute fits (a free body tipped about an edge of its base)
+    γ = 0.73–0.96, and each counted whole: the kettle's type went from free
+    to revolute and back three times in 60 steps, and the run ended one
+    object short of identified.
+    """
+    if art.joint_type not in JOINT_TYPES:
+        return 0.0
+    gamma = float(art.outlier_ratio)
+    if not gamma >= UNEXPLAINED_MIN:  # NaN too
+        return 0.0
+    return min(gamma, 1.0)
+
+
 @dataclass
 class ObjectTrack:
     """Everything observed of one object so far (mutable, owned by the loop)."""
@@ -273,11 +306,17 @@ def interpret(  # noqa: PLR0911 — one exit per reason θ was not measured
     if track.axis_hint is None and art.axis is not None:
         track.axis_hint = np.array(art.axis)
     evidence = motion_evidence(art.probabilities, free=free)
+    unexplained = unexplained_share(art) if free else 0.0
+    if unexplained > 0.0:
+        evidence = (1.0 - unexplained) * evidence + unexplained * np.eye(len(MOTION_TYPES))[-1]
     k = int(np.argmax(evidence))
     if free and MOTION_TYPES[k] == "free":
+        note = "free: no one-DOF joint explains the motion"
+        if art.joint_type in JOINT_TYPES:
+            note = f"free: the {art.joint_type} fit explains {1.0 - unexplained:.0%} of the poses"
         return Interpretation(
             Observation(object=index, moved=True, joint_evidence=evidence),
-            fit=art, fit_seconds=fit_seconds, note="free: no one-DOF joint explains the motion",
+            fit=art, fit_seconds=fit_seconds, note=note,
         )  # fmt: skip
     after = interaction.t >= interaction.push_duration - 1e-9  # the free motion
     try:

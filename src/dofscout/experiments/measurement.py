@@ -18,18 +18,27 @@ limit falls from about 1.1 to a few mm).
 
 Objects differ: a small lever's track is noisy and its limits hard to pin
 down, a door's one push may reveal both. So each object has its own
-efficiency per component of θ: an exponentially weighted mean (weight
-:data:`OBJECT_GAIN_WEIGHT` on the newest, starting at 1) of the share of
-its type's mean gain that each of its pushes delivered, and its R_ik is that
-share of the type's current mean gain. Real posteriors are not conjugate
-fusions — once systematic errors dominate, another push adds little — so a
-push that keeps failing to narrow an object's θ soon stops being predicted
-to narrow it (down to :data:`TYPE_SHARE` of the type's mean), while an
-object whose one motion told little (its inference missed the limits) keeps
-a quarter of what its type now delivers, as its type learns. The weight is
-steep (¾ on the newest) because the type's mean gain is that of first
-motions against the broad prior, large against any later push: at ½ a
-lever whose friction stopped narrowing still drew 8 to 11 of 60 pushes.
+efficiency per component of θ: an exponentially weighted geometric mean
+(weight :data:`OBJECT_GAIN_WEIGHT` on the newest, starting at 1) of the
+share of its type's mean gain that each of its pushes delivered, and its
+R_ik is that share of the type's current mean gain. Real posteriors are not
+conjugate fusions — once systematic errors dominate, another push adds
+little — so a push that fails to narrow an object's θ soon stops being
+predicted to narrow it (down to :data:`TYPE_SHARE` of the type's mean). The
+mean is geometric because the shares span orders of magnitude: a door's
+first pull delivers its type's gain, a faucet spout's impulse (its friction
+stops it within a sample or two, composed room) a ten-thousandth of it. An
+arithmetic mean kept a quarter of the type's gain after the first such push,
+a sixteenth after the second, and each push on the spout was still
+predicted to narrow its limits from 0.5 rad to 3 cm: the spout drew 14 of
+40 actions (seed 0), most of them after both its stops were known to the
+spout's strokes. Geometric, one push that narrowed nothing leaves the
+object 0.1 % of its type's gain, and an object whose θ is still wide is
+still predicted to gain much from that (its sd falls from 1.1 rad to a few
+cm). The weight is steep (¾ on the newest) because the type's mean gain is
+that of first motions against the broad prior, large against any later
+push: at ½ a lever whose friction stopped narrowing still drew 8 to 11 of
+60 pushes.
 
 The efficiency is kept per gesture too (push, pull, drag: ``gestures``),
 each learned only from its own actions: a gesture moves a part its own
@@ -57,6 +66,8 @@ OBJECT_GAIN_WEIGHT = 0.75
 #: kept attractive by the doors' gains: a quarter of them, measured on
 #: `home`, drew 36 of 60 pushes to the tap lever).
 TYPE_SHARE = 0.0
+#: The least share of its type's gain a push is counted to have delivered.
+LEAST_SHARE = 1e-6
 
 FloatArray = NDArray[np.float64]
 
@@ -99,24 +110,36 @@ class ContractionModel:
         obj: int | None = None,
         direction: float = 0.0,
         gesture: int = 0,
+        predicted: float | None = None,
     ) -> None:
         """Record one replacement of θ_joint's covariance ``prior_cov`` by ``post_cov``.
 
-        ``direction`` is the action's sign in the joint coordinate (0:
+        ``direction`` is the motion's sign in the joint coordinate (0:
         unknown): a motion towards the upper limit was not expected to measure
         the lower one, so that component's efficiency is left as it was.
+        ``predicted`` is the sign the action was chosen for (``None`` or 0:
+        none): the limit on that side was expected to be measured, so its
+        efficiency learns too when the motion went the other way. Before, a
+        faucet's spout (composed room, seed 0) was pulled and pushed twelve
+        times, each predicted to move it up and measure its upper limit, each
+        moving it down: the upper limit's efficiency stayed whole, and each
+        action was predicted to narrow it from 0.8 rad to 8 mm.
         ``gesture``: how object ``obj`` was acted on.
         """
         gain = _psd_floor(np.linalg.inv(post_cov) - np.linalg.inv(prior_cov), self._floor)
         typical = np.diag(self._sum[joint]) / self._count[joint]
-        measured = np.array([direction <= 0.0, direction >= 0.0, True], float)
+        sides = [direction] if not predicted else [direction, predicted]
+        measured = np.array(
+            [any(s <= 0.0 for s in sides), any(s >= 0.0 for s in sides), True], float
+        )
         self._sum[joint] += gain
         self._count[joint] += 1.0
         if obj is not None and self._obj_eff.shape[0]:
-            ratio = np.clip(np.diag(gain) / np.maximum(typical, self._floor), 0.0, 1.0)
+            ratio = np.clip(np.diag(gain) / np.maximum(typical, self._floor), LEAST_SHARE, 1.0)
             w = OBJECT_GAIN_WEIGHT * measured
             eff = self._obj_eff[obj, gesture, joint]
-            self._obj_eff[obj, gesture, joint] = (1.0 - w) * eff + w * ratio
+            # A weighted geometric mean: shares span orders of magnitude.
+            self._obj_eff[obj, gesture, joint] = eff ** (1.0 - w) * ratio**w
 
     def measurement_covariance(self) -> FloatArray:
         """Shape (2, 3, 3), the effective R of each joint type."""

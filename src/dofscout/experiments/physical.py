@@ -253,6 +253,12 @@ def action_force(contact: Any, kind: str) -> FloatArray:
     return np.asarray(f, dtype=float)
 
 
+def _one_dof_motion(obs: Observation) -> bool:
+    """Whether a motion was read as a one-DOF joint (its evidence's largest weight is not free)."""
+    e = np.asarray(obs.joint_evidence, dtype=float)
+    return bool(obs.moved and e.size and np.any(e > 0) and int(np.argmax(e)) < len(JOINT_TYPES))
+
+
 def contact_record(
     tried: list[tuple[FloatArray, int, bool]], force: FloatArray, kind: int
 ) -> FloatArray:
@@ -283,21 +289,67 @@ def contact_record(
     return out
 
 
+#: A pull or push out of a thin part's edge (a closed laptop lid pulled
+#: sideways out of its rim, a door's free edge pushed along its plane) starts
+#: with this extra record: the mechanisms made of panels (doors, lids, sashes,
+#: drawer fronts) open by their faces, and a force out of an edge runs along
+#: the panel, with no moment about a hinge along it. A pull becomes an even
+#: bet, Beta(2, 2), a push Beta(1, 2.5). A drag at an edge across the panel
+#: (up the front rim of a lid lying flat, sideways at a door's free edge)
+#: swings it as a pull out of its face would, and keeps the pull's prior.
+#: Measured on the composed room before it: the laptop's lid, closed under the
+#: microwave, offers only its rim, was pulled out of it in both seeds, did
+#: not move, and was never tried again in 40 steps.
+EDGE_RECORD = np.array([0.0, 1.5])
+#: A geom is a panel where its smallest half-extent is at most this share of the next.
+PANEL_RATIO = 1.0 / 3.0
+
+
+def panel_contact(model: Any, data: Any, contact: Any, *, drag: bool) -> str:
+    """Where ``contact`` lies on its geom: ``face``, a panel's ``edge``, or a ``swing`` drag.
+
+    From the contact's geom's own bounding box (MuJoCo's ``geom_aabb``, in
+    the geom's frame): a geom whose smallest half-extent is at most
+    :data:`PANEL_RATIO` of the next is a panel, and a normal more than 60°
+    off its thin axis points out of an edge. A drag (``drag``) there along the
+    thin axis (within 25°) swings the panel: ``swing``; any other drag and
+    every contact off a panel's edge is ``face``.
+    """
+    g = -1 if contact is None else int(getattr(contact, "geom", -1))
+    if g < 0:
+        return "face"
+    half = np.asarray(model.geom_aabb[g, 3:], dtype=float)
+    order = np.argsort(half)
+    if not half[order[0]] <= PANEL_RATIO * half[order[1]]:
+        return "face"
+    axis = data.geom_xmat[g].reshape(3, 3)[:, order[0]]  # the thin axis, in the world
+    if abs(float(axis @ np.asarray(contact.normal_world, dtype=float))) >= 0.5:
+        return "face"
+    if not drag:
+        return "edge"
+    way = np.asarray(contact.pull_direction_world, dtype=float)
+    return "swing" if abs(float(axis @ way)) > np.cos(np.radians(25.0)) else "face"
+
+
 def prior_record(
     tried: list[tuple[FloatArray, int, bool]], contact: Any, force: FloatArray, kind: int,
-    *, drag: bool,
+    *, drag: bool, place: str = "face",
 ) -> FloatArray:  # fmt: skip
     """Shape (2,): an action's (moved, did not move) record before the object's joint is known.
 
     The earlier tries along similar forces (:func:`contact_record`), a
     drag's record (a knob's turn's :data:`TURN_RECORD`, else
-    :data:`DRAG_RECORD`), and a pull's :data:`HANDLE_PULL_RECORD` at a handle.
+    :data:`DRAG_RECORD`; none for a drag that swings a panel), a pull's
+    :data:`HANDLE_PULL_RECORD` at a handle, and elsewhere :data:`EDGE_RECORD`
+    out of a panel's edge (``place``, :func:`panel_contact`).
     """
-    handle_pull = contact is not None and contact.handle and kind == ACTION_KINDS.index("pull")
+    handle = contact is not None and contact.handle
+    handle_pull = handle and kind == ACTION_KINDS.index("pull")
     return (
         contact_record(tried, force, kind)
-        + (_drag_record(contact) if drag else 0.0)
+        + (_drag_record(contact) if drag and place != "swing" else 0.0)
         + (HANDLE_PULL_RECORD if handle_pull and not drag else 0.0)
+        + (EDGE_RECORD if place == "edge" and not handle else 0.0)
     )
 
 
@@ -667,6 +719,7 @@ class SceneEnvironment:
         self._contacts: dict[int, list[Any]] = {}
         self._contact_kinds: dict[int, list[tuple[str, ...]]] = {}
         self._contact_drags: dict[int, list[bool]] = {}
+        self._contact_places: dict[int, list[str]] = {}
         self._samplings = np.zeros(n, dtype=np.int64)
         self._failures = np.zeros(n, dtype=np.int64)
         self.contraction: ContractionModel | None = None
@@ -843,6 +896,10 @@ class SceneEnvironment:
         self._contacts[i] = contacts
         self._contact_kinds[i] = kinds
         self._contact_drags[i] = drags
+        self._contact_places[i] = [
+            panel_contact(self.world.model, self.world.data, ct, drag=drag)
+            for ct, drag in zip(contacts, drags, strict=True)
+        ]
         return contacts
 
     def _candidate_contacts_from_anywhere(self, i: int, rng: np.random.Generator) -> list[Any]:
@@ -910,7 +967,7 @@ class SceneEnvironment:
             stuck_tries = [(n_j, k_j, False) for n_j, k_j in track.stuck]
             contacts = self._object_contacts(i)
             allowed = self._contact_kinds.get(i, [ACTIONS] * len(contacts))
-            drags = self._contact_drags.get(i, [False] * len(contacts))
+            drags, places = self._contact_flags(i, len(contacts))
             j = int(best_joint[i])
             # Per type, the sd of the limit a stall measures (the object's, not the action's).
             stall_sd = self._stroke_sd(belief, i, seen) if any(self._stroke_modes) else []
@@ -926,7 +983,7 @@ class SceneEnvironment:
                     # What the action predicts, once for its impulse and its stroke.
                     k = ACTION_KINDS.index(name)
                     rec, stk, d, r, blocked_sd = self._predicted(
-                        belief, i, ct, name, joint=j, drag=drags[c], seen=seen,
+                        belief, i, ct, name, joint=j, drag=drags[c], place=places[c], seen=seen,
                         stuck_tries=stuck_tries,
                     )  # fmt: skip
                     for held in self._stroke_modes:
@@ -972,9 +1029,42 @@ class SceneEnvironment:
             stop_sd=sds[:, :2], stroke_sd=sds[:, 2:],
         )  # fmt: skip
 
+    def _learn_contraction(  # noqa: PLR0913 - the action's parts
+        self, contraction: ContractionModel, obs: Observation, result: Any, a: int, *, i: int,
+        prior_cov: FloatArray, moved: bool, first_motion: bool,
+    ) -> None:  # fmt: skip
+        """What impulse ``a`` on object ``i`` delivered, for the contraction model.
+
+        A stroke's measurement is predicted on its own (``stroke_sd``); an
+        impulse teaches the model what its inference narrowed. A later motion
+        read as a one-DOF joint that measured nothing (too few free-motion
+        samples, no inference) is a gain of nothing, so that an impulse that
+        cannot inform the part stops being predicted to.
+        """
+        predicted = float(self._direction[a])
+        gesture = int(self._gesture[a])
+        if obs.theta_joint is not None and obs.theta_cov is not None:
+            contraction.observe(
+                obs.theta_joint, prior_cov[obs.theta_joint], obs.theta_cov, obj=i,
+                direction=result.direction or predicted, gesture=gesture, predicted=predicted,
+            )  # fmt: skip
+        elif moved and not first_motion and _one_dof_motion(obs):
+            j = int(self._joint[a])
+            contraction.observe(
+                j, prior_cov[j], prior_cov[j], obj=i, direction=result.direction,
+                gesture=gesture, predicted=predicted,
+            )  # fmt: skip
+
+    def _contact_flags(self, i: int, n: int) -> tuple[list[bool], list[str]]:
+        """Per contact of object i's ``n``: whether it is a drag, and its :func:`panel_contact`."""
+        return (
+            self._contact_drags.get(i, [False] * n),
+            self._contact_places.get(i, ["face"] * n),
+        )
+
     def _predicted(
         self, belief: SceneBelief, i: int, contact: Any, name: str, *, joint: int, drag: bool,
-        seen: tuple[float, float], stuck_tries: list[tuple[FloatArray, int, bool]],
+        place: str, seen: tuple[float, float], stuck_tries: list[tuple[FloatArray, int, bool]],
     ) -> tuple[FloatArray, float, float, float, list[float]]:  # fmt: skip
         """An action's record, similar failures where it rests, way, reach and blocked stop sd.
 
@@ -986,7 +1076,7 @@ class SceneEnvironment:
         type the sd of the limit its no-motion measures (:meth:`_stop_sd`).
         """
         key = record_key(contact, ACTION_KINDS.index(name), self._knob(i))
-        record = prior_record(self.tracks[i].tried, contact, *key, drag=drag)
+        record = prior_record(self.tracks[i].tried, contact, *key, drag=drag, place=place)
         stuck = float(contact_record(stuck_tries, *key)[1])
         direction = self._action_direction(i, contact, name, joint)
         reach = self._action_reach(belief, i, contact, name)
@@ -1193,13 +1283,10 @@ class SceneEnvironment:
         if stroke and obs.moved:
             self._stalls[i, 0 if result.stall is not None else 1] += 1
         obs = self._stop_observation(obs, result, a, belief)
-        # The contraction model learns what the impulse's inference delivers;
-        # a stroke's measurement is predicted on its own (``stroke_sd``).
-        if obs.theta_joint is not None and obs.theta_cov is not None and not stroke:
-            contraction.observe(
-                obs.theta_joint, prior_cov[obs.theta_joint], obs.theta_cov, obj=i,
-                direction=result.direction or float(self._direction[a]),
-                gesture=int(self._gesture[a]),
+        if not stroke:
+            self._learn_contraction(
+                contraction, obs, result, a, i=i, prior_cov=prior_cov,
+                moved=bool(interaction.moved), first_motion=first_motion,
             )  # fmt: skip
         agent_s = float(getattr(interaction, "agent_seconds", np.nan))
         if not np.isfinite(agent_s):
