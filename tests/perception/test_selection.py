@@ -104,14 +104,35 @@ def test_the_free_path_length_is_the_distance_travelled():
     back = np.r_[s, s[::-1]][:, None] * np.array([1.0, 0.0, 0.0])
     tb = np.linspace(0.0, 4.0, 180)
     assert FreeModel.path_length(back, tb)[-1] == pytest.approx(0.6, rel=0.05)
-    # the free path follows the line's coordinate where the track runs one way
-    # along it, the distance travelled where it turns back
-    q = line @ np.array([1.0, 2.0, 0.0]) / np.sqrt(5.0)
-    np.testing.assert_array_equal(FreeModel.path_coordinate(line, t, q), q)
-    qb = back[:, 0]
-    np.testing.assert_allclose(
-        FreeModel.path_coordinate(back, tb, qb), FreeModel.path_length(back, tb)
-    )
+    # the free path's argument: the distance along the smooth path follows
+    # where the body is far closer than its measured position along the line,
+    # whose noise a path with a slope would read as motion across it or turn
+    rng = np.random.default_rng(11)
+    noisy = line + rng.normal(0.0, 0.0025, line.shape)
+    true = np.sqrt(5.0) * (s - s[0])
+    measured = (noisy - noisy[0]) @ np.array([1.0, 2.0, 0.0]) / np.sqrt(5.0)
+    smooth_err = FreeModel.path_length(noisy, t) - true
+    measured_err = measured - true
+    assert np.std(smooth_err) < 0.4 * np.std(measured_err)
+
+
+def test_free_bodies_that_turn_under_drift_wobble_and_offset_read_free():
+    # slides that turn 20-90 degrees, seen with orientations, 2.5 mm AR(1) noise,
+    # 5 mm drift, 1.5 degree wobble, 3 cm marker offset: scored as a function
+    # of the measured position along the line, the path read the noise along
+    # the line as turn and 4 of these 40 read as doors (three at P > 0.99)
+    err = RealisticErrors(
+        ar_sigma=0.0025, ar_rho=0.9, ori_sigma=0.02, drift=0.005,
+        wobble=np.deg2rad(1.5), marker_offset=0.03,
+    )  # fmt: skip
+    rng = np.random.default_rng(7)
+    hits = 0
+    for _ in range(40):
+        n = int(rng.integers(60, 201))
+        tr = synthetic_trajectory("free", rng=rng, n=n, noise_pos=0.0, noise_ori=0.0)
+        t, p, quat = realistic_track(tr, err, rng=rng)
+        hits += fit(p, quat, t=t, rng=rng).joint_type == "free"
+    assert hits >= 39
 
 
 def test_a_free_fit_has_no_axis_and_no_joint_coordinate():

@@ -49,11 +49,11 @@ coordinate along it, and the rotation vector of the orientation error.
 - **Free bodies.** The free model (registered like the joints,
   :class:`~dofscout.perception.models.FreeModel`) is scored as the track's
   principal line plus an unpenalised smooth path (Legendre degree
-  ``free_degree`` per channel) as a function of where the body is along
-  that line or, where the track's smooth path turns back along the line (a
-  slide that swerves as wide as it is long), of the distance travelled
-  (:meth:`~dofscout.perception.models.FreeModel.path_coordinate`), with the
-  same drift and noise. It pays ½·log n per coefficient (BIC) and at least
+  ``free_degree`` per channel) as a function of the distance travelled
+  along the track's smooth path in time
+  (:meth:`~dofscout.perception.models.FreeModel.path_length`; not of the
+  measured position along the line, whose noise the path's slope would read
+  as turn), with the same drift and noise. It pays ½·log n per coefficient (BIC) and at least
   the Occam factor a warp coefficient would cost under the warp's full
   prior (:func:`drift_occam`): the path spans the warp's basis, so without
   that a straight track at low noise gained the warp's factor, which a joint

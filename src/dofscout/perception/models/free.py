@@ -8,9 +8,11 @@ mapped onto [−1, 1] over the stretch the track covers. It is fitted like any
 joint model — lines through drawn pairs of poses, then EM whose M-step is
 the weighted principal line and a weighted least-squares path — and scored
 by the correlated selection about the track's principal line with the same
-noise and drift as the joints, its path unpenalised in the likelihood and
-charged ½·log n a coefficient. The coordinate along the line is only where
-the body is on its path, not a joint's configuration
+noise and drift as the joints, its path there a function of the distance
+travelled along the track's smooth path in time (:meth:`FreeModel.path_length`),
+unpenalised in the likelihood and charged ½·log n a coefficient. The
+coordinate along the line is only where the body is on its path, not a
+joint's configuration
 (:attr:`~dofscout.perception.models.JointModel.joint_coordinate` is
 ``False``): a free fit reports no q and projects none.
 """
@@ -43,12 +45,9 @@ from dofscout.perception.selection import legendre, unit_interval
 if TYPE_CHECKING:
     from dofscout.perception.config import FitConfig
 
-__all__ = ["MONOTONE_ADVANCE", "FreeModel"]
+__all__ = ["FreeModel"]
 
 FloatArray = NDArray[np.float64]
-#: A smooth path runs one way along a line when its net advance along it is
-#: at least this share of its travel along it.
-MONOTONE_ADVANCE = 0.9
 
 
 @dataclass(frozen=True)
@@ -253,14 +252,22 @@ class FreeModel(JointModel):
     ) -> tuple[Reading, ...]:
         """The path about the scored poses' principal line (:meth:`line_residuals`).
 
-        Its coefficients (Legendre in :meth:`path_coordinate`) are the
-        reading's unpenalised basis; none with at most 3·degree + 6 poses.
+        Its coefficients (Legendre in the distance travelled along the
+        track's smooth path in time, :meth:`path_length`) are the reading's
+        unpenalised basis; none with at most 3·degree + 6 poses. The path is
+        a function of the smooth path's arc length, not of the measured
+        position along the line: with the measured position as its argument,
+        the noise along the line enters the path through its slope (a free
+        body that turns 5 rad/m reads 2.5 mm of noise along the line as
+        12 mrad of turn), and where the path swerves across the line as
+        wide as it runs along it, the position along the line is no
+        coordinate of it at all.
         """
         if p.shape[0] <= 3 * self.degree + 6:
             return ()
         pos, ori, q = self.line_residuals(p, quat, orientation)
         k = self.parameter_count("free", with_orientation=quat is not None) + 2 * self.dof
-        path = legendre(unit_interval(self.path_coordinate(p, t, q)), self.degree)
+        path = legendre(unit_interval(self.path_length(p, t)), self.degree)
         return (Reading(pos, ori, q, q, k, 0.0, float(np.ptp(q)), fixed=path),)
 
     @staticmethod
@@ -296,27 +303,6 @@ class FreeModel(JointModel):
         step = np.linalg.norm(np.diff(basis @ coef, axis=0), axis=1)
         out: FloatArray = np.concatenate([[0.0], np.cumsum(step)])
         return out
-
-    @staticmethod
-    def path_coordinate(p: FloatArray, t: FloatArray, q: FloatArray, degree: int = 6) -> FloatArray:
-        """The coordinate the free path is a function of, shape (n,) [m].
-
-        ``q`` (the position along the track's principal line, shape (n,))
-        where the track's smooth path in time (as in :meth:`path_length`)
-        runs one way along the line — its net advance at least
-        :data:`MONOTONE_ADVANCE` of its travel along it — else the
-        distance travelled (:meth:`path_length`).
-        """
-        n = p.shape[0]
-        basis = np.column_stack([np.ones(n), legendre(unit_interval(t), min(degree, n - 1))])
-        coef, *_ = np.linalg.lstsq(basis, p, rcond=None)
-        smooth = basis @ coef
-        centred = p - p.mean(axis=0)
-        along = (smooth - p.mean(axis=0)) @ np.linalg.svd(centred, full_matrices=False)[2][0]
-        travel = float(np.sum(np.abs(np.diff(along))))
-        if abs(float(along[-1] - along[0])) >= MONOTONE_ADVANCE * travel:
-            return q
-        return FreeModel.path_length(p, t, degree)
 
 
 def _unit(q: FloatArray, span: FloatArray) -> FloatArray:
