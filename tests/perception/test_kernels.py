@@ -141,12 +141,8 @@ def test_compiled_lm_flattens_a_circle_through_a_straight_track():
     assert cost < 1.01 * cost_long
 
 
-@pytest.mark.parametrize("rho", [0.0, 0.6, 0.95])
-@pytest.mark.parametrize("n_fixed", [1, 2])
-@pytest.mark.parametrize("drift", [0.0, 0.004])
-@pytest.mark.parametrize("smooth", [False, True])
-def test_along_track_filter_matches_the_dense_gaussian(rho, n_fixed, drift, smooth):
-    # jittered times, a gap and a near-repeated time stamp: the filter's steps are uneven
+def _uneven_track() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A drifting, walking along-track series at jittered times with a gap and a near-repeat."""
     rng = np.random.default_rng(7)
     tau = np.cumsum(rng.uniform(0.5, 1.5, 70))
     tau[30:] += 8.0
@@ -154,6 +150,16 @@ def test_along_track_filter_matches_the_dense_gaussian(rho, n_fixed, drift, smoo
     tau -= tau[0]
     ramp = 2.0 * tau / tau[-1] - 1.0
     a = 0.002 * tau + np.cumsum(rng.normal(scale=0.001, size=70)) + rng.normal(scale=0.003, size=70)
+    return a, tau, ramp
+
+
+@pytest.mark.parametrize("rho", [0.0, 0.6, 0.95])
+@pytest.mark.parametrize("n_fixed", [1, 2])
+@pytest.mark.parametrize("drift", [0.0, 0.004])
+@pytest.mark.parametrize("smooth", [False, True])
+def test_along_track_filter_matches_the_dense_gaussian(rho, n_fixed, drift, smooth):
+    # jittered times, a gap and a near-repeated time stamp: the filter's steps are uneven
+    a, tau, ramp = _uneven_track()
     s_grid = np.geomspace(1e-5, 0.01, 5)
     kw = dict(sigma=0.003, rho=rho, s_grid=s_grid, drift_scale=drift, n_fixed=n_fixed,
               smooth=smooth)  # fmt: skip
@@ -167,13 +173,7 @@ def test_along_track_filter_matches_the_dense_gaussian(rho, n_fixed, drift, smoo
 def test_batched_walk_filter_matches_the_dense_gaussian_at_every_noise(n_fixed, drift):
     # the two-state filter with the drift integrated in closed form, every
     # noise and step scale side by side: each row is the dense Gaussian's
-    rng = np.random.default_rng(7)
-    tau = np.cumsum(rng.uniform(0.5, 1.5, 70))
-    tau[30:] += 8.0
-    tau[12] = tau[11] + 0.01
-    tau -= tau[0]
-    ramp = 2.0 * tau / tau[-1] - 1.0
-    a = 0.002 * tau + np.cumsum(rng.normal(scale=0.001, size=70)) + rng.normal(scale=0.003, size=70)
+    a, tau, ramp = _uneven_track()
     sigmas, rhos = np.array([0.003, 0.001, 0.006]), np.array([0.0, 0.6, 0.95])
     s_grids = np.stack([np.geomspace(1e-5, 0.01, 5) * f for f in (1.0, 0.5, 2.0)])
     got = along_track_kalman_batch(a, tau, ramp, sigmas=sigmas, rhos=rhos, s_grids=s_grids,

@@ -31,8 +31,8 @@ stops it within a sample or two, composed room) a ten-thousandth of it. An
 arithmetic mean kept a quarter of the type's gain after the first such push,
 a sixteenth after the second, and each push on the spout was still
 predicted to narrow its limits from 0.5 rad to 3 cm: the spout drew 14 of
-40 actions (seed 0), most of them after both its stops were known to the
-spout's strokes. Geometric, one push that narrowed nothing leaves the
+40 actions (seed 0), twelve impulses before the two strokes that measured
+its stops. Geometric, one push that narrowed nothing leaves the
 object 0.1 % of its type's gain, and an object whose θ is still wide is
 still predicted to gain much from that (its sd falls from 1.1 rad to a few
 cm). The weight is steep (¾ on the newest) because the type's mean gain is
