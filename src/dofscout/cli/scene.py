@@ -61,6 +61,8 @@ def _row(gt: Any) -> dict[str, Any]:
         "frictionloss": _num(gt.frictionloss),
         "inertia": _num(gt.inertia),
         "friction_decel": _num(gt.friction_decel),
+        "stiffness": _num(gt.stiffness),
+        "springref": _num(gt.springref),
     }
 
 

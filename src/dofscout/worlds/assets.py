@@ -159,10 +159,38 @@ def _check_urdf(path: Path) -> tuple[tuple[str, ...], str | None, tuple[str, ...
                 collision = ET.SubElement(link, "collision", {"name": visual.get("name", "")})
                 collision.extend(el for el in visual if el.tag in ("origin", "geometry"))
             notes.append(f"link '{link.get('name', '?')}' has no <collision>: its visuals collide")
+    notes.extend(
+        f"link '{link.get('name', '?')}': its principal inertias break A + B >= C "
+        "(MuJoCo refuses them): each set to their mean"
+        for link in root.findall("link")
+        if _breaks_triangle_inequality(link.find("inertial"))
+    )
     named = _name_collisions_after_visuals(root)
     rewritten = _resolve_urdf_meshes(path, root, always=bool(notes) or named)
     text = ET.tostring(root, encoding="unicode") if rewritten else None
     return tuple(undamped), text, tuple(notes)
+
+
+def _breaks_triangle_inequality(inertial: ET.Element | None) -> bool:
+    """Whether an ``<inertial>``'s principal moments break A + B >= C.
+
+    CAD exporters round a thin disc's moments (Izz = 2 Ixx) to ones that do:
+    ``ixx = iyy = 0.0006, izz = 0.0013``. MuJoCo refuses such a body; its
+    ``balanceinertia`` sets the three to their mean.
+    """
+    element = inertial.find("inertia") if inertial is not None else None
+    if element is None:
+        return False
+    value = {k: _number(element.get(k)) for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")}
+    if not all(math.isfinite(v) for v in value.values()):
+        return False
+    full = np.array([
+        [value["ixx"], value["ixy"], value["ixz"]],
+        [value["ixy"], value["iyy"], value["iyz"]],
+        [value["ixz"], value["iyz"], value["izz"]],
+    ])  # fmt: skip
+    a, b, c = np.linalg.eigvalsh(full)
+    return bool(a > 0 and a + b < c)
 
 
 def _element_key(element: ET.Element) -> tuple[object, ...]:
@@ -404,11 +432,36 @@ def check_mjcf_files(path: Path, spec: "mujoco.MjSpec") -> None:
                 )
 
 
+#: tinyxml's error codes, as a person reads them.
+_XML_ERRORS = {
+    "PARSING": "unclosed elements or text after the end (a truncated file?)",
+    "PARSING_ELEMENT": "a malformed element (a stray quote or bracket?)",
+    "PARSING_ATTRIBUTE": "a malformed attribute",
+    "MISMATCHED_ELEMENT": "an element left open (a missing or mistyped end tag, or a truncated "
+    "file?)",
+    "EMPTY_DOCUMENT": "no elements",
+}
+
+
 def mujoco_message(exc: Exception) -> str:
     """MuJoCo's error as one line: its first line, with the element it names where it does."""
     lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
     if not lines:
         return type(exc).__name__
+    if lines[0].startswith("XML parse error") and len(lines) > 1:
+        # tinyxml's "Error=XML_ERROR_MISMATCHED_ELEMENT ErrorID=14 (0xe) Line
+        # number=3: XMLElement name=body": the error and the line it is on.
+        fields = dict(
+            part.split("=", 1) for part in lines[1].replace(": ", " ").split() if "=" in part
+        )
+        code = fields.get("Error", "").removeprefix("XML_ERROR_")
+        kind = _XML_ERRORS.get(code, code.replace("_", " ").lower())
+        line = lines[1].partition("Line number=")[2].split(":")[0].strip()
+        where = f" at line {line}" if line else ""
+        element = lines[1].partition("XMLElement name=")[2].strip()
+        return f"not well-formed XML: {kind or 'parse error'}{where}" + (
+            f" (element '{element}')" if element else ""
+        )
     element = next((line for line in lines[1:] if line.startswith("Element")), "")
     quoted = element.split("'")
     if element.startswith("Element name") and len(quoted) >= 3:
@@ -477,6 +530,8 @@ def load_asset(path: str | Path) -> Asset:
     if urdf:
         spec.compiler.fusestatic = False
         spec.compiler.discardvisual = True
+        # Only the inertias that break A + B >= C change: to their mean (named in the notes).
+        spec.compiler.balanceinertia = True
         meshdir = path.parent
         split_mesh_pieces(spec, meshdir)
     else:

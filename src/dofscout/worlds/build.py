@@ -37,11 +37,13 @@ __all__ = [
     "EFFECTOR_BODY",
     "EFFECTOR_GRIP",
     "EFFECTOR_PREFIX",
+    "ATTACH_CONFLICT_WARNING",
     "EMPTY_PREFIX_WARNING",
     "INCLUDE_KEYFRAME",
     "LIMIT_SOLIMP",
     "LIMIT_SOLREF",
     "add_effector",
+    "attach_conflict_note",
     "mjspec_from_scene",
 ]
 
@@ -274,12 +276,52 @@ INCLUDE_KEYFRAME = "dofscout_initial"
 #: repeats it as a Python warning): that the model may not save back to XML
 #: unchanged. An empty prefix is how a lone URDF keeps its names.
 EMPTY_PREFIX_WARNING = "Attaching a spec with an empty prefix"
+#: What MuJoCo says, at the attachment and again (with the values) when the
+#: scene compiles, of an included MJCF whose ``<option>`` or ``<size>``
+#: differ from the scene's: the scene's are kept, by design (one timestep
+#: for the whole scene).
+ATTACH_CONFLICT_WARNING = "Attach conflict when attaching"
+
+
+def attach_conflict_note(message: str) -> str:
+    """MuJoCo's multi-line attach-conflict warning as one line: the model and what it loses.
+
+    Args:
+        message: the warning, ``Attach conflict when attaching 'NAME' ...``
+            followed by lines ``key: parent has A, child has B, keeping parent value``.
+
+    Returns:
+        ``included model 'NAME': the scene's settings replace its own: key B (scene A), ...``.
+    """
+    lines = [line.strip() for line in message.splitlines() if line.strip()]
+    quoted = lines[0].split("'") if lines else []
+    model = quoted[1] if len(quoted) >= 3 else "?"
+    kept = []
+    for line in lines[1:]:
+        key, _, rest = line.partition(":")
+        parent, _, child = rest.partition(", child has ")
+        parent = parent.strip().removeprefix("parent has ").removesuffix(" (default)")
+        child = child.split(",")[0].strip().removesuffix(" (default)")
+        if key and child:
+            kept.append(f"{key.strip()} {child} (scene {parent})")
+    what = ", ".join(kept) if kept else "some <option> or <size> values"
+    return f"included model '{model}': the scene's settings replace its own: {what}"
 
 
 def _attach(spec: "mujoco.MjSpec", asset: Asset, prefix: str, frame: "mujoco.MjsFrame") -> None:
     handler = mujoco.get_mju_user_warning()
-    if not prefix:
-        mujoco.set_mju_user_warning(lambda _msg: None)
+    # Neither message is for the user here: an empty prefix is how a lone
+    # URDF keeps its names, and the options' conflicts are said, with their
+    # values, once the scene compiles (World).
+    mujoco.set_mju_user_warning(
+        lambda msg: (
+            None
+            if (not prefix and EMPTY_PREFIX_WARNING in msg) or ATTACH_CONFLICT_WARNING in msg
+            else warnings.warn(
+                f"{asset.path}: MuJoCo: {msg.strip()}", DofscoutWarning, stacklevel=2
+            )
+        )
+    )
     try:
         spec.attach(asset.spec, prefix=prefix, frame=frame)
     except ValueError as exc:

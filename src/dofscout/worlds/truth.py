@@ -50,6 +50,11 @@ class GroundTruth:
             state, armature included [kg or kg m^2], ``nan`` without a 1-DOF joint.
         q0: the joint coordinate at the initial state [rad or m], ``nan``
             without a 1-DOF joint.
+        stiffness: the joint's spring stiffness [N/m or N m/rad] (MJCF
+            ``stiffness``: a self-closing flap, a latch), 0 without a spring,
+            ``nan`` without a 1-DOF joint. The point-mass model has no spring.
+        springref: the coordinate at which the spring is at rest [rad or m]
+            (MJCF ``springref``), ``nan`` without a spring or a 1-DOF joint.
     """
 
     name: str
@@ -66,6 +71,8 @@ class GroundTruth:
     frictionloss: float
     inertia: float
     q0: float
+    stiffness: float = math.nan
+    springref: float = math.nan
 
     @property
     def friction_decel(self) -> float:
@@ -125,6 +132,7 @@ def ground_truth(
         lower, upper = (float(v) for v in model.jnt_range[j])
     else:
         lower, upper = -math.inf, math.inf
+    stiffness = float(model.jnt_stiffness[j])
     return GroundTruth(
         name=name,
         body=body,
@@ -140,4 +148,6 @@ def ground_truth(
         frictionloss=float(model.dof_frictionloss[dof]),
         inertia=float(full[dof, dof]),
         q0=float(data.qpos[model.jnt_qposadr[j]]),
+        stiffness=stiffness,
+        springref=float(model.qpos_spring[model.jnt_qposadr[j]]) if stiffness > 0 else math.nan,
     )

@@ -29,11 +29,13 @@ from dofscout.worlds.assets import (
     warn_of_radians_read_as_degrees,
 )
 from dofscout.worlds.build import (
+    ATTACH_CONFLICT_WARNING,
     EFFECTOR_BODY,
     EFFECTOR_PREFIX,
     EMPTY_PREFIX_WARNING,
     INCLUDE_KEYFRAME,
     add_effector,
+    attach_conflict_note,
     mjspec_from_scene,
 )
 from dofscout.worlds.spec import IncludeSpec, SceneOptions, SceneSpec, load_scene_spec
@@ -46,6 +48,7 @@ __all__ = [
     "collides",
     "is_bar_on_a_panel",
     "is_handle_geom",
+    "is_marked_by_a_handle_site",
     "load_world",
     "rigid_groups",
     "scene_path",
@@ -133,14 +136,19 @@ def collides(model: "mujoco.MjModel", geom: int) -> bool:
 def is_handle_geom(model: "mujoco.MjModel", geom: int) -> bool:
     """Whether a geom is a handle.
 
-    It is when its name contains ``handle`` (any case), or it has no name and
-    its body's name does (a handle modelled as a body of its own), or it has
-    no name and is shaped like one: a grab bar on a panel
-    (:func:`is_bar_on_a_panel`), as a person sees a handle without a label.
+    It is when its name contains ``handle`` (any case), or a site named so
+    marks it (:func:`is_marked_by_a_handle_site`: robosuite's grasp sites),
+    or it has no name and its body's name does (a handle modelled as a body
+    of its own), or it has no name and is shaped like one: a grab bar on a
+    panel (:func:`is_bar_on_a_panel`), as a person sees a handle without a label.
     """
     name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, geom)
+    if name and "handle" in name.lower():
+        return True
+    if is_marked_by_a_handle_site(model, geom):
+        return True
     if name:
-        return "handle" in name.lower()
+        return False
     body = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, int(model.geom_bodyid[geom]))
     return "handle" in (body or "").lower() or is_bar_on_a_panel(model, geom)
 
@@ -239,6 +247,54 @@ def is_bar_on_a_panel(model: "mujoco.MjModel", geom: int) -> bool:
     offset = (rot.T @ (bar - centre)) / half
     normal = int(np.argmin(half))
     return bool(abs(offset[normal]) > 1.0 and int(np.argmax(np.abs(offset))) == normal)
+
+
+def _site_in_root(model: "mujoco.MjModel", site: int, root: int) -> NDArray[np.float64]:
+    """A site's position in the frame of body ``root`` (its own body or one it is welded to)."""
+    chain = []
+    b = int(model.site_bodyid[site])
+    while b != root:
+        chain.append(b)
+        b = int(model.body_parentid[b])
+    pos, rot = np.zeros(3), np.eye(3)
+    for b in reversed(chain):
+        pos, rot = pos + rot @ model.body_pos[b], rot @ _quat_mat(model.body_quat[b])
+    return np.asarray(pos + rot @ model.site_pos[site], dtype=float)
+
+
+def is_marked_by_a_handle_site(model: "mujoco.MjModel", geom: int) -> bool:
+    """Whether a site named ``*handle*`` of the geom's part lies on a colliding geom no panel.
+
+    robosuite and other packages mark where to grasp with a site (``handle``,
+    ``Door_handle``, often drawn with alpha 0) and name the geom under it
+    anything (``grip``) or nothing. The geom is marked when the site's centre
+    lies within its bounding box grown by the site's radius, and the geom is
+    no panel: its middle half-size below :data:`PANEL_MIN_HALF_WIDTH` and
+    its longest at most :data:`BAR_MAX_HALF_LENGTH` (a site on a door's face
+    makes the handle under it the handle, not the door).
+    """
+    if model.nsite == 0 or not collides(model, geom) or model.geom_rbound[geom] <= 0.0:
+        return False
+    half = np.asarray(model.geom_aabb[geom, 3:], dtype=float)
+    _, mid, long = np.sort(half)
+    if mid >= PANEL_MIN_HALF_WIDTH or long > BAR_MAX_HALF_LENGTH:
+        return False
+    sites = [
+        s for s in range(model.nsite)
+        if "handle" in (mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_SITE, s) or "").lower()
+    ]  # fmt: skip
+    if not sites:
+        return False
+    root, bodies = _part_bodies(model, int(model.geom_bodyid[geom]))
+    mine = [s for s in sites if int(model.site_bodyid[s]) in bodies]
+    if not mine:
+        return False
+    centre, rot = _local_box(model, geom, root)
+    for site in mine:
+        local = rot.T @ (_site_in_root(model, site, root) - centre)
+        if np.all(np.abs(local) <= half + float(model.site_size[site, 0])):
+            return True
+    return False
 
 
 def _body_geoms(model: "mujoco.MjModel", body: int) -> range:
@@ -356,7 +412,32 @@ def _object_table(
         truth[bname] = ground_truth(m, data, bodies[0], bname)
     _warn_of_degrees(truth)
     _warn_of_millimetres(objects, truth)
+    _warn_of_springs(truth)
     return objects, truth
+
+
+def _warn_of_springs(truth: Mapping[str, GroundTruth]) -> None:
+    """One warning naming the one-DOF parts on a spring, and those it moves from their start.
+
+    A self-closing flap or a latch (MJCF ``stiffness``) returns by itself
+    after an action, and the point-mass model has no spring to explain it; a
+    spring at rest away from the part's initial coordinate (``springref``
+    not ``ref``) moves the part before anything touches it.
+    """
+    sprung = {n: gt for n, gt in truth.items() if gt.stiffness > 0.0}
+    if not sprung:
+        return
+    named = ", ".join(
+        f"{n} (stiffness {gt.stiffness:g}, rest {gt.springref:g})" for n, gt in sprung.items()
+    )
+    away = [n for n, gt in sprung.items() if abs(gt.springref - gt.q0) > 1e-9]
+    moving = f"; it moves by itself from its initial position: {', '.join(away)}" if away else ""
+    warnings.warn(
+        "parts on a spring (it returns them after an action; the dynamics model has no "
+        f"spring): {named}{moving}",
+        DofscoutWarning,
+        stacklevel=3,
+    )
 
 
 #: The least principal inertia a free object's body keeps [kg m^2]: below it
@@ -474,10 +555,90 @@ def _warn_of_unmatched_prefixes(m: "mujoco.MjModel", exclude: Sequence[str], sou
         warnings.warn(
             f"{source}: exclude: no body's name starts with "
             f"{', '.join(repr(p) for p in unmatched)} (nothing left out for it); "
-            f"the top-level bodies: {', '.join(top[:8])}{', ...' if len(top) > 8 else ''}",
+            f"the top-level bodies: {', '.join(top[:8]) or '(none)'}"
+            f"{', ...' if len(top) > 8 else ''}",
             DofscoutWarning,
             stacklevel=3,
         )
+
+
+def _meet_joint_couplings(m: "mujoco.MjModel", qpos: NDArray[np.float64]) -> None:
+    """Put each joint coupled by an active joint equality where the coupling says, in place.
+
+    A URDF ``<mimic>`` with an offset (a gear's output shaft at ``-2 q +
+    0.5``) or an MJCF ``<equality><joint polycoef="c0 ...">`` with ``c0``
+    not zero holds at no state the file writes: MuJoCo would snap the
+    coupled joint (and drag its leader) in the first steps, and the part
+    would move before anything touches it, away from its ground truth's
+    ``q0``. The coupled joint ``q1`` is set to ``q1_0 + sum_k c_k (q2 -
+    q2_0)^k`` (``q_0``: ``qpos0``), leaders first (a mimic of a mimic),
+    where the result lies within its limits.
+    """
+    one_dof = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
+    couplings = [
+        e for e in range(m.neq)
+        if int(m.eq_type[e]) == int(mujoco.mjtEq.mjEQ_JOINT) and m.eq_active0[e]
+        and int(m.jnt_type[m.eq_obj1id[e]]) in one_dof
+    ]  # fmt: skip
+    for _ in range(len(couplings)):  # enough passes for a chain of them
+        changed = False
+        for e in couplings:
+            j1, j2 = int(m.eq_obj1id[e]), int(m.eq_obj2id[e])
+            a1 = int(m.jnt_qposadr[j1])
+            dq2 = float(qpos[m.jnt_qposadr[j2]] - m.qpos0[m.jnt_qposadr[j2]]) if j2 >= 0 else 0.0
+            coef = m.eq_data[e, :5]
+            q1 = float(m.qpos0[a1] + sum(c * dq2**k for k, c in enumerate(coef)))
+            lo, hi = m.jnt_range[j1] if m.jnt_limited[j1] else (-math.inf, math.inf)
+            if abs(q1 - qpos[a1]) > 1e-12 and lo <= q1 <= hi:
+                qpos[a1] = q1
+                changed = True
+        if not changed:
+            return
+
+
+#: The ball's home keeps at least this between its surface and any geom's box [m].
+HOME_CLEARANCE = 0.05
+
+
+def _free_height(
+    boxes: NDArray[np.float64], xy: tuple[float, float], z0: float, *, lowest: float, radius: float
+) -> float:
+    """The height for a sphere above ``(x, y)`` nearest ``z0`` that clears every box.
+
+    The ball waits above the scene's centre, half a metre above the highest
+    object; a scene's own geoms that are no objects (a worldbody counter,
+    a range hood, a ceiling) may fill that point, and a ball inside one finds
+    no route anywhere. Then the nearest free height at or below ``z0`` (down
+    to ``lowest``: still above every object) is taken, else the nearest above.
+
+    Args:
+        boxes: shape (n, 2, 3), world boxes (min, max) of the obstacles [m].
+        xy: where the ball waits in the plane [m].
+        z0: the preferred height [m].
+        lowest: the lowest height allowed below ``z0`` [m].
+        radius: the sphere's radius, clearance included [m].
+    """
+    x, y = xy
+    over = (
+        (boxes[:, 0, 0] - radius <= x) & (x <= boxes[:, 1, 0] + radius)
+        & (boxes[:, 0, 1] - radius <= y) & (y <= boxes[:, 1, 1] + radius)
+    )  # fmt: skip
+    blocked = np.stack([boxes[over, 0, 2] - radius, boxes[over, 1, 2] + radius], axis=1)
+
+    def free(z: float) -> bool:
+        return not bool(np.any((blocked[:, 0] < z) & (z < blocked[:, 1])))
+
+    if free(z0):
+        return z0
+    eps = 1e-6
+    below = sorted(
+        (float(lo) - eps for lo in blocked[:, 0] if lowest <= lo - eps < z0), reverse=True
+    )
+    for z in below:
+        if free(z):
+            return z
+    above = sorted(float(hi) + eps for hi in blocked[:, 1] if hi + eps > z0)
+    return next(z for z in above if free(z))
 
 
 class World:
@@ -511,11 +672,18 @@ class World:
             raise SceneError(f"{source}: exclude: an empty prefix drops every body; give a name")
         add_effector(spec, ball_radius)
         try:
-            with warnings.catch_warnings(), quiet_mujoco_warnings(source):
+            with warnings.catch_warnings(record=True) as said, quiet_mujoco_warnings(source):
+                warnings.simplefilter("always")
                 warnings.filterwarnings("ignore", message=EMPTY_PREFIX_WARNING)
                 self.model = spec.compile()
         except ValueError as exc:
             raise SceneError(f"{source}: MuJoCo cannot compile it: {mujoco_message(exc)}") from None
+        for w in said:  # MuJoCo's attach conflicts as one line each; the rest as they were
+            text = str(w.message)
+            if text.startswith(ATTACH_CONFLICT_WARNING):
+                warnings.warn(f"{source}: {attach_conflict_note(text)}", DofscoutWarning, 2)
+            else:
+                warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
         _check_finite(self.model, source)
         self.name = name
         self.source = source
@@ -525,6 +693,7 @@ class World:
         self.effector_mocap = int(m.body_mocapid[self.effector_body])
         self.ball_radius = ball_radius
         self._set_initial(source, initial)
+        _meet_joint_couplings(m, self.data.qpos)
         mujoco.mj_forward(m, self.data)
         _warn_of_unmatched_prefixes(m, exclude, source)
         objects, truth = _object_table(m, self.data, (EFFECTOR_PREFIX, *exclude))
@@ -548,12 +717,27 @@ class World:
         if ball_home is None:
             top = max((float(o.aabb_world[1, 2]) for o in objects), default=1.0)
             centre = np.asarray(m.stat.center, dtype=float)
-            ball_home = (float(centre[0]), float(centre[1]), top + 0.5)
+            z = _free_height(
+                self._obstacle_boxes(), (float(centre[0]), float(centre[1])), top + 0.5,
+                lowest=top + ball_radius + HOME_CLEARANCE, radius=ball_radius + HOME_CLEARANCE,
+            )  # fmt: skip
+            ball_home = (float(centre[0]), float(centre[1]), z)
         self.ball_home = np.asarray(ball_home, dtype=float)
         self._qpos0 = np.array(self.data.qpos)
         self._ctrl0 = np.array(self.data.ctrl)
         self._mocap0 = (np.array(self.data.mocap_pos), np.array(self.data.mocap_quat))
         self.reset()
+
+    def _obstacle_boxes(self) -> NDArray[np.float64]:
+        """Shape (n, 2, 3), the world boxes of the colliding geoms but planes, at load [m]."""
+        m, d = self.model, self.data
+        geoms = [
+            g for g in range(m.ngeom)
+            if self._physical[g] and m.geom_type[g] != mujoco.mjtGeom.mjGEOM_PLANE
+        ]  # fmt: skip
+        if not geoms:
+            return np.zeros((0, 2, 3))
+        return np.stack([_geom_aabb_world(m, d, g) for g in geoms])
 
     def _set_initial(self, source: Path, initial: Mapping[str, float] | None) -> None:
         """Initial joint state, from qpos0.
