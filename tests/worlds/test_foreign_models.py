@@ -257,6 +257,7 @@ def test_an_attached_model_whose_options_differ_is_said_on_one_line(capsys):
     said = [line for line in lines if "settings replace its own" in line]
     assert len(said) == 2
     assert "model 'base'" in said[1] and "impratio 20 (scene 1)" in said[1]
+    assert "integrator implicitfast (scene Euler), cone elliptic (scene pyramidal)" in said[1]
 
 
 def test_a_ball_home_inside_a_scene_geom_is_moved_to_free_space(tmp_path):
@@ -313,3 +314,21 @@ def test_malformed_mjcf_names_the_fault_and_its_line(text, message, tmp_path, ca
     assert re.search(message, err[0]), err[0]
     with pytest.raises(SceneError):
         load_world(path)
+
+
+def test_scene_check_names_a_part_that_moves_by_itself_at_rest(capsys):
+    """A lid written ajar (its keyframe, 0.3 rad) falls shut under gravity when left alone."""
+    lidbox = Path(__file__).parent / "assets" / "lidbox.xml"
+    assert main(["scene", "check", str(lidbox), "--json"]) == 0
+    captured = capsys.readouterr()
+    rows = {r["name"]: r for r in json.loads(captured.out)["objects"]}
+    assert rows["lid"]["q0"] == pytest.approx(0.3)
+    assert rows["lid"]["q_at_rest"] < 0.2
+    assert rows["box"]["q_at_rest"] is None
+    said = [ln for ln in captured.err.splitlines() if "move by themselves" in ln]
+    assert len(said) == 1 and "lid (0.3 -> " in said[0]
+    world = _load(lidbox)
+    assert world.motion_at_rest().keys() == {"lid"}
+    assert world.joint_q("lid") == pytest.approx(0.3)  # the check stepped a copy
+    for path, (exclude, _) in EXPECTED.items():
+        assert _load(path, exclude).motion_at_rest() == {}, path

@@ -1,9 +1,16 @@
-"""``dofscout scene check PATH``: list a scene's explorable objects and their ground truth."""
+"""``dofscout scene check PATH``: list a scene's explorable objects and their ground truth.
+
+It also leaves a copy of the scene alone for a moment and names the parts that
+move by themselves (:meth:`~dofscout.worlds.world.World.motion_at_rest`).
+"""
 
 import argparse
 import json
 import math
+import warnings
 from typing import Any
+
+from dofscout.errors import DofscoutWarning
 
 __all__ = ["register"]
 
@@ -68,9 +75,23 @@ def _row(gt: Any) -> dict[str, Any]:
 
 def _check(args: argparse.Namespace) -> int:
     from dofscout.worlds import load_world  # noqa: PLC0415  (MuJoCo loads only when used)
+    from dofscout.worlds.world import REST_CHECK_SECONDS  # noqa: PLC0415
 
     world = load_world(args.path, exclude=args.exclude)
     rows = [_row(world.truth[o.name]) for o in world.objects]
+    # Where each part that moves by itself, untouched, is after a short while (else null).
+    moved = world.motion_at_rest()
+    for r in rows:
+        r["q_at_rest"] = _num(moved[r["name"]]) if r["name"] in moved else None
+    if moved:
+        named = ", ".join(f"{n} ({world.truth[n].q0:.3g} -> {q:.3g})" for n, q in moved.items())
+        warnings.warn(
+            f"{world.source}: parts that move by themselves in the first {REST_CHECK_SECONDS:g} s, "
+            "untouched (gravity, a spring, a coupling or a contact at the initial state; q0 "
+            f"is not where they rest; JSON field q_at_rest): {named}",
+            DofscoutWarning,
+            stacklevel=2,
+        )
     if args.json:
         print(
             json.dumps(

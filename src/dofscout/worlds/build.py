@@ -283,6 +283,15 @@ EMPTY_PREFIX_WARNING = "Attaching a spec with an empty prefix"
 ATTACH_CONFLICT_WARNING = "Attach conflict when attaching"
 
 
+#: MuJoCo's numbers for the options an attach conflict names, as the MJCF writes them.
+_OPTION_NAMES = {
+    "integrator": {"0": "Euler", "1": "RK4", "2": "implicit", "3": "implicitfast"},
+    "cone": {"0": "pyramidal", "1": "elliptic"},
+    "jacobian": {"0": "dense", "1": "sparse", "2": "auto"},
+    "solver": {"0": "PGS", "1": "CG", "2": "Newton"},
+}
+
+
 def attach_conflict_note(message: str) -> str:
     """MuJoCo's multi-line attach-conflict warning as one line: the model and what it loses.
 
@@ -302,6 +311,8 @@ def attach_conflict_note(message: str) -> str:
         parent, _, child = rest.partition(", child has ")
         parent = parent.strip().removeprefix("parent has ").removesuffix(" (default)")
         child = child.split(",")[0].strip().removesuffix(" (default)")
+        names = _OPTION_NAMES.get(key.strip(), {})
+        parent, child = names.get(parent, parent), names.get(child, child)
         if key and child:
             kept.append(f"{key.strip()} {child} (scene {parent})")
     what = ", ".join(kept) if kept else "some <option> or <size> values"

@@ -5,6 +5,7 @@ state and the state persists (a door stays where it was pushed) until
 :meth:`World.reset`.
 """
 
+import copy
 import math
 import warnings
 from collections.abc import Callable, Iterator, Mapping, Sequence
@@ -596,6 +597,12 @@ def _meet_joint_couplings(m: "mujoco.MjModel", qpos: NDArray[np.float64]) -> Non
             return
 
 
+#: How long a world is left alone at load to see which parts move by themselves [s] ...
+REST_CHECK_SECONDS = 0.2
+#: ... and by how much of their range they must move to be named.
+REST_CHECK_FRACTION = 0.01
+
+
 #: The ball's home keeps at least this between its surface and any geom's box [m].
 HOME_CLEARANCE = 0.05
 
@@ -727,6 +734,42 @@ class World:
         self._ctrl0 = np.array(self.data.ctrl)
         self._mocap0 = (np.array(self.data.mocap_pos), np.array(self.data.mocap_quat))
         self.reset()
+
+    def motion_at_rest(self, seconds: float | None = None) -> dict[str, float]:
+        """The one-DOF parts that move by themselves from the initial state, and where to.
+
+        Left alone for ``seconds`` (a copy of the state: the world's own is
+        untouched), a lid written ajar falls shut, a sprung flap swings to
+        its spring's rest, a part that starts inside another is pushed out:
+        its ground truth's ``q0`` is not where it rests when the first action
+        comes. A part counts when it moves by more than
+        :data:`REST_CHECK_FRACTION` of its range (of a radian or metre when
+        unlimited).
+
+        Args:
+            seconds: how long; :data:`REST_CHECK_SECONDS` if ``None``.
+
+        Returns:
+            Object name to its joint coordinate after ``seconds`` [rad or m],
+            for the parts that moved, in table order.
+        """
+        m = self.model
+        moving = {
+            n: gt for n, gt in self.truth.items()
+            if gt.kind in ("revolute", "prismatic") and gt.joint is not None
+        }  # fmt: skip
+        if not moving:
+            return {}
+        d = copy.copy(self.data)
+        duration = REST_CHECK_SECONDS if seconds is None else seconds
+        mujoco.mj_step(m, d, max(1, round(duration / m.opt.timestep)))
+        moved = {}
+        for name, gt in moving.items():
+            q = float(d.qpos[m.jnt_qposadr[gt.joint]])
+            span = gt.upper - gt.lower
+            if abs(q - gt.q0) > REST_CHECK_FRACTION * (span if math.isfinite(span) else 1.0):
+                moved[name] = q
+        return moved
 
     def _obstacle_boxes(self) -> NDArray[np.float64]:
         """Shape (n, 2, 3), the world boxes of the colliding geoms but planes, at load [m]."""
