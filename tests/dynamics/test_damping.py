@@ -46,6 +46,18 @@ def test_a_damped_door_is_read_with_its_damping(seed):
     assert abs(damped.mean[2] - 1.0) < 0.6
 
 
+@pytest.mark.parametrize("seed", range(2, 11))
+def test_the_damped_door_is_read_damped_whatever_the_noise(seed):
+    # At these seeds the undamped fit leaves 1.15-1.47 times the noise; the
+    # probe once ran only above 1.5, and the door was read undamped with F
+    # 9.5 +- 0.3-0.45 for a truth of 1 (z 17-28). Where the coarse grid's
+    # best rate lay a factor of 2 low, F came back 3.5-4.1 (z 6-11).
+    out = infer(damped_door(seed), DT, rng=np.random.default_rng(seed))
+    assert 8.0 / 1.6 < out.damping < 8.0 * 1.3
+    assert abs(out.mean[2] - 1.0) < 4.0 * out.sd[2]
+    assert out.mean[2] < 3.0
+
+
 def inelastic_door(seed: int, restitution: float = 0.85, n: int = 120) -> np.ndarray:
     """A door bouncing between its limits, each bounce keeping 85 % of the speed (5 mrad noise).
 
@@ -71,14 +83,14 @@ def test_the_damping_probe_tells_a_viscous_misfit_from_one_at_the_limits(seed):
 
 @pytest.mark.parametrize("seed", [0, 1])
 def test_limits_that_lose_speed_fit_better_with_restitution(seed):
-    # Opt-in: the elastic fit bends F and the limits to the lost speed. Both
+    # The elastic fit bends F and the limits to the lost speed. Both
     # fits misfit (20-23 and 6-9 σ̂); above eight times the noise the default
     # answers with the seen range (test_many_bounces): the fits themselves
     # are compared here.
     obs = inelastic_door(seed)
     post = build_log_posterior(obs, DT)
     config = InferenceConfig()
-    elastic = LaplaceImportanceSampler(misfit_limit=np.inf).sample(
+    elastic = LaplaceImportanceSampler(restitution=False, misfit_limit=np.inf).sample(
         post, rng=np.random.default_rng(seed), config=config
     )
     inelastic = LaplaceImportanceSampler(restitution=True, misfit_limit=np.inf).sample(

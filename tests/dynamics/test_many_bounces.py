@@ -90,15 +90,62 @@ def test_reversals_count_the_bounces_not_the_noise():
 @pytest.mark.parametrize("seed", [1, 2, 3, 4])
 def test_the_apartment_drawer_is_not_read_narrow_and_wrong(seed):
     # Before: U 0.2225 +- 0.005, 0.257 +- 0.007 or 1.33 +- 0.54 by seed, from
-    # modes at 14-34 times the noise.
+    # modes at 14-34 times the noise; then the seen range with F from the
+    # prior. With limits that lose speed (the default's restitution stage)
+    # the model follows it (1.7 times the noise) and reads its friction.
     out = infer(APARTMENT_DRAWER, DT, prior=APARTMENT_PRIOR, rng=np.random.default_rng(seed))
+    assert out.sampler == "laplace_is"
+    # The scene's limits keep about 97 % of the speed.
+    assert 0.95 < out.restitution < 0.99
+    # The friction within 4 sds and 0.02 of the scene's 0.5.
+    assert abs(out.mean[2] - 0.5) < min(4.0 * out.sd[2], 0.02)
+    # The limits where the bounces turn: beyond the sharp limits (the soft
+    # limits' overshoot, which the export takes off) and within the series'
+    # extremes and a few mm.
+    low, high = APARTMENT_DRAWER.min(), APARTMENT_DRAWER.max()
+    assert low - 0.005 < out.quantiles[0][0] and out.quantiles[-1][0] < -0.08
+    assert out.quantiles[0][1] > 0.25 and out.quantiles[-1][1] < high + 0.005
+    # It turns at both ends: both limits are reached.
+    assert np.all(out.limit_hit_prob == 1.0)
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_without_restitution_the_apartment_drawer_gets_the_seen_range(seed):
+    # The elastic model alone stays at 11-14 times the noise: the range seen.
+    post = build_log_posterior(APARTMENT_DRAWER, DT, prior=APARTMENT_PRIOR)
+    out = LaplaceImportanceSampler(restitution=False).sample(
+        post, rng=np.random.default_rng(seed), config=InferenceConfig()
+    )
     assert out.sampler == "seen_range:misfit"
     # The upper limit's 90 % interval holds the truth; its lower end stays
     # within the range the series surely covers (its extreme less 3 noise sds).
     assert out.quantiles[0][1] <= 0.25 <= out.quantiles[-1][1]
     assert out.quantiles[0][1] >= APARTMENT_DRAWER.max() - 0.01
-    # It turns at both ends: both limits are reached.
     assert np.all(out.limit_hit_prob == 1.0)
+
+
+def lossy_drawer(seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """A drawer knocked open hard, its limits keeping 97 % of the speed (2 mm noise); θ."""
+    rng = np.random.default_rng(seed)
+    lower, upper = rng.uniform(-0.1, -0.02), rng.uniform(0.15, 0.45)
+    friction = rng.uniform(0.3, 1.5)
+    n = int(rng.integers(150, 251))
+    v0 = np.sqrt(2 * friction * rng.uniform(5.5, 12) * (upper - lower))
+    row = np.array([[lower, upper, friction, rng.uniform(lower, upper), v0]])
+    path = simulate(row, (n - 1) * 10 + 1, DT / 10, restitution=0.97)[0][::10]
+    return path + 0.002 * rng.standard_normal(n), row[0, :3]
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_limits_that_keep_97_percent_give_an_honest_friction(seed):
+    # The elastic model charged the lost speed to F, 10-15 % high and 7-24
+    # sds off (80 of 80 such drawers); the restitution's profile, marginal
+    # over the coefficient, reads it (3 of 80 still more than 4 sds off).
+    obs, theta = lossy_drawer(seed)
+    out = infer(obs, DT, rng=np.random.default_rng(seed))
+    assert out.restitution < 0.99
+    assert np.all(np.abs(out.mean - theta) < 4.0 * out.sd)
+    assert abs(out.mean[2] - theta[2]) < 0.05 * theta[2]
 
 
 def test_a_series_the_model_follows_is_not_sent_to_the_seen_range():

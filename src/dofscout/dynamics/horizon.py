@@ -78,7 +78,9 @@ def _start(post: LogPosterior, heading: float) -> FloatArray | None:
 
 
 def horizon_fit(
-    post: LogPosterior, refine: Callable[[LogPosterior, FloatArray], FloatArray]
+    post: LogPosterior,
+    refine: Callable[[LogPosterior, FloatArray], FloatArray],
+    headings: tuple[float, ...] = (1.0, -1.0),
 ) -> FloatArray | None:
     """The best of the growing-horizon fits from both headings (see the module).
 
@@ -86,6 +88,8 @@ def horizon_fit(
         post: the log posterior of the whole series.
         refine: the Newton refinement of a point under a posterior
             (:func:`~dofscout.dynamics.importance.refine_mode`).
+        headings: the signs of ``v0`` to start from (both by default; one
+            where an earlier fit of the series settled it).
 
     Returns:
         shape (6,), the row (L, U, F, p0, v0, σ) with the higher log
@@ -95,7 +99,7 @@ def horizon_fit(
     """
     n = post.obs.shape[0]
     best, lp_best = None, -np.inf
-    for heading in (1.0, -1.0):
+    for heading in headings:
         x = _start(post, heading)
         if x is None:
             return None

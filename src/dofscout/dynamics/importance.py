@@ -30,13 +30,15 @@ optional ones off for the benchmark's ablations):
    balance heuristic), so every draw counts;
 6. :func:`resample`: systematic resampling to equally weighted draws.
 
-A series the undamped model misfits (best σ above 1.5 times the robust
-noise estimate) is also weighed under viscous damping (:func:`damped_fits`:
-a few fixed damping rates, each with stages 1–5, mixed with the undamped
-model by their importance-sampling evidence, :func:`weigh`), once a cheap
-probe (:func:`damping_helps`) finds a rate that helps; with
-``restitution=True`` also under limits that lose speed at a bounce
-(:func:`restitution_fits`, opt-in). Where the
+A series the undamped model fits worse than the noise (best σ above the
+robust noise estimate) is also weighed under viscous damping
+(:func:`damped_fits`: a few damping rates, each with stages 1–5, mixed with
+the undamped model by their importance-sampling evidence, :func:`weigh`),
+once a cheap probe (:func:`damping_helps`) finds a rate that gains 5 nats;
+one whose best σ exceeds 1.15 times the noise also under limits that lose
+speed at a bounce (:func:`restitution_fits`: a quadrature over the
+restitution coefficient about the peak of its profile), once a fit at the
+bounces' speed ratio gains 5 nats. Where the
 weights still concentrate on fewer than ``fallback_ess`` draws, the proposal
 missed the posterior's shape; where the series' scatter exceeds the noise
 prior the model would bend its path to the noise; and where even the best
@@ -66,7 +68,6 @@ from dataclasses import dataclass, replace
 import numba as nb
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import minimize_scalar
 from scipy.special import gammaln, ndtr
 
 from dofscout.dynamics.config import InferenceConfig
@@ -147,20 +148,32 @@ _BETTER = 5.0
 # Batches of the R-hat over weighted draws.
 _BATCHES = 4
 # A best undamped fit whose noise sd exceeds the robust estimate by this
-# factor is weighed against damped models (:func:`damped_fits`).
-_DAMPED_MISFIT = 1.5
+# factor is weighed against damped models (:func:`damped_fits`), once the
+# probe (:func:`damping_helps`) finds 5 nats. At 1.5 a damped door of 45
+# samples (σ 1.15-1.47 σ̂ undamped) was read undamped, F 9.5 for a truth of
+# 1, at 8 of 12 noise seeds; at 1 the probe (9 ms) runs on 37 of the
+# bench's 100 series and passes none of them.
+_DAMPED_MISFIT = 1.0
 #: Damping rates [1/s] of the coarse search for the best one: a factor of 2
 #: apart, from a slight loss (1.5 /s: a third of the speed in 0.7 s) to a
 #: heavy one (48 /s: gone in a few samples at 30 Hz). A factor of 3 (four
 #: rates) read the kitchen door's 12.4 /s as 13.2 instead of 12.4.
 DAMPING_GRID: tuple[float, ...] = (1.5, 3.0, 6.0, 12.0, 24.0, 48.0)
-# The restitution coefficient searched at first, the range of the scalar
-# search and its evaluations at most (:func:`restitution_fits`).
+# A best elastic fit whose noise sd exceeds the robust estimate by this
+# factor is weighed against limits that lose speed (:func:`restitution_fits`).
+_RESTITUTION_MISFIT = 1.15
+# The restitution coefficients allowed, and how far from the speed ratio
+# read off the bounces the profile walks (:func:`restitution_profile`).
 _RESTITUTION_BOUNDS = (0.3, 1.0)
 _RESTITUTION_SPAN = 0.04
 # Samples on either side of a bounce that :func:`restitution_estimate` reads.
 _BOUNCE_SIDE = 3
-_RESTITUTION_EVALS = 8
+# The profile's first spacing, its uphill steps and halvings at most, and
+# how far below the peak a neighbour still joins the quadrature [nats].
+_RESTITUTION_STEP = 0.005
+_RESTITUTION_WALK = 8
+_RESTITUTION_HALVINGS = 4
+_RESTITUTION_KEEP = 10.0
 # The probe's grid (:func:`damping_helps`): friction and initial velocity as
 # multiples of the undamped mode's.
 _PROBE_F = np.concatenate([[0.0], np.geomspace(0.02, 1.5, 11)])
@@ -169,6 +182,10 @@ _PROBE_V = np.geomspace(0.6, 2.0, 12)
 _RATE_STEP = 2.0 ** (1.0 / 3.0)
 # Importance rounds of a damped model at most.
 _DAMPED_ROUNDS = 3
+# An end rate whose evidence is within this of the best calls for the next
+# rate beyond it [nats], up to this many more rates.
+_RATE_EDGE = 3.0
+_RATE_EXTRA = 6
 #: Sampler name (before ``:reason``) of :func:`seen_range_posterior`'s results.
 SEEN_RANGE = "seen_range"
 # Smallest friction the log-F coordinate represents [rad/s² or m/s²].
@@ -647,6 +664,23 @@ def _path_bounds(post: LogPosterior, x: FloatArray) -> tuple[float, float]:
     return float(path.min()), float(path.max())
 
 
+def _psd_cholesky(cov: FloatArray) -> FloatArray:
+    """Cholesky factor of a covariance that rounding may have left a little indefinite.
+
+    A mode at a bound (F at its floor under a heavy damping: eigenvalues
+    from 1e-3 to 7e12) can give a floored inverse whose smallest eigenvalue
+    rounds below zero; those are raised to 1e-13 of the largest (a wider
+    proposal there, which the weights correct).
+    """
+    sym = 0.5 * (cov + cov.T)
+    try:
+        return np.asarray(np.linalg.cholesky(sym))
+    except np.linalg.LinAlgError:
+        vals, vecs = np.linalg.eigh(sym)
+        vals = np.maximum(vals, 1e-13 * float(np.max(np.abs(vals))))
+        return np.asarray(np.linalg.cholesky((vecs * vals) @ vecs.T))
+
+
 def laplace_component(
     post: LogPosterior, x_mode: FloatArray, *, newton: int = 0
 ) -> tuple[Component, ...]:
@@ -669,7 +703,7 @@ def laplace_component(
     x, cov, curved, kind = _local_fit(post, x_mode, newton=newton, passes=2)
     z = to_z(x[None, :])[0]
     low, high = _path_bounds(post, x)
-    chol = np.asarray(np.linalg.cholesky(0.5 * (cov + cov.T)) * _SCALE_MAIN, dtype=np.float64)
+    chol = np.asarray(_psd_cholesky(cov) * _SCALE_MAIN, dtype=np.float64)
     out = [Component(z, curved, chol, _DF_MAIN, low, high, kind)]
     idx = np.flatnonzero(curved)
     f_pos = int(np.flatnonzero(idx == 2)[0])
@@ -679,7 +713,7 @@ def laplace_component(
     cond = (
         cov[np.ix_(keep, keep)] - np.outer(cov[keep, f_pos], cov[f_pos, keep]) / cov[f_pos, f_pos]
     )
-    chol_c = np.linalg.cholesky(0.5 * (cond + cond.T)) * _SCALE_MAIN
+    chol_c = _psd_cholesky(cond) * _SCALE_MAIN
     out.append(Component(z, flat, chol_c, _DF_MAIN, low, high, kind))
     return tuple(out)
 
@@ -1232,15 +1266,43 @@ def damped_fits(
         # The best rate's weights are too uneven to trust: its neighbours'
         # would be no better, and the caller falls back.
         return [best]
-    out = []
-    for c in c_best * _RATE_STEP ** np.array([-2.0, -1.0, 1.0, 2.0]):
-        post_c = replace(post, damping=float(c))
-        # The neighbours start from the best rate's modes, refined at their own.
-        modes = _refined_rows(post_c, found) if refine else found
-        out.append(
-            weigh(post_c, with_free_mode(post_c, modes), rng, config, **stages, max_rounds=rounds)
+    fits = {0: best}
+
+    def add(k: int, start: FloatArray) -> None:
+        post_c = replace(post, damping=float(c_best * _RATE_STEP**k))
+        # A neighbour starts from its neighbour's modes, refined at its own
+        # rate, and from the ridge's continuation: friction and rate trade
+        # off along a narrow ridge that Newton from the neighbour's mode
+        # alone does not follow (a door of 45 samples lost 20 nats a step).
+        step = 1 if k > 0 else -1
+        near, far = fits.get(k - step), fits.get(k - 2 * step)
+        if near is not None and far is not None:
+            a, b = _best_row(near), _best_row(far)
+            ahead = a + (a - b)
+            ahead[2], ahead[5] = max(ahead[2], 0.0), max(ahead[5], post.noise_lo)
+            start = np.vstack([start, ahead])
+        modes = _refined_rows(post_c, start) if refine else start
+        fits[k] = weigh(
+            post_c, with_free_mode(post_c, modes), rng, config, **stages, max_rounds=rounds
         )
-    return [*out[:2], best, *out[2:]]
+
+    for k in (-1, -2, 1, 2):
+        add(k, found)
+    # The coarse grid's best can lie a factor of 2 from the evidence's peak
+    # (a damped door of 45 samples, 8 /s: the coarse best 3 /s, its
+    # neighbours up to 4.8 /s, F 3.5-4.1 for a truth of 1): while an end
+    # rate's evidence is within _RATE_EDGE nats of the best, weigh the next
+    # rate beyond it, up to _RATE_EXTRA more.
+    for _ in range(_RATE_EXTRA):
+        top = max(f.log_evidence for f in fits.values())
+        low, high = min(fits), max(fits)
+        if fits[high].log_evidence > top - _RATE_EDGE:
+            add(high + 1, fits[high].modes)
+        elif fits[low].log_evidence > top - _RATE_EDGE:
+            add(low - 1, fits[low].modes)
+        else:
+            break
+    return [fits[k] for k in sorted(fits)]
 
 
 def restitution_estimate(post: LogPosterior, friction: float) -> float:
@@ -1275,6 +1337,101 @@ def restitution_estimate(post: LogPosterior, friction: float) -> float:
     return float(np.median(ratios)) if ratios else float("nan")
 
 
+def _restitution_row(
+    post: LogPosterior, e: float, starts: FloatArray, headings: tuple[float, ...]
+) -> tuple[float, FloatArray]:
+    """The best fit at restitution ``e``: a growing-horizon fit, and ``starts`` refined there."""
+    post_e = replace(post, restitution=float(e))
+    rows = [refine_mode(post_e, r) for r in starts]
+    grown = horizon_fit(post_e, refine_mode, headings=headings)
+    if grown is not None:
+        rows.append(grown)
+    cands = np.array(rows)
+    lp = post_e(cands)
+    k = int(np.argmax(lp))
+    return float(lp[k]), cands[k]
+
+
+def restitution_profile(
+    post: LogPosterior, modes: FloatArray, beat: float
+) -> dict[float, tuple[float, FloatArray]]:
+    """The best log posterior as a function of the restitution ``e``, around its peak.
+
+    ``e -> (log posterior, row)`` at the points evaluated; empty where the
+    series has no bounce to read a speed ratio from
+    (:func:`restitution_estimate`) or where no probe beats ``beat`` (the
+    elastic optimum's log posterior) by 5 nats.
+
+    Each point is the best of a growing-horizon fit at ``e``
+    (:func:`~dofscout.dynamics.horizon.horizon_fit`: both headings at the
+    first point, then the best point's) and of the elastic mode and the
+    best point so far, Newton-refined there. A long bouncing series fixes
+    ``e`` tightly and every bounce shifts the later ones, so Newton from
+    one coefficient's mode to the next's does not follow the ridge (a
+    drawer bouncing seven times: 0.005 off lost 7,000 nats); the horizon
+    fit reaches each coefficient's mode (on drawers bouncing 5-12 times off
+    limits keeping 97 %, the profile peaks at the truth's coefficient).
+
+    The probes: the speed ratio, halfway between it and 1, and 0.02 below
+    it (all three: walking from the first that beats ``beat`` left 7 of
+    those 80 drawers more than 4 sds off, from the best 3). From the best,
+    the walk goes uphill on a grid 0.005 apart (down to
+    0.04 below the ratio), then halves the spacing about the peak while its
+    neighbours lie more than ``_RESTITUTION_KEEP`` nats below, down to
+    0.0003 (a door keeping 85 % loses 10^4 nats in 0.01).
+    """
+    e_read = restitution_estimate(post, float(modes[0, 2]))
+    if not np.isfinite(e_read):
+        return {}
+    h = _RESTITUTION_STEP
+    # A few bounces read the ratio above 1 as often as below the truth.
+    e_read = min(e_read, 1.0)
+    lo = max(_RESTITUTION_BOUNDS[0], e_read - _RESTITUTION_SPAN)
+    e0 = 1.0 - h * max(round((1.0 - max(e_read, lo)) / h), 1)
+    prof: dict[float, tuple[float, FloatArray]] = {}
+
+    def at(e: float) -> float:
+        e = round(e, 6)
+        if e not in prof:
+            starts = [modes[0]]
+            headings: tuple[float, ...] = (1.0, -1.0)
+            if prof:
+                # The heading the fits so far settled (the elastic mode's
+                # can be the other: a start that bounces at once).
+                best = max(prof.values(), key=lambda p: p[0])[1]
+                starts.append(best)
+                headings = (1.0 if best[4] >= 0 else -1.0,)
+            prof[e] = _restitution_row(post, e, np.array(starts), headings)
+        return prof[e][0]
+
+    # The speed ratio of a few bounces is rough (on drawers keeping 97 %,
+    # 0.92-1.06), so the probe also tries halfway to 1 and 0.02 below.
+    e1 = 1.0 - h * max(round((1.0 - e0) / (2.0 * h)), 1)
+    e2 = max(round(e0 - 4 * h, 6), lo)
+    if not max(at(e0), at(e1), at(e2)) > beat + _BETTER:
+        return {}
+    for _ in range(_RESTITUTION_WALK):
+        top = max(prof, key=lambda e: prof[e][0])
+        below, above = round(top - h, 6), round(top + h, 6)
+        if below >= lo and below not in prof:
+            at(below)
+        elif above < 1.0 and above not in prof:
+            at(above)
+        elif max(prof, key=lambda e: prof[e][0]) == top:
+            break
+    for _ in range(_RESTITUTION_HALVINGS):
+        top = max(prof, key=lambda e: prof[e][0])
+        lp_top = prof[top][0]
+        near = [e for e in prof if 0 < abs(e - top) <= h + 1e-9]
+        if near and all(prof[e][0] > lp_top - _RESTITUTION_KEEP for e in near):
+            break
+        h /= 2.0
+        for e in (top - h, top + h):
+            if lo <= e < 1.0:
+                at(e)
+    return prof
+
+
 def restitution_fits(  # noqa: PLR0913  # the stages' switches and the gate
     post: LogPosterior,
     modes: FloatArray,
@@ -1286,75 +1443,49 @@ def restitution_fits(  # noqa: PLR0913  # the stages' switches and the gate
     adapt: bool,
     beat: float,
 ) -> list[Weighted]:
-    """The posterior with limits that lose speed at a bounce, at the best restitution.
+    """The posterior with limits that lose speed at a bounce, marginal over the restitution.
 
-    A long bouncing series fixes the restitution coefficient ``e`` very
-    tightly (every bounce shifts the later ones: a door bouncing ten times
-    loses 10^4-10^5 nats between e = 0.85 and 0.86 with the other
-    parameters kept), and Newton from one coefficient's mode to the next's
-    does not follow it, so ``e`` is not weighed over a grid: a bounded
-    scalar search (eight points at most, 0.002 apart at the end) within
-    0.04 of the speed ratio read off the series' bounces
-    (:func:`restitution_estimate`) maximises the best log posterior of a
-    quarter-size search (one generation, polishes of 60 evaluations) and of
-    the best point so far, Newton-refined. Nothing more runs unless the best
-    ``e`` beats ``beat`` (the elastic optimum's log posterior) by 5 nats;
-    then the full search (:func:`search_modes`) at that ``e``, and the
-    importance rounds there (three at most, :func:`weigh`) from its modes
-    and the elastic ones, refined there. The posterior is conditional on
-    that ``e`` (its sd is reported as 0). On synthetic doors bouncing ten
-    times (e = 0.7, 0.85, 0.95, three seeds each) four of nine came back
-    within 0.006 of the truth at the noise (σ 0.9-1.05 σ̂), the others
-    0.02-0.06 off at 3-9 σ̂ (the scalar search's points are searches with a
-    random start, not a smooth function of ``e``).
+    The profile over ``e`` (:func:`restitution_profile`) places its peak;
+    the importance rounds (three at most, :func:`weigh`) then run at the
+    peak and at its evaluated neighbours on the finest spacing within
+    ``_RESTITUTION_KEEP`` nats of it (evenly spaced: a quadrature of a
+    uniform prior on ``e``, which :func:`_mixture` weighs by evidence), each
+    from its profile row and the elastic modes, refined there. Nothing runs
+    unless the profile beats ``beat`` (the elastic optimum's log posterior)
+    by 5 nats. Conditional on one ``e`` (the stage before, a scalar search
+    of quarter-size searches) the friction was confidently wrong wherever
+    ``e`` was: on drawers bouncing 5-12 times off limits keeping 97 % of
+    the speed, 72 of 80 had some |z| > 4, most with e 0.01 high and F
+    10-15 % high.
     """
-    e_start = restitution_estimate(post, float(modes[0, 2]))
-    if not np.isfinite(e_start):
+    prof = restitution_profile(post, modes, beat)
+    if not prof:
         return []
-    e_start = float(np.clip(e_start, _RESTITUTION_BOUNDS[0], _RESTITUTION_BOUNDS[1]))
-    coarse = replace(
-        config, n_candidates=max(config.n_candidates // 4, 16), n_rounds=1,
-        n_polish=max(config.n_polish * 2 // 5, 1),
-    )  # fmt: skip
-    state: dict[str, tuple[float, float, FloatArray]] = {}
-
-    def negative(e: float) -> float:
+    top = max(prof, key=lambda e: prof[e][0])
+    gaps = sorted({round(abs(e - top), 6) for e in prof if e != top})
+    h = gaps[0] if gaps else 0.0
+    keep = [top]
+    for side in (-1.0, 1.0):
+        e = round(top + side * h, 6)
+        while h > 0 and e in prof and prof[e][0] > prof[top][0] - _RESTITUTION_KEEP:
+            keep.append(e)
+            e = round(e + side * h, 6)
+    stages = {"refine": refine, "defensive": defensive, "adapt": adapt}
+    out = []
+    for e in sorted(keep):
         post_e = replace(post, restitution=float(e))
-        rows = find_modes(post_e, rng=rng, config=coarse, polish_full=not refine)[:1]
-        if "best" in state:
-            rows = np.vstack([rows, state["best"][2][None, :]])
-        rows = np.array([refine_mode(post_e, r) for r in rows])
-        lp = post_e(rows)
-        k = int(np.argmax(lp))
-        if np.isfinite(lp[k]) and ("best" not in state or lp[k] > state["best"][0]):
-            state["best"] = (float(lp[k]), float(e), rows[k])
-        return -float(lp[k]) if np.isfinite(lp[k]) else 1e300
+        starts = np.vstack([prof[e][1][None, :], modes])
+        start = _refined_rows(post_e, starts) if refine else starts
+        out.append(
+            weigh(post_e, with_free_mode(post_e, start), rng, config, **stages,
+                  max_rounds=_DAMPED_ROUNDS)
+        )  # fmt: skip
+    return out
 
-    minimize_scalar(
-        negative,
-        bounds=(max(e_start - _RESTITUTION_SPAN, _RESTITUTION_BOUNDS[0]),
-                min(e_start + _RESTITUTION_SPAN, _RESTITUTION_BOUNDS[1])),
-        method="bounded",
-        options={"xatol": 2e-3, "maxiter": _RESTITUTION_EVALS},
-    )  # fmt: skip
-    if "best" not in state:
-        return []
-    lp_best, e_best, _ = state["best"]
-    if not (lp_best > beat + _BETTER and e_best < 1.0):
-        # No coefficient explains the series better than the elastic
-        # optimum (``beat``), or the best is the elastic model itself (a
-        # search that found what the elastic one missed): nothing to add.
-        return []
-    post_e = replace(post, restitution=e_best)
-    found = search_modes(post_e, rng=rng, config=config, polish_full=not refine, refine=refine)
-    starts = np.vstack([found, modes])
-    start = _refined_rows(post_e, starts) if refine else starts
-    return [
-        weigh(
-            post_e, with_free_mode(post_e, start), rng, config, refine=refine,
-            defensive=defensive, adapt=adapt, max_rounds=_DAMPED_ROUNDS,
-        )
-    ]  # fmt: skip
+
+def _best_row(fit: Weighted) -> FloatArray:
+    """The most probable of a fit's modes, shape (6,)."""
+    return np.array(fit.modes[int(np.argmax(fit.post(fit.modes)))])
 
 
 def _refined_rows(post: LogPosterior, modes: FloatArray) -> FloatArray:
@@ -1523,11 +1654,15 @@ class LaplaceImportanceSampler:
         damped: weigh viscously damped models (:func:`damped_fits`) against
             the undamped one when the undamped fit misfits.
         restitution: likewise limits that lose speed at a bounce
-            (:func:`restitution_fits`); off by default. On the loop's
-            captured series of apartment and home, 11 of 26 fit far better
-            with it (σ 1.6-6.6 -> 1.0-2.0 σ̂ on ten doors, 15 -> 4 σ̂ on a
-            drawer; e = 0.96-0.99; F within 0.00-0.27 of the truth instead
-            of 0.01-0.53), for 100-350 ms more CPU on each misfit series.
+            (:func:`restitution_fits`) when the elastic fit misfits (σ
+            above 1.15 σ̂). Without it, drawers bouncing 5-12 times off
+            limits keeping 97 % of the speed read F 10-15 % high, 80 of
+            80 more than 4 sds off; with it 3 of 80. On the loop's 35
+            captured series 14 take it (F's confident misses 21 -> 15,
+            e.g. the apartment's door_right 0.234 ± 0.001 -> 0.207 ±
+            0.001 for 0.203, the home's fridge door z 16 -> 0), for
+            0.2-0.8 s more CPU on each such series; the bench's 100 series
+            none (their RMSE and coverage unchanged).
         fallback_ess: below this many effective draws the weights are not
             trusted and the ``fallback`` runs instead.
         misfit_limit: above this ratio of the leading model's best noise sd
@@ -1554,7 +1689,7 @@ class LaplaceImportanceSampler:
     defensive: bool = True
     adapt: bool = True
     damped: bool = True
-    restitution: bool = False
+    restitution: bool = True
     fallback_ess: float = 50.0
     misfit_limit: float = _UNTRUSTED
     fallback: str = SEEN_RANGE
@@ -1600,7 +1735,7 @@ class LaplaceImportanceSampler:
                 post, extra, config, **stages, min_ess=self.fallback_ess,
                 beat=float(post(modes[:1])[0]), start=modes[0],
             )  # fmt: skip
-        if self.restitution and modes[0, 5] / _noise_scale(post) > _DAMPED_MISFIT:
+        if self.restitution and modes[0, 5] / _noise_scale(post) > _RESTITUTION_MISFIT:
             extra = np.random.default_rng(np.frombuffer(modes.tobytes(), dtype=np.uint32)[::-1])
             fits += restitution_fits(
                 post, modes, extra, config, **stages, beat=float(post(modes[:1])[0])
