@@ -11,10 +11,11 @@ from dofscout.dynamics import (
     LaplaceImportanceSampler,
     build_log_posterior,
     infer,
+    simulate,
     simulate_one,
     synthetic_series,
 )
-from dofscout.dynamics.importance import damping_helps, search_modes
+from dofscout.dynamics.importance import damping_helps, search_modes, stops_dead
 from dofscout.errors import ConfigError
 
 DT = 1.0 / 30.0
@@ -114,6 +115,33 @@ def test_restitution_is_recovered_where_the_scalar_search_finds_it(restitution, 
     assert abs(out.restitution - restitution) < 0.01
     assert out.map_params[5] < 1.3 * post.sigma_hat
     assert np.all(np.abs(out.mean - [-0.1, 0.6, 0.5]) < [0.003, 0.003, 0.02])
+
+
+def dead_stop_door(seed: int) -> np.ndarray:
+    """A door stopped dead at U = 0.6 (restitution 0.05: a MuJoCo default limit), 2 mrad noise."""
+    row = np.array([[-0.3, 0.6, 1.3, 0.0, 2.5]])
+    path = simulate(row, 119 * 10 + 1, DT / 10, restitution=0.05)[0][::10]
+    return path + 0.002 * np.random.default_rng(seed).standard_normal(path.size)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_a_door_stopped_dead_at_a_limit_is_read_with_its_friction(seed):
+    # No bounce to read a speed ratio from: the elastic model read F 7.9-8.0
+    # (z 29-31) and U 6-7 sds out; a stop at the series' extreme right
+    # after a large move starts the restitution's profile at 0.1.
+    obs = dead_stop_door(seed)
+    assert stops_dead(obs, 0.002)
+    out = infer(obs, DT, rng=np.random.default_rng(seed))
+    assert out.restitution < 0.2
+    assert abs(out.mean[2] - 1.3) < 4.0 * out.sd[2] and out.mean[2] < 2.0
+    assert abs(out.mean[1] - 0.6) < 4.0 * out.sd[1]
+
+
+def test_a_friction_stop_is_not_a_dead_stop():
+    obs, _ = synthetic_series(-0.3, 0.6, 1.3, p0=0.0, v0=1.5, n=120, dt=DT, noise_sd=0.002,
+                              rng=np.random.default_rng(0))  # fmt: skip
+    assert not stops_dead(obs, 0.002)
+    assert stops_dead(dead_stop_door(0), 0.002)
 
 
 def test_an_undamped_series_stays_undamped():

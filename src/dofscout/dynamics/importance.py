@@ -95,6 +95,8 @@ __all__ = [
     "resample",
     "restitution_estimate",
     "restitution_fits",
+    "restitution_profile",
+    "stops_dead",
     "search_modes",
     "seen_range_posterior",
     "to_z",
@@ -164,7 +166,10 @@ DAMPING_GRID: tuple[float, ...] = (1.5, 3.0, 6.0, 12.0, 24.0, 48.0)
 _RESTITUTION_MISFIT = 1.15
 # The restitution coefficients allowed, and how far from the speed ratio
 # read off the bounces the profile walks (:func:`restitution_profile`).
-_RESTITUTION_BOUNDS = (0.3, 1.0)
+_RESTITUTION_BOUNDS = (0.02, 1.0)
+# Where a series stops dead at a limit (:func:`stops_dead`), the profile
+# starts at this coefficient.
+_DEAD_STOP = 0.1
 _RESTITUTION_SPAN = 0.04
 # Samples on either side of a bounce that :func:`restitution_estimate` reads.
 _BOUNCE_SIDE = 3
@@ -1337,6 +1342,28 @@ def restitution_estimate(post: LogPosterior, friction: float) -> float:
     return float(np.median(ratios)) if ratios else float("nan")
 
 
+def stops_dead(obs: FloatArray, noise_sd: float) -> bool:
+    """Whether a series stops at once at its extreme and rests there: a limit that keeps no speed.
+
+    A limit as stiff and damped as MuJoCo's default (``solref`` 0.02, 1)
+    holds a joint that hits it, with no bounce for
+    :func:`restitution_estimate` to read. The series' last move is one of
+    its larger ones (at least half the median move; Coulomb friction alone
+    slows the joint to nothing first), it ends within three noise sds of
+    the series' extreme, and the joint rests there for three samples or
+    more. Moves beyond three noise sds of a difference.
+    """
+    q = obs[np.isfinite(obs)]
+    d = np.diff(q)
+    moving = np.flatnonzero(np.abs(d) > 3.0 * np.sqrt(2.0) * noise_sd)
+    if moving.size < 3 or q.size - moving[-1] - 2 < 3:
+        return False
+    end = float(q[moving[-1] + 1])
+    at_extreme = min(abs(end - float(q.max())), abs(end - float(q.min()))) < 3.0 * noise_sd
+    last = float(np.max(np.abs(d[moving[-2:]])))
+    return bool(at_extreme and last > 0.5 * float(np.median(np.abs(d[moving]))))
+
+
 def _restitution_row(
     post: LogPosterior, e: float, starts: FloatArray, headings: tuple[float, ...]
 ) -> tuple[float, FloatArray]:
@@ -1359,8 +1386,10 @@ def restitution_profile(
 
     ``e -> (log posterior, row)`` at the points evaluated; empty where the
     series has no bounce to read a speed ratio from
-    (:func:`restitution_estimate`) or where no probe beats ``beat`` (the
-    elastic optimum's log posterior) by 5 nats.
+    (:func:`restitution_estimate`) and does not stop dead at a limit
+    (:func:`stops_dead`: then the ratio is taken as 0.1, on a grid 0.045
+    apart), or where no probe beats ``beat`` (the elastic optimum's log
+    posterior) by 5 nats.
 
     Each point is the best of a growing-horizon fit at ``e``
     (:func:`~dofscout.dynamics.horizon.horizon_fit`: both headings at the
@@ -1382,11 +1411,14 @@ def restitution_profile(
     """
     e_read = restitution_estimate(post, float(modes[0, 2]))
     if not np.isfinite(e_read):
-        return {}
-    h = _RESTITUTION_STEP
+        if not stops_dead(post.obs, post.sigma_hat):
+            return {}
+        e_read = _DEAD_STOP
     # A few bounces read the ratio above 1 as often as below the truth.
     e_read = min(e_read, 1.0)
-    lo = max(_RESTITUTION_BOUNDS[0], e_read - _RESTITUTION_SPAN)
+    # The grid coarsens as e falls: a dead stop's profile is flat over tenths.
+    h = max(_RESTITUTION_STEP, round(0.05 * (1.0 - e_read), 3))
+    lo = max(_RESTITUTION_BOUNDS[0], e_read - max(_RESTITUTION_SPAN, 4 * h))
     e0 = 1.0 - h * max(round((1.0 - max(e_read, lo)) / h), 1)
     prof: dict[float, tuple[float, FloatArray]] = {}
 
