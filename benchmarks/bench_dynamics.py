@@ -42,7 +42,13 @@ timed again on each series just before PyMC runs it (the median of three),
 the median over the series of the ratios, wall and CPU, so that a load
 that changes during the run (the PyMC arms take minutes) cancels.
 
-Usage: ``python benchmarks/bench_dynamics.py --json [--compare-pymc] [--series N]``.
+``--mujoco N`` adds a condition nobody here wrote the series of: N doors
+and drawers simulated by MuJoCo itself (:func:`make_mujoco_cases`: damping,
+friction loss, armature, soft limits of five kinds, 1-5 mm of noise, 30-200
+samples), scored as above, with ``confident_miss`` (series with an informed
+parameter more than 4 sds off, reported for every dofscout arm).
+
+Usage: ``python benchmarks/bench_dynamics.py --json [--compare-pymc] [--series N] [--mujoco N]``.
 """
 
 import argparse
@@ -125,6 +131,107 @@ def make_cases(rng: np.random.Generator, count: int = 20) -> list[Case]:
     return cases
 
 
+# The MuJoCo condition (--mujoco): limit constants (solref, solimp) drawn from
+# MuJoCo's default, stiffer and softer ones, a bouncier one and the built
+# scenes' direct form (dofscout.worlds.build.LIMIT_SOLREF / LIMIT_SOLIMP).
+_SOLREFS = ((0.02, 1.0), (0.005, 1.0), (0.01, 0.3), (0.008, 0.15), (-9.0e4, -6.0))
+_SOLIMPS = (
+    (0.9, 0.95, 0.001, 0.5, 2.0),
+    (0.95, 0.99, 0.001, 0.5, 2.0),
+    (0.8, 0.95, 0.01, 0.5, 2.0),
+)
+_MJ_STEPS = 20  # MuJoCo steps a sample: a 600 Hz simulation seen at 30 Hz
+
+
+def _mujoco_xml(kind: str, rng: np.random.Generator) -> tuple[str, dict]:
+    """One door (hinge) or drawer (slide) with drawn dynamics; the MJCF and its constants."""
+    solref, solimp = _SOLREFS[rng.integers(len(_SOLREFS))], _SOLIMPS[rng.integers(len(_SOLIMPS))]
+    if kind == "door":
+        lower, upper = rng.uniform(-0.6, -0.05), rng.uniform(0.5, 1.8)
+        width, mass = rng.uniform(0.4, 0.9), rng.uniform(3.0, 15.0)
+        damping = 0.0 if rng.random() < 0.3 else rng.uniform(0.1, 4.0)
+        friction, armature = rng.uniform(0.1, 3.0), rng.uniform(0.0, 0.3)
+        joint = f'type="hinge" axis="0 0 1" pos="{-width / 2} 0 0"'
+        size = f"{width / 2} 0.02 0.4"
+    else:
+        lower, upper = rng.uniform(-0.08, -0.01), rng.uniform(0.15, 0.5)
+        width, mass = 0.0, rng.uniform(1.0, 8.0)
+        damping = 0.0 if rng.random() < 0.3 else rng.uniform(0.2, 10.0)
+        friction, armature = rng.uniform(0.3, 8.0), rng.uniform(0.0, 1.0)
+        joint = 'type="slide" axis="1 0 0"'
+        size = "0.2 0.25 0.08"
+    ref = " ".join(f"{v:g}" for v in solref)
+    imp = " ".join(f"{v:g}" for v in solimp)
+    xml = f"""<mujoco><compiler angle="radian"/>
+<option timestep="{DT / _MJ_STEPS}" gravity="0 0 0"/><worldbody>
+<body name="part"><joint name="j" {joint} range="{lower} {upper}" limited="true"
+damping="{damping}" frictionloss="{friction}" armature="{armature}" solreflimit="{ref}"
+solimplimit="{imp}"/><geom type="box" size="{size}" mass="{mass}" contype="0"
+conaffinity="0"/></body></worldbody></mujoco>"""
+    consts = {"lower": lower, "upper": upper, "damping": damping, "frictionloss": friction,
+              "solref": solref, "solimp": solimp, "width": width}  # fmt: skip
+    return xml, consts
+
+
+def make_mujoco_cases(rng: np.random.Generator, count: int = 20) -> list[Case]:
+    """Doors and drawers simulated by MuJoCo itself: series the model did not write.
+
+    Each joint gets a drawn damping (none in 30 %), friction loss, armature
+    and limit constants (:data:`_SOLREFS`, :data:`_SOLIMPS`), a start inside
+    its range at a drawn speed, 30-200 samples at 30 Hz (600 Hz simulated)
+    and a sensor noise of 1-5 mm (a door's at its handle, its width out).
+    The truth: F is the friction loss over the joint's inertia (armature
+    included, MuJoCo's own ``qM``); a limit is the furthest the simulated
+    path went past the declared range on that side (the learned limit is
+    where the bounces turn, soft-limit overshoot included, which the
+    twin's export takes off downstream), the declared one where it did not
+    go past. Informed: a limit the path came within 1 % of the range (or
+    three noise sds) of; F where the friction alone would have taken 10 %
+    of the start speed over the time the joint moved.
+    """
+    import mujoco  # noqa: PLC0415  # only this condition needs the simulator
+
+    cases = []
+    for i in range(count):
+        kind = "door" if i % 2 == 0 else "drawer"
+        xml, c = _mujoco_xml(kind, rng)
+        model = mujoco.MjModel.from_xml_string(xml)
+        data = mujoco.MjData(model)
+        n = int(rng.integers(30, 201))
+        lower, upper = c["lower"], c["upper"]
+        span = upper - lower
+        data.qpos[0] = rng.uniform(lower + 0.05 * span, upper - 0.05 * span)
+        speed = rng.uniform(0.5, 4.0) if kind == "door" else rng.uniform(0.2, 1.5)
+        data.qvel[0] = speed * rng.choice([-1.0, 1.0])
+        mujoco.mj_forward(model, data)
+        full = np.zeros((1, 1))
+        mujoco.mj_fullM(model, data, full)
+        inertia = float(full[0, 0])
+        p0, v0 = float(data.qpos[0]), float(data.qvel[0])
+        fine = np.empty((n - 1) * _MJ_STEPS + 1)
+        fine[0] = p0
+        for k in range(1, fine.size):
+            mujoco.mj_step(model, data)
+            fine[k] = data.qpos[0]
+        truth = fine[::_MJ_STEPS].copy()
+        noise_mm = rng.uniform(0.001, 0.005)
+        noise = noise_mm / c["width"] if kind == "door" else noise_mm
+        obs = truth + noise * rng.standard_normal(n)
+        friction = c["frictionloss"] / inertia
+        low_t = min(lower, float(fine.min())) if fine.min() < lower else lower
+        high_t = max(upper, float(fine.max())) if fine.max() > upper else upper
+        near = max(0.01 * span, 3.0 * noise)
+        speeds = np.abs(np.diff(fine)) / (DT / _MJ_STEPS)
+        moving = float(np.count_nonzero(speeds > 0.01 * abs(v0))) * DT / _MJ_STEPS
+        informed = np.array(
+            [fine.min() < lower + near, fine.max() > upper - near,
+             friction * moving >= 0.1 * abs(v0)]
+        )  # fmt: skip
+        theta = np.array([low_t, high_t, friction])
+        cases.append(Case(kind, "mujoco", theta, p0, v0, obs, truth, informed))
+    return cases
+
+
 def _seconds(results: list[dict]) -> dict:
     t = np.array([r["seconds"] for r in results])
     return {
@@ -148,6 +255,12 @@ def score(method: str, results: list[dict], cases: list[Case]) -> dict:
                 covered.append(bool(inside[j]))
                 by[key].append(bool(inside[j]))
     r_hat = [r["r_hat"] for r in results if "r_hat" in r]
+    # A confident miss: some informed parameter more than 4 sds from the truth.
+    missed = [
+        bool(np.any(np.abs(res["mean"] - case.theta)[case.informed]
+                    > 4.0 * np.asarray(res["sd"])[case.informed]))
+        for res, case in zip(results, cases, strict=False) if "sd" in res
+    ]  # fmt: skip
     out = {
         "method": method,
         "seconds_per_series": float(np.median([r["seconds"] for r in results])),
@@ -169,6 +282,8 @@ def score(method: str, results: list[dict], cases: list[Case]) -> dict:
         "n_informed": {k: len(v) for k, v in err.items()},
         "series": len(results),
     }
+    if missed:
+        out["confident_miss"] = int(sum(missed))
     if r_hat:
         out["r_hat_median"] = float(np.median(r_hat))
         out["r_hat_over_1.1"] = int(sum(r > 1.1 for r in r_hat))
@@ -191,6 +306,7 @@ def run_dofscout(
         out.append(
             {
                 "mean": post.mean,
+                "sd": post.sd,
                 "q05": post.quantiles[0],
                 "q95": post.quantiles[-1],
                 "seconds": post.seconds,
@@ -384,6 +500,10 @@ def main() -> None:
     parser.add_argument("--series", type=int, default=20, help="number of synthetic series")
     parser.add_argument("--pymc-series", type=int, default=None, help="PyMC on the first N only")
     parser.add_argument("--seed", type=int, default=2014)
+    parser.add_argument(
+        "--mujoco", type=int, default=0, metavar="N",
+        help="also N doors and drawers simulated by MuJoCo (make_mujoco_cases)",
+    )  # fmt: skip
     args = parser.parse_args()
     cases = make_cases(np.random.default_rng(args.seed), args.series)
     config = InferenceConfig()
@@ -393,6 +513,10 @@ def main() -> None:
     if args.reference or args.compare_pymc:
         ref = run_dofscout(cases, np.random.default_rng(args.seed + 3), PAPER_LIKE_CONFIG)
         lines.append(score("reference", ref, cases))
+    if args.mujoco:
+        sim = make_mujoco_cases(np.random.default_rng(args.seed + 5), args.mujoco)
+        raw = run_dofscout(sim, np.random.default_rng(args.seed + 6), config)
+        lines.append({**score("dofscout-mujoco", raw, sim), "condition": "mujoco"})
     if args.ablate:
         for stage in ("refine", "defensive", "adapt"):
             raw = run_ablation(cases, args.seed + 1, stage)
