@@ -332,3 +332,48 @@ def test_scene_check_names_a_part_that_moves_by_itself_at_rest(capsys):
     assert world.joint_q("lid") == pytest.approx(0.3)  # the check stepped a copy
     for path, (exclude, _) in EXPECTED.items():
         assert _load(path, exclude).motion_at_rest() == {}, path
+
+
+LOCKED = """
+<mujoco model="locked"><compiler angle="radian"/><worldbody><geom type="plane" size="3 3 .1"/>
+<body name="frame"><geom type="box" size=".05 .5 1" pos="0 0 1"/>
+  <body name="leaf" pos="0.1 -0.45 1"><joint name="hinge" axis="0 0 1" range="0 1.5" damping="1"/>
+    <geom type="box" size=".02 .45 .95" pos="0 .45 0" mass="5"/>
+    <body name="latch" pos="0.04 0.8 0"><joint name="latch_joint" axis="1 0 0" range="0 1"/>
+      <geom type="box" size=".01 .01 .06" pos="0 0 -0.05" mass="0.1"/></body></body></body>
+<body name="drawer" pos="2 0 0.5"><joint name="slide" type="slide" axis="1 0 0" range="0 0.3"/>
+  <geom type="box" size=".2 .2 .1" mass="2"/></body>
+<body name="lid" pos="-2 0 0.5"><joint name="lid_hinge" axis="1 0 0" range="0 1.5"/>
+  <geom type="box" size=".2 .2 .01" mass="1"/></body>
+</worldbody>
+<equality><joint name="lock" joint1="hinge"/><weld name="glue" body1="drawer"/>
+  <joint name="spare_lock" joint1="lid_hinge" active="false"/></equality></mujoco>
+"""
+
+
+def test_a_part_held_by_an_equality_is_static_and_says_which(tmp_path, capsys):
+    """A door locked by a joint equality, a drawer welded to the world: nothing moves them."""
+    path = tmp_path / "locked.xml"
+    path.write_text(LOCKED)
+    world = _load(path)
+    gt = world.truth
+    assert (gt["leaf"].kind, gt["leaf"].locked_by) == ("static", ("lock",))
+    assert (gt["drawer"].kind, gt["drawer"].locked_by) == ("static", ("glue",))
+    assert len(gt["drawer"].joints) == 1  # the joint is still there
+    # The latch on the locked door still turns: one joint of its chain held, one free.
+    assert (gt["latch"].kind, gt["latch"].locked_by) == ("compound", ())
+    # An inactive equality holds nothing.
+    assert (gt["lid"].kind, gt["lid"].locked_by) == ("revolute", ())
+    m, d = world.model, world.data
+    for name in ("leaf", "drawer"):
+        world.reset()
+        dof = m.jnt_dofadr[gt[name].joints[0]]
+        for _ in range(500):
+            d.qfrc_applied[:] = 0.0
+            d.qfrc_applied[dof] = 50.0
+            mujoco.mj_step(m, d)
+        assert abs(d.qpos[m.jnt_qposadr[gt[name].joints[0]]]) < 0.01, name
+    world.reset()
+    assert main(["scene", "check", str(path), "--json"]) == 0
+    rows = {r["name"]: r for r in json.loads(capsys.readouterr().out)["objects"]}
+    assert rows["leaf"]["locked_by"] == ["lock"] and rows["lid"]["locked_by"] is None

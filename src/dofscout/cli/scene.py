@@ -70,6 +70,7 @@ def _row(gt: Any) -> dict[str, Any]:
         "friction_decel": _num(gt.friction_decel),
         "stiffness": _num(gt.stiffness),
         "springref": _num(gt.springref),
+        "locked_by": list(gt.locked_by) or None,
     }
 
 

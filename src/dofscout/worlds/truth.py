@@ -32,7 +32,8 @@ class GroundTruth:
         name: the object's name.
         body: MuJoCo body id.
         kind: one of :data:`GROUND_TRUTH_KINDS`: ``static`` (no joint between
-            the body and the world), ``revolute`` (one hinge), ``prismatic``
+            the body and the world, or every one held by an equality:
+            :attr:`locked_by`), ``revolute`` (one hinge), ``prismatic``
             (one slide), ``free`` (one free joint), ``compound`` (anything else).
         joints: ids of every joint between the body and the world.
         joint: the single joint's id (revolute, prismatic, free), else ``None``.
@@ -55,6 +56,10 @@ class GroundTruth:
             ``nan`` without a 1-DOF joint. The point-mass model has no spring.
         springref: the coordinate at which the spring is at rest [rad or m]
             (MJCF ``springref``), ``nan`` without a spring or a 1-DOF joint.
+        locked_by: the names of the active equality constraints that hold
+            every joint of the chain fixed (a door locked by a joint equality,
+            a drawer welded shut); its kind is then ``static``, its joints
+            still listed. Empty otherwise.
     """
 
     name: str
@@ -73,6 +78,7 @@ class GroundTruth:
     q0: float
     stiffness: float = math.nan
     springref: float = math.nan
+    locked_by: tuple[str, ...] = ()
 
     @property
     def friction_decel(self) -> float:
@@ -92,6 +98,40 @@ def _chain_joints(model: "mujoco.MjModel", body: int) -> tuple[int, ...]:
         joints.extend(range(start, start + n))
         b = int(model.body_parentid[b])
     return tuple(joints)
+
+
+def _locks(model: "mujoco.MjModel", joints: tuple[int, ...]) -> tuple[str, ...]:
+    """The active equalities that hold every one of ``joints`` fixed; ``()`` if one is free.
+
+    A joint equality without a second joint fixes its joint at its initial
+    coordinate (MJCF ``<equality><joint joint1="hinge"/>``: a locked door);
+    a weld between a body below the joints and a body with no joint above
+    it (the world, a carcass) fixes every joint between them (a drawer glued
+    shut). A joint coupled to another joint is not held.
+    """
+    if not joints or model.neq == 0:
+        return ()
+    held: set[int] = set()
+    names: list[str] = []
+    for e in range(model.neq):
+        if not model.eq_active0[e]:
+            continue
+        kind, one, two = int(model.eq_type[e]), int(model.eq_obj1id[e]), int(model.eq_obj2id[e])
+        if kind == int(mujoco.mjtEq.mjEQ_JOINT) and two < 0 and one in joints:
+            fixed = {one}
+        elif kind == int(mujoco.mjtEq.mjEQ_WELD) and int(model.eq_objtype[e]) == int(
+            mujoco.mjtObj.mjOBJ_BODY
+        ):
+            a, b = _chain_joints(model, one), _chain_joints(model, two)
+            fixed = set(a) if not b else set(b) if not a else set()
+        else:
+            continue
+        if fixed & set(joints):
+            held |= fixed
+            names.append(
+                mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_EQUALITY, e) or f"equality{e}"
+            )
+    return tuple(names) if set(joints) <= held else ()
 
 
 def ground_truth(
@@ -116,14 +156,18 @@ def ground_truth(
     elif joints:
         kind = "compound"
     nan = math.nan
+    locks = _locks(model, joints)
+    if locks:  # every joint held: nothing an agent does moves it
+        kind = "static"
     if kind not in ("revolute", "prismatic"):
         joint = joints[0] if kind == "free" else None
         jname = (
             mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, joint) if joint is not None else ""
         )
         return GroundTruth(
-            name, body, kind, joints, joint, jname or "", None, None, nan, nan, nan, nan, nan, nan
-        )
+            name, body, kind, joints, joint, jname or "", None, None, nan, nan, nan, nan, nan, nan,
+            locked_by=locks,
+        )  # fmt: skip
     j = joints[0]
     dof = int(model.jnt_dofadr[j])
     full = np.zeros((model.nv, model.nv))
