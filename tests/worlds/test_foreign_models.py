@@ -377,3 +377,24 @@ def test_a_part_held_by_an_equality_is_static_and_says_which(tmp_path, capsys):
     assert main(["scene", "check", str(path), "--json"]) == 0
     rows = {r["name"]: r for r in json.loads(capsys.readouterr().out)["objects"]}
     assert rows["leaf"]["locked_by"] == ["lock"] and rows["lid"]["locked_by"] is None
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("<mujocoinclude><body name='a'/></mujocoinclude>",
+         "a <mujocoinclude> fragment, not a model: give the MJCF file that <include>s it"),
+        ('<sdf version="1.6"><model name="m"><link name="l"/></model></sdf>',
+         r"an SDF file \(Gazebo\), not MJCF or URDF"),
+        ("<world><body/></world>", "the root element is <world>; an MJCF model's is <mujoco>"),
+    ],
+    ids=["include-fragment", "sdf", "other-root"],
+)  # fmt: skip
+def test_an_xml_file_that_is_no_model_says_what_it_is(text, message, tmp_path, capsys):
+    path = tmp_path / "part.xml"
+    path.write_text(text)
+    assert main(["scene", "check", str(path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    import re  # noqa: PLC0415
+
+    assert len(err) == 1 and re.search(message, err[0]), err

@@ -432,6 +432,12 @@ def check_mjcf_files(path: Path, spec: "mujoco.MjSpec") -> None:
                 )
 
 
+#: Root elements MuJoCo does not read as a model, and what the file is.
+_MODEL_TYPES = {
+    "mujocoinclude": "a <mujocoinclude> fragment, not a model: give the MJCF file that "
+    "<include>s it",
+    "sdf": "an SDF file (Gazebo), not MJCF or URDF: convert it to one of them first",
+}
 #: tinyxml's error codes, as a person reads them.
 _XML_ERRORS = {
     "PARSING": "unclosed elements or text after the end (a truncated file?)",
@@ -448,6 +454,11 @@ def mujoco_message(exc: Exception) -> str:
     lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
     if not lines:
         return type(exc).__name__
+    kind = lines[0].partition("Unrecognized XML model type: ")[2].strip("'")
+    if kind:
+        return _MODEL_TYPES.get(
+            kind, f"the root element is <{kind}>; an MJCF model's is <mujoco>, a URDF's <robot>"
+        )
     if lines[0].startswith("XML parse error") and len(lines) > 1:
         # tinyxml's "Error=XML_ERROR_MISMATCHED_ELEMENT ErrorID=14 (0xe) Line
         # number=3: XMLElement name=body": the error and the line it is on.
