@@ -398,3 +398,52 @@ def test_an_xml_file_that_is_no_model_says_what_it_is(text, message, tmp_path, c
     import re  # noqa: PLC0415
 
     assert len(err) == 1 and re.search(message, err[0]), err
+
+
+def _frame_mesh(folder):
+    """A window frame's four rails in one OBJ, as part datasets ship it (no shared corners)."""
+    import importlib.util  # noqa: PLC0415
+
+    spec = importlib.util.spec_from_file_location("make_meshes", FOREIGN / "make_meshes.py")
+    assert spec is not None and spec.loader is not None
+    meshes = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(meshes)
+    meshes.write_obj(folder / "meshes" / "frame.obj", [
+        ("rail_low", meshes.box((0.5, 0.04, 0.03), (0, 0, -0.47))),
+        ("rail_top", meshes.box((0.5, 0.04, 0.03), (0, 0, 0.47))),
+        ("stile_l", meshes.box((0.03, 0.04, 0.43), (-0.47, 0, 0))),
+        ("stile_r", meshes.box((0.03, 0.04, 0.43), (0.47, 0, 0))),
+    ])  # fmt: skip
+
+
+HATCH = """<mujoco model="hatch"><compiler angle="radian" meshdir="meshes"/>
+<asset><mesh name="frame" file="frame.obj"/></asset>
+<worldbody><geom type="plane" size="3 3 .1"/>
+<geom name="wall" type="box" size="1.5 0.05 1.5" pos="0 0.15 1.5"/>
+<body name="frame" pos="0 0 1"><geom type="mesh" mesh="frame" GEOM_POSE/>
+ <body name="pane" pos="0 0.06 0"><joint name="pane_slide" type="slide" axis="1 0 0" range="0 0.3"
+   damping="2"/><geom type="box" size="0.42 0.01 0.42" mass="2"/></body></body>
+</worldbody></mujoco>"""
+
+
+def test_an_mjcf_mesh_of_disjoint_pieces_collides_piece_by_piece(tmp_path):
+    """As for a URDF: MuJoCo collides one mesh as its hull, a block over the opening."""
+    _frame_mesh(tmp_path)
+    path = tmp_path / "hatch.xml"
+    path.write_text(HATCH.replace("GEOM_POSE", ""))
+    world = _load(path)
+    assert len(world.object("frame").geoms) == 4
+    # The pane behind the frame, its front seen only through the opening, has room for the ball.
+    assert candidate_contacts(world, "pane", np.random.default_rng(0), 4, ball=FlyingBall(world))
+    # Each piece keeps the mesh geom's orientation, given as MJCF euler angles.
+    path.write_text(HATCH.replace("GEOM_POSE", 'euler="0 0 0.3"'))
+    world = _load(path)
+    m, d = world.model, world.data
+    centres = sorted(tuple(np.round(d.geom_xpos[g], 6)) for g in world.object("frame").geoms)
+    c, s = math.cos(0.3), math.sin(0.3)
+    expected = sorted(
+        (round(x * c, 6), round(x * s, 6), round(1.0 + z, 6))
+        for x, z in ((-0.47, 0.0), (0.47, 0.0), (0.0, -0.47), (0.0, 0.47))
+    )
+    np.testing.assert_allclose(centres, expected, atol=1e-6)
+    assert m.ngeom >= 4

@@ -10,7 +10,8 @@ would otherwise fuse the links fixed to the world into it, and they would
 leave the object table), only collision geometry is kept, and the geom names
 are the ``<collision name=…>`` attributes (so a collision named ``*handle*``
 is a handle). An MJCF part keeps its own compiler settings: its angles are
-converted from degrees when it says so (MuJoCo's default).
+converted from degrees when it says so (MuJoCo's default); its mesh files'
+disjoint pieces become a geom each too (alone or included).
 
 Before MuJoCo sees a file, :func:`load_asset` checks what it would report
 badly or not at all, each as a one-line :class:`~dofscout.errors.SceneError`
@@ -548,6 +549,7 @@ def load_asset(path: str | Path) -> Asset:
     else:
         _check_mjcf(path, spec)
         meshdir = path.parent / (spec.meshdir or "")
+        split_mesh_pieces(spec, meshdir)
     prepare_meshes(spec, meshdir, path)
     return Asset(path=path, spec=spec, undamped=undamped)
 
@@ -679,6 +681,9 @@ def _geom_per_piece(geom: "mujoco.MjsGeom", meshes: list[str], share: NDArray[np
         new.type = mujoco.mjtGeom.mjGEOM_MESH
         new.name = f"{geom.name}_{k}" if geom.name else ""
         new.meshname = name
+        # An MJCF geom's orientation may be given as euler, axisangle, xyaxes or zaxis.
+        for attr in ("type", "axisangle", "xyaxes", "zaxis", "euler"):
+            setattr(new.alt, attr, getattr(geom.alt, attr))
         if geom.frame is not None:
             new.set_frame(geom.frame)
         geoms.append(new)

@@ -27,6 +27,7 @@ from dofscout.worlds.assets import (
     mujoco_message,
     prepare_meshes,
     quiet_mujoco_warnings,
+    split_mesh_pieces,
     warn_of_radians_read_as_degrees,
 )
 from dofscout.worlds.build import (
@@ -1017,6 +1018,7 @@ def load_world(
             raise SceneError(f"{path}: not a valid MJCF file: {mujoco_message(exc)}") from None
         check_mjcf_files(path, spec)
         warn_of_radians_read_as_degrees(path, spec)
+        split_mesh_pieces(spec, path.parent / (spec.meshdir or ""))
         prepare_meshes(spec, path.parent / (spec.meshdir or ""), path)
         if attach is not None:
             attach(spec)
