@@ -91,3 +91,18 @@ def test_fit_joint_reads_a_csv_with_a_header_in_millimetres(tmp_path, capsys):
     out = json.loads(capsys.readouterr().out)
     assert out["type"] == "prismatic" and out["n"] == 80
     assert np.ptp(out["limits"]) == pytest.approx(0.3, abs=0.02)  # metres, not millimetres
+
+
+def test_fit_joint_needs_four_poses_to_estimate_the_noise(tmp_path, capsys):
+    # three points lie on a circle exactly: read with the noise estimated
+    # from them, they said revolute with P = 1.0
+    a = np.linspace(0.0, 1.2, 3)
+    f = tmp_path / "three.txt"
+    _write(f, np.c_[0.4 * np.cos(a), 0.4 * np.sin(a), 0.0 * a])
+    assert main(["fit-joint", str(f), "--json"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("dofscout: error: ") and err.count("\n") == 1
+    assert "3 usable poses; at least 4" in err and "--sigma-pos" in err
+    assert "--sigma-ori" not in err  # positions only: no orientation noise to give
+    assert main(["fit-joint", str(f), "--json", "--sigma-pos", "0.002"]) == 0
+    assert json.loads(capsys.readouterr().out)["n"] == 3

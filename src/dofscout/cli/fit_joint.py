@@ -10,6 +10,8 @@ __all__ = ["register"]
 
 # The noise sds a fit can use [m or rad]: beyond them its likelihoods overflow.
 _SIGMA_MIN, _SIGMA_MAX = 1e-9, 1e3
+# The fewest usable poses a fit with an estimated noise reads (see the handler).
+_LEAST_POSES_AUTO = 4
 
 
 def register(subparsers: Any) -> None:
@@ -72,7 +74,7 @@ def handler(args: argparse.Namespace) -> int:
     import numpy as np  # noqa: PLC0415 - heavy imports stay out of `dofscout --help`
 
     from dofscout.cli.preflight import check_output_file  # noqa: PLC0415
-    from dofscout.errors import ConfigError  # noqa: PLC0415
+    from dofscout.errors import ConfigError, TrajectoryError  # noqa: PLC0415
     from dofscout.perception import (  # noqa: PLC0415 - lazy, as above
         PrismaticModel,
         RevoluteModel,
@@ -100,6 +102,16 @@ def handler(args: argparse.Namespace) -> int:
         rng=np.random.default_rng(args.seed),
         t=traj.t,
     )
+    estimated = [option for option, value, used in (
+        ("--sigma-pos", args.sigma_pos, True), ("--sigma-ori", args.sigma_ori, quat is not None),
+    ) if value == "auto" and used]  # fmt: skip
+    if result.n < _LEAST_POSES_AUTO and estimated:
+        # three points lie on a circle exactly: with the noise estimated
+        # from them, any three poses would read as a door with certainty
+        raise TrajectoryError(
+            f"{args.file}: {result.n} usable poses; at least {_LEAST_POSES_AUTO} are needed "
+            f"with the noise estimated (or give {' and '.join(estimated)})"
+        )
     out: dict[str, Any] = {
         "type": result.joint_type,
         "probabilities": result.probabilities,
