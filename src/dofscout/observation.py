@@ -117,6 +117,11 @@ class Interaction:
         stalled_from: for a stroke that moved the part and then stalled under
             the force (at a stop), when the stall began [s]; the stroke ended
             at ``push_duration``. ``None`` otherwise.
+        p_before: shape (m, 3), observed positions of the object at rest
+            before first contact (the sensor watched it while the agent
+            approached), or ``None``: their mean is where it started.
+        quat_before: shape (m, 4), the orientations of those samples, scalar
+            last, or ``None``.
     """
 
     object: str
@@ -134,3 +139,5 @@ class Interaction:
     contact_geom: int = -1
     stroke: bool = False
     stalled_from: float | None = None
+    p_before: FloatArray | None = None
+    quat_before: FloatArray | None = None

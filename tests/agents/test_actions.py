@@ -262,7 +262,13 @@ def test_bad_actions_are_one_line_errors(world):
     assert "\n" not in str(exc.value)
     # A push on the sticker is fine: no grip needed.
     assert not act(world, "sticker", rng, kind="push", ball=ball).moved
-    with pytest.raises(SceneError, match="'buried': no ray") as exc:
+    # Unreachable, for one of two reasons depending on the rays drawn: none
+    # reaches it, or some start inside the block around it (ray origins lie
+    # on a sphere about the part, and mj_multiRay does not see the block
+    # from inside) and the ball has no room at any point they hit.
+    with pytest.raises(
+        SceneError, match=r"'buried': (no ray|none of \d+ visible surface points has room)"
+    ) as exc:
         candidate_contacts(world, "buried", rng, 4, ball=ball)
     assert "\n" not in str(exc.value)
     with pytest.raises(ConfigError, match="n must be >= 1"):

@@ -47,6 +47,23 @@ def test_contact_record_and_no_motion_weight():
     assert abs(expected - 0.5) < 0.02
 
 
+def test_failures_across_the_whole_horizontal_plane_make_a_vertical_force_likelier():
+    from dofscout.experiments.physical import ACROSS_GAIN, VERTICAL_GAIN  # noqa: PLC0415
+
+    x, y, down = np.eye(3)[0], np.eye(3)[1], -np.eye(3)[2]
+    pull = 2
+    # One horizontal line failed: the room's prior keeps a vertical force's odds.
+    np.testing.assert_allclose(contact_record([(y, pull, False)], down, pull), [0.0, 0.0])
+    # Out of the face and along it, both failed: up or down is what is left.
+    tried = [(y, pull, False), (x, pull, False), (-y, pull, False)]
+    np.testing.assert_allclose(contact_record(tried, down, pull), [VERTICAL_GAIN, 0.0])
+    # Half of it where the failures were of the other kind; none for a horizontal force.
+    other = [(n, 1, m) for n, _, m in tried]
+    np.testing.assert_allclose(contact_record(other, down, pull), [0.5 * VERTICAL_GAIN, 0.0])
+    # A horizontal force gains only across its own failures (the two along y).
+    np.testing.assert_allclose(contact_record(tried, x, pull), [2 * ACROSS_GAIN, 1.0])
+
+
 def test_a_try_the_opposite_way_counts_half():
     face = np.array([0.0, -1.0, 0.0])
     tried = [(face, 1, False)]

@@ -152,6 +152,13 @@ class PushConfig:
             the stall is measured [s]: the samples of its last two thirds are
             averaged (8 at 30 Hz take the sensor's 2 mm to 0.7 mm, against a
             stove burner's 1 cm range).
+        watch_before: how long the sensor watches the object at rest before
+            first contact, while the agent approaches [s]: the mean of those
+            samples is where the object started, the zero of its joint
+            coordinate. Without it the zero is the first sample alone, whose
+            noise shifts every learned limit alike: on the kitchen fixture a
+            1 cm burner's two limits came out 1.7 mm (and 5 mm) too high
+            together, under the sensor's 2 mm.
     """
 
     force: float = 150.0
@@ -181,6 +188,7 @@ class PushConfig:
     stall_speed: float = 0.01
     stall_window: float = 0.15
     stall_hold: float = 0.4
+    watch_before: float = 1.0
 
     def __post_init__(self) -> None:
         positive = (
@@ -197,7 +205,10 @@ class PushConfig:
             raise ConfigError(
                 f"PushConfig.max_contact_speed: must be > 0, got {self.max_contact_speed}"
             )
-        for name in ("position_noise", "orientation_noise", "rest_speed", "rest_angular_speed"):
+        for name in (
+            "position_noise", "orientation_noise", "rest_speed", "rest_angular_speed",
+            "watch_before",
+        ):  # fmt: skip
             if not getattr(self, name) >= 0:
                 raise ConfigError(f"PushConfig.{name}: must be >= 0, got {getattr(self, name)}")
         if not 0 < self.moved_alpha < 1:
@@ -1507,6 +1518,13 @@ def observe_interaction(
         track.p_world, track.quat_xyzw, rng, config.position_noise, config.orientation_noise
     )
     direction = contact.pull_direction_world if kind == "pull" else contact.direction_world
+    # The object at rest before contact, as the sensor saw it during the approach.
+    n_before = round(config.watch_before * config.sensor_rate)
+    p_before, quat_before = observe_poses(
+        np.repeat(track.p_world[:1], n_before, axis=0),
+        np.repeat(track.quat_xyzw[:1], n_before, axis=0),
+        rng, config.position_noise, config.orientation_noise,
+    )  # fmt: skip
     return Interaction(
         object=name,
         t=track.t,
@@ -1531,6 +1549,8 @@ def observe_interaction(
         contact_geom=contact.geom,
         stroke=config.stroke,
         stalled_from=track.stalled_from,
+        p_before=p_before if n_before else None,
+        quat_before=quat_before if n_before else None,
     )
 
 

@@ -212,6 +212,43 @@ class ObjectTrack:
     #: (a stroke's stall, a blocked action) at least once: no bounce beyond
     #: the stop is in those (:func:`~dofscout.experiments.accuracy.mechanism_limits`).
     rest_sides: set[float] = field(default_factory=set)
+    #: The poses (positions (m, 3), orientations (m, 4)) watched at rest
+    #: before the object first moved, or ``None``: their mean is the zero of
+    #: its joint coordinate (:meth:`coordinates`).
+    start: tuple[FloatArray, FloatArray] | None = None
+
+    def add_motion(self, interaction: Interaction) -> None:
+        """Keep a moving action; the first one's start is the coordinate's zero."""
+        if self.q_true_ref is None and interaction.q_true is not None and interaction.q_true.size:
+            self.q_true_ref = float(interaction.q_true[0])
+        before = (interaction.p_before, interaction.quat_before)
+        if not self.moving and before[0] is not None and before[1] is not None:
+            self.start = (before[0], before[1])
+        self.moving.append(interaction)
+
+    def coordinates(
+        self, art: ArticulationFit, p: FloatArray, quat: FloatArray, joint: str
+    ) -> FloatArray:
+        """Poses' joint coordinate under ``art``'s ``joint`` model, zero where the object started.
+
+        The fit's own zero is the first pose of the first motion, a single
+        sample whose noise would shift every learned limit alike (a 1 cm
+        burner's by the sensor's 2 mm); the mean of the poses watched before
+        that motion (:attr:`start`) takes its place where there are some.
+        """
+        q = art.project(p, quat, joint_type=joint)
+        return q - self.zero(art, joint)
+
+    def zero(self, art: ArticulationFit, joint: str) -> float:
+        """Where the object rested before it first moved, in ``art``'s coordinate (0 if unknown)."""
+        if self.start is None or not len(self.start[0]):
+            return 0.0
+        try:
+            q0 = art.project(*self.start, joint_type=joint)
+        except DofscoutError:
+            return 0.0
+        q0 = q0[np.isfinite(q0)]
+        return float(np.mean(q0)) if q0.size else 0.0
 
     def stop_measured(self, direction: float) -> None:
         """Note that the stop on ``direction``'s side was measured where the joint rests."""
@@ -291,9 +328,7 @@ def interpret(  # noqa: PLR0911 — one exit per reason θ was not measured
                 note="blocked: no motion, but the object moved before",
             )
         return Interpretation(Observation(object=index, moved=False))
-    if track.q_true_ref is None and interaction.q_true is not None and interaction.q_true.size:
-        track.q_true_ref = float(interaction.q_true[0])
-    track.moving.append(interaction)
+    track.add_motion(interaction)
     p = np.concatenate([i.p_world for i in track.moving])
     quat = np.concatenate([i.quat_world for i in track.moving])
     start = time.perf_counter()
@@ -320,7 +355,7 @@ def interpret(  # noqa: PLR0911 — one exit per reason θ was not measured
         )  # fmt: skip
     after = interaction.t >= interaction.push_duration - 1e-9  # the free motion
     try:
-        q_all = art.project(interaction.p_world, interaction.quat_world, joint_type=JOINT_TYPES[k])
+        q_all = track.coordinates(art, interaction.p_world, interaction.quat_world, JOINT_TYPES[k])
     except DofscoutError as exc:
         return Interpretation(
             Observation(object=index, moved=True, joint_evidence=evidence),
@@ -419,11 +454,12 @@ def _track_coordinates(art: ArticulationFit, track: ObjectTrack, joint: str) -> 
     """Each moving push's coordinate under ``joint``: the fit's own q where it is that type."""
     sizes = [it.p_world.shape[0] for it in track.moving]
     if joint == art.joint_type and art.q.shape[0] == sum(sizes):
-        return np.split(art.q, np.cumsum(sizes)[:-1])  # the fit ran on these poses, in order
+        # The fit ran on these poses, in order.
+        return np.split(art.q - track.zero(art, joint), np.cumsum(sizes)[:-1])
     out = []
     for it in track.moving:
         try:
-            out.append(art.project(it.p_world, it.quat_world, joint_type=joint))
+            out.append(track.coordinates(art, it.p_world, it.quat_world, joint))
         except DofscoutError:
             continue
     return out

@@ -33,7 +33,7 @@ from dofscout.errors import ConfigError, DofscoutError, SceneError
 from dofscout.experiments.accuracy import evaluate
 from dofscout.experiments.config import ACTIONS, SceneWorldConfig
 from dofscout.experiments.environment import Outcome, Score
-from dofscout.experiments.interpret import ObjectTrack, interpret, seen_range
+from dofscout.experiments.interpret import REST_SAMPLES, ObjectTrack, interpret, seen_range
 from dofscout.experiments.measurement import ContractionModel
 from dofscout.observation import ACTION_KINDS, JOINT_TYPES, Observation
 from dofscout.strategies import ActionSet, MeasurementModel
@@ -207,6 +207,17 @@ OPPOSITE_WEIGHT = 0.5
 ACROSS_GAIN = 1.5
 
 
+#: What failed tries along both horizontal directions say of a vertical
+#: force: moved pseudo-counts times f_z² and the least eigenvalue (at most 1)
+#: of the failed forces' horizontal scatter Σ h hᵀ. The room's prior keeps
+#: vertical forces out of the across gain (:data:`ACROSS_GAIN`); once pulls
+#: out of a part and drags along it have failed both ways across the plane,
+#: what is left to a part that moves is up or down. Measured on the
+#: mjkitchen fixture before it: a toaster's lever (a slide pressed down) was
+#: pulled along ±x and ±y four times in 40 steps and never pressed.
+VERTICAL_GAIN = 1.5
+
+
 #: The kind a knob's turn is recorded as (see :func:`record_key`): no action
 #: kind, so that its torque is compared with other turns' only.
 TURN_KIND = -1
@@ -245,6 +256,67 @@ def turn_sense(contact: Any, knob: tuple[FloatArray, FloatArray]) -> float:
     return float(np.sign(torque @ axis))
 
 
+def knob_alignment(
+    knob: tuple[FloatArray, FloatArray], point: FloatArray, force: FloatArray
+) -> float:
+    """The cosine between a force at ``point`` and the way a knob (centre, axis) turns there.
+
+    From the knob's own axis, seen in its shape
+    (:func:`~dofscout.agents.push.knob_axis`), not from a fit: a knob's
+    first motion is often a give into its stop, whose fitted centre lies off
+    the knob's by about its radius. 0 at a point on the axis. Measured on
+    the Franka-style kitchen fixture: after such a give, a push towards a
+    knob's centre of mass (through its axis: no moment) had a fitted
+    alignment of 0.28, was predicted to move it at 0.64 and to measure its
+    lower stop; it did not move it, and the stop was "measured" 1.56 rad
+    from the truth.
+    """
+    centre, axis = knob
+    r = np.asarray(point, dtype=float) - centre
+    r = r - float(r @ axis) * axis
+    arm = float(np.linalg.norm(r))
+    if arm < 1e-9:
+        return 0.0
+    return float(np.cross(axis, r) @ np.asarray(force, dtype=float)) / arm
+
+
+#: A knob's turn whose motion came back to within this share of its largest
+#: excursion from where it started (or within two sensor sds) gave into a
+#: stop there and sprang back (see :func:`knob_give`).
+GIVE_RETURN = 0.25
+
+
+def knob_give(interaction: Any, axis: FloatArray, noise: float) -> tuple[float, float]:
+    """The sense (+1, −1) of a turn that only gave into a stop and sprang back, and its excursion.
+
+    (0, 0) where the turn did not: it moved the knob, or not beyond noise.
+
+    The knob's angle about its own ``axis`` relative to where it started
+    (the mean of the orientations watched before contact, else the first
+    one): the motion went out (by more than four
+    sensor sds ``noise``) and came to rest back where it started, within
+    :data:`GIVE_RETURN` of the excursion or two sds. A light knob turned into
+    its stop gives by MuJoCo's soft limit and springs back (kitchen fixture:
+    to +0.082 rad and back to −0.006); the sensor sees motion, but the knob
+    does not turn that way from where it rests: the stop on the excursion's
+    side lies where it rests.
+    """
+    from scipy.spatial.transform import Rotation  # noqa: PLC0415
+
+    quat = np.asarray(interaction.quat_world, dtype=float)
+    if quat.shape[0] < REST_SAMPLES + 2 or not np.all(np.isfinite(quat)):
+        return 0.0, 0.0
+    rot = Rotation.from_quat(quat)
+    before = getattr(interaction, "quat_before", None)
+    start = rot[0] if before is None or not len(before) else Rotation.from_quat(before).mean()
+    angle = (rot * start.inv()).as_rotvec() @ np.asarray(axis, dtype=float)
+    out = float(angle[int(np.argmax(np.abs(angle)))])
+    rest = float(np.median(angle[-REST_SAMPLES:]))
+    if abs(out) < 4.0 * noise or abs(rest) > max(GIVE_RETURN * abs(out), 2.0 * noise):
+        return 0.0, 0.0
+    return float(np.sign(out)), abs(out)
+
+
 def action_force(contact: Any, kind: str) -> FloatArray:
     """Shape (3,), the unit direction of the force an action applies at ``contact``."""
     if contact is None:
@@ -272,6 +344,9 @@ def contact_record(
     becomes likelier to move it (:data:`ACROSS_GAIN`).
     """
     out = np.zeros(2)
+    # The failed tries' horizontal directions: once they span the plane, a
+    # part that moves at all moves up or down (see VERTICAL_GAIN).
+    plane = np.zeros((2, 2))
     # An action without a contact (the robot picks its own grasp) has no
     # force to compare: each earlier try of the kind counts whole, and none
     # is across it. Before, such a try counted only as "across": every
@@ -286,6 +361,11 @@ def contact_record(
         out[0 if moved else 1] += w if c > 0.0 else OPPOSITE_WEIGHT * w
         if not moved and not blind:
             out[0] += ACROSS_GAIN * (1.0 - c * c) ** 2 * (1.0 - force[2] ** 2) * kind_w
+            h = np.asarray(n_j[:2], dtype=float)
+            plane += kind_w * np.outer(h, h)
+    if force.size == 3 and np.any(force):
+        spanned = min(1.0, float(np.linalg.eigvalsh(plane)[0]))
+        out[0] += VERTICAL_GAIN * float(force[2]) ** 2 * spanned
     return out
 
 
@@ -386,6 +466,7 @@ def blocked_at_limit(
     sd_fraction: float,
     *,
     seen: tuple[float, float] = (np.inf, -np.inf),
+    rest: tuple[float, float] | None = None,
 ) -> Observation:
     """A blocked action as a measurement of the limit on its side, where it is known.
 
@@ -403,13 +484,28 @@ def blocked_at_limit(
     measures nothing. Measured on ``home``: a tap lever resting at its upper
     stop, pulled in vain, had its lower limit "measured" there, and the
     lower limit fused to 0.53 rad (truth 0, where it had been seen).
+
+    ``rest`` is where the joint rested during the blocked action and that
+    mean's noise sd (:meth:`SceneEnvironment._resting`): every sample of it,
+    and those watched before contact, saw the joint at its stop; the limit
+    then lies there to within that noise and ``sd_fraction`` of the range.
+    Without it, the joint's last resting coordinate (the median of a motion's
+    last :data:`~dofscout.experiments.interpret.REST_SAMPLES`, whose noise
+    the sd leaves out). Measured on the kitchen fixture: a 1 cm burner's
+    lower stop was measured 1.3 mm off, at an sd of 0.4 mm.
     """
     span = stop_span(belief, obs.object, joint, direction, seen)
     if span is None:
         return obs
-    return limit_measurement(
-        obs, belief, joint, direction, q=float(belief.joint_q[obs.object]), sd=sd_fraction * span
-    )
+    if rest is None:
+        return limit_measurement(
+            obs, belief, joint, direction, q=float(belief.joint_q[obs.object]),
+            sd=sd_fraction * span,
+        )  # fmt: skip
+    q, noise = rest
+    sd = float(np.hypot(sd_fraction * span, noise))
+    out = limit_measurement(obs, belief, joint, direction, q=q, sd=sd)
+    return replace(out, joint_q=q)
 
 
 def limit_measurement(
@@ -801,8 +897,7 @@ class SceneEnvironment:
         if contact is None or fit is None:
             return 0.0
         knob = self._knob(i)
-        revolute = JOINT_TYPES[joint] == "revolute"
-        if knob is not None and revolute and is_knob_turn(contact, kind, knob):
+        if knob is not None and JOINT_TYPES[joint] == "revolute":
             axis = knob[1]
             model = getattr(fit.models.get("revolute"), "model", None)
             fitted = np.asarray(getattr(model, "axis", np.zeros(3)), float)
@@ -810,7 +905,11 @@ class SceneEnvironment:
             # A fitted axis off the knob's by more than KNOB_AXIS_DEG orients no turn.
             if abs(agree) < np.cos(np.radians(KNOB_AXIS_DEG)):
                 return 0.0
-            return turn_sense(contact, knob) * float(np.sign(agree))
+            if is_knob_turn(contact, kind, knob):
+                return turn_sense(contact, knob) * float(np.sign(agree))
+            # Any other action turns the knob by its moment about the knob's own axis.
+            c = knob_alignment(knob, contact.point_world, action_force(contact, kind))
+            return float(np.sign(c * agree)) if abs(c) > DIRECTION_MIN_COS else 0.0
         return contact_direction(
             fit, JOINT_TYPES[joint], contact.point_world, action_force(contact, kind)
         )
@@ -822,8 +921,13 @@ class SceneEnvironment:
         by the type's probability (a free object moves under any force). A
         knob's turn keeps its odds: it is aimed round the knob's own axis.
         """
-        fit = self.tracks[i].last_fit
-        if contact is None or fit is None or is_knob_turn(contact, kind, self._knob(i)):
+        fit, knob = self.tracks[i].last_fit, self._knob(i)
+        if contact is None or is_knob_turn(contact, kind, knob):
+            return 1.0
+        if knob is not None:  # a knob's own axis says, before any fit
+            c = knob_alignment(knob, contact.point_world, action_force(contact, kind))
+            return max(min(1.0, abs(c) / DIRECTION_MIN_COS), ACROSS_FLOOR)
+        if fit is None:
             return 1.0
         counts = belief.joint_counts[i]
         p = counts / max(float(counts.sum()), 1e-12)
@@ -841,11 +945,18 @@ class SceneEnvironment:
             self._knobs[i] = knob_axis(self.world, self.names[i])
         return self._knobs[i]
 
-    def _remember_try(self, i: int, tried: tuple[FloatArray, int], interaction: Any) -> None:
-        """Object i's record of (force, kind): before it first moved, or since it last did."""
+    def _remember_try(
+        self, i: int, tried: tuple[FloatArray, int], interaction: Any, *, gave: bool = False
+    ) -> None:
+        """Object i's record of (force, kind): before it first moved, or since it last did.
+
+        A knob's turn that only ``gave`` into a stop (:func:`knob_give`) moved
+        it and left it where it rested: it is no try that moved the knob (the
+        loop then counts it among the failures since the last motion).
+        """
         track = self.tracks[i]
         if not track.moving:
-            track.tried.append((*tried, bool(interaction.moved)))
+            track.tried.append((*tried, bool(interaction.moved) and not gave))
         elif interaction.moved:
             track.stuck.clear()
             track.stop_sides.clear()
@@ -1270,7 +1381,8 @@ class SceneEnvironment:
         # The robot's actions carry no contact: kept by their kind alone
         # (contact_record counts each as like the next).
         key = record_key(contact, int(actions.kind[a]), self._knob(i))
-        self._remember_try(i, key, interaction)
+        give = self._give(i, contact, kind, interaction)
+        self._remember_try(i, key, interaction, gave=bool(give[0]))
         push_wall = time.perf_counter() - t0
         prior_cov = belief.theta_cov[i].copy()
         first_motion = not self.tracks[i].moving
@@ -1282,7 +1394,9 @@ class SceneEnvironment:
             row[0 if interaction.moved else 1] += 1.0 if interaction.moved else self._p_unweighed[a]
         if stroke and obs.moved:
             self._stalls[i, 0 if result.stall is not None else 1] += 1
-        obs = self._stop_observation(obs, result, a, belief)
+        obs = self._stop_observation(
+            obs, result, a, belief, give=(give, key), interaction=interaction
+        )
         if not stroke:
             self._learn_contraction(
                 contraction, obs, result, a, i=i, prior_cov=prior_cov,
@@ -1319,11 +1433,18 @@ class SceneEnvironment:
         return Outcome(obs, record)
 
     def _stop_observation(
-        self, obs: Observation, result: Any, a: int, belief: SceneBelief
-    ) -> Observation:
-        """A blocked action's, or a stalled stroke's, observation as the stop it measures."""
+        self, obs: Observation, result: Any, a: int, belief: SceneBelief, *,
+        give: tuple[tuple[float, float], tuple[FloatArray, int]], interaction: Any,
+    ) -> Observation:  # fmt: skip
+        """A blocked action's, a knob's give's or a stalled stroke's observation as its stop.
+
+        ``give`` is :meth:`_give`'s answer for the action and its record key;
+        ``interaction`` what the sensor saw of the action.
+        """
         if obs.blocked:
-            return self._blocked(obs, a, belief)
+            return self._blocked(obs, a, belief, interaction)
+        if give[0][0]:
+            return self._gave(obs, *give, belief)
         if result.stall is None:
             return obs
         track = self.tracks[obs.object]
@@ -1335,7 +1456,80 @@ class SceneEnvironment:
             track.stop_measured(result.direction)
         return obs
 
-    def _blocked(self, obs: Observation, a: int, belief: SceneBelief) -> Observation:
+    def _give(self, i: int, contact: Any, kind: str, interaction: Any) -> tuple[float, float]:
+        """:func:`knob_give` of a turn of object i's knob that moved it, else (0, 0)."""
+        knob = self._knob(i)
+        if not interaction.moved or knob is None or not is_knob_turn(contact, kind, knob):
+            return 0.0, 0.0
+        return knob_give(interaction, knob[1], self.sigma_ori)
+
+    def _gave(
+        self, obs: Observation, give: tuple[float, float], key: tuple[FloatArray, int],
+        belief: SceneBelief,
+    ) -> Observation:  # fmt: skip
+        """A knob's turn that gave into a stop (:func:`knob_give`) as a measurement of that stop.
+
+        The stop on the turn's side lies where the knob came to rest, within
+        the sensor's noise over the rest samples and a tenth of the give (the
+        soft limit springs the knob back about as far as it pressed in); the
+        free motion after the give (a spring-back) informs no friction. The
+        axis hint orients the fitted revolute coordinate with the knob's own
+        axis, so the turn's sense is its sign.
+        """
+        revolute = JOINT_TYPES.index("revolute")
+        track = self.tracks[obs.object]
+        track.stuck.append(key)  # where it rests, that turn fails
+        if track.last_fit is None or not track.moving or not obs.moved:
+            return obs
+        # Where it rests in the revolute coordinate, whatever type the small
+        # give was fitted as (a knob turns: a give of 0.08 rad may fit rigid).
+        last = track.moving[-1]
+        try:
+            rest = track.coordinates(
+                track.last_fit, last.p_world[-REST_SAMPLES:], last.quat_world[-REST_SAMPLES:],
+                "revolute",
+            )  # fmt: skip
+        except DofscoutError:
+            return obs
+        rest = rest[np.isfinite(rest)]
+        if not rest.size:
+            return obs
+        sense, excursion = give
+        sd = float(np.hypot(self.sigma_ori / np.sqrt(REST_SAMPLES), 0.1 * excursion))
+        out = limit_measurement(
+            replace(obs, theta_is_posterior=False), belief, revolute, sense,
+            q=float(np.median(rest)), sd=max(sd, 1e-6),
+        )  # fmt: skip
+        track.stop_measured(sense)
+        return out
+
+    def _resting(self, i: int, interaction: Any, joint: int) -> tuple[float, float] | None:
+        """Where object i's joint rested through a blocked action, and that mean's noise sd.
+
+        The mean coordinate, under the object's last fit, of every sample of
+        the action and of those watched before it (none of which moved
+        beyond the sensor's noise), its sd their spread over the root of
+        their number; ``None`` without a fit or with fewer than three samples.
+        """
+        track = self.tracks[i]
+        if track.last_fit is None:
+            return None
+        p, quat = interaction.p_world, interaction.quat_world
+        if interaction.p_before is not None and interaction.quat_before is not None:
+            p = np.concatenate([interaction.p_before, p])
+            quat = np.concatenate([interaction.quat_before, quat])
+        try:
+            q = track.coordinates(track.last_fit, p, quat, JOINT_TYPES[joint])
+        except DofscoutError:
+            return None
+        q = q[np.isfinite(q)]
+        if q.size < 3:
+            return None
+        return float(np.mean(q)), float(np.std(q, ddof=1) / np.sqrt(q.size))
+
+    def _blocked(
+        self, obs: Observation, a: int, belief: SceneBelief, interaction: Any
+    ) -> Observation:
         """A blocked action ``a`` as a measurement of the stop it pressed into, if any."""
         joint = int(self._joint[a])
         track = self.tracks[obs.object]
@@ -1345,6 +1539,7 @@ class SceneEnvironment:
         out = blocked_at_limit(
             obs, belief, joint, direction, LIMIT_SD_FRACTION,
             seen=seen_range(track.last_fit, track, JOINT_TYPES[joint]),
+            rest=self._resting(obs.object, interaction, joint),
         )  # fmt: skip
         if out.theta_joint is not None:
             track.stop_measured(direction)

@@ -49,8 +49,8 @@ def friction_predictive_check(episode: Any, *, seed: int, run: int) -> list[dict
         try:
             fresh = env.random_push(acc["name"], rng)
             free = fresh.t >= fresh.push_duration - 1e-9
-            q = track.last_fit.project(
-                fresh.p_world[free], fresh.quat_world[free], joint_type=JOINT_TYPES[k]
+            q = track.coordinates(
+                track.last_fit, fresh.p_world[free], fresh.quat_world[free], JOINT_TYPES[k]
             )
         except DofscoutError:
             continue

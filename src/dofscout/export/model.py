@@ -394,7 +394,7 @@ def free_series(fit: Any, joint: str, track: Any) -> tuple[tuple[FloatArray, ...
         if int(after.sum()) < 2:
             continue
         try:
-            q = fit.project(inter.p_world[after], inter.quat_world[after], joint_type=joint)
+            q = track.coordinates(fit, inter.p_world[after], inter.quat_world[after], joint)
         except DofscoutError:
             continue
         out.append(np.asarray(q, dtype=float))
