@@ -686,8 +686,12 @@ class World:
                 self.model = spec.compile()
         except ValueError as exc:
             raise SceneError(f"{source}: MuJoCo cannot compile it: {mujoco_message(exc)}") from None
-        for w in said:  # MuJoCo's attach conflicts as one line each; the rest as they were
+        seen: set[tuple[type[Warning], str]] = set()
+        for w in said:  # MuJoCo's attach conflicts as one line each; the rest as they were, once
             text = str(w.message)
+            if (w.category, text) in seen:
+                continue
+            seen.add((w.category, text))
             if text.startswith(ATTACH_CONFLICT_WARNING):
                 warnings.warn(f"{source}: {attach_conflict_note(text)}", DofscoutWarning, 2)
             else:
