@@ -29,7 +29,8 @@ them with a real recording's errors (``realistic_track``): AR(1) noise of
 slow drift, wobble, a marker off the body's origin, gaps, jittered
 timestamps, short strokes (5–10 cm, 10–20°), and all at once; ``arm`` names
 the selection being measured: "full" (the default), "no_ar" (white noise),
-"no_drift", "no_radius_prior", "white_bic" (the white-noise BIC). There a
+"no_drift", "no_radius_prior", "white_bic" (the white-noise BIC), "em_noise"
+(each model's EM at its own noise, ``FitConfig.em_noise``). There a
 trial is *identifiable* when the signal that separates its type from the
 others exceeds three times the largest error of the same shape the
 condition adds: a door's sagitta (positions) or turn (orientations) against
@@ -201,6 +202,7 @@ ARMS = {
     "no_drift": FitConfig(drift_scale_pos=0.0, drift_scale_ori=0.0),
     "no_radius_prior": FitConfig(radius_prior=False),
     "white_bic": FitConfig(selection="white"),
+    "em_noise": FitConfig(em_noise=True),
 }
 _AR = {"ar_sigma": 0.0025, "ar_rho": 0.9, "ori_sigma": 0.02}
 #: name → (errors, stroke ranges (m, rad) or None for the defaults, warp range [m])

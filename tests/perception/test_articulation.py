@@ -81,6 +81,43 @@ def test_outliers_are_tolerated_and_counted():
     assert np.mean(inl == ~tr.outlier) > 0.95
 
 
+def _door_with_a_smooth_error(seed):
+    """A door whose track is off its circle by a smooth 5 mm error, white noise 0.5 mm."""
+    rng = np.random.default_rng(seed)
+    n, s = 90, np.linspace(0.0, 1.0, 90)
+    progress = 0.5 - 0.5 * np.cos(np.pi * np.clip((s - 0.15) / 0.7, 0.0, 1.0))
+    radius, angle = rng.uniform(0.25, 0.4), np.deg2rad(rng.uniform(70.0, 100.0))
+    q = angle * progress
+    r = radius + 0.005 * np.sin(3.0 * np.pi * progress + rng.uniform(0.0, 2.0 * np.pi))
+    h = 0.004 * np.cos(2.0 * np.pi * progress + rng.uniform(0.0, 2.0 * np.pi))
+    p = np.c_[r * np.cos(q), r * np.sin(q), h] + rng.normal(scale=0.0005, size=(n, 3))
+    return p, radius
+
+
+def test_the_em_can_weigh_a_joint_by_its_own_noise_where_the_noise_is_estimated():
+    # the track's noise (its wander about a smooth path in time, ~0.5 mm)
+    # misses an error smooth in time: weighed by it, the EM called up to 13 %
+    # of these doors' poses outliers and fitted radii up to 5 % off
+    own = FitConfig(em_noise=True)
+    ratios, radii = [], []
+    for seed in range(20):
+        p, radius = _door_with_a_smooth_error(seed)
+        f = fit(p, rng=np.random.default_rng(0), config=own)
+        door = f.models["revolute"]
+        ratios.append(door.outlier_ratio)
+        radii.append(door.model.radius / radius)
+        assert f.joint_type == "revolute"
+        assert door.noise[0] > 0.0015  # its own errors' scale, not the track's
+    assert max(ratios) < 0.02
+    assert max(abs(np.log(radii))) < np.log(1.03)
+    # a fixed noise is the user's and stays; by default the EM keeps the track's
+    p, _ = _door_with_a_smooth_error(0)
+    f = fit(p, sigma_pos=0.0005, rng=np.random.default_rng(0), config=own)
+    assert f.models["revolute"].noise[0] == 0.0005
+    f = fit(p, rng=np.random.default_rng(0))
+    assert f.models["revolute"].noise[0] < 0.0015
+
+
 def test_no_motion_is_rigid_and_two_three_poses_do_not_crash():
     rng = np.random.default_rng(6)
     still = np.tile([0.3, 0.2, 1.0], (40, 1)) + rng.normal(scale=0.005, size=(40, 3))

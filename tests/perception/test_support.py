@@ -25,6 +25,35 @@ def test_support_drops_an_isolated_pose_and_keeps_the_track():
     assert half == pytest.approx(0.2 + 0.03) and np.cos(mid - 3.2) == pytest.approx(1.0)
 
 
+def test_the_support_covers_poses_a_smooth_path_explains():
+    q = np.r_[np.linspace(0.0, 0.1, 50), 0.6]
+    inlier = np.ones(51, dtype=bool)
+    smooth = np.zeros(51, dtype=bool)
+    smooth[-1] = True  # the far pose lies on the track's smooth path in time
+    mid, half = traversed_support(q, inlier, 0.002, periodic=False, smooth=smooth)
+    assert mid + half == pytest.approx(0.606)
+    a = np.r_[np.linspace(3.0, 3.1, 50), -3.1]  # an angle across ±π
+    mid, half = traversed_support(a, inlier, 0.002, periodic=True, smooth=smooth)
+    assert half == pytest.approx(0.5 * (2.0 * np.pi - 6.2 + 0.1) + 0.006)
+
+
+def test_a_door_pushed_fast_through_part_of_its_arc_keeps_every_pose():
+    # 0.8 rad in six poses, then 0.4 rad over the rest: each fast pose was a
+    # group of its own beyond a gap and the polynomial in time could not
+    # follow the corner, so the EM called the first poses outliers (6 %) and
+    # reported a third of the range (0.41 rad of 1.2)
+    for seed in range(6):
+        rng = np.random.default_rng(seed)
+        n = 100
+        slow = 0.8 + 0.4 * (0.5 - 0.5 * np.cos(np.pi * np.linspace(0.0, 1.0, n - 6)))
+        q = np.r_[np.linspace(0.0, 0.8, 7)[:-1], slow]
+        radius = rng.uniform(0.3, 0.5)
+        p = np.c_[radius * np.cos(q), radius * np.sin(q), np.zeros(n)]
+        f = fit(p + rng.normal(scale=0.001, size=(n, 3)), rng=np.random.default_rng(0))
+        assert f.joint_type == "revolute" and f.outlier_ratio < 0.01
+        assert f.q_range[1] - f.q_range[0] == pytest.approx(1.2, abs=0.03)
+
+
 def test_clamped_errors_change_nothing_inside_the_support():
     m = PrismaticModel(np.zeros(3), np.array([1.0, 0.0, 0.0]))
     p = np.array([[0.05, 0.01, 0.0], [0.5, 0.0, 0.0]])

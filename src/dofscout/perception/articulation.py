@@ -210,6 +210,13 @@ def fit(  # noqa: PLR0914 - the estimator's one pipeline, read top to bottom
     sp = fixed_pos if fixed_pos is not None else estimate_noise(p, times)
     so = fixed_ori if fixed_ori is not None else _orientation_noise(quat, times)
     fits = {k: ModelFit.unfitted(k, p.shape[0]) for k in MODEL_TYPES}
+    gross = smooth_path_outliers(p, times)
+    # the poses whose position and orientation a smooth path in time
+    # explains: the joints' traversed stretch covers them (fit_model)
+    cover = ~gross
+    if quat is not None:
+        cover &= _smooth_orientations(quat, quat_mean_jit(quat, np.ones(quat.shape[0])), times) > 0
+    estimated = (cfg.em_noise and fixed_pos is None, cfg.em_noise and fixed_ori is None)
     with np.errstate(all="ignore"):
         for registered in JOINT_MODELS:
             model_type = registered.configured(cfg)
@@ -218,13 +225,14 @@ def fit(  # noqa: PLR0914 - the estimator's one pipeline, read top to bottom
             fits[model_type.name] = fit_model(
                 model_type, p, quat, rng=rng, sigma_pos=sp, sigma_ori=so, reference=ref,
                 axis_hint=hint, config=cfg,
+                estimate_noise=estimated, gross=gross, cover=cover,
             )  # fmt: skip
         if cfg.selection == "white":
             bics = np.array([fits[k].bic for k in MODEL_TYPES])
             lls = {k: fits[k].log_likelihood for k in MODEL_TYPES}
         else:
             bics, lls = _correlated_scores(
-                fits, p, quat, times, fixed_pos=fixed_pos, fixed_ori=fixed_ori, config=cfg
+                fits, p, quat, times, gross, fixed_pos=fixed_pos, fixed_ori=fixed_ori, config=cfg
             )
     probs = bic_probabilities(bics)
     best = MODEL_TYPES[int(np.argmin(bics))]
@@ -531,6 +539,7 @@ def _correlated_scores(  # noqa: PLR0914 - one pass over the models
     p: FloatArray,
     quat: FloatArray | None,
     times: FloatArray,
+    gross: BoolArray,
     *,
     fixed_pos: float | None,
     fixed_ori: float | None,
@@ -543,9 +552,10 @@ def _correlated_scores(  # noqa: PLR0914 - one pass over the models
     # every model is scored on the same poses: all but those that neither the
     # best one-DOF joint nor a smooth path explains, so that a model pays for
     # the poses it calls outliers unless they are gross
-    keep = ~smooth_path_outliers(p, times)
+    keep = ~gross
     if joints:
-        keep |= fits[min(joints, key=lambda k: fits[k].outlier_ratio)].inlier
+        # the joint whose errors are least (its EM's noise, then its outliers)
+        keep |= fits[min(joints, key=lambda k: (fits[k].noise[0], fits[k].outlier_ratio))].inlier
     # a frame the sensor repeated is not a new measurement (and would read
     # as noise correlated at lag one)
     repeat = np.zeros(n_all, dtype=bool)

@@ -86,6 +86,11 @@ class FitConfig:
         smooth_motion: the "correlated" selection reads the motion along
             the joint as an integrated random walk (its speed a random walk:
             smooth), not a random walk.
+        em_noise: where the noise is estimated ("auto"), each model's EM
+            weighs its errors, once converged at the track's noise, by the
+            RMS of its own errors, floored at the track's
+            (:mod:`~dofscout.perception.fitting`, where the trade-off that
+            keeps it off by default is measured).
     """
 
     sac_iterations: int = 100
@@ -108,6 +113,7 @@ class FitConfig:
     radius_prior: bool = True
     free_degree: int = 5
     smooth_motion: bool = False
+    em_noise: bool = False
 
     def __post_init__(self) -> None:  # noqa: PLR0912 - one check a field
         for name in (
@@ -152,6 +158,8 @@ class FitConfig:
             raise ConfigError(
                 f"FitConfig.free_degree: {self.free_degree!r}; must be an integer in 0..12"
             )
+        if not isinstance(self.em_noise, bool):
+            raise ConfigError(f"FitConfig.em_noise: {self.em_noise!r}; must be true or false")
         if not isinstance(self.smooth_motion, bool):
             raise ConfigError(
                 f"FitConfig.smooth_motion: {self.smooth_motion!r}; must be true or false"

@@ -5,10 +5,41 @@
 :func:`dofscout.perception.articulation.fit` calls it once per registered
 model (:data:`~dofscout.perception.models.JOINT_MODELS`). The q conventions
 (reference pose, sign) are described there.
+
+The EM's noise. The EM weighs each pose's errors by a noise sd: where the
+user gives it, that one; where it is estimated ("auto"), the track's (its
+wander about a smooth path in time). The track's misses what is smooth in
+time: a warp of the sensor's space, noise correlated over many frames
+(AR(1) ρ 0.8-0.96), a wobble. Weighed by it, a joint's EM calls the poses
+off its curve by more than ~5 of those sds outliers and fits the curve to
+the rest: on tracks like real recordings (``benchmarks/bench_fit_joint_files.py``,
+doors under a 3-8 mm warp) up to 64 % of a door's poses, its radius
+0.16 m for 0.27 m; scored on every pose about that circle, doors read as
+free bodies at P = 1.0. With ``FitConfig.em_noise`` the noise becomes the
+model's own once the EM has converged: the RMS of its errors over the poses
+a smooth path explains (not the gross outliers), floored at the track's;
+the EM goes on from there, one weighted refit a round, until the noise
+changes by under 25 % (at most three rounds), then to convergence. Where
+the errors are no larger than the track's noise (white noise), nothing
+changes; the mixture likelihood the "white" selection scores stays at the
+track's noise, so that the models' likelihoods compare. It is off by
+default: it fits every joint fairly, the straight line through a door's
+bowed track too, which the track's noise had fitted to a stretch of it,
+and the correlated selection then tells a door of 21 mm sagitta under
+AR(1) ρ 0.95 from that line by only 0.5-17 (−2·log) instead of 15-147
+(``tests/perception/test_selection.py``'s strongly correlated doors: 1 of
+12 read as a drawer); benchmark figures in ``benchmarks/RESULTS.md``.
+
+The stretch of the joint the EM scores poses against
+(:func:`~dofscout.perception.support.traversed_support`) covers, as well as
+the inliers, the poses whose position and orientation a smooth path in time
+explains and that lie on the model's whole curve or line (more likely
+inliers than outliers, unclamped): a fast stretch of the push.
 """
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 from numpy.typing import NDArray
@@ -21,7 +52,7 @@ from dofscout.perception.likelihood import (
     latent_weight,
     responsibilities,
 )
-from dofscout.perception.models import JointModel
+from dofscout.perception.models import JointModel, wrap_angle
 from dofscout.perception.rotations import quat_normalize
 from dofscout.perception.scoring import Evaluation, Scorer
 from dofscout.perception.support import Support, traversed_support
@@ -49,6 +80,9 @@ class ModelFit:
         q_range: (lowest, highest) q over the inlier poses (NaN without q).
         residual_rms: inlier-weighted RMS position error [m].
         inlier: shape (m,), poses more likely inliers than outliers.
+        noise: the position and orientation noise sds the EM weighed the
+            errors by at the end [m, rad]: the track's, or the model's own
+            where :func:`fit_model` estimated it.
     """
 
     joint_type: str
@@ -60,6 +94,7 @@ class ModelFit:
     q_range: tuple[float, float]
     residual_rms: float
     inlier: BoolArray
+    noise: tuple[float, float] = (np.nan, np.nan)
 
     @classmethod
     def unfitted(cls, joint_type: str, n: int) -> "ModelFit":
@@ -119,13 +154,20 @@ def fit_model(
     reference: int,
     axis_hint: FloatArray | None,
     config: FitConfig,
+    estimate_noise: tuple[bool, bool] = (False, False),
+    gross: BoolArray | None = None,
+    cover: BoolArray | None = None,
 ) -> ModelFit:
     """Fit one model to usable poses p shape (m, 3), quat shape (m, 4) or ``None``.
 
     Sample consensus (``model_type.best_hypothesis``), then EM with the
     model's own refit, then its canonical frame. A model without a joint
     coordinate (``joint_coordinate`` false: a free body) reports q and its
-    range as NaN.
+    range as NaN. ``estimate_noise`` (position, orientation): the EM goes on
+    at the model's own noise (the module docstring); ``gross`` shape (m,):
+    the poses no smooth path in time explains, left out of that noise;
+    ``cover`` shape (m,): poses the traversed stretch covers
+    (:func:`~dofscout.perception.support.traversed_support`).
     """
     n = p.shape[0]
     with_ori = quat is not None
@@ -134,10 +176,14 @@ def fit_model(
         sigma_pos, sigma_ori, with_ori=with_ori, penalty=cfg.outlier_penalty,
         em_iter=cfg.sac_em_iterations, em_tol=0.01,
     )  # fmt: skip
-    final = Scorer(
-        sigma_pos, sigma_ori, with_ori=with_ori, penalty=cfg.outlier_penalty,
-        em_iter=cfg.em_max_iterations, em_tol=cfg.em_tol,
-    )  # fmt: skip
+
+    @cache
+    def scorer(noise: tuple[float, float]) -> Scorer:
+        return Scorer(
+            noise[0], noise[1], with_ori=with_ori, penalty=cfg.outlier_penalty,
+            em_iter=cfg.em_max_iterations, em_tol=cfg.em_tol,
+        )  # fmt: skip
+
     model = model_type.best_hypothesis(
         p, quat, rng=rng, h=cfg.sac_iterations, score=sac, sigma_pos=sigma_pos,
         sigma_ori=sigma_ori,
@@ -148,40 +194,45 @@ def fit_model(
     marginal = cfg.complexity == "laplace"
     clamp = cfg.clamp_to_support
 
-    def evaluate(m: JointModel, inlier: BoolArray | None) -> Evaluation:
+    def evaluate(m: JointModel, inlier: BoolArray | None, noise: tuple[float, float]) -> Evaluation:
         e_p, e_o, q = m.errors(p, quat)
         occam = 1.0
         if m.dof > 0 and (inlier is not None or marginal):
             periodic = m.periodic
-            sq = m.q_sigma(sigma_pos=sigma_pos, sigma_ori=sigma_ori, with_ori=with_ori)
+            sq = m.q_sigma(sigma_pos=noise[0], sigma_ori=noise[1], with_ori=with_ori)
             chosen = np.ones(n, dtype=bool) if inlier is None else inlier
-            support = traversed_support(q, chosen, sq, periodic=periodic)
+            # the poses a smooth path explains that lie on the model's whole
+            # curve (more likely in than out) and along it between their
+            # neighbours in time: the push passing through
+            near = None if cover is None else cover & _passing(q, periodic, scorer(noise), e_p, e_o)
+            support = traversed_support(q, chosen, sq, periodic=periodic, smooth=near)
             if support is not None and inlier is not None and clamp:
                 e_p, e_o = m.clamped_errors(p, quat, q, support)
             if marginal:
                 occam = latent_occam_factor(_support_width(support, q, sq, periodic), sq)
-        ll, gamma, ratio = final.mixture(e_p, e_o, occam)
+        ll, gamma, ratio = scorer(noise).mixture(e_p, e_o, occam)
         return Evaluation(m, float(ll), float(gamma), ratio)
 
     steps = cfg.lsq_max_nfev if with_ori else cfg.lsq_max_nfev_positions
-    cur = evaluate(model, None)
+    track = (sigma_pos, sigma_ori)
+    cur = evaluate(model, None, track)
     if clamp:  # the first inlier set comes from the unclamped fit
-        cur = evaluate(model, cur.inlier())
+        cur = evaluate(model, cur.inlier(), track)
     if not with_ori:
-        cur = _better_start(cur, p, steps, lambda m: evaluate(m, cur.inlier() if clamp else None))
-    for _ in range(cfg.refine_iterations):
-        w = cur.weights()
-        if not w.sum() > 1e-12:
-            break
-        candidate = cur.model.refit(p, quat, w, steps)
-        new = evaluate(candidate, cur.inlier() if clamp else None)
-        if not new.ll > cur.ll:
-            break
-        gain = new.ll - cur.ll
-        cur = new
-        if gain < 1e-2:  # nats: far below any BIC difference that matters
-            break
-    model, ll, gamma = cur.model, cur.ll, cur.gamma
+        cur = _better_start(
+            cur, p, steps, lambda m: evaluate(m, cur.inlier() if clamp else None, track)
+        )
+    em = _EM(p, quat, evaluate, steps, cfg.refine_iterations, clamp)
+    cur = em.refine(cur, track)
+    ll, noise = cur.ll, track
+    if any(estimate_noise):
+        use = np.ones(n, dtype=bool) if gross is None or np.all(gross) else ~gross
+        estimate = (estimate_noise[0], estimate_noise[1] and with_ori)
+        at_track = cur
+        cur, noise = em.own_noise(cur, track, estimate, use)
+        if cur is not at_track:  # the mixture likelihood ("white" selection's) at the track's noise
+            ll = evaluate(cur.model, cur.inlier() if clamp else None, track).ll
+    model, gamma = cur.model, cur.gamma
     r = responsibilities(cur.ratio, np.asarray(gamma))
     inlier: BoolArray = r < 0.5
     w = 1.0 - r
@@ -200,7 +251,117 @@ def fit_model(
         q_range=q_range,
         residual_rms=rms,
         inlier=inlier,
+        noise=noise,
     )
+
+
+#: Most rounds of re-estimating the EM's noise from a model's errors.
+_NOISE_ROUNDS = 3
+#: The rounds stop once the noise changes by less than this factor.
+_NOISE_CHANGE = 1.25
+
+
+@dataclass(frozen=True)
+class _EM:
+    """The EM rounds of :func:`fit_model` over one model's poses."""
+
+    p: FloatArray
+    quat: FloatArray | None
+    evaluate: "Callable[[JointModel, BoolArray | None, tuple[float, float]], Evaluation]"
+    steps: int
+    rounds: int
+    clamp: bool
+
+    def refine(self, cur: Evaluation, noise: tuple[float, float]) -> Evaluation:
+        """Weighted refits at ``noise`` until a round gains under 0.01 nats."""
+        for _ in range(self.rounds):
+            w = cur.weights()
+            if not w.sum() > 1e-12:
+                break
+            candidate = cur.model.refit(self.p, self.quat, w, self.steps)
+            new = self.evaluate(candidate, cur.inlier() if self.clamp else None, noise)
+            if not new.ll > cur.ll:
+                break
+            gain = new.ll - cur.ll
+            cur = new
+            if gain < 1e-2:  # nats: far below any BIC difference that matters
+                break
+        return cur
+
+    def own_noise(
+        self,
+        cur: Evaluation,
+        track: tuple[float, float],
+        estimate: tuple[bool, bool],
+        use: BoolArray,
+    ) -> tuple[Evaluation, tuple[float, float]]:
+        """The EM at the model's own noise (module docstring): the fit and that noise.
+
+        Each round sets the noise to the RMS of the model's errors over
+        ``use`` (floored at ``track``, where ``estimate`` says so) and refits
+        once at it; then the EM runs to convergence at the last noise.
+        """
+        noise = track
+        for _ in range(_NOISE_ROUNDS):
+            scale = _error_scale(cur.model, self.p, self.quat, use)
+            new = (
+                max(track[0], scale[0]) if estimate[0] else track[0],
+                max(track[1], scale[1]) if estimate[1] else track[1],
+            )
+            ratios = (new[0] / noise[0], new[1] / noise[1])
+            if all(1.0 / _NOISE_CHANGE <= r <= _NOISE_CHANGE for r in ratios):
+                break
+            noise = new
+            start = self.evaluate(cur.model, None, noise)
+            if self.clamp:
+                start = self.evaluate(cur.model, start.inlier(), noise)
+            w = start.weights()
+            cur = start
+            if not w.sum() > 1e-12:
+                break
+            refit = cur.model.refit(self.p, self.quat, w, self.steps)
+            cur = self.evaluate(refit, start.inlier() if self.clamp else None, noise)
+        if noise == track:
+            return cur, noise
+        return self.refine(cur, noise), noise
+
+
+def _error_scale(
+    model: JointModel, p: FloatArray, quat: FloatArray | None, use: BoolArray
+) -> tuple[float, float]:
+    """Per-axis RMS noise of a model's position and orientation errors over ``use`` [m, rad].
+
+    Over the channels' count: 2 across a one-DOF joint's path or a free
+    body's, 3 for a fixed part; orientations 3. ``use`` leaves out the gross
+    outliers (the poses no smooth path explains).
+    """
+    e_p, e_o, _ = model.errors(p[use], None if quat is None else quat[use])
+    c = 3.0 if model.dof == 0 else 2.0
+    s_pos = float(np.sqrt(np.mean(e_p**2) / c)) if e_p.size else 0.0
+    s_ori = float(np.sqrt(np.mean(e_o**2) / 3.0)) if e_o is not None and e_o.size else 0.0
+    return (s_pos if np.isfinite(s_pos) else 0.0), (s_ori if np.isfinite(s_ori) else 0.0)
+
+
+def _passing(  # noqa: PLR0913, PLR0917 - the poses' coordinates and errors
+    q: FloatArray, periodic: bool, score: Scorer, e_p: FloatArray, e_o: FloatArray | None
+) -> BoolArray:
+    """Poses on the whole curve whose q lies between their neighbours' in time, shape (n,).
+
+    On the curve: more likely inliers than outliers by their unclamped
+    errors. Between: a pose the push passes through (the ends: in line with
+    the next two), not one off the track and back (an outlier beyond the
+    stretch traversed is beyond its neighbours too).
+    """
+    n = q.size
+    out = np.zeros(n, dtype=bool)
+    if n < 3:
+        return out
+    d = np.diff(q)
+    if periodic:
+        d = wrap_angle(d)
+    out[1:-1] = d[:-1] * d[1:] >= 0.0
+    out[0], out[-1] = bool(d[0] * d[1] >= 0.0), bool(d[-2] * d[-1] >= 0.0)
+    return out & np.isfinite(q) & (score.ratio(e_p, e_o) > 1.0)
 
 
 def _reported(

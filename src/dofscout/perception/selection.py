@@ -381,14 +381,24 @@ MAX_OUTLIER_RUN = 10
 
 
 def _long_runs(flags: NDArray[np.bool_], longest: int) -> NDArray[np.bool_]:
-    """Which of ``flags`` lie in a run of more than ``longest`` consecutive ``True``."""
-    edges = np.diff(np.concatenate([[0], flags.astype(np.int8), [0]]))
+    """Which of ``flags`` lie in a run of more than ``longest`` consecutive ``True``.
+
+    A single ``False`` with two ``True`` on either side does not end a run:
+    the polynomial crosses a fast stretch of the push it cannot follow, and
+    the pose where it crosses breaks the run in two (a door slammed through
+    0.8 rad in six poses: poses 0-2 and 4-11 flagged, each run short, all
+    called gross outliers). Sporadic outliers, one or two in a row, are not
+    bridged (bridged between single flags, 10 % outliers formed runs).
+    """
+    bridged = flags.copy()
+    bridged[2:-2] |= flags[:-4] & flags[1:-3] & flags[3:-1] & flags[4:]
+    edges = np.diff(np.concatenate([[0], bridged.astype(np.int8), [0]]))
     starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
     out = np.zeros(flags.shape[0], dtype=bool)
     for a, b in zip(starts, ends, strict=True):
         if b - a > longest:
             out[a:b] = True
-    return out
+    return out & flags
 
 
 def along_track_loglik(

@@ -39,7 +39,12 @@ _OPTIONS = np.array([_GAP_NOISE, _GAP_SPACING, _MIN_GROUP, _MIN_GROUP_FRACTION])
 
 
 def traversed_support(
-    q: FloatArray, inlier: BoolArray, sigma_q: float, *, periodic: bool
+    q: FloatArray,
+    inlier: BoolArray,
+    sigma_q: float,
+    *,
+    periodic: bool,
+    smooth: BoolArray | None = None,
 ) -> Support | None:
     """Range of q the track traversed, as (centre, half-width).
 
@@ -49,6 +54,12 @@ def traversed_support(
         sigma_q: noise of one q [m or rad].
         periodic: q is an angle (revolute); the range is found relative to the
             inliers' circular mean.
+        smooth: shape (n,), poses the range covers whatever their groups:
+            those a smooth path in time explains (not gross outliers). A
+            fast stretch of the push is a few poses far apart in q, which
+            the groups alone would cut off as isolated (a door slammed
+            through 0.8 rad in six poses read as a free body, its first
+            five poses outliers of the door); ``None``: none.
 
     Returns:
         ``None`` (no clamping) with fewer than two inliers, or when the
@@ -59,6 +70,11 @@ def traversed_support(
         return None
     ref = float(np.arctan2(np.mean(np.sin(sel)), np.mean(np.cos(sel)))) if periodic else 0.0
     first, last = support_range(wrap_angle(sel - ref) if periodic else sel, sigma_q, _OPTIONS)
+    if smooth is not None:
+        cover = q[smooth & np.isfinite(q)]
+        if cover.size:
+            cover = wrap_angle(cover - ref) if periodic else cover
+            first, last = min(first, float(np.min(cover))), max(last, float(np.max(cover)))
     lo = first - _MARGIN * sigma_q
     hi = last + _MARGIN * sigma_q
     half = 0.5 * (hi - lo)
