@@ -30,8 +30,8 @@ optional ones off for the benchmark's ablations):
    balance heuristic), so every draw counts;
 6. :func:`resample`: systematic resampling to equally weighted draws.
 
-A series the undamped model fits worse than the noise (best σ above the
-robust noise estimate) is also weighed under viscous damping
+A series the undamped model fits worse than the noise (best σ above 1.1
+times the robust noise estimate) is also weighed under viscous damping
 (:func:`damped_fits`: a few damping rates, each with stages 1–5, mixed with
 the undamped model by their importance-sampling evidence, :func:`weigh`),
 once a cheap probe (:func:`damping_helps`) finds a rate that gains 5 nats;
@@ -153,9 +153,9 @@ _BATCHES = 4
 # factor is weighed against damped models (:func:`damped_fits`), once the
 # probe (:func:`damping_helps`) finds 5 nats. At 1.5 a damped door of 45
 # samples (σ 1.15-1.47 σ̂ undamped) was read undamped, F 9.5 for a truth of
-# 1, at 8 of 12 noise seeds; at 1 the probe (9 ms) runs on 37 of the
-# bench's 100 series and passes none of them.
-_DAMPED_MISFIT = 1.0
+# 1, at 8 of 12 noise seeds. The probe (9 ms) passes none of the bench's
+# 100 series; at 1.0 it ran on 37 of them (the median 2-5 ms up), at 1.1 on 13.
+_DAMPED_MISFIT = 1.1
 #: Damping rates [1/s] of the coarse search for the best one: a factor of 2
 #: apart, from a slight loss (1.5 /s: a third of the speed in 0.7 s) to a
 #: heavy one (48 /s: gone in a few samples at 30 Hz). A factor of 3 (four
