@@ -204,6 +204,7 @@ def test_a_sprung_part_reports_its_spring_and_is_warned_of(capsys):
     assert (flap.stiffness, flap.springref) == pytest.approx((4.0, 0.0))
     assert math.isnan(world.truth["door_a"].springref) and world.truth["door_a"].stiffness == 0
     assert len(said) == 1 and "flap_leaf (stiffness 4, rest 0)" in said[0]
+    assert said[0].startswith(f"{SIDEBOARD}: ")  # which file, as the other warnings say
     assert "moves by itself from its initial position: flap_leaf" in said[0]
     assert main(["scene", "check", str(SIDEBOARD), "--json"]) == 0
     rows = {r["name"]: r for r in json.loads(capsys.readouterr().out)["objects"]}

@@ -387,13 +387,13 @@ def _check_finite(model: "mujoco.MjModel", source: Path) -> None:
 
 
 def _object_table(
-    m: "mujoco.MjModel", data: "mujoco.MjData", prefixes: tuple[str, ...]
+    m: "mujoco.MjModel", data: "mujoco.MjData", prefixes: tuple[str, ...], source: Path
 ) -> tuple[list[PerceivedObject], dict[str, GroundTruth]]:
     """The perceived objects and their ground truth.
 
     Bodies whose name starts with one of ``prefixes`` are dropped with their
     subtrees (a robot's links hang below its base); the rest are grouped by
-    :func:`rigid_groups`.
+    :func:`rigid_groups`. The warnings on the table name ``source``.
     """
     dropped: set[int] = set()
     for body in range(1, m.nbody):
@@ -412,13 +412,13 @@ def _object_table(
         bname = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, bodies[0]) or f"body{bodies[0]}"
         objects.append(_perceive(m, data, bodies, bname))
         truth[bname] = ground_truth(m, data, bodies[0], bname)
-    _warn_of_degrees(truth)
-    _warn_of_millimetres(objects, truth)
-    _warn_of_springs(truth)
+    _warn_of_degrees(truth, source)
+    _warn_of_millimetres(objects, truth, source)
+    _warn_of_springs(truth, source)
     return objects, truth
 
 
-def _warn_of_springs(truth: Mapping[str, GroundTruth]) -> None:
+def _warn_of_springs(truth: Mapping[str, GroundTruth], source: Path) -> None:
     """One warning naming the one-DOF parts on a spring, and those it moves from their start.
 
     A self-closing flap or a latch (MJCF ``stiffness``) returns by itself
@@ -435,7 +435,7 @@ def _warn_of_springs(truth: Mapping[str, GroundTruth]) -> None:
     away = [n for n, gt in sprung.items() if abs(gt.springref - gt.q0) > 1e-9]
     moving = f"; it moves by itself from its initial position: {', '.join(away)}" if away else ""
     warnings.warn(
-        "parts on a spring (it returns them after an action; the dynamics model has no "
+        f"{source}: parts on a spring (it returns them after an action; the dynamics model has no "
         f"spring): {named}{moving}",
         DofscoutWarning,
         stacklevel=3,
@@ -487,7 +487,7 @@ def _bound_free_inertia(
 _MAX_REVOLUTE_SPAN = 2.0 * math.pi
 
 
-def _warn_of_degrees(truth: Mapping[str, GroundTruth]) -> None:
+def _warn_of_degrees(truth: Mapping[str, GroundTruth], source: Path) -> None:
     """One warning naming the revolute objects whose limits span more than a turn."""
     wide = [
         f"{name} ({gt.lower:g} to {gt.upper:g})"
@@ -498,8 +498,8 @@ def _warn_of_degrees(truth: Mapping[str, GroundTruth]) -> None:
     ]
     if wide:
         warnings.warn(
-            "revolute joints whose limits span more than a turn (degrees where radians are "
-            f"read?): {', '.join(wide)}",
+            f"{source}: revolute joints whose limits span more than a turn (degrees where "
+            f"radians are read?): {', '.join(wide)}",
             DofscoutWarning,
             stacklevel=3,
         )
@@ -511,7 +511,7 @@ _MAX_PRISMATIC_SPAN_PER_SCENE = 10.0
 
 
 def _warn_of_millimetres(
-    objects: Sequence[PerceivedObject], truth: Mapping[str, GroundTruth]
+    objects: Sequence[PerceivedObject], truth: Mapping[str, GroundTruth], source: Path
 ) -> None:
     """One warning naming the prismatic objects whose range dwarfs the scene they are in.
 
@@ -533,7 +533,8 @@ def _warn_of_millimetres(
     ]
     if long:
         warnings.warn(
-            f"prismatic joints whose range is more than {_MAX_PRISMATIC_SPAN_PER_SCENE:g} times "
+            f"{source}: prismatic joints whose range is more than "
+            f"{_MAX_PRISMATIC_SPAN_PER_SCENE:g} times "
             f"the scene's {size:.3g} m (millimetres where metres are read?): {', '.join(long)}",
             DofscoutWarning,
             stacklevel=3,
@@ -708,9 +709,9 @@ class World:
         _meet_joint_couplings(m, self.data.qpos)
         mujoco.mj_forward(m, self.data)
         _warn_of_unmatched_prefixes(m, exclude, source)
-        objects, truth = _object_table(m, self.data, (EFFECTOR_PREFIX, *exclude))
+        objects, truth = _object_table(m, self.data, (EFFECTOR_PREFIX, *exclude), source)
         if _bound_free_inertia(m, self.data, objects, truth, source):
-            objects, truth = _object_table(m, self.data, (EFFECTOR_PREFIX, *exclude))
+            objects, truth = _object_table(m, self.data, (EFFECTOR_PREFIX, *exclude), source)
         self.objects: tuple[PerceivedObject, ...] = tuple(objects)
         self.truth: Mapping[str, GroundTruth] = MappingProxyType(truth)
         self._physical = np.array([collides(m, g) for g in range(m.ngeom)], dtype=bool)
