@@ -63,6 +63,7 @@ __all__ = ["MODEL_TYPES", "ArticulationFit", "FitConfig", "default_config", "fit
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
+IntArray = NDArray[np.intp]
 
 #: The types compared, in the order of ties (simplest first): the
 #: registered models' names.
@@ -211,11 +212,7 @@ def fit(  # noqa: PLR0914 - the estimator's one pipeline, read top to bottom
     so = fixed_ori if fixed_ori is not None else _orientation_noise(quat, times)
     fits = {k: ModelFit.unfitted(k, p.shape[0]) for k in MODEL_TYPES}
     gross = smooth_path_outliers(p, times)
-    # the poses whose position and orientation a smooth path in time
-    # explains: the joints' traversed stretch covers them (fit_model)
-    cover = ~gross
-    if quat is not None:
-        cover &= _smooth_orientations(quat, quat_mean_jit(quat, np.ones(quat.shape[0])), times) > 0
+    cover = _coverable(gross, quat, times)
     estimated = (cfg.em_noise and fixed_pos is None, cfg.em_noise and fixed_ori is None)
     with np.errstate(all="ignore"):
         for registered in JOINT_MODELS:
@@ -640,6 +637,29 @@ def _best_reading(
         if out is None or ll > out[0]:
             out = (ll, reading, pos_noise, ori_noise)
     return out
+
+
+def _coverable(
+    gross: BoolArray, quat: FloatArray | None, times: FloatArray
+) -> Callable[[IntArray], BoolArray]:
+    """Which of some poses (indices) a smooth path in time explains, position and orientation.
+
+    The joints' traversed stretch may cover them (``fit_model``'s
+    ``cover``); the orientations' smooth path is fitted only if asked.
+    """
+    smooth_ori: Callable[[], BoolArray] | None = None
+    if quat is not None:
+        rel = quat
+        mean = quat_mean_jit(rel, np.ones(rel.shape[0]))
+        smooth_ori = cache(lambda: _smooth_orientations(rel, mean, times) > 0)
+
+    def cover(idx: IntArray) -> BoolArray:
+        out: BoolArray = ~gross[idx]
+        if smooth_ori is not None and out.any():
+            out &= smooth_ori()[idx]
+        return out
+
+    return cover
 
 
 def _smooth_orientations(

@@ -61,6 +61,7 @@ __all__ = ["ModelFit", "fit_model"]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
+IntArray = NDArray[np.intp]
 
 
 @dataclass(frozen=True)
@@ -156,7 +157,7 @@ def fit_model(
     config: FitConfig,
     estimate_noise: tuple[bool, bool] = (False, False),
     gross: BoolArray | None = None,
-    cover: BoolArray | None = None,
+    cover: "Callable[[IntArray], BoolArray] | None" = None,
 ) -> ModelFit:
     """Fit one model to usable poses p shape (m, 3), quat shape (m, 4) or ``None``.
 
@@ -166,8 +167,8 @@ def fit_model(
     range as NaN. ``estimate_noise`` (position, orientation): the EM goes on
     at the model's own noise (the module docstring); ``gross`` shape (m,):
     the poses no smooth path in time explains, left out of that noise;
-    ``cover`` shape (m,): poses the traversed stretch covers
-    (:func:`~dofscout.perception.support.traversed_support`).
+    ``cover``: which of some poses (indices) the traversed stretch may
+    cover (:func:`~dofscout.perception.support.traversed_support`).
     """
     n = p.shape[0]
     with_ori = quat is not None
@@ -201,11 +202,10 @@ def fit_model(
             periodic = m.periodic
             sq = m.q_sigma(sigma_pos=noise[0], sigma_ori=noise[1], with_ori=with_ori)
             chosen = np.ones(n, dtype=bool) if inlier is None else inlier
-            # the poses a smooth path explains that lie on the model's whole
-            # curve (more likely in than out) and along it between their
-            # neighbours in time: the push passing through
-            near = None if cover is None else cover & _passing(q, periodic, scorer(noise), e_p, e_o)
-            support = traversed_support(q, chosen, sq, periodic=periodic, smooth=near)
+            support = _covering(
+                traversed_support(q, chosen, sq, periodic=periodic), q, chosen, sq, periodic,
+                cover, lambda i: _passing(i, q, periodic, scorer(noise), e_p, e_o),
+            )  # fmt: skip
             if support is not None and inlier is not None and clamp:
                 e_p, e_o = m.clamped_errors(p, quat, q, support)
             if marginal:
@@ -342,26 +342,72 @@ def _error_scale(
     return (s_pos if np.isfinite(s_pos) else 0.0), (s_ori if np.isfinite(s_ori) else 0.0)
 
 
+def _covering(  # noqa: PLR0913, PLR0917 - the support's inputs
+    support: Support | None,
+    q: FloatArray,
+    chosen: BoolArray,
+    sigma_q: float,
+    periodic: bool,
+    cover: "Callable[[IntArray], BoolArray] | None",
+    passing: "Callable[[IntArray], BoolArray]",
+) -> Support | None:
+    """The support widened over the poses beyond it that ``cover`` and ``passing`` keep.
+
+    The poses a smooth path explains, on the model's whole curve (more
+    likely in than out) and along it between their neighbours in time: the
+    push passing through (the module docstring). Computed only where a pose
+    lies beyond the support; ``None`` (no support, or no ``cover``) as it is.
+    """
+    if support is None or cover is None:
+        return support
+    idx = np.flatnonzero(_beyond(support, q, sigma_q, periodic))
+    for keep in (passing, cover):  # the cheaper test first
+        if not idx.size:
+            return support
+        idx = idx[keep(idx)]
+    if not idx.size:
+        return support
+    near = np.zeros(q.size, dtype=bool)
+    near[idx] = True
+    return traversed_support(q, chosen, sigma_q, periodic=periodic, smooth=near)
+
+
+def _beyond(support: Support, q: FloatArray, sigma_q: float, periodic: bool) -> BoolArray:
+    """Poses whose q lies beyond the outermost of those a support was taken from, shape (n,)."""
+    mid, half = support
+    inner = half - 3.0 * sigma_q  # traversed_support's margin
+    off = wrap_angle(q - mid) if periodic else q - mid
+    out: BoolArray = np.abs(off) > inner + 1e-9 * (abs(inner) + 1.0)  # the outermost: inside
+    return out & np.isfinite(q)
+
+
 def _passing(  # noqa: PLR0913, PLR0917 - the poses' coordinates and errors
-    q: FloatArray, periodic: bool, score: Scorer, e_p: FloatArray, e_o: FloatArray | None
+    idx: IntArray,
+    q: FloatArray,
+    periodic: bool,
+    score: Scorer,
+    e_p: FloatArray,
+    e_o: FloatArray | None,
 ) -> BoolArray:
-    """Poses on the whole curve whose q lies between their neighbours' in time, shape (n,).
+    """Which poses ``idx`` lie on the whole curve, q between their neighbours' in time.
 
     On the curve: more likely inliers than outliers by their unclamped
-    errors. Between: a pose the push passes through (the ends: in line with
-    the next two), not one off the track and back (an outlier beyond the
-    stretch traversed is beyond its neighbours too).
+    errors (m² under χ² + 2λ). Between: a pose the push passes through (the
+    ends: in line with the next two), not one off the track and back (an
+    outlier beyond the stretch traversed is beyond its neighbours too).
     """
     n = q.size
-    out = np.zeros(n, dtype=bool)
     if n < 3:
-        return out
-    d = np.diff(q)
+        return np.zeros(idx.size, dtype=bool)
+    a = np.clip(idx - 1, 0, n - 3)  # the three consecutive poses around each
+    d1, d2 = q[a + 1] - q[a], q[a + 2] - q[a + 1]
     if periodic:
-        d = wrap_angle(d)
-    out[1:-1] = d[:-1] * d[1:] >= 0.0
-    out[0], out[-1] = bool(d[0] * d[1] >= 0.0), bool(d[-2] * d[-1] >= 0.0)
-    return out & np.isfinite(q) & (score.ratio(e_p, e_o) > 1.0)
+        d1, d2 = wrap_angle(d1), wrap_angle(d2)
+    m2 = (e_p[idx] / score.sigma_pos) ** 2
+    if e_o is not None:
+        m2 = m2 + (e_o[idx] / score.sigma_ori) ** 2
+    out: BoolArray = (d1 * d2 >= 0.0) & (m2 < score.threshold + 2.0 * score.penalty)
+    return out
 
 
 def _reported(
