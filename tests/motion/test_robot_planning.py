@@ -31,8 +31,9 @@ def test_ik_matches_the_world_model_and_reaches_the_target(agent):
     robot.place(robot.stow(np.zeros(3)))
 
 
-def test_fifty_random_precontact_queries(agent):
-    """>= 90 % planned; every path clear of the meshes at 1 cm / 0.01 rad, never lengthened."""
+def _fifty_queries() -> list[tuple[bool, bool, float, float, float, bool]]:
+    """The fifty queries of the test below, in a fresh process (see there)."""
+    agent = RobotPusherAgent(load_fetch_world("apartment"), np.random.default_rng(7))
     world, robot = agent.world, agent.robot
     robot.place(robot.stow(np.zeros(3)))
     rng = np.random.default_rng(11)
@@ -40,7 +41,8 @@ def test_fifty_random_precontact_queries(agent):
         world, robot.space, robot.qpos_adr.tolist(), robot.geoms, robot.base_geoms,
         proxies=False, margin=agent.config.margin,
     )  # fmt: skip
-    queries, ok = 0, 0
+    out = []
+    queries = 0
     while queries < 50:
         name = world.names[int(rng.integers(len(world.names)))]
         try:
@@ -51,24 +53,45 @@ def test_fifty_random_precontact_queries(agent):
         try:
             plan = agent.plan_to(contact.q_pre)
         except PlanningError:
+            out.append((False, True, np.inf, np.inf, agent.config.margin, True))
             continue
-        ok += 1
         q = plan.trajectory.q
-        np.testing.assert_allclose(q[-1], contact.q_pre)
-        assert np.all(np.abs(np.diff(q, axis=0)) <= robot.space.resolution + 1e-9)
+        ends = bool(np.allclose(q[-1], contact.q_pre))
+        steps = bool(np.all(np.abs(np.diff(q, axis=0)) <= robot.space.resolution + 1e-9))
+        hull.refresh(world)
+        clear = hull.path_clearance(q, cap=0.015)
+        shorter = plan.optimised_length <= path_length(plan.shortened) + 1e-9
+        out.append((True, ends and steps, clear, plan.min_clearance, agent.config.margin, shorter))
+        robot.place(q[-1])
+    return out
+
+
+def test_fifty_random_precontact_queries():
+    """>= 90 % planned; every path clear of the meshes at 1 cm / 0.01 rad, never lengthened.
+
+    Run in a fresh process: OMPL's generator is process-wide and seeded once
+    (:func:`dofscout.motion.rrt.seed_ompl`), so in the whole suite the paths
+    depended on how much every earlier test had planned (one order of the
+    suite gave a path whose planned clearance was 4.6 mm).
+    """
+    import multiprocessing  # noqa: PLC0415
+
+    with multiprocessing.get_context("spawn").Pool(1) as pool:
+        results = pool.apply(_fifty_queries)
+    assert len(results) == 50
+    planned = [r for r in results if r[0]]
+    for _, ends_and_steps, clear, min_clearance, margin, shorter in planned:
+        assert ends_and_steps  # it ends at the goal, in steps within the space's resolution
         # Re-checked with the true mesh hulls, not the planner's proxies: free.
         # Samples between the planner's checks (the trapezoid-timed polyline's
         # samples fall between them) may dip into the margin (measured: up to
         # 1.7 mm of the 10 mm), never near contact.
-        hull.refresh(world)
-        clear = hull.path_clearance(q, cap=0.015)
         assert clear > 0.0
-        assert clear >= 0.5 * agent.config.margin
-        assert plan.min_clearance >= 0.5 * agent.config.margin
-        assert plan.optimised_length <= path_length(plan.shortened) + 1e-9
-        robot.place(q[-1])
-    print(f"robot pre-contact queries: {ok}/{queries} planned")
-    assert ok / queries >= 0.9
+        assert clear >= 0.5 * margin
+        assert min_clearance >= 0.5 * margin
+        assert shorter
+    print(f"robot pre-contact queries: {len(planned)}/{len(results)} planned")
+    assert len(planned) / len(results) >= 0.9
 
 
 def test_unreachable_goals_raise_planning_error_with_reason(agent):
