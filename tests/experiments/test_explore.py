@@ -85,9 +85,13 @@ def test_explore_cli_writes_every_file(tmp_path):
     out = tmp_path / "ex"
     cmd = [
         sys.executable, "-m", "dofscout", "explore", "wall-and-door", "--steps", "3",
-        "--planner", "straight", "--strategy", "round-robin", "--quiet", "--out", str(out),
+        "--planner", "straight", "--strategy", "round-robin", "--out", str(out),
     ]  # fmt: skip
-    subprocess.run(cmd, check=True)
+    proc = subprocess.run(cmd, check=True, capture_output=True, text=True)
+    # The summary line says whether (and from which step) every object was identified.
+    line = proc.stdout.strip().splitlines()[-1]
+    assert "identified " in line and "None" not in line
+    assert "not all at once" in line or "all from step " in line
     for name in ("steps.parquet", "summary.json", "belief.json", "fig_entropy.png",
                  "fig_accuracy.png", "scene_belief.png"):  # fmt: skip
         assert (out / name).exists(), name

@@ -78,11 +78,12 @@ def _run(args: argparse.Namespace) -> int:
     if not args.quiet:
         median = s["speed"]["seconds_per_step_median"]
         step = "no step succeeded" if median is None else f"median step {median:.2f} s"
+        first = s["pushes_to_identify"]
+        since = "not all at once" if first is None else f"all from step {first}"
         print(
             f"{args.scene}: {args.steps} steps of {args.strategy}: final entropy "
             f"{s['final_entropy']:.2f}, type accuracy {s['final_type_accuracy']:.2f}, "
-            f"identified {s['final_dof_identified']} of {s['dof_total']} (from step "
-            f"{s['pushes_to_identify']}), "
+            f"identified {s['final_dof_identified']} of {s['dof_total']} ({since}), "
             f"{step} -> {args.out}/"
         )
     return 0
