@@ -15,6 +15,7 @@ C) and a TOML room attaching the two MJCF models.
 
 import json
 import math
+import re
 import warnings
 from pathlib import Path
 
@@ -305,16 +306,11 @@ def test_scene_check_and_a_short_explore(path, exclude, tmp_path, capsys):
     ids=["mismatched", "truncated", "stray-quote"],
 )  # fmt: skip
 def test_malformed_mjcf_names_the_fault_and_its_line(text, message, tmp_path, capsys):
-    path = tmp_path / "bad.xml"
-    path.write_text(text)
-    assert main(["scene", "check", str(path)]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "not a valid MJCF file" in err[0]
-    import re  # noqa: PLC0415
-
-    assert re.search(message, err[0]), err[0]
+    err = _scene_check_error(text, tmp_path, capsys)
+    assert "not a valid MJCF file" in err
+    assert re.search(message, err), err
     with pytest.raises(SceneError):
-        load_world(path)
+        load_world(tmp_path / "scene.xml")
 
 
 def test_scene_check_names_a_part_that_moves_by_itself_at_rest(capsys):
@@ -392,13 +388,18 @@ def test_a_part_held_by_an_equality_is_static_and_says_which(tmp_path, capsys):
     ids=["include-fragment", "sdf", "other-root"],
 )  # fmt: skip
 def test_an_xml_file_that_is_no_model_says_what_it_is(text, message, tmp_path, capsys):
-    path = tmp_path / "part.xml"
+    err = _scene_check_error(text, tmp_path, capsys)
+    assert re.search(message, err), err
+
+
+def _scene_check_error(text, tmp_path, capsys):
+    """``scene check`` of an XML file holding ``text``: exit 2 and its one line of error."""
+    path = tmp_path / "scene.xml"
     path.write_text(text)
     assert main(["scene", "check", str(path)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    import re  # noqa: PLC0415
-
-    assert len(err) == 1 and re.search(message, err[0]), err
+    assert len(err) == 1, err
+    return err[0]
 
 
 def _frame_mesh(folder):

@@ -196,6 +196,21 @@ def _part_bodies(model: "mujoco.MjModel", body: int) -> tuple[int, list[int]]:
     return root, welded
 
 
+def _body_in_root(
+    model: "mujoco.MjModel", body: int, root: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """A body's frame in the frame of body ``root`` (itself or an ancestor): position, rotation."""
+    chain = []
+    b = body
+    while b != root:
+        chain.append(b)
+        b = int(model.body_parentid[b])
+    pos, rot = np.zeros(3), np.eye(3)
+    for b in reversed(chain):
+        pos, rot = pos + rot @ model.body_pos[b], rot @ _quat_mat(model.body_quat[b])
+    return pos, rot
+
+
 def _local_box(
     model: "mujoco.MjModel", geom: int, root: int
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -204,14 +219,7 @@ def _local_box(
     Returns:
         The box's centre, shape (3,), and its axes, shape (3, 3).
     """
-    chain = []
-    b = int(model.geom_bodyid[geom])
-    while b != root:
-        chain.append(b)
-        b = int(model.body_parentid[b])
-    pos, rot = np.zeros(3), np.eye(3)
-    for b in reversed(chain):
-        pos, rot = pos + rot @ model.body_pos[b], rot @ _quat_mat(model.body_quat[b])
+    pos, rot = _body_in_root(model, int(model.geom_bodyid[geom]), root)
     r = rot @ _quat_mat(model.geom_quat[geom])
     return pos + rot @ model.geom_pos[geom] + r @ model.geom_aabb[geom, :3], r
 
@@ -253,14 +261,7 @@ def is_bar_on_a_panel(model: "mujoco.MjModel", geom: int) -> bool:
 
 def _site_in_root(model: "mujoco.MjModel", site: int, root: int) -> NDArray[np.float64]:
     """A site's position in the frame of body ``root`` (its own body or one it is welded to)."""
-    chain = []
-    b = int(model.site_bodyid[site])
-    while b != root:
-        chain.append(b)
-        b = int(model.body_parentid[b])
-    pos, rot = np.zeros(3), np.eye(3)
-    for b in reversed(chain):
-        pos, rot = pos + rot @ model.body_pos[b], rot @ _quat_mat(model.body_quat[b])
+    pos, rot = _body_in_root(model, int(model.site_bodyid[site]), root)
     return np.asarray(pos + rot @ model.site_pos[site], dtype=float)
 
 
