@@ -216,6 +216,9 @@ class ObjectTrack:
     #: before the object first moved, or ``None``: their mean is the zero of
     #: its joint coordinate (:meth:`coordinates`).
     start: tuple[FloatArray, FloatArray] | None = None
+    #: The last :meth:`zero` asked for: (fit, joint type, zero). Every
+    #: candidate action's seen range projects each push under the same fit.
+    _zero: tuple[ArticulationFit, str, float] | None = field(default=None, repr=False)
 
     def add_motion(self, interaction: Interaction) -> None:
         """Keep a moving action; the first one's start is the coordinate's zero."""
@@ -243,12 +246,16 @@ class ObjectTrack:
         """Where the object rested before it first moved, in ``art``'s coordinate (0 if unknown)."""
         if self.start is None or not len(self.start[0]):
             return 0.0
+        if self._zero is not None and self._zero[0] is art and self._zero[1] == joint:
+            return self._zero[2]
         try:
             q0 = art.project(*self.start, joint_type=joint)
         except DofscoutError:
             return 0.0
         q0 = q0[np.isfinite(q0)]
-        return float(np.mean(q0)) if q0.size else 0.0
+        zero = float(np.mean(q0)) if q0.size else 0.0
+        self._zero = (art, joint, zero)
+        return zero
 
     def stop_measured(self, direction: float) -> None:
         """Note that the stop on ``direction``'s side was measured where the joint rests."""

@@ -497,15 +497,11 @@ def blocked_at_limit(
     span = stop_span(belief, obs.object, joint, direction, seen)
     if span is None:
         return obs
-    if rest is None:
-        return limit_measurement(
-            obs, belief, joint, direction, q=float(belief.joint_q[obs.object]),
-            sd=sd_fraction * span,
-        )  # fmt: skip
-    q, noise = rest
-    sd = float(np.hypot(sd_fraction * span, noise))
-    out = limit_measurement(obs, belief, joint, direction, q=q, sd=sd)
-    return replace(out, joint_q=q)
+    q, noise = (float(belief.joint_q[obs.object]), 0.0) if rest is None else rest
+    out = limit_measurement(
+        obs, belief, joint, direction, q=q, sd=float(np.hypot(sd_fraction * span, noise))
+    )
+    return out if rest is None else replace(out, joint_q=q)
 
 
 def limit_measurement(
