@@ -52,8 +52,10 @@ def test_json_summary_and_figure(door, capsys):
     assert out["U"]["mean"] == pytest.approx(0.5, abs=5e-3)
     assert out["F"]["mean"] == pytest.approx(1.0, rel=0.05)
     assert out["ess_min"] > 100 and 0 < out["acceptance"] < 1 and out["seconds"] > 0
-    # An undamped synthetic door: the default sampler itself, no damping read.
-    assert out["sampler"] == "laplace_is" and out["damping"] == {"mean": 0.0, "sd": 0.0}
+    # An undamped synthetic door: the default sampler itself, no damping read
+    # (the damping rate is marginalised: a few draws at a slight rate).
+    assert out["sampler"] == "laplace_is" and set(out["damping"]) == {"mean", "sd"}
+    assert out["damping"]["mean"] < 0.01 and out["damping"]["sd"] < 0.05
     assert fig.stat().st_size > 10_000
     assert fig.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 

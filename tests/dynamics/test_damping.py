@@ -190,3 +190,21 @@ def test_weights_too_uneven_give_the_seen_range_not_seconds_of_emcee():
 def test_unknown_fallback_raises():
     with pytest.raises(ConfigError, match="fallback"):
         LaplaceImportanceSampler(fallback="nuts")
+
+
+def lightly_damped_door(seed: int) -> np.ndarray:
+    """A door swinging freely under Coulomb 0.6 rad/s² and damping 0.3 /s (3.7 mrad of noise)."""
+    path = simulate_one(-0.5, 1.6, 0.6, p0=0.8, v0=-1.3, n=87, dt=DT, substeps=40, damping=0.3)
+    return path + 0.0037 * np.random.default_rng(seed).standard_normal(path.size)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_a_damping_the_series_cannot_rule_out_widens_the_friction(seed):
+    # Over 2.9 s of free motion the undamped model fits as well as the truth
+    # (no misfit for the damping probe to see), with F on the ridge's
+    # undamped end: 0.757-0.764 +- 0.005 for 0.6 (z 29-35) before the
+    # damping rate was marginalised (damping_quadrature).
+    out = infer(lightly_damped_door(seed), DT, rng=np.random.default_rng(seed))
+    assert abs(out.mean[2] - 0.6) < 4.0 * out.sd[2]
+    assert out.mean[2] < 0.7
+    assert 0.1 < out.damping < 0.6

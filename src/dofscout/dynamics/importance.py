@@ -82,12 +82,14 @@ from dofscout.errors import ConfigError
 
 __all__ = [
     "DAMPING_GRID",
+    "DAMPING_NODES",
     "SEEN_RANGE",
     "Component",
     "LaplaceImportanceSampler",
     "Weighted",
     "adapt_components",
     "damped_fits",
+    "damping_quadrature",
     "damping_helps",
     "importance_round",
     "laplace_component",
@@ -187,6 +189,26 @@ _PROBE_V = np.geomspace(0.6, 2.0, 12)
 _RATE_STEP = 2.0 ** (1.0 / 3.0)
 # Importance rounds of a damped model at most.
 _DAMPED_ROUNDS = 3
+#: Nodes of the quadrature over the damping rate [1/s]
+#: (:func:`damping_quadrature`): a factor of 2 apart, from 0.05 /s (5 %
+#: of the speed gone in a second) to 12.8 /s.
+DAMPING_NODES: tuple[float, ...] = tuple(0.05 * 2.0**k for k in range(9))
+# The walk up the nodes stops where the Laplace evidence falls this far below
+# the best so far [nats]; a node is weighed where its Laplace weight is at
+# least this share of the largest (the undamped fit's at least), with this
+# many particles, this many nodes at most.
+_NODE_DROP = 6.0
+_NODE_KEEP = 1e-2
+_NODE_PARTICLES = 300
+_NODE_WEIGHED = 3
+# A node is added halfway between the best one and a neighbour more than
+# this far below it [nats], this many times at most.
+_NODE_SPLIT = 3.0
+_NODE_HALVINGS = 8
+# The grid about the ridge's continuation at the next node: friction and
+# start speed as multiples of the predicted and the last node's.
+_RIDGE_F = np.geomspace(0.7, 1.4, 11)
+_RIDGE_V = 1.0 + np.linspace(-0.1, 0.1, 9)
 # An end rate whose evidence is within this of the best calls for the next
 # rate beyond it [nats], up to this many more rates.
 _RATE_EDGE = 3.0
@@ -1123,6 +1145,10 @@ class Weighted:
         log_evidence: log of the mean unnormalised weight, the estimate of
             the model's evidence up to a constant that every damping rate
             shares [nats].
+        share: the fit's prior share of its family (:func:`_mixture`): a
+            node's width in a quadrature over the damping rate
+            (:func:`damping_quadrature`); NaN, an even split of the family
+            among its fits.
     """
 
     post: LogPosterior
@@ -1133,6 +1159,7 @@ class Weighted:
     w: FloatArray
     ess: float
     log_evidence: float
+    share: float = float("nan")
 
 
 def weigh(
@@ -1308,6 +1335,150 @@ def damped_fits(
         else:
             break
     return [fits[k] for k in sorted(fits)]
+
+
+def _laplace_evidence(
+    post: LogPosterior, x: FloatArray, *, newton: int
+) -> tuple[FloatArray, float]:
+    """``x`` Newton-refined under ``post`` and the Laplace log evidence there (up to a constant).
+
+    The log target in z at the mode plus half the log determinant of its
+    covariance over the curved coordinates: comparable between posteriors
+    that differ only in the model's damping, at modes of the same kind.
+    """
+    x_new, cov, _, _ = _local_fit(post, x, newton=newton, passes=1)
+    lp, _ = _log_target(post, to_z(x_new[None, :]))
+    sign, logdet = np.linalg.slogdet(0.5 * (cov + cov.T))
+    return x_new, float(lp[0]) + (0.5 * float(logdet) if sign > 0 else -np.inf)
+
+
+def _ridge_node(
+    post: LogPosterior, c: float, near: list[tuple[float, FloatArray]], v_bar: float
+) -> tuple[FloatArray, float]:
+    """The mode at damping rate ``c`` continued from modes at nearby rates, and its evidence.
+
+    ``near``: ``(rate, mode)`` of one or two evaluated rates, the nearest
+    first. Friction and start speed trade off with the rate along a ridge
+    too narrow for Newton from a neighbour's mode (a door of 157 samples:
+    the mode at half the rate lost 18,000 nats): a grid of both
+    (:data:`_RIDGE_F` by :data:`_RIDGE_V`) about the ridge's continuation
+    (the line through two modes, or F moved by the change of ``c·v̄``),
+    its best row Newton-refined (:func:`_laplace_evidence`).
+    """
+    post_c = replace(post, damping=float(c))
+    c_b, x_b = near[0]
+    centre = x_b.copy()
+    centre[2] = max(float(x_b[2]) - (c - c_b) * v_bar, 0.05 * float(x_b[2]))
+    ridge_f, ridge_v = _RIDGE_F, _RIDGE_V
+    if len(near) >= 2:
+        c_a, x_a = near[1]
+        ahead = x_b + (x_b - x_a) * (c - c_b) / (c_b - c_a)
+        ahead[2], ahead[5] = max(ahead[2], 0.05 * float(x_b[2])), max(ahead[5], post.noise_lo)
+        if post_c(ahead[None, :])[0] > post_c(centre[None, :])[0]:
+            # On the line through two modes: a grid a third as wide.
+            centre, ridge_f, ridge_v = ahead, _RIDGE_F[3:-3], _RIDGE_V[2:-2]
+    grid = np.tile(centre, (ridge_f.size * ridge_v.size, 1))
+    grid[:, 2] = np.repeat(float(centre[2]) * ridge_f, ridge_v.size)
+    grid[:, 4] = np.tile(float(centre[4]) * ridge_v, ridge_f.size)
+    starts = np.vstack([x_b, centre, grid])
+    newton = 2 if ridge_f is not _RIDGE_F else 3
+    return _laplace_evidence(post_c, starts[int(np.argmax(post_c(starts)))], newton=newton)
+
+
+def damping_quadrature(  # noqa: PLR0913  # the stages' switches
+    post: LogPosterior,
+    fit: Weighted,
+    rng: np.random.Generator,
+    config: InferenceConfig,
+    *,
+    defensive: bool,
+    adapt: bool,
+) -> list[Weighted]:
+    """The undamped fit ``fit`` marginalised over a damping rate that the series cannot rule out.
+
+    Over a short free motion, Coulomb friction alone and Coulomb plus
+    viscous damping fit alike: friction and rate trade off along a ridge
+    (``F + c·v̄`` about fixed, ``v̄`` the mean speed), and the friction
+    conditional on no damping is confidently wrong wherever the joint is
+    damped (MuJoCo's own doors and drawers, damped at 0.1-5 /s: F 1.5-4
+    times the truth, 22-26 of 40 series more than 4 sds off). The rate's
+    prior is log-uniform over the span of :data:`DAMPING_NODES` (0.035-18
+    /s), the damped family's half of the prior (:func:`_mixture`), each
+    node its cell of the log span as its share. The nodes below the rate
+    that moves F by one of the undamped fit's sds fit as the undamped model
+    does: their cells join it, unweighed. From there the walk goes up the
+    nodes (:func:`_ridge_node`) until the Laplace evidence falls
+    ``_NODE_DROP`` nats below the best so far; then, where the best node
+    beats the undamped fit by ``_NODE_SPLIT`` nats (the series favours a
+    damping rate) and while its neighbour on a side lies more than
+    ``_NODE_SPLIT`` nats below it, a node halfway (in log rate) between them
+    is added, ``_NODE_HALVINGS`` at most (a door whose rate the series
+    fixes to a few %: the nodes either side of the truth's 2.39 /s were 30
+    and 75 nats below the peak). The nodes whose Laplace weight (with
+    their share) against the undamped fit's is at least ``_NODE_KEEP`` of
+    the largest, the ``_NODE_WEIGHED`` heaviest at most, get importance
+    rounds of their own (``_NODE_PARTICLES``, two rounds at most), which
+    the mixture weighs by evidence and share.
+    """
+    x0 = _best_row(fit)
+    f_draws = np.exp(fit.z[:, 2])
+    f_mean = float(fit.w @ f_draws)
+    f_sd = float(np.sqrt(fit.w @ (f_draws - f_mean) ** 2))
+    path = simulate(x0[None, :], post.obs.shape[0], post.dt, substeps=post.substeps)[0]
+    speed = np.abs(np.diff(path)) / post.dt
+    moving = speed > 1e-9
+    if not np.any(moving) or not f_sd > 0.0:
+        return []
+    v_bar = float(np.mean(speed[moving]))
+    _, l_undamped = _laplace_evidence(post, x0, newton=0)
+    if not np.isfinite(l_undamped):
+        return []
+    nodes: dict[float, tuple[FloatArray, float]] = {}
+    top = l_undamped
+    for c in (c for c in DAMPING_NODES if c >= f_sd / v_bar):
+        below = sorted(nodes, reverse=True)[:2]
+        near = [(b, nodes[b][0]) for b in below] or [(0.0, x0)]
+        nodes[c] = _ridge_node(post, c, near, v_bar)
+        if not nodes[c][1] > top - _NODE_DROP:
+            break
+        top = max(top, nodes[c][1])
+    if not nodes:
+        return []
+    for _ in range(_NODE_HALVINGS):
+        rates = sorted(nodes)
+        k = int(np.argmax([nodes[c][1] for c in rates]))
+        sides = [j for j in (k - 1, k + 1) if 0 <= j < len(rates)]
+        gaps = [nodes[rates[k]][1] - nodes[rates[j]][1] for j in sides]
+        if not gaps or max(gaps) <= _NODE_SPLIT or nodes[rates[k]][1] < l_undamped + _NODE_SPLIT:
+            # Evenly fine enough, or a rate the series does not favour over
+            # none: its evidence falls off, it has no peak to resolve.
+            break
+        j = sides[int(np.argmax(gaps))]
+        c = float(np.sqrt(rates[k] * rates[j]))
+        near = [(rates[k], nodes[rates[k]][0]), (rates[j], nodes[rates[j]][0])]
+        nodes[c] = _ridge_node(post, c, near, v_bar)
+    rates = sorted(nodes)
+    log_c = np.log(rates)
+    step = np.log(DAMPING_NODES[1] / DAMPING_NODES[0])
+    edges = np.concatenate(
+        [[log_c[0] - step / 2], (log_c[1:] + log_c[:-1]) / 2, [log_c[-1] + step / 2]]
+    )
+    shares = np.diff(edges) / (step * len(DAMPING_NODES))
+    rel = np.log(shares) + np.array([nodes[c][1] for c in rates]) - l_undamped
+    floor = np.log(_NODE_KEEP) + max(0.0, float(np.max(rel)))
+    heaviest = set(np.argsort(-rel, kind="stable")[:_NODE_WEIGHED].tolist())
+    small = replace(config, n_particles=_NODE_PARTICLES)
+    out = []
+    for i, (c, share, r) in enumerate(zip(rates, shares, rel, strict=True)):
+        if not (np.isfinite(r) and r >= floor and i in heaviest):
+            continue
+        post_c = replace(post, damping=float(c))
+        node = weigh(
+            post_c, with_free_mode(post_c, nodes[c][0][None, :]), rng, small, refine=False,
+            defensive=defensive, adapt=False,
+        )  # fmt: skip
+        out.append(replace(node, share=float(share)))
+    return out
 
 
 def restitution_estimate(post: LogPosterior, friction: float) -> float:
@@ -1643,6 +1814,24 @@ def seen_range_posterior(
     ).with_sampler(f"{SEEN_RANGE}:{reason}")
 
 
+def _dead_at_limit(post: LogPosterior, x: FloatArray) -> bool:
+    """Whether the series stops dead (:func:`stops_dead`) where the elastic mode ``x`` rests.
+
+    The elastic model fits a joint that a limit stopped dead by raising F
+    until the joint arrives there with no speed left: its path ends within
+    five noise sds of a limit it reached. (Of the bench's 100 undamped
+    series, 8 pass :func:`stops_dead` and 2 this.)
+    """
+    if not stops_dead(post.obs, post.sigma_hat):
+        return False
+    kind = int(post.bounce_kinds(x[None, :])[0])
+    end = float(simulate(
+        x[None, :], post.obs.shape[0], post.dt, substeps=post.substeps
+    )[0, -1])  # fmt: skip
+    near = 5.0 * post.sigma_hat
+    return bool((kind & 1 and abs(end - x[0]) < near) or (kind & 2 and abs(end - x[1]) < near))
+
+
 def _noise_scale(post: LogPosterior) -> float:
     """The data's noise sd to judge a fit by: the robust estimate, unclipped where known.
 
@@ -1663,14 +1852,26 @@ def _mixture(fits: list[Weighted]) -> tuple[FloatArray, FloatArray]:
 
     The prior: 1/2 the paper's model, the other half split evenly between
     the families that were weighed (damped, inelastic limits), and evenly
-    over each family's fits.
+    over each family's fits, or by their ``share`` where every fit of the
+    family has one (the nodes of :func:`damping_quadrature`): then what
+    the shares leave of the family's half (the nodes below the first one
+    weighed, whose friction the undamped fit's posterior holds) joins the
+    paper's model (the first fit).
     """
     family = np.array([_family(f.post) for f in fits])
     others = [k for k in (1, 2) if np.any(family == k)]
-    log_prior = np.array(
-        [np.log(0.5) if k == 0 else np.log(0.5 / len(others) / np.sum(family == k)) for k in family]
-    )
-    log_p = log_prior + np.array([f.log_evidence for f in fits])
+    prior = np.zeros(len(fits))
+    for k in (0, *others):
+        mass = 0.5 if k == 0 else 0.5 / len(others)
+        members = np.flatnonzero(family == k)
+        shares = np.array([fits[i].share for i in members])
+        if k > 0 and np.all(np.isfinite(shares)):
+            prior[members] = mass * shares
+            prior[0] += mass * max(1.0 - float(shares.sum()), 0.0)
+        else:
+            prior[members] = mass / members.size
+    with np.errstate(divide="ignore"):
+        log_p = np.log(prior) + np.array([f.log_evidence for f in fits])
     prob = _normalised(np.where(np.isfinite(log_p), log_p, -np.inf))
     return prob, np.concatenate([p * f.w for p, f in zip(prob, fits, strict=True)])
 
@@ -1767,7 +1968,21 @@ class LaplaceImportanceSampler:
                 post, extra, config, **stages, min_ess=self.fallback_ess,
                 beat=float(post(modes[:1])[0]), start=modes[0],
             )  # fmt: skip
-        if self.restitution and modes[0, 5] / _noise_scale(post) > _RESTITUTION_MISFIT:
+        if self.damped and len(fits) == 1 and modes[0, 5] / _noise_scale(post) < _UNFIT:
+            # Beyond _UNFIT the model does not follow the series: a damping
+            # rate would stand in for what it lacks (a drawer bouncing ten
+            # times off limits that lose speed, read with restitution off).
+            seed = np.append(np.frombuffer(modes.tobytes(), dtype=np.uint32), 16)
+            extra = np.random.default_rng(seed)
+            fits += damping_quadrature(
+                post, fits[0], extra, config, defensive=self.defensive, adapt=self.adapt
+            )
+        if self.restitution and (
+            modes[0, 5] / _noise_scale(post) > _RESTITUTION_MISFIT or _dead_at_limit(post, modes[0])
+        ):
+            # A series that stops dead at a limit fits the elastic model well,
+            # with F raised to stop the joint just there (a MuJoCo drawer at
+            # solref 0.02/1: F 2.07 ± 0.15 for 0.23).
             extra = np.random.default_rng(np.frombuffer(modes.tobytes(), dtype=np.uint32)[::-1])
             fits += restitution_fits(
                 post, modes, extra, config, **stages, beat=float(post(modes[:1])[0])
