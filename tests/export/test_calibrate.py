@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from dofscout.dynamics import infer
+from dofscout.errors import SceneError
 from dofscout.export.calibrate import (
     corrected_joint,
     joint_model,
@@ -77,6 +78,24 @@ def test_the_point_mass_learns_a_wide_range_and_the_correction_takes_the_shift_o
     after = abs(joint.lower - LOWER) + abs(joint.upper - UPPER)
     assert after < 0.4 * before, (theta, joint)
     assert joint.decel < theta[2]  # the restitution's share is taken off the friction
+
+
+def test_a_learned_restitution_keeps_its_share_of_the_loss_in_the_friction(drawer):
+    # The dynamics posterior models restitution at the limits (on by
+    # default): a θ learned with the twin's own e carries no bounce loss in
+    # its friction, and taking the loss off again would count it twice.
+    series, theta = drawer
+    law = limit_law(TIMESTEP)
+    elastic = corrected_joint(series, DT, theta, law)
+    same = corrected_joint(series, DT, theta, law, restitution=law.restitution)
+    lossier = corrected_joint(series, DT, theta, law, restitution=law.restitution - 0.05)
+    assert elastic.decel < theta[2] - 0.02
+    assert same.decel == pytest.approx(theta[2], abs=1e-12)
+    assert lossier.decel > theta[2]  # its bounces took more than the twin's: F gets it back
+    # The limits still lose their shift.
+    assert same.upper < theta[1] - 1e-3 and same.lower > theta[0] + 1e-3
+    with pytest.raises(SceneError, match="restitution"):
+        corrected_joint(series, DT, theta, law, restitution=1.5)
 
 
 def test_the_refit_recovers_the_friction_of_the_twin_physics(drawer):

@@ -21,8 +21,9 @@ turn the learned θ into the twin joint's range, friction loss and damping:
   (θ and the point-mass path) is replayed over the object's own free motions
   (:attr:`~dofscout.export.model.LearnedObject.series`); each limit moves in
   by ``c`` times the mean speed at which the replays hit it, and the friction
-  drops by the energy the twin's restitution takes per unit of travel,
-  ``(1 − e²)·Σ v_b²/2 / Σ |Δq|`` over the replays' bounces.
+  drops by the energy the twin's restitution takes per unit of travel beyond
+  what the learned model's own restitution ``e_θ`` took (1 for the elastic
+  model), ``(e_θ² − e²)·Σ v_b²/2 / Σ |Δq|`` over the replays' bounces.
 * :func:`refit_joint`: the corrected range kept, the friction (and, if
   asked, a viscous damping rate, which the point-mass model lacks) fitted
   again in the twin's physics: least squares of the one-joint MuJoCo model's
@@ -241,8 +242,8 @@ def _start(q: FloatArray, dt: float) -> tuple[float, float]:
     return p0, v0
 
 
-def _replay_starts(
-    q: FloatArray, dt: float, lower: float, upper: float, decel: float
+def _replay_starts(  # noqa: PLR0913  # θ, the learned restitution and the series
+    q: FloatArray, dt: float, lower: float, upper: float, decel: float, *, restitution: float = 1.0
 ) -> tuple[float, float]:
     """(p0, v0) of the point-mass path with θ that best matches a series (grid over v0)."""
     p0, v_fd = _start(q, dt)
@@ -253,7 +254,7 @@ def _replay_starts(
         [np.full(v0.size, lower), np.full(v0.size, upper), np.full(v0.size, decel),
          np.full(v0.size, p0), v0]
     )  # fmt: skip
-    paths = simulate(params, q.size, dt, substeps=REPLAY_SUBSTEPS)
+    paths = simulate(params, q.size, dt, substeps=REPLAY_SUBSTEPS, restitution=restitution)
     ok = np.isfinite(q)
     sse = np.sum((paths[:, ok] - q[ok]) ** 2, axis=1)
     return p0, float(v0[int(np.argmin(sse))])
@@ -271,6 +272,7 @@ def corrected_joint(
     law: LimitLaw,
     *,
     at_rest: frozenset[str] = frozenset(),
+    restitution: float = 1.0,
 ) -> JointParameters:
     """The learned θ minus the biases a soft, lossy limit gives it (see the module docstring).
 
@@ -279,6 +281,13 @@ def corrected_joint(
         dt: their sample period [s].
         theta: (lower, upper, friction) learned [rad or m, rad/s² or m/s²].
         law: the twin joint's limit law.
+        restitution: the learned model's own restitution at its limits
+            (the dynamics posterior's ``restitution``; 1 elastic). Its
+            bounces already lose ``1 − e²`` of their energy, which the
+            learned friction then does not carry: only the rest of the
+            twin's loss, ``(e² − e_twin²)`` of it, comes off (added where the
+            learned limits lose more than the twin's). The replays bounce
+            with it.
         at_rest: the limits (``lower``, ``upper``) the joint measured at rest
             (a stroke's stall, a blocked action): no bounce is in them, and
             they keep their learned value. A faucet spout's stalled stops lay
@@ -287,15 +296,22 @@ def corrected_joint(
 
     Returns:
         The corrected joint; θ unchanged where no series reaches a limit.
+
+    Raises:
+        SceneError: a restitution outside (0, 1].
     """
+    if not 0.0 < restitution <= 1.0:
+        raise SceneError(f"restitution: a coefficient in (0, 1], got {restitution!r}")
     lower, upper, decel = (float(x) for x in theta)
     tau = dt / REPLAY_SUBSTEPS
     hits: dict[str, list[float]] = {"lower": [], "upper": []}
     travel = 0.0
     for q in _finite_series(series):
-        p0, v0 = _replay_starts(q, dt, lower, upper, decel)
+        p0, v0 = _replay_starts(q, dt, lower, upper, decel, restitution=restitution)
         row = np.array([[lower, upper, decel, p0, v0]])
-        path = simulate(row, (q.size - 1) * REPLAY_SUBSTEPS + 1, tau, substeps=1)[0]
+        path = simulate(
+            row, (q.size - 1) * REPLAY_SUBSTEPS + 1, tau, substeps=1, restitution=restitution
+        )[0]
         vel = np.diff(path) / tau
         travel += float(np.sum(np.abs(np.diff(path))))
         # a reflection: the velocity changes sign; its speed is the step's before
@@ -308,7 +324,10 @@ def corrected_joint(
                 hits[side].append(speed)
     mean_speed = {s: float(np.mean(v)) if v else 0.0 for s, v in hits.items()}
     bounce_energy = sum(0.5 * v * v for v in (*hits["lower"], *hits["upper"]))
-    loss = (1.0 - law.restitution**2) * bounce_energy / travel if travel > 0 else 0.0
+    # The learned model's bounces keep e² of the energy, the twin's e_twin²:
+    # the friction carries only the difference.
+    kept = restitution**2 - law.restitution**2
+    loss = kept * bounce_energy / travel if travel > 0 else 0.0
     lo = lower + (0.0 if "lower" in at_rest else law.shift_per_speed * mean_speed["lower"])
     hi = upper - (0.0 if "upper" in at_rest else law.shift_per_speed * mean_speed["upper"])
     if hi <= lo:  # a range narrower than two shifts: keep the learned one
