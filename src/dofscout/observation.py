@@ -74,6 +74,11 @@ class Observation:
             object's earlier weighted no-motions added — in a rigid-body
             world a motion proves the object movable, so those were actions
             that could not move it, not readings of "static".
+        theta_restitution: with ``theta_joint``, the restitution at the
+            limits that the dynamics posterior learned θ with (in (0, 1]; 1
+            the elastic model): a friction learned with e < 1 carries no
+            bounce loss, which the export's correction reads
+            (:func:`~dofscout.export.calibrate.corrected_joint`).
     """
 
     object: int
@@ -88,6 +93,7 @@ class Observation:
     action_kind: int | None = None
     joint_q: float | None = None
     retract_no_motion: bool = False
+    theta_restitution: float = 1.0
 
 
 @dataclass(frozen=True)

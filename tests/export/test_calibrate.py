@@ -156,3 +156,36 @@ def test_the_refit_finds_the_damping_the_point_mass_model_folds_into_friction():
     joint = refit_joint("revolute", (q,), DT, start, timestep=TIMESTEP, damping=True)
     assert joint.damping_rate == pytest.approx(rate, rel=0.5), joint
     assert joint.decel == pytest.approx(decel, rel=0.15), joint
+
+
+def test_the_belief_carries_the_learned_restitution_to_the_exported_object():
+    from dofscout.belief.scene import SceneBelief  # noqa: PLC0415
+    from dofscout.errors import ConfigError  # noqa: PLC0415
+    from dofscout.export.model import LearnedObject  # noqa: PLC0415
+    from dofscout.observation import Observation  # noqa: PLC0415
+
+    belief = SceneBelief(["door", "drawer"])
+    assert np.all(belief.theta_restitution == 1.0)
+    obs = Observation(
+        object=1, moved=True, joint_evidence=np.array([0.0, 1.0]), theta_joint=1,
+        theta_mean=np.array([LOWER, UPPER, DECEL]), theta_cov=np.eye(3) * 1e-4,
+        theta_is_posterior=True, theta_restitution=0.96,
+    )  # fmt: skip
+    belief.update(obs)
+    assert belief.theta_restitution[1, 1] == 0.96 and belief.theta_restitution[0, 0] == 1.0
+    assert belief.copy().theta_restitution[1, 1] == 0.96
+    assert belief.rows(np.array([1, 1])).theta_restitution[1, 1] == 0.96
+    with pytest.raises(ConfigError, match="theta_restitution"):
+        belief.update(Observation(**{**obs.__dict__, "theta_restitution": 0.0}))
+    obj = LearnedObject(
+        name="drawer", body=1, probabilities={"static": 0.0, "prismatic": 1.0},
+        best_type="prismatic", identified=True, joint_type="prismatic",
+        axis_world=np.array([1.0, 0.0, 0.0]), anchor_world=np.zeros(3), p_world=np.zeros(3),
+        quat_world=np.array([0.0, 0.0, 0.0, 1.0]), theta_mean=np.array([LOWER, UPPER, DECEL]),
+        theta_sd=np.full(3, 0.01), restitution=0.96,
+    )  # fmt: skip
+    assert LearnedObject.from_dict(obj.to_dict()).restitution == 0.96
+    old = {k: v for k, v in obj.to_dict().items() if k != "restitution"}
+    assert LearnedObject.from_dict(old).restitution == 1.0  # a model.json written before
+    with pytest.raises(ConfigError, match="restitution"):
+        LearnedObject.from_dict({**obj.to_dict(), "restitution": 1.2})

@@ -86,6 +86,9 @@ class SceneBelief:
             and, with a ``free`` prior, free (K = 3).
         theta_mean: shape (n, 2, 3), mean of (lower, upper, friction) per joint.
         theta_cov: shape (n, 2, 3, 3), its covariance.
+        theta_restitution: shape (n, 2), the restitution at the limits the
+            last θ posterior of each joint was learned with (1 elastic, and
+            where none was).
         joint_q: shape (n,), the last observed joint coordinate (NaN: unknown).
         no_motion_counts: shape (n,), the static counts added by no-motions
             (a later ``retract_no_motion`` takes them back).
@@ -106,6 +109,7 @@ class SceneBelief:
         self.theta_cov: FloatArray = np.tile(
             np.diag(np.asarray(c.theta_sd, float) ** 2), (n, 2, 1, 1)
         )
+        self.theta_restitution: FloatArray = np.ones((n, 2))
         self.joint_q: FloatArray = np.full(n, np.nan)
         self.no_motion_counts: FloatArray = np.zeros(n)
         self.action_outcomes: FloatArray = np.zeros((n, len(ACTION_KINDS), 2))
@@ -121,6 +125,7 @@ class SceneBelief:
         other.joint_counts = self.joint_counts.copy()
         other.theta_mean = self.theta_mean.copy()
         other.theta_cov = self.theta_cov.copy()
+        other.theta_restitution = self.theta_restitution.copy()
         other.joint_q = self.joint_q.copy()
         other.no_motion_counts = self.no_motion_counts.copy()
         other.action_outcomes = self.action_outcomes.copy()
@@ -140,6 +145,7 @@ class SceneBelief:
         other.joint_counts = self.joint_counts[idx]
         other.theta_mean = self.theta_mean[idx]
         other.theta_cov = self.theta_cov[idx]
+        other.theta_restitution = self.theta_restitution[idx]
         other.joint_q = self.joint_q[idx]
         other.no_motion_counts = self.no_motion_counts[idx]
         other.action_outcomes = self.action_outcomes[idx]
@@ -276,6 +282,11 @@ class SceneBelief:
             or not (np.all(np.isfinite(mean)) and np.all(np.isfinite(cov)))
         ):
             raise ConfigError("theta_mean must be shape (3,) and theta_cov (3, 3), finite")
+        if not 0.0 < obs.theta_restitution <= 1.0:
+            raise ConfigError(
+                f"theta_restitution: a coefficient in (0, 1], got {obs.theta_restitution!r}"
+            )
+        self.theta_restitution[i, k] = obs.theta_restitution
         if obs.theta_is_posterior:
             self.theta_mean[i, k], self.theta_cov[i, k] = mean, 0.5 * (cov + cov.T)
         else:

@@ -422,6 +422,7 @@ def interpret(  # noqa: PLR0911 — one exit per reason θ was not measured
         theta_cov=theta_cov,
         theta_is_posterior=True,
         joint_q=q_rest,
+        theta_restitution=float(post.restitution),
     )
     return Interpretation(
         obs, art, post, fit_seconds, infer_seconds, note=note, direction=direction

@@ -114,6 +114,10 @@ class LearnedObject:
         rest_limits: the limits (``lower``, ``upper``) measured at rest (a
             stroke's stall, a blocked action), which carry no bounce to take off
             (:func:`~dofscout.export.calibrate.corrected_joint`).
+        restitution: the restitution at the limits θ was learned with (the
+            belief's ``theta_restitution``; 1 the elastic model): the share
+            of the bounce loss that the learned friction does not carry
+            (:func:`~dofscout.export.calibrate.corrected_joint`).
         identified_by: which rule set ``identified``: ``belief`` (the
             thresholds of :class:`IdentifyConfig`, no ground truth) or
             ``loop`` (the exploration loop's own score, see
@@ -137,6 +141,7 @@ class LearnedObject:
     series_dt: float | None = None
     identified_by: str = "belief"
     rest_limits: tuple[str, ...] = ()
+    restitution: float = 1.0
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-able form (lists for arrays, ``None`` where absent)."""
@@ -158,6 +163,7 @@ class LearnedObject:
             "quat_world": vec(self.quat_world),
             "zero": self.zero,
             "rest_limits": list(self.rest_limits),
+            "restitution": self.restitution,
             "series": None
             if not self.series
             else {
@@ -237,11 +243,16 @@ class LearnedObject:
                 series_dt=dt,
                 identified_by=str(d.get("identified_by", "belief")),
                 rest_limits=tuple(str(x) for x in d.get("rest_limits") or ()),
+                restitution=float(d.get("restitution", 1.0)),
             )
         except (KeyError, TypeError, ValueError, AttributeError) as exc:
             if isinstance(exc, ConfigError):
                 raise
             raise ConfigError(f"{source}: object {name!r}: missing or bad field {exc}") from None
+        if not 0.0 < obj.restitution <= 1.0:
+            raise ConfigError(
+                f"{source}: object {name!r}: restitution {obj.restitution!r}; allowed: (0, 1]"
+            )
         if not set(obj.rest_limits) <= {"lower", "upper"}:
             raise ConfigError(
                 f"{source}: object {name!r}: rest_limits {list(obj.rest_limits)}; allowed: "
@@ -378,6 +389,7 @@ def _learned_object(
         series=series,
         series_dt=dt,
         rest_limits=tuple(sorted(limit_names(rest))),
+        restitution=float(belief.theta_restitution[i, k]),
     )
 
 

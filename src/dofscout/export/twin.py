@@ -339,8 +339,9 @@ def twin_joint(
         return joint
     law = limit_law(timestep, solref, solimp)
     joint = corrected_joint(
-        learned.series, learned.series_dt, theta, law, at_rest=frozenset(learned.rest_limits)
-    )
+        learned.series, learned.series_dt, theta, law, at_rest=frozenset(learned.rest_limits),
+        restitution=learned.restitution,
+    )  # fmt: skip
     if correction.startswith("refit"):
         joint = refit_joint(
             learned.joint_type, learned.series, learned.series_dt, joint, timestep=timestep,
