@@ -10,6 +10,7 @@ from dofscout.perception import (
     PrismaticModel,
     RevoluteModel,
     TrajectoryWarning,
+    default_config,
     fit,
 )
 from dofscout.perception.synthetic import synthetic_trajectory
@@ -110,12 +111,13 @@ def test_the_em_can_weigh_a_joint_by_its_own_noise_where_the_noise_is_estimated(
         assert door.noise[0] > 0.0015  # its own errors' scale, not the track's
     assert max(ratios) < 0.02
     assert max(abs(np.log(radii))) < np.log(1.03)
-    # a fixed noise is the user's and stays; by default the EM keeps the track's
+    # a fixed noise is the user's and stays; without em_noise the EM keeps the track's
     p, _ = _door_with_a_smooth_error(0)
     f = fit(p, sigma_pos=0.0005, rng=np.random.default_rng(0), config=own)
     assert f.models["revolute"].noise[0] == 0.0005
-    f = fit(p, rng=np.random.default_rng(0))
+    f = fit(p, rng=np.random.default_rng(0), config=FitConfig(em_noise=False))
     assert f.models["revolute"].noise[0] < 0.0015
+    assert default_config().em_noise  # the default since the seventh session
 
 
 def test_no_motion_is_rigid_and_two_three_poses_do_not_crash():

@@ -312,10 +312,27 @@ def _across_profiles(  # noqa: PLR0913 - the reading's parts
     scale[-1] = config.drift_scale_time / max(config.drift_scale_pos, 1e-12)
     scale_o = np.full(drift.shape[1], span)
     scale_o[-1] = config.drift_scale_time_ori / max(config.drift_scale_ori, 1e-12)
+    # each channel's offset is the geometry's (the line's offset across it, a
+    # circle's radius and height, the fixed orientation), which the model
+    # counts among its parameters: it is profiled out on the scored poses with
+    # the drift, not left at the EM's. The drift basis has no constant, and a
+    # geometry fitted to the poses has already taken the mean of a warp's bow
+    # off its residuals: without the offset the drift could not absorb the bow,
+    # and a drawer's line paid its warp's mean as noise (a 35 cm drawer under
+    # a 4 mm warp: its line 0.85 mm off the scored poses' mean, 1.6 mm of
+    # noise at ρ 0 where its circle of 2.75 m had 0.6 mm). A free path's
+    # basis is left as it is: with a constant, that path (charged ½·log n a
+    # coefficient) outscored doors' circles, and on the fit-joint file set
+    # doors read as free bodies at P > 0.9 (confident errors 4/1/4/3 -> 9/4/7/5).
+    # The orientation channels keep theirs too: with an offset, a fixed part's
+    # revolute reading (1 cm and 0.02 rad white noise, 10 % gross outliers)
+    # gained its fixed orientation refitted to the scored poses and read as a
+    # door at P = 1.0 (test_selection's fixed parts with gross outliers, 1 of 80)
+    offset = np.ones((tk.size, 1)) if r.fixed is None else r.fixed
     pos_fits = ori_fits = None
     if groups[0]:
         pos_fits = correlated_profile(
-            r.pos, tk, drift=drift * scale, tau=config.drift_scale_pos, fixed=r.fixed,
+            r.pos, tk, drift=drift * scale, tau=config.drift_scale_pos, fixed=offset,
             sigma=noise[0], rho_grid=rho,
         )  # fmt: skip
     if r.ori is not None and groups[1]:

@@ -69,7 +69,11 @@ class FitConfig:
             "correlated" selection considers; 0 reads the noise as white.
         drift_scale_pos: prior standard deviation τ of each position drift
             coefficient of the warp (a function of q) [m]; 0 turns the drift
-            off.
+            off. A Legendre P2 coefficient c bows a track by 1.5·c, so 4 mm
+            (scaled by (0.45 / 0.5)²) gives a 45 cm track a bow of RMS
+            4.9 mm, the real recordings' "about 5 mm" (5 mm: 6.1 mm, under
+            which, once the EM fitted the line fairly, a 21 mm-sagitta door
+            under AR(1) ρ 0.95 was as likely a warped line, P(door) 0.88-0.95).
         drift_scale_time: the same for the slow drift in time [m]; tighter,
             since a push at constant speed is also linear in time.
         drift_scale_ori: the same for orientations [rad].
@@ -89,8 +93,11 @@ class FitConfig:
         em_noise: where the noise is estimated ("auto"), each model's EM
             weighs its errors, once converged at the track's noise, by the
             RMS of its own errors, floored at the track's
-            (:mod:`~dofscout.perception.fitting`, where the trade-off that
-            keeps it off by default is measured).
+            (:mod:`~dofscout.perception.fitting`). On by default: on the
+            fit-joint file set (``benchmarks/bench_fit_joint_files.py``,
+            seeds 0-3) it took type accuracy from 0.90/0.94/0.92/0.92 to
+            0.94/0.95/0.93/0.92, and with the selection's channel offsets,
+            refined step scale and a 4 mm warp prior to 0.95/0.95/0.94/0.93.
     """
 
     sac_iterations: int = 100
@@ -105,7 +112,7 @@ class FitConfig:
     clamp_to_support: bool = True
     selection: str = "correlated"
     max_correlation: float = 0.97
-    drift_scale_pos: float = 0.005
+    drift_scale_pos: float = 0.004
     drift_scale_time: float = 0.0015
     drift_scale_ori: float = 0.03
     drift_scale_time_ori: float = 0.01
@@ -113,7 +120,7 @@ class FitConfig:
     radius_prior: bool = True
     free_degree: int = 5
     smooth_motion: bool = False
-    em_noise: bool = False
+    em_noise: bool = True
 
     def __post_init__(self) -> None:  # noqa: PLR0912 - one check a field
         for name in (

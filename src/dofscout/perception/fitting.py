@@ -22,13 +22,15 @@ the EM goes on from there, one weighted refit a round, until the noise
 changes by under 25 % (at most three rounds), then to convergence. Where
 the errors are no larger than the track's noise (white noise), nothing
 changes; the mixture likelihood the "white" selection scores stays at the
-track's noise, so that the models' likelihoods compare. It is off by
-default: it fits every joint fairly, the straight line through a door's
-bowed track too, which the track's noise had fitted to a stretch of it,
-and the correlated selection then tells a door of 21 mm sagitta under
-AR(1) ρ 0.95 from that line by only 0.5-17 (−2·log) instead of 15-147
-(``tests/perception/test_selection.py``'s strongly correlated doors: 1 of
-12 read as a drawer); benchmark figures in ``benchmarks/RESULTS.md``.
+track's noise, so that the models' likelihoods compare. It is on by
+default. It fits every joint fairly, the straight line through a door's
+bowed track too, which the track's noise had fitted to a stretch of it;
+that line is then a fair rival of a door, and the correlated selection
+tells them apart by the bow a warp of space could give (the warp prior,
+:mod:`~dofscout.perception.selection`), not by a misfit of the line. It was
+off until the selection scored each channel's offset on the scored poses
+and maximised the along-track likelihood's step scale between its grid
+points; benchmark figures in ``benchmarks/RESULTS.md``.
 
 The stretch of the joint the EM scores poses against
 (:func:`~dofscout.perception.support.traversed_support`) covers, as well as

@@ -20,7 +20,12 @@ coordinate along it, and the rotation vector of the orientation error.
 - **Systematic error.** B holds low-order Legendre polynomials of the
   model's own q — a warp of space is a smooth function of where the body
   is — and one of time (slow drift); the coefficients c ~ N(0, τ²) are
-  integrated out in closed form. τ is a few millimetres for a 0.5 m track
+  integrated out in closed form; each channel's offset (the line's offset
+  across it, a circle's radius and height, a fixed orientation: the
+  geometry's own parameters) is profiled out on the scored poses with it,
+  since the geometry, fitted to the poses, has already taken the mean of a
+  warp's bow off its residuals, which the drift without a constant could
+  then not absorb. τ is a few millimetres for a 0.5 m track
   (the size of a calibration warp) and shrinks with the track's length (² for
   positions: a warp bows a short track less). A curvature the drift can
   absorb costs ½·(c/τ)² nats, so a door must bend more than a warp plausibly
@@ -28,7 +33,8 @@ coordinate along it, and the rotation vector of the orientation error.
 - **The motion along the joint.** The coordinate along the track (the
   latent q times the radius, or the twist for a part turning about its own
   centre) is q + e with the same noise and q a random walk with drift
-  (:func:`along_track_loglik`); the rigid model is the same likelihood on
+  (:func:`along_track_loglik`; the walk's step scale maximised on a grid
+  and refined between its points); the rigid model is the same likelihood on
   its three position channels with nothing moving. A slow motion is thus
   never cheaper as correlated noise than as motion, nor correlated noise
   cheaper as motion: the two see the same noise model. A door seen with
@@ -475,17 +481,69 @@ def along_track_evaluator(
     else:
         geom, reach = _geomspace(3e-3, 1.0, steps), max(tau[-1], 1.0) ** 0.5
 
+    n_fixed = 1 if still else 2
+    log_geom = np.log(geom)
+
+    def evaluate(sigma: FloatArray, rho: FloatArray, s_grid: FloatArray) -> FloatArray:
+        out: FloatArray = along_track_kalman_batch(
+            a_c, tau, ramp, sigmas=sigma, rhos=rho, s_grids=s_grid, drift_scale=drift_scale,
+            n_fixed=n_fixed, smooth=smooth,
+        )  # fmt: skip
+        return out
+
     def loglik(sigma: FloatArray, rho: FloatArray) -> tuple[FloatArray, FloatArray]:
         if still:
             s_grid = np.zeros((sigma.size, 1))
-        else:
-            s_grid = geom[None, :] * np.maximum(ptp, sigma)[:, None] / reach
-        ll = along_track_kalman_batch(
-            a_c, tau, ramp, sigmas=sigma, rhos=rho, s_grids=s_grid, drift_scale=drift_scale,
-            n_fixed=1 if still else 2, smooth=smooth,
-        )  # fmt: skip
-        i = np.argmax(ll, axis=1)
+            return evaluate(sigma, rho, s_grid)[:, 0], s_grid[:, 0]
+        scale = np.maximum(ptp, sigma) / reach
+        ll = evaluate(sigma, rho, geom[None, :] * scale[:, None])
         rows = np.arange(sigma.size)
-        return ll[rows, i], s_grid[rows, i]
+        i = np.argmax(ll, axis=1)
+        best_ll, best_x = ll[rows, i], log_geom[i]
+        # a pattern search in log s about the best grid point, halving its
+        # steps, then one parabolic step through the last three points
+        step = 0.5 * float(log_geom[1] - log_geom[0])
+        for _ in range(PATTERN_STEPS):
+            trial = np.clip(best_x[:, None] + np.array([-step, step]), log_geom[0], log_geom[-1])
+            tll = evaluate(sigma, rho, np.exp(trial) * scale[:, None])
+            x = np.stack([trial[:, 0], best_x, trial[:, 1]], axis=1)
+            y = np.stack([tll[:, 0], best_ll, tll[:, 1]], axis=1)
+            j = np.argmax(y, axis=1)
+            best_ll, best_x = y[rows, j], x[rows, j]
+            step *= 0.5
+        if PATTERN_STEPS:
+            xv = _parabola_vertex(x, y)
+            yv = evaluate(sigma, rho, (np.exp(xv) * scale)[:, None])[:, 0]
+            better = yv > best_ll
+            best_ll, best_x = np.where(better, yv, best_ll), np.where(better, xv, best_x)
+        return best_ll, np.exp(best_x) * scale
 
     return loglik
+
+
+#: Halvings of the step by which :func:`along_track_evaluator` searches for
+#: the best step scale about the best of its grid (a ratio of about 3 apart),
+#: before one parabolic step. The
+#: likelihood falls by about 14 nats a factor of 1.4 in s below its peak (a
+#: 145-pose door, AR(1) 2.5 mm ρ 0.95): on the grid alone it was 15-25 nats
+#: below its maximum, by an amount that depends on ρ, which moved the noise's
+#: ρ to the grid's cap.
+PATTERN_STEPS = 2
+
+
+def _parabola_vertex(x: FloatArray, y: FloatArray) -> FloatArray:
+    """The vertex of the parabola through each row's three points, kept inside them, shape (C,).
+
+    ``x`` shape (C, 3) ascending, ``y`` the values there; where the three
+    are not concave, the best point's midpoint towards its better neighbour.
+    """
+    x0, x1, x2 = x[:, 0], x[:, 1], x[:, 2]
+    y0, y1, y2 = y[:, 0], y[:, 1], y[:, 2]
+    num = (x1 - x0) ** 2 * (y1 - y2) - (x1 - x2) ** 2 * (y1 - y0)
+    den = (x1 - x0) * (y1 - y2) - (x1 - x2) * (y1 - y0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xv = x1 - 0.5 * num / den
+    toward = np.where(y0 > y2, 0.5 * (x0 + x1), 0.5 * (x1 + x2))
+    ok = np.isfinite(xv) & (den < 0.0) & (xv > x0) & (xv < x2) & (np.abs(xv - x1) > 1e-9)
+    out: FloatArray = np.where(ok, xv, toward)
+    return out
