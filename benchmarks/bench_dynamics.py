@@ -46,7 +46,9 @@ that changes during the run (the PyMC arms take minutes) cancels.
 and drawers simulated by MuJoCo itself (:func:`make_mujoco_cases`: damping,
 friction loss, armature, soft limits of five kinds, 1-5 mm of noise, 30-200
 samples), scored as above, with ``confident_miss`` (series with an informed
-parameter more than 4 sds off, reported for every dofscout arm).
+parameter more than 4 sds off, reported for every dofscout arm) and, for
+this set, ``confident_miss_by`` and ``series_by``: damped joints (the true
+rate above 0.05 /s), joints a limit stopped dead, and the others.
 
 Usage: ``python benchmarks/bench_dynamics.py --json [--compare-pymc] [--series N] [--mujoco N]``.
 """
@@ -90,6 +92,8 @@ class Case:
     obs: np.ndarray
     truth: np.ndarray
     informed: np.ndarray  # (3,) bool
+    damping: float = 0.0  # the true viscous rate [1/s] (MuJoCo's damping over qM)
+    dead_stop: bool = False  # it came to rest at a limit it hit (MuJoCo's soft limits)
 
 
 def _hits(row5: tuple[float, float, float, float, float], n: int) -> tuple[bool, bool]:
@@ -228,7 +232,17 @@ def make_mujoco_cases(rng: np.random.Generator, count: int = 20) -> list[Case]:
              friction * moving >= 0.1 * abs(v0)]
         )  # fmt: skip
         theta = np.array([low_t, high_t, friction])
-        cases.append(Case(kind, "mujoco", theta, p0, v0, obs, truth, informed))
+        # At rest where it ended, within 3 % of the range of a limit it went past.
+        rest = fine[-1]
+        dead = bool(
+            speeds[-_MJ_STEPS:].max() < 0.01 * abs(v0)
+            and min(abs(rest - low_t), abs(rest - high_t)) < 0.03 * span
+            and (fine.min() < lower or fine.max() > upper)
+        )
+        cases.append(
+            Case(kind, "mujoco", theta, p0, v0, obs, truth, informed,
+                 damping=c["damping"] / inertia, dead_stop=dead)
+        )  # fmt: skip
     return cases
 
 
@@ -284,6 +298,19 @@ def score(method: str, results: list[dict], cases: list[Case]) -> dict:
     }
     if missed:
         out["confident_miss"] = int(sum(missed))
+    if any(c.damping > 0 or c.dead_stop for c in cases):
+        # Where the confident misses are: on damped joints (MuJoCo's rate
+        # over qM above 0.05 /s), on joints a limit stopped dead, and others.
+        hits = [(m, c) for m, c in zip(missed, cases, strict=False)]
+        out["confident_miss_by"] = {
+            "damped": int(sum(m and c.damping > 0.05 and not c.dead_stop for m, c in hits)),
+            "dead_stop": int(sum(m and c.dead_stop for m, c in hits)),
+            "other": int(sum(m and c.damping <= 0.05 and not c.dead_stop for m, c in hits)),
+        }
+        out["series_by"] = {
+            "damped": int(sum(c.damping > 0.05 and not c.dead_stop for c in cases)),
+            "dead_stop": int(sum(c.dead_stop for c in cases)),
+        }
     if r_hat:
         out["r_hat_median"] = float(np.median(r_hat))
         out["r_hat_over_1.1"] = int(sum(r > 1.1 for r in r_hat))
