@@ -79,6 +79,12 @@ class Observation:
             the elastic model): a friction learned with e < 1 carries no
             bounce loss, which the export's correction reads
             (:func:`~dofscout.export.calibrate.corrected_joint`).
+        recount_joint: with ``moved``: ``joint_evidence`` is a fit of the
+            object's whole track that no one-DOF joint explains (a free
+            body), which refutes the one-DOF readings of its earlier motions
+            (a spoon lifted by one end first turns about that end, as a hinge
+            would). Every motion of the object then counts with this
+            evidence, in place of what each added.
     """
 
     object: int
@@ -94,6 +100,7 @@ class Observation:
     joint_q: float | None = None
     retract_no_motion: bool = False
     theta_restitution: float = 1.0
+    recount_joint: bool = False
 
 
 @dataclass(frozen=True)

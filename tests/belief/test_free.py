@@ -66,3 +66,25 @@ def test_one_free_motion_decides_free_though_static_keeps_a_third():
     pj = b.p_joint()[0]
     assert pj[0] > pj[3]  # the marginal's argmax would say static ...
     assert b.most_probable_type().tolist() == [3, 0]  # ... the belief's decision says free
+
+
+def test_a_whole_track_read_free_recounts_the_motions_read_as_a_hinge():
+    # A spoon lifted by one end first turns about it as a hinge would; the fit
+    # of its whole track after a second motion says no one-DOF joint explains
+    # it. Counted as one more motion, the belief kept "revolute" (2 : 1.5);
+    # recounted, both motions say free.
+    b = SceneBelief(["spoon"], BeliefConfig(free_count=0.5, measure="chain"))
+    b.update(Observation(object=0, moved=True, joint_evidence=np.array([1.0, 0.0, 0.0])))
+    added = b.copy()
+    free = np.array([0.0, 0.0, 1.0])
+    added.update(Observation(object=0, moved=True, joint_evidence=free))
+    assert added.most_probable_type()[0] == 1  # revolute: the fault
+    b.update(Observation(object=0, moved=True, joint_evidence=free, recount_joint=True))
+    np.testing.assert_allclose(b.joint_counts[0], [1.0, 1.0, 2.5])
+    assert b.motion_types[b.most_probable_type()[0] - 1] == "free"
+    np.testing.assert_allclose(b.object_counts[0], added.object_counts[0])
+    # The batched path agrees with the single update.
+    rows = SceneBelief(["spoon"], BeliefConfig(free_count=0.5, measure="chain"))
+    rows.update(Observation(object=0, moved=True, joint_evidence=np.array([1.0, 0.0, 0.0])))
+    rows.update_rows([Observation(object=0, moved=True, joint_evidence=free, recount_joint=True)])
+    np.testing.assert_allclose(rows.joint_counts, b.joint_counts)

@@ -48,7 +48,11 @@ def test_contact_record_and_no_motion_weight():
 
 
 def test_failures_across_the_whole_horizontal_plane_make_a_vertical_force_likelier():
-    from dofscout.experiments.physical import ACROSS_GAIN, VERTICAL_GAIN  # noqa: PLC0415
+    from dofscout.experiments.physical import (  # noqa: PLC0415
+        ACROSS_GAIN,
+        DRAG_RECORD,
+        VERTICAL_GAIN,
+    )
 
     x, y, down = np.eye(3)[0], np.eye(3)[1], -np.eye(3)[2]
     pull = 2
@@ -60,8 +64,19 @@ def test_failures_across_the_whole_horizontal_plane_make_a_vertical_force_likeli
     # Half of it where the failures were of the other kind; none for a horizontal force.
     other = [(n, 1, m) for n, _, m in tried]
     np.testing.assert_allclose(contact_record(other, down, pull), [0.5 * VERTICAL_GAIN, 0.0])
-    # A horizontal force gains only across its own failures (the two along y).
-    np.testing.assert_allclose(contact_record(tried, x, pull), [2 * ACROSS_GAIN, 1.0])
+    # A horizontal force gains across the other failures (the two along y),
+    # and its own failure (along x) takes half of that bet back.
+    np.testing.assert_allclose(contact_record(tried, x, pull), [2 * ACROSS_GAIN / 2, 1.0])
+    # The mjkitchen toaster's lever: pulled out of its face (+x) twice and
+    # dragged ±y, all failed. The pull that failed twice was the likeliest
+    # action (its across gain 3 moved against 2 failed); pressing it down is.
+    lever = [(x, pull, False), (y, pull, False), (x, pull, False), (-y, pull, False)]
+
+    def p(record):
+        return (record[0] + 1.0) / (record.sum() + 2.0)
+
+    press = contact_record(lever, down, pull) + DRAG_RECORD  # a drag down its face
+    assert p(press) > p(contact_record(lever, x, pull))
 
 
 def test_a_try_the_opposite_way_counts_half():
@@ -521,12 +536,12 @@ def test_a_one_dof_fit_that_leaves_most_poses_unexplained_reads_as_free(monkeypa
     )  # fmt: skip
     prior = (np.zeros((2, 3)), np.tile(np.eye(3), (2, 1, 1)))
 
-    def read(gamma):
+    def read(gamma, track=None):
         monkeypatch.setattr(interp, "fit", lambda *a, **k: _Fit(gamma))
         monkeypatch.setattr(interp, "infer", _no_inference)
         return interp.interpret(
-            0, moved, interp.ObjectTrack(), theta_prior=prior, dt=1 / 30, sigma_pos=0.002,
-            sigma_ori=0.01, rng=np.random.default_rng(0),
+            0, moved, interp.ObjectTrack() if track is None else track, theta_prior=prior,
+            dt=1 / 30, sigma_pos=0.002, sigma_ori=0.01, rng=np.random.default_rng(0),
         )  # fmt: skip
 
     # A joint that explains every pose (the sim's doors and drawers: γ = 0): its type, whole.
@@ -540,6 +555,12 @@ def test_a_one_dof_fit_that_leaves_most_poses_unexplained_reads_as_free(monkeypa
     np.testing.assert_allclose(read(0.3).observation.joint_evidence, [1.0, 0.0, 0.0])
     # More than half: shared out, by the share each explains.
     np.testing.assert_allclose(read(0.6).observation.joint_evidence, [0.4, 0.0, 0.6])
+    # A first motion read free recounts nothing; a whole track read free after
+    # a motion read as a hinge recounts that motion too.
+    assert not tipped.observation.recount_joint
+    track = interp.ObjectTrack()
+    assert not read(0.0, track).observation.recount_joint
+    assert read(0.8, track).observation.recount_joint
 
 
 def _no_inference(*_, **__):

@@ -74,6 +74,11 @@ class BeliefConfig:
         if min(self.theta_sd) <= 0 or self.sigma_nil <= 0 or min(self.delta) <= 0:
             raise ConfigError("theta_sd, sigma_nil and delta must be > 0")
 
+    @property
+    def joint_prior(self) -> tuple[float, ...]:
+        """The prior pseudo-counts over the motion types: ``joint_counts``, then ``free_count``."""
+        return (*self.joint_counts, *(() if self.free_count is None else (self.free_count,)))
+
 
 class SceneBelief:
     """Belief over n objects; arrays indexed by object.
@@ -103,8 +108,7 @@ class SceneBelief:
         self.config = config if config is not None else BeliefConfig()
         n, c = len(self.names), self.config
         self.object_counts: FloatArray = np.tile(np.asarray(c.object_counts, float), (n, 1))
-        joint_prior = (*c.joint_counts, *(() if c.free_count is None else (c.free_count,)))
-        self.joint_counts: FloatArray = np.tile(np.asarray(joint_prior, float), (n, 1))
+        self.joint_counts: FloatArray = np.tile(np.asarray(c.joint_prior, float), (n, 1))
         self.theta_mean: FloatArray = np.tile(np.asarray(c.theta_mean, float), (n, 2, 1))
         self.theta_cov: FloatArray = np.tile(
             np.diag(np.asarray(c.theta_sd, float) ** 2), (n, 2, 1, 1)
@@ -264,7 +268,11 @@ class SceneBelief:
             self.no_motion_counts[i] = 0.0
         self.object_counts[i, 1] += 1.0
         evidence = self._evidence(obs.joint_evidence)
-        self.joint_counts[i] += evidence
+        if obs.recount_joint:
+            motions = self.object_counts[i, 1] - self.config.object_counts[1]
+            self.joint_counts[i] = np.asarray(self.config.joint_prior, float) + motions * evidence
+        else:
+            self.joint_counts[i] += evidence
         self._fuse_theta(i, obs)
 
     def _fuse_theta(self, i: int, obs: Observation) -> None:
@@ -335,8 +343,8 @@ class SceneBelief:
         """Fuse observation j into object j, for every j: :meth:`update` per row, batched.
 
         The plain outcomes (a no-motion, or a motion with a measured θ fused
-        by the conjugate update; no action kind, joint coordinate or
-        retraction of no-motions) are
+        by the conjugate update; no action kind, joint coordinate,
+        retraction of no-motions or recount of motions) are
         fused with array operations; any other goes through :meth:`update`.
         Their ``object`` fields are ignored: the row is the position.
         """
@@ -351,6 +359,7 @@ class SceneBelief:
                 and obs.joint_q is None
                 and not obs.blocked
                 and not obs.retract_no_motion
+                and not obs.recount_joint
             )
             if plain and not obs.moved:
                 still.append(j)

@@ -356,8 +356,11 @@ def interpret(  # noqa: PLR0911 — one exit per reason θ was not measured
         note = "free: no one-DOF joint explains the motion"
         if art.joint_type in JOINT_TYPES:
             note = f"free: the {art.joint_type} fit explains {1.0 - unexplained:.0%} of the poses"
+        # The fit is of the whole track: no one-DOF joint explains the earlier
+        # motions either, whatever their own fits said.
+        recount = len(track.moving) > 1
         return Interpretation(
-            Observation(object=index, moved=True, joint_evidence=evidence),
+            Observation(object=index, moved=True, joint_evidence=evidence, recount_joint=recount),
             fit=art, fit_seconds=fit_seconds, note=note,
         )  # fmt: skip
     after = interaction.t >= interaction.push_duration - 1e-9  # the free motion

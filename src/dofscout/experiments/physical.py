@@ -347,6 +347,12 @@ def contact_record(
     # The failed tries' horizontal directions: once they span the plane, a
     # part that moves at all moves up or down (see VERTICAL_GAIN).
     plane = np.zeros((2, 2))
+    # The gain across other failed lines, and the failures along this one,
+    # which take that bet back: a toaster's lever, pulled out of its face
+    # (+x) and dragged sideways (±y), was predicted likeliest to move under
+    # the pull out of its face that had failed twice (each sideways failure
+    # made +x an "across" way), and was never pressed down.
+    across, along = 0.0, 0.0
     # An action without a contact (the robot picks its own grasp) has no
     # force to compare: each earlier try of the kind counts whole, and none
     # is across it. Before, such a try counted only as "across": every
@@ -360,9 +366,11 @@ def contact_record(
         w = abs(c) ** FORCE_SIMILARITY_POWER * kind_w
         out[0 if moved else 1] += w if c > 0.0 else OPPOSITE_WEIGHT * w
         if not moved and not blind:
-            out[0] += ACROSS_GAIN * (1.0 - c * c) ** 2 * (1.0 - force[2] ** 2) * kind_w
+            across += ACROSS_GAIN * (1.0 - c * c) ** 2 * (1.0 - force[2] ** 2) * kind_w
+            along += w if c > 0.0 else 0.0
             h = np.asarray(n_j[:2], dtype=float)
             plane += kind_w * np.outer(h, h)
+    out[0] += across / (1.0 + along)
     if force.size == 3 and np.any(force):
         spanned = min(1.0, float(np.linalg.eigvalsh(plane)[0]))
         out[0] += VERTICAL_GAIN * float(force[2]) ** 2 * spanned
@@ -574,8 +582,30 @@ KNOB_AXIS_DEG = 30.0
 #: kitchen door driven open through 90° at the stroke's 0.3 m/s took 1.8–2.0 s,
 #: shut 2.5–3.0 s, a burner or a switch 0.4–0.6 s (the kitchen fixture).
 STROKE_SECONDS = 1.5
-#: The samples a stalled stroke's hold averages (see ``PushConfig.stall_hold``).
-STALL_SAMPLES = 8
+#: The share of the range a stalled stroke's mean should pin its stop to:
+#: the hold lasts until the sensor's noise over its samples falls this low
+#: (see :func:`stall_hold_seconds`), which is 1.5 % of a door's radians
+#: within the default hold, but takes a 1 cm burner's 2 mm of noise 60
+#: samples to reach 0.26 mm (the default's 8 leave 0.7 mm, beyond the 5 %
+#: = 0.5 mm that a limit is identified within).
+STALL_NOISE_SHARE = 0.015
+#: The longest a stalled stroke holds its stop to measure it [s].
+MAX_STALL_HOLD = 3.0
+
+
+def stall_hold_seconds(span: float, sigma: float, rate: float, least: float) -> float:
+    """How long a stroke holds a stall [s] to pin a stop of a ``span`` range to its share.
+
+    The hold's last two thirds are averaged (``PushConfig.stall_hold``): its
+    samples at ``rate`` Hz must bring the sensor's ``sigma`` down to
+    :data:`STALL_NOISE_SHARE` of ``span`` (the joint coordinate's units; a
+    hinge's radians read as metres, a lever of about 1 m), within
+    ``least`` (the configured hold) and :data:`MAX_STALL_HOLD`.
+    """
+    if not (np.isfinite(span) and span > 0.0):
+        return least
+    samples = (sigma / (STALL_NOISE_SHARE * span)) ** 2
+    return float(np.clip(1.5 * samples / rate, least, max(least, MAX_STALL_HOLD)))
 
 
 #: A handle's own surface normal counts as another pull direction when it
@@ -778,6 +808,20 @@ def scene_limit_law(model: Any) -> Any:
         return None
 
 
+def _action_record(actions: ActionSet, a: int, contact: Any) -> dict[str, Any]:
+    """The step record's fields of action ``a`` known before it is taken."""
+    kind = ACTION_KINDS[int(actions.kind[a])]
+    base: dict[str, Any] = {
+        "action": kind,
+        "predicted_p_move": float(actions.p_move[a]),
+        "predicted_seconds": float(actions.seconds[a]),
+    }
+    if contact is not None:
+        base["force_world"] = [float(x) for x in action_force(contact, kind)]
+        base["handle"] = bool(contact.handle)
+    return base
+
+
 class SceneEnvironment:
     """A MuJoCo scene explored by the flying ball or the robot."""
 
@@ -807,6 +851,7 @@ class SceneEnvironment:
         n = len(world.names)
         self.tracks = [ObjectTrack() for _ in world.names]
         self.unreachable = np.zeros(n, dtype=bool)
+        self._hold_now = self.push_config.stall_hold  # the next stroke's stall hold [s]
         self.reasons: dict[str, str] = {}
         self._contacts: dict[int, list[Any]] = {}
         self._contact_kinds: dict[int, list[tuple[str, ...]]] = {}
@@ -1065,19 +1110,15 @@ class SceneEnvironment:
         for i in range(len(self.names)):
             if self.unreachable[i]:
                 continue
-            track = self.tracks[i]
-            seen = (
-                seen_range(track.last_fit, track, JOINT_TYPES[best_joint[i]])
-                if track.moving
-                else (np.inf, -np.inf)
-            )
-            stuck_tries = [(n_j, k_j, False) for n_j, k_j in track.stuck]
+            seen = self._seen(i, int(best_joint[i]))
+            stuck_tries = [(n_j, k_j, False) for n_j, k_j in self.tracks[i].stuck]
             contacts = self._object_contacts(i)
             allowed = self._contact_kinds.get(i, [ACTIONS] * len(contacts))
             drags, places = self._contact_flags(i, len(contacts))
             j = int(best_joint[i])
             # Per type, the sd of the limit a stall measures (the object's, not the action's).
             stall_sd = self._stroke_sd(belief, i, seen) if any(self._stroke_modes) else []
+            held_s = self._stroke_seconds(belief, i, seen)
             for c, ct in enumerate(contacts):
                 est = (
                     1.0
@@ -1095,7 +1136,7 @@ class SceneEnvironment:
                     )  # fmt: skip
                     for held in self._stroke_modes:
                         rows.append((i, k, int(drags[c]), c, j))
-                        seconds.append(est + (STROKE_SECONDS if held else 0.0))
+                        seconds.append(est + (held_s if held else 0.0))
                         preds.append(
                             (rec, stk, d, r, blocked_sd + (stall_sd if held else [np.inf] * 2))
                         )
@@ -1204,6 +1245,7 @@ class SceneEnvironment:
         read as radians for a hinge: a lever of about 1 m).
         """
         out = []
+        samples = self._stall_samples(belief, i, seen)
         stalled, ran_out = self._stalls[i]
         # The chance that a stroke stalls (Laplace's rule over the object's
         # strokes that moved it) weighs its stall's information: a joint
@@ -1213,10 +1255,41 @@ class SceneEnvironment:
         for k in range(len(JOINT_TYPES)):
             mean = belief.theta_mean[i, k]
             span = seen[1] - seen[0] if self.tracks[i].moving else abs(float(mean[1] - mean[0]))
-            noise = self.sigma_pos / STALL_SAMPLES**0.5
+            noise = self.sigma_pos / samples**0.5
             sd = float(np.hypot(STALL_SD_FRACTION * max(span, 0.0), noise))
             out.append(sd / np.sqrt(p_stall))
         return out
+
+    def _seen(self, i: int, joint: int) -> tuple[float, float]:
+        """The range object i was seen in under joint type ``joint`` ((inf, -inf): never moved)."""
+        track = self.tracks[i]
+        if not track.moving:
+            return (np.inf, -np.inf)
+        return seen_range(track.last_fit, track, JOINT_TYPES[joint])
+
+    def _stall_span(self, belief: SceneBelief, i: int, seen: tuple[float, float]) -> float:
+        """The range a stroke's stall on object i is measured against: seen, else learned."""
+        if self.tracks[i].moving:
+            return float(seen[1] - seen[0])
+        k = int(np.argmax(belief.joint_counts[i, :2]))
+        return abs(float(belief.theta_mean[i, k, 1] - belief.theta_mean[i, k, 0]))
+
+    def _stall_hold(self, belief: SceneBelief, i: int, seen: tuple[float, float]) -> float:
+        """How long a stroke on object i holds its stall [s] (:func:`stall_hold_seconds`)."""
+        c = self.push_config
+        span = self._stall_span(belief, i, seen)
+        return stall_hold_seconds(span, self.sigma_pos, c.sensor_rate, c.stall_hold)
+
+    def _stall_samples(self, belief: SceneBelief, i: int, seen: tuple[float, float]) -> float:
+        """The samples a stroke's stall on object i averages: its hold's last two thirds."""
+        rate = self.push_config.sensor_rate
+        return max(1.0, 2.0 / 3.0 * self._stall_hold(belief, i, seen) * rate)
+
+    def _stroke_seconds(self, belief: SceneBelief, i: int, seen: tuple[float, float]) -> float:
+        """The agent time a stroke on object i adds to an impulse's, its longer hold included."""
+        if not any(self._stroke_modes):
+            return STROKE_SECONDS
+        return STROKE_SECONDS + self._stall_hold(belief, i, seen) - self.push_config.stall_hold
 
     def _stop_sd(
         self, belief: SceneBelief, i: int, joint: int, direction: float,
@@ -1247,7 +1320,7 @@ class SceneEnvironment:
 
         config = self.push_config
         if self._stroke[a]:
-            config = replace(config, stroke=True)
+            config = replace(config, stroke=True, stall_hold=self._hold_now)
         return act(
             self.world, self.names[i], rng, config, ball=self.ball, kind=kind,
             contact=contact, on_sample=self.on_sample,
@@ -1349,16 +1422,11 @@ class SceneEnvironment:
         rng = self.stream(i)
         self.timer.seconds = 0.0
         t0 = time.perf_counter()
-        base: dict[str, Any] = {
-            "action": kind,
-            "predicted_p_move": float(actions.p_move[a]),
-            "predicted_seconds": float(actions.seconds[a]),
-        }
         contact = self._object_contacts(i)[int(self._contact_index[a])]
-        if contact is not None:
-            base["force_world"] = [float(x) for x in action_force(contact, kind)]
-            base["handle"] = bool(contact.handle)
+        base = _action_record(actions, a, contact)
         poses = self._object_poses()
+        held = self._stall_hold(belief, i, self._seen(i, int(self._joint[a])))
+        self._hold_now = held if self._stroke[a] else self.push_config.stall_hold
         try:
             interaction, rng = self._do_or_return_home(actions, a, i, base)
         except DofscoutError as exc:
