@@ -11,6 +11,7 @@ the median of the last motion's five resting samples, 1.1 mm of noise.
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from dofscout.belief import SceneBelief
 from dofscout.experiments.config import EpisodeConfig, SceneWorldConfig
@@ -51,7 +52,7 @@ def _lower_stop(run):
     assert outcome.observation.moved
     belief.update(outcome.observation)
     track = env.tracks[i]
-    assert track.start is not None and len(track.start[0]) == 30  # a second watched before
+    assert track.start is not None and len(track.start[0]) == 60  # two seconds watched before
     # A push down, into the stop it rests on: blocked, and a measurement of that stop.
     actions, a = _vertical(env, belief, i, "push", -1.0)
     assert actions.direction[a] == -1.0
@@ -67,3 +68,54 @@ def test_a_burners_lower_stop_is_measured_to_a_tenth_of_its_centimetre():
     lower, sd = np.array([_lower_stop(run) for run in range(5)]).T
     assert np.sqrt(np.mean(lower**2)) < 6e-4
     assert np.all(np.abs(lower) < 3.0 * sd) and np.all(sd < 2e-3)
+
+
+def _upper_stop(run):
+    """A burner pulled up once, then stroked up into its upper stop: what the stall measures."""
+    config = SceneWorldConfig(scene=str(KITCHEN), exclude=("panda0_",))
+    env = make_environment(config, seed=0, run=run)
+    belief = SceneBelief(env.names, EpisodeConfig(world=config).belief_config())
+    i = env.names.index("Burner 1")
+    outcome = env.act(*_vertical(env, belief, i, "pull", +1.0), belief)
+    assert outcome.observation.moved
+    belief.update(outcome.observation)
+    k = ACTION_KINDS.index("pull")
+    for _ in range(20):
+        actions = env.candidate_actions(belief)
+        up = [
+            a for a in range(len(actions.object))
+            if actions.object[a] == i and actions.kind[a] == k and env._stroke[a]
+            and env._object_contacts(i)[int(env._contact_index[a])].pull_direction_world[2] > 0.95
+        ]  # fmt: skip
+        if up:
+            break
+        env._contacts.pop(i, None)
+    outcome = env.act(actions, up[0], belief)
+    obs = outcome.observation
+    assert outcome.record["stalled"] and obs.theta_joint == JOINT_TYPES.index("prismatic")
+    # The stroke held its stall longer than the default's 0.4 s: a 1 cm part.
+    assert env._hold_now > 1.0
+    # The fit's coordinate may run either way along the slide: the stop met is 1 cm from zero.
+    side = int(np.argmin(np.diag(obs.theta_cov)[:2]))
+    return abs(float(obs.theta_mean[side])) - 0.01, float(np.sqrt(obs.theta_cov[side, side]))
+
+
+def test_a_burners_upper_stop_is_measured_by_a_long_stall_to_half_a_millimetre():
+    # Before, the stall averaged 8 samples (0.7 mm) from a zero of 30 (0.37
+    # mm): errors of 0.3-1.2 mm over these runs, RMS 0.88 mm. Now the hold lasts
+    # until 1.5 % of the seen range (up to 3 s) and the zero is 2 s of samples.
+    err, sd = np.array([_upper_stop(run) for run in range(5)]).T
+    assert np.sqrt(np.mean(err**2)) < 6e-4
+    assert np.all(sd < 6e-4)
+
+
+def test_a_stall_is_held_longer_only_on_a_part_of_a_few_sensor_sds():
+    from dofscout.experiments.physical import MAX_STALL_HOLD, stall_hold_seconds  # noqa: PLC0415
+
+    assert stall_hold_seconds(1.5, 0.002, 30.0, 0.4) == 0.4  # a door's radians: the default
+    assert stall_hold_seconds(0.01, 0.002, 30.0, 0.4) == MAX_STALL_HOLD  # a 1 cm burner
+    mid = stall_hold_seconds(0.03, 0.002, 30.0, 0.4)  # 3 cm: 1.5 × 20 samples / 30 Hz
+    assert 0.4 < mid < MAX_STALL_HOLD
+    assert mid == pytest.approx(1.5 * (0.002 / (0.015 * 0.03)) ** 2 / 30.0)
+    for span in (np.inf, np.nan, 0.0, -1.0):  # nothing seen: the default
+        assert stall_hold_seconds(span, 0.002, 30.0, 0.4) == 0.4

@@ -151,14 +151,18 @@ class PushConfig:
         stall_hold: how long a stalled stroke holds its eased force while
             the stall is measured [s]: the samples of its last two thirds are
             averaged (8 at 30 Hz take the sensor's 2 mm to 0.7 mm, against a
-            stove burner's 1 cm range).
+            stove burner's 1 cm range). The exploration loop holds longer on a
+            small part (``experiments.physical.stall_hold_seconds``).
         watch_before: how long the sensor watches the object at rest before
             first contact, while the agent approaches [s]: the mean of those
             samples is where the object started, the zero of its joint
             coordinate. Without it the zero is the first sample alone, whose
             noise shifts every learned limit alike: on the kitchen fixture a
             1 cm burner's two limits came out 1.7 mm (and 5 mm) too high
-            together, under the sensor's 2 mm.
+            together, under the sensor's 2 mm. Two seconds (60 samples, the
+            zero's noise 0.26 mm): a burner's upper stop, measured by a
+            stroke's stall, came within 0.5 mm in 11 of 12 runs, against 8 of
+            12 after one second.
     """
 
     force: float = 150.0
@@ -188,7 +192,7 @@ class PushConfig:
     stall_speed: float = 0.01
     stall_window: float = 0.15
     stall_hold: float = 0.4
-    watch_before: float = 1.0
+    watch_before: float = 2.0
 
     def __post_init__(self) -> None:
         positive = (
