@@ -411,7 +411,11 @@ def test_a_stroke_is_predicted_to_measure_the_stop_it_drives_to_and_nothing_else
 def test_a_knobs_turns_are_recorded_by_their_sense_and_apart_from_other_tries():
     from dataclasses import replace  # noqa: PLC0415
 
-    from dofscout.experiments.physical import TURN_KIND, record_key  # noqa: PLC0415
+    from dofscout.experiments.physical import (  # noqa: PLC0415
+        OPPOSITE_TURN_GAIN,
+        TURN_KIND,
+        record_key,
+    )
 
     pull = 2  # ACTION_KINDS index of a pull
     knob = (np.zeros(3), np.array([0.0, -1.0, 0.0]))  # centre, axis out of the stove's front
@@ -428,10 +432,14 @@ def test_a_knobs_turns_are_recorded_by_their_sense_and_apart_from_other_tries():
     np.testing.assert_allclose(key_a[0], key_b[0])
     back = record_key(replace(b, pull_world=-left), pull, knob)
     np.testing.assert_allclose(back[0], -key_a[0])
-    # A failed turn: the same sense elsewhere fails alike, the other sense is an even bet.
+    # A failed turn: the same sense elsewhere fails alike; the knob rests at
+    # its stop that way, so the other sense is likelier to turn it.
     failed = [(key_a[0], TURN_KIND, False)]
     np.testing.assert_allclose(contact_record(failed, *key_b), [0.0, 1.0])
-    np.testing.assert_allclose(contact_record(failed, *back), [0.0, 0.5])
+    np.testing.assert_allclose(contact_record(failed, *back), [OPPOSITE_TURN_GAIN, 0.0])
+    # A turn that moved it says the same of either sense as before.
+    moved = [(key_a[0], TURN_KIND, True)]
+    np.testing.assert_allclose(contact_record(moved, *back), [0.5, 0.0])
     # A pull out of the knob's face (along its axis) says nothing of its turns, nor they of it.
     out_of_face = [(np.array([0.0, -1.0, 0.0]), pull, False)]
     np.testing.assert_allclose(contact_record(out_of_face, *key_a), [0.0, 0.0])

@@ -221,6 +221,13 @@ VERTICAL_GAIN = 1.5
 #: The kind a knob's turn is recorded as (see :func:`record_key`): no action
 #: kind, so that its torque is compared with other turns' only.
 TURN_KIND = -1
+#: Moved pseudo-counts a failed turn of a knob gives a turn the other way,
+#: in place of the even bet of :data:`OPPOSITE_WEIGHT`: a knob is made to
+#: turn, and one that would not turn one way rests at its stop on that side
+#: (a stove's knob at "off"). Measured on the Franka-style kitchen fixture
+#: before it: a knob turned once into its stop, at a predicted 0.73, was
+#: never tried again in the 26 steps left of 40.
+OPPOSITE_TURN_GAIN = 1.0
 
 
 def record_key(
@@ -364,6 +371,9 @@ def contact_record(
         # A knob's turns are compared by their torques, which other tries' forces are not.
         kind_w = 1.0 if k_j == kind else (0.0 if TURN_KIND in (k_j, kind) else OTHER_KIND_WEIGHT)
         w = abs(c) ** FORCE_SIMILARITY_POWER * kind_w
+        if c < 0.0 and not moved and k_j == kind == TURN_KIND:
+            out[0] += OPPOSITE_TURN_GAIN * w  # blocked one way: at its stop, it turns the other
+            continue
         out[0 if moved else 1] += w if c > 0.0 else OPPOSITE_WEIGHT * w
         if not moved and not blind:
             across += ACROSS_GAIN * (1.0 - c * c) ** 2 * (1.0 - force[2] ** 2) * kind_w
