@@ -40,17 +40,22 @@ def _vertical(env, belief, i, kind, sign):
     raise AssertionError(f"no {kind} along {sign:+} z")
 
 
-def _lower_stop(run):
-    """A burner pulled up once, then pushed down into its lower stop: what that measures."""
+def _lifted_burner(run):
+    """The kitchen's Burner 1 pulled up once (it falls back onto its lower stop): env, belief, i."""
     # The planner's routes: straight lines from the ball's home hit the hood.
     config = SceneWorldConfig(scene=str(KITCHEN), exclude=("panda0_",))
     env = make_environment(config, seed=0, run=run)
     belief = SceneBelief(env.names, EpisodeConfig(world=config).belief_config())
     i = env.names.index("Burner 1")
-    # A pull up lifts it (it falls back onto its lower stop): the first motion.
     outcome = env.act(*_vertical(env, belief, i, "pull", +1.0), belief)
     assert outcome.observation.moved
     belief.update(outcome.observation)
+    return env, belief, i
+
+
+def _lower_stop(run):
+    """A burner pulled up once, then pushed down into its lower stop: what that measures."""
+    env, belief, i = _lifted_burner(run)
     track = env.tracks[i]
     assert track.start is not None and len(track.start[0]) == 60  # two seconds watched before
     # A push down, into the stop it rests on: blocked, and a measurement of that stop.
@@ -72,13 +77,7 @@ def test_a_burners_lower_stop_is_measured_to_a_tenth_of_its_centimetre():
 
 def _upper_stop(run):
     """A burner pulled up once, then stroked up into its upper stop: what the stall measures."""
-    config = SceneWorldConfig(scene=str(KITCHEN), exclude=("panda0_",))
-    env = make_environment(config, seed=0, run=run)
-    belief = SceneBelief(env.names, EpisodeConfig(world=config).belief_config())
-    i = env.names.index("Burner 1")
-    outcome = env.act(*_vertical(env, belief, i, "pull", +1.0), belief)
-    assert outcome.observation.moved
-    belief.update(outcome.observation)
+    env, belief, i = _lifted_burner(run)
     k = ACTION_KINDS.index("pull")
     for _ in range(20):
         actions = env.candidate_actions(belief)
