@@ -408,6 +408,34 @@ def test_a_stroke_is_predicted_to_measure_the_stop_it_drives_to_and_nothing_else
         ActionSet(np.array([0]), np.array([1]), one, one, one, stroke_sd=np.ones((1, 2)))
 
 
+def test_a_stroke_that_rarely_stalls_is_worth_its_chance_of_the_stall():
+    from dofscout.strategies import action_information  # noqa: PLC0415
+
+    b = SceneBelief(["lever"])
+    b.object_counts[0] = [1.0, 6.0]
+    b.joint_counts[0] = [6.0, 1.0]
+    one = np.ones(1)
+
+    def gain(stroke_sd, stall_p=None):
+        actions = ActionSet(
+            np.array([0]), np.array([1]), one, one * 0.0, one, direction=one,
+            stroke_sd=np.array([[stroke_sd, stroke_sd]]),
+            stall_p=None if stall_p is None else np.array([stall_p]),
+        )  # fmt: skip
+        return action_information(b, actions, MeasurementModel())[0]
+
+    # A stroke's motion that does not stall measures nothing (an sd of 1e9).
+    sure, none = gain(0.008), gain(1e9)
+    assert gain(0.008, 1.0) == pytest.approx(sure)  # a sure stall: as before
+    # Stalled once in 21 strokes: the gain is its chance of the stall's.
+    p = 1.0 / 11.0
+    assert gain(0.008, p) == pytest.approx(p * sure + (1 - p) * none)
+    # The sd stretched by 1/sqrt(p) (what the loop did) promised most of a sure stall.
+    assert gain(0.008 / np.sqrt(p)) > 0.6 * sure > 3.0 * gain(0.008, p)
+    with pytest.raises(ConfigError, match="stall_p"):
+        ActionSet(np.array([0]), np.array([1]), one, one, one, direction=one, stall_p=one * 2.0)
+
+
 def test_a_knobs_turns_are_recorded_by_their_sense_and_apart_from_other_tries():
     from dataclasses import replace  # noqa: PLC0415
 

@@ -1184,7 +1184,7 @@ class SceneEnvironment:
             objects, kinds, p_move, weight, np.asarray(seconds, dtype=float),
             direction=np.asarray(direction, dtype=float), family=families,
             model_row=objects * len(GESTURES) + self._gesture,
-            stop_sd=sds[:, :2], stroke_sd=sds[:, 2:],
+            stop_sd=sds[:, :2], stroke_sd=sds[:, 2:], stall_p=self._stall_p(objects),
         )  # fmt: skip
 
     def _learn_contraction(  # noqa: PLR0913 - the action's parts
@@ -1256,19 +1256,24 @@ class SceneEnvironment:
         """
         out = []
         samples = self._stall_samples(belief, i, seen)
-        stalled, ran_out = self._stalls[i]
-        # The chance that a stroke stalls (Laplace's rule over the object's
-        # strokes that moved it) weighs its stall's information: a joint
-        # without limits (a PartNet dial) never stalls, and its strokes then
-        # promise less and less.
-        p_stall = (stalled + 1.0) / (stalled + ran_out + 1.0)
         for k in range(len(JOINT_TYPES)):
             mean = belief.theta_mean[i, k]
             span = seen[1] - seen[0] if self.tracks[i].moving else abs(float(mean[1] - mean[0]))
             noise = self.sigma_pos / samples**0.5
-            sd = float(np.hypot(STALL_SD_FRACTION * max(span, 0.0), noise))
-            out.append(sd / np.sqrt(p_stall))
+            out.append(float(np.hypot(STALL_SD_FRACTION * max(span, 0.0), noise)))
         return out
+
+    def _stall_p(self, objects: NDArray[np.intp]) -> FloatArray:
+        """Per object, the chance that a stroke that moves it stalls at a stop: ``stall_p``.
+
+        Laplace's rule over the object's strokes that moved it, starting at
+        1: a joint without limits (a PartNet dial) never stalls, and a light
+        lever held by friction inside MuJoCo's soft stop rarely does; their
+        strokes then promise less and less.
+        """
+        stalled, ran_out = self._stalls[objects].T
+        p: FloatArray = (stalled + 1.0) / (stalled + ran_out + 1.0)
+        return p
 
     def _seen(self, i: int, joint: int) -> tuple[float, float]:
         """The range object i was seen in under joint type ``joint`` ((inf, -inf): never moved)."""

@@ -104,6 +104,10 @@ class ActionSet:
             informs nothing else of θ (no free slide, no friction). ``inf``
             (or ``None`` for all): an impulse, whose motion informs θ as the
             measurement model predicts.
+        stall_p: shape (m,), the probability that a stroke that moves its
+            part stalls at a stop, and so measures it with ``stroke_sd``;
+            otherwise its motion measures nothing. ``None``: every stroke's
+            motion stalls.
     """
 
     object: NDArray[np.intp]
@@ -116,6 +120,7 @@ class ActionSet:
     model_row: NDArray[np.intp] | None = None
     stop_sd: FloatArray | None = None
     stroke_sd: FloatArray | None = None
+    stall_p: FloatArray | None = None
 
     def __post_init__(self) -> None:
         m = np.shape(self.object)[0] if np.ndim(self.object) == 1 else -1
@@ -136,6 +141,11 @@ class ActionSet:
             self.direction is None or np.shape(self.stroke_sd) != (m, 2)
         ):
             raise ConfigError(f"ActionSet.stroke_sd must have shape ({m}, 2), with directions")
+        if self.stall_p is not None and (
+            np.shape(self.stall_p) != (m,)
+            or not np.all((np.asarray(self.stall_p) >= 0.0) & (np.asarray(self.stall_p) <= 1.0))
+        ):
+            raise ConfigError(f"ActionSet.stall_p must have shape ({m},), each in [0, 1]")
 
     def __len__(self) -> int:
         return int(self.object.shape[0])
@@ -179,6 +189,7 @@ class ActionSet:
             None if self.model_row is None else self.model_row[index],
             None if self.stop_sd is None else self.stop_sd[index],
             None if self.stroke_sd is None else self.stroke_sd[index],
+            None if self.stall_p is None else self.stall_p[index],
         )  # fmt: skip
 
 

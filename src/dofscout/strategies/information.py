@@ -188,7 +188,6 @@ def _outcome_gain(belief: SceneBelief, actions: ActionSet, model: MeasurementMod
     stroke_info = _stroke_information(actions)
     post_var = _measured_variance(belief, actions, model, stroke_info)
     k_types = jc.shape[1]
-    n_theta = sd0.shape[1]
     p_move, static_weight = actions.p_move, actions.static_weight
     m = i.size
     if actions.direction is None:
@@ -201,18 +200,10 @@ def _outcome_gain(belief: SceneBelief, actions: ActionSet, model: MeasurementMod
     # Hypothetical beliefs per action: after a motion read as each motion type
     # k (in each direction branch), after a no-motion (the static count grows
     # by the action's weight), and as now.
-    o_rows, j_rows, sd_rows = [], [], []
-    for _, w_theta in branches:
-        info = 1.0 / var0 + w_theta * (1.0 / post_var - 1.0 / var0)
-        info[:, :, int(w_theta[1] > 0)] += stroke_info  # the stall, on the branch's side
-        sd_meas = np.sqrt(1.0 / info)  # (m, 2, 3)
-        for k in range(k_types):
-            sd_k = sd0[i].copy()
-            if k < n_theta:
-                sd_k[:, k] = sd_meas[:, k]
-            o_rows.append(oc[i] + np.array([0.0, 1.0]))
-            j_rows.append(jc[i] + np.eye(k_types)[k])
-            sd_rows.append(sd_k)
+    stalls = _stall_outcomes(actions, stroke_info)
+    o_rows, j_rows, sd_rows = _moved_beliefs(
+        (oc[i], jc[i], sd0[i]), (var0, post_var, stroke_info), branches, stalls
+    )
     o_rows += [oc[i] + np.stack([static_weight, np.zeros(m)], axis=1), oc[i]]
     j_rows += [jc[i], jc[i]]
     sd_rows += [_stopped_sd(sd0[i], actions), sd0[i]]
@@ -221,10 +212,14 @@ def _outcome_gain(belief: SceneBelief, actions: ActionSet, model: MeasurementMod
         o_all[:, 0] / o_all.sum(axis=1), j_all / j_all.sum(axis=1, keepdims=True), sd_all,
         measure=c.measure, sigma_nil=c.sigma_nil, delta=delta,
     ).reshape(-1, m)  # fmt: skip
-    nb = len(branches)
-    h_branch = h[: nb * k_types].reshape(nb, k_types, m)
-    h_moved = sum(p_b * h_branch[b] for b, (p_b, _) in enumerate(branches))  # (K, m)
-    h_nm, h0 = h[nb * k_types], h[nb * k_types + 1]
+    nb, ns = len(branches), len(stalls)
+    h_branch = h[: nb * ns * k_types].reshape(nb, ns, k_types, m)
+    h_moved = sum(
+        p_b * p_s * h_branch[b, s]
+        for b, (p_b, _) in enumerate(branches)
+        for s, (p_s, _) in enumerate(stalls)
+    )  # (K, m)
+    h_nm, h0 = h[nb * ns * k_types], h[nb * ns * k_types + 1]
     p_m = oc[i, 1] / oc[i].sum(axis=1)
     p_k = jc[i] / jc[i].sum(axis=1, keepdims=True)
     p_moved_k = (p_m * p_move)[:, None] * p_k  # (m, K)
@@ -236,6 +231,57 @@ def _outcome_gain(belief: SceneBelief, actions: ActionSet, model: MeasurementMod
     expected = p_nm * h_nm + (p_moved_k * h_moved.T).sum(axis=1)
     gain: FloatArray = h0 - expected
     return gain
+
+
+def _stall_outcomes(actions: ActionSet, stroke_info: FloatArray) -> list[tuple[FloatArray, bool]]:
+    """A stroke's motion's outcomes: (probability (m,), whether it stalled and measured its stop).
+
+    A stroke's motion stalls at the stop (and measures it) with
+    ``stall_p``, else measures nothing: two outcomes, not one measurement
+    whose sd is stretched by 1/sqrt(stall_p). Information is logarithmic in
+    the sd: a stroke that stalled once in 21 tries (a faucet's lever held by
+    friction inside MuJoCo's soft stop) was still worth 3.4 nats, not 0.4,
+    and took 33 of 40 steps.
+    """
+    m = len(actions)
+    if actions.stall_p is None or not np.any(stroke_info > 0.0):
+        return [(np.ones(m), True)]
+    return [(actions.stall_p, True), (1.0 - actions.stall_p, False)]
+
+
+def _moved_beliefs(
+    now: tuple[FloatArray, FloatArray, FloatArray],
+    variances: tuple[FloatArray, FloatArray, FloatArray],
+    branches: list[tuple[FloatArray, FloatArray]],
+    stalls: list[tuple[FloatArray, bool]],
+) -> tuple[list[FloatArray], list[FloatArray], list[FloatArray]]:
+    """The hypothetical (object counts, joint counts, θ sds) after each motion outcome.
+
+    One per direction branch × stall outcome × motion type k, in that
+    order: one movable count, one count of k, and θ of k contracted by the
+    measurement (``variances``: the belief's (m, 2, 3), a full
+    measurement's, and the stall's information (m, 2) on the branch's side)
+    from the acted-on objects' (object counts, joint counts, θ sds) ``now``.
+    """
+    oc, jc, sd0 = now
+    var0, post_var, stroke_info = variances
+    k_types, n_theta = jc.shape[1], sd0.shape[1]
+    o_rows, j_rows, sd_rows = [], [], []
+    for _, w_theta in branches:
+        measured = 1.0 / var0 + w_theta * (1.0 / post_var - 1.0 / var0)
+        for _, stalled in stalls:
+            info = measured.copy()
+            if stalled:
+                info[:, :, int(w_theta[1] > 0)] += stroke_info  # the stall, on the branch's side
+            sd_meas = np.sqrt(1.0 / info)  # (m, 2, 3)
+            for k in range(k_types):
+                sd_k = sd0.copy()
+                if k < n_theta:
+                    sd_k[:, k] = sd_meas[:, k]
+                o_rows.append(oc + np.array([0.0, 1.0]))
+                j_rows.append(jc + np.eye(k_types)[k])
+                sd_rows.append(sd_k)
+    return o_rows, j_rows, sd_rows
 
 
 def _measured_variance(
