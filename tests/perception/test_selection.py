@@ -224,6 +224,22 @@ def test_a_door_under_strongly_correlated_noise_is_a_door_from_positions():
         assert f.joint_type == "revolute" and f.probabilities["revolute"] > 0.95, seed
 
 
+def test_a_drawer_bowed_by_a_warp_is_a_drawer_not_a_door_of_metres():
+    # the warp drift had no constant, and the line fitted to the poses had
+    # already taken the mean of the warp's bow off its residuals, so the
+    # drift could not absorb the bow and the line paid its mean as noise:
+    # before fa8a690 one of these 16 read as a door of radius 2.7 m and
+    # four more as drawers at P 0.82-0.88
+    err = RealisticErrors(ar_sigma=0.0011, ar_rho=0.95, warp=0.004)
+    for seed in range(16):
+        rng = np.random.default_rng(seed)
+        drawer = synthetic_trajectory("prismatic", rng=rng, n=90, noise_pos=0.0, noise_ori=0.0,
+                                      opening_m=(0.3, 0.45))  # fmt: skip
+        t, p, _ = realistic_track(drawer, err, rng=rng)
+        f = fit(p, None, t=t, rng=np.random.default_rng(seed))
+        assert f.joint_type == "prismatic" and f.probabilities["prismatic"] > 0.95, seed
+
+
 def test_a_wobbling_drawer_seen_with_orientations_is_scored_about_its_whole_track():
     # the EM, its orientation noise scale exceeded by the wobble, called a
     # third to two thirds of such a drawer's poses outliers and fitted its
