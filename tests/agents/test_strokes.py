@@ -155,11 +155,15 @@ def test_the_loop_offers_strokes_and_reads_a_stall_as_the_stop():
     assert not again.moved
     np.testing.assert_array_equal(ex.belief.theta_mean[i], theta[0])
     np.testing.assert_array_equal(ex.belief.theta_cov[i], theta[1])
-    # Strokes that ran out of time without a stall (a joint with no limits) promise less.
+    # Strokes that ran out of time without a stall (a joint with no limits)
+    # promise less: the same stall, with a chance of 1 in 4 (Laplace's rule).
     seen = (0.0, 1.5)
     sure = env._stroke_sd(ex.belief, i, seen)
     env._stalls[i] = [0.0, 3.0]
-    np.testing.assert_allclose(env._stroke_sd(ex.belief, i, seen), 2.0 * np.asarray(sure))
+    np.testing.assert_allclose(env._stroke_sd(ex.belief, i, seen), sure)
+    actions = env.candidate_actions(ex.belief)
+    assert actions.stall_p is not None
+    np.testing.assert_allclose(actions.stall_p[actions.object == i], 0.25)
     # The paper's actions have no strokes.
     paper = make_environment(
         SceneWorldConfig(scene=str(KITCHEN), exclude=("panda0_",), planner="straight",
