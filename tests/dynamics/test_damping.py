@@ -208,3 +208,31 @@ def test_a_damping_the_series_cannot_rule_out_widens_the_friction(seed):
     assert abs(out.mean[2] - 0.6) < 4.0 * out.sd[2]
     assert out.mean[2] < 0.7
     assert 0.1 < out.damping < 0.6
+
+
+def test_the_quadrature_nodes_carry_their_shares_and_the_rest_joins_the_undamped_fit():
+    from dataclasses import replace  # noqa: PLC0415
+
+    from dofscout.dynamics.importance import Weighted, _mixture  # noqa: PLC0415
+
+    post = build_log_posterior(lightly_damped_door(0), DT)
+
+    def fit(damping: float, log_evidence: float, share: float = float("nan")) -> Weighted:
+        return Weighted(
+            post=replace(post, damping=damping), modes=np.zeros((1, 6)), z=np.zeros((2, 6)),
+            kinds=np.zeros(2, dtype=np.intp), log_target=np.zeros(2), w=np.full(2, 0.5),
+            ess=2.0, log_evidence=log_evidence, share=share,
+        )  # fmt: skip
+
+    # Equal evidence: the undamped fit has its half and the nodes' leftover
+    # cells (1 - 0.1 - 0.3 of the other half); each node its share of it.
+    prob, w = _mixture([fit(0.0, 0.0), fit(0.4, 0.0, 0.1), fit(0.8, 0.0, 0.3)])
+    assert prob == pytest.approx([0.5 + 0.5 * 0.6, 0.05, 0.15])
+    assert w.sum() == pytest.approx(1.0)
+    # Without shares (the damping probe's rates) the family's half is split evenly.
+    prob, _ = _mixture([fit(0.0, 0.0), fit(0.4, 0.0), fit(0.8, 0.0)])
+    assert prob == pytest.approx([0.5, 0.25, 0.25])
+    # Evidence weighs in: a node 2 nats better.
+    prob, _ = _mixture([fit(0.0, 0.0), fit(0.4, 2.0, 0.5)])
+    odds = 0.25 * np.exp(2.0) / 0.75
+    assert prob[1] == pytest.approx(odds / (1 + odds))
