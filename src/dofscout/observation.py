@@ -135,6 +135,12 @@ class Interaction:
             approached), or ``None``: their mean is where it started.
         quat_before: shape (m, 4), the orientations of those samples, scalar
             last, or ``None``.
+        others: what the sensor saw of the other objects that moved during
+            the action (a door coupled to the acted one by a tendon or a
+            URDF mimic joint, a cup knocked over), one interaction each, at
+            the same sample times; empty when none did.
+        passive: whether this is such an other object's interaction: it was
+            not acted on (no contact, no force), it moved with the one that was.
     """
 
     object: str
@@ -154,3 +160,5 @@ class Interaction:
     stalled_from: float | None = None
     p_before: FloatArray | None = None
     quat_before: FloatArray | None = None
+    others: tuple["Interaction", ...] = ()
+    passive: bool = False

@@ -54,6 +54,7 @@ __all__ = [
     "push",
     "sample_contact",
     "simulate_action",
+    "watched_objects",
     "surface_points",
     "turn_directions",
 ]
@@ -569,37 +570,85 @@ def _hits_on_geom(
     normals: list[FloatArray],
     hit_geoms: list[NDArray[np.int32]],
 ) -> None:
-    """Append the unoccluded hits on the object's bodies (``mine``) of rays aimed at geom ``g``."""
+    """Append the unoccluded hits on the object's bodies (``mine``) of rays aimed at geom ``g``.
+
+    A view whose origin lies inside a solid (a counter under a knob, a
+    carcass's wall beside a drawer, the object's own body) sees nothing from
+    outside: its rays hit what lies inside that solid (a knob's back face
+    set into a cabinet's front) or the solid's far face from within. Such a
+    view is drawn again in another direction, up to :data:`INSIDE_REDRAWS`
+    times; a ray whose hit faces away from it (it left a geom) is dropped.
+    Measured before on ``home``: 87 of 1216 views (7 %) started inside a
+    solid; on a cabinet block with a knob set into its front, 96 of 753
+    points lay inside the block (the knob's back face, seen from within).
+    """
     m, d = world.model, world.data
     views, rays = config.contact_views, config.contact_rays
-    out_geom = np.zeros(rays, dtype=np.int32)
-    out_dist = np.zeros(rays)
-    out_normal = np.zeros(3 * rays)
     if m.geom_rbound[g] <= 0.0:  # a plane: no centre to aim at
         return
     rot = d.geom_xmat[g].reshape(3, 3)
     centre_local, half = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
     centre = d.geom_xpos[g] + rot @ centre_local
     far = float(np.linalg.norm(half)) + 2.0 * world.ball_radius + config.standoff + config.approach
-    u = rng.normal(size=(views, 3))
-    u /= np.linalg.norm(u, axis=1, keepdims=True)
-    targets_local = centre_local + half * rng.uniform(-1.0, 1.0, size=(views, rays, 3))
-    targets = d.geom_xpos[g] + targets_local @ rot.T
-    for k in range(views):
-        origin = centre + far * u[k]
-        vec = targets[k] - origin
-        vec /= np.linalg.norm(vec, axis=1, keepdims=True)
-        mujoco.mj_multiRay(
-            m, d, origin, vec.ravel(), groups, 1, world.effector_body,
-            out_geom, out_dist, out_normal, rays, 2.0 * far,
-        )  # fmt: skip
-        ok = (out_geom >= 0) & (out_dist >= 0)
-        ok[ok] = np.isin(m.geom_bodyid[out_geom[ok]], mine)
-        if not ok.any():
-            continue
-        points.append(origin + out_dist[ok, None] * vec[ok])
-        normals.append(out_normal.reshape(rays, 3)[ok])
-        hit_geoms.append(out_geom[ok].copy())
+    todo = views
+    for _ in range(1 + INSIDE_REDRAWS):
+        u = rng.normal(size=(todo, 3))
+        u /= np.linalg.norm(u, axis=1, keepdims=True)
+        targets_local = centre_local + half * rng.uniform(-1.0, 1.0, size=(todo, rays, 3))
+        targets = d.geom_xpos[g] + targets_local @ rot.T
+        inside = 0
+        for k in range(todo):
+            origin = centre + far * u[k]
+            if _inside_solid(world, origin):
+                inside += 1
+                continue
+            point, normal, geom = _view_hits(world, origin, targets[k], groups, 2.0 * far)
+            ok = np.isin(m.geom_bodyid[geom], mine)
+            if ok.any():
+                points.append(point[ok])
+                normals.append(normal[ok])
+                hit_geoms.append(geom[ok])
+        if not inside:
+            return
+        todo = inside
+
+
+#: Times a view whose origin lies inside a solid is drawn again (see :func:`_hits_on_geom`).
+INSIDE_REDRAWS = 3
+
+
+def _inside_solid(world: World, point: FloatArray) -> bool:
+    """Whether ``point`` lies inside a colliding geom (the ball centred there is buried)."""
+    return sphere_clearance(world, point, cap=0.0) < -world.ball_radius
+
+
+def _view_hits(
+    world: World,
+    origin: FloatArray,
+    targets: FloatArray,
+    groups: NDArray[np.uint8] | None,
+    cutoff: float,
+) -> tuple[FloatArray, FloatArray, NDArray[np.int32]]:
+    """The first hits of rays from ``origin`` at ``targets``: points, normals, geoms.
+
+    Rays that hit nothing are left out, and so are those whose hit's normal
+    points along the ray (it left a geom: it started inside one).
+    """
+    m, d = world.model, world.data
+    rays = len(targets)
+    out_geom = np.zeros(rays, dtype=np.int32)
+    out_dist = np.zeros(rays)
+    out_normal = np.zeros(3 * rays)
+    vec = targets - origin
+    vec /= np.linalg.norm(vec, axis=1, keepdims=True)
+    mujoco.mj_multiRay(
+        m, d, origin, vec.ravel(), groups, 1, world.effector_body,
+        out_geom, out_dist, out_normal, rays, cutoff,
+    )  # fmt: skip
+    normal = out_normal.reshape(rays, 3)
+    ok = (out_geom >= 0) & (out_dist >= 0)
+    ok[ok] = np.sum(normal[ok] * vec[ok], axis=1) <= 0.0
+    return origin + out_dist[ok, None] * vec[ok], normal[ok], out_geom[ok].copy()
 
 
 def candidate_contacts(
@@ -948,6 +997,10 @@ class ActionTrack:
             part and then stalled under the force, the time the stall began
             [s] (the stroke ended :attr:`PushConfig.stall_window` later);
             ``None`` otherwise.
+        others: the watched objects (``watch`` of :func:`simulate_action`)
+            that moved during the action (by :data:`_SAME_POSITION` or
+            :data:`_SAME_ANGLE` from where they started, at some sample):
+            ``(name, p_world, quat_xyzw, q)`` each, at the same sample times.
     """
 
     t: FloatArray
@@ -958,6 +1011,47 @@ class ActionTrack:
     push_steps: int
     rest_n: int
     stalled_from: float | None = None
+    others: tuple[tuple[str, FloatArray, FloatArray, FloatArray], ...] = ()
+
+
+#: One object the sensor watches during an action besides the acted one:
+#: its name, its representative body and the ``qpos`` address of its one-DOF
+#: joint (-1 if none).
+Watched = tuple[str, int, int]
+
+
+def watched_objects(world: World, name: str) -> tuple[Watched, ...]:
+    """Every object of ``world`` but ``name``, as :func:`simulate_action` watches them.
+
+    A part coupled to the acted one (doors on one tendon, a URDF mimic joint)
+    or knocked by it moves during the action too; the sensor sees the whole
+    scene, so what it saw of those is the action's observation of them.
+    """
+    m = world.model
+    out = []
+    for other in world.names:
+        if other == name:
+            continue
+        gt = world.truth[other]
+        qadr = int(m.jnt_qposadr[gt.joint]) if gt.joint is not None and gt.kind in _ONE_DOF else -1
+        out.append((other, int(world.object(other).body), qadr))
+    return tuple(out)
+
+
+def _moved_others(
+    watch: tuple[Watched, ...], ps: list[FloatArray], qs: list[FloatArray], js: list[FloatArray]
+) -> tuple[tuple[str, FloatArray, FloatArray, FloatArray], ...]:
+    """The watched objects' tracks (see :attr:`ActionTrack.others`) of those that moved."""
+    if not watch:
+        return ()
+    p, quat, q = np.asarray(ps), np.asarray(qs), np.asarray(js)  # (n, k, 3), (n, k, 4), (n, k)
+    shift = np.linalg.norm(p - p[:1], axis=2).max(axis=0)
+    turn = (1.0 - np.abs(np.sum(quat * quat[:1], axis=2))).max(axis=0)  # ≈ angle²/8
+    moved = (shift > _SAME_POSITION) | (turn > _SAME_ANGLE**2 / 8.0)
+    return tuple(
+        (watch[j][0], p[:, j].copy(), np.roll(quat[:, j], -1, axis=1), q[:, j].copy())
+        for j in np.flatnonzero(moved)
+    )
 
 
 #: Impedance (MuJoCo ``solimp``) of the grip: low, a soft constraint.
@@ -1113,12 +1207,15 @@ def simulate_action(
     config: PushConfig,
     on_sample: Callable[[World, float], None] | None,
     kind: str = "push",
+    watch: tuple[Watched, ...] = (),
 ) -> ActionTrack:
     """Act for ``duration`` (a stroke: until the part stalls), then observe it until it rests.
 
     Shared by every agent: the ball's :func:`act` and the robot's push, which
     place their effector at the contact first. ``qadr`` is the ``qpos``
-    address of the object's one-DOF joint, -1 if none.
+    address of the object's one-DOF joint, -1 if none. The objects of
+    ``watch`` (:func:`watched_objects`) are sampled alongside, and those that
+    moved are kept in :attr:`ActionTrack.others`.
     """
     m, d = world.model, world.data
     rot0 = d.xmat[body].reshape(3, 3).copy()
@@ -1137,6 +1234,14 @@ def simulate_action(
     n_max = int(np.ceil(config.timeout / (k * dt))) + 1
     rest_n = max(1, int(np.ceil(config.rest_window / (k * dt))))
     ts, ps, qs, js = [0.0], [d.xpos[body].copy()], [d.xquat[body].copy()], [_q(d, qadr)]
+    w_bodies = np.array([w[1] for w in watch], dtype=np.intp)
+    w_qadr = np.array([w[2] for w in watch], dtype=np.intp)
+    w_has_q = w_qadr >= 0
+
+    def watched() -> tuple[FloatArray, FloatArray, FloatArray]:
+        return d.xpos[w_bodies], d.xquat[w_bodies], np.where(w_has_q, d.qpos[w_qadr], 0.0)
+
+    w_ps, w_qs, w_js = ([x] for x in watched())
     if on_sample is not None:
         on_sample(world, 0.0)
     saved = _Snapshot(m, d)
@@ -1164,6 +1269,9 @@ def simulate_action(
         ps.append(d.xpos[body].copy())
         qs.append(d.xquat[body].copy())
         js.append(_q(d, qadr))
+        if watch:
+            for out, x in zip((w_ps, w_qs, w_js), watched(), strict=True):
+                out.append(x)
         if on_sample is not None:
             on_sample(world, step * dt)
         dp = ps[-1] - ps[-2]
@@ -1183,6 +1291,7 @@ def simulate_action(
         push_steps=push_steps,
         rest_n=rest_n,
         stalled_from=stroke.stalled_from(dt) if stroke is not None else None,
+        others=_moved_others(watch, w_ps, w_qs, w_js),
     )
 
 
@@ -1522,13 +1631,18 @@ def observe_interaction(
         track.p_world, track.quat_xyzw, rng, config.position_noise, config.orientation_noise
     )
     direction = contact.pull_direction_world if kind == "pull" else contact.direction_world
-    # The object at rest before contact, as the sensor saw it during the approach.
-    n_before = round(config.watch_before * config.sensor_rate)
-    p_before, quat_before = observe_poses(
-        np.repeat(track.p_world[:1], n_before, axis=0),
-        np.repeat(track.quat_xyzw[:1], n_before, axis=0),
-        rng, config.position_noise, config.orientation_noise,
-    )  # fmt: skip
+    p_before, quat_before = _watched_before(track.p_world, track.quat_xyzw, rng, config)
+    n_before = len(p_before)
+    others: tuple[Interaction, ...] = ()
+    if track.others:
+        # The other objects' noise from a stream of its own (spawning draws
+        # nothing from ``rng``): where nothing else moved, the acted object's
+        # observation and everything drawn after it are what they were.
+        sub = rng.spawn(1)[0]
+        others = tuple(
+            _passive_interaction(o, track, contact, sub, config, dt=dt, kind=kind)
+            for o in track.others
+        )
     return Interaction(
         object=name,
         t=track.t,
@@ -1555,7 +1669,50 @@ def observe_interaction(
         stalled_from=track.stalled_from,
         p_before=p_before if n_before else None,
         quat_before=quat_before if n_before else None,
+        others=others,
     )
+
+
+def _watched_before(
+    p: FloatArray, quat: FloatArray, rng: np.random.Generator, config: PushConfig
+) -> tuple[FloatArray, FloatArray]:
+    """The object at rest before contact, as the sensor saw it during the approach."""
+    n_before = round(config.watch_before * config.sensor_rate)
+    return observe_poses(
+        np.repeat(p[:1], n_before, axis=0), np.repeat(quat[:1], n_before, axis=0),
+        rng, config.position_noise, config.orientation_noise,
+    )  # fmt: skip
+
+
+def _passive_interaction(
+    other: tuple[str, FloatArray, FloatArray, FloatArray],
+    track: ActionTrack,
+    contact: Contact,
+    rng: np.random.Generator,
+    config: PushConfig,
+    *,
+    dt: float,
+    kind: str,
+) -> Interaction:
+    """What the sensor saw of an object that moved while another was acted on.
+
+    Observed as the acted object is (noise, ``moved`` beyond it, the poses
+    watched before), with no contact of its own and no force on it.
+    """
+    name, p, quat, q = other
+    p_obs, quat_obs = observe_poses(p, quat, rng, config.position_noise, config.orientation_noise)
+    p_before, quat_before = _watched_before(p, quat, rng, config)
+    return Interaction(
+        object=name, t=track.t, p_world=p_obs, quat_world=quat_obs,
+        moved=moved_beyond_noise(
+            p_obs, quat_obs, rest_n=track.rest_n, position_noise=config.position_noise,
+            orientation_noise=config.orientation_noise, alpha=config.moved_alpha,
+        ),
+        contact_world=np.full(3, np.nan), force_world=np.zeros(3),
+        push_duration=track.push_steps * dt, sim_seconds=0.0, q_true=q, kind=kind,
+        contact_geom=-1, p_before=p_before if len(p_before) else None,
+        quat_before=quat_before if len(quat_before) else None, passive=True,
+    )  # fmt: skip
 
 
 def check_action(world: World, name: str, kind: str, contact: Contact | None = None) -> None:
@@ -1661,7 +1818,7 @@ def act(
     config = _turn_config(world, obj.name, contact, kind, config)
     track = simulate_action(
         world, body=obj.body, contact=contact, qadr=qadr, config=config,
-        on_sample=on_sample, kind=kind,
+        on_sample=on_sample, kind=kind, watch=watched_objects(world, obj.name),
     )  # fmt: skip
     dt = float(m.opt.timestep)
     return observe_interaction(

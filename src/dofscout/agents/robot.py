@@ -43,6 +43,7 @@ from dofscout.agents.push import (
     observe_interaction,
     simulate_action,
     surface_points,
+    watched_objects,
 )
 from dofscout.errors import ConfigError, DofscoutError, PlanningError, SceneError
 from dofscout.motion.fetch import ROBOT_GROUP
@@ -531,6 +532,7 @@ def push_with_robot(
         config=config,
         on_sample=follow,
         kind=kind,
+        watch=watched_objects(world, obj.name),
     )  # fmt: skip
     robot.robot.place(at.q_pre)
     d.mocap_pos[world.effector_mocap] = world.ball_home

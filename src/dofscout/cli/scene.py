@@ -71,7 +71,17 @@ def _row(gt: Any) -> dict[str, Any]:
         "stiffness": _num(gt.stiffness),
         "springref": _num(gt.springref),
         "locked_by": list(gt.locked_by) or None,
+        "coupled_with": list(gt.coupled_with) or None,
+        "coupled_by": list(gt.coupled_by) or None,
     }
+
+
+def _name_coupled_objects(world: Any, rows: list[dict[str, Any]]) -> None:
+    """Each row's ``coupled_with`` joints as the objects they move, where an object has one."""
+    owner = {world.model.joint(j).name: gt.name for gt in world.truth.values() for j in gt.joints}
+    for r in rows:
+        if r["coupled_with"]:
+            r["coupled_with"] = [owner.get(j, j) for j in r["coupled_with"]]
 
 
 def _check(args: argparse.Namespace) -> int:
@@ -80,6 +90,7 @@ def _check(args: argparse.Namespace) -> int:
 
     world = load_world(args.path, exclude=args.exclude)
     rows = [_row(world.truth[o.name]) for o in world.objects]
+    _name_coupled_objects(world, rows)
     # Where each part that moves by itself, untouched, is after a short while (else null).
     moved = world.motion_at_rest()
     for r in rows:
@@ -119,4 +130,10 @@ def _check(args: argparse.Namespace) -> int:
             f"{_show_num(r['friction_decel']):>7s}",
         ]
         print(" ".join(cells))
+    for r in rows:
+        if r["coupled_with"]:
+            print(
+                f"{r['name']} is coupled to {', '.join(r['coupled_with'])} "
+                f"({', '.join(r['coupled_by'])}): moving one moves the others"
+            )
     return 0

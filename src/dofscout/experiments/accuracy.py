@@ -24,6 +24,14 @@ FloatArray = NDArray[np.float64]
 __all__ = ["evaluate", "mechanism_limits"]
 
 TYPE_NAMES = ("static", *MOTION_TYPES)
+#: The belief's type a part of several joints (ground truth ``compound``: a
+#: latch on a door, a lamp head on a ball joint, a pocket door that slides
+#: and swings) is scored as: it moves, and no one-DOF joint explains its
+#: motion, which is what ``free`` says. Unscored before, a loop that acted
+#: on such parts spent steps that no figure counted (the robosuite door's
+#: latch, 6 of 40 eig steps; the sideboard's lamp head and pocket door, 13
+#: of 40 once the coupled doors no longer took them).
+COMPOUND_AS = "free"
 #: A limit counts as reached when the true path came this close (fraction of range).
 REACHED_FRACTION = 0.03
 
@@ -76,11 +84,17 @@ def _object_accuracy(
     law: Any = None,
 ) -> dict[str, Any]:
     out: dict[str, Any] = {"name": gt.name, "truth": gt.kind, "believed": best}
-    out["type_right"] = best == gt.kind
+    kind = COMPOUND_AS if gt.kind == "compound" else gt.kind
+    if kind != gt.kind:
+        out["scored_as"] = kind
+    out["type_right"] = best == kind
+    if gt.coupled_with:
+        # Scored as its own joint, with its own limits; an action on either moves both.
+        out["coupled_with"] = list(gt.coupled_with)
     # Static (and free) objects are identified by their type alone: the
     # decided one (SceneBelief.most_probable_type), so an untouched object
     # counts as static (the prior's).
-    out["identified"] = bool(out["type_right"] and gt.kind not in JOINT_TYPES)
+    out["identified"] = bool(out["type_right"] and kind not in JOINT_TYPES)
     if gt.kind not in JOINT_TYPES or not out["type_right"] or track.last_fit is None:
         return out
     axis = track.last_fit.models[gt.kind].model
@@ -143,13 +157,17 @@ def evaluate(
         over movable objects of the right type; None if none), ``axis_error_deg``
         (mean over those objects; None if none), ``dof_identified`` (objects
         whose type is right and, for a joint, both learned limits within
-        :data:`IDENTIFY_FRACTION` of the range), ``dof_identified_raw`` (the
+        :data:`IDENTIFY_FRACTION` of the range; a part of several joints is
+        right as :data:`COMPOUND_AS`), ``dof_identified_raw`` (the
         same with the limits as the belief holds them, where ``limit_law``
         takes the simulator's soft-limit shift off them: :func:`mechanism_limits`)
         and ``objects`` (the details).
     """
-    # Free bodies are scored only where the belief can hold the type.
+    # Free bodies, and parts of several joints (as free), are scored only
+    # where the belief can hold the type.
     scored = ("static", *belief.motion_types)
+    if COMPOUND_AS in scored:
+        scored = (*scored, "compound")
     decided = belief.most_probable_type()
     rows = [
         _object_accuracy(

@@ -40,10 +40,14 @@ class Outcome:
         observation: what the belief reads.
         record: the step's extra record fields (see
             :class:`dofscout.experiments.episode.StepRecord`), by name.
+        others: what the action showed of other objects that moved with the
+            acted one (parts coupled to it, things it knocked), one
+            observation each; the belief reads them after ``observation``.
     """
 
     observation: Observation
     record: dict[str, Any] = field(default_factory=dict)
+    others: tuple[Observation, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -54,7 +58,8 @@ class Score:
         type_accuracy: objects whose most probable type is right, fraction.
         dof_identified: objects identified: movable ones whose type is right
             and whose two learned limits lie within 5 % of the range, plus
-            static and free objects typed right.
+            static and free objects typed right (and parts of several
+            joints typed free: :data:`~dofscout.experiments.accuracy.COMPOUND_AS`).
         dof_total: objects scored (the most that can be identified).
         limit_error: mean error of the reached limits [fraction of range], or None.
         axis_error_deg: mean axis error of the right-typed joints [deg], or None.

@@ -55,6 +55,9 @@ class StepRecord:
             (scenes), not an impulse.
         stalled: for a stroke that moved the part, whether it stalled under
             the force (met a stop, which the stall then measured).
+        also_moved: the other objects the sensor saw move during the action
+            (a door coupled to the acted one, a cup knocked over), whose
+            tracks and belief gained that motion (scenes); None where none did.
         wall_select: wall time of the strategy's decision [s].
         wall_update: wall time of the belief update [s].
         The other fields are the physical world's: what the action showed
@@ -84,6 +87,7 @@ class StepRecord:
     handle: bool | None = None
     stroke: bool | None = None
     stalled: bool | None = None
+    also_moved: list[str] | None = None
     wall_select: float | None = None
     wall_update: float | None = None
     moved: bool | None = None
@@ -184,6 +188,8 @@ class Exploration:
         outcome = self.env.act(self.actions, a, self.belief)
         t0 = time.perf_counter()
         self.belief.update(outcome.observation)
+        for other in outcome.others:
+            self.belief.update(other)
         extra = dict(outcome.record)
         extra.setdefault("action", ACTION_KINDS[int(self.actions.kind[a])])
         if self.env.timed:  # wall-clock columns only where the world records its stages'

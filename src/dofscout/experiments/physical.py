@@ -1509,7 +1509,55 @@ class SceneEnvironment:
             )
         if result.posterior is not None and obs.theta_joint is not None:
             record.update(_theta_record(result, obs.theta_joint))
-        return Outcome(obs, record)
+        return self._outcome(obs, record, interaction, belief)
+
+    def _outcome(
+        self, obs: Observation, record: dict[str, Any], interaction: Any, belief: SceneBelief
+    ) -> Outcome:
+        """The action's outcome, with what it showed of the other objects that moved during it.
+
+        A part coupled to the acted one (two doors on one tendon, a URDF
+        mimic joint) or knocked by it moved as the sensor watched: its track
+        gains that motion and its belief reads it as any motion (its first
+        takes back its earlier no-motions), but as no action on it: no kind
+        counted, no contact or force remembered, nothing for the
+        contraction model. The record's ``also_moved`` names them. Measured
+        on the mjcabinet fixture before it: pulling ``door_b`` opened
+        ``door_a`` with it, and only ``door_b`` was credited; ``door_a``
+        stayed at its prior until acted on itself.
+        """
+        others = self._passive_observations(interaction, belief)
+        if others:
+            record["also_moved"] = [self.names[o.object] for o in others]
+        return Outcome(obs, record, others=tuple(others))
+
+    def _passive_observations(self, interaction: Any, belief: SceneBelief) -> list[Observation]:
+        """One observation per other object that moved during an action (see :meth:`_outcome`).
+
+        An object that moved by itself (a sprung flap swinging shut, a cup
+        settling) during the action is observed alike: the sensor cannot
+        tell who moved it, and it did move.
+        """
+        out = []
+        index = {n: k for k, n in enumerate(self.names)}
+        for other in getattr(interaction, "others", ()):
+            j = index.get(other.object)
+            if j is None or not other.moved:
+                continue
+            track = self.tracks[j]
+            first_motion = not track.moving
+            track.stuck.clear()  # it rests elsewhere now
+            track.stop_sides.clear()
+            result = self._interpret(j, other, track, belief, self.stream(j))
+            out.append(
+                replace(
+                    result.observation,
+                    static_weight=0.0,
+                    action_kind=None,
+                    retract_no_motion=first_motion and self.config.no_motion == "weighted",
+                )  # fmt: skip
+            )
+        return out
 
     def _stop_observation(
         self, obs: Observation, result: Any, a: int, belief: SceneBelief, *,

@@ -60,6 +60,13 @@ class GroundTruth:
             every joint of the chain fixed (a door locked by a joint equality,
             a drawer welded shut); its kind is then ``static``, its joints
             still listed. Empty otherwise.
+        coupled_with: the names of the joints that active equalities couple
+            to the object's own joints (two doors on one fixed tendon held
+            at its length, a URDF ``<mimic>`` joint, an MJCF joint equality
+            between two joints): moving one moves the others. The object is
+            still scored as its own joint, with its own limits; an action on
+            a coupled part moves them all, and the loop observes each.
+        coupled_by: the names of those equalities.
     """
 
     name: str
@@ -79,6 +86,8 @@ class GroundTruth:
     stiffness: float = math.nan
     springref: float = math.nan
     locked_by: tuple[str, ...] = ()
+    coupled_with: tuple[str, ...] = ()
+    coupled_by: tuple[str, ...] = ()
 
     @property
     def friction_decel(self) -> float:
@@ -134,6 +143,46 @@ def _locks(model: "mujoco.MjModel", joints: tuple[int, ...]) -> tuple[str, ...]:
     return tuple(names) if set(joints) <= held else ()
 
 
+def _tendon_joints(model: "mujoco.MjModel", tendon: int) -> set[int]:
+    """The joints a fixed tendon's length is made of (none for a spatial one)."""
+    start, n = int(model.tendon_adr[tendon]), int(model.tendon_num[tendon])
+    wraps = range(start, start + n)
+    joint = int(mujoco.mjtWrap.mjWRAP_JOINT)
+    return {int(model.wrap_objid[w]) for w in wraps if int(model.wrap_type[w]) == joint}
+
+
+def _couplings(
+    model: "mujoco.MjModel", joints: tuple[int, ...]
+) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """The joints active equalities couple to ``joints``, and those equalities' names.
+
+    A joint equality between two joints (a URDF mimic), and a tendon
+    equality over fixed tendons (one tendon held at its length couples the
+    joints it sums; two tendons couple all of theirs).
+    """
+    mine = set(joints)
+    others: list[int] = []
+    names: list[str] = []
+    for e in range(model.neq):
+        if not model.eq_active0[e]:
+            continue
+        kind, one, two = int(model.eq_type[e]), int(model.eq_obj1id[e]), int(model.eq_obj2id[e])
+        if kind == int(mujoco.mjtEq.mjEQ_JOINT) and two >= 0:
+            coupled = {one, two}
+        elif kind == int(mujoco.mjtEq.mjEQ_TENDON):
+            coupled = set().union(*(_tendon_joints(model, t) for t in (one, two) if t >= 0))
+        else:
+            continue
+        if not coupled & mine or coupled <= mine:
+            continue
+        others.extend(j for j in sorted(coupled - mine) if j not in others)
+        names.append(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_EQUALITY, e) or f"equality{e}")
+    joint_names = tuple(
+        mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) or f"joint{j}" for j in others
+    )
+    return joint_names, tuple(names)
+
+
 def ground_truth(
     model: "mujoco.MjModel", data: "mujoco.MjData", body: int, name: str
 ) -> GroundTruth:
@@ -159,6 +208,7 @@ def ground_truth(
     locks = _locks(model, joints)
     if locks:  # every joint held: nothing an agent does moves it
         kind = "static"
+    coupled_with, coupled_by = _couplings(model, joints) if joints and not locks else ((), ())
     if kind not in ("revolute", "prismatic"):
         joint = joints[0] if kind == "free" else None
         jname = (
@@ -166,7 +216,7 @@ def ground_truth(
         )
         return GroundTruth(
             name, body, kind, joints, joint, jname or "", None, None, nan, nan, nan, nan, nan, nan,
-            locked_by=locks,
+            locked_by=locks, coupled_with=coupled_with, coupled_by=coupled_by,
         )  # fmt: skip
     j = joints[0]
     dof = int(model.jnt_dofadr[j])
@@ -194,4 +244,6 @@ def ground_truth(
         q0=float(data.qpos[model.jnt_qposadr[j]]),
         stiffness=stiffness,
         springref=float(model.qpos_spring[model.jnt_qposadr[j]]) if stiffness > 0 else math.nan,
+        coupled_with=coupled_with,
+        coupled_by=coupled_by,
     )
