@@ -149,3 +149,19 @@ def test_a_robot_added_inside_furniture_starts_at_the_nearest_free_spot():
     rng = np.random.default_rng(1)
     contacts = candidate_contacts(world, "drawer", rng, 4, ball=FlyingBall(world), groups=groups)
     assert pusher("drawer", rng, kind="pull", contact=contacts[0]).moved
+
+
+def test_the_robots_companion_world_says_the_scenes_warnings_no_second_time():
+    import warnings  # noqa: PLC0415
+    from pathlib import Path  # noqa: PLC0415
+
+    from dofscout.errors import DofscoutWarning  # noqa: PLC0415
+
+    scene = Path(__file__).parents[1] / "worlds" / "fixtures" / "foreign" / "ros_cabinet.urdf"
+    with warnings.catch_warnings(record=True) as said:
+        warnings.simplefilter("always")
+        world = load_world(scene)
+        assert not has_fetch(world)
+        make_robot_pusher(world, rng=np.random.default_rng(0))
+    lower_upper = [w for w in said if "lower = upper" in str(w.message)]
+    assert len(lower_upper) == 1 and lower_upper[0].category is DofscoutWarning

@@ -28,7 +28,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dofscout.agents.ball import FlyingBall
-from dofscout.agents.motion import sphere_clearance
+from dofscout.agents.motion import StraightMover, sphere_clearance
 from dofscout.agents.sensor import moved_beyond_noise, observe_poses
 from dofscout.errors import ConfigError, SceneError
 from dofscout.observation import Interaction
@@ -877,7 +877,11 @@ def _route_clear(world: World, up: FloatArray, goal: FloatArray, entry: FloatArr
     The route is :meth:`FlyingBall.route`'s after its first leg (from ``up``,
     the ball lifted to its travel altitude, over, down to ``entry``, in to
     ``goal``); the ball must fit at ``entry`` and ``goal`` (sphere distances)
-    and every leg must pass :func:`_leg_clear`.
+    and every leg must pass :func:`_leg_clear`. The approach, the leg that
+    ends beside the object, is swept by the ball itself too (the straight
+    mover's sphere tracing): the ray bundle's ring can pass a corner that
+    the ball does not (a handle beside a door's frame: the ball stopped 5 cm
+    short of its pre-contact point, 6 mm from the frame's post).
     """
     if sphere_clearance(world, goal, cap=0.05) < _APPROACH_MARGIN:
         return False
@@ -885,7 +889,9 @@ def _route_clear(world: World, up: FloatArray, goal: FloatArray, entry: FloatArr
         return False
     over = np.array([entry[0], entry[1], max(float(up[2]), float(entry[2]))])
     legs = ((entry, goal), (over, entry), (up, over))
-    return all(_leg_clear(world, a, b) for a, b in legs)
+    if not all(_leg_clear(world, a, b) for a, b in legs):
+        return False
+    return StraightMover(margin=_APPROACH_MARGIN).plan(world, entry, goal).reached
 
 
 def _reachable(

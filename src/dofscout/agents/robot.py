@@ -29,6 +29,7 @@ before every plan: physics and observation are those of the given world.
 
 import itertools
 import time
+import warnings
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 
@@ -165,7 +166,7 @@ class RobotPusherAgent:
         self.config = config if config is not None else RobotConfig()
         self.timer = timer if timer is not None else PlanTimer()
         t0 = time.perf_counter()
-        plan_world = world if has_fetch(world) else load_fetch_world(str(world.source))
+        plan_world = world if has_fetch(world) else _companion_world(world)
         self.robot = FetchRobot(plan_world)
         self._sync = _joint_map(world, plan_world) if plan_world is not world else None
         self.ik = FetchIK(self.config.ik)
@@ -425,6 +426,18 @@ class RobotPusherAgent:
     def withdraw_trajectory(self, contact: RobotContact) -> Trajectory:
         """The straight move from the contact back to the pre-contact pose."""
         return self._straight(contact.q_contact, contact.q_pre)
+
+
+def _companion_world(world: World) -> World:
+    """The scene of ``world`` loaded again with the robot in it, its load warnings unsaid.
+
+    They are the scene's, said when ``world`` was loaded (the robot's own
+    attachment warns of nothing on the shipped scenes and the foreign
+    fixtures); with ``--agent robot`` each was printed twice before.
+    """
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return load_fetch_world(str(world.source))
 
 
 def _towards(com: FloatArray, point: FloatArray, normal: FloatArray) -> FloatArray:

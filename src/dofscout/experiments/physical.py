@@ -52,12 +52,30 @@ __all__ = [
     "gesture_efficacy",
     "vertical_drag_directions",
     "no_motion_weight",
+    "reach_odds",
     "with_handle_pulls",
 ]
 
 FloatArray = NDArray[np.float64]
 #: Failed actions on an object (no route to any contact) before it counts as unreachable.
 MAX_FAILURES = 3
+
+
+def reach_odds(failed: NDArray[np.int64]) -> FloatArray:
+    """The odds that an action on an object is carried out, after ``failed`` failures in a row.
+
+    1 / (1 + failed): an action the agent failed to carry out (no route for
+    the ball, no arm configuration or path for the robot) informs nothing,
+    and the next one on that object likely fails alike. The strategy is
+    given the action's odds of moving the object and its no-motion's static
+    weight times these (its expected information about scales with them);
+    the no-motion it does see still weighs in whole. 1 before any failure
+    and after each action carried out. Measured with ``--agent robot`` on
+    the robosuite door before it: eig chose the latch the arm had just
+    failed to reach three times in a row, until :data:`MAX_FAILURES` marked
+    it unreachable.
+    """
+    return 1.0 / (1.0 + np.asarray(failed, dtype=float))
 
 
 def _stream(seed: int, run: int, i: int, k: int) -> np.random.Generator:
@@ -869,6 +887,11 @@ class SceneEnvironment:
         self._contact_places: dict[int, list[str]] = {}
         self._samplings = np.zeros(n, dtype=np.int64)
         self._failures = np.zeros(n, dtype=np.int64)
+        #: Per object, its failed actions since its last one that was carried out.
+        self._failed_in_a_row = np.zeros(n, dtype=np.int64)
+        #: Per candidate action of the last :meth:`candidate_actions`, the
+        #: static weight its no-motion would add (before the odds of reaching it).
+        self._static_weight: FloatArray = np.zeros(0)
         self.contraction: ContractionModel | None = None
         #: Per object, whether a pull can grip it (a purely visual body cannot).
         self._grippable: NDArray[np.bool_] | None = None
@@ -1181,11 +1204,24 @@ class SceneEnvironment:
         sds = np.asarray(stop_sd, dtype=float).reshape(-1, 4)
         self._stroke = np.isfinite(sds[:, 2:]).any(axis=1)
         return ActionSet(
-            objects, kinds, p_move, weight, np.asarray(seconds, dtype=float),
+            objects, kinds, *self._as_carried_out(objects, p_move, weight),
+            np.asarray(seconds, dtype=float),
             direction=np.asarray(direction, dtype=float), family=families,
             model_row=objects * len(GESTURES) + self._gesture,
             stop_sd=sds[:, :2], stroke_sd=sds[:, 2:], stall_p=self._stall_p(objects),
         )  # fmt: skip
+
+    def _as_carried_out(
+        self, objects: NDArray[np.intp], p_move: FloatArray, weight: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
+        """The odds of moving and the static weights the strategy weighs (:func:`reach_odds`).
+
+        Both times the odds that the action is carried out; the static
+        weight a no-motion adds is kept unscaled for :meth:`_observation`.
+        """
+        self._static_weight = weight
+        done = reach_odds(self._failed_in_a_row[objects])
+        return p_move * done, weight * done
 
     def _learn_contraction(  # noqa: PLR0913 - the action's parts
         self, contraction: ContractionModel, obs: Observation, result: Any, a: int, *, i: int,
@@ -1396,8 +1432,11 @@ class SceneEnvironment:
         counts (they were actions that could not move it), except under the
         paper's ``count`` evidence.
         """
+        weight = (
+            self._static_weight[a] if a < len(self._static_weight) else actions.static_weight[a]
+        )
         return replace(
-            obs, static_weight=float(actions.static_weight[a]), action_kind=int(actions.kind[a]),
+            obs, static_weight=float(weight), action_kind=int(actions.kind[a]),
             retract_no_motion=first_motion and obs.moved and self.config.no_motion == "weighted",
         )  # fmt: skip
 
@@ -1445,14 +1484,10 @@ class SceneEnvironment:
         try:
             interaction, rng = self._do_or_return_home(actions, a, i, base)
         except DofscoutError as exc:
-            self._contacts.pop(i, None)  # draw new contacts next time
-            self.tracks[i].pushes += 1
-            self._failures[i] += 1
-            if self._failures[i] >= MAX_FAILURES:
-                self.unreachable[i] = True
-                self.reasons[self.names[i]] = str(exc)
+            self._failed(i, exc)
             return Outcome(Observation(object=i, moved=False, static_weight=0.0), {
                 **base, "error": str(exc)})  # fmt: skip
+        self._failed_in_a_row[i] = 0
         # The object (maybe) moved, and others with it (a door swung by its
         # knob, a kettle knocked over): their contacts are stale.
         for j in {i, *self._moved_since(poses)}:
@@ -1558,6 +1593,21 @@ class SceneEnvironment:
                 )  # fmt: skip
             )
         return out
+
+    def _failed(self, i: int, exc: DofscoutError) -> None:
+        """Object i's action could not be carried out: new contacts, and unreachable at last.
+
+        Its next actions are predicted less likely to be carried out
+        (:func:`reach_odds`) until one is; after :data:`MAX_FAILURES`
+        failures in all it counts as unreachable, with the last reason.
+        """
+        self._contacts.pop(i, None)  # draw new contacts next time
+        self.tracks[i].pushes += 1
+        self._failures[i] += 1
+        self._failed_in_a_row[i] += 1
+        if self._failures[i] >= MAX_FAILURES:
+            self.unreachable[i] = True
+            self.reasons[self.names[i]] = str(exc)
 
     def _stop_observation(
         self, obs: Observation, result: Any, a: int, belief: SceneBelief, *,
