@@ -144,8 +144,10 @@ def test_an_unreachable_object_is_recorded_not_a_crash(tmp_path):
         )
     )
     ep = run_episode(_config(scene=str(scene), strategy="round-robin", steps=4))
-    # It is never chosen (no candidate action reaches it), and the reason is on record.
-    assert "hidden" in ep.env.reasons and "surface point" in ep.env.reasons["hidden"]
+    # It is never chosen (no candidate action reaches it), and the reason is on record:
+    # seen from outside the crate, no ray reaches it (rays from inside the crate did).
+    assert "hidden" in ep.env.reasons
+    assert "reaches its surface unoccluded" in ep.env.reasons["hidden"]
     assert all(r["object"] == "crate" for r in ep.rows[1:])
     assert len(ep.rows) == 5
 

@@ -54,6 +54,7 @@ __all__ = [
     "push",
     "sample_contact",
     "simulate_action",
+    "still_reachable",
     "watched_objects",
     "surface_points",
     "turn_directions",
@@ -894,6 +895,22 @@ def _route_clear(world: World, up: FloatArray, goal: FloatArray, entry: FloatArr
     return StraightMover(margin=_APPROACH_MARGIN).plan(world, entry, goal).reached
 
 
+def still_reachable(world: World, ball: FlyingBall, contact: Contact, config: PushConfig) -> bool:
+    """Whether the ball's straight route to a contact drawn earlier is still clear.
+
+    From where the ball is, or else from its home (where :class:`SceneEnvironment`
+    flies it when no route is found): another part may have moved into the
+    way since the contact was drawn (a door swung open across a wall's point).
+    """
+    goal = _precontact(world, contact.point_world, contact.normal_world, config)
+    entry = goal + contact.approach_length(config) * contact.normal_world
+    for start in (ball.position, np.asarray(world.ball_home, dtype=float)):
+        up = np.array([start[0], start[1], max(ball.altitude, float(start[2]))])
+        if _leg_clear(world, start, up) and _route_clear(world, up, goal, entry):
+            return True
+    return False
+
+
 def _reachable(
     world: World,
     ball: FlyingBall,
@@ -1044,20 +1061,37 @@ def watched_objects(world: World, name: str) -> tuple[Watched, ...]:
     return tuple(out)
 
 
-def _moved_others(
-    watch: tuple[Watched, ...], ps: list[FloatArray], qs: list[FloatArray], js: list[FloatArray]
-) -> tuple[tuple[str, FloatArray, FloatArray, FloatArray], ...]:
-    """The watched objects' tracks (see :attr:`ActionTrack.others`) of those that moved."""
-    if not watch:
-        return ()
-    p, quat, q = np.asarray(ps), np.asarray(qs), np.asarray(js)  # (n, k, 3), (n, k, 4), (n, k)
-    shift = np.linalg.norm(p - p[:1], axis=2).max(axis=0)
-    turn = (1.0 - np.abs(np.sum(quat * quat[:1], axis=2))).max(axis=0)  # ≈ angle²/8
-    moved = (shift > _SAME_POSITION) | (turn > _SAME_ANGLE**2 / 8.0)
-    return tuple(
-        (watch[j][0], p[:, j].copy(), np.roll(quat[:, j], -1, axis=1), q[:, j].copy())
-        for j in np.flatnonzero(moved)
-    )
+class _Watching:
+    """The poses of the watched objects (:func:`watched_objects`), sampled with the acted one's."""
+
+    def __init__(self, d: "mujoco.MjData", watch: tuple[Watched, ...]) -> None:
+        self.d, self.watch = d, watch
+        self.bodies = np.array([w[1] for w in watch], dtype=np.intp)
+        self.qadr = np.array([w[2] for w in watch], dtype=np.intp)
+        self.samples: list[tuple[FloatArray, FloatArray, FloatArray]] = []
+        self.sample()
+
+    def sample(self) -> None:
+        """Keep every watched object's body pose and joint coordinate now."""
+        if not self.watch:
+            return
+        d, has_q = self.d, self.qadr >= 0
+        q = np.zeros(len(self.qadr))
+        q[has_q] = d.qpos[self.qadr[has_q]]
+        self.samples.append((d.xpos[self.bodies], d.xquat[self.bodies], q))
+
+    def moved(self) -> tuple[tuple[str, FloatArray, FloatArray, FloatArray], ...]:
+        """The tracks (see :attr:`ActionTrack.others`) of the watched objects that moved."""
+        if not self.watch:
+            return ()
+        p, quat, q = (np.asarray(x) for x in zip(*self.samples, strict=True))  # (n, k, ...)
+        shift = np.linalg.norm(p - p[:1], axis=2).max(axis=0)
+        turn = (1.0 - np.abs(np.sum(quat * quat[:1], axis=2))).max(axis=0)  # ≈ angle²/8
+        moved = (shift > _SAME_POSITION) | (turn > _SAME_ANGLE**2 / 8.0)
+        return tuple(
+            (self.watch[j][0], p[:, j].copy(), np.roll(quat[:, j], -1, axis=1), q[:, j].copy())
+            for j in np.flatnonzero(moved)
+        )
 
 
 #: Impedance (MuJoCo ``solimp``) of the grip: low, a soft constraint.
@@ -1240,14 +1274,7 @@ def simulate_action(
     n_max = int(np.ceil(config.timeout / (k * dt))) + 1
     rest_n = max(1, int(np.ceil(config.rest_window / (k * dt))))
     ts, ps, qs, js = [0.0], [d.xpos[body].copy()], [d.xquat[body].copy()], [_q(d, qadr)]
-    w_bodies = np.array([w[1] for w in watch], dtype=np.intp)
-    w_qadr = np.array([w[2] for w in watch], dtype=np.intp)
-    w_has_q = w_qadr >= 0
-
-    def watched() -> tuple[FloatArray, FloatArray, FloatArray]:
-        return d.xpos[w_bodies], d.xquat[w_bodies], np.where(w_has_q, d.qpos[w_qadr], 0.0)
-
-    w_ps, w_qs, w_js = ([x] for x in watched())
+    watching = _Watching(d, watch)
     if on_sample is not None:
         on_sample(world, 0.0)
     saved = _Snapshot(m, d)
@@ -1275,9 +1302,7 @@ def simulate_action(
         ps.append(d.xpos[body].copy())
         qs.append(d.xquat[body].copy())
         js.append(_q(d, qadr))
-        if watch:
-            for out, x in zip((w_ps, w_qs, w_js), watched(), strict=True):
-                out.append(x)
+        watching.sample()
         if on_sample is not None:
             on_sample(world, step * dt)
         dp = ps[-1] - ps[-2]
@@ -1297,7 +1322,7 @@ def simulate_action(
         push_steps=push_steps,
         rest_n=rest_n,
         stalled_from=stroke.stalled_from(dt) if stroke is not None else None,
-        others=_moved_others(watch, w_ps, w_qs, w_js),
+        others=watching.moved(),
     )
 
 
@@ -1703,7 +1728,10 @@ def _passive_interaction(
     """What the sensor saw of an object that moved while another was acted on.
 
     Observed as the acted object is (noise, ``moved`` beyond it, the poses
-    watched before), with no contact of its own and no force on it.
+    watched before), with no contact of its own and no force on it. During a
+    stroke it was driven as long as the acted part was (``stroke``), so its
+    motion has no free slide to infer dynamics from; where the acted part
+    stalled is no stall of its own (``stalled_from`` is left unset).
     """
     name, p, quat, q = other
     p_obs, quat_obs = observe_poses(p, quat, rng, config.position_noise, config.orientation_noise)
@@ -1717,7 +1745,8 @@ def _passive_interaction(
         contact_world=np.full(3, np.nan), force_world=np.zeros(3),
         push_duration=track.push_steps * dt, sim_seconds=0.0, q_true=q, kind=kind,
         contact_geom=-1, p_before=p_before if len(p_before) else None,
-        quat_before=quat_before if len(quat_before) else None, passive=True,
+        quat_before=quat_before if len(quat_before) else None, stroke=config.stroke,
+        passive=True,
     )  # fmt: skip
 
 

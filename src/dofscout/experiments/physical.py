@@ -1490,8 +1490,11 @@ class SceneEnvironment:
         self._failed_in_a_row[i] = 0
         # The object (maybe) moved, and others with it (a door swung by its
         # knob, a kettle knocked over): their contacts are stale.
-        for j in {i, *self._moved_since(poses)}:
+        moved = self._moved_since(poses)
+        for j in {i, *moved}:
             self._contacts.pop(j, None)
+        if moved:
+            self._drop_blocked_contacts()
         # The robot's actions carry no contact: kept by their kind alone
         # (contact_record counts each as like the next).
         key = record_key(contact, int(actions.kind[a]), self._knob(i))
@@ -1593,6 +1596,47 @@ class SceneEnvironment:
                 )  # fmt: skip
             )
         return out
+
+    def _drop_blocked_contacts(self) -> None:
+        """Drop the cached contacts whose route a part that moved now blocks.
+
+        A contact is drawn once, with a clear route, and kept until its
+        object is acted on; a door that swung open since may stand in its
+        way. Measured on ``wall-and-door`` (eig, seed 0): the door opened to
+        −0.59 rad and the wall's point behind it, drawn at the start, was
+        chosen at step 7; the ball found no route from where it was nor from
+        home. An object whose every contact is blocked draws new ones when
+        next asked.
+        """
+        from dofscout.agents.push import still_reachable  # noqa: PLC0415
+
+        if self.ball is None:
+            return
+        for j in list(self._contacts):
+            contacts = self._contacts[j]
+            clear: dict[tuple[float, ...], bool] = {}
+            keep = []
+            for k, ct in enumerate(contacts):
+                if ct is None:
+                    keep.append(k)
+                    continue
+                key = (*ct.point_world, *ct.normal_world, ct.approach_length(self.push_config))
+                if key not in clear:
+                    clear[key] = still_reachable(self.world, self.ball, ct, self.push_config)
+                if clear[key]:
+                    keep.append(k)
+            if len(keep) == len(contacts):
+                continue
+            if not keep:
+                self._contacts.pop(j)
+                continue
+            self._contacts[j] = [contacts[k] for k in keep]
+            if j in self._contact_kinds:
+                self._contact_kinds[j] = [self._contact_kinds[j][k] for k in keep]
+            if j in self._contact_drags:
+                self._contact_drags[j] = [self._contact_drags[j][k] for k in keep]
+            if j in self._contact_places:
+                self._contact_places[j] = [self._contact_places[j][k] for k in keep]
 
     def _failed(self, i: int, exc: DofscoutError) -> None:
         """Object i's action could not be carried out: new contacts, and unreachable at last.
