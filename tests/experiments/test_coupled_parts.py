@@ -30,6 +30,11 @@ def _handle_pull(ex: Exploration, name: str) -> int:
     raise AssertionError(f"no handle pull of {name}")
 
 
+def env_prior_theta(ex: Exploration) -> list[float]:
+    """The belief's prior θ of a revolute joint (what an unmeasured door keeps)."""
+    return [float(x) for x in ex.belief.config.theta_mean]
+
+
 @pytest.mark.filterwarnings("ignore:.*parts on a spring:dofscout.errors.DofscoutWarning")
 def test_a_door_on_a_tendon_with_the_pulled_one_gains_the_motion():
     world = SceneWorldConfig(scene=str(FOREIGN / "mjcabinet" / "cabinet.xml"), planner="straight")
@@ -48,5 +53,8 @@ def test_a_door_on_a_tendon_with_the_pulled_one_gains_the_motion():
     assert abs(q_b[-1] - q_b[0]) > 0.3 and np.allclose(q_a - q_a[0], -(q_b - q_b[0]), atol=0.02)
     assert ex.belief.object_counts[a, 1] == movable_before + 1.0
     assert np.argmax(ex.belief.joint_counts[a]) == 0  # revolute, as door_b
-    # It was not acted on: no action of its own is remembered.
+    # It was not acted on: no action of its own is remembered, and its motion,
+    # the coupled pair's, is no free motion of its own: no dynamics measured.
     assert not track_a.tried and not track_a.stuck
+    assert track_a.moving[0].passive and not track_b.moving[0].passive
+    assert ex.belief.theta_mean[a, 0].tolist() == env_prior_theta(ex)

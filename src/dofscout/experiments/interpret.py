@@ -378,6 +378,16 @@ def interpret(  # noqa: PLR0911 — one exit per reason θ was not measured
     # (one sample alone carries the sensor's whole noise into the limit a
     # blocked action then measures there).
     q_rest = float(np.median(finite[-REST_SAMPLES:])) if finite.size else None
+    if interaction.passive:
+        # It moved with another object (a coupled door, a latch's door): its
+        # motion after the force is the coupled system's, not the point-mass
+        # model's of this part alone (the partner's inertia, friction and
+        # spring in it); what it shows is its type and the range it was seen in.
+        return Interpretation(
+            Observation(object=index, moved=True, joint_evidence=evidence, joint_q=q_rest),
+            fit=art, fit_seconds=fit_seconds, direction=direction,
+            note="moved with another object: no dynamics of its own",
+        )  # fmt: skip
     if interaction.stroke:
         # A stroke drives the joint at a capped speed until it stalls: no
         # free slide of the point-mass model to infer friction from, but a

@@ -398,10 +398,15 @@ def free_series(fit: Any, joint: str, track: Any) -> tuple[tuple[FloatArray, ...
 
     The same projection as the loop's (:func:`dofscout.experiments.interpret.interpret`)
     but under the last fit, so that every series is in the exported joint's coordinate.
+    A motion seen while another object was acted on (``passive``: a coupled
+    door, a door moved by its latch) is the coupled system's, no free motion
+    of this part, and is left out, as the loop leaves it out of the dynamics.
     """
     out: list[FloatArray] = []
     periods: list[float] = []
     for inter in track.moving:
+        if getattr(inter, "passive", False):
+            continue
         after = np.asarray(inter.t) >= float(inter.push_duration) - 1e-9
         if int(after.sum()) < 2:
             continue
