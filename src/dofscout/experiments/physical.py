@@ -61,6 +61,43 @@ FloatArray = NDArray[np.float64]
 MAX_FAILURES = 3
 
 
+def _near_parts(world: Any, objects: list[int], altitude: float, config: Any) -> Any:
+    """A test of whether a contact's last legs pass near the geoms of ``objects`` now.
+
+    The legs: the approach (its start to the pre-contact point) and the
+    descent to the approach's start from the travel altitude; near: within
+    a geom's bounding sphere, grown by the ball's radius and 5 cm.
+    """
+    m, d = world.model, world.data
+    bodies = {
+        b
+        for o in objects
+        for b in world.object(world.names[o]).bodies or (world.object(world.names[o]).body,)
+    }
+    geoms = np.flatnonzero(np.isin(m.geom_bodyid, list(bodies)) & (m.geom_rbound > 0.0))
+    centres = np.array(d.geom_xpos[geoms])
+    radii = m.geom_rbound[geoms] + world.ball_radius + 0.05
+
+    def segment_near(a: FloatArray, b: FloatArray) -> bool:
+        ab = b - a
+        t = np.clip(((centres - a) @ ab) / max(float(ab @ ab), 1e-12), 0.0, 1.0)
+        closest = a + t[:, None] * ab
+        return bool(np.any(np.linalg.norm(centres - closest, axis=1) < radii))
+
+    def near(contact: Any) -> bool:
+        if not len(geoms):
+            return False
+        n = np.asarray(contact.normal_world, dtype=float)
+        goal = (
+            np.asarray(contact.point_world, dtype=float) + (world.ball_radius + config.standoff) * n
+        )
+        entry = goal + contact.approach_length(config) * n
+        top = np.array([entry[0], entry[1], max(altitude, float(entry[2]))])
+        return segment_near(entry, goal) or segment_near(top, entry)
+
+    return near
+
+
 def reach_odds(failed: NDArray[np.int64]) -> FloatArray:
     """The odds that an action on an object is carried out, after ``failed`` failures in a row.
 
@@ -1494,7 +1531,7 @@ class SceneEnvironment:
         for j in {i, *moved}:
             self._contacts.pop(j, None)
         if moved:
-            self._drop_blocked_contacts()
+            self._drop_blocked_contacts(moved)
         # The robot's actions carry no contact: kept by their kind alone
         # (contact_record counts each as like the next).
         key = record_key(contact, int(actions.kind[a]), self._knob(i))
@@ -1597,27 +1634,29 @@ class SceneEnvironment:
             )
         return out
 
-    def _drop_blocked_contacts(self) -> None:
-        """Drop the cached contacts whose route a part that moved now blocks.
+    def _drop_blocked_contacts(self, moved: list[int]) -> None:
+        """Drop the cached contacts whose route the parts that moved (``moved``) now block.
 
         A contact is drawn once, with a clear route, and kept until its
         object is acted on; a door that swung open since may stand in its
         way. Measured on ``wall-and-door`` (eig, seed 0): the door opened to
         −0.59 rad and the wall's point behind it, drawn at the start, was
         chosen at step 7; the ball found no route from where it was nor from
-        home. An object whose every contact is blocked draws new ones when
-        next asked.
+        home. Only contacts whose approach or descent passes near a moved
+        part's geoms are checked again (:func:`~dofscout.agents.push.still_reachable`).
+        An object whose every contact is blocked draws new ones when next asked.
         """
         from dofscout.agents.push import still_reachable  # noqa: PLC0415
 
         if self.ball is None:
             return
+        near = _near_parts(self.world, moved, self.ball.altitude, self.push_config)
         for j in list(self._contacts):
             contacts = self._contacts[j]
             clear: dict[tuple[float, ...], bool] = {}
             keep = []
             for k, ct in enumerate(contacts):
-                if ct is None:
+                if ct is None or not near(ct):
                     keep.append(k)
                     continue
                 key = (*ct.point_world, *ct.normal_world, ct.approach_length(self.push_config))
