@@ -221,7 +221,22 @@ def test_a_limit_a_stall_measured_keeps_no_bounce_shift():
     spout = next(o for o in env.score(ex.belief).objects if o["name"] == "spout")
     side = "upper" if 1.0 in env.tracks[i].rest_sides else "lower"
     assert spout[f"{side}_learned"] == spout[f"{side}_learned_raw"]
-    # The bounce shift would have moved it (the impulses hit the stops).
+    # Impulses until one bounces off that stop, into MuJoCo's soft limit
+    # (which impulse does depends on the contacts drawn): the limit, measured
+    # at rest, keeps no shift for its bounce.
+    truth = env.world.truth["spout"]
+    stop, sign = (truth.upper, 1.0) if side == "upper" else (truth.lower, -1.0)
+    for _ in range(8):
+        impulses = np.flatnonzero((ex.actions.object == i) & ~env._stroke)
+        ex.step(int(impulses[-1]))
+        last = env.tracks[i].moving[-1]
+        if last.q_true is not None and np.max(sign * (last.q_true - stop)) > 0.0:
+            break
+    else:
+        pytest.fail(f"no impulse of the spout bounced off its {side} stop")
+    spout = next(o for o in env.score(ex.belief).objects if o["name"] == "spout")
+    assert spout[f"{side}_learned"] == spout[f"{side}_learned_raw"]
+    # The bounce shift would have moved it.
     env.tracks[i].rest_sides.clear()
     shifted = next(o for o in env.score(ex.belief).objects if o["name"] == "spout")
     assert shifted[f"{side}_learned"] != pytest.approx(shifted[f"{side}_learned_raw"], abs=1e-3)
