@@ -603,3 +603,30 @@ def _no_inference(*_, **__):
     from dofscout.errors import DofscoutError  # noqa: PLC0415
 
     raise DofscoutError("not needed here")
+
+
+def test_a_stall_where_the_part_was_seen_beyond_before_is_no_stop():
+    from dofscout.experiments.interpret import _stop_stall  # noqa: PLC0415
+    from dofscout.observation import Interaction  # noqa: PLC0415
+
+    # home's tap lever (0-0.8 rad), started at rest at 0, stroked down: it
+    # stalled at 0.144 (the fixed pull turned across its arc) and that was
+    # learned as its lower stop.
+    t = np.arange(45) / 30.0
+    q = np.maximum(0.63 - t * 0.6, 0.144)
+    base = dict(
+        object="tap_lever", t=t, p_world=np.zeros((45, 3)),
+        quat_world=np.tile([0.0, 0.0, 0.0, 1.0], (45, 1)), moved=True,
+        contact_world=np.zeros(3), force_world=np.array([-150.0, 0.0, 0.0]), push_duration=1.4,
+        sim_seconds=2.0, kind="pull", stroke=True, stalled_from=1.1,
+    )  # fmt: skip
+    held = Interaction(**base)
+    # It started at rest at 0 (and rested at 0.25-0.78 after its pushes).
+    assert _stop_stall(held, q, -1.0, (0.0, 0.78, 0.001)) is None
+    # Never rested below it (or no earlier rest): the stop, as before.
+    assert _stop_stall(held, q, -1.0, (0.15, 0.78, 0.001))[0] == pytest.approx(0.144)
+    assert _stop_stall(held, q, -1.0, (0.0, 0.0, 0.0))[0] == pytest.approx(0.144)
+    # The other way, the highest place it rested at is what a stall must reach.
+    up = 0.8 - q
+    assert _stop_stall(held, up, 1.0, (0.0, 0.76, 0.001)) is None
+    assert _stop_stall(held, up, 1.0, (0.0, 0.65, 0.001))[0] == pytest.approx(0.656)

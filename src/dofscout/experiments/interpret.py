@@ -392,12 +392,12 @@ def interpret(  # noqa: PLR0911 — one exit per reason θ was not measured
         # A stroke drives the joint at a capped speed until it stalls: no
         # free slide of the point-mass model to infer friction from, but a
         # stall under the force is a stop (see PushConfig.stroke).
-        stall = _stall_q(interaction, q_all)
+        stall = _stop_stall(interaction, q_all, direction, _rest_range(art, track, JOINT_TYPES[k]))
         return Interpretation(
             Observation(object=index, moved=True, joint_evidence=evidence, joint_q=q_rest),
             fit=art, fit_seconds=fit_seconds, direction=direction,
             stall=None if stall is None else (k, *stall),
-            note="stroke: stalled at a stop" if stall is not None else "stroke: did not stall",
+            note=f"stroke: {'stalled' if stall is not None else 'did not stall'} at a stop",
         )  # fmt: skip
     if finite.size < MIN_FREE_SAMPLES:
         return Interpretation(
@@ -460,6 +460,51 @@ def _stall_q(interaction: Interaction, q: FloatArray) -> tuple[float, float] | N
             return None
         held = q[after[:1]]
     return float(np.mean(held)), _noise_sd(q) / np.sqrt(held.size)
+
+
+#: How far inside the range of places the part rested at before a stroke's
+#: stall may lie, as a share of that range, and still be read as a stop.
+STALL_INSIDE_FRACTION = 0.02
+
+
+def _rest_range(art: ArticulationFit, track: ObjectTrack, joint: str) -> tuple[float, float, float]:
+    """Where the object rested before its last motion: (lo, hi) of those places, and their sd.
+
+    Its start (the zero of the coordinate, watched at rest) and where each
+    earlier motion left it (the median of its last :data:`REST_SAMPLES`), in
+    the coordinate of ``joint``: places it rested at under no force, so that
+    no stop lies between them (the poses of a push do not count: a part
+    pressed into MuJoCo's soft stop goes beyond it).
+    """
+    rests, noise = [0.0], 0.0
+    for q in _track_coordinates(art, track, joint)[:-1]:
+        finite = q[np.isfinite(q)]
+        if finite.size:
+            rests.append(float(np.median(finite[-REST_SAMPLES:])))
+            noise = max(noise, _noise_sd(q))
+    return min(rests), max(rests), noise / np.sqrt(REST_SAMPLES)
+
+
+def _stop_stall(
+    interaction: Interaction, q: FloatArray, direction: float, rested: tuple[float, float, float]
+) -> tuple[float, float] | None:
+    """:func:`_stall_q`, unless the part rested beyond it before, the way the stroke went.
+
+    Such a stall was no stop: the force turned across the part's path as it
+    swung (a fixed pull on a lever's arc), or friction held it (``rested``:
+    :func:`_rest_range` before this motion). On ``home`` a tap lever
+    (0–0.8 rad) that started at 0 was stroked down, stalled at 0.144, and
+    that was learned as its lower stop.
+    """
+    stall = _stall_q(interaction, q)
+    lo, hi, rest_sd = rested
+    if stall is None or direction == 0.0 or not hi > lo:
+        return stall
+    tol = STALL_INSIDE_FRACTION * (hi - lo) + SEEN_RANGE_NOISE_SDS * float(
+        np.hypot(stall[1], rest_sd)
+    )
+    beyond = stall[0] > lo + tol if direction < 0 else stall[0] < hi - tol
+    return None if beyond else stall
 
 
 def _motion_direction(q: FloatArray) -> float:
