@@ -377,7 +377,7 @@ def interpret(  # noqa: PLR0911 — one exit per reason θ was not measured
     # Where the joint came to rest: the median of the last samples, at rest
     # (one sample alone carries the sensor's whole noise into the limit a
     # blocked action then measures there).
-    q_rest = float(np.median(finite[-REST_SAMPLES:])) if finite.size else None
+    q_rest = _rest_q(q)
     if interaction.passive:
         # It moved with another object (a coupled door, a latch's door): its
         # motion after the force is the coupled system's, not the point-mass
@@ -478,11 +478,17 @@ def _rest_range(art: ArticulationFit, track: ObjectTrack, joint: str) -> tuple[f
     """
     rests, noise = [0.0], 0.0
     for q in _track_coordinates(art, track, joint)[:-1]:
-        finite = q[np.isfinite(q)]
-        if finite.size:
-            rests.append(float(np.median(finite[-REST_SAMPLES:])))
+        rest = _rest_q(q)
+        if rest is not None:
+            rests.append(rest)
             noise = max(noise, _noise_sd(q))
     return min(rests), max(rests), noise / np.sqrt(REST_SAMPLES)
+
+
+def _rest_q(q: FloatArray) -> float | None:
+    """Where a path came to rest: the median of its last :data:`REST_SAMPLES` finite samples."""
+    finite = q[np.isfinite(q)]
+    return float(np.median(finite[-REST_SAMPLES:])) if finite.size else None
 
 
 def _stop_stall(

@@ -1327,14 +1327,9 @@ class SceneEnvironment:
         none), with the sensor's noise over the hold's samples (its metres
         read as radians for a hinge: a lever of about 1 m).
         """
-        out = []
-        samples = self._stall_samples(belief, i, seen)
-        for k in range(len(JOINT_TYPES)):
-            mean = belief.theta_mean[i, k]
-            span = seen[1] - seen[0] if self.tracks[i].moving else abs(float(mean[1] - mean[0]))
-            noise = self.sigma_pos / samples**0.5
-            out.append(float(np.hypot(STALL_SD_FRACTION * max(span, 0.0), noise)))
-        return out
+        noise = self.sigma_pos / self._stall_samples(belief, i, seen) ** 0.5
+        spans = [max(self._stall_span(belief, i, seen, k), 0.0) for k in range(len(JOINT_TYPES))]
+        return [float(np.hypot(STALL_SD_FRACTION * span, noise)) for span in spans]
 
     def _stall_p(self, objects: NDArray[np.intp]) -> FloatArray:
         """Per object, the chance that a stroke that moves it stalls at a stop: ``stall_p``.
@@ -1355,17 +1350,16 @@ class SceneEnvironment:
             return (np.inf, -np.inf)
         return seen_range(track.last_fit, track, JOINT_TYPES[joint])
 
-    def _stall_span(self, belief: SceneBelief, i: int, seen: tuple[float, float]) -> float:
-        """The range a stroke's stall on object i is measured against: seen, else learned."""
+    def _stall_span(self, belief: SceneBelief, i: int, seen: tuple[float, float], k: int) -> float:
+        """The range a stroke's stall on object i is measured against: seen, else type k's."""
         if self.tracks[i].moving:
             return float(seen[1] - seen[0])
-        k = int(np.argmax(belief.joint_counts[i, :2]))
         return abs(float(belief.theta_mean[i, k, 1] - belief.theta_mean[i, k, 0]))
 
     def _stall_hold(self, belief: SceneBelief, i: int, seen: tuple[float, float]) -> float:
         """How long a stroke on object i holds its stall [s] (:func:`stall_hold_seconds`)."""
         c = self.push_config
-        span = self._stall_span(belief, i, seen)
+        span = self._stall_span(belief, i, seen, int(np.argmax(belief.joint_counts[i, :2])))
         return stall_hold_seconds(span, self.sigma_pos, c.sensor_rate, c.stall_hold)
 
     def _stall_samples(self, belief: SceneBelief, i: int, seen: tuple[float, float]) -> float:
@@ -1516,8 +1510,11 @@ class SceneEnvironment:
         contact = self._object_contacts(i)[int(self._contact_index[a])]
         base = _action_record(actions, a, contact)
         poses = self._object_poses()
-        held = self._stall_hold(belief, i, self._seen(i, int(self._joint[a])))
-        self._hold_now = held if self._stroke[a] else self.push_config.stall_hold
+        self._hold_now = (  # only a stroke holds a stall; an impulse's is never computed
+            self._stall_hold(belief, i, self._seen(i, int(self._joint[a])))
+            if self._stroke[a]
+            else self.push_config.stall_hold
+        )
         try:
             interaction, rng = self._do_or_return_home(actions, a, i, base)
         except DofscoutError as exc:
