@@ -325,15 +325,29 @@ def _derivatives(
         # A centre outside the support (σ at a bound of its prior): no slope,
         # unit curvature along the current axes.
         return float(f[0]), np.zeros(k), -np.eye(k)
+    grad, hess = _differences(f, k, pairs)
+    return float(f[0]), grad, hess
+
+
+_CROSS = np.array([0.25, -0.25, -0.25, 0.25])
+
+
+@nb.njit(cache=True)
+def _differences(f: FloatArray, k: int, pairs: IntArray) -> tuple[FloatArray, FloatArray]:
+    """Gradient and Hessian from the stencil's values ``f`` (:func:`_stencil`'s rows), compiled.
+
+    A value outside the support counts as 50 nats below the centre's.
+    """
     f = np.where(np.isfinite(f), f, f[0] - 50.0)
     plus, minus = f[1 : 1 + 2 * k : 2], f[2 : 2 + 2 * k : 2]
     grad = 0.5 * (plus - minus)
     hess = np.diag(plus - 2 * f[0] + minus)
     base = 1 + 2 * k
-    quad = f[base:].reshape(-1, 4) @ np.array([0.25, -0.25, -0.25, 0.25])
-    hess[pairs[:, 0], pairs[:, 1]] = quad
-    hess[pairs[:, 1], pairs[:, 0]] = quad
-    return float(f[0]), grad, hess
+    quad = np.ascontiguousarray(f[base:]).reshape(-1, 4) @ _CROSS
+    for p in range(pairs.shape[0]):
+        hess[pairs[p, 0], pairs[p, 1]] = quad[p]
+        hess[pairs[p, 1], pairs[p, 0]] = quad[p]
+    return grad, hess
 
 
 def _floored_inverse(hess: FloatArray, floor: float) -> FloatArray:
@@ -344,6 +358,24 @@ def _floored_inverse(hess: FloatArray, floor: float) -> FloatArray:
     """
     vals, vecs = np.linalg.eigh(-0.5 * (hess + hess.T))
     return np.asarray((vecs / np.maximum(np.abs(vals), floor)) @ vecs.T)
+
+
+@nb.njit(cache=True)
+def _pass_axes(
+    hess: FloatArray, basis: FloatArray, floor: float
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """One pass's linear algebra in :func:`_local_fit`, compiled: ``(cov_u, cov, next basis)``.
+
+    ``cov_u`` is :func:`_floored_inverse` of ``hess`` (in ``basis``'
+    coordinates), ``cov`` the same in z, and the next basis its principal
+    axes one sd long. The same operations as NumPy's, in the same order
+    (LAPACK's ``eigh`` and BLAS's products both ways): the same numbers.
+    """
+    vals, vecs = np.linalg.eigh(-0.5 * (hess + hess.T))
+    cov_u = (vecs / np.maximum(np.abs(vals), floor)) @ vecs.T
+    cov = basis @ cov_u @ basis.T
+    vals, vecs = np.linalg.eigh(0.5 * (cov + cov.T))
+    return cov_u, cov, vecs * np.sqrt(np.maximum(vals, 1e-300))
 
 
 def _curved_mask(post: LogPosterior, x: FloatArray) -> tuple[BoolArray, int]:
@@ -440,9 +472,7 @@ def _local_fit(
     moves = 0
     for it in range(newton + passes):
         f0, grad, hess = _derivatives(past_edge, z, basis, idx)
-        cov_u = _floored_inverse(hess, 1e-2)
-        cov = basis @ cov_u @ basis.T
-        vals, vecs = np.linalg.eigh(0.5 * (cov + cov.T))
+        cov_u, cov, next_basis = _pass_axes(hess, np.ascontiguousarray(basis), 1e-2)
         # The first pass only finds the axes: its steps are not yet to scale.
         if it > 0 and moves < newton:
             moves += 1
@@ -459,7 +489,7 @@ def _local_fit(
                 # Converged: this pass measured the Hessian at the final
                 # point along axes already twice refined.
                 break
-        basis = vecs * np.sqrt(np.maximum(vals, 1e-300))
+        basis = next_basis
     x_new = x_from_z(z[None, :])[0]
     new_curved, new_kind = _curved_mask(post, x_new)
     if new_kind != kind:
