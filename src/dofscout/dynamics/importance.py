@@ -398,17 +398,6 @@ def _walls(curved: BoolArray) -> FloatArray:
     return np.asarray(rows, dtype=np.float64).reshape(-1, 6)
 
 
-def _onto_walls(z: FloatArray, curved: BoolArray) -> None:
-    """Rows ``z`` (m, 6) whose start lies past a reached limit moved onto it, in place.
-
-    Only rounding puts a held step's point (:func:`_held_step`) past its wall.
-    """
-    if curved[0]:
-        z[:, 3] = np.maximum(z[:, 3], z[:, 0])
-    if curved[1]:
-        z[:, 3] = np.minimum(z[:, 3], z[:, 1])
-
-
 def _held_step(
     z: FloatArray,
     cov_u: FloatArray,
@@ -424,7 +413,9 @@ def _held_step(
     knocked open from shut: the likelihood would have the start below the
     limit): the step that would cross a wall (rows of ``walls``, see
     :func:`_walls`) is the quadratic model's best step that ends on it
-    (Lagrange multipliers), so the point moves along the wall.
+    (Lagrange multipliers), so the point moves along the wall. (Compiled,
+    the products of two walls' rows came out an ulp or two apart from
+    NumPy's: it stays in NumPy.)
     """
     step = cov_u @ grad
     if walls.shape[0] == 0:
@@ -437,6 +428,31 @@ def _held_step(
     a, c = normals[crossed], -gaps[crossed]
     lam = np.linalg.solve(a @ cov_u @ a.T, a @ step - c)
     return np.asarray(cov_u @ (grad - a.T @ lam))
+
+
+@nb.njit(cache=True)
+def _trial_rows(
+    z: FloatArray, basis: FloatArray, step: FloatArray, idx: IntArray, curved: BoolArray
+) -> FloatArray:
+    """Four points along the Newton ``step``: 1, 1/2, 1/4 and 1/10 of it; shape (4, 6).
+
+    The step is at most 10 z units long. A point whose start lies past a
+    reached limit is moved onto it: only rounding puts a held step's point
+    (:func:`_held_step`) past its wall. Compiled.
+    """
+    step = step * min(1.0, 10.0 / max(np.abs(step).max(), 1e-300))
+    move = basis @ step
+    trial = np.empty((4, z.size))
+    fractions = np.array([1.0, 0.5, 0.25, 0.1])
+    for r in range(4):
+        trial[r] = z
+        for j in range(idx.size):
+            trial[r, idx[j]] += fractions[r] * move[j]
+    if curved[0]:
+        trial[:, 3] = np.maximum(trial[:, 3], trial[:, 0])
+    if curved[1]:
+        trial[:, 3] = np.minimum(trial[:, 3], trial[:, 1])
+    return trial
 
 
 def _local_fit(
@@ -477,10 +493,7 @@ def _local_fit(
         if it > 0 and moves < newton:
             moves += 1
             step = _held_step(z, cov_u, grad, basis, idx, walls=walls)
-            step *= min(1.0, 10.0 / max(float(np.abs(step).max()), 1e-300))
-            trial = np.tile(z, (4, 1))
-            trial[:, idx] += np.array([1.0, 0.5, 0.25, 0.1])[:, None] * (basis @ step)
-            _onto_walls(trial, curved)
+            trial = _trial_rows(z, basis, step, idx, curved)
             f_trial, _ = _log_target(post, trial)
             best = int(np.argmax(f_trial))
             if f_trial[best] > f0 + 1e-2:
