@@ -87,6 +87,25 @@ def test_a_try_the_opposite_way_counts_half():
     np.testing.assert_allclose(contact_record(tried, -face, 0), [0.0, 0.25])
 
 
+def test_a_failure_one_way_along_a_line_others_put_it_on_means_a_stop_on_that_side():
+    from dofscout.experiments.physical import ACROSS_GAIN, STOP_SIDE_GAIN  # noqa: PLC0415
+
+    x, y = np.eye(3)[0], np.eye(3)[1]
+    pull = 2
+    # home's closed patio door: pulled out of its face (-x), then dragged shut
+    # into its stop (-y); both failed. The pull out of the face says a part
+    # that moves slides along y, so the failed drag says it rests at its stop
+    # on -y: the drag open (+y) is likelier to move it than the even bet.
+    tried = [(-x, pull, False), (-y, pull, False)]
+    np.testing.assert_allclose(contact_record(tried, y, pull), [ACROSS_GAIN + STOP_SIDE_GAIN, 0.0])
+    # Without the failure across it, the failed drag is the even bet it was.
+    np.testing.assert_allclose(contact_record(tried[1:], y, pull), [0.0, 0.5])
+    # Failed both ways along y: no stop on one side; the drag's own failure
+    # takes its gains back, as it takes back the gain across.
+    both = [*tried, (y, pull, False)]
+    assert contact_record(both, y, pull)[0] == pytest.approx((ACROSS_GAIN + STOP_SIDE_GAIN) / 2.0)
+
+
 def test_drags_run_both_ways_along_an_upright_face_and_not_along_a_top():
     n = np.array([1.0, 0.0, 0.0])
     drags = drag_directions(n)

@@ -283,6 +283,17 @@ TURN_KIND = -1
 #: before it: a knob turned once into its stop, at a predicted 0.73, was
 #: never tried again in the 26 steps left of 40.
 OPPOSITE_TURN_GAIN = 1.0
+#: Moved pseudo-counts a failed try the opposite way gives, in place of the
+#: even bet of :data:`OPPOSITE_WEIGHT`, times the share of that failed line
+#: that other failures put across it (:data:`ACROSS_GAIN`'s weights, at most
+#: 1): once failures across a line say that a part that moves at all moves
+#: along it, a failure one way along it says the part rests at its stop on
+#: that side, as a knob's failed turn does (:data:`OPPOSITE_TURN_GAIN`).
+#: Measured on ``home`` (10 runs × 60 steps of ``eig``, main 5d50c63): the
+#: closed patio door, pulled out of its face and then dragged shut into its
+#: stop, both failed, was dragged open only 10 steps later in 4 of 10 runs
+#: (predicted to move at 0.70, the even bet), after every untouched object.
+STOP_SIDE_GAIN = 1.0
 
 
 def record_key(
@@ -393,6 +404,31 @@ def _one_dof_motion(obs: Observation) -> bool:
     return bool(obs.moved and e.size and np.any(e > 0) and int(np.argmax(e)) < len(JOINT_TYPES))
 
 
+#: The longest extent [m] of a hand-sized object (:func:`hand_sized`).
+HAND_SIZE = 0.35
+
+
+def hand_sized(aabb_world: FloatArray) -> bool:
+    """Whether a bounding box (min, max rows) is no longer than :data:`HAND_SIZE` along any axis."""
+    box = np.asarray(aabb_world, dtype=float)
+    return bool(np.all(box[1] - box[0] <= HAND_SIZE))
+
+
+def _across_support(failed: list[tuple[FloatArray, int]], line: FloatArray, kind: int) -> float:
+    """How far failures across ``line`` say a part that moves moves along it.
+
+    The sum over the failed tries of :data:`ACROSS_GAIN`'s weights, without
+    the gain: (1 − (f·f')²)² (1 − f_z²), times the kinds' weight; the try
+    along ``line`` itself adds nothing.
+    """
+    total = 0.0
+    for n_k, k_k in failed:
+        kind_w = 1.0 if k_k == kind else (0.0 if TURN_KIND in (k_k, kind) else OTHER_KIND_WEIGHT)
+        c = float(np.dot(n_k, line))
+        total += (1.0 - c * c) ** 2 * (1.0 - float(line[2]) ** 2) * kind_w
+    return total
+
+
 def contact_record(
     tried: list[tuple[FloatArray, int, bool]], force: FloatArray, kind: int
 ) -> FloatArray:
@@ -415,6 +451,7 @@ def contact_record(
     # the pull out of its face that had failed twice (each sideways failure
     # made +x an "across" way), and was never pressed down.
     across, along = 0.0, 0.0
+    failed = [(np.asarray(n_j, dtype=float), k_j) for n_j, k_j, m in tried if not m and np.any(n_j)]
     # An action without a contact (the robot picks its own grasp) has no
     # force to compare: each earlier try of the kind counts whole, and none
     # is across it. Before, such a try counted only as "across": every
@@ -429,7 +466,14 @@ def contact_record(
         if c < 0.0 and not moved and k_j == kind == TURN_KIND:
             out[0] += OPPOSITE_TURN_GAIN * w  # blocked one way: at its stop, it turns the other
             continue
-        out[0 if moved else 1] += w if c > 0.0 else OPPOSITE_WEIGHT * w
+        if c < 0.0 and not moved and not blind:
+            # The opposite way failed: at its stop on that side, as far as
+            # failures across that line say the part moves along it.
+            s = min(1.0, _across_support(failed, np.asarray(n_j, dtype=float), k_j))
+            out[1] += OPPOSITE_WEIGHT * w * (1.0 - s)
+            across += STOP_SIDE_GAIN * w * s
+        else:
+            out[0 if moved else 1] += w if c > 0.0 else OPPOSITE_WEIGHT * w
         if not moved and not blind:
             across += ACROSS_GAIN * (1.0 - c * c) ** 2 * (1.0 - force[2] ** 2) * kind_w
             along += w if c > 0.0 else 0.0
@@ -1150,20 +1194,29 @@ class SceneEnvironment:
                 self.ball.place(here)
 
     def perceive(self, belief: SceneBelief) -> None:
-        """Objects with a handle start likelier movable (``handle_prior`` movable counts).
+        """Objects with a handle, or hand-sized, start likelier movable.
+
+        ``handle_prior`` and ``small_prior`` movable pseudo-counts (they add).
 
         A handle is made for moving the part it is on, and it can be seen
         before any action. Measured on ``home`` (10 runs × 60 steps of
         ``eig``): without it the sliding patio door, whose first pulls press
         it into its stop or across its slide, looked static after two
-        failures and was not tried a third time in 7 of 10 runs.
+        failures and was not tried a third time in 7 of 10 runs. A
+        hand-sized object (:func:`hand_sized`) can be seen to be one: most
+        such things in a room (boxes, cups, a kettle, knobs, switches) move.
+        Measured on ``home`` (main 5d50c63, 10 runs × 60 steps): its cereal
+        box, a free body with no handle, waited among the eight static
+        carcasses, as likely static as they, and was first touched at step
+        18–40 (median 25); in 6 of 10 runs it was the last part identified
+        but one.
         """
-        c = self.config.handle_prior
-        if c <= 0.0:
-            return
         for i, name in enumerate(self.names):
-            if self.world.object(name).handle_geoms:
-                belief.object_counts[i, 1] += c
+            obj = self.world.object(name)
+            if obj.handle_geoms:
+                belief.object_counts[i, 1] += self.config.handle_prior
+            if hand_sized(obj.aabb_world):
+                belief.object_counts[i, 1] += self.config.small_prior
 
     def candidate_actions(self, belief: SceneBelief) -> ActionSet:
         """Every reachable object's contacts × the configured kinds, with predictions."""
