@@ -240,3 +240,40 @@ def test_a_limit_a_stall_measured_keeps_no_bounce_shift():
     env.tracks[i].rest_sides.clear()
     shifted = next(o for o in env.score(ex.belief).objects if o["name"] == "spout")
     assert shifted[f"{side}_learned"] != pytest.approx(shifted[f"{side}_learned_raw"], abs=1e-3)
+
+
+@pytest.mark.slow
+def test_a_stroke_onto_a_stop_that_bounces_presses_on_and_stalls_there():
+    # home's sliding patio door (0-1.3 m), open 0.955 m, pulled further open
+    # at its handle (+y): it runs onto its stop at the stroke's top speed and
+    # bounces. Eased by its speed as it ran back onto the stop, the stroke let
+    # it go at each bounce, in a cycle that never stalled for the stroke's 3 s.
+    import mujoco  # noqa: PLC0415
+
+    from dofscout.belief import SceneBelief  # noqa: PLC0415
+    from dofscout.experiments.config import EpisodeConfig, SceneWorldConfig  # noqa: PLC0415
+    from dofscout.experiments.environment import make_environment  # noqa: PLC0415
+    from dofscout.experiments.episode import Exploration  # noqa: PLC0415
+    from dofscout.experiments.physical import action_force  # noqa: PLC0415
+    from dofscout.observation import ACTION_KINDS  # noqa: PLC0415
+
+    config = SceneWorldConfig(scene="home")
+    env = make_environment(config, seed=0, run=0)
+    ex = Exploration(env, SceneBelief(env.names, EpisodeConfig(world=config).belief_config()))
+    world, i = env.world, env.names.index("patio_door")
+    joint = world.truth["patio_door"].joint
+    world.data.qpos[world.model.jnt_qposadr[joint]] = 0.955
+    mujoco.mj_forward(world.model, world.data)
+    actions = ex.actions
+
+    def opening(a):
+        contact = env._object_contacts(i)[int(env._contact_index[a])]
+        kind = ACTION_KINDS[int(actions.kind[a])]
+        return contact.handle and kind == "pull" and action_force(contact, kind)[1] > 0.99
+
+    a = next(a for a in np.flatnonzero(actions.object == i) if env._stroke[a] and opening(a))
+    record = ex.step(int(a))
+    assert record.moved and record.note == "stroke: stalled at a stop"
+    _, upper = _limits(world, "patio_door")
+    q = float(world.data.qpos[world.model.jnt_qposadr[joint]])
+    assert abs(q - upper) < 0.013  # it rests at the stop, within 1 % of the range

@@ -1449,6 +1449,9 @@ class _Stroke:
         self.cap = 1.0  # the share the drive may reach (STALL_FORCE_MARGIN once it ran)
         self.dt = dt
         self.ramp = dt / STROKE_RAMP_SECONDS  # the most the share may grow a step
+        self.start: FloatArray | None = None  # where the point was at the first step
+        self.met = False  # whether the part came back against the stroke (met a stop)
+        self.frontier = 0.0  # the farthest the point went from its start [m]
 
     def scale(self) -> float:
         """The share of the force for the next step; advances the phases."""
@@ -1466,11 +1469,34 @@ class _Stroke:
         # part's point rattles at a stop (a faucet spout's above the top
         # speed, step to step), which is no motion to ease off for.
         n = min(len(self.trail) - 1, SPEED_STEPS)
+        if self.start is None:
+            self.start = here.copy()
         v = (
             float(np.linalg.norm(here - self.trail[-1 - n])) / (n * self.dt)
             if n > 0
             else _point_speed(self.m, self.d, self.body, self.point_body)
         )
+        # A part that comes back against the stroke, along the way it went,
+        # met a stop (or a spring): from then on the stroke presses at its
+        # cap, as a hand does, and no longer eases for speed. Eased by its
+        # speed there, the force fell to nothing each time the part ran back
+        # onto a stop that bounces, and it bounced again: apartment's drawer
+        # (a stop of MuJoCo's undamped kind) rebounded 5 cm at every press,
+        # home's patio door 2 cm, for the stroke's 3 s, and neither stalled
+        # (30 of 65 strokes of movable parts on apartment, 10 runs × 30 steps
+        # of eig, main 5d50c63, ended so).
+        gone = here - self.start
+        if self.ran and n > 0 and float(np.linalg.norm(gone)) > STROKE_WAY_MIN:
+            along = float(np.dot(here - self.trail[-1 - n], gone)) / (
+                n * self.dt * float(np.linalg.norm(gone))
+            )
+            self.met = self.met or along < -STALL_RUN_FACTOR * self.config.stall_speed
+        # A halt counts where the point is as far out as it ever went: a
+        # part bouncing off its stop halts for an instant at each turn, short
+        # of the stop (apartment's drawer, 1.7 cm short, then sprang back as
+        # the force eased).
+        self.frontier = max(self.frontier, float(np.linalg.norm(here - self.start)))
+        out_there = float(np.linalg.norm(here - self.start)) >= self.frontier - STALL_FRONTIER
         if v > STALL_RUN_FACTOR * self.config.stall_speed and not self.ran:
             self.ran = True
             self.cap = min(1.0, max(STALL_FORCE_MARGIN * self.level, STROKE_MIN_CAP))
@@ -1482,7 +1508,7 @@ class _Stroke:
                 return 0.0
             # A stall is a halt under the stroke's whole force (its cap), not
             # one while the force ramps back up after friction stopped the part.
-            if self.ran and self.level >= self.cap:
+            if self.ran and self.level >= self.cap and out_there:
                 self.eased, self.anchor = 0, here
         # The force ramps up (STROKE_RAMP_SECONDS) and eases off near the top
         # speed. Without the ramp the whole force on the spout threw its point
@@ -1492,7 +1518,11 @@ class _Stroke:
         # the share that started it: a hand presses a light part gently. Under
         # the whole force a faucet's spout (0.2 kg) rattled 8 mm at its stop
         # for the stroke's 3 s and never stalled.
-        wanted = float(np.clip(2.0 * (1.0 - v / self.config.stroke_speed), 0.0, self.cap))
+        wanted = (
+            self.cap
+            if self.met
+            else float(np.clip(2.0 * (1.0 - v / self.config.stroke_speed), 0.0, self.cap))
+        )
         self.level = min(wanted, self.level + self.ramp)
         return self.level
 
@@ -1529,6 +1559,11 @@ SPEED_STEPS = 6
 #: cap is its stall: a halt of a part the force still ramps up for (one
 #: friction stopped) is not.
 STALL_FORCE_MARGIN = 4.0
+#: How far a stroke's point must have gone [m] before its speed is taken
+#: along the way it went (:class:`_Stroke`); nearer, its speed is the rate.
+STROKE_WAY_MIN = 0.01
+#: How far short of the farthest it went a stroke's point may halt and stall [m].
+STALL_FRONTIER = 0.005
 #: The least cap of a stroke's share of the force, once its part ran.
 STROKE_MIN_CAP = 0.1
 #: The time a stroke's force takes to ramp from nothing to the whole force [s]:
