@@ -242,12 +242,11 @@ def test_a_limit_a_stall_measured_keeps_no_bounce_shift():
     assert shifted[f"{side}_learned"] != pytest.approx(shifted[f"{side}_learned_raw"], abs=1e-3)
 
 
-@pytest.mark.slow
-def test_a_stroke_onto_a_stop_that_bounces_presses_on_and_stalls_there():
-    # home's sliding patio door (0-1.3 m), open 0.955 m, pulled further open
-    # at its handle (+y): it runs onto its stop at the stroke's top speed and
-    # bounces. Eased by its speed as it ran back onto the stop, the stroke let
-    # it go at each bounce, in a cycle that never stalled for the stroke's 3 s.
+def _loop_stroke(scene, name, q, axis):
+    """The loop's stroke of ``name`` of ``scene`` set at ``q``, pulled along world ``axis``.
+
+    Returns the step's record and where the part rests after it, with its limits.
+    """
     import mujoco  # noqa: PLC0415
 
     from dofscout.belief import SceneBelief  # noqa: PLC0415
@@ -257,23 +256,42 @@ def test_a_stroke_onto_a_stop_that_bounces_presses_on_and_stalls_there():
     from dofscout.experiments.physical import action_force  # noqa: PLC0415
     from dofscout.observation import ACTION_KINDS  # noqa: PLC0415
 
-    config = SceneWorldConfig(scene="home")
+    config = SceneWorldConfig(scene=scene)
     env = make_environment(config, seed=0, run=0)
     ex = Exploration(env, SceneBelief(env.names, EpisodeConfig(world=config).belief_config()))
-    world, i = env.world, env.names.index("patio_door")
-    joint = world.truth["patio_door"].joint
-    world.data.qpos[world.model.jnt_qposadr[joint]] = 0.955
+    world, i = env.world, env.names.index(name)
+    adr = world.model.jnt_qposadr[world.truth[name].joint]
+    world.data.qpos[adr] = q
     mujoco.mj_forward(world.model, world.data)
     actions = ex.actions
 
-    def opening(a):
+    def along(a):
         contact = env._object_contacts(i)[int(env._contact_index[a])]
         kind = ACTION_KINDS[int(actions.kind[a])]
-        return contact.handle and kind == "pull" and action_force(contact, kind)[1] > 0.99
+        return kind == "pull" and float(action_force(contact, kind) @ axis) > 0.99
 
-    a = next(a for a in np.flatnonzero(actions.object == i) if env._stroke[a] and opening(a))
+    a = next(a for a in np.flatnonzero(actions.object == i) if env._stroke[a] and along(a))
     record = ex.step(int(a))
+    return record, float(world.data.qpos[adr]), _limits(world, name)
+
+
+@pytest.mark.slow
+def test_a_stroke_onto_a_stop_that_bounces_presses_on_and_stalls_there():
+    # home's sliding patio door (0-1.3 m), open 0.955 m, pulled further open
+    # (+y): it runs onto its stop at the stroke's top speed and bounces.
+    # Eased by its speed as it ran back onto the stop, the stroke let it go at
+    # each bounce, in a cycle that never stalled for the stroke's 3 s.
+    record, q, (_, upper) = _loop_stroke("home", "patio_door", 0.955, np.array([0.0, 1.0, 0.0]))
     assert record.moved and record.note == "stroke: stalled at a stop"
-    _, upper = _limits(world, "patio_door")
-    q = float(world.data.qpos[world.model.jnt_qposadr[joint]])
     assert abs(q - upper) < 0.013  # it rests at the stop, within 1 % of the range
+
+
+@pytest.mark.slow
+def test_a_stall_on_a_stop_that_springs_eases_off_slowly_and_stays_there():
+    # apartment's upper drawer (-0.08-0.25 m, a stop of MuJoCo's undamped
+    # kind), pulled open from 0: its stroke stalls at the stop under 60 N.
+    # Eased off in 0.15 s, it sprang 2 cm back off the stop and the stall
+    # measured nothing.
+    record, q, (_, upper) = _loop_stroke("apartment", "drawer_high", 0.0, np.array([0, -1.0, 0]))
+    assert record.moved and record.note == "stroke: stalled at a stop"
+    assert abs(q - upper) < 0.0033  # within 1 % of the range

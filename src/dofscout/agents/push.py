@@ -150,6 +150,12 @@ class PushConfig:
         stroke_timeout: longest a stroke is held [s].
         stall_speed: the contact point's speed below which a stroke stalls [m/s].
         stall_window: how long the point must stay below ``stall_speed`` [s].
+        stall_ease: how long a stalled stroke takes to ease its force down
+            to the hold's [s]. Let go in the stall window's 0.15 s, a drawer
+            of ``apartment`` pressed at 60 N into its stop (a stop of
+            MuJoCo's undamped kind) sprang 2 cm back off it and the stall
+            measured nothing; eased over 0.5 s it rests at the stop (0.2493
+            of 0.25 m).
         stall_hold: how long a stalled stroke holds its eased force while
             the stall is measured [s]: the samples of its last two thirds are
             averaged (8 at 30 Hz take the sensor's 2 mm to 0.7 mm, against a
@@ -193,6 +199,7 @@ class PushConfig:
     stroke_timeout: float = 3.0
     stall_speed: float = 0.01
     stall_window: float = 0.15
+    stall_ease: float = 0.5
     stall_hold: float = 0.4
     watch_before: float = 2.0
 
@@ -200,7 +207,7 @@ class PushConfig:
         positive = (
             "force", "duration", "sensor_rate", "timeout", "rest_window", "approach",
             "max_stretch", "grip_stiffness", "short_approach", "turn_torque", "stroke_speed",
-            "stroke_timeout", "stall_speed", "stall_window", "stall_hold",
+            "stroke_timeout", "stall_speed", "stall_window", "stall_ease", "stall_hold",
         )  # fmt: skip
         for name in positive:
             if not 0 < getattr(self, name) < np.inf:
@@ -1269,7 +1276,7 @@ def simulate_action(
     k = max(1, round(1.0 / (config.sensor_rate * dt)))
     stroke = _Stroke(m, d, body, point_body, config) if config.stroke else None
     # A stroke's timeout bounds its drive; its ease and hold come after (_Stroke.stalled).
-    held = config.stroke_timeout + config.stall_window + config.stall_hold
+    held = config.stroke_timeout + config.stall_ease + config.stall_hold
     push_steps = max(1, round((held if stroke else config.duration) / dt))
     n_max = int(np.ceil(config.timeout / (k * dt))) + 1
     rest_n = max(1, int(np.ceil(config.rest_window / (k * dt))))
@@ -1414,7 +1421,7 @@ class _Stroke:
     less than ``stall_speed`` × ``stall_window`` over the last
     ``stall_window`` (a displacement, not a speed: a drawer held against its
     stop by the grip chatters above 1 cm/s and never stalled); then ease the force
-    down to :data:`STALL_HOLD_SHARE` of it over another window; then hold it
+    down to :data:`STALL_HOLD_SHARE` of it over ``stall_ease``; then hold it
     there for ``stall_hold``, the end of which is the stall's measurement; the
     ease starts from the share the part stalled under. A part pressed
     with the whole force sinks into a soft stop by force over the stop's
@@ -1434,7 +1441,7 @@ class _Stroke:
         self.m, self.d, self.body, self.point_body, self.config = m, d, body, point_body, config
         dt = float(m.opt.timestep)
         self.window = max(2, round(config.stall_window / dt))
-        self.ease = self.window
+        self.ease = max(1, round(config.stall_ease / dt))
         self.hold = max(1, round(config.stall_hold / dt))
         self.stall_move = config.stall_speed * self.window * dt  # what a window's stall may move
         self.steps = 0  # steps taken

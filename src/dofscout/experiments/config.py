@@ -111,11 +111,6 @@ class SceneWorldConfig:
         handle_prior: movable pseudo-counts an object with a handle starts
             with (a handle is made for moving the part it is on); 0 keeps
             the paper's uniform prior.
-        small_prior: movable pseudo-counts a hand-sized object starts with
-            (no longer than :data:`~dofscout.experiments.physical.HAND_SIZE`
-            along any axis: a box, a kettle, a knob, a switch; most such
-            things in a room can be moved); 0 keeps the paper's uniform
-            prior.
         friction_prior: the belief's prior (mean, sd) of the friction
             (:data:`FRICTION_PRIOR`), where the episode's belief keeps the
             original code's θ prior.
@@ -135,7 +130,6 @@ class SceneWorldConfig:
     no_motion: str = "weighted"
     free_objects: bool = True
     handle_prior: float = 1.0
-    small_prior: float = 1.0
     friction_prior: tuple[float, float] = FRICTION_PRIOR
     inference: InferenceConfig = field(default_factory=InferenceConfig)
     strokes: bool = True
@@ -154,10 +148,8 @@ class SceneWorldConfig:
             raise ConfigError(f"--actions lists a kind twice: {','.join(self.actions)}")
         if self.contacts < 1:
             raise ConfigError(f"--contacts must be ≥ 1, got {self.contacts}")
-        for name in ("handle_prior", "small_prior"):
-            c = getattr(self, name)
-            if not (c >= 0.0 and c < float("inf")):
-                raise ConfigError(f"{name} must be a finite count ≥ 0, got {c}")
+        if not (self.handle_prior >= 0.0 and self.handle_prior < float("inf")):
+            raise ConfigError(f"handle_prior must be a finite count ≥ 0, got {self.handle_prior}")
         mean, sd = self.friction_prior
         if not (abs(mean) < float("inf") and 0.0 < sd < float("inf")):
             raise ConfigError(
@@ -207,7 +199,6 @@ def world_config(target: str, **options: Any) -> WorldConfig:
             "no_motion",
             "free_objects",
             "handle_prior",
-            "small_prior",
             "friction_prior",
             "inference",
             "strokes",

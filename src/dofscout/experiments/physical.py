@@ -404,16 +404,6 @@ def _one_dof_motion(obs: Observation) -> bool:
     return bool(obs.moved and e.size and np.any(e > 0) and int(np.argmax(e)) < len(JOINT_TYPES))
 
 
-#: The longest extent [m] of a hand-sized object (:func:`hand_sized`).
-HAND_SIZE = 0.35
-
-
-def hand_sized(aabb_world: FloatArray) -> bool:
-    """Whether a bounding box (min, max rows) is no longer than :data:`HAND_SIZE` along any axis."""
-    box = np.asarray(aabb_world, dtype=float)
-    return bool(np.all(box[1] - box[0] <= HAND_SIZE))
-
-
 def _across_support(failed: list[tuple[FloatArray, int]], line: FloatArray, kind: int) -> float:
     """How far failures across ``line`` say a part that moves moves along it.
 
@@ -689,8 +679,9 @@ def stop_span(
 KNOB_AXIS_DEG = 30.0
 #: The agent time a stroke adds to an impulse's, for eig-per-second [s]: a
 #: kitchen door driven open through 90° at the stroke's 0.3 m/s took 1.8–2.0 s,
-#: shut 2.5–3.0 s, a burner or a switch 0.4–0.6 s (the kitchen fixture).
-STROKE_SECONDS = 1.5
+#: shut 2.5–3.0 s, a burner or a switch 0.4–0.6 s (the kitchen fixture),
+#: with a stall eased over 0.15 s; the ease is now 0.5 s (``PushConfig.stall_ease``).
+STROKE_SECONDS = 1.85
 #: The share of the range a stalled stroke's mean should pin its stop to:
 #: the hold lasts until the sensor's noise over its samples falls this low
 #: (see :func:`stall_hold_seconds`), which is 1.5 % of a door's radians
@@ -1194,29 +1185,24 @@ class SceneEnvironment:
                 self.ball.place(here)
 
     def perceive(self, belief: SceneBelief) -> None:
-        """Objects with a handle, or hand-sized, start likelier movable.
-
-        ``handle_prior`` and ``small_prior`` movable pseudo-counts (they add).
+        """Objects with a handle start likelier movable (``handle_prior`` movable counts).
 
         A handle is made for moving the part it is on, and it can be seen
         before any action. Measured on ``home`` (10 runs × 60 steps of
         ``eig``): without it the sliding patio door, whose first pulls press
         it into its stop or across its slide, looked static after two
-        failures and was not tried a third time in 7 of 10 runs. A
-        hand-sized object (:func:`hand_sized`) can be seen to be one: most
-        such things in a room (boxes, cups, a kettle, knobs, switches) move.
-        Measured on ``home`` (main 5d50c63, 10 runs × 60 steps): its cereal
-        box, a free body with no handle, waited among the eight static
-        carcasses, as likely static as they, and was first touched at step
-        18–40 (median 25); in 6 of 10 runs it was the last part identified
-        but one.
+        failures and was not tried a third time in 7 of 10 runs. Hand-sized
+        objects were given a movable count too (most boxes, cups and knobs
+        move): on ``home`` (2 runs × 60 steps) the static faucet, no longer
+        believed static from the start, then took 3-5 failed tries, and the
+        free cereal box was not touched sooner; it was taken out.
         """
+        c = self.config.handle_prior
+        if c <= 0.0:
+            return
         for i, name in enumerate(self.names):
-            obj = self.world.object(name)
-            if obj.handle_geoms:
-                belief.object_counts[i, 1] += self.config.handle_prior
-            if hand_sized(obj.aabb_world):
-                belief.object_counts[i, 1] += self.config.small_prior
+            if self.world.object(name).handle_geoms:
+                belief.object_counts[i, 1] += c
 
     def candidate_actions(self, belief: SceneBelief) -> ActionSet:
         """Every reachable object's contacts × the configured kinds, with predictions."""
