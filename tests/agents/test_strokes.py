@@ -54,7 +54,10 @@ def test_a_stroke_opens_a_closed_door_to_its_stop_where_an_impulse_does_not():
     assert impulse.stalled_from is None
     assert impulse.q_true.min() > lower + 0.3  # half way, no more
     assert stroke.stalled_from is not None
-    assert stroke.push_duration < PushConfig().stroke_timeout  # it ended at the stall
+    # It ended at the stall: its drive (all but the ease and the hold) well
+    # within the timeout, as when the ease took 0.15 s and the whole stroke 3 s.
+    c = PushConfig()
+    assert stroke.push_duration - c.stall_ease - c.stall_hold < c.stroke_timeout - 0.55
     # Held at the stop while it is measured, within 1 % of the range.
     np.testing.assert_allclose(_held_q(stroke), lower, atol=0.016)
     # Pulled again, it is blocked there, and the stroke ends within a second.

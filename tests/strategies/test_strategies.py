@@ -183,6 +183,25 @@ def test_action_information_equals_eq8_for_sure_actions_and_shrinks_when_blocked
     assert np.all(action_information(b, blocked, model) < 0.2 * eq8 + 1e-9)
 
 
+def test_an_action_on_a_part_seen_moving_moves_it_with_its_own_odds():
+    world = make_toy_world("five", noise=0.0, seed=0)
+    b = SceneBelief(world.names)
+    b.update(world.observe(1))  # object 1 moved: P(static) is 1/3 by the counts
+    assert b.p_static()[1] == pytest.approx(1.0 / 3.0)
+    model = MeasurementModel(noise=0.05)
+    m = 2
+    common = dict(
+        object=np.array([1, 1]), kind=np.zeros(m, dtype=np.intp), p_move=np.full(m, 0.6),
+        static_weight=np.zeros(m), seconds=np.ones(m),
+    )  # fmt: skip
+    counts = action_information(b, ActionSet(**common), model)
+    seen = action_information(b, ActionSet(**common, movable=np.ones(m, dtype=bool)), model)
+    # The gain is the motion's: P(moved) 0.6 instead of 2/3 · 0.6 of the same reading.
+    np.testing.assert_allclose(seen, counts * 1.5, rtol=0.05)
+    with pytest.raises(ConfigError, match="movable must have shape"):
+        ActionSet(**common, movable=np.ones(3, dtype=bool))
+
+
 def test_motion_probability_predicts_blocked_push_and_free_pull():
     b = SceneBelief(["drawer"])
     k = 1  # prismatic

@@ -1285,6 +1285,7 @@ class SceneEnvironment:
             direction=np.asarray(direction, dtype=float), family=families,
             model_row=objects * len(GESTURES) + self._gesture,
             stop_sd=sds[:, :2], stroke_sd=sds[:, 2:], stall_p=self._stall_p(objects),
+            movable=None if self.config.no_motion == "count" else seen_moving,
         )  # fmt: skip
 
     def _as_carried_out(

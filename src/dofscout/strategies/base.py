@@ -108,6 +108,12 @@ class ActionSet:
             part stalls at a stop, and so measures it with ``stroke_sd``;
             otherwise its motion measures nothing. ``None``: every stroke's
             motion stalls.
+        movable: shape (m,), whether each action's object was seen moving:
+            it is movable, so the action moves it with ``p_move``, not with
+            the belief's P(movable)·``p_move`` (the paper's counts keep
+            P(static) at 1/3 after one motion, and every action on a part
+            that moved was predicted a third less likely to show anything).
+            ``None``: none was.
     """
 
     object: NDArray[np.intp]
@@ -121,6 +127,7 @@ class ActionSet:
     stop_sd: FloatArray | None = None
     stroke_sd: FloatArray | None = None
     stall_p: FloatArray | None = None
+    movable: NDArray[np.bool_] | None = None
 
     def __post_init__(self) -> None:
         m = np.shape(self.object)[0] if np.ndim(self.object) == 1 else -1
@@ -146,6 +153,8 @@ class ActionSet:
             or not np.all((np.asarray(self.stall_p) >= 0.0) & (np.asarray(self.stall_p) <= 1.0))
         ):
             raise ConfigError(f"ActionSet.stall_p must have shape ({m},), each in [0, 1]")
+        if self.movable is not None and np.shape(self.movable) != (m,):
+            raise ConfigError(f"ActionSet.movable must have shape ({m},)")
 
     def __len__(self) -> int:
         return int(self.object.shape[0])
@@ -177,6 +186,7 @@ class ActionSet:
             np.all(self.p_move == 1.0)
             and np.all(self.static_weight == 1.0)
             and self.direction is None
+            and (self.movable is None or not np.any(self.movable))
         )
 
     def subset(self, index: NDArray[np.intp]) -> ActionSet:
@@ -190,6 +200,7 @@ class ActionSet:
             None if self.stop_sd is None else self.stop_sd[index],
             None if self.stroke_sd is None else self.stroke_sd[index],
             None if self.stall_p is None else self.stall_p[index],
+            None if self.movable is None else self.movable[index],
         )  # fmt: skip
 
 

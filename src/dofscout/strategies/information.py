@@ -148,12 +148,13 @@ def action_information(
 ) -> FloatArray:
     """Eq. 8 for every candidate action: the expected decrease of its object's entropy.
 
-    An action on object i moves it with probability P(movable)·p_move; a
-    motion is then read as in Eq. 8 (one movable count, a joint-type count,
-    θ contracted). A no-motion outcome adds ``static_weight`` static counts
-    (none for an object already seen moving), so an action predicted to be
-    blocked is predicted to say little, except of the limit it presses into
-    where the object rests at that end of its seen range (``stop_sd``).
+    An action on object i moves it with probability P(movable)·p_move (p_move
+    alone where its object was seen moving, ``movable``); a motion is then
+    read as in Eq. 8 (one movable count, a joint-type count, θ contracted). A
+    no-motion outcome adds ``static_weight`` static counts (none for an object
+    already seen moving), so an action predicted to be blocked is predicted to
+    say little, except of the limit it presses into where the object rests at
+    that end of its seen range (``stop_sd``).
     With ``p_move = static_weight = 1`` this is exactly
     :func:`expected_change_of_entropy` of the object, and that compiled
     kernel is used.
@@ -221,6 +222,8 @@ def _outcome_gain(belief: SceneBelief, actions: ActionSet, model: MeasurementMod
     )  # (K, m)
     h_nm, h0 = h[nb * ns * k_types], h[nb * ns * k_types + 1]
     p_m = oc[i, 1] / oc[i].sum(axis=1)
+    if actions.movable is not None:  # seen moving: movable, whatever the counts say
+        p_m = np.where(actions.movable, 1.0, p_m)
     p_k = jc[i] / jc[i].sum(axis=1, keepdims=True)
     p_moved_k = (p_m * p_move)[:, None] * p_k  # (m, K)
     p_nm = 1.0 - p_moved_k.sum(axis=1)
