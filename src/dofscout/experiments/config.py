@@ -111,6 +111,10 @@ class SceneWorldConfig:
         handle_prior: movable pseudo-counts an object with a handle starts
             with (a handle is made for moving the part it is on); 0 keeps
             the paper's uniform prior.
+        structure_prior: static pseudo-counts a body of the room's structure
+            starts with (one that stands from the floor to the ceiling, a
+            wall: :func:`~dofscout.experiments.physical.room_structure`), as
+            a robot's map has it; 0 keeps the paper's uniform prior.
         friction_prior: the belief's prior (mean, sd) of the friction
             (:data:`FRICTION_PRIOR`), where the episode's belief keeps the
             original code's θ prior.
@@ -130,6 +134,7 @@ class SceneWorldConfig:
     no_motion: str = "weighted"
     free_objects: bool = True
     handle_prior: float = 1.0
+    structure_prior: float = 2.0
     friction_prior: tuple[float, float] = FRICTION_PRIOR
     inference: InferenceConfig = field(default_factory=InferenceConfig)
     strokes: bool = True
@@ -148,8 +153,10 @@ class SceneWorldConfig:
             raise ConfigError(f"--actions lists a kind twice: {','.join(self.actions)}")
         if self.contacts < 1:
             raise ConfigError(f"--contacts must be ≥ 1, got {self.contacts}")
-        if not (self.handle_prior >= 0.0 and self.handle_prior < float("inf")):
-            raise ConfigError(f"handle_prior must be a finite count ≥ 0, got {self.handle_prior}")
+        for name in ("handle_prior", "structure_prior"):
+            c = getattr(self, name)
+            if not (c >= 0.0 and c < float("inf")):
+                raise ConfigError(f"{name} must be a finite count ≥ 0, got {c}")
         mean, sd = self.friction_prior
         if not (abs(mean) < float("inf") and 0.0 < sd < float("inf")):
             raise ConfigError(
@@ -199,6 +206,7 @@ def world_config(target: str, **options: Any) -> WorldConfig:
             "no_motion",
             "free_objects",
             "handle_prior",
+            "structure_prior",
             "friction_prior",
             "inference",
             "strokes",

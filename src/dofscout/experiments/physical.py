@@ -404,6 +404,34 @@ def _one_dof_motion(obs: Observation) -> bool:
     return bool(obs.moved and e.size and np.any(e > 0) and int(np.argmax(e)) < len(JOINT_TYPES))
 
 
+#: The least height [m] of a ceiling (:func:`room_structure`): doors, at
+#: most about 2.1 m tall, stand below it.
+CEILING_MIN = 2.2
+#: How near the floor and the ceiling a body of the room's structure reaches [m].
+STRUCTURE_MARGIN = 0.05
+
+
+def room_structure(boxes: list[FloatArray]) -> list[bool]:
+    """Per bounding box (min, max rows), whether it stands from the floor to the ceiling.
+
+    The floor is the lowest box's bottom, the ceiling the highest box's top,
+    and there is a ceiling where that is at least :data:`CEILING_MIN` above
+    the floor (a room, not a cabinet on a table): a wall, a pillar, a
+    built-in column. On ``apartment`` that is its seven walls, on ``home``
+    its walls; no door (2.0–2.12 m) of either, and nothing on the foreign
+    fixtures without a room's walls.
+    """
+    if not boxes:
+        return []
+    arr = np.asarray(boxes, dtype=float)
+    floor, ceiling = float(arr[:, 0, 2].min()), float(arr[:, 1, 2].max())
+    if ceiling - floor < CEILING_MIN:
+        return [False] * len(boxes)
+    low = arr[:, 0, 2] <= floor + STRUCTURE_MARGIN
+    high = arr[:, 1, 2] >= ceiling - STRUCTURE_MARGIN
+    return [bool(x) for x in low & high]
+
+
 def _across_support(failed: list[tuple[FloatArray, int]], line: FloatArray, kind: int) -> float:
     """How far failures across ``line`` say a part that moves moves along it.
 
@@ -1196,13 +1224,17 @@ class SceneEnvironment:
         move): on ``home`` (2 runs × 60 steps) the static faucet, no longer
         believed static from the start, then took 3-5 failed tries, and the
         free cereal box was not touched sooner; it was taken out.
+
+        The room's structure starts likelier static (``structure_prior``
+        static counts, :func:`room_structure`): a body that stands from the
+        floor to the ceiling is a wall or a built-in, as a robot's map has it.
         """
-        c = self.config.handle_prior
-        if c <= 0.0:
-            return
-        for i, name in enumerate(self.names):
-            if self.world.object(name).handle_geoms:
-                belief.object_counts[i, 1] += c
+        boxes = [self.world.object(n).aabb_world for n in self.names]
+        for i, structure in enumerate(room_structure(boxes)):
+            if self.world.object(self.names[i]).handle_geoms:
+                belief.object_counts[i, 1] += self.config.handle_prior
+            if structure:
+                belief.object_counts[i, 0] += self.config.structure_prior
 
     def candidate_actions(self, belief: SceneBelief) -> ActionSet:
         """Every reachable object's contacts × the configured kinds, with predictions."""
