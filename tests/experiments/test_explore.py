@@ -28,9 +28,11 @@ def _config(**kw):
 
 
 def test_short_loop_learns_the_door_and_is_deterministic():
-    # The paper's loop: push only, no free type.
-    a = run_episode(_config(strategy="round-robin", actions=("push",), free_objects=False))
-    b = run_episode(_config(strategy="round-robin", actions=("push",), free_objects=False))
+    # The paper's loop: push only, no free type, the paper's uniform prior
+    # (the wall, floor to ceiling, would start likelier static).
+    paper = dict(actions=("push",), free_objects=False, structure_prior=0.0)
+    a = run_episode(_config(strategy="round-robin", **paper))
+    b = run_episode(_config(strategy="round-robin", **paper))
     keys = ("object", "moved", "total_entropy", "fit_type", "lower", "upper", "friction")
     assert [[r[k] for k in keys] for r in a.rows] == [[r[k] for k in keys] for r in b.rows]
     names = a.belief.names
