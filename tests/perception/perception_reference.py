@@ -7,13 +7,16 @@ Jacobian against finite differences. :func:`revolute_errors_numpy` is the
 reference of :func:`dofscout.perception.models.revolute_errors`, and
 :func:`revolute_clamped_numpy` that of
 :func:`dofscout.perception.kernels.revolute_clamped_errors`.
-:func:`along_track_dense` is the reference of
+:func:`along_track_search_numpy` is that of
+:func:`dofscout.perception.kernels.along_track_search` (the step-scale search,
+to the bit). :func:`along_track_dense` is the reference of
 :func:`dofscout.perception.kernels.along_track_kalman`: the same Gaussian
 likelihood by a dense Cholesky factor of its covariance, and
 :func:`correlated_grid_dense` that of
 :func:`dofscout.perception.kernels.correlated_grid`, by the dense AR(1)
 correlation matrix. :func:`support_range_numpy` is the reference of
-:func:`dofscout.perception.kernels.support_range` and
+:func:`dofscout.perception.kernels.support_range`, :func:`traversed_support_numpy`
+that of :func:`dofscout.perception.support.traversed_support` (to the bit), and
 :func:`twist_aligned_numpy` that of
 :func:`dofscout.perception.circle_lm.twist_aligned_orientation`. The
 docstrings here derive the rows.
@@ -24,6 +27,7 @@ from numpy.typing import NDArray
 from scipy.linalg import solve_triangular
 
 from dofscout.perception.hypotheses import perpendicular
+from dofscout.perception.kernels import along_track_kalman_batch
 from dofscout.perception.models import wrap_angle
 from dofscout.perception.rotations import (
     cross,
@@ -38,11 +42,13 @@ from dofscout.perception.rotations import (
 
 __all__ = [
     "along_track_dense",
+    "along_track_search_numpy",
     "correlated_grid_dense",
     "revolute_clamped_numpy",
     "revolute_errors_numpy",
     "revolute_system",
     "support_range_numpy",
+    "traversed_support_numpy",
     "twist_aligned_numpy",
     "twist_rows",
 ]
@@ -271,6 +277,59 @@ def along_track_dense(  # noqa: PLR0913 - the kernel's arguments
     return out
 
 
+def along_track_search_numpy(  # noqa: PLR0913 - the kernel's arguments
+    a: FloatArray,
+    tau: FloatArray,
+    ramp: FloatArray,
+    *,
+    sigmas: FloatArray,
+    rhos: FloatArray,
+    scale: FloatArray,
+    geom: FloatArray,
+    log_geom: FloatArray,
+    drift_scale: float,
+    n_fixed: int,
+    smooth: bool,
+    pattern_steps: int,
+) -> tuple[FloatArray, FloatArray]:
+    """The step-scale search by array operations over the compiled filter's batches."""
+
+    def evaluate(s_grid: FloatArray) -> FloatArray:
+        return along_track_kalman_batch(
+            a, tau, ramp, sigmas=sigmas, rhos=rhos, s_grids=s_grid, drift_scale=drift_scale,
+            n_fixed=n_fixed, smooth=smooth,
+        )  # fmt: skip
+
+    ll = evaluate(geom[None, :] * scale[:, None])
+    rows = np.arange(sigmas.size)
+    i = np.argmax(ll, axis=1)
+    best_ll, best_x = ll[rows, i], log_geom[i]
+    step = 0.5 * float(log_geom[1] - log_geom[0])
+    x = y = np.zeros((sigmas.size, 3))
+    for _ in range(pattern_steps):
+        trial = np.clip(best_x[:, None] + np.array([-step, step]), log_geom[0], log_geom[-1])
+        tll = evaluate(np.exp(trial) * scale[:, None])
+        x = np.stack([trial[:, 0], best_x, trial[:, 1]], axis=1)
+        y = np.stack([tll[:, 0], best_ll, tll[:, 1]], axis=1)
+        j = np.argmax(y, axis=1)
+        best_ll, best_x = y[rows, j], x[rows, j]
+        step *= 0.5
+    if pattern_steps:
+        x0, x1, x2 = x[:, 0], x[:, 1], x[:, 2]
+        y0, y1, y2 = y[:, 0], y[:, 1], y[:, 2]
+        num = (x1 - x0) ** 2 * (y1 - y2) - (x1 - x2) ** 2 * (y1 - y0)
+        den = (x1 - x0) * (y1 - y2) - (x1 - x2) * (y1 - y0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            xv = x1 - 0.5 * num / den
+        toward = np.where(y0 > y2, 0.5 * (x0 + x1), 0.5 * (x1 + x2))
+        ok = np.isfinite(xv) & (den < 0.0) & (xv > x0) & (xv < x2) & (np.abs(xv - x1) > 1e-9)
+        xv = np.where(ok, xv, toward)
+        yv = evaluate((np.exp(xv) * scale)[:, None])[:, 0]
+        better = yv > best_ll
+        best_ll, best_x = np.where(better, yv, best_ll), np.where(better, xv, best_x)
+    return best_ll, np.exp(best_x) * scale
+
+
 def revolute_clamped_numpy(  # noqa: PLR0913, PLR0917 - mirrors the kernel's arguments, in order
     center: FloatArray,
     axis: FloatArray,
@@ -361,6 +420,40 @@ def support_range_numpy(
     if not np.any(keep):
         keep = size == size.max()
     return float(d[starts[keep][0]]), float(d[ends[keep][-1]])
+
+
+def traversed_support_numpy(  # noqa: PLR0913 - the support's arguments
+    q: FloatArray,
+    inlier: NDArray[np.bool_],
+    sigma_q: float,
+    *,
+    periodic: bool,
+    smooth: NDArray[np.bool_] | None = None,
+    options: FloatArray,
+    margin: float,
+) -> tuple[float, float] | None:
+    """The traversed support (centre, half-width) by array operations, or ``None``.
+
+    The inliers' q (about their circular mean for an angle, by ``numpy.mean``),
+    their groups' range (:func:`support_range_numpy`) widened over the
+    ``smooth`` poses, and ``margin``·σ_q past both ends.
+    """
+    sel = q[inlier & np.isfinite(q)]
+    if sel.size < 2 or not np.isfinite(sigma_q):
+        return None
+    ref = float(np.arctan2(np.mean(np.sin(sel)), np.mean(np.cos(sel)))) if periodic else 0.0
+    first, last = support_range_numpy(wrap_angle(sel - ref) if periodic else sel, sigma_q, options)
+    if smooth is not None:
+        cover = q[smooth & np.isfinite(q)]
+        if cover.size:
+            cover = wrap_angle(cover - ref) if periodic else cover
+            first, last = min(first, float(np.min(cover))), max(last, float(np.max(cover)))
+    lo = first - margin * sigma_q
+    hi = last + margin * sigma_q
+    half = 0.5 * (hi - lo)
+    if periodic and half >= np.pi:
+        return None
+    return ref + 0.5 * (lo + hi), half
 
 
 def twist_aligned_numpy(  # noqa: PLR0913 - the kernel's arguments

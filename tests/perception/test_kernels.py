@@ -2,11 +2,13 @@ import numpy as np
 import pytest
 from perception_reference import (
     along_track_dense,
+    along_track_search_numpy,
     correlated_grid_dense,
     revolute_clamped_numpy,
     revolute_errors_numpy,
     revolute_system,
     support_range_numpy,
+    traversed_support_numpy,
     twist_aligned_numpy,
 )
 
@@ -14,8 +16,10 @@ from dofscout.perception.circle_lm import revolute_lm, twist_aligned_orientation
 from dofscout.perception.circle_system import system_jit
 from dofscout.perception.hypotheses import distinct_samples
 from dofscout.perception.kernels import (
+    _pairwise_sum_jit,
     along_track_kalman,
     along_track_kalman_batch,
+    along_track_search,
     correlated_grid,
     em_outlier_ratio,
     line_errors,
@@ -49,6 +53,7 @@ from dofscout.perception.rotations import (
 )
 from dofscout.perception.scoring import Scorer
 from dofscout.perception.selection import legendre, unit_interval
+from dofscout.perception.support import traversed_support
 from dofscout.perception.synthetic import synthetic_trajectory
 
 
@@ -286,6 +291,61 @@ def test_compiled_support_range_matches_the_numpy_reference():
             sel = rng.permutation(case)
             got = support_range(sel, sigma_q, options)
             assert got == support_range_numpy(sel, sigma_q, options)
+
+
+def test_compiled_step_scale_search_matches_the_numpy_reference_to_the_bit():
+    rng = np.random.default_rng(23)
+    for trial in range(12):
+        n = int(rng.integers(20, 160))
+        t = np.cumsum(rng.uniform(0.5, 1.5, n))
+        tau = t - t[0]
+        a = 0.3 * (1.0 - np.cos(np.linspace(0.0, np.pi, n))) + rng.normal(scale=0.003, size=n)
+        ramp = np.linspace(-1.0, 1.0, n)
+        sigmas = 10.0 ** rng.uniform(-3.5, -2.0, 7)
+        rhos = rng.choice([0.0, 0.5, 0.9, 0.97], 7)
+        smooth = trial % 3 == 2
+        geom = np.geomspace(1e-3, 3.0, 8) if smooth else np.geomspace(3e-3, 1.0, 6)
+        scale = np.maximum(float(np.ptp(a)), sigmas) / max(tau[-1], 1.0) ** (1.5 if smooth else 0.5)
+        kw = {
+            "sigmas": sigmas, "rhos": rhos, "scale": scale, "geom": geom,
+            "log_geom": np.log(geom), "drift_scale": 0.002 * (trial % 2), "n_fixed": 2,
+            "smooth": smooth, "pattern_steps": trial % 4,
+        }  # fmt: skip
+        got = along_track_search(a, tau, ramp, **kw)
+        want = along_track_search_numpy(a, tau, ramp, **kw)
+        np.testing.assert_array_equal(got[0], want[0])
+        np.testing.assert_array_equal(got[1], want[1])
+
+
+def test_pairwise_sum_is_numpys_sum_to_the_bit():
+    rng = np.random.default_rng(21)
+    for n in (*range(1, 300), 1000, 4099):
+        x = rng.normal(size=n) * 10.0 ** rng.uniform(-3, 3)
+        assert _pairwise_sum_jit(x, 0, n) == np.sum(x)
+    x = rng.normal(size=500)
+    assert _pairwise_sum_jit(x, 37, 300) == np.sum(x[37:337])
+
+
+def test_compiled_traversed_support_matches_the_numpy_reference_to_the_bit():
+    rng = np.random.default_rng(22)
+    options = np.array([6.0, 10.0, 3.0, 0.05])
+    for trial in range(300):
+        n = int(rng.integers(1, 260))
+        periodic = trial % 2 == 1
+        q = np.cumsum(rng.normal(0.004, 0.01, n)) + rng.uniform(-3.5, 3.5)
+        if periodic:
+            q = np.angle(np.exp(1j * q))  # across ±π at times
+        q[rng.random(n) < 0.05] = np.nan
+        inlier = rng.random(n) < 0.9
+        smooth = (rng.random(n) < 0.1) if trial % 3 else None
+        sigma_q = float(10.0 ** rng.uniform(-4, -1))
+        kw = {"periodic": periodic, "smooth": smooth}
+        want = traversed_support_numpy(q, inlier, sigma_q, options=options, margin=3.0, **kw)
+        assert traversed_support(q, inlier, sigma_q, **kw) == want
+    # a range that, with its margins, wraps the whole circle clamps nothing
+    whole = np.linspace(-np.pi, np.pi, 40, endpoint=False)
+    assert traversed_support(whole, np.ones(40, dtype=bool), 0.05, periodic=True) is None
+    assert traversed_support(whole, np.ones(40, dtype=bool), 0.01, periodic=True) is not None
 
 
 def test_compiled_mixture_matches_the_scorer_ratio_and_em():

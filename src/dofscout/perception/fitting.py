@@ -55,6 +55,7 @@ from dofscout.perception.likelihood import (
     responsibilities,
 )
 from dofscout.perception.models import JointModel, wrap_angle
+from dofscout.perception.models.base import Errors
 from dofscout.perception.rotations import quat_normalize
 from dofscout.perception.scoring import Evaluation, Scorer
 from dofscout.perception.support import Support, traversed_support
@@ -197,8 +198,10 @@ def fit_model(
     marginal = cfg.complexity == "laplace"
     clamp = cfg.clamp_to_support
 
+    errors = _RecentErrors(p, quat)
+
     def evaluate(m: JointModel, inlier: BoolArray | None, noise: tuple[float, float]) -> Evaluation:
-        e_p, e_o, q = m.errors(p, quat)
+        e_p, e_o, q = errors(m)
         occam = 1.0
         if m.dof > 0 and (inlier is not None or marginal):
             periodic = m.periodic
@@ -255,6 +258,30 @@ def fit_model(
         inlier=inlier,
         noise=noise,
     )
+
+
+class _RecentErrors:
+    """``model.errors(p, quat)`` of the last two models asked for, computed once each (read-only).
+
+    The EM evaluates a model again at a new inlier set or noise (the first
+    fit unclamped then clamped, each noise round's start), and a rejected
+    refit comes between a model and its next evaluation.
+    """
+
+    def __init__(self, p: FloatArray, quat: FloatArray | None) -> None:
+        self.p, self.quat = p, quat
+        self.recent: list[tuple[JointModel, Errors]] = []
+
+    def __call__(self, model: JointModel) -> Errors:
+        for seen, out in self.recent:
+            if seen is model:
+                return out
+        e_p, e_o, q = model.errors(self.p, self.quat)
+        for a in (e_p, e_o, q):
+            if a is not None:
+                a.flags.writeable = False
+        self.recent = [(model, (e_p, e_o, q)), *self.recent[:1]]
+        return e_p, e_o, q
 
 
 #: Most rounds of re-estimating the EM's noise from a model's errors.

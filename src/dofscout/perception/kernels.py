@@ -316,6 +316,145 @@ def support_range(sel: FloatArray, sigma_q: float, options: FloatArray) -> tuple
     return float(lo), float(hi)
 
 
+def _block_sum(a: FloatArray, lo: int, n: int) -> float:
+    """NumPy's sum of ``a[lo:lo + n]``, n ≤ 128.
+
+    Under eight values a plain sum, else eight running sums combined
+    pairwise, then the rest.
+    """
+    if n < 8:
+        res = 0.0
+        for i in range(n):
+            res += a[lo + i]
+        return res
+    r = np.empty(8)
+    for j in range(8):
+        r[j] = a[lo + j]
+    i = 8
+    while i < n - (n % 8):
+        for j in range(8):
+            r[j] += a[lo + i + j]
+        i += 8
+    res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+    while i < n:
+        res += a[lo + i]
+        i += 1
+    return float(res)
+
+
+_block_sum_jit = njit_cached(_block_sum)
+
+
+def _pairwise_sum(a: FloatArray, lo: int, n: int) -> float:
+    """``numpy.sum`` of ``a[lo:lo + n]``, bit for bit: NumPy's pairwise summation.
+
+    Blocks of up to 128 summed as :func:`_block_sum`; a longer stretch is two
+    halves (the first a multiple of eight) summed so and added. The halving
+    runs on an explicit stack (a recursive kernel crashed when loaded from
+    numba's cache).
+    """
+    los = np.empty(64, dtype=np.int64)
+    ns = np.empty(64, dtype=np.int64)
+    stage = np.zeros(64, dtype=np.int64)
+    vals = np.empty(64)
+    top, nv = 0, 0
+    los[0], ns[0] = lo, n
+    while top >= 0:
+        start, size = los[top], ns[top]
+        if size <= 128:
+            vals[nv] = _block_sum_jit(a, start, size)
+            nv += 1
+            top -= 1
+            continue
+        half = size // 2
+        half -= half % 8
+        if stage[top] < 2:  # push the first half, then the second
+            first = stage[top] == 0
+            stage[top] += 1
+            top += 1
+            los[top] = start if first else start + half
+            ns[top] = half if first else size - half
+            stage[top] = 0
+        else:  # both halves summed: add them
+            vals[nv - 2] += vals[nv - 1]
+            nv -= 1
+            top -= 1
+    return float(vals[0])
+
+
+_pairwise_sum_jit = njit_cached(_pairwise_sum)
+
+
+def _traversed(  # noqa: PLR0913, PLR0917 - a numba kernel takes plain positional arguments
+    q: FloatArray,
+    inlier: NDArray[np.bool_],
+    sigma_q: float,
+    periodic: bool,
+    smooth: NDArray[np.bool_],
+    use_smooth: bool,
+    options: FloatArray,
+    margin: float,
+) -> tuple[bool, float, float]:
+    """The traversed support's (found, centre, half-width) in one pass (``traversed_support``)."""
+    n = q.shape[0]
+    sel = np.empty(n)
+    m = 0
+    for i in range(n):
+        if inlier[i] and math.isfinite(q[i]):
+            sel[m] = q[i]
+            m += 1
+    if m < 2 or not math.isfinite(sigma_q):
+        return False, 0.0, 0.0
+    sel = sel[:m]
+    ref = 0.0
+    if periodic:
+        # numpy.mean's values (its pairwise sum), so that the support is the same to the bit
+        s_mean = _pairwise_sum_jit(np.sin(sel), 0, m) / m
+        ref = math.atan2(s_mean, _pairwise_sum_jit(np.cos(sel), 0, m) / m)
+        sel = np.pi - np.mod(np.pi - (sel - ref), 2.0 * np.pi)
+    first, last = _support_range_jit(sel, sigma_q, options)
+    if use_smooth:
+        for i in range(n):
+            if smooth[i] and math.isfinite(q[i]):
+                c = q[i]
+                if periodic:
+                    c = np.pi - np.mod(np.pi - (c - ref), 2.0 * np.pi)
+                first, last = min(first, c), max(last, c)
+    lo = first - margin * sigma_q
+    hi = last + margin * sigma_q
+    half = 0.5 * (hi - lo)
+    if periodic and half >= np.pi:
+        return False, 0.0, 0.0
+    return True, ref + 0.5 * (lo + hi), half
+
+
+_traversed_jit = njit_cached(_traversed)
+
+
+def traversed(  # noqa: PLR0913 - the support's inputs
+    q: FloatArray,
+    inlier: NDArray[np.bool_],
+    sigma_q: float,
+    *,
+    periodic: bool,
+    smooth: NDArray[np.bool_] | None,
+    options: FloatArray,
+    margin: float,
+) -> tuple[float, float] | None:
+    """Compiled :func:`~dofscout.perception.support.traversed_support`.
+
+    Returns:
+        (centre, half-width), or ``None``.
+    """
+    found, mid, half = _traversed_jit(
+        np.ascontiguousarray(q, dtype=np.float64), np.ascontiguousarray(inlier, dtype=np.bool_),
+        float(sigma_q), bool(periodic),
+        inlier if smooth is None else np.ascontiguousarray(smooth, dtype=np.bool_),
+        smooth is not None, options, float(margin),
+    )  # fmt: skip
+    return (float(mid), float(half)) if found else None
+
+
 def _perp(a: FloatArray) -> FloatArray:
     # same helper choice as hypotheses.perpendicular, so both paths agree
     h = np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
@@ -931,6 +1070,139 @@ def _along_kalman_batch(  # noqa: PLR0913, PLR0917 - a numba kernel takes plain 
 
 
 _along_kalman_batch_jit = njit_cached(_along_kalman_batch)
+
+
+def _argmax_row(v: FloatArray) -> int:
+    """``numpy.argmax`` of ``v``: the first NaN, else the first maximum."""
+    i = 0
+    for k in range(v.shape[0]):
+        if math.isnan(v[k]):
+            return k
+        if v[k] > v[i]:
+            i = k
+    return i
+
+
+_argmax_row_jit = njit_cached(_argmax_row)
+
+
+def _along_search(  # noqa: PLR0912, PLR0913, PLR0914, PLR0917 - one compiled search
+    a: FloatArray,
+    tau: FloatArray,
+    ramp: FloatArray,
+    sigmas: FloatArray,
+    rhos: FloatArray,
+    scale: FloatArray,
+    geom: FloatArray,
+    log_geom: FloatArray,
+    drift2: float,
+    n_fixed: int,
+    smooth: bool,
+    pattern_steps: int,
+) -> tuple[FloatArray, FloatArray]:
+    """The along-track likelihood at each noise's best step scale (``along_track_search``)."""
+    nc, ns = sigmas.shape[0], geom.shape[0]
+    grid = np.empty((nc, ns))
+    for c in range(nc):
+        for k in range(ns):
+            grid[c, k] = geom[k] * scale[c]
+    ll = _along_kalman_batch_jit(a, tau, ramp, sigmas, rhos, grid, drift2, n_fixed, smooth)
+    best_ll = np.empty(nc)
+    best_x = np.empty(nc)
+    for c in range(nc):
+        i = _argmax_row_jit(ll[c])
+        best_ll[c], best_x[c] = ll[c, i], log_geom[i]
+    lo, hi = log_geom[0], log_geom[ns - 1]
+    step = 0.5 * (log_geom[1] - log_geom[0])
+    x = np.empty((nc, 3))
+    y = np.empty((nc, 3))
+    trial = np.empty((nc, 2))
+    s_trial = np.empty((nc, 2))
+    for _ in range(pattern_steps):
+        for c in range(nc):
+            for k in range(2):
+                v = best_x[c] + (-step if k == 0 else step)
+                trial[c, k] = min(max(v, lo), hi)
+                s_trial[c, k] = np.exp(trial[c, k]) * scale[c]
+        tll = _along_kalman_batch_jit(a, tau, ramp, sigmas, rhos, s_trial, drift2, n_fixed, smooth)
+        for c in range(nc):
+            x[c, 0], x[c, 1], x[c, 2] = trial[c, 0], best_x[c], trial[c, 1]
+            y[c, 0], y[c, 1], y[c, 2] = tll[c, 0], best_ll[c], tll[c, 1]
+            j = _argmax_row_jit(y[c])
+            best_ll[c], best_x[c] = y[c, j], x[c, j]
+        step *= 0.5
+    if pattern_steps > 0:
+        xv = np.empty(nc)
+        s_v = np.empty((nc, 1))
+        for c in range(nc):
+            x0, x1, x2 = x[c, 0], x[c, 1], x[c, 2]
+            y0, y1, y2 = y[c, 0], y[c, 1], y[c, 2]
+            d0, d2 = x1 - x0, x1 - x2
+            num = d0 * d0 * (y1 - y2) - d2 * d2 * (y1 - y0)
+            den = d0 * (y1 - y2) - d2 * (y1 - y0)
+            toward = 0.5 * (x0 + x1) if y0 > y2 else 0.5 * (x1 + x2)
+            v = toward
+            if den < 0.0:
+                cand = x1 - 0.5 * num / den
+                if math.isfinite(cand) and x0 < cand < x2 and abs(cand - x1) > 1e-9:
+                    v = cand
+            xv[c] = v
+            s_v[c, 0] = np.exp(v) * scale[c]
+        yv = _along_kalman_batch_jit(a, tau, ramp, sigmas, rhos, s_v, drift2, n_fixed, smooth)
+        for c in range(nc):
+            if yv[c, 0] > best_ll[c]:
+                best_ll[c], best_x[c] = yv[c, 0], xv[c]
+    s_best = np.empty(nc)
+    for c in range(nc):
+        s_best[c] = np.exp(best_x[c]) * scale[c]
+    return best_ll, s_best
+
+
+_along_search_jit = njit_cached(_along_search)
+
+
+def along_track_search(  # noqa: PLR0913 - the likelihood's inputs
+    a: FloatArray,
+    tau: FloatArray,
+    ramp: FloatArray,
+    *,
+    sigmas: FloatArray,
+    rhos: FloatArray,
+    scale: FloatArray,
+    geom: FloatArray,
+    log_geom: FloatArray,
+    drift_scale: float,
+    n_fixed: int,
+    smooth: bool,
+    pattern_steps: int,
+) -> tuple[FloatArray, FloatArray]:
+    """:func:`along_track_kalman_batch` at each noise's best step scale, searched (compiled).
+
+    The step scales tried are ``geom · scale[c]`` (``log_geom`` its log),
+    then a pattern search in log s about the best of them, halving its step
+    ``pattern_steps`` times from half the grid's spacing (kept inside the
+    grid), then one parabolic step through the last three points (where
+    they are not concave, the best point's midpoint towards its better
+    neighbour), kept where it is better.
+
+    Returns:
+        ``(loglik, s)``, shape (C,) each.
+    """
+    ll, s = _along_search_jit(
+        np.ascontiguousarray(a, dtype=np.float64),
+        np.ascontiguousarray(tau, dtype=np.float64),
+        np.ascontiguousarray(ramp, dtype=np.float64),
+        np.ascontiguousarray(sigmas, dtype=np.float64),
+        np.ascontiguousarray(rhos, dtype=np.float64),
+        np.ascontiguousarray(scale, dtype=np.float64),
+        np.ascontiguousarray(geom, dtype=np.float64),
+        np.ascontiguousarray(log_geom, dtype=np.float64),
+        float(drift_scale) ** 2,
+        int(n_fixed),
+        bool(smooth),
+        int(pattern_steps),
+    )
+    return np.asarray(ll, dtype=np.float64), np.asarray(s, dtype=np.float64)
 
 
 def along_track_kalman(  # noqa: PLR0913 - the likelihood's inputs

@@ -85,7 +85,12 @@ from functools import cache
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.perception.kernels import along_track_kalman_batch, correlated_grid, legendre_basis
+from dofscout.perception.kernels import (
+    along_track_kalman_batch,
+    along_track_search,
+    correlated_grid,
+    legendre_basis,
+)
 
 __all__ = [
     "RADIUS_PRIOR_LOG_SD",
@@ -495,28 +500,14 @@ def along_track_evaluator(
         if still:
             s_grid = np.zeros((sigma.size, 1))
             return evaluate(sigma, rho, s_grid)[:, 0], s_grid[:, 0]
+        # the grid, then a pattern search in log s about its best point,
+        # halving its steps, then one parabolic step through the last three
+        # points, in one compiled pass
         scale = np.maximum(ptp, sigma) / reach
-        ll = evaluate(sigma, rho, geom[None, :] * scale[:, None])
-        rows = np.arange(sigma.size)
-        i = np.argmax(ll, axis=1)
-        best_ll, best_x = ll[rows, i], log_geom[i]
-        # a pattern search in log s about the best grid point, halving its
-        # steps, then one parabolic step through the last three points
-        step = 0.5 * float(log_geom[1] - log_geom[0])
-        for _ in range(PATTERN_STEPS):
-            trial = np.clip(best_x[:, None] + np.array([-step, step]), log_geom[0], log_geom[-1])
-            tll = evaluate(sigma, rho, np.exp(trial) * scale[:, None])
-            x = np.stack([trial[:, 0], best_x, trial[:, 1]], axis=1)
-            y = np.stack([tll[:, 0], best_ll, tll[:, 1]], axis=1)
-            j = np.argmax(y, axis=1)
-            best_ll, best_x = y[rows, j], x[rows, j]
-            step *= 0.5
-        if PATTERN_STEPS:
-            xv = _parabola_vertex(x, y)
-            yv = evaluate(sigma, rho, (np.exp(xv) * scale)[:, None])[:, 0]
-            better = yv > best_ll
-            best_ll, best_x = np.where(better, yv, best_ll), np.where(better, xv, best_x)
-        return best_ll, np.exp(best_x) * scale
+        return along_track_search(
+            a_c, tau, ramp, sigmas=sigma, rhos=rho, scale=scale, geom=geom, log_geom=log_geom,
+            drift_scale=drift_scale, n_fixed=n_fixed, smooth=smooth, pattern_steps=PATTERN_STEPS,
+        )  # fmt: skip
 
     return loglik
 
@@ -529,21 +520,3 @@ def along_track_evaluator(
 #: below its maximum, by an amount that depends on ρ, which moved the noise's
 #: ρ to the grid's cap.
 PATTERN_STEPS = 2
-
-
-def _parabola_vertex(x: FloatArray, y: FloatArray) -> FloatArray:
-    """The vertex of the parabola through each row's three points, kept inside them, shape (C,).
-
-    ``x`` shape (C, 3) ascending, ``y`` the values there; where the three
-    are not concave, the best point's midpoint towards its better neighbour.
-    """
-    x0, x1, x2 = x[:, 0], x[:, 1], x[:, 2]
-    y0, y1, y2 = y[:, 0], y[:, 1], y[:, 2]
-    num = (x1 - x0) ** 2 * (y1 - y2) - (x1 - x2) ** 2 * (y1 - y0)
-    den = (x1 - x0) * (y1 - y2) - (x1 - x2) * (y1 - y0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        xv = x1 - 0.5 * num / den
-    toward = np.where(y0 > y2, 0.5 * (x0 + x1), 0.5 * (x1 + x2))
-    ok = np.isfinite(xv) & (den < 0.0) & (xv > x0) & (xv < x2) & (np.abs(xv - x1) > 1e-9)
-    out: FloatArray = np.where(ok, xv, toward)
-    return out

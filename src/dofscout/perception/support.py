@@ -21,8 +21,7 @@ than both the noise and the typical spacing of the track.
 import numpy as np
 from numpy.typing import NDArray
 
-from dofscout.perception.kernels import support_range
-from dofscout.perception.models import wrap_angle
+from dofscout.perception.kernels import traversed
 from dofscout.perception.models.base import Support
 
 __all__ = ["Support", "traversed_support"]
@@ -65,19 +64,6 @@ def traversed_support(
         ``None`` (no clamping) with fewer than two inliers, or when the
         range covers the whole circle.
     """
-    sel = q[inlier & np.isfinite(q)]
-    if sel.size < 2 or not np.isfinite(sigma_q):
-        return None
-    ref = float(np.arctan2(np.mean(np.sin(sel)), np.mean(np.cos(sel)))) if periodic else 0.0
-    first, last = support_range(wrap_angle(sel - ref) if periodic else sel, sigma_q, _OPTIONS)
-    if smooth is not None:
-        cover = q[smooth & np.isfinite(q)]
-        if cover.size:
-            cover = wrap_angle(cover - ref) if periodic else cover
-            first, last = min(first, float(np.min(cover))), max(last, float(np.max(cover)))
-    lo = first - _MARGIN * sigma_q
-    hi = last + _MARGIN * sigma_q
-    half = 0.5 * (hi - lo)
-    if periodic and half >= np.pi:
-        return None
-    return ref + 0.5 * (lo + hi), half
+    return traversed(
+        q, inlier, sigma_q, periodic=periodic, smooth=smooth, options=_OPTIONS, margin=_MARGIN
+    )
