@@ -351,10 +351,10 @@ def test_limits_that_look_like_degrees_are_warned_of(tmp_path):
     assert len(said) == 1 and "link_0 (0 to 110)" in said[0]
 
 
-def _warned(path, text, exclude=()):
+def _warned(path, text, exclude=(), *, keep_robots=False):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", DofscoutWarning)
-        world = load_world(path, exclude=list(exclude))
+        world = load_world(path, exclude=list(exclude), keep_robots=keep_robots)
     return world, [str(w.message) for w in caught if text in str(w.message)]
 
 
@@ -425,7 +425,8 @@ def test_a_package_mesh_that_is_missing_names_the_package_folder_once(tmp_path):
 
 def test_an_exclude_prefix_that_matches_no_body_is_warned_of():
     kitchen = Path(__file__).parent / "fixtures" / "kitchen.xml"
-    world, said = _warned(kitchen, "no body's name starts with", ("panda_",))
+    # The Panda is kept: the prefix alone would leave nothing out.
+    world, said = _warned(kitchen, "no body's name starts with", ("panda_",), keep_robots=True)
     assert "panda0_link1" in world.names  # nothing was left out
     assert len(said) == 1 and "'panda_'" in said[0] and "panda0_stand" in said[0]
     assert _warned(kitchen, "no body's name starts with", ("panda0_",))[1] == []

@@ -437,7 +437,9 @@ def _companion_world(world: World) -> World:
     """
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return load_fetch_world(str(world.source))
+        return load_fetch_world(
+            str(world.source), exclude=world.exclude, keep_robots=world.keep_robots
+        )
 
 
 def _towards(com: FloatArray, point: FloatArray, normal: FloatArray) -> FloatArray:

@@ -1,6 +1,19 @@
 """Argument types shared by the sub-commands."""
 
-__all__ = ["csv_list"]
+from typing import Any
+
+__all__ = ["KEEP_ROBOTS_HELP", "add_keep_robots", "csv_list"]
+
+#: The ``--keep-robots`` flag's help.
+KEEP_ROBOTS_HELP = (
+    "keep a robot standing in the scene (actuated joints one below another) among the objects; "
+    "by default it is left out with a warning"
+)
+
+
+def add_keep_robots(parser: Any) -> None:
+    """Add ``--keep-robots`` (:mod:`dofscout.worlds.robots`) to a sub-command's parser."""
+    parser.add_argument("--keep-robots", action="store_true", help=KEEP_ROBOTS_HELP)
 
 
 def csv_list(text: str) -> tuple[str, ...]:

@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from dofscout.cli.arguments import csv_list
+from dofscout.cli.arguments import add_keep_robots, csv_list
 from dofscout.errors import ConfigError
 
 __all__ = ["register"]
@@ -17,6 +17,7 @@ def register(sub: Any) -> None:
     p = sub.add_parser("explore", help="explore a scene: strategy, push, fit, infer, update")
     p.add_argument("scene", help="a shipped scene name, a TOML scene or an MJCF file")
     p.add_argument("--exclude", action="append", default=[], metavar="PREFIX")
+    add_keep_robots(p)
     p.add_argument("--agent", default="ball", help="ball or robot")
     p.add_argument("--planner", default="ompl", help="ompl or straight (ball only)")
     p.add_argument("--strategy", default="eig")
@@ -61,6 +62,7 @@ def _run(args: argparse.Namespace) -> int:
     world = SceneWorldConfig(
         scene=args.scene,
         exclude=tuple(args.exclude),
+        keep_robots=args.keep_robots,
         agent=args.agent,
         planner=args.planner,
         actions=args.actions,
@@ -71,7 +73,8 @@ def _run(args: argparse.Namespace) -> int:
         world=world, strategy=args.strategy, steps=args.steps, entropy=args.entropy,
         seed=args.seed,
     )  # fmt: skip
-    loaded = load_world(world.scene, exclude=world.exclude)  # a bad scene fails first
+    # A bad scene fails first.
+    loaded = load_world(world.scene, exclude=world.exclude, keep_robots=world.keep_robots)
     if not loaded.names:
         raise ConfigError(f"scene {args.scene!r}: no objects to explore")
     s = run_explore_job(config, args.out, quiet=args.quiet, video=args.video, loaded=loaded)

@@ -4,6 +4,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from dofscout.cli.arguments import add_keep_robots
+
 __all__ = ["register"]
 
 
@@ -30,6 +32,7 @@ def register(subparsers: "argparse._SubParsersAction[argparse.ArgumentParser]") 
     p.add_argument("--out", type=Path, default=None, help="output file (default: stdout)")
     p.add_argument("--exclude", action="append", default=[], metavar="PREFIX",
                    help="drop bodies by name prefix (repeatable)")  # fmt: skip
+    add_keep_robots(p)
     p.set_defaults(func=_push)
 
 
@@ -58,14 +61,16 @@ def _push(args: argparse.Namespace) -> int:
         from dofscout.agents.robot import make_robot_pusher  # noqa: PLC0415
         from dofscout.motion.fetch_robot import load_fetch_world  # noqa: PLC0415
 
-        world = load_fetch_world(args.scene, exclude=tuple(args.exclude))
+        world = load_fetch_world(
+            args.scene, exclude=tuple(args.exclude), keep_robots=args.keep_robots
+        )
         check_action(world, args.object, args.kind)
         pusher, _ = make_robot_pusher(
             world, rng=np.random.default_rng([args.seed, 1]), push_config=config
         )
         interaction = pusher(args.object, np.random.default_rng(args.seed), kind=args.kind)
     else:
-        world = load_world(args.scene, exclude=args.exclude)
+        world = load_world(args.scene, exclude=args.exclude, keep_robots=args.keep_robots)
         check_action(world, args.object, args.kind)  # bad names fail before anything runs
         interaction = act(
             world, args.object, np.random.default_rng(args.seed), config, kind=args.kind

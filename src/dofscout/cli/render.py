@@ -4,6 +4,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from dofscout.cli.arguments import add_keep_robots
+
 __all__ = ["register"]
 
 
@@ -27,6 +29,7 @@ def register(subparsers: "argparse._SubParsersAction[argparse.ArgumentParser]") 
     p.add_argument("--no-shadows", action="store_true", help="draw without shadows (faster)")
     p.add_argument("--exclude", action="append", default=[], metavar="PREFIX",
                    help="drop bodies by name prefix (repeatable)")  # fmt: skip
+    add_keep_robots(p)
     p.set_defaults(func=_render)
 
 
@@ -51,7 +54,7 @@ def _render(args: argparse.Namespace) -> int:
     from dofscout.worlds import load_world  # noqa: PLC0415
 
     belief = load_belief(args.belief) if args.belief is not None else None
-    world = load_world(args.scene, exclude=args.exclude)
+    world = load_world(args.scene, exclude=args.exclude, keep_robots=args.keep_robots)
     if args.object is not None:
         world.object(args.object)
     size = {"width": args.width, "height": args.height}

@@ -10,6 +10,7 @@ import math
 import warnings
 from typing import Any
 
+from dofscout.cli.arguments import add_keep_robots
 from dofscout.errors import DofscoutWarning
 
 __all__ = ["register"]
@@ -31,6 +32,7 @@ def register(subparsers: "argparse._SubParsersAction[argparse.ArgumentParser]") 
         "--exclude", action="append", default=[], metavar="PREFIX",
         help="drop bodies whose name starts with PREFIX, with their subtrees (repeatable)",
     )  # fmt: skip
+    add_keep_robots(check)
     check.add_argument("--json", action="store_true", help="print JSON instead of a table")
     check.set_defaults(func=_check)
 
@@ -88,7 +90,7 @@ def _check(args: argparse.Namespace) -> int:
     from dofscout.worlds import load_world  # noqa: PLC0415  (MuJoCo loads only when used)
     from dofscout.worlds.world import REST_CHECK_SECONDS  # noqa: PLC0415
 
-    world = load_world(args.path, exclude=args.exclude)
+    world = load_world(args.path, exclude=args.exclude, keep_robots=args.keep_robots)
     rows = [_row(world.truth[o.name]) for o in world.objects]
     _name_coupled_objects(world, rows)
     # Where each part that moves by itself, untouched, is after a short while (else null).

@@ -7,7 +7,7 @@ import os
 from pathlib import Path
 from typing import Any
 
-from dofscout.cli.arguments import csv_list
+from dofscout.cli.arguments import KEEP_ROBOTS_HELP, csv_list
 
 __all__ = ["register"]
 
@@ -26,6 +26,7 @@ def register(sub: Any) -> None:
         "--planner", default=None, help="ompl or straight (scenes, ball only; default ompl)"
     )
     p.add_argument("--exclude", action="append", default=None, metavar="PREFIX")
+    p.add_argument("--keep-robots", action="store_true", help="scenes only: " + KEEP_ROBOTS_HELP)
     p.add_argument(
         "--entropy", default=None, help="paper or chain (default: paper for toy:, chain for scenes)"
     )
@@ -73,6 +74,7 @@ def _run(args: argparse.Namespace) -> int:
     world = world_config(
         args.target, noise=args.noise, agent=args.agent, planner=args.planner,
         exclude=None if args.exclude is None else tuple(args.exclude),
+        keep_robots=True if args.keep_robots else None,
         actions=args.actions, no_motion=args.no_motion,
         strokes=False if args.no_strokes else None,
     )  # fmt: skip

@@ -98,6 +98,8 @@ class SceneWorldConfig:
     Attributes:
         scene: shipped scene name, TOML scene or MJCF/URDF path.
         exclude: body-name prefixes left out of the object table.
+        keep_robots: keep a robot standing in the scene among the objects
+            (:mod:`dofscout.worlds.robots`; by default it is left out).
         agent: ``ball`` or ``robot``.
         planner: the ball's motion: ``ompl`` (RRT-Connect, then optimised) or
             ``straight`` (straight legs that stop before collisions).
@@ -127,6 +129,7 @@ class SceneWorldConfig:
 
     scene: str = "apartment"
     exclude: tuple[str, ...] = ()
+    keep_robots: bool = False
     agent: str = "ball"
     planner: str = "ompl"
     actions: tuple[str, ...] = ("push", "pull")
@@ -199,6 +202,7 @@ def world_config(target: str, **options: Any) -> WorldConfig:
         if toy
         else {
             "exclude",
+            "keep_robots",
             "agent",
             "planner",
             "actions",

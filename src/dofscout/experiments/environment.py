@@ -145,5 +145,6 @@ def object_names(world: WorldConfig) -> tuple[str, ...]:
         return make_toy_world(world.world, noise=world.noise, seed=0).names
     from dofscout.worlds import load_world  # noqa: PLC0415
 
-    names: tuple[str, ...] = load_world(world.scene, exclude=world.exclude).names
+    loaded = load_world(world.scene, exclude=world.exclude, keep_robots=world.keep_robots)
+    names: tuple[str, ...] = loaded.names
     return names

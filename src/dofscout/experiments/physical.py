@@ -967,7 +967,10 @@ class SceneEnvironment:
         from dofscout.worlds import load_world  # noqa: PLC0415
 
         self.config, self.seed, self.run = config, seed, run
-        world = loaded if loaded is not None else load_world(config.scene, exclude=config.exclude)
+        world = (
+            loaded if loaded is not None
+            else load_world(config.scene, exclude=config.exclude, keep_robots=config.keep_robots)
+        )  # fmt: skip
         if not world.names:
             raise ConfigError(f"scene {config.scene!r}: no objects to explore")
         self.world = world

@@ -45,13 +45,15 @@ def has_fetch(world: World) -> bool:
     return bool(mujoco.mj_name2id(world.model, mujoco.mjtObj.mjOBJ_BODY, _BASE_BODY) >= 0)
 
 
-def load_fetch_world(source: str, *, exclude: tuple[str, ...] = ()) -> World:
+def load_fetch_world(
+    source: str, *, exclude: tuple[str, ...] = (), keep_robots: bool = False
+) -> World:
     """Load a scene (as :func:`~dofscout.worlds.load_world`) with the Fetch robot in it.
 
     The flying ball stays in the model (the push keeps it on the contact) but
     is made invisible: the robot's gripper is the effector one sees.
     """
-    world = load_world(source, exclude=exclude, attach=attach_fetch)
+    world = load_world(source, exclude=exclude, attach=attach_fetch, keep_robots=keep_robots)
     ball = int(world.model.body_geomadr[world.effector_body])
     world.model.geom_rgba[ball, 3] = 0.0
     return world

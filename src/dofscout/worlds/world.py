@@ -8,7 +8,7 @@ state and the state persists (a door stays where it was pushed) until
 import copy
 import math
 import warnings
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Collection, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from importlib import resources
@@ -40,6 +40,7 @@ from dofscout.worlds.build import (
     attach_conflict_note,
     mjspec_from_scene,
 )
+from dofscout.worlds.robots import robot_bases
 from dofscout.worlds.spec import IncludeSpec, SceneOptions, SceneSpec, load_scene_spec
 from dofscout.worlds.truth import GroundTruth, ground_truth
 
@@ -387,21 +388,82 @@ def _check_finite(model: "mujoco.MjModel", source: Path) -> None:
             raise SceneError(f"{source}: {label} '{name}': its {what} is not finite")
 
 
-def _object_table(
-    m: "mujoco.MjModel", data: "mujoco.MjData", prefixes: tuple[str, ...], source: Path
-) -> tuple[list[PerceivedObject], dict[str, GroundTruth]]:
-    """The perceived objects and their ground truth.
-
-    Bodies whose name starts with one of ``prefixes`` are dropped with their
-    subtrees (a robot's links hang below its base); the rest are grouped by
-    :func:`rigid_groups`. The warnings on the table name ``source``.
-    """
+def _dropped_bodies(
+    m: "mujoco.MjModel", prefixes: tuple[str, ...], roots: Collection[int] = ()
+) -> set[int]:
+    """The bodies named with one of ``prefixes`` or in ``roots``, with their subtrees."""
     dropped: set[int] = set()
     for body in range(1, m.nbody):
         bname = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, body) or ""
         # Excluding a body drops its subtree: a robot's links hang below its base.
-        if bname.startswith(prefixes) or int(m.body_parentid[body]) in dropped:
+        if bname.startswith(prefixes) or body in roots or int(m.body_parentid[body]) in dropped:
             dropped.add(body)
+    return dropped
+
+
+def _leave_out_robots(
+    m: "mujoco.MjModel", prefixes: tuple[str, ...], source: Path, *, keep: bool
+) -> tuple[int, ...]:
+    """The bases of the robots standing in the scene (:mod:`dofscout.worlds.robots`), warned of.
+
+    ``()`` with ``keep``, or where none is found outside the bodies ``prefixes`` drop.
+    """
+    if keep or m.nu == 0:
+        return ()
+    bases = robot_bases(m, _dropped_bodies(m, prefixes))
+    if not bases:
+        return ()
+    below = len(_dropped_bodies(m, (), bases)) - len(bases)
+    names = ", ".join(
+        mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) or f"body{b}" for b in bases
+    )
+    warnings.warn(
+        f"{source}: left out of the objects as a robot (actuated joints one below another): "
+        f"{names} and the {below} bodies below; to explore its links as objects, pass "
+        "--keep-robots (keep_robots=True)",
+        DofscoutWarning,
+        stacklevel=3,
+    )
+    return tuple(bases)
+
+
+def _scene_table(
+    m: "mujoco.MjModel",
+    data: "mujoco.MjData",
+    exclude: tuple[str, ...],
+    source: Path,
+    keep_robots: bool,
+) -> tuple[list[PerceivedObject], dict[str, GroundTruth], tuple[str, ...]]:
+    """The object table of a loaded scene, its ground truth, and the robots left out of it.
+
+    The ball and the ``exclude`` prefixes are left out, and the robots
+    standing in the scene unless ``keep_robots``; a free object's tiny
+    inertia is raised first (:func:`_bound_free_inertia`).
+    """
+    prefixes = (EFFECTOR_PREFIX, *exclude)
+    robots = _leave_out_robots(m, prefixes, source, keep=keep_robots)
+    objects, truth = _object_table(m, data, prefixes, source, robots)
+    if _bound_free_inertia(m, data, objects, truth, source):
+        objects, truth = _object_table(m, data, prefixes, source, robots)
+    names = tuple(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) or f"body{b}" for b in robots)
+    return objects, truth, names
+
+
+def _object_table(
+    m: "mujoco.MjModel",
+    data: "mujoco.MjData",
+    prefixes: tuple[str, ...],
+    source: Path,
+    robots: Collection[int] = (),
+) -> tuple[list[PerceivedObject], dict[str, GroundTruth]]:
+    """The perceived objects and their ground truth.
+
+    Bodies whose name starts with one of ``prefixes``, and the robots' bases
+    ``robots``, are dropped with their subtrees (a robot's links hang below
+    its base); the rest are grouped by :func:`rigid_groups`. The warnings on
+    the table name ``source``.
+    """
+    dropped = _dropped_bodies(m, prefixes, robots)
     objects: list[PerceivedObject] = []
     truth: dict[str, GroundTruth] = {}
     for group in rigid_groups(m, dropped):
@@ -665,6 +727,10 @@ class World:
         effector_mocap: its mocap index.
         ball_radius: the ball's radius [m].
         ball_home: shape (3,), where the ball waits [m].
+        exclude: the body-name prefixes left out of the object table.
+        keep_robots: whether robots standing in the scene were kept among the objects.
+        robots: the base bodies of the robots standing in the scene that were
+            left out (:mod:`dofscout.worlds.robots`).
     """
 
     def __init__(
@@ -677,6 +743,7 @@ class World:
         ball_radius: float = 0.04,
         ball_home: Sequence[float] | None = None,
         initial: Mapping[str, float] | None = None,
+        keep_robots: bool = False,
     ) -> None:
         if any(not prefix for prefix in exclude):
             raise SceneError(f"{source}: exclude: an empty prefix drops every body; give a name")
@@ -710,9 +777,9 @@ class World:
         _meet_joint_couplings(m, self.data.qpos)
         mujoco.mj_forward(m, self.data)
         _warn_of_unmatched_prefixes(m, exclude, source)
-        objects, truth = _object_table(m, self.data, (EFFECTOR_PREFIX, *exclude), source)
-        if _bound_free_inertia(m, self.data, objects, truth, source):
-            objects, truth = _object_table(m, self.data, (EFFECTOR_PREFIX, *exclude), source)
+        self.exclude, self.keep_robots = tuple(exclude), keep_robots
+        objects, truth, robots = _scene_table(m, self.data, self.exclude, source, keep_robots)
+        self.robots: tuple[str, ...] = robots
         self.objects: tuple[PerceivedObject, ...] = tuple(objects)
         self.truth: Mapping[str, GroundTruth] = MappingProxyType(truth)
         self._physical = np.array([collides(m, g) for g in range(m.ngeom)], dtype=bool)
@@ -961,6 +1028,7 @@ def load_world(
     exclude: Sequence[str] = (),
     ball_radius: float = 0.04,
     attach: Callable[["mujoco.MjSpec"], None] | None = None,
+    keep_robots: bool = False,
 ) -> World:
     """Load a shipped scene by name, a TOML scene file, or any MJCF file.
 
@@ -974,6 +1042,9 @@ def load_world(
             converted on compile).
         exclude: body-name prefixes to drop from the object table, with their
             subtrees (e.g. a robot standing in the scene).
+        keep_robots: keep a robot standing in the scene among the objects;
+            by default one found by its actuated chain
+            (:mod:`dofscout.worlds.robots`) is left out, with a warning.
         ball_radius: radius of the flying ball added to the scene [m].
         attach: called with the scene's ``MjSpec`` before it is compiled, to
             add something to it (e.g. a robot, whose names should start with
@@ -1014,7 +1085,7 @@ def load_world(
         initial = {o.name: o.q0 for o in scene.objects if o.kind in ("revolute", "prismatic")}
         return World(
             built, name=scene.scene.name, source=path, exclude=exclude,
-            ball_radius=ball_radius, ball_home=home, initial=initial,
+            ball_radius=ball_radius, ball_home=home, initial=initial, keep_robots=keep_robots,
         )  # fmt: skip
     if suffix in (".xml", ".mjcf"):
         try:
@@ -1028,5 +1099,8 @@ def load_world(
         prepare_meshes(spec, path.parent / (spec.meshdir or ""), path)
         if attach is not None:
             attach(spec)
-        return World(spec, name=path.stem, source=path, exclude=exclude, ball_radius=ball_radius)
+        return World(
+            spec, name=path.stem, source=path, exclude=exclude, ball_radius=ball_radius,
+            keep_robots=keep_robots,
+        )  # fmt: skip
     raise SceneError(f"{path}: unknown scene format {suffix!r}; allowed: .toml, .urdf, .xml, .mjcf")
