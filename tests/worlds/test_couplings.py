@@ -31,6 +31,9 @@ def test_doors_on_one_tendon_and_mimic_joints_are_coupled_in_their_truth():
     cell = _load(WORKCELL, ("ur_",))
     assert cell.truth["output_shaft"].coupled_with == (cell.truth["handwheel"].joint_name,)
     assert cell.truth["door_left"].coupled_with == (cell.truth["door_right"].joint_name,)
+    # A URDF mimic is an unnamed equality: named by the joints it ties (was "equality1").
+    assert cell.truth["output_shaft"].coupled_by == ("output_shaft_joint mimics handwheel_joint",)
+    assert cell.truth["door_left"].coupled_by == ("door_right_joint mimics door_left_joint",)
 
 
 def test_a_joint_equality_that_locks_a_door_is_no_coupling(tmp_path):

@@ -137,10 +137,40 @@ def _locks(model: "mujoco.MjModel", joints: tuple[int, ...]) -> tuple[str, ...]:
             continue
         if fixed & set(joints):
             held |= fixed
-            names.append(
-                mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_EQUALITY, e) or f"equality{e}"
-            )
+            names.append(_equality_name(model, e))
     return tuple(names) if set(joints) <= held else ()
+
+
+def _equality_name(model: "mujoco.MjModel", e: int) -> str:
+    """An equality's name; an unnamed one (a URDF ``<mimic>``) named by what it ties.
+
+    ``"output_shaft_joint mimics handwheel_joint"`` for a joint equality
+    between two joints, ``"hinge held"`` for one that fixes its joint,
+    ``"tendon doors held"``, ``"weld drawer to carcass"`` (a connect alike);
+    ``equality<id>`` where its objects are unnamed too.
+    """
+    name = str(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_EQUALITY, e) or "")
+    if name:
+        return name
+    kind, one, two = int(model.eq_type[e]), int(model.eq_obj1id[e]), int(model.eq_obj2id[e])
+    of = {
+        int(mujoco.mjtEq.mjEQ_JOINT): mujoco.mjtObj.mjOBJ_JOINT,
+        int(mujoco.mjtEq.mjEQ_TENDON): mujoco.mjtObj.mjOBJ_TENDON,
+        int(mujoco.mjtEq.mjEQ_WELD): mujoco.mjtObj.mjOBJ_BODY,
+        int(mujoco.mjtEq.mjEQ_CONNECT): mujoco.mjtObj.mjOBJ_BODY,
+    }.get(kind)
+    if of is None or int(model.eq_objtype[e]) not in (int(of), int(mujoco.mjtObj.mjOBJ_UNKNOWN)):
+        return f"equality{e}"  # a site-based weld, a flex: no body names to give
+    a = mujoco.mj_id2name(model, of, one) if one >= 0 else None
+    b = mujoco.mj_id2name(model, of, two) if two >= 0 else None
+    if not a or (two >= 0 and not b):
+        return f"equality{e}"
+    if kind == int(mujoco.mjtEq.mjEQ_JOINT):
+        return f"{a} mimics {b}" if b else f"{a} held"
+    if kind == int(mujoco.mjtEq.mjEQ_TENDON):
+        return f"tendon {a} and {b} held" if b else f"tendon {a} held"
+    word = "weld" if kind == int(mujoco.mjtEq.mjEQ_WELD) else "connect"
+    return f"{word} {a} to {b or 'world'}"
 
 
 def _tendon_joints(model: "mujoco.MjModel", tendon: int) -> set[int]:
@@ -176,7 +206,7 @@ def _couplings(
         if not coupled & mine or coupled <= mine:
             continue
         others.extend(j for j in sorted(coupled - mine) if j not in others)
-        names.append(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_EQUALITY, e) or f"equality{e}")
+        names.append(_equality_name(model, e))
     joint_names = tuple(
         mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) or f"joint{j}" for j in others
     )
