@@ -133,8 +133,12 @@ class PlanTimer:
 #: Spacing of the floor grid on which a robot added inside furniture looks for a free start [m].
 _START_GRID = 0.25
 #: Floor the robot's base may use beyond the objects' footprint where that
-#: footprint leaves it nowhere to stand [m]: about the arm's reach.
+#: footprint leaves it nowhere to stand, or too little floor while the floor
+#: runs on beyond it [m]: about the arm's reach.
 _OPEN_FLOOR_PAD = 1.0
+#: The least floor the robot must be able to roll over within the objects'
+#: footprint to stay within it, in cells of :data:`_START_GRID` (16: 1 m^2).
+_MIN_FLOOR_CELLS = 16
 
 
 class RobotPusherAgent:
@@ -174,9 +178,10 @@ class RobotPusherAgent:
         self._lead_in: Trajectory | None = None
         self.last_steps: dict[str, float] = {}
         start = self._free_start()
-        if start is None:
-            # No room to stand within the objects' footprint (no walls around
-            # them: a kitchen's fixtures, a part on the floor): open floor around.
+        if start is None or self._cramped(start):
+            # No room to stand within the objects' footprint, or too little
+            # while the floor runs on beyond it (no walls: a kitchen's
+            # fixtures, a part on the floor, a door on a robosuite table).
             self.robot = FetchRobot(plan_world, pad=_OPEN_FLOOR_PAD)
             start = self._free_start()
         self.robot.place(start if start is not None else self.robot.stow())
@@ -209,6 +214,54 @@ class RobotPusherAgent:
             if checker.valid(np.clip(q, space.lower, space.upper)):
                 return np.clip(q, space.lower, space.upper)
         return None
+
+    def _cramped(self, start: FloatArray) -> bool:
+        """Whether the objects' footprint leaves the robot little floor and more lies beyond.
+
+        The base's box is the objects' footprint (:class:`FetchRobot`): in a
+        room, its walls. Where the furniture fills it and no walls close it
+        (a robosuite task: a table and the door standing on it), the robot
+        stood squeezed into a strip beside the table and reached nothing.
+        The floor is searched on a grid of :data:`_START_GRID`, stowed and
+        facing the scene's centre as :meth:`_free_start` places it, from
+        ``start`` to its free neighbours, up to :data:`_OPEN_FLOOR_PAD`
+        beyond the footprint: cramped when fewer than
+        :data:`_MIN_FLOOR_CELLS` of the cells it reaches lie within the
+        footprint and one beyond it is reached. A room with walls keeps
+        its box (the shipped scenes' floors are many square metres).
+        """
+        checker = self.robot.checker(margin=self.config.margin)
+        space = self.robot.space
+        lo, hi = space.lower[:2], space.upper[:2]
+        step = _START_GRID
+        nx, ny = (np.ceil((hi - lo + 2 * _OPEN_FLOOR_PAD) / step)).astype(int) + 1
+        origin = lo - _OPEN_FLOOR_PAD
+        centre = np.asarray(self.world.ball_home[:2], dtype=float)
+        free: dict[tuple[int, int], bool] = {}
+
+        def is_free(cell: tuple[int, int]) -> bool:
+            if cell not in free:
+                xy = origin + step * np.asarray(cell, dtype=float)
+                yaw = float(np.arctan2(*(centre - xy)[::-1]))
+                q = self.robot.stow(np.array([xy[0], xy[1], yaw]))
+                free[cell] = checker.clearance(q, checker.margin) >= checker.margin
+            return free[cell]
+
+        first = tuple(int(v) for v in np.round((start[:2] - origin) / step))
+        todo, seen = [(first[0], first[1])], {(first[0], first[1])}
+        inside, beyond = 0, False
+        while todo and inside < _MIN_FLOOR_CELLS:
+            i, j = todo.pop()
+            xy = origin + step * np.array([i, j], dtype=float)
+            if np.any(xy < lo) or np.any(xy > hi):
+                beyond = True
+            else:
+                inside += 1
+            for cell in ((i + 1, j), (i - 1, j), (i, j + 1), (i, j - 1)):
+                if cell not in seen and 0 <= cell[0] < nx and 0 <= cell[1] < ny and is_free(cell):
+                    seen.add(cell)
+                    todo.append(cell)
+        return inside < _MIN_FLOOR_CELLS and beyond
 
     def _synced(self) -> None:
         """Copy the pushed world's object joints into the robot's world."""
