@@ -291,8 +291,10 @@ OPPOSITE_TURN_GAIN = 1.0
 #: that side, as a knob's failed turn does (:data:`OPPOSITE_TURN_GAIN`).
 #: Measured on ``home`` (10 runs × 60 steps of ``eig``, main 5d50c63): the
 #: closed patio door, pulled out of its face and then dragged shut into its
-#: stop, both failed, was dragged open only 10 steps later in 4 of 10 runs
-#: (predicted to move at 0.70, the even bet), after every untouched object.
+#: stop, both failed, was dragged open 10-12 steps later in 3 of 10 runs
+#: (predicted to move at 0.70, the even bet), after every untouched object;
+#: with this gain at 0.79, and the wait stays (runs 0-1: 12 steps in one),
+#: for after two failures the door is as likely static as an untouched body.
 STOP_SIDE_GAIN = 1.0
 
 
