@@ -20,6 +20,7 @@ from dofscout.perception.kernels import (
     along_track_kalman,
     along_track_kalman_batch,
     along_track_search,
+    beyond_support,
     correlated_grid,
     em_outlier_ratio,
     line_errors,
@@ -315,6 +316,19 @@ def test_compiled_step_scale_search_matches_the_numpy_reference_to_the_bit():
         want = along_track_search_numpy(a, tau, ramp, **kw)
         np.testing.assert_array_equal(got[0], want[0])
         np.testing.assert_array_equal(got[1], want[1])
+
+
+def test_compiled_beyond_support_matches_numpy():
+    rng = np.random.default_rng(24)
+    for trial in range(200):
+        n = int(rng.integers(0, 200))
+        q = rng.uniform(-4.0, 4.0, n)
+        q[rng.random(n) < 0.05] = np.nan
+        mid, inner = float(rng.uniform(-3.0, 3.0)), float(rng.uniform(-0.1, 2.0))
+        periodic = trial % 2 == 1
+        off = wrap_angle(q - mid) if periodic else q - mid
+        want = np.flatnonzero((np.abs(off) > inner + 1e-9 * (abs(inner) + 1.0)) & np.isfinite(q))
+        np.testing.assert_array_equal(beyond_support(q, mid, inner, periodic=periodic), want)
 
 
 def test_pairwise_sum_is_numpys_sum_to_the_bit():

@@ -48,6 +48,7 @@ from numpy.typing import NDArray
 
 from dofscout.errors import TrajectoryError
 from dofscout.perception.config import FitConfig
+from dofscout.perception.kernels import beyond_support
 from dofscout.perception.likelihood import (
     bic,
     latent_occam_factor,
@@ -389,7 +390,7 @@ def _covering(  # noqa: PLR0913, PLR0917 - the support's inputs
     """
     if support is None or cover is None:
         return support
-    idx = np.flatnonzero(_beyond(support, q, sigma_q, periodic))
+    idx = _beyond(support, q, sigma_q, periodic)
     for keep in (passing, cover):  # the cheaper test first
         if not idx.size:
             return support
@@ -401,13 +402,15 @@ def _covering(  # noqa: PLR0913, PLR0917 - the support's inputs
     return traversed_support(q, chosen, sigma_q, periodic=periodic, smooth=near)
 
 
-def _beyond(support: Support, q: FloatArray, sigma_q: float, periodic: bool) -> BoolArray:
-    """Poses whose q lies beyond the outermost of those a support was taken from, shape (n,)."""
+def _beyond(support: Support, q: FloatArray, sigma_q: float, periodic: bool) -> IntArray:
+    """Indices of the poses whose q lies beyond the outermost of those a support was taken from.
+
+    Compiled (:func:`~dofscout.perception.kernels.beyond_support`).
+    """
     mid, half = support
-    inner = half - 3.0 * sigma_q  # traversed_support's margin
-    off = wrap_angle(q - mid) if periodic else q - mid
-    out: BoolArray = np.abs(off) > inner + 1e-9 * (abs(inner) + 1.0)  # the outermost: inside
-    return out & np.isfinite(q)
+    return beyond_support(
+        q, mid, half - 3.0 * sigma_q, periodic=periodic
+    )  # traversed_support's margin
 
 
 def _passing(  # noqa: PLR0913, PLR0917 - the poses' coordinates and errors

@@ -455,6 +455,32 @@ def traversed(  # noqa: PLR0913 - the support's inputs
     return (float(mid), float(half)) if found else None
 
 
+def _beyond_support(q: FloatArray, mid: float, inner: float, periodic: bool) -> NDArray[np.intp]:
+    """Indices of finite q farther than ``inner`` from ``mid`` (wrapped for an angle)."""
+    tol = inner + 1e-9 * (abs(inner) + 1.0)  # the outermost pose: inside
+    out = np.empty(q.shape[0], dtype=np.intp)
+    m = 0
+    for i in range(q.shape[0]):
+        off = q[i] - mid
+        if periodic:
+            off = np.pi - np.mod(np.pi - off, 2.0 * np.pi)
+        if abs(off) > tol and math.isfinite(q[i]):
+            out[m] = i
+            m += 1
+    return out[:m]
+
+
+_beyond_support_jit = njit_cached(_beyond_support)
+
+
+def beyond_support(q: FloatArray, mid: float, inner: float, *, periodic: bool) -> NDArray[np.intp]:
+    """Indices of the poses whose q lies beyond ``inner`` of a support centre ``mid`` (compiled)."""
+    out: NDArray[np.intp] = _beyond_support_jit(
+        np.ascontiguousarray(q, dtype=np.float64), float(mid), float(inner), bool(periodic)
+    )
+    return out
+
+
 def _perp(a: FloatArray) -> FloatArray:
     # same helper choice as hypotheses.perpendicular, so both paths agree
     h = np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
