@@ -1,4 +1,4 @@
-"""A part of several joints is scored: as free (it moves; no one-DOF joint explains it)."""
+"""A part of several joints is scored: as its dominant joint where one carries it, else as free."""
 
 import textwrap
 
@@ -58,3 +58,76 @@ def test_a_part_of_two_joints_counts_and_is_right_when_believed_free(tmp_path):
         "pocket_door"
     ]["identified"]
     assert evaluate(belief, world.truth, tracks)["type_accuracy"] == 0.0  # the drawer: static
+
+
+#: A door with a latch on it (as robosuite's): the door's swing carries the
+#: latch's centre of mass 0.26 m, the latch's own turn 0.014 m.
+LATCHED = """\
+<mujoco>
+  <compiler angle="radian"/>
+  <worldbody>
+    <geom name="floor" type="plane" size="3 3 0.1"/>
+    <body name="door" pos="0 0 0.5">
+      <joint name="door_hinge" axis="0 0 1" range="0 0.6" damping="1"/>
+      <geom type="box" size="0.25 0.02 0.3" pos="0.25 0 0"/>
+      <body name="latch" pos="0.45 -0.03 0">
+        <joint name="latch_turn" axis="0 1 0" range="0 1.57" stiffness="1"/>
+        <geom type="box" size="0.06 0.01 0.015" pos="-0.01 -0.02 0" mass="0.1"/>
+      </body>
+    </body>
+  </worldbody>
+</mujoco>
+"""
+
+
+def test_a_latch_carried_by_its_door_is_scored_as_the_doors_hinge(tmp_path):
+    scene = tmp_path / "latched.xml"
+    scene.write_text(textwrap.dedent(LATCHED))
+    world = load_world(str(scene))
+    latch = world.truth["latch"]
+    # Still compound (two joints), its motion in the world the door's swing.
+    assert latch.kind == "compound" and latch.dominant == "revolute"
+    assert (latch.joint_name, latch.lower, latch.upper) == ("door_hinge", 0.0, 0.6)
+    assert np.allclose(latch.axis_world, [0.0, 0.0, 1.0])
+    config = EpisodeConfig(world=SceneWorldConfig(scene=str(scene))).belief_config()
+    belief = SceneBelief(world.names, config)
+    tracks = [ObjectTrack() for _ in world.names]
+    i = world.names.index("latch")
+    belief.object_counts[i] = (0.0, 5.0)
+    belief.joint_counts[i] = (5.0, 0.0, 0.0)  # read as one hinge: right
+    row = {r["name"]: r for r in evaluate(belief, world.truth, tracks)["objects"]}["latch"]
+    assert row["scored_as"] == "revolute" and row["type_right"]
+    belief.joint_counts[i] = (0.0, 0.0, 5.0)  # free: wrong now
+    row = {r["name"]: r for r in evaluate(belief, world.truth, tracks)["objects"]}["latch"]
+    assert not row["type_right"] and not row["identified"]
+    # An action on the latch records the door hinge's true coordinate, to score its limits.
+    from dofscout.agents import FlyingBall, StraightMover, act  # noqa: PLC0415
+
+    ball = FlyingBall(world, mover=StraightMover())
+    interaction = act(world, "latch", np.random.default_rng(0), ball=ball, kind="pull")
+    assert interaction.q_true is not None and interaction.q_true.shape == interaction.t.shape
+    assert np.isclose(interaction.q_true[-1], world.joint_q("door"))
+
+
+def test_a_pocket_door_has_no_dominant_joint(tmp_path):
+    scene = tmp_path / "pocket.xml"
+    scene.write_text(textwrap.dedent(SCENE))
+    # Its swing carries its centre of mass 0.23 m, its slide 0.15 m: both count.
+    pocket = load_world(str(scene)).truth["pocket_door"]
+    assert pocket.dominant == "" and pocket.joint is None and pocket.scored_joint is None
+
+
+def test_scene_check_says_which_joint_a_compound_part_is_scored_as(tmp_path, capsys):
+    import json  # noqa: PLC0415
+
+    from dofscout.cli import main  # noqa: PLC0415
+
+    scene = tmp_path / "latched.xml"
+    scene.write_text(textwrap.dedent(LATCHED))
+    assert main(["scene", "check", str(scene), "--json"]) == 0
+    rows = {r["name"]: r for r in json.loads(capsys.readouterr().out)["objects"]}
+    assert (rows["latch"]["kind"], rows["latch"]["dominant"]) == ("compound", "revolute")
+    assert (rows["latch"]["joint"], rows["latch"]["upper"]) == ("door_hinge", 0.6)
+    assert rows["door"]["dominant"] is None
+    assert main(["scene", "check", str(scene)]) == 0
+    assert "latch moves in the world with door_hinge" in capsys.readouterr().out

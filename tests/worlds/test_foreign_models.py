@@ -359,6 +359,8 @@ def test_a_part_held_by_an_equality_is_static_and_says_which(tmp_path, capsys):
     assert len(gt["drawer"].joints) == 1  # the joint is still there
     # The latch on the locked door still turns: one joint of its chain held, one free.
     assert (gt["latch"].kind, gt["latch"].locked_by) == ("compound", ())
+    # It moves as its own hinge: scored as that one (the dominant joint of what is free).
+    assert (gt["latch"].dominant, gt["latch"].joint_name) == ("revolute", "latch_joint")
     # An inactive equality holds nothing.
     assert (gt["lid"].kind, gt["lid"].locked_by) == ("revolute", ())
     m, d = world.model, world.data

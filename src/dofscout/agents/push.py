@@ -61,7 +61,6 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
-_ONE_DOF = ("revolute", "prismatic")
 #: The kinds of action, in the order strategies and records list them.
 ACTION_KINDS: tuple[str, str] = ("push", "pull")
 
@@ -1063,7 +1062,8 @@ def watched_objects(world: World, name: str) -> tuple[Watched, ...]:
         if other == name:
             continue
         gt = world.truth[other]
-        qadr = int(m.jnt_qposadr[gt.joint]) if gt.joint is not None and gt.kind in _ONE_DOF else -1
+        joint = gt.scored_joint  # the true coordinate recorded, for the evaluation
+        qadr = int(m.jnt_qposadr[joint]) if joint is not None else -1
         out.append((other, int(world.object(other).body), qadr))
     return tuple(out)
 
@@ -1890,8 +1890,8 @@ def act(
         _show_travel(world, ball, route, config.sensor_rate, on_sample)
     travel = ball.follow(route[1:])
     mujoco.mj_forward(m, d)
-    gt = world.truth[obj.name]
-    qadr = int(m.jnt_qposadr[gt.joint]) if gt.joint is not None and gt.kind in _ONE_DOF else -1
+    joint = world.truth[obj.name].scored_joint  # the true coordinate recorded, for the evaluation
+    qadr = int(m.jnt_qposadr[joint]) if joint is not None else -1
     config = _turn_config(world, obj.name, contact, kind, config)
     track = simulate_action(
         world, body=obj.body, contact=contact, qadr=qadr, config=config,

@@ -68,7 +68,6 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
-_ONE_DOF = ("revolute", "prismatic")
 
 
 @dataclass(frozen=True)
@@ -574,8 +573,8 @@ def push_with_robot(
         raise error
     m, d = world.model, world.data
     mujoco.mj_forward(m, d)
-    gt = world.truth[obj.name]
-    qadr = int(m.jnt_qposadr[gt.joint]) if gt.joint is not None and gt.kind in _ONE_DOF else -1
+    joint = world.truth[obj.name].scored_joint  # the true coordinate recorded, for the evaluation
+    qadr = int(m.jnt_qposadr[joint]) if joint is not None else -1
     withdraw = robot.withdraw_trajectory(at)
     push_end = max(1, round(config.duration / float(m.opt.timestep))) * float(m.opt.timestep)
 

@@ -75,6 +75,8 @@ def _row(gt: Any) -> dict[str, Any]:
         "locked_by": list(gt.locked_by) or None,
         "coupled_with": list(gt.coupled_with) or None,
         "coupled_by": list(gt.coupled_by) or None,
+        # A compound part scored as its chain's dominant joint (``joint``, limits: that joint's).
+        "dominant": gt.dominant or None,
     }
 
 
@@ -133,6 +135,11 @@ def _check(args: argparse.Namespace) -> int:
         ]
         print(" ".join(cells))
     for r in rows:
+        if r["dominant"]:
+            print(
+                f"{r['name']} moves in the world with {r['joint']} (its chain's dominant joint): "
+                f"scored as {r['dominant']} in that joint's coordinate"
+            )
         if r["coupled_with"]:
             print(
                 f"{r['name']} is coupled to {', '.join(r['coupled_with'])} "

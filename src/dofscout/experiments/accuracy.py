@@ -21,16 +21,19 @@ from dofscout.worlds.truth import GroundTruth
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["evaluate", "mechanism_limits"]
+__all__ = ["evaluate", "mechanism_limits", "scored_kind"]
 
 TYPE_NAMES = ("static", *MOTION_TYPES)
 #: The belief's type a part of several joints (ground truth ``compound``: a
-#: latch on a door, a lamp head on a ball joint, a pocket door that slides
-#: and swings) is scored as: it moves, and no one-DOF joint explains its
-#: motion, which is what ``free`` says. Unscored before, a loop that acted
-#: on such parts spent steps that no figure counted (the robosuite door's
-#: latch, 6 of 40 eig steps; the sideboard's lamp head and pocket door, 13
-#: of 40 once the coupled doors no longer took them).
+#: lamp head on a ball joint, a pocket door that slides and swings) is scored
+#: as: it moves, and no one-DOF joint explains its motion, which is what
+#: ``free`` says. Unscored before, a loop that acted on such parts spent
+#: steps that no figure counted (the robosuite door's latch, 6 of 40 eig
+#: steps; the sideboard's lamp head and pocket door, 13 of 40 once the
+#: coupled doors no longer took them). A compound part whose chain one joint
+#: dominates (:attr:`~dofscout.worlds.truth.GroundTruth.dominant`: a latch on
+#: a door, carried by the door's swing) is scored as that joint instead:
+#: its type, axis and limits, in its coordinate.
 COMPOUND_AS = "free"
 #: A limit counts as reached when the true path came this close (fraction of range).
 REACHED_FRACTION = 0.03
@@ -74,6 +77,16 @@ def mechanism_limits(theta: FloatArray, track: ObjectTrack, joint: str, law: Any
     return np.array([fixed.lower, fixed.upper])
 
 
+def scored_kind(gt: GroundTruth) -> str:
+    """The type ``gt``'s object is scored as: its own, a compound part's dominant joint's, or free.
+
+    ``free`` is :data:`COMPOUND_AS`.
+    """
+    if gt.kind != "compound":
+        return gt.kind
+    return gt.dominant or COMPOUND_AS
+
+
 def _object_accuracy(
     i: int,
     belief: SceneBelief,
@@ -84,7 +97,7 @@ def _object_accuracy(
     law: Any = None,
 ) -> dict[str, Any]:
     out: dict[str, Any] = {"name": gt.name, "truth": gt.kind, "believed": best}
-    kind = COMPOUND_AS if gt.kind == "compound" else gt.kind
+    kind = scored_kind(gt)
     if kind != gt.kind:
         out["scored_as"] = kind
     out["type_right"] = best == kind
@@ -95,9 +108,9 @@ def _object_accuracy(
     # decided one (SceneBelief.most_probable_type), so an untouched object
     # counts as static (the prior's).
     out["identified"] = bool(out["type_right"] and kind not in JOINT_TYPES)
-    if gt.kind not in JOINT_TYPES or not out["type_right"] or track.last_fit is None:
+    if kind not in JOINT_TYPES or not out["type_right"] or track.last_fit is None:
         return out
-    axis = track.last_fit.models[gt.kind].model
+    axis = track.last_fit.models[kind].model
     axis_fit = getattr(axis, "axis", getattr(axis, "direction", None))
     if axis_fit is None or gt.axis_world is None or track.q_true_ref is None:
         return out
@@ -110,9 +123,9 @@ def _object_accuracy(
         out.update(limits="none (unlimited joint)", identified=True)
         return out
     lo, hi = sorted((s * (gt.lower - track.q_true_ref), s * (gt.upper - track.q_true_ref)))
-    k = JOINT_TYPES.index(gt.kind)
+    k = JOINT_TYPES.index(kind)
     raw = belief.theta_mean[i, k, :2]
-    learned = mechanism_limits(belief.theta_mean[i, k], track, gt.kind, law)
+    learned = mechanism_limits(belief.theta_mean[i, k], track, kind, law)
     rng = gt.upper - gt.lower
     q_all = np.concatenate([t.q_true for t in track.moving if t.q_true is not None])
     reached_true = (
@@ -166,15 +179,13 @@ def evaluate(
     # Free bodies, and parts of several joints (as free), are scored only
     # where the belief can hold the type.
     scored = ("static", *belief.motion_types)
-    if COMPOUND_AS in scored:
-        scored = (*scored, "compound")
     decided = belief.most_probable_type()
     rows = [
         _object_accuracy(
             i, belief, truth[name], tracks[i], TYPE_NAMES[int(decided[i])], law=limit_law
         )
         for i, name in enumerate(belief.names)
-        if truth[name].kind in scored
+        if scored_kind(truth[name]) in scored
     ]
     reached_errors = [
         r[f"{side}_error"]

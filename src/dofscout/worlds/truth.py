@@ -12,10 +12,15 @@ from numpy.typing import NDArray
 
 from dofscout.worlds._mj import mujoco
 
-__all__ = ["GROUND_TRUTH_KINDS", "GroundTruth", "ground_truth"]
+__all__ = ["DOMINANT_RATIO", "GROUND_TRUTH_KINDS", "GroundTruth", "ground_truth"]
 
 #: Every kind :func:`ground_truth` reports.
 GROUND_TRUTH_KINDS: tuple[str, ...] = ("static", "revolute", "prismatic", "free", "compound")
+
+#: A compound part's chain has a dominant joint when that joint, run over its
+#: range, carries the part's centre of mass at least this many times as far
+#: as any other joint of the chain does (:func:`_dominant_joint`).
+DOMINANT_RATIO = 5.0
 
 _KIND_OF_JOINT = {
     int(mujoco.mjtJoint.mjJNT_HINGE): "revolute",
@@ -67,6 +72,15 @@ class GroundTruth:
             still scored as its own joint, with its own limits; an action on
             a coupled part moves them all, and the loop observes each.
         coupled_by: the names of those equalities.
+        dominant: for a compound part whose chain one joint dominates (it
+            carries the part's centre of mass :data:`DOMINANT_RATIO` times
+            as far as any other: a latch on a door, carried 0.178 m by the
+            door's swing and 0.025 m by its own turn), that joint's type
+            (``revolute``, ``prismatic``): the one-DOF motion the part
+            makes in the world, which is what the loop observes and
+            scores it as. Its ``joint``, axis, anchor, limits, ``q0`` and
+            dynamics are then that joint's. ``""`` otherwise (a pocket
+            door that slides 0.15 m and swings 0.047 m, a ball joint).
     """
 
     name: str
@@ -88,6 +102,17 @@ class GroundTruth:
     locked_by: tuple[str, ...] = ()
     coupled_with: tuple[str, ...] = ()
     coupled_by: tuple[str, ...] = ()
+    dominant: str = ""
+
+    @property
+    def scored_joint(self) -> int | None:
+        """The joint whose coordinate the part is scored in, ``None`` where there is none.
+
+        Its one-DOF joint, or a compound part's :attr:`dominant` joint.
+        """
+        if self.kind in ("revolute", "prismatic") or self.dominant:
+            return self.joint
+        return None
 
     @property
     def friction_decel(self) -> float:
@@ -97,6 +122,59 @@ class GroundTruth:
             Deceleration [rad/s^2 or m/s^2]; ``nan`` without a 1-DOF joint.
         """
         return self.frictionloss / self.inertia if self.inertia > 0 else math.nan
+
+
+def _com_sweep(model: "mujoco.MjModel", data: "mujoco.MjData", body: int, joint: int) -> float:
+    """How far ``joint`` alone, run over its range, carries ``body``'s centre of mass [m].
+
+    The largest distance between the centre's places at five coordinates
+    from the lower limit to the upper (an unlimited hinge: a whole turn from
+    its initial coordinate; an unlimited slide: infinity), the chain's other
+    joints where ``data`` has them.
+    """
+    adr = int(model.jnt_qposadr[joint])
+    q0 = float(data.qpos[adr])
+    if model.jnt_limited[joint]:
+        lo, hi = (float(v) for v in model.jnt_range[joint])
+    elif int(model.jnt_type[joint]) == int(mujoco.mjtJoint.mjJNT_HINGE):
+        lo, hi = q0 - math.pi, q0 + math.pi
+    else:
+        return math.inf
+    scratch = mujoco.MjData(model)
+    scratch.qpos[:] = data.qpos
+    places = []
+    for q in np.linspace(lo, hi, 5):
+        scratch.qpos[adr] = q
+        mujoco.mj_kinematics(model, scratch)
+        places.append(np.array(scratch.xipos[body]))
+    p = np.stack(places)
+    return float(np.max(np.linalg.norm(p[:, None] - p[None], axis=-1)))
+
+
+def _dominant_joint(
+    model: "mujoco.MjModel", data: "mujoco.MjData", body: int, joints: tuple[int, ...]
+) -> int | None:
+    """The joint of a chain of hinges and slides that dominates the body's motion, if one does.
+
+    It carries the body's centre of mass :data:`DOMINANT_RATIO` times as far
+    as any other joint of the chain that no equality holds
+    (:func:`_com_sweep`); where one joint alone is not held (a latch on a
+    locked door), that one. A chain with a ball or free joint has none.
+    """
+    one_dof = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
+    if len(joints) < 2 or any(int(model.jnt_type[j]) not in one_dof for j in joints):
+        return None
+    held, _ = _held(model, joints)
+    free = tuple(j for j in joints if j not in held)
+    if not free:
+        return None
+    sweeps = np.array([_com_sweep(model, data, body, j) for j in free])
+    order = np.argsort(-sweeps, kind="stable")
+    best = float(sweeps[order[0]])
+    second = float(sweeps[order[1]]) if len(free) > 1 else 0.0
+    if not math.isfinite(best) or best <= 0.0 or best < DOMINANT_RATIO * second:
+        return None
+    return free[int(order[0])]
 
 
 def _chain_joints(model: "mujoco.MjModel", body: int) -> tuple[int, ...]:
@@ -110,7 +188,13 @@ def _chain_joints(model: "mujoco.MjModel", body: int) -> tuple[int, ...]:
 
 
 def _locks(model: "mujoco.MjModel", joints: tuple[int, ...]) -> tuple[str, ...]:
-    """The active equalities that hold every one of ``joints`` fixed; ``()`` if one is free.
+    """The active equalities that hold every one of ``joints`` fixed; ``()`` if one is free."""
+    held, names = _held(model, joints)
+    return tuple(names) if joints and set(joints) <= held else ()
+
+
+def _held(model: "mujoco.MjModel", joints: tuple[int, ...]) -> tuple[set[int], list[str]]:
+    """The joints of ``joints`` active equalities hold fixed, and those equalities' names.
 
     A joint equality without a second joint fixes its joint at its initial
     coordinate (MJCF ``<equality><joint joint1="hinge"/>``: a locked door);
@@ -118,8 +202,6 @@ def _locks(model: "mujoco.MjModel", joints: tuple[int, ...]) -> tuple[str, ...]:
     it (the world, a carcass) fixes every joint between them (a drawer glued
     shut). A joint coupled to another joint is not held.
     """
-    if not joints or model.neq == 0:
-        return ()
     held: set[int] = set()
     names: list[str] = []
     for e in range(model.neq):
@@ -138,7 +220,7 @@ def _locks(model: "mujoco.MjModel", joints: tuple[int, ...]) -> tuple[str, ...]:
         if fixed & set(joints):
             held |= fixed
             names.append(_equality_name(model, e))
-    return tuple(names) if set(joints) <= held else ()
+    return held & set(joints), names
 
 
 def _equality_name(model: "mujoco.MjModel", e: int) -> str:
@@ -239,7 +321,8 @@ def ground_truth(
     if locks:  # every joint held: nothing an agent does moves it
         kind = "static"
     coupled_with, coupled_by = _couplings(model, joints) if joints and not locks else ((), ())
-    if kind not in ("revolute", "prismatic"):
+    dominant = _dominant_joint(model, data, body, joints) if kind == "compound" else None
+    if kind not in ("revolute", "prismatic") and dominant is None:
         joint = joints[0] if kind == "free" else None
         jname = (
             mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, joint) if joint is not None else ""
@@ -248,7 +331,7 @@ def ground_truth(
             name, body, kind, joints, joint, jname or "", None, None, nan, nan, nan, nan, nan, nan,
             locked_by=locks, coupled_with=coupled_with, coupled_by=coupled_by,
         )  # fmt: skip
-    j = joints[0]
+    j = joints[0] if dominant is None else dominant
     dof = int(model.jnt_dofadr[j])
     full = np.zeros((model.nv, model.nv))
     mujoco.mj_fullM(model, data, full)
@@ -276,4 +359,5 @@ def ground_truth(
         springref=float(model.qpos_spring[model.jnt_qposadr[j]]) if stiffness > 0 else math.nan,
         coupled_with=coupled_with,
         coupled_by=coupled_by,
+        dominant=_KIND_OF_JOINT[int(model.jnt_type[j])] if dominant is not None else "",
     )
