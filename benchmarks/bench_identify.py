@@ -40,6 +40,10 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--no-strokes", action="store_true", help="impulses only (no strokes)")
+    ap.add_argument(
+        "--structure-prior", type=float, default=None,
+        help="static counts of the room's walls (default: the config's; 0: the paper's prior)",
+    )  # fmt: skip
     args = ap.parse_args()
     arms = [(("push", "pull"), args.strategies)]
     if args.push_only:
@@ -47,12 +51,15 @@ def main() -> None:
     for actions, strategies in arms:
         config = SweepConfig(
             world=world_config(
-                args.scene, actions=actions, strokes=False if args.no_strokes else None
+                args.scene, actions=actions, strokes=False if args.no_strokes else None,
+                structure_prior=args.structure_prior,
             ),
             strategies=strategies,
             runs=args.runs, steps=args.steps, entropy="chain", seed=args.seed,
         )  # fmt: skip
         suffix = "-nostrokes" if args.no_strokes else ""
+        if args.structure_prior is not None:
+            suffix += f"-structure{args.structure_prior:g}"
         out = args.out / f"{Path(args.scene).stem}-{'+'.join(actions)}{suffix}"
         start = time.perf_counter()
         summary = run_sweep(config, out, workers=args.workers, quiet=True)
