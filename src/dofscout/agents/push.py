@@ -1490,8 +1490,8 @@ class _Stroke:
         # onto a stop that bounces, and it bounced again: apartment's drawer
         # (a stop of MuJoCo's undamped kind) rebounded 5 cm at every press,
         # home's patio door 2 cm, for the stroke's 3 s, and neither stalled
-        # (30 of 65 strokes of movable parts on apartment, 10 runs × 30 steps
-        # of eig, main 5d50c63, ended so).
+        # (30 of the 65 strokes of movable parts on apartment in 10 runs × 30
+        # steps each of eig and of round robin, main 5d50c63, ended so).
         gone = here - self.start
         if self.ran and n > 0 and float(np.linalg.norm(gone)) > STROKE_WAY_MIN:
             along = float(np.dot(here - self.trail[-1 - n], gone)) / (
