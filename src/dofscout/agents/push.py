@@ -1493,17 +1493,16 @@ class _Stroke:
         # (30 of the 65 strokes of movable parts on apartment in 10 runs × 30
         # steps each of eig and of round robin, main 5d50c63, ended so).
         gone = here - self.start
-        if self.ran and n > 0 and float(np.linalg.norm(gone)) > STROKE_WAY_MIN:
-            along = float(np.dot(here - self.trail[-1 - n], gone)) / (
-                n * self.dt * float(np.linalg.norm(gone))
-            )
+        out = float(np.linalg.norm(gone))  # how far the point is from where it began
+        if self.ran and n > 0 and out > STROKE_WAY_MIN:
+            along = float(np.dot(here - self.trail[-1 - n], gone)) / (n * self.dt * out)
             self.met = self.met or along < -STALL_RUN_FACTOR * self.config.stall_speed
         # A halt counts where the point is as far out as it ever went: a
         # part bouncing off its stop halts for an instant at each turn, short
         # of the stop (apartment's drawer, 1.7 cm short, then sprang back as
         # the force eased).
-        self.frontier = max(self.frontier, float(np.linalg.norm(here - self.start)))
-        out_there = float(np.linalg.norm(here - self.start)) >= self.frontier - STALL_FRONTIER
+        self.frontier = max(self.frontier, out)
+        out_there = out >= self.frontier - STALL_FRONTIER
         if v > STALL_RUN_FACTOR * self.config.stall_speed and not self.ran:
             self.ran = True
             self.cap = min(1.0, max(STALL_FORCE_MARGIN * self.level, STROKE_MIN_CAP))

@@ -434,6 +434,16 @@ def room_structure(boxes: list[FloatArray]) -> list[bool]:
     return [bool(x) for x in low & high]
 
 
+def _kind_weight(a: int, b: int) -> float:
+    """How much a try of kind ``a`` bears on an action of kind ``b`` (:func:`contact_record`).
+
+    Whole for the same kind, :data:`OTHER_KIND_WEIGHT` for the other; none
+    between a knob's turn and anything else: its turns are compared by their
+    torques, which other tries' forces are not.
+    """
+    return 1.0 if a == b else (0.0 if TURN_KIND in (a, b) else OTHER_KIND_WEIGHT)
+
+
 def _across_support(failed: list[tuple[FloatArray, int]], line: FloatArray, kind: int) -> float:
     """How far failures across ``line`` say a part that moves moves along it.
 
@@ -443,9 +453,8 @@ def _across_support(failed: list[tuple[FloatArray, int]], line: FloatArray, kind
     """
     total = 0.0
     for n_k, k_k in failed:
-        kind_w = 1.0 if k_k == kind else (0.0 if TURN_KIND in (k_k, kind) else OTHER_KIND_WEIGHT)
         c = float(np.dot(n_k, line))
-        total += (1.0 - c * c) ** 2 * (1.0 - float(line[2]) ** 2) * kind_w
+        total += (1.0 - c * c) ** 2 * (1.0 - float(line[2]) ** 2) * _kind_weight(k_k, kind)
     return total
 
 
@@ -471,7 +480,7 @@ def contact_record(
     # the pull out of its face that had failed twice (each sideways failure
     # made +x an "across" way), and was never pressed down.
     across, along = 0.0, 0.0
-    failed = [(np.asarray(n_j, dtype=float), k_j) for n_j, k_j, m in tried if not m and np.any(n_j)]
+    failed: list[tuple[FloatArray, int]] | None = None  # the failed tries, once a try is opposite
     # An action without a contact (the robot picks its own grasp) has no
     # force to compare: each earlier try of the kind counts whole, and none
     # is across it. Before, such a try counted only as "across": every
@@ -480,8 +489,7 @@ def contact_record(
     for n_j, k_j, moved in tried:
         blind = not (np.any(force) and np.any(n_j))
         c = 1.0 if blind else float(np.dot(n_j, force))
-        # A knob's turns are compared by their torques, which other tries' forces are not.
-        kind_w = 1.0 if k_j == kind else (0.0 if TURN_KIND in (k_j, kind) else OTHER_KIND_WEIGHT)
+        kind_w = _kind_weight(k_j, kind)
         w = abs(c) ** FORCE_SIMILARITY_POWER * kind_w
         if c < 0.0 and not moved and k_j == kind == TURN_KIND:
             out[0] += OPPOSITE_TURN_GAIN * w  # blocked one way: at its stop, it turns the other
@@ -489,6 +497,8 @@ def contact_record(
         if c < 0.0 and not moved and not blind:
             # The opposite way failed: at its stop on that side, as far as
             # failures across that line say the part moves along it.
+            if failed is None:
+                failed = [(np.asarray(f, float), k) for f, k, m in tried if not m and np.any(f)]
             s = min(1.0, _across_support(failed, np.asarray(n_j, dtype=float), k_j))
             out[1] += OPPOSITE_WEIGHT * w * (1.0 - s)
             across += STOP_SIDE_GAIN * w * s
@@ -1234,9 +1244,10 @@ class SceneEnvironment:
         static counts, :func:`room_structure`): a body that stands from the
         floor to the ceiling is a wall or a built-in, as a robot's map has it.
         """
-        boxes = [self.world.object(n).aabb_world for n in self.names]
-        for i, structure in enumerate(room_structure(boxes)):
-            if self.world.object(self.names[i]).handle_geoms:
+        objects = [self.world.object(n) for n in self.names]
+        walls = room_structure([o.aabb_world for o in objects])
+        for i, (obj, structure) in enumerate(zip(objects, walls, strict=True)):
+            if obj.handle_geoms:
                 belief.object_counts[i, 1] += self.config.handle_prior
             if structure:
                 belief.object_counts[i, 0] += self.config.structure_prior
