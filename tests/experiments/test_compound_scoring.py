@@ -30,33 +30,40 @@ SCENE = """\
 """
 
 
-def test_a_part_of_two_joints_counts_and_is_right_when_believed_free(tmp_path):
-    scene = tmp_path / "pocket.xml"
-    scene.write_text(textwrap.dedent(SCENE))
+def _scene(tmp_path, name, text):
+    """The world of an MJCF ``text`` written as ``name``, its fresh belief and empty tracks."""
+    scene = tmp_path / name
+    scene.write_text(textwrap.dedent(text))
     world = load_world(str(scene))
-    assert world.truth["pocket_door"].kind == "compound"
     config = EpisodeConfig(world=SceneWorldConfig(scene=str(scene))).belief_config()
-    belief = SceneBelief(world.names, config)
-    tracks = [ObjectTrack() for _ in world.names]
+    return world, SceneBelief(world.names, config), [ObjectTrack() for _ in world.names]
+
+
+def _rows(belief, world, tracks):
+    """Each object's scoring row, by name."""
+    return {r["name"]: r for r in evaluate(belief, world.truth, tracks)["objects"]}
+
+
+def test_a_part_of_two_joints_counts_and_is_right_when_believed_free(tmp_path):
+    world, belief, tracks = _scene(tmp_path, "pocket.xml", SCENE)
+    assert world.truth["pocket_door"].kind == "compound"
     i = world.names.index("pocket_door")
     untouched = evaluate(belief, world.truth, tracks)
-    rows = {r["name"]: r for r in untouched["objects"]}
+    rows = _rows(belief, world, tracks)
     # Scored (before, only static, revolute, prismatic and free truths were).
     assert rows["pocket_door"]["scored_as"] == "free"
     assert not rows["pocket_door"]["identified"]  # believed static: its prior
     # Seen moving, along no one-DOF joint: free, as a kettle would be.
     belief.object_counts[i] = (0.0, 5.0)
     belief.joint_counts[i] = (0.0, 0.0, 5.0)
-    free = {r["name"]: r for r in evaluate(belief, world.truth, tracks)["objects"]}
+    free = _rows(belief, world, tracks)
     assert free["pocket_door"]["type_right"] and free["pocket_door"]["identified"]
     assert np.isclose(evaluate(belief, world.truth, tracks)["type_accuracy"], 0.5)
     assert (
         evaluate(belief, world.truth, tracks)["dof_identified"] == untouched["dof_identified"] + 1
     )
     belief.joint_counts[i] = (5.0, 0.0, 0.0)  # read as one hinge: wrong
-    assert not {r["name"]: r for r in evaluate(belief, world.truth, tracks)["objects"]}[
-        "pocket_door"
-    ]["identified"]
+    assert not _rows(belief, world, tracks)["pocket_door"]["identified"]
     assert evaluate(belief, world.truth, tracks)["type_accuracy"] == 0.0  # the drawer: static
 
 
@@ -81,24 +88,19 @@ LATCHED = """\
 
 
 def test_a_latch_carried_by_its_door_is_scored_as_the_doors_hinge(tmp_path):
-    scene = tmp_path / "latched.xml"
-    scene.write_text(textwrap.dedent(LATCHED))
-    world = load_world(str(scene))
+    world, belief, tracks = _scene(tmp_path, "latched.xml", LATCHED)
     latch = world.truth["latch"]
     # Still compound (two joints), its motion in the world the door's swing.
     assert latch.kind == "compound" and latch.dominant == "revolute"
     assert (latch.joint_name, latch.lower, latch.upper) == ("door_hinge", 0.0, 0.6)
     assert np.allclose(latch.axis_world, [0.0, 0.0, 1.0])
-    config = EpisodeConfig(world=SceneWorldConfig(scene=str(scene))).belief_config()
-    belief = SceneBelief(world.names, config)
-    tracks = [ObjectTrack() for _ in world.names]
     i = world.names.index("latch")
     belief.object_counts[i] = (0.0, 5.0)
     belief.joint_counts[i] = (5.0, 0.0, 0.0)  # read as one hinge: right
-    row = {r["name"]: r for r in evaluate(belief, world.truth, tracks)["objects"]}["latch"]
+    row = _rows(belief, world, tracks)["latch"]
     assert row["scored_as"] == "revolute" and row["type_right"]
     belief.joint_counts[i] = (0.0, 0.0, 5.0)  # free: wrong now
-    row = {r["name"]: r for r in evaluate(belief, world.truth, tracks)["objects"]}["latch"]
+    row = _rows(belief, world, tracks)["latch"]
     assert not row["type_right"] and not row["identified"]
     # An action on the latch records the door hinge's true coordinate, to score its limits.
     from dofscout.agents import FlyingBall, StraightMover, act  # noqa: PLC0415
