@@ -62,12 +62,9 @@ def robot_bases(m: "mujoco.MjModel", dropped: Collection[int] = ()) -> list[int]
     # A chain: an actuated joint's body with another actuated joint's body above it.
     chained: set[int] = set()
     for b in actuated_bodies:
-        p = int(m.body_parentid[b])
-        while p > 0:
-            if p in actuated_bodies:
-                chained.update((b, p))
-                break
-            p = int(m.body_parentid[p])
+        above = next((a for a in _ancestors(m, b) if a in actuated_bodies), None)
+        if above is not None:
+            chained.update((b, above))
     bases: set[int] = set()
     for b in chained:
         p = int(m.body_parentid[b])
