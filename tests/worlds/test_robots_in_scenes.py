@@ -13,6 +13,7 @@ FIXTURES = Path(__file__).parent / "fixtures"
 ROOM = FIXTURES / "foreign" / "room_of_mjcf.toml"
 MJKITCHEN = FIXTURES / "foreign" / "mjkitchen" / "kitchen.xml"
 KITCHEN = FIXTURES / "kitchen.xml"
+WORKCELL = FIXTURES / "foreign" / "ros_workcell" / "urdf" / "workcell.urdf"
 
 
 def _load(path, **options):
@@ -111,6 +112,55 @@ def test_motorised_doors_side_by_side_are_no_robot_but_a_chain_of_two_motors_is(
     assert world.robots == ("arm_base",) and len(said) == 1
     assert "table" in world.names and "vase" in world.names
     assert "arm_link1" not in world.names and "arm_link2" not in world.names
+
+
+def test_the_work_cells_arm_without_actuators_is_left_out_as_exclude_ur_would():
+    world, said = _load(WORKCELL)
+    assert world.model.nu == 0  # a URDF arm without transmissions: found by its shape
+    assert world.robots == ("ur_base_link",) and len(said) == 1
+    assert "ur_base_link and the 5 bodies below" in said[0]
+    by_name, _ = _load(WORKCELL, exclude=["ur_"])
+    assert world.names == by_name.names == (
+        "table", "handwheel", "output_shaft", "door_left", "door_right"
+    )  # fmt: skip
+    assert set(world.truth) == set(by_name.truth)
+    kept, said = _load(WORKCELL, keep_robots=True)
+    assert said == [] and {"ur_shoulder_link", "ur_tool0", "ur_finger_left"} <= set(kept.names)
+
+
+def _links(n, axes, finger=False):
+    """``n`` hinged links one below the other, each turning about its axis from ``axes``."""
+    inner = '<body name="finger" pos="0 0 0.3"><joint name="finger_slide" type="slide"/>'
+    inner = inner + '<geom type="box" size="0.01 0.01 0.03"/></body>' if finger else ""
+    for i in reversed(range(n)):
+        inner = f"""<body name="link{i}" pos="0 0 {0.3 if i else 0.05}">
+          <joint name="joint{i}" axis="{axes[i % len(axes)]}"/>
+          <geom type="capsule" fromto="0 0 0 0 0 0.3" size="0.03"/>{inner}</body>"""
+    return f'<body name="mount" pos="0 0 0.4"><geom type="box" size="0.1 0.1 0.02"/>{inner}</body>'
+
+
+def test_three_hinged_links_turning_about_different_axes_are_an_arm_without_actuators(tmp_path):
+    world, said = _load(_scene(tmp_path, _links(3, ("0 0 1", "0 1 0"), finger=True), ""))
+    assert world.robots == ("mount",) and len(said) == 1
+    assert not {"link0", "link1", "link2", "finger"} & set(world.names)
+
+
+def test_furniture_hinged_two_deep_or_about_parallel_axes_is_no_arm(tmp_path):
+    # A door with a latch on it, a safe's door with its dial: two hinges.
+    two, said = _load(_scene(tmp_path, _links(2, ("0 0 1", "0 1 0")), ""))
+    assert said == [] and {"link0", "link1"} <= set(two.names)
+    # A folding screen's panels: four hinges one below the other, all about the vertical.
+    screen, said = _load(_scene(tmp_path, _links(4, ("0 0 1",)), ""))
+    assert said == [] and {"link0", "link3"} <= set(screen.names)
+    # A cabinet with three doors (each the only moving part below the carcass but not one
+    # below the other) and a door whose two knobs hang side by side.
+    doors = "".join(_DOOR.format(name=f"door{i}", x=i, inner="") for i in range(3))
+    knob = '<body name="{n}" pos="0.3 {y} 0"><joint axis="0 1 0"/>'
+    knob += '<geom type="sphere" size="0.02"/></body>'
+    knobs = knob.format(n="knob_a", y=0.03) + knob.format(n="knob_b", y=-0.03)
+    doors += _DOOR.format(name="door3", x=3, inner=knobs)
+    cabinet, said = _load(_scene(tmp_path, doors, ""))
+    assert said == [] and {"door0", "door3", "knob_a", "knob_b"} <= set(cabinet.names)
 
 
 def test_scene_check_keeps_the_robot_with_keep_robots(capsys):

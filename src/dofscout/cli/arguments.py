@@ -6,7 +6,8 @@ __all__ = ["KEEP_ROBOTS_HELP", "add_keep_robots", "csv_list"]
 
 #: The ``--keep-robots`` flag's help.
 KEEP_ROBOTS_HELP = (
-    "keep a robot standing in the scene (actuated joints one below another) among the objects; "
+    "keep a robot standing in the scene (an arm: actuated joints one below another, or three "
+    "hinged links about different axes) among the objects; "
     "by default it is left out with a warning"
 )
 

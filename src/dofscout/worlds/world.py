@@ -408,7 +408,7 @@ def _leave_out_robots(
 
     ``()`` with ``keep``, or where none is found outside the bodies ``prefixes`` drop.
     """
-    if keep or m.nu == 0:
+    if keep:
         return ()
     bases = robot_bases(m, _dropped_bodies(m, prefixes))
     if not bases:
@@ -418,7 +418,7 @@ def _leave_out_robots(
         mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) or f"body{b}" for b in bases
     )
     warnings.warn(
-        f"{source}: left out of the objects as a robot (actuated joints one below another): "
+        f"{source}: left out of the objects as a robot (a chain of arm joints, one below another): "
         f"{names} and the {below} bodies below; to explore its links as objects, pass "
         "--keep-robots (keep_robots=True)",
         DofscoutWarning,
