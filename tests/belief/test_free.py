@@ -88,3 +88,16 @@ def test_a_whole_track_read_free_recounts_the_motions_read_as_a_hinge():
     rows.update(Observation(object=0, moved=True, joint_evidence=np.array([1.0, 0.0, 0.0])))
     rows.update_rows([Observation(object=0, moved=True, joint_evidence=free, recount_joint=True)])
     np.testing.assert_allclose(rows.joint_counts, b.joint_counts)
+
+
+def test_a_recount_counts_the_motions_not_a_handle_prior():
+    # A kettle's handle adds a movable count before anything moved it. After
+    # one motion read as a hinge and a whole track read free, two motions say
+    # free; the handle's count is no motion and adds no free evidence.
+    b = SceneBelief(["kettle"], BeliefConfig(free_count=0.5, measure="chain"))
+    b.object_counts[0, 1] += 1.0
+    b.update(Observation(object=0, moved=True, joint_evidence=np.array([1.0, 0.0, 0.0])))
+    free = np.array([0.0, 0.0, 1.0])
+    b.update(Observation(object=0, moved=True, joint_evidence=free, recount_joint=True))
+    np.testing.assert_allclose(b.joint_counts[0], [1.0, 1.0, 2.5])
+    assert b.motion_counts[0] == 2.0

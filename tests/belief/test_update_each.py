@@ -24,7 +24,14 @@ def test_update_each_is_one_update_per_object():
                 )
             )  # fmt: skip
     assert {int(k) for k in o.outcome} == {0, 1, 2}
-    for name in ("object_counts", "joint_counts", "theta_mean", "theta_cov", "no_motion_counts"):
+    for name in (
+        "object_counts",
+        "joint_counts",
+        "theta_mean",
+        "theta_cov",
+        "no_motion_counts",
+        "motion_counts",
+    ):
         np.testing.assert_allclose(getattr(each, name), getattr(one, name), rtol=1e-12, atol=1e-12)
 
 
@@ -58,5 +65,5 @@ def test_update_rows_is_one_update_per_row_for_every_kind_of_observation():
     for obs in observations:
         one.update(obs)
     names = ("object_counts", "joint_counts", "theta_mean", "theta_cov", "action_outcomes")
-    for name in (*names, "no_motion_counts"):
+    for name in (*names, "no_motion_counts", "motion_counts"):
         np.testing.assert_allclose(getattr(rows, name), getattr(one, name), rtol=1e-12, atol=1e-12)

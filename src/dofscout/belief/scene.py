@@ -97,6 +97,8 @@ class SceneBelief:
         joint_q: shape (n,), the last observed joint coordinate (NaN: unknown).
         no_motion_counts: shape (n,), the static counts added by no-motions
             (a later ``retract_no_motion`` takes them back).
+        motion_counts: shape (n,), the motions observed (a prior's movable
+            counts, such as a handle's, are not among them).
         action_outcomes: shape (n, len(ACTION_KINDS), 2), per kind of action
             the counts of (moved, did not move).
     """
@@ -116,6 +118,7 @@ class SceneBelief:
         self.theta_restitution: FloatArray = np.ones((n, 2))
         self.joint_q: FloatArray = np.full(n, np.nan)
         self.no_motion_counts: FloatArray = np.zeros(n)
+        self.motion_counts: FloatArray = np.zeros(n)
         self.action_outcomes: FloatArray = np.zeros((n, len(ACTION_KINDS), 2))
 
     def __len__(self) -> int:
@@ -132,6 +135,7 @@ class SceneBelief:
         other.theta_restitution = self.theta_restitution.copy()
         other.joint_q = self.joint_q.copy()
         other.no_motion_counts = self.no_motion_counts.copy()
+        other.motion_counts = self.motion_counts.copy()
         other.action_outcomes = self.action_outcomes.copy()
         return other
 
@@ -152,6 +156,7 @@ class SceneBelief:
         other.theta_restitution = self.theta_restitution[idx]
         other.joint_q = self.joint_q[idx]
         other.no_motion_counts = self.no_motion_counts[idx]
+        other.motion_counts = self.motion_counts[idx]
         other.action_outcomes = self.action_outcomes[idx]
         return other
 
@@ -267,9 +272,12 @@ class SceneBelief:
             self.object_counts[i, 0] -= self.no_motion_counts[i]
             self.no_motion_counts[i] = 0.0
         self.object_counts[i, 1] += 1.0
+        self.motion_counts[i] += 1.0
         evidence = self._evidence(obs.joint_evidence)
         if obs.recount_joint:
-            motions = self.object_counts[i, 1] - self.config.object_counts[1]
+            # The motions themselves, not the movable counts less the prior's:
+            # a prior added per object (a handle's) is no motion.
+            motions = self.motion_counts[i]
             self.joint_counts[i] = np.asarray(self.config.joint_prior, float) + motions * evidence
         else:
             self.joint_counts[i] += evidence
@@ -332,6 +340,7 @@ class SceneBelief:
         self.object_counts[:, 0] += ~moved
         self.no_motion_counts += ~moved
         self.object_counts[:, 1] += moved
+        self.motion_counts += moved
         for k in (0, 1):
             idx = np.flatnonzero(joint == k)
             self.joint_counts[idx, k] += 1.0
@@ -402,6 +411,7 @@ class SceneBelief:
         if not (np.all(np.isfinite(z)) and np.all(np.isfinite(r))):
             raise ConfigError("theta_mean must be shape (3,) and theta_cov (3, 3), finite")
         self.object_counts[idx, 1] += 1.0
+        self.motion_counts[idx] += 1.0
         self.joint_counts[idx] += ev_all
         self.theta_mean[idx, k], self.theta_cov[idx, k] = conjugate_update(
             self.theta_mean[idx, k], self.theta_cov[idx, k], z, r
