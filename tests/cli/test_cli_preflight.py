@@ -266,3 +266,20 @@ def test_sweep_ray_address_from_the_environment(capsys, monkeypatch, tmp_path):
     argv = ["sweep", "toy:five", "--runs", "1", "--backend", "ray", "--out", str(tmp_path / "s")]
     assert main(argv) == 2
     _one_line_error(capsys, "RAY_ADDRESS", address, "cannot connect")
+
+
+@pytest.mark.parametrize("command", ["explore", "sweep"])
+def test_a_negative_seed_is_refused_before_anything_runs(tmp_path, capsys, command):
+    out = tmp_path / "out"
+    with pytest.raises(SystemExit) as exc:
+        main([command, "apartment", "--seed", "-5", "--out", str(out)])
+    assert exc.value.code == 2
+    assert "a seed is an integer ≥ 0, got -5" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_an_episode_config_refuses_a_negative_seed():
+    from dofscout.experiments.config import EpisodeConfig  # noqa: PLC0415
+
+    with pytest.raises(ConfigError, match="seed and run must be integers ≥ 0"):
+        EpisodeConfig(seed=-1)

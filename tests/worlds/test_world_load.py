@@ -221,3 +221,22 @@ def test_friction_is_the_coulomb_deceleration_of_the_truth(apartment, name):
             break
     assert float(d.qpos[adr]) - q0 == pytest.approx(v0**2 / (2 * gt.friction_decel), rel=0.03)
     apartment.reset()
+
+
+@pytest.mark.parametrize(
+    ("joint", "shown"),
+    [('type="slide" range="1 0"', "1 > 0"), ('type="hinge" range="90 -90"', "90 > -90")],
+)
+def test_a_range_with_its_lower_end_above_the_upper_is_refused(tmp_path, capsys, joint, shown):
+    # MuJoCo compiles it as an unlimited joint: the drawer would fall out.
+    path = tmp_path / "inverted.xml"
+    path.write_text(
+        '<mujoco><worldbody><body name="drawer" pos="0 0 1">'
+        f'<joint name="slide_j" {joint}/><geom type="box" size=".1 .1 .1"/>'
+        "</body></worldbody></mujoco>"
+    )
+    with pytest.raises(SceneError, match=f"joint 'slide_j'.*lower end above the upper.*{shown}"):
+        load_world(path)
+    assert main(["scene", "check", str(path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "lower < upper" in err[0]

@@ -1,8 +1,9 @@
 """Argument types shared by the sub-commands."""
 
+import argparse
 from typing import Any
 
-__all__ = ["KEEP_ROBOTS_HELP", "add_keep_robots", "csv_list"]
+__all__ = ["KEEP_ROBOTS_HELP", "add_keep_robots", "csv_list", "seed"]
 
 #: The ``--keep-robots`` flag's help.
 KEEP_ROBOTS_HELP = (
@@ -20,3 +21,14 @@ def add_keep_robots(parser: Any) -> None:
 def csv_list(text: str) -> tuple[str, ...]:
     """A comma-separated list of names (blanks dropped): ``"a, b,"`` → ``("a", "b")``."""
     return tuple(s.strip() for s in text.split(",") if s.strip())
+
+
+def seed(text: str) -> int:
+    """A random seed: an integer ≥ 0 (NumPy's generators take no negative seed)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"a seed is an integer ≥ 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"a seed is an integer ≥ 0, got {value}")
+    return value

@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from dofscout.cli.arguments import add_keep_robots, csv_list
+from dofscout.cli.arguments import add_keep_robots, csv_list, seed
 from dofscout.errors import ConfigError
 
 __all__ = ["register"]
@@ -36,7 +36,7 @@ def register(sub: Any) -> None:
     )  # fmt: skip
     p.add_argument("--steps", type=int, default=30)
     p.add_argument("--entropy", default="chain", help="chain or paper")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=seed, default=0)
     p.add_argument("--out", type=Path, required=True)
     p.add_argument("--video", type=Path, default=None, help="a video of every push (.mp4)")
     p.add_argument("--quiet", action="store_true")

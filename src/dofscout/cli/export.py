@@ -7,6 +7,8 @@ import json
 from pathlib import Path
 from typing import Any
 
+from dofscout.cli.arguments import seed
+
 __all__ = ["CORRECTIONS", "register"]
 
 _FORMATS = ("mjcf", "urdf")
@@ -48,7 +50,7 @@ def register(sub: Any) -> None:
     )
     c.add_argument("run_dir", type=Path, metavar="RUN_DIR")
     c.add_argument("--pushes", type=int, default=20, metavar="N", help="pushes per object")
-    c.add_argument("--seed", type=int, default=0, metavar="S")
+    c.add_argument("--seed", type=seed, default=0, metavar="S")
     c.add_argument("--horizon", type=float, default=4.0, help="seconds observed per push")
     c.add_argument("--correction", default="refit", help=_CORRECTION_HELP)
     c.add_argument("--json", action="store_true", help="print JSON instead of a table")

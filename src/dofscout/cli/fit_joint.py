@@ -6,6 +6,8 @@ import math
 from pathlib import Path
 from typing import Any
 
+from dofscout.cli.arguments import seed
+
 __all__ = ["register"]
 
 # The noise sds a fit can use [m or rad]: beyond them its likelihoods overflow.
@@ -41,7 +43,7 @@ def register(subparsers: Any) -> None:
     p.add_argument(
         "--ignore-orientation", action="store_true", help="fit positions only, even if present"
     )
-    p.add_argument("--seed", type=int, default=0, help="seed of the sample consensus (0)")
+    p.add_argument("--seed", type=seed, default=0, help="seed of the sample consensus (0)")
     p.add_argument(
         "--q-out",
         type=Path,

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from dofscout.cli.arguments import seed
 from dofscout.errors import ConfigError, InferenceError
 
 __all__ = ["read_series", "register"]
@@ -34,7 +35,7 @@ def register(sub: Any) -> None:
     p.add_argument("--plot", type=Path, default=None, metavar="PNG", help="draw Fig. 5 to PNG")
     p.add_argument("--truth", type=Path, default=None, help="noise-free series, same format")
     p.add_argument("--samples", type=int, default=None, help="posterior samples to keep")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=seed, default=0)
     p.add_argument(
         "--noise-max", type=float, default=None, metavar="SD",
         help="upper bound of the uniform prior on the noise sd [rad or m] (default 0.1)",

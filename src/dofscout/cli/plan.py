@@ -6,6 +6,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from dofscout.cli.arguments import seed
+
 __all__ = ["register"]
 
 
@@ -22,7 +24,7 @@ def register(subparsers: "argparse._SubParsersAction[argparse.ArgumentParser]") 
     p.add_argument("scene", metavar="SCENE", help="shipped scene name, .toml or .xml file")
     p.add_argument("--agent", choices=("ball", "robot"), default="ball", help="the agent")
     p.add_argument("--to", required=True, metavar="OBJECT", help="object to approach")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--seed", type=seed, default=0, help="random seed (default 0)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--video", type=Path, default=None, help="video of the motion (.mp4, .gif)")
     p.set_defaults(func=_plan)

@@ -4,7 +4,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from dofscout.cli.arguments import add_keep_robots
+from dofscout.cli.arguments import add_keep_robots, seed
 
 __all__ = ["register"]
 
@@ -25,7 +25,7 @@ def register(subparsers: "argparse._SubParsersAction[argparse.ArgumentParser]") 
                    help="who pushes: the flying ball or the Fetch robot")  # fmt: skip
     p.add_argument("--kind", default="push", metavar="push|pull",
                    help="the action: push (default, the paper's) or pull")  # fmt: skip
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--seed", type=seed, default=0, help="random seed (default 0)")
     p.add_argument("--force", type=float, default=None, help="action force [N] (default 150)")
     p.add_argument("--duration", type=float, default=None,
                    help="action duration [s] (default 0.1)")  # fmt: skip

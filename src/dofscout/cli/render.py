@@ -4,7 +4,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from dofscout.cli.arguments import add_keep_robots
+from dofscout.cli.arguments import add_keep_robots, seed
 
 __all__ = ["register"]
 
@@ -23,7 +23,7 @@ def register(subparsers: "argparse._SubParsersAction[argparse.ArgumentParser]") 
     p.add_argument("--belief", type=Path, default=None, help="belief JSON file")
     p.add_argument("--video", type=Path, default=None, help="video file (.mp4 or .gif)")
     p.add_argument("--object", default=None, help="object to push in the video")
-    p.add_argument("--seed", type=int, default=0, help="random seed of the push (default 0)")
+    p.add_argument("--seed", type=seed, default=0, help="random seed of the push (default 0)")
     p.add_argument("--width", type=int, default=640, help="width [pixels] (default 640)")
     p.add_argument("--height", type=int, default=480, help="height [pixels] (default 480)")
     p.add_argument("--no-shadows", action="store_true", help="draw without shadows (faster)")

@@ -7,7 +7,7 @@ import os
 from pathlib import Path
 from typing import Any
 
-from dofscout.cli.arguments import KEEP_ROBOTS_HELP, csv_list
+from dofscout.cli.arguments import KEEP_ROBOTS_HELP, csv_list, seed
 
 __all__ = ["register"]
 
@@ -45,7 +45,7 @@ def register(sub: Any) -> None:
         "--no-strokes", action="store_true",
         help="scenes only: impulses only, no action held until the part stalls at a stop",
     )  # fmt: skip
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=seed, default=0)
     p.add_argument("--out", type=Path, required=True)
     p.add_argument("--workers", type=int, default=None, help="default: number of cores")
     p.add_argument("--backend", default="local", help="local or ray")

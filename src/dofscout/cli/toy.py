@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from dofscout.cli.arguments import csv_list
+from dofscout.cli.arguments import csv_list, seed
 
 __all__ = ["register"]
 
@@ -25,7 +25,7 @@ def register(sub: Any) -> None:
     )
     p.add_argument("--entropy", default="paper", help="paper or chain")
     p.add_argument("--theta-sd", type=float, default=1.0, help="parameter measurement noise sd")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=seed, default=0)
     p.add_argument("--out", type=Path, required=True)
     p.add_argument("--quiet", action="store_true", help="no progress bar, no table")
     p.set_defaults(func=_run)

@@ -272,6 +272,10 @@ class EpisodeConfig:
     def __post_init__(self) -> None:
         if self.steps < 1:
             raise ConfigError(f"--steps must be ≥ 1, got {self.steps}")
+        if self.seed < 0 or self.run < 0:
+            raise ConfigError(
+                f"seed and run must be integers ≥ 0, got seed {self.seed}, run {self.run}"
+            )
         make_strategy(self.strategy)
         BeliefConfig(measure=self.entropy)
 

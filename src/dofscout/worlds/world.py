@@ -388,6 +388,35 @@ def _check_finite(model: "mujoco.MjModel", source: Path) -> None:
             raise SceneError(f"{source}: {label} '{name}': its {what} is not finite")
 
 
+def _check_compiled(model: "mujoco.MjModel", source: Path) -> None:
+    """Refuse a compiled scene with non-finite values or an inverted joint range."""
+    _check_finite(model, source)
+    _check_ranges(model, source)
+
+
+def _check_ranges(model: "mujoco.MjModel", source: Path) -> None:
+    """Refuse a hinge or slide whose range has its lower end above its upper.
+
+    MuJoCo compiles such a joint as unlimited (``limited="auto"``), so a
+    slip of the pen would leave a door that swings round and a drawer that
+    falls out, and ground truth without limits.
+
+    Raises:
+        SceneError: names the first such joint and its range.
+    """
+    one_dof = np.isin(model.jnt_type, (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE))
+    inverted = np.flatnonzero(one_dof & (model.jnt_range[:, 0] > model.jnt_range[:, 1]))
+    if inverted.size:
+        j = int(inverted[0])
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) or f"joint{j}"
+        lo, hi = (float(x) for x in model.jnt_range[j])
+        raise SceneError(
+            f"{source}: joint '{name}': its range has the lower end above the upper "
+            f'({lo:g} > {hi:g}); give range="lower upper" '
+            "with lower < upper"
+        )
+
+
 def _dropped_bodies(
     m: "mujoco.MjModel", prefixes: tuple[str, ...], roots: Collection[int] = ()
 ) -> set[int]:
@@ -765,7 +794,7 @@ class World:
                 warnings.warn(f"{source}: {attach_conflict_note(text)}", DofscoutWarning, 2)
             else:
                 warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
-        _check_finite(self.model, source)
+        _check_compiled(self.model, source)
         self.name = name
         self.source = source
         self.data = mujoco.MjData(self.model)
