@@ -241,3 +241,17 @@ def test_joint_evidence_order_follows_joint_types():
     f = fit(tr.p_world, tr.quat_world, sigma_pos=0.002, sigma_ori=0.02, rng=rng)
     ev = f.joint_evidence()
     assert ev.sum() == pytest.approx(1.0) and ev[1] > 0.99  # JOINT_TYPES = (revolute, prismatic)
+
+
+def test_repeated_timestamps_are_spread_not_read_as_one_instant():
+    # A 40 cm drawer stroke stamped to a coarse clock: two poses share each
+    # stamp. Read as one instant, AR(1) noise took the motion between them for
+    # impossible noise and the fit said rigid at P = 1.0.
+    rng = np.random.default_rng(3)
+    s = np.linspace(0.0, 0.4, 60)
+    p = np.column_stack([s, np.zeros_like(s), np.zeros_like(s)]) + rng.normal(0, 0.001, (60, 3))
+    t = np.repeat(np.arange(30) * 0.1, 2)
+    with pytest.warns(TrajectoryWarning, match="30 repeated timestamps"):
+        result = fit(p, t=t, rng=np.random.default_rng(0))
+    assert result.joint_type == "prismatic"
+    assert result.probabilities["prismatic"] > 0.9

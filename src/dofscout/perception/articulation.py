@@ -26,6 +26,7 @@ lines up:
   rule).
 """
 
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cache
@@ -57,7 +58,7 @@ from dofscout.perception.selection import (
     smooth_path_outliers,
     unit_interval,
 )
-from dofscout.perception.trajectory import clean_poses
+from dofscout.perception.trajectory import TrajectoryWarning, clean_poses
 
 __all__ = ["MODEL_TYPES", "ArticulationFit", "FitConfig", "default_config", "fit"]
 
@@ -273,6 +274,36 @@ def _times(t: object | None, valid: BoolArray) -> FloatArray:
     out = arr[valid]
     if not np.all(np.isfinite(out)) or np.any(np.diff(out) < 0.0):
         raise TrajectoryError("t: times must be finite and non-decreasing")
+    return _spread_ties(out)
+
+
+def _spread_ties(t: FloatArray) -> FloatArray:
+    """Times with each run of equal stamps spread evenly up to the next stamp, warned of.
+
+    A sensor that stamps to the millisecond, or re-sends a frame, repeats a
+    time. Left equal, the AR(1) noise model reads two poses at one instant
+    as one error seen twice (ρ^0 = 1), so any motion between them is
+    impossible noise: a 40 cm drawer stroke with one repeated stamp came out
+    rigid at P = 1.0.
+    """
+    dt = np.diff(t)
+    if t.size < 2 or np.all(dt > 0.0):
+        return t
+    positive = dt[dt > 0.0]
+    last_step = float(np.median(positive)) if positive.size else 1.0
+    out = t.copy()
+    starts = np.flatnonzero(np.concatenate([[True], dt > 0.0]))
+    ends = np.append(starts[1:], t.size)
+    for a, b in zip(starts.tolist(), ends.tolist(), strict=True):
+        if b - a > 1:
+            step = (t[b] - t[a] if b < t.size else last_step) / (b - a)
+            out[a:b] = t[a] + step * np.arange(b - a)
+    warnings.warn(
+        f"t: {int(np.sum(dt == 0.0))} repeated timestamps; each run of equal times is "
+        "spread evenly up to the next time",
+        TrajectoryWarning,
+        stacklevel=4,
+    )
     return out
 
 
