@@ -1,3 +1,5 @@
+import warnings
+
 import numpy as np
 import pytest
 
@@ -107,3 +109,15 @@ def test_clean_poses_drops_nan_rows_with_a_warning():
 def test_clean_poses_rejects(p, q, match):
     with pytest.raises(TrajectoryError, match=match):
         clean_poses(p, q)
+
+
+def test_positions_spanning_more_than_a_room_are_warned_of_as_likely_millimetres(tmp_path):
+    s = np.linspace(0.0, 400.0, 30)  # a 40 cm drawer stroke written in mm
+    path = tmp_path / "drawer_mm.txt"
+    np.savetxt(path, np.column_stack([s, np.zeros_like(s), np.zeros_like(s)]))
+    with pytest.warns(TrajectoryWarning, match=r"span 400 m.*x \[mm\]"):
+        load_trajectory(path)
+    np.savetxt(path, np.column_stack([s, np.zeros_like(s), np.zeros_like(s)]) / 1000.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", TrajectoryWarning)
+        load_trajectory(path)

@@ -104,11 +104,39 @@ def load_trajectory(path: str | Path) -> Trajectory:
         t = data[:, 0].copy() if has_t else None
         p_world = data[:, col : col + 3].copy()
         quat_world = data[:, col + 3 : col + 7].copy() if has_quat else None
+        _warn_of_millimetres(p_world, path)
         return Trajectory(t=t, p_world=p_world, quat_world=quat_world, source=str(path))
     (t_col, t_scale), pos, p_scale, quat_cols = named
     t = None if t_col is None else data[:, t_col] * t_scale
     quat_world = None if quat_cols is None else data[:, quat_cols].copy()
+    _warn_of_millimetres(data[:, pos] * p_scale, path)
     return Trajectory(t=t, p_world=data[:, pos] * p_scale, quat_world=quat_world, source=str(path))
+
+
+#: A track whose positions span more than this [m] is no part of a room moving:
+#: most likely millimetres read as metres.
+MAX_PLAUSIBLE_SPAN = 20.0
+
+
+def _warn_of_millimetres(p_world: FloatArray, path: Path) -> None:
+    """Warn where the positions span more than a room: units other than metres.
+
+    The fit's priors are metric (a warp's scale, a door's plausible radius):
+    a 40 cm drawer stroke written in millimetres, read as 400 m, came out a
+    free body at P = 1.0.
+    """
+    finite = p_world[np.all(np.isfinite(p_world), axis=1)]
+    if finite.shape[0] < 2:
+        return
+    span = float(np.max(np.ptp(finite, axis=0)))
+    if span > MAX_PLAUSIBLE_SPAN:
+        warnings.warn(
+            f"{path}: the positions span {span:.4g} m, more than a room's part moves; "
+            "positions are read in metres: for millimetres, name them in a header "
+            "line ('t x [mm] y [mm] z [mm]')",
+            TrajectoryWarning,
+            stacklevel=3,
+        )
 
 
 def _rows(text: str, path: Path) -> tuple[list[list[float]], int, list[str] | None]:
