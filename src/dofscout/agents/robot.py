@@ -20,6 +20,16 @@ for the configured duration with the configured force, and lets go; the
 arm's kinematic configuration is not driven along with it during those
 0.1 s, only the grip's anchor.
 
+In the exploration loop the robot acts where the strategy chose, as the
+ball does: an object's candidate contacts are the ball's (drawn on its geoms,
+handles first, :func:`~dofscout.agents.push.candidate_contacts`) that the arm
+reaches, a collision-free pre-contact and contact configuration found for
+each (:meth:`RobotPusherAgent.candidate_contacts`). Where the arm cannot reach
+the chosen contact when it acts (no configuration or no path there any more),
+it acts at a point of its own instead and says why
+(:attr:`RobotPusherAgent.fallback`); where it reaches none of an object's
+candidates, the loop lets it pick its own point as before.
+
 The robot is kinematic: its joints are set along the timed trajectories.
 When the world to push in has no robot (it was loaded without
 :func:`~dofscout.motion.load_fetch_world`), the robot lives in a companion
@@ -36,9 +46,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from dofscout.agents.ball import FlyingBall
 from dofscout.agents.push import (
     Contact,
     PushConfig,
+    candidate_contacts,
     check_action,
     geom_surface_points,
     observe_interaction,
@@ -154,6 +166,9 @@ class RobotPusherAgent:
         last_plan: the last travel's motion plan.
         last_steps: simulated seconds of the last push's steps: ``reach``, ``approach``,
             ``push`` (force and observation), ``withdraw``.
+        fallback: why the last action was not carried out at the contact it was
+            given (the arm could not reach it) and acted at a point of its own;
+            ``None`` when it was, or when none was given.
     """
 
     def __init__(
@@ -176,6 +191,10 @@ class RobotPusherAgent:
         self.last_plan: MotionPlan | None = None
         self._lead_in: Trajectory | None = None
         self.last_steps: dict[str, float] = {}
+        self.fallback: str | None = None
+        # The configurations found for the candidate contacts handed out, by the contact's id.
+        self._reached: dict[int, tuple[Contact, RobotContact]] = {}
+        self._ball: FlyingBall | None = None
         start = self._free_start()
         if start is None or self._cramped(start):
             # No room to stand within the objects' footprint, or too little
@@ -346,8 +365,57 @@ class RobotPusherAgent:
         for point, n in zip(points[: self.config.max_tries], normals, strict=False):
             yield point, n, _towards(com, point, n)
 
+    def candidate_contacts(
+        self, name: str, rng: np.random.Generator, n: int, config: PushConfig | None = None
+    ) -> list[Contact]:
+        """Up to ``n`` contacts on ``name`` the arm reaches, handles first.
+
+        The ball's candidates (:func:`~dofscout.agents.push.candidate_contacts`:
+        points on the object's geoms, seen unoccluded, with room for the
+        ball and its approach), ``2 n`` of them, kept in their
+        order where IK finds a collision-free pre-contact and contact
+        configuration (:meth:`contact_at` reuses it while it stays valid).
+
+        Returns:
+            The contacts; empty where the arm reaches none of them (or none
+            was drawn): the caller may let the robot pick its own point.
+        """
+        t0 = time.perf_counter()
+        try:
+            world = self.world
+            if self._ball is None:
+                self._ball = FlyingBall(world)
+            groups = np.ones(6, dtype=np.uint8)
+            groups[ROBOT_GROUP] = 0  # rays see the scene through the robot
+            try:
+                drawn = candidate_contacts(
+                    world, name, rng, 2 * n, ball=self._ball, config=config, groups=groups
+                )
+            except SceneError:
+                return []
+            self._synced()
+            checker = self.robot.checker(margin=self.config.margin)
+            if len(self._reached) > 4096:  # contacts handed out long ago
+                self._reached.clear()
+            out: list[Contact] = []
+            for ct in drawn:
+                found = self._configurations(
+                    ct.point_world, ct.normal_world, ct.direction_world, checker, rng
+                )
+                if found is not None:
+                    self._reached[id(ct)] = (ct, found)
+                    out.append(ct)
+                    if len(out) == n:
+                        break
+            return out
+        finally:
+            self.timer.seconds += time.perf_counter() - t0
+
     def contact_at(self, contact: Contact, rng: np.random.Generator) -> RobotContact:
-        """The robot's configurations for a given contact (e.g. from ``candidate_contacts``).
+        """The robot's configurations for a given contact (e.g. from :meth:`candidate_contacts`).
+
+        Those found when the contact was handed out are reused while the
+        pre-contact pose stays collision-free (the scene may have moved since).
 
         Raises:
             SceneError: the arm cannot reach it without collision.
@@ -356,9 +424,15 @@ class RobotPusherAgent:
         try:
             self._synced()
             checker = self.robot.checker(margin=self.config.margin)
-            found = self._configurations(
-                contact.point_world, contact.normal_world, contact.direction_world, checker, rng
-            )
+            kept = self._reached.get(id(contact))
+            found: RobotContact | None = None
+            if kept is not None and kept[0] is contact:
+                found = kept[1] if checker.valid(kept[1].q_pre) else None
+            if found is None:
+                found = self._configurations(
+                    contact.point_world, contact.normal_world, contact.direction_world,
+                    checker, rng,
+                )  # fmt: skip
         finally:
             self.timer.seconds += time.perf_counter() - t0
         if found is None:
@@ -527,6 +601,7 @@ def push_with_robot(
     *,
     kind: str = "push",
     contact: Contact | None = None,
+    fallback: bool = False,
     on_sample: Callable[[World, float], None] | None = None,
 ) -> Interaction:
     """Push or pull one object once with the robot and observe it; the world keeps its end state.
@@ -541,6 +616,9 @@ def push_with_robot(
         contact: where to act (e.g. from
             :func:`~dofscout.agents.push.candidate_contacts`, with rays that
             do not see the robot's geom group); a reachable random point if ``None``.
+        fallback: where the arm cannot reach ``contact`` (no collision-free
+            configuration or no path), act at a reachable point of its own
+            and say why in ``robot.fallback``; else raise.
         on_sample: called with the world and the time since first contact [s]
             along the travel (negative times) and after every pose sample.
 
@@ -559,18 +637,10 @@ def push_with_robot(
         raise SceneError("push_with_robot: the robot agent belongs to another world")
     check_action(world, object_name, kind, contact)
     obj = world.object(object_name)
-    error: DofscoutError | None = None
-    given = robot.contact_at(contact, rng) if contact is not None else None
-    for _ in range(1 if given is not None else robot.config.attempts):
-        at = given if given is not None else robot.sample_contact(obj.name, rng)
-        try:
-            travel = robot.reach(at, on_sample)
-            break
-        except PlanningError as exc:
-            error = exc
-    else:
-        assert error is not None
-        raise error
+    robot.fallback = None
+    at, travel = _reach(robot, obj.name, rng, contact, fallback=fallback, on_sample=on_sample)
+    if robot.fallback is not None:
+        contact = None  # acted at the robot's own point
     m, d = world.model, world.data
     mujoco.mj_forward(m, d)
     joint = world.truth[obj.name].scored_joint  # the true coordinate recorded, for the evaluation
@@ -614,6 +684,43 @@ def push_with_robot(
     )  # fmt: skip
 
 
+def _reach(
+    robot: RobotPusherAgent,
+    name: str,
+    rng: np.random.Generator,
+    contact: Contact | None,
+    *,
+    fallback: bool,
+    on_sample: Callable[[World, float], None] | None,
+) -> tuple[RobotContact, float]:
+    """Travel to the given contact, else (``fallback``) to up to ``attempts`` points of its own.
+
+    Returns:
+        Where the robot stands at the contact, and the travel's simulated seconds.
+
+    Raises:
+        SceneError, PlanningError: the given contact unreachable without
+            ``fallback``, or none of the robot's own points reached.
+    """
+    error: DofscoutError | None = None
+    if contact is not None:
+        try:
+            at = robot.contact_at(contact, rng)
+            return at, robot.reach(at, on_sample)
+        except (SceneError, PlanningError) as exc:
+            if not fallback:
+                raise
+            robot.fallback = f"the arm could not reach the chosen contact: {exc}"
+    for _ in range(robot.config.attempts):
+        at = robot.sample_contact(name, rng)
+        try:
+            return at, robot.reach(at, on_sample)
+        except PlanningError as exc:
+            error = exc
+    assert error is not None
+    raise error
+
+
 class RobotPusher:
     """``pusher(name, rng) -> Interaction`` with the robot, as the exploration loop calls it.
 
@@ -638,11 +745,12 @@ class RobotPusher:
         rng: np.random.Generator,
         kind: str = "push",
         contact: Contact | None = None,
+        fallback: bool = False,
     ) -> Interaction:
         """Push or pull ``name`` once; see :func:`push_with_robot`."""
         return push_with_robot(
             self.agent.world, self.agent, name, rng, self.config, kind=kind,
-            contact=contact, on_sample=self.on_sample,
+            contact=contact, fallback=fallback, on_sample=self.on_sample,
         )  # fmt: skip
 
 

@@ -1168,7 +1168,15 @@ class SceneEnvironment:
         """Candidate contacts of object i (cached until it is acted on)."""
         if i in self._contacts:
             return self._contacts[i]
-        if self.ball is None:  # the robot samples its own contact per action
+        if self.ball is None:  # the robot: the ball's contacts its arm reaches (agents/robot.py)
+            rng = _stream(self.seed, self.run, i, 2**22 + int(self._samplings[i]))
+            self._samplings[i] += 1
+            found = self.robot.agent.candidate_contacts(
+                self.names[i], rng, self.config.contacts, self.push_config
+            )
+            if found:
+                return self._keep_contacts(i, found)
+            # It reaches none of them: it picks its own point per action.
             self._contacts[i] = [None]
             self._contact_kinds[i] = [ACTIONS]
             self._contact_drags[i] = [False]
@@ -1190,6 +1198,10 @@ class SceneEnvironment:
             self.unreachable[i] = True
         if contacts:
             self.reasons.pop(self.names[i], None)
+        return self._keep_contacts(i, contacts)
+
+    def _keep_contacts(self, i: int, contacts: list[Any]) -> list[Any]:
+        """Object i's contacts cached with their kinds, drags and places (handle pulls added)."""
         contacts, kinds, drags = with_handle_pulls(
             contacts, inward_push=tuple(self.config.actions) != ("push",)
         )
@@ -1279,7 +1291,7 @@ class SceneEnvironment:
             for c, ct in enumerate(contacts):
                 est = (
                     1.0
-                    if ct is None
+                    if ct is None or self.ball is None  # the robot's: not estimated
                     else estimate_action_seconds(self.world, self.ball, ct, self.push_config)
                 )
                 for name in self.config.actions:
@@ -1482,10 +1494,8 @@ class SceneEnvironment:
         i = int(actions.object[a])
         kind = ACTION_KINDS[int(actions.kind[a])]
         contact = self._object_contacts(i)[int(self._contact_index[a])]
-        if self.ball is None:
-            if kind == "push":
-                return self.robot(self.names[i], rng)
-            return self.robot(self.names[i], rng, kind=kind)
+        if self.ball is None:  # at the chosen contact, else where it can (robot.fallback says why)
+            return self.robot(self.names[i], rng, kind=kind, contact=contact, fallback=True)
         from dofscout.agents.push import act  # noqa: PLC0415
 
         config = self.push_config
@@ -1511,7 +1521,10 @@ class SceneEnvironment:
         """
         rng = self.stream(i)
         try:
-            return self._do(actions, a, rng), rng
+            interaction = self._do(actions, a, rng)
+            if self.ball is None and self.robot.agent.fallback:
+                record["note"] = f"{self.robot.agent.fallback}; it acted at a point of its own"
+            return interaction, rng
         except DofscoutError as exc:
             home = np.asarray(self.world.ball_home, dtype=float)
             if self.ball is None or np.allclose(self.ball.position, home):
@@ -1617,8 +1630,8 @@ class SceneEnvironment:
             self._contacts.pop(j, None)
         if moved:
             self._drop_blocked_contacts(moved)
-        # The robot's actions carry no contact: kept by their kind alone
-        # (contact_record counts each as like the next).
+        # A robot's action at a point of its own carries no contact: kept by
+        # its kind alone (contact_record counts each as like the next).
         key = record_key(contact, int(actions.kind[a]), self._knob(i))
         give = self._give(i, contact, kind, interaction)
         self._remember_try(i, key, interaction, gave=bool(give[0]))
