@@ -236,3 +236,73 @@ def test_the_quadrature_nodes_carry_their_shares_and_the_rest_joins_the_undamped
     prob, _ = _mixture([fit(0.0, 0.0), fit(0.4, 2.0, 0.5)])
     odds = 0.25 * np.exp(2.0) / 0.75
     assert prob[1] == pytest.approx(odds / (1 + odds))
+
+
+def _weighted(post, damping, restitution, log_evidence, share=float("nan")):
+    from dataclasses import replace  # noqa: PLC0415
+
+    from dofscout.dynamics.importance import Weighted  # noqa: PLC0415
+
+    return Weighted(
+        post=replace(post, damping=damping, restitution=restitution), modes=np.zeros((1, 6)),
+        z=np.zeros((2, 6)), kinds=np.zeros(2, dtype=np.intp), log_target=np.zeros(2),
+        w=np.full(2, 0.5), ess=2.0, log_evidence=log_evidence, share=share,
+    )  # fmt: skip
+
+
+def test_damping_with_lossy_limits_has_half_the_prior_and_its_leftover_joins_its_coefficient():
+    from dofscout.dynamics.importance import _mixture  # noqa: PLC0415
+
+    post = build_log_posterior(lightly_damped_door(0), DT)
+    fits = [
+        _weighted(post, 0.0, 1.0, 0.0),
+        _weighted(post, 0.4, 1.0, 0.0, 0.2),  # damped: a node of 0.2
+        _weighted(post, 0.0, 0.125, 0.0, 0.5),  # the dead stop's two e nodes
+        _weighted(post, 0.0, 0.375, 0.0, 0.5),
+        _weighted(post, 0.4, 0.125, 0.0, 0.1),  # both: 0.2 of c times 0.5 of e
+    ]
+    prob, w = _mixture(fits)
+    # Equal evidence: damping with lossy limits 1/2, the paper's model, the
+    # damped and the lossy family 1/6 each; what the nodes leave of their
+    # family joins the fit without damping (at the same coefficient).
+    sixth = 1.0 / 6.0
+    want = [
+        sixth + 0.8 * sixth,
+        0.2 * sixth,
+        0.5 * sixth + 0.5 * 0.4,
+        0.5 * sixth + 0.5 * 0.5,
+        0.05,
+    ]
+    assert prob == pytest.approx(want)
+    assert w.sum() == pytest.approx(1.0)
+    # Two families alone: the paper's model keeps half, as before.
+    prob, _ = _mixture(fits[:2])
+    assert prob == pytest.approx([0.5 + 0.5 * 0.8, 0.5 * 0.2])
+
+
+def test_a_draw_that_reaches_no_limit_with_speed_reads_elastic():
+    from dataclasses import replace  # noqa: PLC0415
+
+    from dofscout.dynamics.importance import _drawn_restitution, to_z  # noqa: PLC0415
+
+    post = build_log_posterior(dead_stop_door(0), DT)
+    lossy = _weighted(post, 0.0, 0.125, 0.0)
+    # Both start at 0 and move up at 2.5 rad/s: against F 1.3 the first
+    # reaches U = 0.6 fast, against F 8 the second stops at 0.39 short of it.
+    rows = np.array([[-0.3, 0.6, 1.3, 0.0, 2.5, 0.002], [-0.3, 0.6, 8.0, 0.0, 2.5, 0.002]])
+    elastic = _weighted(post, 0.0, 1.0, 0.0)
+    fits = [elastic, replace(lossy, z=to_z(rows), w=np.full(2, 0.5))]
+    # z holds both fits' draws in order: the elastic fit's two, then the lossy one's.
+    z = np.vstack([to_z(rows), to_z(rows)])
+    coefs = _drawn_restitution(fits, z, np.array([0, 1, 2, 3]))
+    assert coefs.tolist() == [1.0, 1.0, 0.125, 1.0]
+
+
+def test_a_friction_stop_short_of_the_limits_reads_elastic():
+    # The path rests where friction stopped it: a limit put there by the
+    # dead stop's fits is no evidence for the restitution.
+    obs, _ = synthetic_series(-0.3, 0.6, 1.3, p0=0.0, v0=1.5, n=120, dt=DT, noise_sd=0.002,
+                              rng=np.random.default_rng(0))  # fmt: skip
+    out = infer(obs, DT, rng=np.random.default_rng(0))
+    assert out.restitution == 1.0
+    assert abs(out.mean[2] - 1.3) < 4.0 * out.sd[2]
