@@ -67,8 +67,10 @@ def test_a_part_of_two_joints_counts_and_is_right_when_believed_free(tmp_path):
     assert evaluate(belief, world.truth, tracks)["type_accuracy"] == 0.0  # the drawer: static
 
 
-#: A door with a latch on it (as robosuite's): the door's swing carries the
-#: latch's centre of mass 0.26 m, the latch's own turn 0.014 m.
+#: A door with a latch and a dial on it. The door's swing carries the latch
+#: 0.30 m at its far end, the latch's own turn 0.10 m (its centre of mass
+#: only 0.014 m: it turns about a pivot near it); the door carries the dial
+#: 0.27 m, the dial's spin turns its rim 0.04 m.
 LATCHED = """\
 <mujoco>
   <compiler angle="radian"/>
@@ -81,40 +83,59 @@ LATCHED = """\
         <joint name="latch_turn" axis="0 1 0" range="0 1.57" stiffness="1"/>
         <geom type="box" size="0.06 0.01 0.015" pos="-0.01 -0.02 0" mass="0.1"/>
       </body>
+      <body name="dial" pos="0.45 -0.03 0.15">
+        <joint name="dial_spin" axis="0 1 0" damping="0.01"/>
+        <geom type="cylinder" size="0.02 0.005" quat="0.7071068 0.7071068 0 0" mass="0.05"/>
+      </body>
     </body>
   </worldbody>
 </mujoco>
 """
 
 
-def test_a_latch_carried_by_its_door_is_scored_as_the_doors_hinge(tmp_path):
+def test_a_dial_carried_by_its_door_is_scored_as_the_doors_hinge(tmp_path):
     world, belief, tracks = _scene(tmp_path, "latched.xml", LATCHED)
-    latch = world.truth["latch"]
+    dial = world.truth["dial"]
     # Still compound (two joints), its motion in the world the door's swing.
-    assert latch.kind == "compound" and latch.dominant == "revolute"
-    assert (latch.joint_name, latch.lower, latch.upper) == ("door_hinge", 0.0, 0.6)
-    assert np.allclose(latch.axis_world, [0.0, 0.0, 1.0])
-    i = world.names.index("latch")
+    assert dial.kind == "compound" and dial.dominant == "revolute"
+    assert (dial.joint_name, dial.lower, dial.upper) == ("door_hinge", 0.0, 0.6)
+    assert np.allclose(dial.axis_world, [0.0, 0.0, 1.0])
+    i = world.names.index("dial")
     belief.object_counts[i] = (0.0, 5.0)
     belief.joint_counts[i] = (5.0, 0.0, 0.0)  # read as one hinge: right
-    row = _rows(belief, world, tracks)["latch"]
+    row = _rows(belief, world, tracks)["dial"]
     assert row["scored_as"] == "revolute" and row["type_right"]
     belief.joint_counts[i] = (0.0, 0.0, 5.0)  # free: wrong now
-    row = _rows(belief, world, tracks)["latch"]
+    row = _rows(belief, world, tracks)["dial"]
     assert not row["type_right"] and not row["identified"]
-    # An action on the latch records the door hinge's true coordinate, to score its limits.
+    # An action on the dial records the door hinge's true coordinate, to score its limits.
     from dofscout.agents import FlyingBall, StraightMover, act  # noqa: PLC0415
 
     ball = FlyingBall(world, mover=StraightMover())
-    interaction = act(world, "latch", np.random.default_rng(0), ball=ball, kind="pull")
+    interaction = act(world, "dial", np.random.default_rng(0), ball=ball, kind="pull")
     assert interaction.q_true is not None and interaction.q_true.shape == interaction.t.shape
     assert np.isclose(interaction.q_true[-1], world.joint_q("door"))
+
+
+def test_a_latch_its_own_turn_moves_a_third_as_far_as_its_door_is_scored_as_free(tmp_path):
+    # Measured by its centre of mass alone (0.014 m against 0.26 m) the door's
+    # swing dominated it, though the latch's far end turns 0.10 m on its own.
+    world, belief, tracks = _scene(tmp_path, "latched.xml", LATCHED)
+    latch = world.truth["latch"]
+    assert latch.kind == "compound" and latch.dominant == "" and latch.scored_joint is None
+    i = world.names.index("latch")
+    belief.object_counts[i] = (0.0, 5.0)
+    belief.joint_counts[i] = (0.0, 0.0, 5.0)  # seen moving along no one joint: right
+    row = _rows(belief, world, tracks)["latch"]
+    assert row["scored_as"] == "free" and row["type_right"] and row["identified"]
+    belief.joint_counts[i] = (5.0, 0.0, 0.0)  # read as the door's hinge: wrong
+    assert not _rows(belief, world, tracks)["latch"]["type_right"]
 
 
 def test_a_pocket_door_has_no_dominant_joint(tmp_path):
     scene = tmp_path / "pocket.xml"
     scene.write_text(textwrap.dedent(SCENE))
-    # Its swing carries its centre of mass 0.23 m, its slide 0.15 m: both count.
+    # Its swing moves its far edge 0.45 m (its centre of mass 0.23 m), its slide 0.15 m: both count.
     pocket = load_world(str(scene)).truth["pocket_door"]
     assert pocket.dominant == "" and pocket.joint is None and pocket.scored_joint is None
 
@@ -128,8 +149,10 @@ def test_scene_check_says_which_joint_a_compound_part_is_scored_as(tmp_path, cap
     scene.write_text(textwrap.dedent(LATCHED))
     assert main(["scene", "check", str(scene), "--json"]) == 0
     rows = {r["name"]: r for r in json.loads(capsys.readouterr().out)["objects"]}
-    assert (rows["latch"]["kind"], rows["latch"]["dominant"]) == ("compound", "revolute")
-    assert (rows["latch"]["joint"], rows["latch"]["upper"]) == ("door_hinge", 0.6)
-    assert rows["door"]["dominant"] is None
+    assert (rows["dial"]["kind"], rows["dial"]["dominant"]) == ("compound", "revolute")
+    assert (rows["dial"]["joint"], rows["dial"]["upper"]) == ("door_hinge", 0.6)
+    assert rows["door"]["dominant"] is None and rows["latch"]["dominant"] is None
     assert main(["scene", "check", str(scene)]) == 0
-    assert "latch moves in the world with door_hinge" in capsys.readouterr().out
+    said = capsys.readouterr().out
+    assert "dial moves in the world with door_hinge" in said
+    assert "latch moves in the world with" not in said

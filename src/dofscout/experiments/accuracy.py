@@ -31,7 +31,7 @@ TYPE_NAMES = ("static", *MOTION_TYPES)
 #: steps that no figure counted (the robosuite door's latch, 6 of 40 eig
 #: steps; the sideboard's lamp head and pocket door, 13 of 40 once the
 #: coupled doors no longer took them). A compound part whose chain one joint
-#: dominates (:attr:`~dofscout.worlds.truth.GroundTruth.dominant`: a latch on
+#: dominates (:attr:`~dofscout.worlds.truth.GroundTruth.dominant`: a dial on
 #: a door, carried by the door's swing) is scored as that joint instead:
 #: its type, axis and limits, in its coordinate.
 COMPOUND_AS = "free"

@@ -43,7 +43,7 @@ def friction_predictive_check(episode: Any, *, seed: int, run: int) -> list[dict
             continue
         i = belief.names.index(acc["name"])
         track = episode.tracks[i]
-        k = JOINT_TYPES.index(acc.get("scored_as", acc["truth"]))  # a latch: its door's hinge
+        k = JOINT_TYPES.index(acc.get("scored_as", acc["truth"]))  # a dial: its door's hinge
         saved = (world.data.qpos.copy(), world.data.qvel.copy(), world.data.mocap_pos.copy())
         rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(run, i, 10**6)))
         try:

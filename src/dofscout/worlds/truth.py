@@ -18,8 +18,9 @@ __all__ = ["DOMINANT_RATIO", "GROUND_TRUTH_KINDS", "GroundTruth", "ground_truth"
 GROUND_TRUTH_KINDS: tuple[str, ...] = ("static", "revolute", "prismatic", "free", "compound")
 
 #: A compound part's chain has a dominant joint when that joint, run over its
-#: range, carries the part's centre of mass at least this many times as far
-#: as any other joint of the chain does (:func:`_dominant_joint`).
+#: range, moves the part's points (its centre of mass and its geoms' surface)
+#: at least this many times as far as any other joint of the chain does
+#: (:func:`_dominant_joint`, :func:`_sweep`).
 DOMINANT_RATIO = 5.0
 
 _KIND_OF_JOINT = {
@@ -73,14 +74,16 @@ class GroundTruth:
             a coupled part moves them all, and the loop observes each.
         coupled_by: the names of those equalities.
         dominant: for a compound part whose chain one joint dominates (it
-            carries the part's centre of mass :data:`DOMINANT_RATIO` times
-            as far as any other: a latch on a door, carried 0.178 m by the
-            door's swing and 0.025 m by its own turn), that joint's type
+            moves the part's points :data:`DOMINANT_RATIO` times as far as
+            any other: a safe's dial, carried 0.36 m by the door's swing and
+            turned 0.06 m at its rim by its own spin), that joint's type
             (``revolute``, ``prismatic``): the one-DOF motion the part
             makes in the world, which is what the loop observes and
             scores it as. Its ``joint``, axis, anchor, limits, ``q0`` and
-            dynamics are then that joint's. ``""`` otherwise (a pocket
-            door that slides 0.15 m and swings 0.047 m, a ball joint).
+            dynamics are then that joint's. ``""`` otherwise (the robosuite
+            door's latch, whose grip its own turn moves 0.21 m and the
+            door's swing 0.19 m; a pocket door that slides 0.15 m and swings
+            its edge 0.09 m; a ball joint).
     """
 
     name: str
@@ -124,13 +127,17 @@ class GroundTruth:
         return self.frictionloss / self.inertia if self.inertia > 0 else math.nan
 
 
-def _com_sweep(model: "mujoco.MjModel", data: "mujoco.MjData", body: int, joint: int) -> float:
-    """How far ``joint`` alone, run over its range, carries ``body``'s centre of mass [m].
+def _sweep(model: "mujoco.MjModel", data: "mujoco.MjData", body: int, joint: int) -> float:
+    """How far ``joint`` alone, run over its range, moves ``body``'s points [m].
 
-    The largest distance between the centre's places at five coordinates
-    from the lower limit to the upper (an unlimited hinge: a whole turn from
-    its initial coordinate; an unlimited slide: infinity), the chain's other
-    joints where ``data`` has them.
+    The largest distance any of its points (:func:`_body_points`: the
+    centre of mass and points on its geoms' surfaces) moves between two of
+    five coordinates from the lower limit to the upper (an unlimited hinge:
+    a whole turn from its initial coordinate; an unlimited slide:
+    infinity), the chain's other joints where ``data`` has them. A turn
+    about the part's own pivot counts, as the sensor sees it turn: the
+    distance its centre of mass travels alone missed it (the robosuite
+    latch's centre moves 0.025 m as it turns, its grip 0.21 m).
     """
     adr = int(model.jnt_qposadr[joint])
     q0 = float(data.qpos[adr])
@@ -142,13 +149,49 @@ def _com_sweep(model: "mujoco.MjModel", data: "mujoco.MjData", body: int, joint:
         return math.inf
     scratch = mujoco.MjData(model)
     scratch.qpos[:] = data.qpos
+    local = _body_points(model, body)
     places = []
     for q in np.linspace(lo, hi, 5):
         scratch.qpos[adr] = q
         mujoco.mj_kinematics(model, scratch)
-        places.append(np.array(scratch.xipos[body]))
-    p = np.stack(places)
+        places.append(scratch.xpos[body] + local @ scratch.xmat[body].reshape(3, 3).T)
+    p = np.stack(places)  # (coordinate, point, xyz)
     return float(np.max(np.linalg.norm(p[:, None] - p[None], axis=-1)))
+
+
+def _body_points(model: "mujoco.MjModel", body: int) -> NDArray[np.float64]:
+    """Points of ``body`` in its own frame: its centre of mass and its geoms' surfaces.
+
+    A box's corners, a cylinder's or capsule's rims (8 each) and ends, a
+    sphere's or ellipsoid's six poles, up to 64 of a mesh's vertices.
+    """
+    geom = mujoco.mjtGeom
+    ring = np.linspace(0.0, 2.0 * math.pi, 8, endpoint=False)
+    unit = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], dtype=float)
+    out = [np.array(model.body_ipos[body], dtype=float)[None]]
+    start = int(model.body_geomadr[body])
+    for g in range(start, start + int(model.body_geomnum[body])):
+        kind, size = int(model.geom_type[g]), np.array(model.geom_size[g], dtype=float)
+        if kind == int(geom.mjGEOM_BOX):
+            pts = unit * size
+        elif kind in (int(geom.mjGEOM_CYLINDER), int(geom.mjGEOM_CAPSULE)):
+            r, h = size[0], size[1]
+            rims = [[r * math.cos(a), r * math.sin(a), z] for a in ring for z in (-h, h)]
+            end = h + (r if kind == int(geom.mjGEOM_CAPSULE) else 0.0)
+            pts = np.array([*rims, [0.0, 0.0, end], [0.0, 0.0, -end]])
+        elif kind in (int(geom.mjGEOM_SPHERE), int(geom.mjGEOM_ELLIPSOID)):
+            radii = size if kind == int(geom.mjGEOM_ELLIPSOID) else np.full(3, size[0])
+            pts = np.concatenate([np.diag(radii), -np.diag(radii)])
+        elif kind == int(geom.mjGEOM_MESH) and int(model.geom_dataid[g]) >= 0:
+            mesh = int(model.geom_dataid[g])
+            a, n = int(model.mesh_vertadr[mesh]), int(model.mesh_vertnum[mesh])
+            pts = np.array(model.mesh_vert[a : a + n], dtype=float)[:: max(1, n // 64)]
+        else:  # a plane, a height field: no part's shape
+            continue
+        rot = np.zeros(9)
+        mujoco.mju_quat2Mat(rot, model.geom_quat[g])
+        out.append(np.array(model.geom_pos[g], dtype=float) + pts @ rot.reshape(3, 3).T)
+    return np.concatenate(out)
 
 
 def _dominant_joint(
@@ -156,10 +199,10 @@ def _dominant_joint(
 ) -> int | None:
     """The joint of a chain of hinges and slides that dominates the body's motion, if one does.
 
-    It carries the body's centre of mass :data:`DOMINANT_RATIO` times as far
-    as any other joint of the chain that no equality holds
-    (:func:`_com_sweep`); where one joint alone is not held (a latch on a
-    locked door), that one. A chain with a ball or free joint has none.
+    It moves the body's points :data:`DOMINANT_RATIO` times as far as any
+    other joint of the chain that no equality holds (:func:`_sweep`); where
+    one joint alone is not held (a latch on a locked door), that one. A
+    chain with a ball or free joint has none.
     """
     one_dof = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
     if len(joints) < 2 or any(int(model.jnt_type[j]) not in one_dof for j in joints):
@@ -168,7 +211,7 @@ def _dominant_joint(
     free = tuple(j for j in joints if j not in held)
     if not free:
         return None
-    sweeps = np.array([_com_sweep(model, data, body, j) for j in free])
+    sweeps = np.array([_sweep(model, data, body, j) for j in free])
     order = np.argsort(-sweeps, kind="stable")
     best = float(sweeps[order[0]])
     second = float(sweeps[order[1]]) if len(free) > 1 else 0.0
