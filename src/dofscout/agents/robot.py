@@ -41,7 +41,7 @@ import itertools
 import time
 import warnings
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -192,8 +192,9 @@ class RobotPusherAgent:
         self._lead_in: Trajectory | None = None
         self.last_steps: dict[str, float] = {}
         self.fallback: str | None = None
-        # The configurations found for the candidate contacts handed out, by the contact's id.
-        self._reached: dict[int, tuple[Contact, RobotContact]] = {}
+        # The configurations found for the candidate contacts handed out, by point and normal
+        # (the loop offers several actions at one point: a push inward, drags, side pulls).
+        self._reached: dict[bytes, RobotContact] = {}
         self._ball: FlyingBall | None = None
         start = self._free_start()
         if start is None or self._cramped(start):
@@ -403,7 +404,7 @@ class RobotPusherAgent:
                     ct.point_world, ct.normal_world, ct.direction_world, checker, rng
                 )
                 if found is not None:
-                    self._reached[id(ct)] = (ct, found)
+                    self._reached[_place(ct)] = found
                     out.append(ct)
                     if len(out) == n:
                         break
@@ -424,10 +425,10 @@ class RobotPusherAgent:
         try:
             self._synced()
             checker = self.robot.checker(margin=self.config.margin)
-            kept = self._reached.get(id(contact))
+            kept = self._reached.get(_place(contact))
             found: RobotContact | None = None
-            if kept is not None and kept[0] is contact:
-                found = kept[1] if checker.valid(kept[1].q_pre) else None
+            if kept is not None and checker.valid(kept.q_pre):
+                found = replace(kept, direction_world=np.asarray(contact.direction_world))
             if found is None:
                 found = self._configurations(
                     contact.point_world, contact.normal_world, contact.direction_world,
@@ -566,6 +567,11 @@ def _companion_world(world: World) -> World:
         return load_fetch_world(
             str(world.source), exclude=world.exclude, keep_robots=world.keep_robots
         )
+
+
+def _place(contact: Contact) -> bytes:
+    """A contact's point and normal, as a key: the actions offered there share the arm's poses."""
+    return np.concatenate([contact.point_world, contact.normal_world]).astype(float).tobytes()
 
 
 def _towards(com: FloatArray, point: FloatArray, normal: FloatArray) -> FloatArray:
