@@ -89,7 +89,6 @@ __all__ = [
     "Weighted",
     "adapt_components",
     "damped_fits",
-    "dead_stop_fits",
     "damping_quadrature",
     "damping_helps",
     "importance_round",
@@ -174,23 +173,6 @@ _RESTITUTION_BOUNDS = (0.02, 1.0)
 # starts at this coefficient.
 _DEAD_STOP = 0.1
 _RESTITUTION_SPAN = 0.04
-# The grid of :func:`dead_stop_fits`: friction and start speed as multiples
-# of the elastic mode's.
-_DEAD_F = np.geomspace(0.15, 1.0, 13)
-_DEAD_V = 1.0 + np.linspace(-0.15, 0.15, 7)
-# The grid's best row must come this close to the elastic mode [nats].
-_DEAD_WINDOW = 20.0
-# ... and, refined, beat it by this much [nats]: the series favours a dead stop.
-_DEAD_GAIN = 0.5
-# The restitution nodes of :func:`dead_stop_fits`: the midpoints of two
-# even cells of (0, 0.5].
-_DEAD_E = (0.125, 0.375)
-# The prior share of damping and inelastic limits together where they were
-# weighed (:func:`_mixture`); the other families share the rest evenly.
-_JOINT_MASS = 0.5
-# Where a draw's paths with and without its limits' restitution lie fewer
-# nats apart than this, the draw reads e = 1 (:func:`_drawn_restitution`).
-_TELLS_E = 1.0
 # Samples on either side of a bounce that :func:`restitution_estimate` reads.
 _BOUNCE_SIDE = 3
 # The profile's first spacing, its uphill steps and halvings at most, and
@@ -1454,9 +1436,6 @@ def damping_quadrature(  # noqa: PLR0913  # the stages' switches
     *,
     defensive: bool,
     adapt: bool,
-    free: bool = True,
-    rounds: int = 1,
-    particles: int = _NODE_PARTICLES,
 ) -> list[Weighted]:
     """The undamped fit ``fit`` marginalised over a damping rate that the series cannot rule out.
 
@@ -1531,16 +1510,15 @@ def damping_quadrature(  # noqa: PLR0913  # the stages' switches
     rel = np.log(shares) + np.array([nodes[c][1] for c in rates]) - l_undamped
     floor = np.log(_NODE_KEEP) + max(0.0, float(np.max(rel)))
     heaviest = set(np.argsort(-rel, kind="stable")[:_NODE_WEIGHED].tolist())
-    small = replace(config, n_particles=particles)
+    small = replace(config, n_particles=_NODE_PARTICLES)
     out = []
     for i, (c, share, r) in enumerate(zip(rates, shares, rel, strict=True)):
         if not (np.isfinite(r) and r >= floor and i in heaviest):
             continue
         post_c = replace(post, damping=float(c))
-        mode = nodes[c][0][None, :]
         node = weigh(
-            post_c, with_free_mode(post_c, mode) if free else mode, rng, small, refine=False,
-            defensive=defensive, adapt=adapt and rounds > 1, max_rounds=rounds,
+            post_c, with_free_mode(post_c, nodes[c][0][None, :]), rng, small, refine=False,
+            defensive=defensive, adapt=False,
         )  # fmt: skip
         out.append(replace(node, share=float(share)))
     return out
@@ -1751,139 +1729,6 @@ def restitution_fits(  # noqa: PLR0913  # the stages' switches and the gate
     return out
 
 
-def _dead_stop_start(post: LogPosterior, x0: FloatArray) -> FloatArray | None:
-    """``x0`` with a limit where its path comes to rest, or None where it does not rest.
-
-    The path of the elastic mode ``x0`` (shape (6,)) must end at rest (no
-    move over its last three samples) after moving: the limit goes just at
-    the rest point, on the side of the path's extreme nearer to it (not
-    the side it last moved towards: the elastic path that bounced off a
-    limit and came back to rest, the first guess, put the limit at the
-    start).
-    """
-    path = simulate(x0[None, :], post.obs.shape[0], post.dt, substeps=post.substeps)[0]
-    moving = np.flatnonzero(np.abs(np.diff(path)) > 1e-9)
-    if moving.size == 0 or path.size - moving[-1] - 2 < 3:
-        return None
-    x = x0.copy()
-    end = float(path[-1])
-    if end - float(path.min()) < float(path.max()) - end:
-        x[0] = min(end, float(x[3]))
-    else:
-        x[1] = max(end, float(x[3]))
-    return x
-
-
-def dead_stop_fits(  # noqa: PLR0913  # the stages' switches
-    post: LogPosterior,
-    x0: FloatArray,
-    rng: np.random.Generator,
-    config: InferenceConfig,
-    *,
-    defensive: bool,
-    adapt: bool,
-) -> list[Weighted]:
-    """A limit that stops the joint dead where it came to rest: a quadrature over (c, e).
-
-    Where the elastic, undamped mode ``x0`` (shape (6,)) comes to rest
-    (:func:`_dead_stop_start`), the series may fit as well a joint that
-    arrives there fast and is stopped dead by a limit, with less friction,
-    damped or not: a MuJoCo door (damping 1.23 /s, F 2.48) that a limit
-    stopped dead fits elastic and undamped with F 4.55, within 1.1 nats of
-    (c 1.23, e 0.05) with F 2.27; the restitution itself is flat over
-    tenths. At each node of :data:`_DEAD_E` (the midpoints of two even
-    cells of a uniform prior on e over (0, 0.5], each its half) and that
-    limit: a grid of friction (0.15-1 of the elastic mode's) by start
-    speed (±15 % about the speed that arrives there when the elastic path
-    stopped); where its best row comes within ``_DEAD_WINDOW`` nats of
-    ``x0``, it is Newton-refined (a growing-horizon fit besides); where
-    that beats ``x0`` by ``_DEAD_GAIN`` nats (the series favours a dead
-    stop: without this gate the friction stops of the bench's 100 series
-    took the family's prior share, and e read 0.93-0.999 on 13 of them
-    whose true path reaches no limit; with it on 2), it is weighed (twice
-    ``_NODE_PARTICLES``, ``_DAMPED_ROUNDS`` rounds at most: at one round
-    of 300 the nodes on the narrow ridge kept 23-39 effective draws and
-    fell out of the mixture), and marginalised over the damping rate
-    (:func:`damping_quadrature`, its nodes weighed alike, each its share
-    times the e node's). No 5-nat gate beyond (the data need not tell them
-    apart): the weights decide, with damping and lossy limits together
-    half the prior (:func:`_mixture`). Where the joint rests by friction
-    short of that limit, the fits follow the elastic one's path: their
-    draws read e as 1 (:func:`_drawn_restitution`).
-    """
-    start = _dead_stop_start(post, x0)
-    if start is None:
-        return []
-    grid = np.tile(start, (_DEAD_F.size * _DEAD_V.size, 1))
-    grid[:, 2] = np.repeat(float(start[2]) * _DEAD_F, _DEAD_V.size)
-    # Arriving at the rest point at the elastic path's stop time T = v0/F:
-    # v0' = D/T + F'·T/2, so the start speed scales by (1 + F'/F)/2.
-    grid[:, 4] = np.repeat(0.5 * (1.0 + _DEAD_F), _DEAD_V.size) * np.tile(
-        float(start[4]) * _DEAD_V, _DEAD_F.size
-    )
-    elastic = float(post(x0[None, :])[0])
-    floor = elastic - _DEAD_WINDOW
-    heading = (1.0 if x0[4] >= 0 else -1.0,)
-    small = replace(config, n_particles=2 * _NODE_PARTICLES)
-    share_e = 1.0 / len(_DEAD_E)
-    out: list[Weighted] = []
-    for e in _DEAD_E:
-        post_e = replace(post, restitution=e)
-        lp = post_e(grid)
-        k = int(np.argmax(lp))
-        if not lp[k] > floor:
-            continue
-        lp_e, x_e = _restitution_row(post_e, e, np.vstack([grid[k], start]), heading)
-        if not lp_e > elastic + _DEAD_GAIN:
-            # A friction stop: the limit at the rest point changes nothing
-            # (nor does it at the next coefficient: the profile is flat).
-            break
-        lossy = weigh(
-            post_e, x_e[None, :], rng, small, refine=False, defensive=defensive, adapt=adapt,
-            max_rounds=_DAMPED_ROUNDS,
-        )  # fmt: skip
-        if not (np.isfinite(lossy.log_evidence) and lossy.ess >= _MIN_FIT_ESS):
-            continue
-        nodes = damping_quadrature(
-            post_e, lossy, rng, config, defensive=defensive, adapt=adapt, free=False,
-            rounds=_DAMPED_ROUNDS, particles=small.n_particles,
-        )  # fmt: skip
-        out += [replace(lossy, share=share_e)]
-        out += [replace(n, share=n.share * share_e) for n in nodes]
-    return out
-
-
-def _drawn_restitution(fits: list[Weighted], z: FloatArray, pick: IntArray) -> FloatArray:
-    """The restitution each drawn row ``z[pick]`` is evidence for, shape ``pick.shape``.
-
-    ``z`` holds all ``fits``' draws in order (in z). A draw's fit's own
-    coefficient where the series could tell its path under it from its
-    path at e = 1 (the two paths' predictions ``_TELLS_E`` nats or more
-    apart: the sum of their squared differences over twice the draw's
-    noise variance, the Kullback-Leibler divergence between them); 1 (the
-    elastic model's, which the export's friction correction reads) where
-    the joint never arrives at a limit with speed to lose: a friction
-    stop is no evidence for e, whatever e the fit was weighed at
-    (:func:`dead_stop_fits` weighs limits put where the elastic path
-    rests).
-    """
-    owner = np.concatenate([np.full(f.w.size, i) for i, f in enumerate(fits)])[pick]
-    out = np.ones(pick.size)
-    for i, fit in enumerate(fits):
-        mine = owner == i
-        e = float(fit.post.restitution)
-        if e >= 1.0 or not np.any(mine):
-            continue
-        x = x_from_z(z[pick[mine]])
-        n, dt, sub, c = fit.post.obs.shape[0], fit.post.dt, fit.post.substeps, fit.post.damping
-        lossy = simulate(x, n, dt, substeps=sub, damping=c, restitution=e)
-        elastic = simulate(x, n, dt, substeps=sub, damping=c, restitution=1.0)
-        seen = np.isfinite(fit.post.obs)
-        apart = np.sum((lossy - elastic)[:, seen] ** 2, axis=1) / (2.0 * x[:, 5] ** 2)
-        out[mine] = np.where(apart >= _TELLS_E, e, 1.0)
-    return out
-
-
 def _best_row(fit: Weighted) -> FloatArray:
     """The most probable of a fit's modes, shape (6,)."""
     return np.array(fit.modes[int(np.argmax(fit.post(fit.modes)))])
@@ -2041,57 +1886,33 @@ def _noise_scale(post: LogPosterior) -> float:
 
 
 def _family(post: LogPosterior) -> int:
-    """0 the paper's model, 1 damped, 2 with restitution at the limits, 3 both."""
-    return int(post.damping > 0.0) + 2 * int(post.restitution < 1.0)
+    """0 the paper's model, 1 damped, 2 with restitution at the limits."""
+    return 1 if post.damping > 0.0 else (2 if post.restitution < 1.0 else 0)
 
 
 def _mixture(fits: list[Weighted]) -> tuple[FloatArray, FloatArray]:
     """Each fit's posterior probability and the weights of all draws.
 
-    The prior: damping with lossy limits together (:func:`dead_stop_fits`:
-    a damped joint that a limit stops dead, MuJoCo's doors and drawers)
-    ``_JOINT_MASS`` (1/2) where it was weighed; the rest evenly between
-    the paper's model and the other families weighed (damped, inelastic
-    limits): the paper's model keeps half where one other family was
-    weighed, a third where two, a sixth beside all three. Within a family
-    the share goes evenly over its fits, or by their ``share`` where every
-    fit of the family has one (the nodes of :func:`damping_quadrature`, of
-    :func:`dead_stop_fits`); then what the nodes' shares leave of a damped
-    family's share (the nodes below the first one weighed, whose friction
-    the fit without damping holds) joins the fit without damping: the
-    paper's model (the first fit) for the damped family, the inelastic
-    fits at the same coefficient for both (evenly; in proportion to their
-    own shares where they have them).
+    The prior: 1/2 the paper's model, the other half split evenly between
+    the families that were weighed (damped, inelastic limits), and evenly
+    over each family's fits, or by their ``share`` where every fit of the
+    family has one (the nodes of :func:`damping_quadrature`): then what
+    the shares leave of the family's half (the nodes below the first one
+    weighed, whose friction the undamped fit's posterior holds) joins the
+    paper's model (the first fit).
     """
     family = np.array([_family(f.post) for f in fits])
-    others = [k for k in (1, 2, 3) if np.any(family == k)]
-    joint = _JOINT_MASS if 3 in others else 0.0
-    rest = (1.0 - joint) / (1 + len(others) - int(3 in others))
+    others = [k for k in (1, 2) if np.any(family == k)]
     prior = np.zeros(len(fits))
-    coef = np.array([f.post.restitution for f in fits])
     for k in (0, *others):
-        mass = joint if k == 3 else rest
+        mass = 0.5 if k == 0 else 0.5 / len(others)
         members = np.flatnonzero(family == k)
         shares = np.array([fits[i].share for i in members])
-        if k == 0 or not np.all(np.isfinite(shares)):
-            prior[members] += mass / members.size
-            continue
-        prior[members] += mass * shares
-        if k == 1:
+        if k > 0 and np.all(np.isfinite(shares)):
+            prior[members] = mass * shares
             prior[0] += mass * max(1.0 - float(shares.sum()), 0.0)
-        elif k == 3:
-            lossy = np.flatnonzero(family == 2)
-            for e in np.unique(coef[lossy]):
-                base = lossy[coef[lossy] == e]
-                own = np.array([fits[i].share for i in base])
-                cell = (
-                    own / own.sum()
-                    if np.all(np.isfinite(own))
-                    else np.full(base.size, 1.0 / base.size)
-                )
-                total = float(own.sum()) if np.all(np.isfinite(own)) else 1.0
-                left = total - float(shares[coef[members] == e].sum())
-                prior[base] += mass * max(left, 0.0) * cell
+        else:
+            prior[members] = mass / members.size
     with np.errstate(divide="ignore"):
         log_p = np.log(prior) + np.array([f.log_evidence for f in fits])
     prob = _normalised(np.where(np.isfinite(log_p), log_p, -np.inf))
@@ -2168,28 +1989,6 @@ class LaplaceImportanceSampler:
             return EmceeReferenceSampler().sample(post, rng=rng, config=config)
         return seen_range_posterior(post, rng, config.n_draws, reason=reason)
 
-    def _limit_fits(
-        self, post: LogPosterior, modes: FloatArray, config: InferenceConfig
-    ) -> list[Weighted]:
-        """The fits with limits that lose speed: bounces read, or a dead stop where it rests."""
-        stages = {"refine": self.refine, "defensive": self.defensive, "adapt": self.adapt}
-        out: list[Weighted] = []
-        if modes[0, 5] / _noise_scale(post) > _RESTITUTION_MISFIT or _dead_at_limit(post, modes[0]):
-            # A series that stops dead at a limit fits the elastic model well,
-            # with F raised to stop the joint just there (a MuJoCo drawer at
-            # solref 0.02/1: F 2.07 ± 0.15 for 0.23).
-            extra = np.random.default_rng(np.frombuffer(modes.tobytes(), dtype=np.uint32)[::-1])
-            out += restitution_fits(
-                post, modes, extra, config, **stages, beat=float(post(modes[:1])[0])
-            )
-        if self.damped and not out and modes[0, 5] / _noise_scale(post) < _UNFIT:
-            seed = np.append(np.frombuffer(modes.tobytes(), dtype=np.uint32), 32)
-            out += dead_stop_fits(
-                post, modes[0], np.random.default_rng(seed), config, defensive=self.defensive,
-                adapt=self.adapt,
-            )  # fmt: skip
-        return out
-
     def sample(
         self, post: LogPosterior, *, rng: np.random.Generator, config: InferenceConfig
     ) -> DynamicsPosterior:
@@ -2221,8 +2020,16 @@ class LaplaceImportanceSampler:
             fits += damping_quadrature(
                 post, fits[0], extra, config, defensive=self.defensive, adapt=self.adapt
             )
-        if self.restitution:
-            fits += self._limit_fits(post, modes, config)
+        if self.restitution and (
+            modes[0, 5] / _noise_scale(post) > _RESTITUTION_MISFIT or _dead_at_limit(post, modes[0])
+        ):
+            # A series that stops dead at a limit fits the elastic model well,
+            # with F raised to stop the joint just there (a MuJoCo drawer at
+            # solref 0.02/1: F 2.07 ± 0.15 for 0.23).
+            extra = np.random.default_rng(np.frombuffer(modes.tobytes(), dtype=np.uint32)[::-1])
+            fits += restitution_fits(
+                post, modes, extra, config, **stages, beat=float(post(modes[:1])[0])
+            )
         if len(fits) > 1:
             # A damped model whose weights are too uneven has no evidence to
             # trust either: it does not join the mixture.
@@ -2244,8 +2051,8 @@ class LaplaceImportanceSampler:
         z = np.vstack([f.z for f in fits])
         kinds = np.concatenate([f.kinds for f in fits])
         rates = np.concatenate([np.full(f.w.size, f.post.damping) for f in fits])
+        coefs = np.concatenate([np.full(f.w.size, f.post.restitution) for f in fits])
         pick = resample(w, config.n_draws, rng)
-        coefs = _drawn_restitution(fits, z, pick)
         draws = x_from_z(z[pick])
         # The MAP in x of the leading model: the target in z carries the
         # Jacobian F^1.5·σ.
@@ -2274,5 +2081,5 @@ class LaplaceImportanceSampler:
         )
         return replace(
             result, damping=float(np.mean(rates[pick])), damping_sd=float(np.std(rates[pick])),
-            restitution=float(np.mean(coefs)), restitution_sd=float(np.std(coefs)),
+            restitution=float(np.mean(coefs[pick])), restitution_sd=float(np.std(coefs[pick])),
         ).with_sampler(self.name)  # fmt: skip
