@@ -51,7 +51,7 @@ def _solve_spd(a: FloatArray, b: FloatArray, m: int, out: FloatArray) -> bool:
 _solve_spd_jit = njit_cached(_solve_spd)
 
 
-def _lm(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes plain positional arguments
+def _lm(  # noqa: PLR0913, PLR0914, PLR0915, PLR0917 - a numba kernel: plain positional arguments, one loop
     p: FloatArray,
     quat: FloatArray,
     sw: FloatArray,
@@ -82,7 +82,9 @@ def _lm(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes plain positio
     cost = system_jit(p, quat, sw, center, axis, radius, r0, ref, wo, sp, so, jtj, jtr, True)
     damping = 1e-3
     steps = 0
-    for _ in range(max_steps):
+    for it in range(max_steps):
+        # the last step's trial systems need their cost only: no step follows
+        jac = it < max_steps - 1
         improved = False
         gain = 0.0
         for _ in range(8):
@@ -117,7 +119,7 @@ def _lm(  # noqa: PLR0913, PLR0917, PLR0914 - a numba kernel takes plain positio
                     q = q / math.sqrt(q[0] ** 2 + q[1] ** 2 + q[2] ** 2 + q[3] ** 2)
                     r0_new = -q if q[3] < 0.0 else q
             c_try = system_jit(
-                p, quat, sw, c_new, a_new, r_new, r0_new, ref, wo, sp, so, jtj_try, jtr_try, True
+                p, quat, sw, c_new, a_new, r_new, r0_new, ref, wo, sp, so, jtj_try, jtr_try, jac
             )
             if math.isfinite(c_try) and c_try < cost:
                 gain = cost - c_try

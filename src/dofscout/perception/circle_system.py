@@ -21,17 +21,143 @@ __all__ = ["system_jit"]
 FloatArray = NDArray[np.float64]
 
 
-def _add_row(jtj: FloatArray, jtr: FloatArray, row: FloatArray, r: float, m: int) -> None:
-    # the upper triangle only: _system mirrors it once all rows are in
-    for a in range(m):
-        ra = row[a]
-        if ra != 0.0:
-            jtr[a] += ra * r
-            for b in range(a, m):
-                jtj[a, b] += ra * row[b]
+def _add_position_row(  # noqa: PLR0913, PLR0917 - the row's entries as scalars, unrolled
+    jtj: FloatArray,
+    jtr: FloatArray,
+    r: float,
+    x0: float,
+    x1: float,
+    x2: float,
+    x3: float,
+    x4: float,
+    x5: float,
+) -> None:
+    """Add a position row (centre, tilt and radius; the rest 0) to the upper triangle.
+
+    Each product is added on its own, in the order a loop over the row takes (the
+    same sums to the bit; an entry that is 0 adds nothing): unrolled, so that the
+    row stays in registers, where a loop over an array reloads it after every store
+    into ``jtj``, the most of the Jacobian's time. :func:`_system` mirrors the triangle.
+    """
+    if x0 != 0.0:
+        jtr[0] += x0 * r
+        jtj[0, 0] += x0 * x0
+        jtj[0, 1] += x0 * x1
+        jtj[0, 2] += x0 * x2
+        jtj[0, 3] += x0 * x3
+        jtj[0, 4] += x0 * x4
+        jtj[0, 5] += x0 * x5
+    if x1 != 0.0:
+        jtr[1] += x1 * r
+        jtj[1, 1] += x1 * x1
+        jtj[1, 2] += x1 * x2
+        jtj[1, 3] += x1 * x3
+        jtj[1, 4] += x1 * x4
+        jtj[1, 5] += x1 * x5
+    if x2 != 0.0:
+        jtr[2] += x2 * r
+        jtj[2, 2] += x2 * x2
+        jtj[2, 3] += x2 * x3
+        jtj[2, 4] += x2 * x4
+        jtj[2, 5] += x2 * x5
+    if x3 != 0.0:
+        jtr[3] += x3 * r
+        jtj[3, 3] += x3 * x3
+        jtj[3, 4] += x3 * x4
+        jtj[3, 5] += x3 * x5
+    if x4 != 0.0:
+        jtr[4] += x4 * r
+        jtj[4, 4] += x4 * x4
+        jtj[4, 5] += x4 * x5
+    if x5 != 0.0:
+        jtr[5] += x5 * r
+        jtj[5, 5] += x5 * x5
 
 
-_add_row_jit = njit_cached(_add_row)
+_add_position_row_jit = njit_cached(_add_position_row)
+
+
+def _add_orientation_row(  # noqa: PLR0913, PLR0915, PLR0917 - the row's entries as scalars, unrolled
+    jtj: FloatArray,
+    jtr: FloatArray,
+    r: float,
+    x0: float,
+    x1: float,
+    x2: float,
+    x3: float,
+    x4: float,
+    x5: float,
+    x6: float,
+    x7: float,
+    x8: float,
+) -> None:
+    """Add an orientation row (a swing component's, the twist's) as :func:`_add_position_row`."""
+    if x0 != 0.0:
+        jtr[0] += x0 * r
+        jtj[0, 0] += x0 * x0
+        jtj[0, 1] += x0 * x1
+        jtj[0, 2] += x0 * x2
+        jtj[0, 3] += x0 * x3
+        jtj[0, 4] += x0 * x4
+        jtj[0, 5] += x0 * x5
+        jtj[0, 6] += x0 * x6
+        jtj[0, 7] += x0 * x7
+        jtj[0, 8] += x0 * x8
+    if x1 != 0.0:
+        jtr[1] += x1 * r
+        jtj[1, 1] += x1 * x1
+        jtj[1, 2] += x1 * x2
+        jtj[1, 3] += x1 * x3
+        jtj[1, 4] += x1 * x4
+        jtj[1, 5] += x1 * x5
+        jtj[1, 6] += x1 * x6
+        jtj[1, 7] += x1 * x7
+        jtj[1, 8] += x1 * x8
+    if x2 != 0.0:
+        jtr[2] += x2 * r
+        jtj[2, 2] += x2 * x2
+        jtj[2, 3] += x2 * x3
+        jtj[2, 4] += x2 * x4
+        jtj[2, 5] += x2 * x5
+        jtj[2, 6] += x2 * x6
+        jtj[2, 7] += x2 * x7
+        jtj[2, 8] += x2 * x8
+    if x3 != 0.0:
+        jtr[3] += x3 * r
+        jtj[3, 3] += x3 * x3
+        jtj[3, 4] += x3 * x4
+        jtj[3, 5] += x3 * x5
+        jtj[3, 6] += x3 * x6
+        jtj[3, 7] += x3 * x7
+        jtj[3, 8] += x3 * x8
+    if x4 != 0.0:
+        jtr[4] += x4 * r
+        jtj[4, 4] += x4 * x4
+        jtj[4, 5] += x4 * x5
+        jtj[4, 6] += x4 * x6
+        jtj[4, 7] += x4 * x7
+        jtj[4, 8] += x4 * x8
+    if x5 != 0.0:
+        jtr[5] += x5 * r
+        jtj[5, 5] += x5 * x5
+        jtj[5, 6] += x5 * x6
+        jtj[5, 7] += x5 * x7
+        jtj[5, 8] += x5 * x8
+    if x6 != 0.0:
+        jtr[6] += x6 * r
+        jtj[6, 6] += x6 * x6
+        jtj[6, 7] += x6 * x7
+        jtj[6, 8] += x6 * x8
+    if x7 != 0.0:
+        jtr[7] += x7 * r
+        jtj[7, 7] += x7 * x7
+        jtj[7, 8] += x7 * x8
+    if x8 != 0.0:
+        jtr[8] += x8 * r
+        jtj[8, 8] += x8 * x8
+
+
+_add_orientation_row_jit = njit_cached(_add_orientation_row)
 
 
 def _twist_frame(axis: FloatArray, e1: FloatArray, reference: FloatArray) -> FloatArray:
@@ -158,14 +284,14 @@ def _system(  # noqa: PLR0912, PLR0913, PLR0914, PLR0915, PLR0917 - a numba kern
                 row[k] = -axis[k] * c
             row[3] = dot3_jit(v, e1) * c
             row[4] = dot3_jit(v, e2) * c
-            _add_row_jit(jtj, jtr, row, r_h, m)
+            _add_position_row_jit(jtj, jtr, r_h, row[0], row[1], row[2], row[3], row[4], row[5])
             row[:] = 0.0
             for k in range(3):
                 row[k] = -u[k] * c
             row[3] = -h * dot3_jit(u, e1) * c
             row[4] = -h * dot3_jit(u, e2) * c
             row[5] = -c
-            _add_row_jit(jtj, jtr, row, r_d, m)
+            _add_position_row_jit(jtj, jtr, r_d, row[0], row[1], row[2], row[3], row[4], row[5])
         if with_ori:
             qx, qy, qz, qw = quat[i, 0], quat[i, 1], quat[i, 2], quat[i, 3]
             bx, by, bz, bw = -r0[0], -r0[1], -r0[2], r0[3]  # conj(r0)
@@ -195,7 +321,10 @@ def _system(  # noqa: PLR0912, PLR0913, PLR0914, PLR0915, PLR0917 - a numba kern
                     for j in range(3):
                         adv = axis[0] * dv[0, j] + axis[1] * dv[1, j] + axis[2] * dv[2, j]
                         row[6 + j] = (dv[k, j] - axis[k] * adv) * c
-                    _add_row_jit(jtj, jtr, row, vpq[k] * c, m)
+                    _add_orientation_row_jit(
+                        jtj, jtr, vpq[k] * c, row[0], row[1], row[2], row[3], row[4], row[5],
+                        row[6], row[7], row[8],
+                    )  # fmt: skip
             d = _twist_row_jit(v, rel, frame, row, with_jac)
             r_t = g * d * s
             cost += r_t * r_t
@@ -203,7 +332,10 @@ def _system(  # noqa: PLR0912, PLR0913, PLR0914, PLR0915, PLR0917 - a numba kern
                 for k in range(9):
                     row[k] *= g * s
                 row[5] = dg * d * s
-                _add_row_jit(jtj, jtr, row, r_t, m)
+                _add_orientation_row_jit(
+                    jtj, jtr, r_t, row[0], row[1], row[2], row[3], row[4], row[5], row[6],
+                    row[7], row[8],
+                )  # fmt: skip
     if with_jac:
         for a in range(m):
             for b in range(a):

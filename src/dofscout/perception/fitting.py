@@ -228,7 +228,7 @@ def fit_model(
         cur = _better_start(
             cur, p, steps, lambda m: evaluate(m, cur.inlier() if clamp else None, track)
         )
-    em = _EM(p, quat, evaluate, steps, cfg.refine_iterations, clamp)
+    em = _EM(p, quat, evaluate, steps, cfg.refine_iterations, clamp, errors)
     cur = em.refine(cur, track)
     ll, noise = cur.ll, track
     if any(estimate_noise):
@@ -301,6 +301,7 @@ class _EM:
     steps: int
     rounds: int
     clamp: bool
+    errors: "Callable[[JointModel], Errors]"
 
     def refine(self, cur: Evaluation, noise: tuple[float, float]) -> Evaluation:
         """Weighted refits at ``noise`` until a round gains under 0.01 nats."""
@@ -333,7 +334,7 @@ class _EM:
         """
         noise = track
         for _ in range(_NOISE_ROUNDS):
-            scale = _error_scale(cur.model, self.p, self.quat, use)
+            scale = _error_scale(cur.model, self.errors(cur.model), use)
             new = (
                 max(track[0], scale[0]) if estimate[0] else track[0],
                 max(track[1], scale[1]) if estimate[1] else track[1],
@@ -356,16 +357,16 @@ class _EM:
         return self.refine(cur, noise), noise
 
 
-def _error_scale(
-    model: JointModel, p: FloatArray, quat: FloatArray | None, use: BoolArray
-) -> tuple[float, float]:
+def _error_scale(model: JointModel, errors: Errors, use: BoolArray) -> tuple[float, float]:
     """Per-axis RMS noise of a model's position and orientation errors over ``use`` [m, rad].
 
     Over the channels' count: 2 across a one-DOF joint's path or a free
     body's, 3 for a fixed part; orientations 3. ``use`` leaves out the gross
-    outliers (the poses no smooth path explains).
+    outliers (the poses no smooth path explains). ``errors``: the model's
+    errors at every pose (each pose's are its own, so these are the same
+    numbers as the errors of the poses ``use`` alone).
     """
-    e_p, e_o, _ = model.errors(p[use], None if quat is None else quat[use])
+    e_p, e_o = errors[0][use], None if errors[1] is None else errors[1][use]
     c = 3.0 if model.dof == 0 else 2.0
     s_pos = float(np.sqrt(np.mean(e_p**2) / c)) if e_p.size else 0.0
     s_ori = float(np.sqrt(np.mean(e_o**2) / 3.0)) if e_o is not None and e_o.size else 0.0

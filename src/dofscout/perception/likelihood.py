@@ -105,8 +105,12 @@ def responsibilities(ratio: FloatArray, gamma: FloatArray) -> FloatArray:
     Returns:
         shape (..., n), in [0, 1].
     """
+    if np.ndim(gamma) == 0:  # one ratio: a float, not a broadcast (the same numbers)
+        s = min(max(float(gamma), _GAMMA_MIN), 1.0 - _GAMMA_MIN)  # NaN stays NaN, as np.clip
+        r: FloatArray = s / (s + (1.0 - s) * ratio)
+        return r
     g = np.clip(gamma, _GAMMA_MIN, 1.0 - _GAMMA_MIN)[..., None]
-    r: FloatArray = g / (g + (1.0 - g) * ratio)
+    r = g / (g + (1.0 - g) * ratio)
     return r
 
 
