@@ -213,7 +213,10 @@ def fit(  # noqa: PLR0914 - the estimator's one pipeline, read top to bottom
     so = fixed_ori if fixed_ori is not None else _orientation_noise(quat, times)
     fits = {k: ModelFit.unfitted(k, p.shape[0]) for k in MODEL_TYPES}
     gross = smooth_path_outliers(p, times)
-    cover = _coverable(gross, quat, times)
+    # the orientations' smooth path over every pose, fitted only if asked
+    # (the supports' cover, the selection's refit where it scores every pose)
+    smooth = cache(lambda: _smooth_orientations(quat, _mean_orientation(quat), times))
+    cover = _coverable(gross, None if quat is None else smooth)
     estimated = (cfg.em_noise and fixed_pos is None, cfg.em_noise and fixed_ori is None)
     with np.errstate(all="ignore"):
         for registered in JOINT_MODELS:
@@ -230,8 +233,9 @@ def fit(  # noqa: PLR0914 - the estimator's one pipeline, read top to bottom
             lls = {k: fits[k].log_likelihood for k in MODEL_TYPES}
         else:
             bics, lls = _correlated_scores(
-                fits, p, quat, times, gross, fixed_pos=fixed_pos, fixed_ori=fixed_ori, config=cfg
-            )
+                fits, p, quat, times, gross, smooth_all=smooth, fixed_pos=fixed_pos,
+                fixed_ori=fixed_ori, config=cfg,
+            )  # fmt: skip
     probs = bic_probabilities(bics)
     best = MODEL_TYPES[int(np.argmin(bics))]
     chosen = fits[best]
@@ -586,11 +590,15 @@ def _correlated_scores(  # noqa: PLR0914 - one pass over the models
     times: FloatArray,
     gross: BoolArray,
     *,
+    smooth_all: Callable[[], FloatArray],
     fixed_pos: float | None,
     fixed_ori: float | None,
     config: FitConfig,
 ) -> tuple[FloatArray, dict[str, float]]:
-    """The scores of :mod:`~dofscout.perception.selection` as −2·log score, and log-likelihoods."""
+    """The scores of :mod:`~dofscout.perception.selection` as −2·log score, and log-likelihoods.
+
+    ``smooth_all``: :func:`_smooth_orientations` of every pose (computed once, if asked).
+    """
     n_all = p.shape[0]
     models = {k: m for k, f in fits.items() if (m := f.model) is not None}
     joints = [k for k, m in models.items() if m.dof > 0 and m.joint_coordinate]
@@ -628,7 +636,9 @@ def _correlated_scores(  # noqa: PLR0914 - one pass over the models
     lls = {k: -np.inf for k in MODEL_TYPES}
     scores = {k: -np.inf for k in MODEL_TYPES}
     best: dict[str, tuple[Reading, NoiseFit, NoiseFit | None]] = {}
-    smooth = cache(lambda: _smooth_orientations(qk, r_mean, tk))  # only where a refit needs it
+    smooth = (  # only where a refit needs it; every pose's, where every pose is scored
+        smooth_all if n == n_all else cache(lambda: _smooth_orientations(qk, r_mean, tk))
+    )
     for kind, model in models.items():
         for geometry in _scored_geometries(model, fits[kind].inlier[keep], pk, qk, smooth):
             found = _best_reading(
@@ -688,26 +698,27 @@ def _best_reading(
 
 
 def _coverable(
-    gross: BoolArray, quat: FloatArray | None, times: FloatArray
+    gross: BoolArray, smooth: Callable[[], FloatArray] | None
 ) -> Callable[[IntArray], BoolArray]:
     """Which of some poses (indices) a smooth path in time explains, position and orientation.
 
     The joints' traversed stretch may cover them (``fit_model``'s
-    ``cover``); the orientations' smooth path is fitted only if asked.
+    ``cover``); ``smooth``: :func:`_smooth_orientations` of every pose,
+    called only if asked, or ``None`` without orientations.
     """
-    smooth_ori: Callable[[], BoolArray] | None = None
-    if quat is not None:
-        rel = quat
-        mean = quat_mean_jit(rel, np.ones(rel.shape[0]))
-        smooth_ori = cache(lambda: _smooth_orientations(rel, mean, times) > 0)
 
     def cover(idx: IntArray) -> BoolArray:
         out: BoolArray = ~gross[idx]
-        if smooth_ori is not None and out.any():
-            out &= smooth_ori()[idx]
+        if smooth is not None and out.any():
+            out &= smooth()[idx] > 0
         return out
 
     return cover
+
+
+def _mean_orientation(quat: FloatArray | None) -> FloatArray | None:
+    """The orientations' mean (:func:`~dofscout.perception.kernels.quat_mean_jit`), or ``None``."""
+    return None if quat is None else quat_mean_jit(quat, np.ones(quat.shape[0]))
 
 
 def _smooth_orientations(

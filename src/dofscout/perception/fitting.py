@@ -432,7 +432,7 @@ def _passing(  # noqa: PLR0913, PLR0917 - the poses' coordinates and errors
     n = q.size
     if n < 3:
         return np.zeros(idx.size, dtype=bool)
-    a = np.clip(idx - 1, 0, n - 3)  # the three consecutive poses around each
+    a = np.minimum(np.maximum(idx - 1, 0), n - 3)  # the three consecutive poses around each
     d1, d2 = q[a + 1] - q[a], q[a + 2] - q[a + 1]
     if periodic:
         d1, d2 = wrap_angle(d1), wrap_angle(d2)

@@ -91,6 +91,7 @@ from dofscout.perception.kernels import (
     correlated_grid,
     legendre_basis,
 )
+from dofscout.perception.rotations import norm
 
 __all__ = [
     "RADIUS_PRIOR_LOG_SD",
@@ -157,7 +158,7 @@ def _sigma_grid2(lo: float, hi: float) -> FloatArray:
 
 def unit_interval(x: FloatArray) -> FloatArray:
     """``x`` mapped affinely onto [−1, 1], shape (n,); zeros where it does not vary."""
-    lo, hi = float(np.min(x)), float(np.max(x))
+    lo, hi = float(x.min()), float(x.max())
     if not hi - lo > 1e-12:
         return np.zeros_like(x)
     out: FloatArray = (2.0 * x - (lo + hi)) / (hi - lo)
@@ -337,7 +338,7 @@ def estimate_noise(x: FloatArray, t: FloatArray, degree: int = 6) -> float:
     mad = 0.0
     for _ in range(2):
         coef, *_ = np.linalg.lstsq(basis[keep], x[keep], rcond=None)
-        res = np.linalg.norm(x - basis @ coef, axis=1)
+        res = norm(x - basis @ coef)
         mad = float(np.median(res[keep]))
         new = res <= 4.0 * mad + 1e-12
         if np.array_equal(new, keep):  # the next round would repeat this one
@@ -375,7 +376,7 @@ def smooth_path_outliers(x: FloatArray, t: FloatArray, degree: int = 6) -> NDArr
         rank = s > 1e-10 * s[0]
         u, s, vt = u[:, rank], s[rank], vt[rank]
         coef = vt.T @ ((u.T @ x[keep]) / s[:, None])
-        res = np.linalg.norm(x - basis @ coef, axis=1)
+        res = norm(x - basis @ coef)
         res[keep] /= np.sqrt(np.maximum(1.0 - np.sum(u * u, axis=1), 1e-6))
         scale = float(np.median(res[keep])) / np.sqrt(max(x.shape[1] - 2.0 / 3.0, 0.5))
         new = res <= max(6.0 * scale, 0.01)

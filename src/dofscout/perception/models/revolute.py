@@ -528,7 +528,7 @@ def refit_revolute(
         max_steps=max_steps,
         max_radius=max_radius,
     )
-    if not (np.all(np.isfinite(center)) and np.all(np.isfinite(axis)) and np.isfinite(radius)):
+    if not (np.isfinite(center).all() and np.isfinite(axis).all() and np.isfinite(radius)):
         return previous
     radius = abs(radius)
     # Reference radial direction: keep the previous one (projected, as the LM
