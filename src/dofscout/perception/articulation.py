@@ -442,7 +442,7 @@ def _reading_loglik(  # noqa: PLR0913, PLR0917 - the reading and the likelihood'
         w_pos, (pos_fits, ori_fits) = shared
         radius = r.combined
         angle = r.q + (w_pos if r.twist else 1.0 - w_pos) * r.twin
-        extent = float(np.ptp(angle)) * radius
+        extent = float(angle.max() - angle.min()) * radius
         again = _across_profiles(
             r, angle, extent, tk=tk, config=config, noise=noise, rho=rho,
             groups=(r.twist, not r.twist),
@@ -470,7 +470,7 @@ def _reading_loglik(  # noqa: PLR0913, PLR0917 - the reading and the likelihood'
         w_pos = info_p / (info_p + info_o)
         angle = r.q + (w_pos if r.twist else 1.0 - w_pos) * r.twin
         coordinate = angle if r.twist else angle * radius
-        extent = float(np.ptp(angle)) * radius
+        extent = float(angle.max() - angle.min()) * radius
         again = _across_profiles(
             r, angle, extent, tk=tk, config=config, noise=noise, rho=rho,
             groups=(r.twist, not r.twist),

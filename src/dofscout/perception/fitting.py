@@ -232,7 +232,7 @@ def fit_model(
     cur = em.refine(cur, track)
     ll, noise = cur.ll, track
     if any(estimate_noise):
-        use = np.ones(n, dtype=bool) if gross is None or np.all(gross) else ~gross
+        use = np.ones(n, dtype=bool) if gross is None or gross.all() else ~gross
         estimate = (estimate_noise[0], estimate_noise[1] and with_ori)
         at_track = cur
         cur, noise = em.own_noise(cur, track, estimate, use)
@@ -368,8 +368,8 @@ def _error_scale(model: JointModel, errors: Errors, use: BoolArray) -> tuple[flo
     """
     e_p, e_o = errors[0][use], None if errors[1] is None else errors[1][use]
     c = 3.0 if model.dof == 0 else 2.0
-    s_pos = float(np.sqrt(np.mean(e_p**2) / c)) if e_p.size else 0.0
-    s_ori = float(np.sqrt(np.mean(e_o**2) / 3.0)) if e_o is not None and e_o.size else 0.0
+    s_pos = float(np.sqrt((e_p**2).mean() / c)) if e_p.size else 0.0
+    s_ori = float(np.sqrt((e_o**2).mean() / 3.0)) if e_o is not None and e_o.size else 0.0
     return (s_pos if np.isfinite(s_pos) else 0.0), (s_ori if np.isfinite(s_ori) else 0.0)
 
 
@@ -449,8 +449,8 @@ def _reported(
     """The q and range over the inliers the fit reports: NaN without a joint coordinate."""
     if not model_type.joint_coordinate:
         return np.full(q.size, np.nan), (np.nan, np.nan)
-    sel = q[inlier] if np.any(inlier) else q
-    return q, (float(np.min(sel)), float(np.max(sel)))
+    sel = q[inlier] if inlier.any() else q
+    return q, (float(sel.min()), float(sel.max()))
 
 
 def _better_start(
@@ -476,4 +476,4 @@ def _support_width(support: Support | None, q: FloatArray, sigma_q: float, perio
     if periodic:
         return 2.0 * np.pi
     finite = q[np.isfinite(q)]
-    return float(np.ptp(finite)) + 6.0 * sigma_q if finite.size else 6.0 * sigma_q
+    return float(finite.max() - finite.min()) + 6.0 * sigma_q if finite.size else 6.0 * sigma_q

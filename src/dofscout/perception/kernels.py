@@ -526,7 +526,10 @@ dot3_jit = njit_cached(_dot3)
 
 
 def _wrap(x: float) -> float:
-    return math.pi - ((math.pi - x) % (2.0 * math.pi))
+    a = math.pi - x
+    if 0.0 <= a < 2.0 * math.pi:  # a % 2π is a itself: the same value without fmod
+        return math.pi - a
+    return math.pi - (a % (2.0 * math.pi))
 
 
 wrap_jit = njit_cached(_wrap)

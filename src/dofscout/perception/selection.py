@@ -190,7 +190,7 @@ def white_loglik(r: FloatArray, sigma: float | None) -> tuple[float, float]:
         is ``None`` (floored at 1e-6), else the given one.
     """
     m = r.size
-    ss = float(np.sum(r * r))
+    ss = float((r * r).sum())
     s = max(float(np.sqrt(ss / m)), 1e-6) if sigma is None else sigma
     return float(-0.5 * ss / s**2 - m * np.log(s * np.sqrt(2.0 * np.pi))), s
 
@@ -377,7 +377,7 @@ def smooth_path_outliers(x: FloatArray, t: FloatArray, degree: int = 6) -> NDArr
         u, s, vt = u[:, rank], s[rank], vt[rank]
         coef = vt.T @ ((u.T @ x[keep]) / s[:, None])
         res = norm(x - basis @ coef)
-        res[keep] /= np.sqrt(np.maximum(1.0 - np.sum(u * u, axis=1), 1e-6))
+        res[keep] /= np.sqrt(np.maximum(1.0 - (u * u).sum(axis=1), 1e-6))
         scale = float(np.median(res[keep])) / np.sqrt(max(x.shape[1] - 2.0 / 3.0, 0.5))
         new = res <= max(6.0 * scale, 0.01)
         if np.array_equal(new, keep):  # the next rounds would repeat this one
@@ -480,7 +480,7 @@ def along_track_evaluator(
         return lambda sigma, rho: (np.zeros(sigma.shape), np.zeros(sigma.shape))
     tau = (t - t[0]) / _median_step(np.diff(t))
     ramp = legendre(unit_interval(t), 1)[:, 0] if drift_scale > 0.0 else np.zeros(n)
-    ptp = float(np.ptp(a))
+    ptp = float(a.max() - a.min())
     a_c = np.ascontiguousarray(a, dtype=np.float64)
     if smooth:  # an integrated walk drifts from its start and speed by ~ s·τ^1.5
         geom, reach = _geomspace(1e-3, 3.0, steps + 2), max(tau[-1], 1.0) ** 1.5

@@ -297,7 +297,7 @@ class JointModel(ABC):
             pos, ori, q = channels
             arm = self.track_scale
             along = q if by_twist else q * arm
-            extent = float(np.ptp(q)) * arm
+            extent = float(q.max() - q.min()) * arm
             twin = self.twin_angle(channels, by_twist=by_twist)
             jac = self.reading_log_jacobian(p, by_twist=by_twist)
             out.append(

@@ -177,7 +177,7 @@ class FreeModel(JointModel):
         ll = np.where(valid, score(e_p, e_o), -np.inf)
         i = int(np.argmax(ll))
         d = direction[i]
-        span = np.array([float(np.min(q[i])), float(np.max(q[i]))])
+        span = np.array([float(q[i].min()), float(q[i].max())])
         flat = np.zeros((cls.degree, 2))
         turn = None if r0 is None else np.zeros((cls.degree, 3))
         return cls(origin[i], d, perp_basis(d), span, flat, None if r0 is None else r0[i], turn)
@@ -192,7 +192,7 @@ class FreeModel(JointModel):
         q = (p - line.origin) @ d
         inl = w > 0.5
         sel = q[inl] if np.count_nonzero(inl) >= 2 else q
-        span = np.array([float(np.min(sel)), float(np.max(sel))])
+        span = np.array([float(sel.min()), float(sel.max())])
         across = perp_basis(d)
         basis = legendre(_unit(q, span), self.degree)
         wb = basis * w[:, None]
@@ -268,7 +268,7 @@ class FreeModel(JointModel):
         pos, ori, q = self.line_residuals(p, quat, orientation)
         k = self.parameter_count("free", with_orientation=quat is not None) + 2 * self.dof
         path = legendre(unit_interval(self.path_length(p, t)), self.degree)
-        return (Reading(pos, ori, q, q, k, 0.0, float(np.ptp(q)), fixed=path),)
+        return (Reading(pos, ori, q, q, k, 0.0, float(q.max() - q.min()), fixed=path),)
 
     @staticmethod
     def line_residuals(
@@ -310,7 +310,7 @@ def _unit(q: FloatArray, span: FloatArray) -> FloatArray:
     lo, hi = float(span[0]), float(span[1])
     if not hi - lo > 1e-12:
         return np.zeros_like(q)
-    out: FloatArray = np.clip((2.0 * q - (lo + hi)) / (hi - lo), -1.0, 1.0)
+    out: FloatArray = np.minimum(np.maximum((2.0 * q - (lo + hi)) / (hi - lo), -1.0), 1.0)
     return out
 
 

@@ -165,7 +165,7 @@ class PrismaticModel(JointModel):
     ) -> tuple[FloatArray, FloatArray | None]:
         """Errors ``(e_p, e_o)`` shape (n,) at q clamped to ``support`` [m], [rad]."""
         mid, half = support
-        qc = np.clip(q, mid - half, mid + half)
+        qc = np.minimum(np.maximum(q, mid - half), mid + half)
         e_p = norm(p - (self.origin + qc[:, None] * self.direction))
         if quat is None or self.orientation is None:
             return e_p, None

@@ -145,9 +145,10 @@ def revolute_hypotheses(
         a = p[ijk[:, 0]] - p[ijk[:, 2]]
         b = p[ijk[:, 1]] - p[ijk[:, 2]]
         axb = cross(a, b)
-        s2 = np.sum(axb**2, axis=1)
-        ok = s2 > 1e-12 * np.sum(a**2, axis=1) * np.sum(b**2, axis=1) + 1e-300
-        num = cross(np.sum(a**2, axis=1)[:, None] * b - np.sum(b**2, axis=1)[:, None] * a, axb)
+        s2 = (axb**2).sum(axis=1)
+        a2, b2 = (a**2).sum(axis=1), (b**2).sum(axis=1)
+        ok = s2 > 1e-12 * a2 * b2 + 1e-300
+        num = cross(a2[:, None] * b - b2[:, None] * a, axb)
         centers.append(p[ijk[:, 2]] + num / (2.0 * np.maximum(s2, 1e-300))[:, None])
         axes.append(np.where(ok[:, None], axb / np.sqrt(np.maximum(s2, 1e-300))[:, None], 0.0))
         firsts.append(ijk[:, 0])
@@ -157,7 +158,7 @@ def revolute_hypotheses(
         axis, angle = quat_axis_angle(quat_multiply(quat[ij[:, 1]], quat_conjugate(quat[ij[:, 0]])))
         ok = angle > 1e-6
         d = p[ij[:, 1]] - p[ij[:, 0]]
-        d_perp = d - np.sum(d * axis, axis=1, keepdims=True) * axis
+        d_perp = d - (d * axis).sum(axis=1, keepdims=True) * axis
         cot_half = 1.0 / np.tan(0.5 * np.maximum(angle, 1e-6))
         mid = 0.5 * (p[ij[:, 0]] + p[ij[:, 1]])
         centers.append(mid + 0.5 * cot_half[:, None] * cross(axis, d_perp))
@@ -179,12 +180,12 @@ def revolute_hypotheses(
     axis = np.concatenate(axes)
     axis = np.where(valid[:, None], axis, [0.0, 0.0, 1.0])
     rel = p[first] - center
-    radial = rel - np.sum(rel * axis, axis=1, keepdims=True) * axis
+    radial = rel - (rel * axis).sum(axis=1, keepdims=True) * axis
     radius = norm(radial)
     u0 = np.where(
         (radius > 1e-12)[:, None], radial / np.maximum(radius, 1e-300)[:, None], perpendicular(axis)
     )
-    valid &= np.all(np.isfinite(center), axis=1) & np.isfinite(radius)
+    valid &= np.isfinite(center).all(axis=1) & np.isfinite(radius)
     center = np.where(valid[:, None], center, p[first])
     return center, axis, u0, radius, None if quat is None else quat[first], valid
 
@@ -262,9 +263,9 @@ class RevoluteModel(JointModel):
             q = quat_twist_angle(rot_rel, np.broadcast_to(self.axis, (p.shape[0], 3)))
         radial = np.cos(q)[:, None] * self.reference + np.sin(q)[:, None] * v0
         res = rel - self.radius * radial
-        cols = [res @ self.axis, np.sum(res * radial, axis=1)]
+        cols = [res @ self.axis, (res * radial).sum(axis=1)]
         if twist_read:
-            cols.append(np.sum(res * cross(self.axis, radial), axis=1))
+            cols.append((res * cross(self.axis, radial)).sum(axis=1))
         comps: FloatArray = np.stack(cols, axis=1)
         model_quat = None
         if self.orientation is not None:
@@ -289,7 +290,7 @@ class RevoluteModel(JointModel):
     ) -> "RevoluteModel | None":
         """The best of ``h`` circle hypotheses from minimal sets (see :class:`JointModel`)."""
         center, axis, u0, radius, r0, valid = revolute_hypotheses(p, quat, rng, h)
-        if not np.any(valid):
+        if not valid.any():
             return None
         e_p, e_o, _ = revolute_errors(
             center, axis, u0, radius, r0, p, quat, sigma_pos=sigma_pos, sigma_ori=sigma_ori
