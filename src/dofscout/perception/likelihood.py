@@ -23,6 +23,8 @@ density instead keeps LL a proper mixture likelihood: γ is its maximum
 likelihood estimate and model comparison stays a likelihood comparison.
 """
 
+import math
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -208,9 +210,9 @@ def latent_occam_factor(width: float, sigma_q: float) -> float:
         The factor √(2π)·σ_q / W, at most 1 (a range narrower than the
         noise leaves nothing to integrate over).
     """
-    if not (width > 0.0 and sigma_q > 0.0 and np.isfinite(width) and np.isfinite(sigma_q)):
+    if not (width > 0.0 and sigma_q > 0.0 and math.isfinite(width) and math.isfinite(sigma_q)):
         return 1.0
-    return float(min(1.0, np.sqrt(2.0 * np.pi) * sigma_q / width))
+    return float(min(1.0, math.sqrt(2.0 * math.pi) * sigma_q / width))
 
 
 def bic(loglik: float, n: int, dof: int, complexity: int, *, latent_weight: float = 1.0) -> float:

@@ -1,5 +1,6 @@
 """Scoring a model's pose errors: the penalised mixture log-likelihood, with EM for γ."""
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -65,7 +66,7 @@ class Scorer:
             max_iter=self.em_iter, tol=self.em_tol,
         )  # fmt: skip
         ll = e_p.shape[-1] * self.log_out + sumlog
-        return (ll if np.isfinite(ll) else -np.inf), gamma, ratio
+        return (ll if math.isfinite(ll) else -np.inf), gamma, ratio
 
     def __call__(self, e_p: FloatArray, e_o: FloatArray | None) -> FloatArray:
         """LL of error arrays shape (..., n), shape (...): :meth:`evaluate` of :meth:`ratio`.

@@ -1,5 +1,6 @@
 """A rotation about a fixed axis: the revolute model."""
 
+import math
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -348,7 +349,7 @@ class RevoluteModel(JointModel):
         and, with orientations, by the twist (1/σo²).
         """
         info = (self.radius / sigma_pos) ** 2 + (1.0 / sigma_ori**2 if with_ori else 0.0)
-        return float(1.0 / np.sqrt(info)) if info > 0.0 else float(np.pi)
+        return float(1.0 / math.sqrt(info)) if info > 0.0 else float(np.pi)
 
     def clamped_errors(
         self, p: FloatArray, quat: FloatArray | None, q: FloatArray, support: Support
