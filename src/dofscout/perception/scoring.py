@@ -2,7 +2,6 @@
 
 import math
 from dataclasses import dataclass
-from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -93,22 +92,23 @@ class Evaluation:
     gamma: float
     ratio: FloatArray
 
-    @cached_property
-    def _weights(self) -> FloatArray:
-        w: FloatArray = 1.0 - responsibilities(self.ratio, np.asarray(self.gamma))
-        w.flags.writeable = False
-        return w
-
-    @cached_property
-    def _inlier(self) -> BoolArray:
-        out: BoolArray = self._weights > 0.5
-        out.flags.writeable = False
-        return out
+    # weights() and inlier() are kept in the instance's dict once computed, as
+    # functools.cached_property would keep them, without its lock
 
     def weights(self) -> FloatArray:
         """Each pose's inlier probability, shape (n,) (computed once, read-only)."""
-        return self._weights
+        w: FloatArray | None = self.__dict__.get("_weights")
+        if w is None:
+            w = 1.0 - responsibilities(self.ratio, np.asarray(self.gamma))
+            w.flags.writeable = False
+            self.__dict__["_weights"] = w
+        return w
 
     def inlier(self) -> BoolArray:
         """Poses more likely inliers than outliers, shape (n,) (computed once, read-only)."""
-        return self._inlier
+        out: BoolArray | None = self.__dict__.get("_inlier")
+        if out is None:
+            out = self.weights() > 0.5
+            out.flags.writeable = False
+            self.__dict__["_inlier"] = out
+        return out
