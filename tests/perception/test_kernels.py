@@ -13,7 +13,11 @@ from perception_reference import (
 )
 
 from dofscout.perception.circle_lm import revolute_lm, twist_aligned_orientation
-from dofscout.perception.circle_system import system_jit
+from dofscout.perception.circle_system import (
+    _add_orientation_row_jit,
+    _add_position_row_jit,
+    system_jit,
+)
 from dofscout.perception.hypotheses import distinct_samples
 from dofscout.perception.kernels import (
     _pairwise_sum_jit,
@@ -33,6 +37,7 @@ from dofscout.perception.kernels import (
     rotvec_relative,
     smallest_k,
     support_range,
+    wrap_jit,
 )
 from dofscout.perception.likelihood import (
     CHI2_95,
@@ -93,6 +98,51 @@ def test_compiled_normal_equations_match_the_numpy_jacobian(with_ori):
     assert cost == pytest.approx(res @ res, rel=1e-12)
     assert np.allclose(jtj[:m, :m], (jac.T @ jac)[:m, :m], rtol=1e-10, atol=1e-8)
     assert np.allclose(jtr[:m], (jac.T @ res)[:m], rtol=1e-10, atol=1e-8)
+
+
+def test_unrolled_rows_add_what_a_loop_over_the_row_adds_to_the_bit():
+    # the upper triangle of JᵀJ and Jᵀr, a row at a time, as a loop over its entries
+    def loop(jtj, jtr, row, r):
+        for a in range(9):
+            if row[a] != 0.0:
+                jtr[a] += row[a] * r
+                for b in range(a, 9):
+                    jtj[a, b] += row[a] * row[b]
+
+    rng = np.random.default_rng(31)
+    for _ in range(20):
+        want_j, want_r = np.zeros((9, 9)), np.zeros(9)
+        got_j, got_r = np.zeros((9, 9)), np.zeros(9)
+        for _ in range(50):
+            row = rng.normal(size=9) * 10.0 ** rng.uniform(-4, 4, 9)
+            row[rng.uniform(size=9) < 0.2] = 0.0  # entries that are 0 add nothing
+            r = float(rng.normal() * 10.0 ** rng.uniform(-3, 3))
+            if rng.uniform() < 0.5:
+                row[6:] = 0.0  # a position row: centre, tilt and radius only
+                _add_position_row_jit(got_j, got_r, r, *row[:6])
+            else:
+                _add_orientation_row_jit(got_j, got_r, r, *row)
+            loop(want_j, want_r, row, r)
+        np.testing.assert_array_equal(got_j, want_j)
+        np.testing.assert_array_equal(got_r, want_r)
+
+
+def test_angle_wrap_is_the_modulo_to_the_bit():
+    rng = np.random.default_rng(32)
+    edge = [
+        np.pi,
+        -np.pi,
+        0.0,
+        2 * np.pi,
+        -2 * np.pi,
+        3 * np.pi,
+        np.nextafter(np.pi, 0.0),
+        np.nextafter(-np.pi, 0.0),
+        np.nextafter(np.pi, 4.0),
+        np.nextafter(-np.pi, -4.0),
+    ]
+    for x in [*edge, *rng.uniform(-4.0, 4.0, 2000), *rng.uniform(-30.0, 30.0, 2000)]:
+        assert wrap_jit(float(x)) == np.pi - ((np.pi - float(x)) % (2.0 * np.pi))
 
 
 def test_compiled_lm_lowers_the_cost_and_recovers_the_circle():
