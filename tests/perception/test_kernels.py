@@ -27,8 +27,10 @@ from dofscout.perception.kernels import (
     beyond_support,
     correlated_grid,
     em_outlier_ratio,
+    line_clamped_errors,
     line_errors,
     orientation_errors,
+    passing_poses,
     point_errors,
     principal_line,
     quat_mean_jit,
@@ -125,6 +127,44 @@ def test_unrolled_rows_add_what_a_loop_over_the_row_adds_to_the_bit():
             loop(want_j, want_r, row, r)
         np.testing.assert_array_equal(got_j, want_j)
         np.testing.assert_array_equal(got_r, want_r)
+
+
+def test_compiled_clamped_line_errors_are_numpys_to_the_bit():
+    rng = np.random.default_rng(33)
+    for n in (1, 2, 7, 100, 301):
+        p = rng.normal(size=(n, 3)) * 10.0 ** rng.uniform(-3, 1)
+        d = rng.normal(size=3)
+        d /= np.linalg.norm(d)
+        o = rng.normal(size=3)
+        q = rng.normal(size=n) * 0.3
+        q[rng.uniform(size=n) < 0.1] = np.nan
+        for lo, hi in ((-0.1, 0.2), (0.0, 0.0), (-np.inf, np.inf), (np.nan, 0.1), (0.3, -0.3)):
+            want = np.sqrt(
+                np.sum((p - (o + np.minimum(np.maximum(q, lo), hi)[:, None] * d)) ** 2, -1)
+            )
+            got = line_clamped_errors(o, d, p, q, lo=lo, hi=hi)
+            np.testing.assert_array_equal(got, want)
+
+
+@pytest.mark.parametrize("periodic", [False, True])
+@pytest.mark.parametrize("with_ori", [False, True])
+def test_compiled_passing_test_is_the_numpy_expression(periodic, with_ori):
+    rng = np.random.default_rng(34)
+    for n in (1, 2, 3, 4, 50):
+        q = np.cumsum(rng.normal(0.05, 0.1, n)) * (3.0 if periodic else 0.1)
+        e_p, e_o = np.abs(rng.normal(0, 0.01, n)), np.abs(rng.normal(0, 0.05, n))
+        idx = np.flatnonzero(rng.uniform(size=n) < 0.6)
+        got = passing_poses(idx, q, e_p, e_o if with_ori else None, periodic=periodic,
+                            sigma_pos=0.005, sigma_ori=0.02, limit=9.0)  # fmt: skip
+        if n < 3:
+            assert not got.any() and got.shape == idx.shape
+            continue
+        a = np.clip(idx - 1, 0, n - 3)
+        d1, d2 = q[a + 1] - q[a], q[a + 2] - q[a + 1]
+        if periodic:
+            d1, d2 = wrap_angle(d1), wrap_angle(d2)
+        m2 = (e_p[idx] / 0.005) ** 2 + ((e_o[idx] / 0.02) ** 2 if with_ori else 0.0)
+        np.testing.assert_array_equal(got, (d1 * d2 >= 0.0) & (m2 < 9.0))
 
 
 def test_angle_wrap_is_the_modulo_to_the_bit():

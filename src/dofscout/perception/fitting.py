@@ -48,14 +48,14 @@ from numpy.typing import NDArray
 
 from dofscout.errors import TrajectoryError
 from dofscout.perception.config import FitConfig
-from dofscout.perception.kernels import beyond_support
+from dofscout.perception.kernels import beyond_support, passing_poses
 from dofscout.perception.likelihood import (
     bic,
     latent_occam_factor,
     latent_weight,
     responsibilities,
 )
-from dofscout.perception.models import JointModel, wrap_angle
+from dofscout.perception.models import JointModel
 from dofscout.perception.models.base import Errors
 from dofscout.perception.rotations import quat_normalize
 from dofscout.perception.scoring import Evaluation, Scorer
@@ -428,19 +428,12 @@ def _passing(  # noqa: PLR0913, PLR0917 - the poses' coordinates and errors
     errors (m² under χ² + 2λ). Between: a pose the push passes through (the
     ends: in line with the next two), not one off the track and back (an
     outlier beyond the stretch traversed is beyond its neighbours too).
+    Compiled (:func:`~dofscout.perception.kernels.passing_poses`).
     """
-    n = q.size
-    if n < 3:
-        return np.zeros(idx.size, dtype=bool)
-    a = np.minimum(np.maximum(idx - 1, 0), n - 3)  # the three consecutive poses around each
-    d1, d2 = q[a + 1] - q[a], q[a + 2] - q[a + 1]
-    if periodic:
-        d1, d2 = wrap_angle(d1), wrap_angle(d2)
-    m2 = (e_p[idx] / score.sigma_pos) ** 2
-    if e_o is not None:
-        m2 = m2 + (e_o[idx] / score.sigma_ori) ** 2
-    out: BoolArray = (d1 * d2 >= 0.0) & (m2 < score.threshold + 2.0 * score.penalty)
-    return out
+    return passing_poses(
+        idx, q, e_p, e_o, periodic=periodic, sigma_pos=score.sigma_pos,
+        sigma_ori=score.sigma_ori, limit=score.threshold + 2.0 * score.penalty,
+    )  # fmt: skip
 
 
 def _reported(

@@ -32,10 +32,12 @@ __all__ = [
     "em_outlier_ratio",
     "free_errors",
     "legendre_basis",
+    "line_clamped_errors",
     "line_errors",
     "mixture",
     "njit_cached",
     "orientation_errors",
+    "passing_poses",
     "perp_jit",
     "perp_pair",
     "point_errors",
@@ -481,6 +483,79 @@ def beyond_support(q: FloatArray, mid: float, inner: float, *, periodic: bool) -
     return out
 
 
+def _passing(  # noqa: PLR0913, PLR0917 - a numba kernel takes plain positional arguments
+    idx: NDArray[np.intp],
+    q: FloatArray,
+    periodic: bool,
+    e_p: FloatArray,
+    e_o: FloatArray,
+    with_ori: bool,
+    sp: float,
+    so: float,
+    limit: float,
+) -> NDArray[np.bool_]:
+    n = q.shape[0]
+    out = np.zeros(idx.shape[0], dtype=np.bool_)
+    if n < 3:
+        return out
+    for j in range(idx.shape[0]):
+        i = idx[j]
+        a = min(max(i - 1, 0), n - 3)  # the three consecutive poses around it
+        d1 = q[a + 1] - q[a]
+        d2 = q[a + 2] - q[a + 1]
+        if periodic:
+            d1 = np.pi - np.mod(np.pi - d1, 2.0 * np.pi)
+            d2 = np.pi - np.mod(np.pi - d2, 2.0 * np.pi)
+        m2 = (e_p[i] / sp) ** 2
+        if with_ori:
+            m2 = m2 + (e_o[i] / so) ** 2
+        out[j] = d1 * d2 >= 0.0 and m2 < limit
+    return out
+
+
+_passing_jit = njit_cached(_passing)
+
+
+def passing_poses(  # noqa: PLR0913 - the poses' coordinates, errors and the test's scales
+    idx: NDArray[np.intp],
+    q: FloatArray,
+    e_p: FloatArray,
+    e_o: FloatArray | None,
+    *,
+    periodic: bool,
+    sigma_pos: float,
+    sigma_ori: float,
+    limit: float,
+) -> NDArray[np.bool_]:
+    """Which poses ``idx`` lie on a model's curve, q between their neighbours' in time (compiled).
+
+    On the curve: m² = (e_p/σp)² (+ (e_o/σo)²) under ``limit``. Between: q
+    of the pose's three consecutive poses (the ends: the first or last
+    three) steps the same way twice (wrapped for an angle); with fewer than
+    three poses, none.
+
+    Args:
+        idx: shape (k,), pose indices.
+        q: shape (n,), the poses' joint coordinate [m or rad].
+        e_p: shape (n,), position errors [m].
+        e_o: shape (n,), orientation errors [rad], or ``None``.
+        periodic: q is an angle.
+        sigma_pos: position noise [m].
+        sigma_ori: orientation noise [rad].
+        limit: the largest m² on the curve (exclusive).
+
+    Returns:
+        shape (k,).
+    """
+    f = np.ascontiguousarray
+    out: NDArray[np.bool_] = _passing_jit(
+        f(idx, dtype=np.intp), f(q, dtype=np.float64), bool(periodic), f(e_p, dtype=np.float64),
+        f(e_o if e_o is not None else np.zeros(0), dtype=np.float64), e_o is not None,
+        float(sigma_pos), float(sigma_ori), float(limit),
+    )  # fmt: skip
+    return out
+
+
 def _perp(a: FloatArray) -> FloatArray:
     # same helper choice as hypotheses.perpendicular, so both paths agree
     h = np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
@@ -825,6 +900,51 @@ def line_errors(
         f(origin, dtype=np.float64), f(direction, dtype=np.float64), f(p, dtype=np.float64)
     )
     return np.asarray(e_p, dtype=np.float64), np.asarray(q, dtype=np.float64)
+
+
+def _line_clamped(  # noqa: PLR0913, PLR0917 - a numba kernel takes plain positional arguments
+    origin: FloatArray, direction: FloatArray, p: FloatArray, q: FloatArray, lo: float, hi: float
+) -> FloatArray:
+    n = p.shape[0]
+    out = np.empty(n)
+    for i in range(n):
+        # np.minimum(np.maximum(q, lo), hi), NaN as NumPy's
+        v = q[i]
+        v = v if (v >= lo or math.isnan(v)) else lo
+        v = v if (v <= hi or math.isnan(v)) else hi
+        dx = p[i, 0] - (origin[0] + v * direction[0])
+        dy = p[i, 1] - (origin[1] + v * direction[1])
+        dz = p[i, 2] - (origin[2] + v * direction[2])
+        out[i] = math.sqrt(dx * dx + dy * dy + dz * dz)
+    return out
+
+
+_line_clamped_jit = njit_cached(_line_clamped)
+
+
+def line_clamped_errors(
+    origin: FloatArray, direction: FloatArray, p: FloatArray, q: FloatArray, *, lo: float, hi: float
+) -> FloatArray:
+    """Distance of positions from a line's points at q clamped to [lo, hi] (compiled).
+
+    Args:
+        origin: shape (3,), the line's point at q = 0 [m].
+        direction: shape (3,), unit.
+        p: shape (n, 3), [m].
+        q: shape (n,), each position's coordinate along the line [m].
+        lo: the lowest q.
+        hi: the highest q.
+
+    Returns:
+        shape (n,) [m]: |p − (origin + clip(q, lo, hi)·direction)|, the same
+        numbers as NumPy's.
+    """
+    f = np.ascontiguousarray
+    out: FloatArray = _line_clamped_jit(
+        f(origin, dtype=np.float64), f(direction, dtype=np.float64), f(p, dtype=np.float64),
+        f(q, dtype=np.float64), float(lo), float(hi),
+    )  # fmt: skip
+    return out
 
 
 def _along_kalman(  # noqa: PLR0912, PLR0913, PLR0914, PLR0915, PLR0917 - one compiled filter

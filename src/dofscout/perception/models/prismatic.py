@@ -7,7 +7,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dofscout.perception.hypotheses import distinct_samples
-from dofscout.perception.kernels import line_errors, principal_line, quat_mean_jit, relative_angle
+from dofscout.perception.kernels import (
+    line_clamped_errors,
+    line_errors,
+    principal_line,
+    quat_mean_jit,
+    relative_angle,
+)
 from dofscout.perception.models.base import (
     Channels,
     Errors,
@@ -18,7 +24,6 @@ from dofscout.perception.models.base import (
     orientation_residual,
     perp_basis,
 )
-from dofscout.perception.rotations import norm
 
 __all__ = [
     "PrismaticModel",
@@ -165,8 +170,7 @@ class PrismaticModel(JointModel):
     ) -> tuple[FloatArray, FloatArray | None]:
         """Errors ``(e_p, e_o)`` shape (n,) at q clamped to ``support`` [m], [rad]."""
         mid, half = support
-        qc = np.minimum(np.maximum(q, mid - half), mid + half)
-        e_p = norm(p - (self.origin + qc[:, None] * self.direction))
+        e_p = line_clamped_errors(self.origin, self.direction, p, q, lo=mid - half, hi=mid + half)
         if quat is None or self.orientation is None:
             return e_p, None
         return e_p, relative_angle(quat, self.orientation)
