@@ -1,6 +1,7 @@
 """Fuzzed trajectory and series files, read alone and through ``fit-joint`` / ``infer-dynamics``."""
 
 import tempfile
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -8,7 +9,7 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from dofscout.cli.infer_dynamics import read_series
-from dofscout.errors import InferenceError, TrajectoryError
+from dofscout.errors import DofscoutWarning, InferenceError, TrajectoryError
 from dofscout.perception import Trajectory, load_trajectory
 
 FUZZ = settings(max_examples=120, deadline=10_000, derandomize=True, database=None)
@@ -63,7 +64,16 @@ def _in_tmp(name, content, call, listing):
 @FUZZ
 @given(content=_garbage_text() | _pose_text() | st.binary(max_size=120))
 def test_load_trajectory(content, outcome, listing):
-    result, _ = _in_tmp("traj.txt", content, lambda p: outcome(lambda: load_trajectory(p)), listing)
+    # A warning on a file read as given (positions spanning more than a room,
+    # likely millimetres) is a result; each must be the library's, on one line.
+    with warnings.catch_warnings(record=True) as said:
+        warnings.simplefilter("always")
+        result, _ = _in_tmp(
+            "traj.txt", content, lambda p: outcome(lambda: load_trajectory(p)), listing
+        )
+    for w in said:
+        assert issubclass(w.category, DofscoutWarning), (w.category, str(w.message))
+        assert "\n" not in str(w.message), str(w.message)
     assert isinstance(result, Trajectory | TrajectoryError), type(result)
     if isinstance(result, Trajectory):
         assert result.p_world.ndim == 2 and result.p_world.shape[1] == 3
