@@ -283,3 +283,15 @@ def test_an_episode_config_refuses_a_negative_seed():
 
     with pytest.raises(ConfigError, match="seed and run must be integers ≥ 0"):
         EpisodeConfig(seed=-1)
+
+
+def test_a_file_system_error_after_the_preflight_is_one_line_exit_2(tmp_path, capsys, monkeypatch):
+    # As root, os.access passes /proc; the directory is refused only when made.
+    def refuse(self, *args, **kwargs):
+        raise PermissionError(13, "Permission denied", str(self))
+
+    monkeypatch.setattr(Path, "mkdir", refuse)
+    code = main(["toy", "--steps", "1", "--runs", "1", "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2
+    assert len(err) == 1 and err[0].startswith("dofscout: error:") and "Permission denied" in err[0]

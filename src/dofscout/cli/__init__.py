@@ -75,6 +75,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:  # e.g. `dofscout … | head`: the reader left, nothing to report
         sys.stderr.close()
         return 0
+    except OSError as exc:
+        # A file system that refuses what the preflight allowed (as root, /proc
+        # passes os.access; a disk fills up): one line, not a traceback.
+        print(f"dofscout: error: {exc}", file=sys.stderr)
+        return 2
     return code
 
 
