@@ -104,13 +104,13 @@ def load_trajectory(path: str | Path) -> Trajectory:
         t = data[:, 0].copy() if has_t else None
         p_world = data[:, col : col + 3].copy()
         quat_world = data[:, col + 3 : col + 7].copy() if has_quat else None
-        _warn_of_millimetres(p_world, path)
-        return Trajectory(t=t, p_world=p_world, quat_world=quat_world, source=str(path))
-    (t_col, t_scale), pos, p_scale, quat_cols = named
-    t = None if t_col is None else data[:, t_col] * t_scale
-    quat_world = None if quat_cols is None else data[:, quat_cols].copy()
-    _warn_of_millimetres(data[:, pos] * p_scale, path)
-    return Trajectory(t=t, p_world=data[:, pos] * p_scale, quat_world=quat_world, source=str(path))
+    else:
+        (t_col, t_scale), pos, p_scale, quat_cols = named
+        t = None if t_col is None else data[:, t_col] * t_scale
+        p_world = data[:, pos] * p_scale
+        quat_world = None if quat_cols is None else data[:, quat_cols].copy()
+    _warn_of_millimetres(p_world, path)
+    return Trajectory(t=t, p_world=p_world, quat_world=quat_world, source=str(path))
 
 
 #: A track whose positions span more than this [m] is no part of a room moving:
