@@ -224,6 +224,54 @@ def test_a_door_under_strongly_correlated_noise_is_a_door_from_positions():
         assert f.joint_type == "revolute" and f.probabilities["revolute"] > 0.95, seed
 
 
+@pytest.mark.parametrize(
+    "err",
+    [
+        RealisticErrors(ar_sigma=0.0025, ar_rho=0.9),
+        RealisticErrors(
+            ar_sigma=0.0025, ar_rho=0.9, drift=0.005, wobble=np.deg2rad(1.5), marker_offset=0.03
+        ),  # fmt: skip
+    ],
+    ids=["ar_0.9", "drift_wobble_offset"],
+)
+def test_a_door_bending_well_beyond_a_warp_is_a_door_though_its_push_is_no_walk(err):
+    # the coordinate along the track (an eased push the walk does not fit)
+    # shared its noise with the channels across: its misfit drew every
+    # channel's noise to σ 4.9 mm, ρ 0.97 (the channels across wanted about
+    # 2.3 mm, 0.86), where a 15-30 mm sagitta no longer beat a line; with the
+    # coordinate's own ρ 11 and 13 of these 16 were doors, and P(door) was
+    # 0.22-0.98 on eight of them (bench_articulation seed 1, ar_0.9 and
+    # drift_wobble_offset doors by position: 0.909 and 0.886)
+    for seed in range(16):
+        rng = np.random.default_rng(seed)
+        door = synthetic_trajectory("revolute", rng=rng, n=150, noise_pos=0.0, noise_ori=0.0,
+                                    radius=(0.4, 0.8), opening_rad=(0.49, 0.56))  # fmt: skip
+        t, p, _ = realistic_track(door, err, rng=rng)
+        f = fit(p, None, t=t, rng=np.random.default_rng(seed))
+        assert f.joint_type == "revolute" and f.probabilities["revolute"] > 0.9, seed
+
+
+def test_fixed_parts_that_drift_rarely_gain_the_coordinates_own_correlation():
+    # the coordinate along a joint has its own ρ, a parameter a fixed part
+    # lacks: uncharged, 2 of these 24 (the benchmark's "all" errors: drift
+    # 5 mm, ρ 0.95, wobble, offset, warp, gaps, jitter) read as drawers, P
+    # 0.02 and 0.06; charged ½·log n, one, at P(fixed) 0.14 (a drift of
+    # twice the noise is the track of a drawer pushed 5 mm at constant speed)
+    misread, p_fixed = 0, []
+    for seed in range(24):
+        rng = np.random.default_rng(seed)
+        err = RealisticErrors(ar_sigma=0.0025, ar_rho=0.95, drift=0.005, wobble=np.deg2rad(1.5),
+                              marker_offset=0.03, gaps=2, jitter=0.5,
+                              warp=float(rng.uniform(0.003, 0.01)))  # fmt: skip
+        part = synthetic_trajectory("rigid", rng=rng, n=int(rng.integers(60, 201)),
+                                    noise_pos=0.0, noise_ori=0.0)  # fmt: skip
+        t, p, _ = realistic_track(part, err, rng=rng)
+        f = fit(p, None, t=t, rng=np.random.default_rng(seed))
+        misread += f.joint_type != "rigid"
+        p_fixed.append(f.probabilities["rigid"])
+    assert misread <= 1 and np.mean(p_fixed) > 0.9
+
+
 def test_a_drawer_bowed_by_a_warp_is_a_drawer_not_a_door_of_metres():
     # the warp drift had no constant, and the line fitted to the poses had
     # already taken the mean of the warp's bow off its residuals, so the

@@ -450,7 +450,7 @@ def _reading_loglik(  # noqa: PLR0913, PLR0917 - the reading and the likelihood'
         pos_fits, ori_fits = (again[0], ori_fits) if r.twist else (pos_fits, again[1])
         assert pos_fits is not None and ori_fits is not None  # noqa: S101 - both computed
         return _scored(r, angle if r.twist else angle * radius, (w_pos, 1.0 - w_pos), pos_fits,
-                       ori_fits, tk=tk, config=config)  # fmt: skip
+                       ori_fits, tk=tk, config=config, noise=noise)  # fmt: skip
     pos_fits, ori_fits = _across_profiles(
         r, r.q, r.extent, tk=tk, config=config, noise=noise, rho=rho
     )
@@ -480,7 +480,7 @@ def _reading_loglik(  # noqa: PLR0913, PLR0917 - the reading and the likelihood'
         elif again[1] is not None:
             ori_fits = again[1]
         weights = (w_pos, 1.0 - w_pos)
-    return _scored(r, coordinate, weights, pos_fits, ori_fits, tk=tk, config=config)
+    return _scored(r, coordinate, weights, pos_fits, ori_fits, tk=tk, config=config, noise=noise)
 
 
 def _scored(  # noqa: PLR0913 - the reading's parts
@@ -492,16 +492,30 @@ def _scored(  # noqa: PLR0913 - the reading's parts
     *,
     tk: FloatArray,
     config: FitConfig,
+    noise: tuple[float | None, float | None],
 ) -> tuple[float, NoiseFit, NoiseFit | None]:
-    """A reading's log-likelihood from its channels' profiles and its coordinate along the joint."""
+    """A reading's log-likelihood from its channels' profiles and its coordinate along the joint.
+
+    ``noise`` is the σ given for positions and orientations (``None``: estimated).
+    """
     pos = _best(pos_fits)
     ori = None if ori_fits is None else _best(ori_fits)
     along = 0.0
     if coordinate is not None:
         if r.twist and ori_fits is not None:
-            ori, along = _along_noise(r, coordinate, weights, tk, config, ori_fits, pos)
+            own = noise[1] is None
+            ori, along = _along_noise(r, coordinate, weights, tk, config, ori_fits, pos, own=own)
         else:
-            pos, along = _along_noise(r, coordinate, weights, tk, config, pos_fits, ori)
+            own = noise[0] is None
+            pos, along = _along_noise(r, coordinate, weights, tk, config, pos_fits, ori, own=own)
+        if own:
+            # the coordinate's own ρ is one more noise parameter, which a
+            # fixed part (nothing along a joint) does not have: charged
+            # ½·log n like the others, else moving models gained it for
+            # nothing and fixed parts read as drawers (bench_articulation,
+            # "all" condition, fixed parts by position: 0.96 -> 0.88 at
+            # seed 0 and 0.92 at seed 1 without the charge, 1.0 with it)
+            along -= 0.5 * float(np.log(max(tk.size, 2)))
     ll = pos.loglik + (r.prior if config.radius_prior else 0.0) + along + r.log_jacobian
     if r.fixed is not None:
         ll -= _path_charge(r.fixed, tk, config.drift_scale_pos, pos, r.pos)
@@ -520,25 +534,42 @@ def _along_noise(  # noqa: PLR0913, PLR0917 - the reading's parts
     config: FitConfig,
     fits: NoiseProfile,
     other: NoiseFit | None,
+    *,
+    own: bool,
 ) -> tuple[NoiseFit, float]:
-    """The noise shared by the channels across the joint and the coordinate along it.
+    """The noise of the channels across the joint and the coordinate along it, and their likelihood.
 
-    The coordinate along the joint carries the same noise as the channels
-    across it (the position's, or the orientation's read by twist), so the
-    noise is the maximum of their summed likelihood, not of the channels
-    across alone: a door's across channels, bent by the circle less than a
-    line's, prefer a smaller, less correlated noise than the push along the
-    track does, and scored at theirs the door lost 20-30 nats to a drawer or
-    a free body along the track (AR(1) 2.5 mm, ρ 0.95). ``fits`` is the
-    across channels' profile over ρ (:func:`~dofscout.perception.selection.correlated_profile`);
-    the along-track likelihood (a Kalman filter over the track) is evaluated
-    at each of its noises in one compiled pass. (A search from the across
-    channels' best ρ up or down while the sum rose stopped at local maxima:
-    a drawer and the flat circle of radius 7 m through it, with the same
-    channels, stopped at ρ 0.86 and 0.97 and were 13 nats apart.) ``other``
-    is the best noise of the other channel group (the orientation's read by
-    position, the position's read by twist), or ``None``; ``weights`` are
-    the position's and the twist's shares in a coordinate that combines them
+    The coordinate along the joint carries the sensor's noise as the
+    channels across it do (the position's, or the orientation's read by
+    twist): its σ is theirs. Its correlation is its own (``own``, where σ is
+    estimated): the walk (:func:`~dofscout.perception.selection.along_track_loglik`)
+    fits no push exactly (eased, paused, jerky), and what it misses is
+    smooth in time, so the coordinate's residuals are correlated beyond the
+    sensor's. Shared, that misfit set the noise of every channel: the
+    along-track likelihood rose by 10 nats from ρ 0.7 to 0.97 and drew a
+    door's noise there (σ 4.4 mm, where its channels across wanted ρ 0.8,
+    σ 1.8 mm, AR(1) 2.5 mm ρ 0.9 in truth), and there the circle's bow no
+    longer beat a line's (P(door) 0.38; bench_articulation's realistic
+    conditions at seed 1, ar_0.9 and drift_wobble_offset doors by position
+    0.91 and 0.89 on the identifiable ones, 1.0 and 1.0 with the
+    coordinate's own ρ). So the channels across take their best noise, and
+    the coordinate its best ρ at their σ; that ρ is one more parameter,
+    which :func:`_scored` charges ½·log n. The inflated noise had also
+    kept some drawers prismatic whose warp bows their track like a door of
+    radius 1-1.5 m (30-36 cm strokes bowed 5-10 mm), which no rule can tell
+    from such a door: at the channels' own noise they read as doors (the
+    trade is in benchmarks/RESULTS.md). With σ given (``own`` false) the
+    noise is the maximum of their summed likelihood over ``fits``' ρ, as it
+    was (a search from the channels' best ρ up or down while the sum rose
+    stopped at local maxima).
+
+    ``fits`` is the across channels' profile over ρ
+    (:func:`~dofscout.perception.selection.correlated_profile`); the
+    along-track likelihood (a Kalman filter over the track) is evaluated at
+    each of its candidate noises in one compiled pass. ``other`` is the best
+    noise of the other channel group (the orientation's read by position,
+    the position's read by twist), or ``None``; ``weights`` are the
+    position's and the twist's shares in a coordinate that combines them
     (its noise is then w_p²·σp² + w_o²·(R·σo)², in metres along the arc), or
     ``None``.
 
@@ -556,6 +587,10 @@ def _along_noise(  # noqa: PLR0913, PLR0917 - the reading's parts
             sigma = sigma / r.combined
     else:
         sigma = sigma_ori if r.twist else sigma_pos
+    if own:
+        best = fits.best()
+        a_ll = along(np.full(fits.rho.size, sigma[best]), fits.rho)[0]
+        return fits.at(best), float(np.max(a_ll))
     a_ll = along(sigma, fits.rho)[0]
     best = int(np.argmax(a_ll + fits.loglik))
     return fits.at(best), float(a_ll[best])

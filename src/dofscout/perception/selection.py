@@ -32,12 +32,18 @@ coordinate along it, and the rotation vector of the orientation error.
   does; a track bending by metres' worth of warp cannot hide in it.
 - **The motion along the joint.** The coordinate along the track (the
   latent q times the radius, or the twist for a part turning about its own
-  centre) is q + e with the same noise and q a random walk with drift
+  centre) is q + e with the same σ and q a random walk with drift
   (:func:`along_track_loglik`; the walk's step scale maximised on a grid
   and refined between its points); the rigid model is the same likelihood on
   its three position channels with nothing moving. A slow motion is thus
   never cheaper as correlated noise than as motion, nor correlated noise
-  cheaper as motion: the two see the same noise model. A door seen with
+  cheaper as motion: the two see the same noise level. Where σ is
+  estimated, the coordinate's correlation ρ is its own, maximised apart
+  from the channels across: no walk fits an eased, paused or jerky push
+  exactly, and its misfit, smooth in time, is correlated beyond the
+  sensor's noise; shared, it drew every channel's noise to the ρ cap, where
+  a door's bow no longer beat a line (``articulation._along_noise``). That ρ
+  is one more parameter of a moving model, charged ½·log n. A door seen with
   orientations measures its angle twice, by position and by twist: its
   coordinate is the two weighed by their information, and the channels
   keep only their difference (:meth:`~dofscout.perception.models.RevoluteModel.twin_angle`),
