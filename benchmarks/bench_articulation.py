@@ -30,7 +30,9 @@ slow drift, wobble, a marker off the body's origin, gaps, jittered
 timestamps, short strokes (5–10 cm, 10–20°), and all at once; ``arm`` names
 the selection being measured: "full" (the default), "no_ar" (white noise),
 "no_drift", "no_radius_prior", "white_bic" (the white-noise BIC), "em_noise"
-(each model's EM at its own noise, ``FitConfig.em_noise``). There a
+(each model's EM at its own noise, ``FitConfig.em_noise``), "shared_rho"
+(one noise for the channels across a joint and the coordinate along it,
+``FitConfig.own_along_correlation`` off). There a
 trial is *identifiable* when the signal that separates its type from the
 others exceeds three times the largest error of the same shape the
 condition adds: a door's sagitta (positions) or turn (orientations) against
@@ -203,6 +205,7 @@ ARMS = {
     "no_radius_prior": FitConfig(radius_prior=False),
     "white_bic": FitConfig(selection="white"),
     "em_noise": FitConfig(em_noise=True),
+    "shared_rho": FitConfig(own_along_correlation=False),
 }
 _AR = {"ar_sigma": 0.0025, "ar_rho": 0.9, "ori_sigma": 0.02}
 #: name → (errors, stroke ranges (m, rad) or None for the defaults, warp range [m])

@@ -8,7 +8,7 @@ from scipy.stats import multivariate_normal
 
 from dofscout.cli import main
 from dofscout.errors import ConfigError
-from dofscout.perception import FreeModel, fit
+from dofscout.perception import FitConfig, FreeModel, fit
 from dofscout.perception.selection import (
     correlated_loglik,
     legendre,
@@ -181,6 +181,11 @@ def test_correlated_loglik_profiles_the_fixed_basis_out_by_generalised_least_squ
     assert free.loglik >= want - 1.0 and free.sigma == pytest.approx(sigma, rel=0.3)
 
 
+def test_own_along_correlation_must_be_a_bool():
+    with pytest.raises(ConfigError, match="own_along_correlation"):
+        FitConfig(own_along_correlation=1)  # type: ignore[arg-type]
+
+
 def test_sigma_auto_fixed_and_bad():
     t, p, _ = _drawer(0)
     rng = np.random.default_rng(0)
@@ -242,6 +247,8 @@ def test_a_door_bending_well_beyond_a_warp_is_a_door_though_its_push_is_no_walk(
     # coordinate's own ρ 11 and 13 of these 16 were doors, and P(door) was
     # 0.22-0.98 on eight of them (bench_articulation seed 1, ar_0.9 and
     # drift_wobble_offset doors by position: 0.909 and 0.886)
+    shared = FitConfig(own_along_correlation=False)
+    doors_shared = 0
     for seed in range(16):
         rng = np.random.default_rng(seed)
         door = synthetic_trajectory("revolute", rng=rng, n=150, noise_pos=0.0, noise_ori=0.0,
@@ -249,6 +256,9 @@ def test_a_door_bending_well_beyond_a_warp_is_a_door_though_its_push_is_no_walk(
         t, p, _ = realistic_track(door, err, rng=rng)
         f = fit(p, None, t=t, rng=np.random.default_rng(seed))
         assert f.joint_type == "revolute" and f.probabilities["revolute"] > 0.9, seed
+        g = fit(p, None, t=t, rng=np.random.default_rng(seed), config=shared)
+        doors_shared += g.joint_type == "revolute"
+    assert doors_shared <= 14  # the shared noise, as before: what the own ρ buys
 
 
 def test_fixed_parts_that_drift_rarely_gain_the_coordinates_own_correlation():

@@ -503,10 +503,10 @@ def _scored(  # noqa: PLR0913 - the reading's parts
     along = 0.0
     if coordinate is not None:
         if r.twist and ori_fits is not None:
-            own = noise[1] is None
+            own = noise[1] is None and config.own_along_correlation
             ori, along = _along_noise(r, coordinate, weights, tk, config, ori_fits, pos, own=own)
         else:
-            own = noise[0] is None
+            own = noise[0] is None and config.own_along_correlation
             pos, along = _along_noise(r, coordinate, weights, tk, config, pos_fits, ori, own=own)
         if own:
             # the coordinate's own ρ is one more noise parameter, which a

@@ -98,6 +98,12 @@ class FitConfig:
             seeds 0-3) it took type accuracy from 0.90/0.94/0.92/0.92 to
             0.94/0.95/0.93/0.92, and with the selection's channel offsets,
             refined step scale and a 4 mm warp prior to 0.95/0.95/0.94/0.93.
+        own_along_correlation: where σ is estimated, the coordinate along
+            a joint has its own noise correlation ρ at the σ of the channels
+            across it, charged ½·log n (the "correlated" selection; see
+            ``articulation._along_noise``); false shares one noise between
+            them, the maximum of their summed likelihood (the default before
+            3018f5a; bench_articulation's "shared_rho" arm).
     """
 
     sac_iterations: int = 100
@@ -121,6 +127,7 @@ class FitConfig:
     free_degree: int = 5
     smooth_motion: bool = False
     em_noise: bool = True
+    own_along_correlation: bool = True
 
     def __post_init__(self) -> None:  # noqa: PLR0912 - one check a field
         for name in (
@@ -167,6 +174,11 @@ class FitConfig:
             )
         if not isinstance(self.em_noise, bool):
             raise ConfigError(f"FitConfig.em_noise: {self.em_noise!r}; must be true or false")
+        if not isinstance(self.own_along_correlation, bool):
+            raise ConfigError(
+                f"FitConfig.own_along_correlation: {self.own_along_correlation!r}; "
+                "must be true or false"
+            )
         if not isinstance(self.smooth_motion, bool):
             raise ConfigError(
                 f"FitConfig.smooth_motion: {self.smooth_motion!r}; must be true or false"
