@@ -502,11 +502,12 @@ def _scored(  # noqa: PLR0913 - the reading's parts
     ori = None if ori_fits is None else _best(ori_fits)
     along = 0.0
     if coordinate is not None:
-        if r.twist and ori_fits is not None:
-            own = noise[1] is None and config.own_along_correlation
+        by_twist = r.twist and ori_fits is not None
+        own = noise[1 if by_twist else 0] is None and config.own_along_correlation
+        if by_twist:
+            assert ori_fits is not None  # noqa: S101 - by_twist says so
             ori, along = _along_noise(r, coordinate, weights, tk, config, ori_fits, pos, own=own)
         else:
-            own = noise[0] is None and config.own_along_correlation
             pos, along = _along_noise(r, coordinate, weights, tk, config, pos_fits, ori, own=own)
         if own:
             # the coordinate's own ρ is one more noise parameter, which a

@@ -127,11 +127,18 @@ class GroundTruth:
         return self.frictionloss / self.inertia if self.inertia > 0 else math.nan
 
 
-def _sweep(model: "mujoco.MjModel", data: "mujoco.MjData", body: int, joint: int) -> float:
+def _sweep(
+    model: "mujoco.MjModel",
+    data: "mujoco.MjData",
+    body: int,
+    joint: int,
+    local: NDArray[np.float64],
+) -> float:
     """How far ``joint`` alone, run over its range, moves ``body``'s points [m].
 
-    The largest distance any of its points (:func:`_body_points`: the
-    centre of mass and points on its geoms' surfaces) moves between two of
+    The largest distance any of its points ``local`` (:func:`_body_points`:
+    the centre of mass and points on its geoms' surfaces, in the body's
+    frame) moves between two of
     five coordinates from the lower limit to the upper (an unlimited hinge:
     a whole turn from its initial coordinate; an unlimited slide:
     infinity), the chain's other joints where ``data`` has them. A turn
@@ -149,7 +156,6 @@ def _sweep(model: "mujoco.MjModel", data: "mujoco.MjData", body: int, joint: int
         return math.inf
     scratch = mujoco.MjData(model)
     scratch.qpos[:] = data.qpos
-    local = _body_points(model, body)
     places = []
     for q in np.linspace(lo, hi, 5):
         scratch.qpos[adr] = q
@@ -211,7 +217,8 @@ def _dominant_joint(
     free = tuple(j for j in joints if j not in held)
     if not free:
         return None
-    sweeps = np.array([_sweep(model, data, body, j) for j in free])
+    local = _body_points(model, body)  # the same points for every joint of the chain
+    sweeps = np.array([_sweep(model, data, body, j, local) for j in free])
     order = np.argsort(-sweeps, kind="stable")
     best = float(sweeps[order[0]])
     second = float(sweeps[order[1]]) if len(free) > 1 else 0.0
